@@ -1,0 +1,1 @@
+"""`onsite learn`: learn each robot's on-site knowledge (spatial concepts)."""

@@ -1,0 +1,1 @@
+"""`onsite models`: the language-model backends."""

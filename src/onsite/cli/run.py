@@ -1,0 +1,1 @@
+"""`onsite run`, `onsite scenarios`, `onsite knowledge show`."""
