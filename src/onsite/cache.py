@@ -1,0 +1,18 @@
+"""Where onsite keeps its on-disk caches (learned knowledge, model responses)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+
+def cache_dir(kind: str) -> Path:
+    """The cache folder for ``kind``: ``$ONSITE_CACHE_DIR/kind``, else the user's cache home."""
+    root = os.environ.get("ONSITE_CACHE_DIR")
+    if root:
+        base = Path(root)
+    else:
+        base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "onsite"
+    path = base / kind
+    path.mkdir(parents=True, exist_ok=True)
+    return path
