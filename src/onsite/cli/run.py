@@ -1,1 +1,73 @@
 """`onsite run`, `onsite scenarios`, `onsite knowledge show`."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from onsite.cli.app import app, knowledge_app
+from onsite.cli.render import console, print_knowledge, print_run
+from onsite.errors import UsageError
+from onsite.knowledge_sets import DEFAULT_KNOWLEDGE, resolve_knowledge
+from onsite.pipeline import run_instruction
+from onsite.planning.planners import PLANNERS, make_planner
+from onsite.scenario import builtin_scenarios, load_scenario
+from onsite.sim.faults import FAULT_FORMS, parse_fault
+
+ScenarioOpt = Annotated[str, typer.Option("--scenario", help="Built-in scenario name or YAML path.")]
+KnowledgeOpt = Annotated[
+    str, typer.Option("--knowledge", help="learned, paper_tables, or a knowledge JSON file/folder.")
+]
+SeedOpt = Annotated[int, typer.Option("--seed", help="Seed for learning, allocation and the simulator.")]
+
+
+@app.command("run")
+def run_command(
+    instruction: Annotated[str, typer.Argument(help="What the user asks, in plain words.")],
+    scenario: ScenarioOpt = "paper_house",
+    knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
+    planner: Annotated[
+        str, typer.Option("--planner", help=f"One of: {', '.join(PLANNERS)}.")
+    ] = "grounded",
+    seed: SeedOpt = 0,
+    fault: Annotated[
+        list[str] | None, typer.Option("--fault", help=f"Inject a fault: {FAULT_FORMS}.")
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+) -> None:
+    """Plan an instruction for the robots and run it on the simulated household."""
+    if not instruction.strip():
+        raise UsageError("the instruction is empty: say what the robots should do, in quotes")
+    sc = load_scenario(scenario)
+    faults = [parse_fault(f, list(sc.robots)) for f in fault or []]
+    chosen = make_planner(planner, seed=seed)
+    ks = resolve_knowledge(knowledge, sc, seed=seed)
+    result = run_instruction(instruction, sc, ks, chosen, knowledge_name=knowledge, seed=seed,
+                             faults=faults)
+    if as_json:
+        typer.echo(result.model_dump_json(indent=2))
+    else:
+        print_run(result)
+
+
+@app.command("scenarios")
+def scenarios_command() -> None:
+    """List the built-in scenarios."""
+    for name in builtin_scenarios():
+        sc = load_scenario(name)
+        robots = ", ".join(f"{r.id}@{r.zone}" for r in sc.robots.values())
+        console.print(f"[bold]{name}[/]: {sc.description} ({len(sc.rooms)} rooms, "
+                      f"{len(sc.objects)} objects; robots {robots})")
+
+
+@knowledge_app.command("show")
+def knowledge_show(
+    scenario: ScenarioOpt = "paper_house",
+    knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
+    seed: SeedOpt = 0,
+) -> None:
+    """Print each robot's object-presence table, like the paper's probability tables."""
+    sc = load_scenario(scenario)
+    for k in resolve_knowledge(knowledge, sc, seed=seed).values():
+        print_knowledge(k)

@@ -1,0 +1,92 @@
+"""Rich rendering of runs and knowledge tables for the terminal."""
+
+from __future__ import annotations
+
+from rich.console import Console
+from rich.table import Table
+
+from onsite.execution.trace import RobotTrace
+from onsite.knowledge import RobotKnowledge
+from onsite.pipeline import RunResult
+
+console = Console()
+
+
+def knowledge_table(k: RobotKnowledge) -> Table:
+    """One robot's P(place | object) table; the most likely place of each object in bold."""
+    places = k.place_names()
+    table = Table(title=f"{k.robot}: room-wise object presence probabilities", title_justify="left")
+    table.add_column("object")
+    for p in places:
+        table.add_column(p, justify="right")
+    table.add_column("marginal", justify="right", style="dim")
+    for obj, row in k.objects.items():
+        best = max(row.presence, key=lambda p: row.presence[p])
+        cells = [f"[bold]{row.presence.get(p, 0):.3f}[/]" if p == best
+                 else f"{row.presence.get(p, 0):.3f}" for p in places]
+        table.add_row(obj, *cells, f"{row.marginal:.3f}")
+    return table
+
+
+def vocabulary_lines(k: RobotKnowledge) -> list[str]:
+    """The place-vocabulary lines of the paper's prompt: ``name: [w1, w2, ...]``."""
+    return [f"{p.name}: [{', '.join(p.words)}]" for p in k.places]
+
+
+def print_knowledge(k: RobotKnowledge) -> None:
+    console.print(knowledge_table(k))
+    for line in vocabulary_lines(k):
+        console.print(f"  {line}", style="dim")
+    console.print()
+
+
+def trace_table(robot: str, trace: RobotTrace) -> Table:
+    """A robot's executed steps, like the paper's Robot 2 action-sequence table."""
+    title = f"{robot} action sequence" + (" [red](halted)[/]" if trace.halted else "")
+    table = Table(title=title, title_justify="left")
+    for col, just in [("step", "right"), ("skill", "left"), ("argument", "left"),
+                      ("outcome", "left"), ("start s", "right"), ("end s", "right")]:
+        table.add_column(col, justify=just)  # type: ignore[arg-type]
+    for s in trace.steps:
+        outcome = "succeeded" if s.outcome == "succeeded" else f"[red]failed[/]: {s.reason}"
+        table.add_row(str(s.step), s.skill, s.argument, outcome, f"{s.start:.1f}", f"{s.end:.1f}")
+    return table
+
+
+def print_run(r: RunResult) -> None:
+    """Subtasks, allocation with reasons, each robot's trace and the result."""
+    console.print(f"[bold]Instruction:[/] {r.instruction}  "
+                  f"[dim](scenario {r.scenario}, planner {r.planner}, knowledge {r.knowledge}, "
+                  f"seed {r.seed})[/]")
+    for note in r.notes:
+        console.print(f"[yellow]note:[/] {note}")
+    if not r.subtasks:
+        console.print("[yellow]No subtasks: nothing to do.[/]")
+        return
+    alloc = Table(title="Subtasks and allocation", title_justify="left")
+    for col in ("subtask", "object", "robot", "reason"):
+        alloc.add_column(col)
+    for st in r.subtasks:
+        a = r.allocation.get(st.id)
+        alloc.add_row(st.id, st.object, a.robot if a else "-", a.reason if a else "not allocated")
+    console.print(alloc)
+    for robot, trace in r.robots.items():
+        if trace.steps:
+            console.print(trace_table(robot, trace))
+    _print_outcome(r)
+
+
+def _print_outcome(r: RunResult) -> None:
+    for res in r.results:
+        if res.status != "delivered":
+            console.print(f"[red]{res.subtask} {res.object}[/] ({res.robot}): {res.status}, "
+                          f"{res.reason}")
+    for re in r.reallocations:
+        console.print(f"reallocated {re['subtask']} ({re['object']}) from {re['from']} to "
+                      f"{re['to']} at {re['time']} s")
+    busy = " + ".join(f"{robot} {t.busy:.1f}" for robot, t in r.robots.items() if t.steps)
+    verdict = "[green]success[/]" if r.success else "[red]incomplete[/]"
+    console.print(f"Result: {verdict}; delivered {r.delivered or 'nothing'}"
+                  + (f"; undelivered {r.undelivered}" if r.undelivered else "")
+                  + (f"; halted {r.halted}" if r.halted else ""))
+    console.print(f"Makespan {r.makespan:.1f} s (simulated; busy time {busy} s)")

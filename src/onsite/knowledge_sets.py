@@ -1,0 +1,44 @@
+"""Named knowledge sets: ``learned`` (spatial concepts), ``paper_tables``, or a path."""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+from onsite.errors import UsageError
+from onsite.knowledge import KnowledgeSet, RobotKnowledge, load_knowledge_path
+from onsite.scenario import Scenario
+
+KNOWLEDGE_SETS = ("learned", "paper_tables")
+DEFAULT_KNOWLEDGE = "paper_tables"
+
+
+def paper_tables() -> KnowledgeSet:
+    """The paper's two probability tables (Robot1 on 1F, Robot2 on 2F)."""
+    text = (resources.files("onsite") / "scenarios" / "paper_tables.json").read_text()
+    import json
+
+    return {k: RobotKnowledge.model_validate(v) for k, v in json.loads(text).items()}
+
+
+def resolve_knowledge(spec: str, scenario: Scenario, seed: int = 0) -> KnowledgeSet:
+    """Knowledge for every robot of ``scenario`` from a set name or a file/folder path."""
+    if spec == "paper_tables":
+        knowledge = paper_tables()
+    elif spec == "learned":
+        from onsite.spatial_concepts import learned_knowledge
+
+        knowledge = learned_knowledge(scenario, seed=seed)
+    elif Path(spec).exists():
+        knowledge = load_knowledge_path(Path(spec))
+    else:
+        raise UsageError(
+            f"unknown knowledge {spec!r}: use {' or '.join(KNOWLEDGE_SETS)}, or a JSON file/folder"
+        )
+    missing = [r for r in scenario.robots if r not in knowledge]
+    if missing:
+        raise UsageError(
+            f"knowledge {spec!r} has no entry for robot(s) {', '.join(missing)} of scenario "
+            f"{scenario.name}; give knowledge for every robot"
+        )
+    return {r: knowledge[r] for r in scenario.robots}

@@ -1,0 +1,44 @@
+"""A robot's map of its zone: rooms, their centres and the doors between them.
+
+A real robot has this from SLAM. It holds no object locations, so planners may use it for
+travel distances and the simulator uses it for travel times.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.sparse.csgraph import shortest_path
+
+from onsite.scenario import Scenario
+
+
+class ZoneMap:
+    """Door-graph distances between the rooms of one zone (centre to centre, in metres)."""
+
+    def __init__(self, centres: dict[str, tuple[float, float]], doors: list[tuple[str, str]]):
+        self.rooms = list(centres)
+        self.centres = centres
+        self._index = {r: i for i, r in enumerate(self.rooms)}
+        graph = np.zeros((len(self.rooms), len(self.rooms)))
+        for a, b in doors:
+            d = math.dist(centres[a], centres[b])
+            graph[self._index[a], self._index[b]] = graph[self._index[b], self._index[a]] = d
+        self._dist = shortest_path(graph, directed=False)
+
+    @classmethod
+    def for_robot(cls, scenario: Scenario, robot: str) -> ZoneMap:
+        """The map of the zone ``robot`` is confined to."""
+        zone = scenario.zone_of(robot)
+        centres = {r: scenario.rooms[r].centre for r in zone.rooms}
+        return cls(centres, zone.doors)
+
+    def has(self, room: str) -> bool:
+        return room in self._index
+
+    def distance(self, a: str, b: str) -> float:
+        """Shortest door-graph distance; ``inf`` if either room is unknown or unreachable."""
+        if a not in self._index or b not in self._index:
+            return math.inf
+        return float(self._dist[self._index[a], self._index[b]])

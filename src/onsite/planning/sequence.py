@@ -1,0 +1,195 @@
+"""Grounded sequencing: one robot's next skill call, from its knowledge and the last outcome.
+
+Per subtask: navigation(place) -> object_detection(object) -> pick(object) ->
+navigation(gather) -> place(gather), trying places most likely first (ties broken by travel
+distance). A failed skill is retried a bounded number of times, then the next place is tried;
+when every place is exhausted the subtask fails with a reason.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Protocol
+
+from pydantic import BaseModel, Field
+
+from onsite.execution.skills import Outcome, Skill, SkillCall
+from onsite.planning.types import Subtask
+from onsite.planning.view import RobotView
+
+
+class SubtaskStatus(StrEnum):
+    PENDING = "pending"
+    DELIVERED = "delivered"
+    FAILED = "failed"
+
+
+class SubtaskResult(BaseModel):
+    """How one subtask ended on one robot."""
+
+    subtask: str
+    object: str
+    robot: str
+    status: SubtaskStatus = SubtaskStatus.PENDING
+    reason: str | None = None
+    places_tried: list[str] = Field(default_factory=list)
+
+
+class Sequencer(Protocol):
+    """A robot's closed-loop planner: proposes the next skill call and learns its outcome."""
+
+    robot: str
+
+    def add(self, subtask: Subtask) -> None: ...
+    def next_call(self) -> SkillCall | None: ...
+    def observe(self, call: SkillCall, outcome: Outcome) -> None: ...
+    def unfinished(self) -> list[Subtask]: ...
+    def drop_unfinished(self) -> list[Subtask]: ...
+    def results(self) -> list[SubtaskResult]: ...
+
+
+@dataclass
+class Retries:
+    """How often a failed skill is tried again before moving on."""
+
+    navigation: int = 2
+    object_detection: int = 1
+    pick: int = 2
+    place: int = 2
+
+    def limit(self, skill: Skill) -> int:
+        return int(getattr(self, skill.value))
+
+
+def search_order(view: RobotView, obj: str, here: str) -> list[str]:
+    """The robot's places for ``obj``: most likely first, ties (to 3 decimals) by distance.
+
+    Places the robot has no probability for (an unseen object, or a place absent from its
+    row) come after the known ones, nearest first.
+    """
+    presence = dict(view.knowledge.ranked_places(obj))
+
+    def key(place: str) -> tuple[float, float]:
+        d = view.map.distance(here, place)
+        return -round(presence.get(place, -1.0), 3), d if math.isfinite(d) else 1e9
+
+    return sorted(view.places, key=key)
+
+
+@dataclass
+class _Job:
+    subtask: Subtask
+    places: list[str]
+    result: SubtaskResult
+    step: Skill = Skill.NAVIGATION
+    carrying: bool = False
+    failures: int = 0
+
+
+@dataclass
+class GroundedSequencer:
+    """The knowledge-grounded sequencer for one robot (no language model)."""
+
+    view: RobotView
+    retries: Retries = field(default_factory=Retries)
+    here: str = ""
+    _queue: list[Subtask] = field(default_factory=list)
+    _job: _Job | None = None
+    _done: list[SubtaskResult] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.here = self.here or self.view.start
+
+    @property
+    def robot(self) -> str:
+        return self.view.id
+
+    def add(self, subtask: Subtask) -> None:
+        self._queue.append(subtask)
+
+    def next_call(self) -> SkillCall | None:
+        """The next skill call, or None when every subtask has ended."""
+        job = self._current()
+        if job is None:
+            return None
+        if job.step is Skill.NAVIGATION:
+            target = self.view.gather if job.carrying else job.places[0]
+            return SkillCall(skill=Skill.NAVIGATION, argument=target)
+        if job.step is Skill.PLACE:
+            return SkillCall(skill=Skill.PLACE, argument=self.view.gather)
+        return SkillCall(skill=job.step, argument=job.subtask.object)
+
+    def observe(self, call: SkillCall, outcome: Outcome) -> None:
+        """Advance on success; on failure retry, then try the next place, then give up."""
+        job = self._job
+        if job is None:
+            return
+        if outcome.ok:
+            self._advance(job, call)
+            return
+        job.failures += 1
+        if job.failures <= self.retries.limit(call.skill):
+            return
+        self._give_up_step(job, call, outcome.reason or "failed")
+
+    def unfinished(self) -> list[Subtask]:
+        """Subtasks not yet ended (the current one unless its object is being carried)."""
+        current = [self._job.subtask] if self._job and not self._job.carrying else []
+        return current + list(self._queue)
+
+    def drop_unfinished(self) -> list[Subtask]:
+        """Hand back the unfinished subtasks (for reallocation) and forget them here."""
+        out = self.unfinished()
+        if self._job and self._job.carrying:
+            self._finish(self._job, SubtaskStatus.FAILED, "robot halted while carrying the object")
+        self._job, self._queue = None, []
+        return out
+
+    def results(self) -> list[SubtaskResult]:
+        pending = [self._job.result] if self._job else []
+        queued = [self._result(st) for st in self._queue]
+        return self._done + pending + queued
+
+    def _current(self) -> _Job | None:
+        while self._job is None and self._queue:
+            st = self._queue.pop(0)
+            places = search_order(self.view, st.object, self.here)
+            self._job = _Job(subtask=st, places=places, result=self._result(st))
+            if not places:
+                self._finish(self._job, SubtaskStatus.FAILED, "the robot knows no places")
+        return self._job
+
+    def _result(self, st: Subtask) -> SubtaskResult:
+        return SubtaskResult(subtask=st.id, object=st.object, robot=self.robot)
+
+    def _advance(self, job: _Job, call: SkillCall) -> None:
+        job.failures = 0
+        if call.skill is Skill.NAVIGATION:
+            self.here = call.argument
+            if not job.carrying:
+                job.result.places_tried.append(call.argument)
+            job.step = Skill.PLACE if job.carrying else Skill.OBJECT_DETECTION
+        elif call.skill is Skill.OBJECT_DETECTION:
+            job.step = Skill.PICK
+        elif call.skill is Skill.PICK:
+            job.carrying, job.step = True, Skill.NAVIGATION
+        else:
+            self._finish(job, SubtaskStatus.DELIVERED, None)
+
+    def _give_up_step(self, job: _Job, call: SkillCall, reason: str) -> None:
+        if job.carrying:
+            self._finish(job, SubtaskStatus.FAILED, f"{call.skill.value} failed: {reason}")
+            return
+        job.places.pop(0)
+        job.failures, job.step = 0, Skill.NAVIGATION
+        if not job.places:
+            tried = ", ".join(job.result.places_tried) or "none reachable"
+            self._finish(job, SubtaskStatus.FAILED,
+                         f"{job.subtask.object} not found in any place (searched: {tried})")
+
+    def _finish(self, job: _Job, status: SubtaskStatus, reason: str | None) -> None:
+        job.result.status, job.result.reason = status, reason
+        self._done.append(job.result)
+        self._job = None

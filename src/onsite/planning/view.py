@@ -1,0 +1,69 @@
+"""What a planner may see: robots' skills, maps and on-site knowledge, and object labels.
+
+This is the knowledge boundary. ``planning_view`` is the only place where a scenario meets
+the planners, and it copies no true rooms or placement classes across.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from onsite.execution.skills import RETRIEVAL_SKILLS, Skill
+from onsite.knowledge import KnowledgeSet, RobotKnowledge
+from onsite.maps import ZoneMap
+from onsite.scenario import Scenario
+
+
+@dataclass(frozen=True)
+class RobotView:
+    """One robot as its planner knows it."""
+
+    id: str
+    skills: frozenset[Skill]
+    knowledge: RobotKnowledge
+    map: ZoneMap
+    start: str
+    gather: str
+
+    @property
+    def can_retrieve(self) -> bool:
+        """Has every skill a retrieval subtask needs."""
+        return RETRIEVAL_SKILLS <= self.skills
+
+    @property
+    def places(self) -> list[str]:
+        return self.knowledge.place_names()
+
+
+@dataclass(frozen=True)
+class PlanningContext:
+    """Everything the planners may use: robots by id and the known labels with aliases."""
+
+    robots: dict[str, RobotView]
+    labels: dict[str, list[str]]
+    excluded: frozenset[str] = field(default_factory=frozenset)
+
+    def active(self) -> dict[str, RobotView]:
+        """Robots that can take subtasks now (not halted, able to retrieve)."""
+        return {r: v for r, v in self.robots.items() if r not in self.excluded and v.can_retrieve}
+
+    def without(self, robot: str) -> PlanningContext:
+        """The same context with ``robot`` out of service (for reallocation)."""
+        return PlanningContext(self.robots, self.labels, self.excluded | {robot})
+
+
+def planning_view(scenario: Scenario, knowledge: KnowledgeSet) -> PlanningContext:
+    """Build the planners' view: labels and aliases, skills, maps and knowledge; no ground truth."""
+    robots = {
+        r.id: RobotView(
+            id=r.id,
+            skills=frozenset(r.skills),
+            knowledge=knowledge[r.id],
+            map=ZoneMap.for_robot(scenario, r.id),
+            start=r.start,
+            gather=scenario.zones[r.zone].gather,
+        )
+        for r in scenario.robots.values()
+    }
+    labels = {o.id: list(o.aliases) for o in scenario.objects.values()}
+    return PlanningContext(robots=robots, labels=labels)
