@@ -1,0 +1,98 @@
+"""The on-disk cache of learned knowledge, keyed by everything the result depends on.
+
+Key = sha256 of (format version, the scenario's content, seed, visits, config). A file is
+used only if it parses, carries the same key and format, and holds valid knowledge for
+exactly the scenario's robots; anything else is rebuilt and overwritten atomically.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from onsite.cache import cache_dir
+from onsite.knowledge import RobotKnowledge
+from onsite.scenario import Scenario
+from onsite.spatial_concepts.config import SpatialConceptConfig
+from onsite.spatial_concepts.learning import learn_scenario
+
+log = logging.getLogger(__name__)
+
+FORMAT = 1
+
+
+def cache_key(
+    scenario: Scenario, seed: int, visits: int | None, config: SpatialConceptConfig
+) -> str:
+    """The hash of everything learned knowledge depends on."""
+    content = {
+        "format": FORMAT,
+        "scenario": scenario.model_dump(mode="json", exclude={"source"}),
+        "seed": seed,
+        "visits": visits,
+        "config": config.record(),
+    }
+    return hashlib.sha256(json.dumps(content, sort_keys=True).encode()).hexdigest()
+
+
+def learned_knowledge(
+    scenario: Scenario,
+    *,
+    seed: int = 0,
+    visits: int | None = None,
+    use_cache: bool = True,
+    progress: Callable[[int, int], None] | None = None,
+    config: SpatialConceptConfig | None = None,
+) -> dict[str, RobotKnowledge]:
+    """Every robot's learned knowledge for (scenario, seed, visits, config), cached on disk."""
+    cfg = config or SpatialConceptConfig()
+    key = cache_key(scenario, seed, visits, cfg)
+    path = cache_dir("knowledge") / f"{scenario.name}-{key[:20]}.json"
+    if use_cache:
+        cached = _load(path, key, scenario)
+        if cached is not None:
+            log.debug("learned knowledge from cache %s", path)
+            return cached
+    out = learn_scenario(scenario, seed=seed, visits=visits, config=cfg, progress=progress)
+    if use_cache:
+        _store(path, key, out)
+    return out
+
+
+def _load(path: Path, key: str, scenario: Scenario) -> dict[str, RobotKnowledge] | None:
+    """The cached knowledge if the file is present, current and valid; else None."""
+    if not path.is_file():
+        return None
+    try:
+        data = json.loads(path.read_text())
+        if data.get("format") != FORMAT or data.get("key") != key:
+            raise ValueError("stale key or format")
+        raw = data["knowledge"]
+        if set(raw) != set(scenario.robots):
+            raise ValueError("robots differ from the scenario's")
+        return {r: RobotKnowledge.model_validate(raw[r]) for r in scenario.robots}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, ValidationError) as err:
+        log.warning("ignoring cache file %s (%s); learning again", path, err)
+        return None
+
+
+def _store(path: Path, key: str, knowledge: dict[str, RobotKnowledge]) -> None:
+    """Write the cache file atomically (a temporary file, then a rename)."""
+    data: dict[str, Any] = {
+        "format": FORMAT, "key": key,
+        "knowledge": {r: k.model_dump(mode="json") for r, k in knowledge.items()},
+    }
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(json.dumps(data))
+        os.replace(tmp, path)
+    except OSError as err:
+        log.warning("could not write cache file %s (%s)", path, err)
+        tmp.unlink(missing_ok=True)

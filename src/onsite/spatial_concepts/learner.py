@@ -1,0 +1,138 @@
+"""The online learner: a particle filter with fixed-lag rejuvenation (SpCoSLAM 2.0 style)."""
+
+from __future__ import annotations
+
+import logging
+from collections import deque
+from collections.abc import Callable, Iterable, Sequence
+
+import numpy as np
+from scipy.special import logsumexp
+
+from onsite.errors import UsageError
+from onsite.spatial_concepts.config import SpatialConceptConfig
+from onsite.spatial_concepts.estimates import Estimates, read_estimates
+from onsite.spatial_concepts.observations import Observation
+from onsite.spatial_concepts.state import Array, Encoded, Index, ParticleState
+from onsite.spatial_concepts.tables import log_table
+
+log = logging.getLogger(__name__)
+
+Progress = Callable[[int, int], None]
+
+
+class SpatialConceptLearner:
+    """Learns concepts and regions online from observations over fixed vocabularies."""
+
+    def __init__(
+        self,
+        words: Sequence[str],
+        objects: Sequence[str],
+        *,
+        config: SpatialConceptConfig | None = None,
+        features: int = 0,
+        origin: tuple[float, float] = (0.0, 0.0),
+        seed: int = 0,
+    ) -> None:
+        self.config = config or SpatialConceptConfig()
+        self.words = list(dict.fromkeys(words))
+        self.objects = list(dict.fromkeys(objects))
+        self.feature_size = features
+        self.origin = np.asarray(origin, dtype=float)
+        self.seed = seed
+        self._word_ix = {w: i for i, w in enumerate(self.words)}
+        self._object_ix = {o: i for i, o in enumerate(self.objects)}
+        self._rng = np.random.default_rng(seed)
+        self._state = ParticleState.empty(
+            self.config.particles, len(self.words), len(self.objects), features
+        )
+        self._window: deque[tuple[Encoded, Index, Index]] = deque(maxlen=self.config.lag)
+        self.steps = 0
+
+    def fit(self, observations: Iterable[Observation], progress: Progress | None = None) -> None:
+        """Learn from every observation in order; ``progress(done, total)`` after each."""
+        items = list(observations)
+        for n, obs in enumerate(items, 1):
+            self.update(obs)
+            if progress is not None:
+                progress(n, len(items))
+
+    def update(self, obs: Observation) -> None:
+        """One time step: resample if degenerate, add the observation, rejuvenate the lag."""
+        enc = self.encode(obs)
+        self._maybe_resample()
+        c, k, log_evidence = self._assign(enc, float(self.steps))
+        self._state.log_weights += log_evidence
+        self._state.add(c, k, enc)
+        self._window.append((enc, c, k))
+        self.steps += 1
+        self._rejuvenate()
+
+    def estimates(self) -> Estimates:
+        """The model's parameters read from the particle with the largest weight."""
+        if self.steps == 0:
+            raise UsageError("no observations learned yet; call update() or fit() first")
+        best = int(np.argmax(self._state.log_weights))
+        return read_estimates(self._state, best, self.steps, self.config, self.origin)
+
+    def encode(self, obs: Observation) -> Encoded:
+        """Centre the position and turn the bags into (ids, counts) over the vocabularies."""
+        word_ids, word_counts = _bag(obs.words, self._word_ix, "word")
+        object_ids, object_counts = _bag(obs.objects, self._object_ix, "object")
+        features = np.asarray(obs.features or [], dtype=float)
+        if features.size != self.feature_size:
+            raise UsageError(
+                f"observation has {features.size} features; this learner expects "
+                f"{self.feature_size}"
+            )
+        x = np.array([obs.x, obs.y]) - self.origin
+        return Encoded(x, word_ids, word_counts, object_ids, object_counts, features)
+
+    def _assign(self, enc: Encoded, total: float) -> tuple[Index, Index, Array]:
+        """Sample (C, i) for every particle from its table; also return logsumexp(table)."""
+        self._state.ensure_free()
+        table = log_table(self._state, enc, total, self.config)
+        flat = table.reshape(table.shape[0], -1)
+        evidence = logsumexp(flat, axis=1)
+        cum = np.cumsum(np.exp(flat - evidence[:, None]), axis=1)
+        u = self._rng.random(flat.shape[0]) * cum[:, -1]
+        pick = np.minimum((cum < u[:, None]).sum(axis=1), flat.shape[1] - 1)
+        width = table.shape[2]
+        return pick // width, pick % width, evidence
+
+    def _rejuvenate(self) -> None:
+        """Resample the assignments of the lag window, oldest first, excluding the newest."""
+        total = float(self.steps - 1)
+        for j in range(len(self._window) - 1):
+            enc, c, k = self._window[j]
+            self._state.add(c, k, enc, sign=-1.0)
+            c, k, _ = self._assign(enc, total)
+            self._state.add(c, k, enc)
+            self._window[j] = (enc, c, k)
+
+    def _maybe_resample(self) -> None:
+        """Systematic (or multinomial) resampling when the effective sample size is low."""
+        lw = self._state.log_weights
+        w = np.exp(lw - logsumexp(lw))
+        r = w.size
+        ess = 1.0 / float(np.sum(w * w))
+        if self.config.resample == "systematic" and ess >= self.config.ess_threshold * r:
+            return
+        if self.config.resample == "systematic":
+            points = (self._rng.random() + np.arange(r)) / r
+        else:
+            points = np.sort(self._rng.random(r))
+        idx = np.minimum(np.searchsorted(np.cumsum(w), points), r - 1)
+        self._state.select(idx)
+        self._window = deque(((e, c[idx], k[idx]) for e, c, k in self._window),
+                             maxlen=self.config.lag)
+
+
+def _bag(items: Sequence[str], index: dict[str, int], what: str) -> tuple[Index, Array]:
+    """Unique ids and their counts; an item outside the vocabulary is misuse."""
+    try:
+        ids = [index[w] for w in items]
+    except KeyError as err:
+        raise UsageError(f"{what} {err.args[0]!r} is not in the learner's vocabulary") from err
+    uniq, counts = np.unique(np.asarray(ids, dtype=np.intp), return_counts=True)
+    return uniq, counts.astype(float)

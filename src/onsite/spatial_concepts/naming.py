@@ -1,0 +1,100 @@
+"""Turning the best particle's estimates into a robot's on-site knowledge.
+
+Regions with tiny mass P(i) are dropped; each remaining region is named by its most
+likely place-name word (so ``here`` or ``room`` never names a place). Regions that get the
+same name are merged into one place (or, with ``merge_duplicate_names=False``, renamed
+``name_2``, ...). Places are ordered like the place-name words.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from onsite.errors import UsageError
+from onsite.knowledge import ObjectPresence, Place, RobotKnowledge
+from onsite.spatial_concepts.config import SpatialConceptConfig
+from onsite.spatial_concepts.estimates import Estimates
+from onsite.spatial_concepts.state import Array, Index
+
+
+def to_knowledge(
+    robot: str,
+    est: Estimates,
+    *,
+    words: Sequence[str],
+    objects: Sequence[str],
+    place_words: Sequence[str],
+    config: SpatialConceptConfig,
+    source: dict[str, Any],
+) -> RobotKnowledge:
+    """The RobotKnowledge of one robot: named places, their words, P(i | o) and marginals."""
+    mass = est.region_mass()
+    keep = np.flatnonzero(mass >= config.min_region_mass)
+    if keep.size == 0:
+        keep = np.array([int(np.argmax(mass))])
+    p_wi = est.words_given_region()
+    names = _names(p_wi[:, keep], list(words), place_words)
+    groups = _group(names, mass[keep], place_words, config.merge_duplicate_names)
+    places = [
+        _place(f"place{n}", name, keep[members], est, p_wi, list(words), config.top_words)
+        for n, (name, members) in enumerate(groups, 1)
+    ]
+    p_io = est.regions_given_object()[:, keep]
+    marginal = est.object_marginal()
+    table = {
+        obj: ObjectPresence(
+            marginal=float(marginal[d]),
+            presence={name: float(p_io[d, members].sum()) for name, members in groups},
+        )
+        for d, obj in enumerate(objects)
+    }
+    return RobotKnowledge(robot=robot, places=places, objects=table, source=source)
+
+
+def _names(p_wi: Array, words: list[str], place_words: Sequence[str]) -> list[str]:
+    """Each region's most likely place-name word."""
+    candidates = [w for w in place_words if w in words]
+    if not candidates:
+        raise UsageError(
+            f"none of the place-name words ({', '.join(place_words) or 'none given'}) was "
+            f"heard in the observations; give words that occur in them"
+        )
+    rows = [words.index(w) for w in candidates]
+    return [candidates[int(i)] for i in np.argmax(p_wi[rows], axis=0)]
+
+
+def _group(
+    names: list[str], mass: Array, place_words: Sequence[str], merge: bool
+) -> list[tuple[str, list[int]]]:
+    """(place name, member region positions), ordered like the place words, heaviest first."""
+    order = sorted(range(len(names)), key=lambda i: (list(place_words).index(names[i]), -mass[i]))
+    groups: dict[str, list[int]] = {}
+    for i in order:
+        name = names[i]
+        if not merge:
+            taken = sum(1 for g in groups if g == name or g.startswith(f"{name}_"))
+            name = name if taken == 0 else f"{name}_{taken + 1}"
+        groups.setdefault(name, []).append(i)
+    return list(groups.items())
+
+
+def _place(
+    pid: str, name: str, members: Index, est: Estimates, p_wi: Array, words: list[str], top: int
+) -> Place:
+    """One place: top words by P(w | place) and the mass-weighted moment-matched Gaussian."""
+    weight = est.region_mass()[members]
+    weight = weight / weight.sum()
+    p_w = p_wi[:, members] @ weight
+    best = np.argsort(-p_w, kind="stable")[:top]
+    mean = weight @ est.mean[members]
+    spread = est.mean[members] - mean
+    cov = np.einsum("k,kij->ij", weight, est.covariance[members])
+    cov = cov + np.einsum("k,ki,kj->ij", weight, spread, spread)
+    return Place(
+        id=pid, name=name, words={words[int(i)]: round(float(p_w[i]), 6) for i in best},
+        mean=[round(float(v), 4) for v in mean],
+        covariance=[[round(float(v), 5) for v in row] for row in cov],
+    )

@@ -1,0 +1,95 @@
+"""The joint table log T[r, c, k] of one observation, for all particles at once (log space).
+
+log T = log CRP_C(c) + log CRP_I(k | c) + log t_k(x) + log P_S(S | c) + log P_O(o | c)
+        [+ log P_F(f | c)], over used slots plus each particle's first free ("new") slot.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.special import gammaln
+
+from onsite.spatial_concepts.config import SpatialConceptConfig
+from onsite.spatial_concepts.state import Array, Encoded, Index, Mask, ParticleState
+
+NEG = -np.inf
+
+
+def log_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConceptConfig) -> Array:
+    """The (R, L, K) log joint predictive of ``obs`` under each particle's statistics."""
+    crp_c, new_c = _crp_concepts(state.n_c, total, cfg.alpha)
+    crp_i = _crp_regions(state, new_c, cfg.gamma)
+    position = student_t(state, obs.x, cfg)
+    modal = dm_predictive(state.words, obs.word_ids, obs.word_counts, cfg.beta)
+    modal += dm_predictive(state.objects, obs.object_ids, obs.object_counts, cfg.lambda_o)
+    if obs.features.size:
+        ids = np.arange(obs.features.size)
+        modal += dm_predictive(state.features, ids, obs.features, cfg.chi)
+    out: Array = (crp_c + modal)[:, :, None] + crp_i + position[:, None, :]
+    return out
+
+
+def _first_free(used: Mask) -> Index:
+    """Each particle's first unused slot (there is always one: see ``ensure_free``)."""
+    out: Index = np.argmin(used, axis=1)
+    return out
+
+
+def _crp_concepts(n_c: Array, total: float, alpha: float) -> tuple[Array, Index]:
+    """log CRP_C over slots: n_c / (N + alpha) if used, alpha / (N + alpha) for the new one."""
+    used = n_c > 0
+    new = _first_free(used)
+    out = np.where(used, np.log(np.where(used, n_c, 1.0)), NEG)
+    out[np.arange(n_c.shape[0]), new] = np.log(alpha)
+    return out - np.log(total + alpha), new
+
+
+def _crp_regions(state: ParticleState, new_c: Index, gamma: float) -> Array:
+    """log CRP_I(k | c): n_ck, or gamma for a region c has not used yet or the new region."""
+    n_ck, n_c = state.n_ck, state.n_c
+    used_k = state.n_k > 0
+    new_k = _first_free(used_k)
+    rows = np.arange(n_c.shape[0])
+    allowed = used_k.copy()
+    allowed[rows, new_k] = True
+    counts = np.where(n_ck > 0, n_ck, gamma)
+    out = np.where(allowed[:, None, :], np.log(counts), NEG)
+    out -= np.log(n_c + gamma)[:, :, None]
+    out[rows, new_c, :] = NEG
+    out[rows, new_c, new_k] = 0.0
+    return out
+
+
+def student_t(state: ParticleState, x: Array, cfg: SpatialConceptConfig) -> Array:
+    """log of the NIW posterior predictive (bivariate Student-t) of x for every region slot."""
+    m0, v0 = np.asarray(cfg.m0), np.asarray(cfg.V0)
+    n = state.n_k
+    kappa = cfg.kappa0 + n
+    mean = (cfg.kappa0 * m0 + state.sx) / kappa[..., None]
+    v_n = v0 + state.sxx + cfg.kappa0 * np.outer(m0, m0)
+    v_n = v_n - kappa[..., None, None] * mean[..., :, None] * mean[..., None, :]
+    df = cfg.nu0 + n - 1.0
+    scale = v_n * ((kappa + 1.0) / (kappa * df))[..., None, None]
+    a, b, d = scale[..., 0, 0], scale[..., 0, 1], scale[..., 1, 1]
+    det = np.maximum(a * d - b * b, 1e-12)
+    dx, dy = x[0] - mean[..., 0], x[1] - mean[..., 1]
+    maha = (d * dx * dx - 2.0 * b * dx * dy + a * dy * dy) / det
+    out: Array = (
+        gammaln((df + 2.0) / 2.0) - gammaln(df / 2.0) - np.log(df * np.pi)
+        - 0.5 * np.log(det) - (df + 2.0) / 2.0 * np.log1p(maha / df)
+    )
+    return out
+
+
+def dm_predictive(counts: Array, ids: Index, bag: Array, prior: float) -> Array:
+    """log Dirichlet-multinomial predictive of a bag (ids, counts) per concept slot: (R, L)."""
+    if ids.size == 0:
+        return np.zeros(counts.shape[:2])
+    size = counts.shape[2] * prior
+    totals = counts.sum(axis=2)
+    picked = counts[:, :, ids] + prior
+    out: Array = (
+        gammaln(totals + size) - gammaln(totals + size + bag.sum())
+        + (gammaln(picked + bag) - gammaln(picked)).sum(axis=2)
+    )
+    return out
