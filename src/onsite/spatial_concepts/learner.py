@@ -7,7 +7,6 @@ from collections import deque
 from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
-from scipy.special import logsumexp
 
 from onsite.errors import UsageError
 from onsite.spatial_concepts.config import SpatialConceptConfig
@@ -113,7 +112,8 @@ class SpatialConceptLearner:
     def _maybe_resample(self) -> None:
         """Systematic (or multinomial) resampling when the effective sample size is low."""
         lw = self._state.log_weights
-        w = np.exp(lw - logsumexp(lw))
+        w = np.exp(lw - lw.max())
+        w /= w.sum()
         r = w.size
         ess = 1.0 / float(np.sum(w * w))
         if self.config.resample == "systematic" and ess >= self.config.ess_threshold * r:
@@ -126,6 +126,13 @@ class SpatialConceptLearner:
         self._state.select(idx)
         self._window = deque(((e, c[idx], k[idx]) for e, c, k in self._window),
                              maxlen=self.config.lag)
+
+
+def logsumexp(a: Array, axis: int | None = None) -> Array:
+    """log(sum(exp(a))) along ``axis``, stable; scipy's is slow on small arrays."""
+    top = np.max(a, axis=axis, keepdims=True)
+    out: Array = np.log(np.sum(np.exp(a - top), axis=axis, keepdims=True)) + top
+    return out.squeeze(axis=axis) if axis is not None else out.reshape(())
 
 
 def _bag(items: Sequence[str], index: dict[str, int], what: str) -> tuple[Index, Array]:

@@ -28,6 +28,10 @@ class Encoded:
     object_ids: Index
     object_counts: Array
     features: Array
+    xx: Array = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "xx", np.outer(self.x, self.x))
 
 
 @dataclass
@@ -82,7 +86,7 @@ class ParticleState:
         self.n_ck[r, c, k] += sign
         self.n_k[r, k] += sign
         self.sx[r, k] += sign * obs.x
-        self.sxx[r, k] += sign * np.outer(obs.x, obs.x)
+        self.sxx[r, k] += sign * obs.xx
         if obs.word_ids.size:
             self.words[r[:, None], c[:, None], obs.word_ids[None, :]] += sign * obs.word_counts
         if obs.object_ids.size:

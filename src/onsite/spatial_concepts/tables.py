@@ -62,22 +62,31 @@ def _crp_regions(state: ParticleState, new_c: Index, gamma: float) -> Array:
 
 def student_t(state: ParticleState, x: Array, cfg: SpatialConceptConfig) -> Array:
     """log of the NIW posterior predictive (bivariate Student-t) of x for every region slot."""
-    m0, v0 = np.asarray(cfg.m0), np.asarray(cfg.V0)
-    n = state.n_k
-    kappa = cfg.kappa0 + n
-    mean = (cfg.kappa0 * m0 + state.sx) / kappa[..., None]
-    v_n = v0 + state.sxx + cfg.kappa0 * np.outer(m0, m0)
-    v_n = v_n - kappa[..., None, None] * mean[..., :, None] * mean[..., None, :]
+    (v00, v01), (_, v11) = cfg.V0
+    m0x, m0y = cfg.m0
+    k0, n = cfg.kappa0, state.n_k
+    kappa = k0 + n
+    mx = (k0 * m0x + state.sx[..., 0]) / kappa
+    my = (k0 * m0y + state.sx[..., 1]) / kappa
+    sxx = state.sxx
+    a = v00 + sxx[..., 0, 0] + k0 * m0x * m0x - kappa * mx * mx
+    b = v01 + sxx[..., 0, 1] + k0 * m0x * m0y - kappa * mx * my
+    d = v11 + sxx[..., 1, 1] + k0 * m0y * m0y - kappa * my * my
     df = cfg.nu0 + n - 1.0
-    scale = v_n * ((kappa + 1.0) / (kappa * df))[..., None, None]
-    a, b, d = scale[..., 0, 0], scale[..., 0, 1], scale[..., 1, 1]
-    det = np.maximum(a * d - b * b, 1e-12)
-    dx, dy = x[0] - mean[..., 0], x[1] - mean[..., 1]
-    maha = (d * dx * dx - 2.0 * b * dx * dy + a * dy * dy) / det
+    f = (kappa + 1.0) / (kappa * df)
+    det = np.maximum(a * d - b * b, 1e-12) * f * f
+    dx, dy = x[0] - mx, x[1] - my
+    maha = (d * dx * dx - 2.0 * b * dx * dy + a * dy * dy) * f / det
     out: Array = (
-        gammaln((df + 2.0) / 2.0) - gammaln(df / 2.0) - np.log(df * np.pi)
+        _log_gamma_ratio(df) - np.log(df * np.pi)
         - 0.5 * np.log(det) - (df + 2.0) / 2.0 * np.log1p(maha / df)
     )
+    return out
+
+
+def _log_gamma_ratio(df: Array) -> Array:
+    """log Gamma((df + 2) / 2) - log Gamma(df / 2) = log(df / 2), exactly (d = 2)."""
+    out: Array = np.log(df / 2.0)
     return out
 
 

@@ -1,0 +1,89 @@
+"""Pictures of learned knowledge: region ellipses on the floor plan and the P(i | o) heatmap."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.patches import Ellipse, Polygon
+
+from onsite.knowledge import RobotKnowledge
+from onsite.scenario import Scenario
+
+COLOURS: list[tuple[float, float, float]] = [
+    tuple(c[:3]) for c in plt.get_cmap("tab10")(np.arange(10))
+]
+
+
+def plot_knowledge(
+    knowledge: dict[str, RobotKnowledge], path: Path, scenario: Scenario | None = None
+) -> Path:
+    """Write one row per robot (floor plan with 2-sigma ellipses, heatmap) to a PNG."""
+    rows = len(knowledge)
+    fig, axes = plt.subplots(rows, 2, figsize=(15, 5.6 * rows), squeeze=False,
+                             gridspec_kw={"width_ratios": [1.1, 1]})
+    for k, (plan, heat) in zip(knowledge.values(), axes, strict=True):
+        _floor_plan(plan, k, scenario)
+        _heatmap(heat, k)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _floor_plan(ax: Axes, k: RobotKnowledge, scenario: Scenario | None) -> None:
+    """Room outlines (from the scenario) and each place's 2-sigma ellipse, labelled."""
+    if scenario is not None and k.robot in scenario.robots:
+        for room in scenario.rooms_of(k.robot):
+            ax.add_patch(Polygon(room.vertices, closed=True, fill=False, lw=1.2, ec="0.45"))
+            x0, y0 = np.min(room.vertices, axis=0)
+            ax.text(x0 + 0.1, y0 + 0.1, room.id, fontsize=7, color="0.45", va="bottom")
+    for n, place in enumerate(k.places):
+        if place.mean is None or place.covariance is None:
+            continue
+        colour = COLOURS[n % len(COLOURS)]
+        centre = (place.mean[0], place.mean[1])
+        width, height, angle = _ellipse(np.asarray(place.covariance), sigmas=2.0)
+        ax.add_patch(Ellipse(centre, width, height, angle=angle, fc=(*colour, 0.18),
+                             ec=colour, lw=2))
+        ax.plot(*centre, "o", color=colour, ms=4)
+        ax.annotate(place.name, centre, xytext=(0, 6), textcoords="offset points",
+                    ha="center", fontsize=9, weight="bold", color=colour)
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"{k.robot}: learned regions (2-sigma ellipses)")
+
+
+def _ellipse(cov: np.ndarray, sigmas: float) -> tuple[float, float, float]:
+    """Width, height and angle (degrees) of the ``sigmas`` ellipse of a 2x2 covariance."""
+    values, vectors = np.linalg.eigh(cov)
+    values = np.maximum(values, 1e-9)
+    angle = float(np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1])))
+    return 2 * sigmas * float(np.sqrt(values[1])), 2 * sigmas * float(np.sqrt(values[0])), angle
+
+
+def _heatmap(ax: Axes, k: RobotKnowledge) -> None:
+    """P(i | o): rows objects, columns places, values written in, the row maximum in bold."""
+    names, objects = k.place_names(), list(k.objects)
+    table = np.array([[k.objects[o].presence.get(p, 0.0) for p in names] for o in objects])
+    if table.size == 0:
+        ax.set_axis_off()
+        ax.set_title(f"{k.robot}: no objects detected")
+        return
+    ax.imshow(table, cmap="Blues", vmin=0.0, vmax=1.0, aspect="auto")
+    for (i, j), v in np.ndenumerate(table):
+        best = j == int(np.argmax(table[i]))
+        ax.text(j, i, f"{v:.2f}", ha="center", va="center", fontsize=8,
+                weight="bold" if best else "normal", color="white" if v > 0.6 else "black")
+    ax.set_xticks(range(len(names)), names, rotation=30, ha="right")
+    ax.set_yticks(range(len(objects)), objects)
+    ax.set_title(f"{k.robot}: P(place | object)")
