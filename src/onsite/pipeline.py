@@ -9,7 +9,13 @@ from onsite.execution.trace import RobotTrace, Trace
 from onsite.knowledge import KnowledgeSet
 from onsite.planning.planners import Planner
 from onsite.planning.sequence import Sequencer, SubtaskResult, SubtaskStatus
-from onsite.planning.types import Allocation, Assignment, Decomposition, DecompositionStatus, Subtask
+from onsite.planning.types import (
+    Allocation,
+    Assignment,
+    Decomposition,
+    DecompositionStatus,
+    Subtask,
+)
 from onsite.planning.view import PlanningContext, planning_view
 from onsite.scenario import Scenario
 from onsite.sim.faults import Fault

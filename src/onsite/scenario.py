@@ -6,10 +6,10 @@ ground truth (true rooms, placement classes). Planners see ``onsite.planning.vie
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import cached_property
 from importlib import resources
 from pathlib import Path
-from collections.abc import Callable
 from typing import Literal, TypeVar
 
 import numpy as np
@@ -255,11 +255,11 @@ def _build(spec: ScenarioFile, source: str) -> Scenario:
             raise fail(f"zones.{z.id}.gather: {z.gather!r} is not a room of zone {z.id}")
         zones[z.id] = Zone(id=z.id, rooms=ids, doors=list(z.doors), gather=z.gather)
     robots = _index(spec.robots, "robots", fail)
-    for r in robots.values():
-        if r.zone not in zones:
-            raise fail(f"robots.{r.id}.zone: unknown zone {r.zone!r}; use one of {', '.join(zones)}")
-        if r.start not in zones[r.zone].rooms:
-            raise fail(f"robots.{r.id}.start: {r.start!r} is not a room of zone {r.zone}")
+    for rb in robots.values():
+        if rb.zone not in zones:
+            raise fail(f"robots.{rb.id}.zone: unknown zone {rb.zone!r}; use one of {', '.join(zones)}")
+        if rb.start not in zones[rb.zone].rooms:
+            raise fail(f"robots.{rb.id}.start: {rb.start!r} is not a room of zone {rb.zone}")
     objects = _index(spec.objects, "objects", fail)
     for o in objects.values():
         if o.room not in rooms:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import sys
 
 import typer
@@ -12,21 +13,10 @@ from onsite.errors import UsageError
 
 
 def main() -> None:
-    """Entry point: run the app; misuse ends with one line on stderr and exit code 2."""
+    """Entry point: misuse ends with one line on stderr and exit code 2, never a traceback."""
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s: %(message)s")
     try:
-        app(standalone_mode=False)
+        app()  # click reports its own usage errors with exit code 2
     except UsageError as err:
         typer.echo(f"error: {err}", err=True)
         sys.exit(2)
-    except typer.Abort:
-        typer.echo("aborted", err=True)
-        sys.exit(130)
-    except SystemExit:
-        raise
-    except Exception as err:  # click usage errors carry their own exit code
-        import click
-
-        if isinstance(err, click.ClickException):
-            err.show()
-            sys.exit(2)
-        raise

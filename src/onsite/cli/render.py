@@ -2,21 +2,24 @@
 
 from __future__ import annotations
 
+import sys
+
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from onsite.execution.trace import RobotTrace
 from onsite.knowledge import RobotKnowledge
 from onsite.pipeline import RunResult
 
-console = Console()
+console = Console(width=None if sys.stdout.isatty() else 120)
 
 
 def knowledge_table(k: RobotKnowledge) -> Table:
     """One robot's P(place | object) table; the most likely place of each object in bold."""
     places = k.place_names()
     table = Table(title=f"{k.robot}: room-wise object presence probabilities", title_justify="left")
-    table.add_column("object")
+    table.add_column("object", no_wrap=True)
     for p in places:
         table.add_column(p, justify="right")
     table.add_column("marginal", justify="right", style="dim")
@@ -36,7 +39,7 @@ def vocabulary_lines(k: RobotKnowledge) -> list[str]:
 def print_knowledge(k: RobotKnowledge) -> None:
     console.print(knowledge_table(k))
     for line in vocabulary_lines(k):
-        console.print(f"  {line}", style="dim")
+        console.print(f"  {escape(line)}", style="dim")
     console.print()
 
 
@@ -46,7 +49,7 @@ def trace_table(robot: str, trace: RobotTrace) -> Table:
     table = Table(title=title, title_justify="left")
     for col, just in [("step", "right"), ("skill", "left"), ("argument", "left"),
                       ("outcome", "left"), ("start s", "right"), ("end s", "right")]:
-        table.add_column(col, justify=just)  # type: ignore[arg-type]
+        table.add_column(col, justify=just, no_wrap=col != "outcome")  # type: ignore[arg-type]
     for s in trace.steps:
         outcome = "succeeded" if s.outcome == "succeeded" else f"[red]failed[/]: {s.reason}"
         table.add_row(str(s.step), s.skill, s.argument, outcome, f"{s.start:.1f}", f"{s.end:.1f}")
@@ -64,8 +67,9 @@ def print_run(r: RunResult) -> None:
         console.print("[yellow]No subtasks: nothing to do.[/]")
         return
     alloc = Table(title="Subtasks and allocation", title_justify="left")
-    for col in ("subtask", "object", "robot", "reason"):
-        alloc.add_column(col)
+    for col in ("subtask", "object", "robot"):
+        alloc.add_column(col, no_wrap=True)
+    alloc.add_column("reason")
     for st in r.subtasks:
         a = r.allocation.get(st.id)
         alloc.add_row(st.id, st.object, a.robot if a else "-", a.reason if a else "not allocated")

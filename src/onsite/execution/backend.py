@@ -16,7 +16,7 @@ class RobotBackend(ABC):
 
     robot: str
 
-    def setup(self) -> None:
+    def setup(self) -> None:  # noqa: B027  (optional hook, not abstract)
         """Connect to the robot (nothing to do for a simulated one)."""
 
     @abstractmethod

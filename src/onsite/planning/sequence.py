@@ -40,7 +40,8 @@ class SubtaskResult(BaseModel):
 class Sequencer(Protocol):
     """A robot's closed-loop planner: proposes the next skill call and learns its outcome."""
 
-    robot: str
+    @property
+    def robot(self) -> str: ...
 
     def add(self, subtask: Subtask) -> None: ...
     def next_call(self) -> SkillCall | None: ...

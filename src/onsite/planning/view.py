@@ -28,7 +28,7 @@ class RobotView:
     @property
     def can_retrieve(self) -> bool:
         """Has every skill a retrieval subtask needs."""
-        return RETRIEVAL_SKILLS <= self.skills
+        return self.skills >= RETRIEVAL_SKILLS
 
     @property
     def places(self) -> list[str]:

@@ -1,0 +1,5 @@
+"""``python -m onsite``: the command line."""
+
+from onsite.cli import main
+
+main()

@@ -1,0 +1,79 @@
+"""Shared builders for tests: small scenarios written to real YAML files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import yaml
+
+from onsite.scenario import Scenario, load_scenario
+
+if TYPE_CHECKING:
+    from onsite.knowledge import RobotKnowledge
+
+
+def tiny_scenario_dict() -> dict[str, Any]:
+    """Two zones of three rooms; one robot each; a few objects."""
+    return {
+        "name": "tiny",
+        "zones": [
+            {"id": "A", "gather": "a_hall", "rooms": [
+                {"id": "a_hall", "rect": [0, 0, 2, 2], "words": ["a_hall", "hall"]},
+                {"id": "a_kitchen", "rect": [2, 0, 4, 2], "words": ["a_kitchen", "sink"]},
+                {"id": "a_den", "rect": [4, 0, 6, 2], "words": ["a_den", "sofa"]},
+            ], "doors": [["a_hall", "a_kitchen"], ["a_kitchen", "a_den"]]},
+            {"id": "B", "gather": "b_hall", "rooms": [
+                {"id": "b_hall", "rect": [0, 0, 2, 2], "words": ["b_hall"]},
+                {"id": "b_bath", "rect": [2, 0, 4, 2], "words": ["b_bath", "bath"]},
+                {"id": "b_bed", "rect": [4, 0, 6, 2], "words": ["b_bed", "bed"]},
+            ], "doors": [["b_hall", "b_bath"], ["b_bath", "b_bed"]]},
+        ],
+        "robots": [
+            {"id": "r1", "zone": "A", "start": "a_hall"},
+            {"id": "r2", "zone": "B", "start": "b_hall"},
+        ],
+        "objects": [
+            {"id": "apple", "room": "a_den", "aliases": ["apples"]},
+            {"id": "sponge", "room": "b_bath", "aliases": ["bath sponge"]},
+            {"id": "cup", "room": "b_bed", "aliases": ["mug"]},
+        ],
+        "simulator": {"speed": 1.0, "failure": {}},
+    }
+
+
+def write_scenario(tmp_path: Path, data: dict[str, Any], name: str = "s.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def tiny_scenario(tmp_path: Path, **simulator: Any) -> Scenario:
+    data = tiny_scenario_dict()
+    data["simulator"].update(simulator)
+    return load_scenario(write_scenario(tmp_path, data))
+
+
+def knowledge_for(robot: str, places: list[str],
+                  objects: dict[str, tuple[float, dict[str, float]]]) -> RobotKnowledge:
+    """A hand-written RobotKnowledge: objects map to (marginal, presence by place)."""
+    from onsite.knowledge import ObjectPresence, Place, RobotKnowledge
+
+    return RobotKnowledge(
+        robot=robot,
+        places=[Place(id=f"p{i}", name=p, words={p: 1.0}) for i, p in enumerate(places)],
+        objects={o: ObjectPresence(marginal=m, presence=pr) for o, (m, pr) in objects.items()},
+    )
+
+
+def tiny_knowledge() -> dict[str, RobotKnowledge]:
+    """Knowledge that is right about apple and sponge, and wrong about where the cup is."""
+    return {
+        "r1": knowledge_for("r1", ["a_hall", "a_kitchen", "a_den"],
+                            {"apple": (0.2, {"a_kitchen": 0.3, "a_den": 0.6, "a_hall": 0.1})}),
+        "r2": knowledge_for("r2", ["b_hall", "b_bath", "b_bed"], {
+            "sponge": (0.3, {"b_bath": 0.9, "b_bed": 0.05, "b_hall": 0.05}),
+            "cup": (0.1, {"b_bath": 0.7, "b_bed": 0.2, "b_hall": 0.1}),
+            "apple": (0.01, {"b_bed": 1.0}),
+        }),
+    }

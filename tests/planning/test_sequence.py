@@ -1,0 +1,76 @@
+"""The grounded sequencer: search order, retries, next place, giving up with a reason."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from helpers import tiny_knowledge, tiny_scenario
+from onsite.execution.skills import Outcome, Skill, SkillCall
+from onsite.planning.sequence import GroundedSequencer, Retries, SubtaskStatus, search_order
+from onsite.planning.types import make_subtasks
+from onsite.planning.view import planning_view
+
+
+def _sequencer(tmp_path: Path, obj: str, robot: str = "r2") -> GroundedSequencer:
+    ctx = planning_view(tiny_scenario(tmp_path), tiny_knowledge())
+    seq = GroundedSequencer(ctx.robots[robot], Retries(navigation=1, object_detection=1, pick=1))
+    for st in make_subtasks([obj]):
+        seq.add(st)
+    return seq
+
+
+def _step(seq: GroundedSequencer, ok: bool) -> SkillCall:
+    call = seq.next_call()
+    assert call is not None
+    seq.observe(call, Outcome.success() if ok else Outcome.failure("nope"))
+    return call
+
+
+def test_most_likely_place_first_then_distance(tmp_path: Path) -> None:
+    ctx = planning_view(tiny_scenario(tmp_path), tiny_knowledge())
+    assert search_order(ctx.robots["r2"], "cup", "b_hall") == ["b_bath", "b_bed", "b_hall"]
+    # an unseen object: every place, nearest first
+    assert search_order(ctx.robots["r1"], "pear", "a_den") == ["a_den", "a_kitchen", "a_hall"]
+
+
+def test_happy_path_is_the_papers_sequence(tmp_path: Path) -> None:
+    seq = _sequencer(tmp_path, "sponge")
+    calls = [str(_step(seq, True)) for _ in range(5)]
+    assert calls == ["navigation (b_bath)", "object_detection (sponge)", "pick (sponge)",
+                     "navigation (b_hall)", "place (b_hall)"]
+    assert seq.next_call() is None
+    assert seq.results()[0].status is SubtaskStatus.DELIVERED
+
+
+def test_retry_then_next_place(tmp_path: Path) -> None:
+    seq = _sequencer(tmp_path, "cup")
+    assert str(_step(seq, True)) == "navigation (b_bath)"
+    assert str(_step(seq, False)) == "object_detection (cup)"
+    assert str(_step(seq, False)) == "object_detection (cup)"  # the one retry
+    assert str(seq.next_call()) == "navigation (b_bed)"  # then the next place
+
+
+def test_pick_retried_within_bound(tmp_path: Path) -> None:
+    seq = _sequencer(tmp_path, "sponge")
+    _step(seq, True), _step(seq, True)
+    assert _step(seq, False).skill is Skill.PICK
+    assert _step(seq, True).skill is Skill.PICK
+    assert seq.next_call() == SkillCall(skill=Skill.NAVIGATION, argument="b_hall")
+
+
+def test_every_place_exhausted_fails_with_reason(tmp_path: Path) -> None:
+    seq = _sequencer(tmp_path, "cup")
+    while (call := seq.next_call()) is not None:
+        ok = call.skill is Skill.NAVIGATION
+        seq.observe(call, Outcome.success() if ok else Outcome.failure("object not detected"))
+    res = seq.results()[0]
+    assert res.status is SubtaskStatus.FAILED
+    assert res.places_tried == ["b_bath", "b_bed", "b_hall"]
+    assert "not found in any place" in (res.reason or "")
+
+
+def test_unreachable_place_is_skipped(tmp_path: Path) -> None:
+    seq = _sequencer(tmp_path, "cup")
+    assert str(_step(seq, False)) == "navigation (b_bath)"
+    assert str(_step(seq, False)) == "navigation (b_bath)"
+    assert str(seq.next_call()) == "navigation (b_bed)"
