@@ -9,10 +9,7 @@ from pathlib import Path
 def cache_dir(kind: str) -> Path:
     """The cache folder for ``kind``: ``$ONSITE_CACHE_DIR/kind``, else the user's cache home."""
     root = os.environ.get("ONSITE_CACHE_DIR")
-    if root:
-        base = Path(root)
-    else:
-        base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "onsite"
+    base = Path(root) if root else Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "onsite"
     path = base / kind
     path.mkdir(parents=True, exist_ok=True)
     return path
