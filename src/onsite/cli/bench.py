@@ -1,0 +1,1 @@
+"""`onsite bench`: the paper's experiments as benchmarks."""
