@@ -1,0 +1,244 @@
+"""The chat-model protocol; the base class owns the loop: cache, transcript, usage, timing."""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import Any, Self, TypeVar
+
+from onsite.language.cache import ResponseCache, cache_key
+from onsite.language.checks import check_continuations, check_messages, check_params
+from onsite.language.errors import ScoringUnsupported
+from onsite.language.schema import parse_json
+from onsite.language.transcript import Transcript
+from onsite.language.types import Completion, Message, Reply, Request, Usage
+
+log = logging.getLogger(__name__)
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class Scored:
+    """What a scoring backend returns: one log-probability per continuation, tokens evaluated."""
+
+    logprobs: list[float]
+    tokens: int = 0
+
+
+class ChatModel(ABC):
+    """A chat model: messages in; text, token counts and latency out; optionally scoring.
+
+    Subclasses implement ``_complete`` (and ``_score`` if they can score); connecting or
+    loading weights belongs in ``_setup``, never the constructor.
+    """
+
+    @property
+    def can_score(self) -> bool:
+        """Whether ``score`` works here (the subclass implements ``_score``)."""
+        return type(self)._score is not ChatModel._score
+
+    def __init__(
+        self, name: str, *, cache: bool | ResponseCache = False, transcript: Path | None = None
+    ) -> None:
+        self.name = name
+        self.usage = Usage()
+        self._cache = ResponseCache() if cache is True else (cache or None)
+        self._transcript = Transcript(transcript) if transcript is not None else None
+        self._usage_lock = threading.Lock()
+        self._setup_lock = threading.Lock()
+        self._ready = False
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.name!r})"
+
+    def setup(self) -> None:
+        """Load weights or build the client, once; ``complete`` and ``score`` call it lazily."""
+        with self._setup_lock:
+            if not self._ready:
+                started = time.perf_counter()
+                self._setup()
+                self._ready = True
+                log.info("model %s ready in %.2f s", self.name, time.perf_counter() - started)
+
+    def close(self) -> None:
+        """Release weights or connections; a later call sets the model up again."""
+        with self._setup_lock:
+            if self._ready:
+                self._close()
+                self._ready = False
+
+    def __enter__(self) -> Self:
+        self.setup()
+        return self
+
+    def __exit__(
+        self, kind: type[BaseException] | None, err: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
+
+    def complete(
+        self,
+        messages: list[Message],
+        *,
+        schema: dict[str, Any] | None = None,
+        max_tokens: int = 256,
+        temperature: float = 0.0,
+        seed: int = 0,
+    ) -> Completion:
+        """Answer ``messages``; with ``schema`` the text is JSON that matches it."""
+        request = Request(check_messages(messages), schema, max_tokens, temperature, seed)
+        check_params(request)
+        started = time.perf_counter()
+        key = self._key({"kind": "complete", "messages": request.messages, "schema": schema,
+                         "params": request.params()})
+        reply = self._lookup(key, _reply_from_entry)
+        cached = reply is not None
+        if reply is None:
+            reply = self._guarded(lambda: self._validated(request), _record_of(request))
+            self._store(key, {"text": reply.text, "prompt_tokens": reply.prompt_tokens,
+                              "completion_tokens": reply.completion_tokens})
+        seconds = time.perf_counter() - started
+        self._count(reply.prompt_tokens, reply.completion_tokens, seconds, cached)
+        self._write({**_record_of(request), "response": reply.text,
+                     "prompt_tokens": reply.prompt_tokens,
+                     "completion_tokens": reply.completion_tokens,
+                     "seconds": round(seconds, 4), "cached": cached})
+        return Completion(reply.text, reply.prompt_tokens, reply.completion_tokens, seconds, cached)
+
+    def score(
+        self,
+        prompt: list[Message],
+        continuations: Sequence[str],
+        *,
+        neutral: list[Message] | None = None,
+    ) -> list[float]:
+        """log P(continuation | prompt) per continuation; with ``neutral``, that minus
+        log P(continuation | neutral) (pointwise mutual information)."""
+        prompt = check_messages(prompt)
+        neutral = None if neutral is None else check_messages(neutral)
+        options = check_continuations(continuations)
+        if not self.can_score:
+            raise ScoringUnsupported(
+                f"{self.name} cannot score continuations; use a local model (local or"
+                " local:PATH.gguf) for scoring"
+            )
+        started = time.perf_counter()
+        record = {"model": self.name, "kind": "score", "messages": prompt,
+                  "continuations": options, "neutral": neutral}
+        key = self._key({k: v for k, v in record.items() if k != "model"})
+        scored = self._lookup(key, _scored_from_entry)
+        cached = scored is not None
+        if scored is None:
+            scored = self._guarded(lambda: self._scored(prompt, options, neutral), record)
+            self._store(key, {"scores": scored.logprobs, "tokens": scored.tokens})
+        seconds = time.perf_counter() - started
+        self._count(scored.tokens, 0, seconds, cached)
+        self._write({**record, "scores": scored.logprobs, "prompt_tokens": scored.tokens,
+                     "completion_tokens": 0, "seconds": round(seconds, 4), "cached": cached})
+        return list(scored.logprobs)
+
+    def cache_identity(self) -> str:
+        """What tells this model apart in cache keys (more than ``name`` where names clash)."""
+        return self.name
+
+    def _setup(self) -> None:  # noqa: B027  (an optional hook)
+        """Load weights or build the client (a hook; the default has nothing to set up)."""
+
+    def _close(self) -> None:  # noqa: B027  (an optional hook)
+        """Release what ``_setup`` made (a hook)."""
+
+    @abstractmethod
+    def _complete(self, request: Request) -> Reply:
+        """The backend's one job: answer ``request`` (the model is set up)."""
+
+    def _score(self, prompt: list[Message], continuations: list[str]) -> Scored:
+        """The log-probability of each continuation after ``prompt`` (override to score)."""
+        raise ScoringUnsupported(f"{self.name} cannot score continuations")
+
+    def _validated(self, request: Request) -> Reply:
+        """Set up, ask the backend, and check a JSON reply against the request's schema."""
+        self.setup()
+        reply = self._complete(request)
+        if request.schema is not None:
+            parse_json(reply.text, request.schema)
+        return reply
+
+    def _scored(
+        self, prompt: list[Message], options: list[str], neutral: list[Message] | None
+    ) -> Scored:
+        """Set up and score, subtracting the neutral prompt's scores when one is given."""
+        self.setup()
+        scored = self._score(prompt, options)
+        if neutral is None:
+            return scored
+        base = self._score(neutral, options)
+        pmi = [a - b for a, b in zip(scored.logprobs, base.logprobs, strict=True)]
+        return Scored(pmi, scored.tokens + base.tokens)
+
+    def _guarded(self, call: Callable[[], T], record: dict[str, Any]) -> T:
+        """Run a backend call; on failure count it, write it to the transcript, re-raise."""
+        started = time.perf_counter()
+        try:
+            return call()
+        except Exception as err:
+            seconds = time.perf_counter() - started
+            with self._usage_lock:
+                self.usage.failed_calls += 1
+                self.usage.seconds += seconds
+            self._write({**record, "error": f"{type(err).__name__}: {err}",
+                         "seconds": round(seconds, 4), "cached": False})
+            raise
+
+    def _key(self, payload: dict[str, Any]) -> str:
+        """The cache key of a request to this model."""
+        return cache_key({"model": self.cache_identity(), **payload})
+
+    def _lookup(self, key: str, decode: Callable[[dict[str, Any]], T | None]) -> T | None:
+        """A cached answer for ``key`` if caching is on and the entry decodes."""
+        if self._cache is None:
+            return None
+        entry = self._cache.get(key)
+        return None if entry is None else decode(entry)
+
+    def _store(self, key: str, entry: dict[str, Any]) -> None:
+        """Cache an answer (when caching is on)."""
+        if self._cache is not None:
+            self._cache.put(key, {"model": self.name, **entry})
+
+    def _count(self, prompt_tokens: int, completion_tokens: int, seconds: float, cached: bool) -> None:
+        """Add one call to ``usage`` (thread-safe: robots may share a model)."""
+        with self._usage_lock:
+            self.usage.add(prompt_tokens, completion_tokens, seconds, cached)
+
+    def _write(self, record: dict[str, Any]) -> None:
+        """Append to the transcript, when one was asked for."""
+        if self._transcript is not None:
+            self._transcript.write({"model": self.name, **record})
+
+
+def _record_of(request: Request) -> dict[str, Any]:
+    """The request part of a transcript record."""
+    return {"kind": "complete", "messages": request.messages, "schema": request.schema,
+            "params": request.params()}
+
+
+def _reply_from_entry(entry: dict[str, Any]) -> Reply | None:
+    """A cached completion, or None if the entry is not one."""
+    text = entry.get("text")
+    if not isinstance(text, str):
+        return None
+    return Reply(text, int(entry.get("prompt_tokens", 0)), int(entry.get("completion_tokens", 0)))
+
+
+def _scored_from_entry(entry: dict[str, Any]) -> Scored | None:
+    """Cached scores, or None if the entry is not one."""
+    scores = entry.get("scores")
+    if not isinstance(scores, list) or not all(isinstance(s, int | float) for s in scores):
+        return None
+    return Scored([float(s) for s in scores], int(entry.get("tokens", 0)))

@@ -1,0 +1,103 @@
+"""Loading a GGUF file with llama.cpp: quietly, safely, and with its own chat template."""
+
+from __future__ import annotations
+
+import ctypes
+import logging
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+log = logging.getLogger("onsite.language.llama_cpp")
+_lock = threading.Lock()
+_callback: Any = None
+
+
+def quiet_llama() -> None:
+    """Route llama.cpp's own log lines to ``logging`` at DEBUG, so none reach the terminal."""
+    global _callback
+    import llama_cpp
+
+    with _lock:
+        if _callback is not None:
+            return
+
+        @llama_cpp.llama_log_callback  # type: ignore[untyped-decorator]
+        def to_logging(level: int, text: bytes, user_data: ctypes.c_void_p) -> None:
+            log.debug("%s", text.decode("utf-8", "replace").rstrip("\n"))
+
+        _callback = to_logging
+        llama_cpp.llama_log_set(_callback, ctypes.c_void_p(0))
+
+
+def _safe_defaults(original: Callable[[], Any]) -> Callable[[], Any]:
+    """llama.cpp's default model parameters with the extra (repacking, AMX) buffer types off.
+
+    Those buffers crash (SIGSEGV in the AMX matmul) on virtual CPUs that advertise AMX,
+    so onsite leaves them off unless asked.
+    """
+
+    def defaults() -> Any:
+        params = original()
+        params.use_extra_bufts = False
+        return params
+
+    return defaults
+
+
+@contextmanager
+def _without_extra_buffers() -> Iterator[None]:
+    """Within the block, models load without the extra buffer types."""
+    import llama_cpp.llama_cpp as low
+
+    original = low.llama_model_default_params
+    with _lock:
+        low.llama_model_default_params = _safe_defaults(original)
+        try:
+            yield
+        finally:
+            low.llama_model_default_params = original
+
+
+def disable_extra_buffers() -> None:
+    """For a process that only serves a model: load every model without extra buffer types."""
+    import llama_cpp.llama_cpp as low
+
+    low.llama_model_default_params = _safe_defaults(low.llama_model_default_params)
+
+
+def load_llama(path: Path, *, n_ctx: int, seed: int, n_threads: int | None,
+               extra_buffers: bool = False) -> Any:
+    """A ``llama_cpp.Llama`` for ``path``, loaded quietly."""
+    import llama_cpp
+
+    quiet_llama()
+    kwargs: dict[str, Any] = {"model_path": str(path), "n_ctx": n_ctx, "seed": seed,
+                              "verbose": False, "n_threads": n_threads}
+    if extra_buffers:
+        return llama_cpp.Llama(**kwargs)
+    with _without_extra_buffers():
+        return llama_cpp.Llama(**kwargs)
+
+
+def chat_formatter(llm: Any) -> Callable[[list[dict[str, str]]], str]:
+    """The function that renders messages into the model's prompt text (with its template)."""
+    from llama_cpp import llama_chat_format
+
+    template = llm.metadata.get("tokenizer.chat_template")
+    if template is None:
+        return lambda messages: str(llama_chat_format.format_chatml(messages=messages).prompt)
+    formatter = llama_chat_format.Jinja2ChatFormatter(
+        template=template,
+        eos_token=_token_text(llm, llm.token_eos()),
+        bos_token=_token_text(llm, llm.token_bos()),
+        add_generation_prompt=True,
+    )
+    return lambda messages: str(formatter(messages=messages).prompt)  # type: ignore[arg-type]
+
+
+def _token_text(llm: Any, token: int) -> str:
+    """The text of a special token, or "" when the model has none."""
+    return "" if token == -1 else str(llm._model.token_get_text(token))

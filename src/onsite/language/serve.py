@@ -1,0 +1,31 @@
+"""Serve a GGUF model (the embedded one by default) over llama.cpp's OpenAI-compatible server.
+
+    python -m onsite.language.serve --host 127.0.0.1 --port 8000 [--model PATH.gguf] [...]
+
+Runs ``llama_cpp.server`` (install ``llama-cpp-python[server]``) with onsite's safe loading
+settings; every other option is the server's own. Then use ``--model openai:NAME
+--base-url http://127.0.0.1:8000/v1``.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from onsite.language.embedded import embedded_path
+from onsite.language.llama_runtime import disable_extra_buffers
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Start the server; blocks until it is stopped."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if "--model" not in args:
+        args = ["--model", str(embedded_path()), *args]
+    from llama_cpp.server.__main__ import main as serve
+
+    disable_extra_buffers()
+    sys.argv = ["llama_cpp.server", *args]
+    serve()
+
+
+if __name__ == "__main__":
+    main()
