@@ -24,7 +24,7 @@ def main(argv: list[str] | None = None) -> None:
 
     disable_extra_buffers()
     sys.argv = ["llama_cpp.server", *args]
-    serve()
+    serve()  # type: ignore[no-untyped-call]
 
 
 if __name__ == "__main__":
