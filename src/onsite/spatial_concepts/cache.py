@@ -60,10 +60,11 @@ def learned_knowledge(
         if cached is not None:
             log.debug("learned knowledge from cache %s", path)
             return cached
-    out = learn_scenario(scenario, seed=seed, visits=visits, config=cfg, progress=progress)
+    learned = learn_scenario(scenario, seed=seed, visits=visits, config=cfg, progress=progress)
+    raw = {r: k.model_dump(mode="json") for r, k in learned.items()}
     if use_cache:
-        _store(path, key, out)
-    return out
+        _store(path, key, raw)
+    return {r: RobotKnowledge.model_validate(v) for r, v in raw.items()}  # same as a cache hit
 
 
 def _load(path: Path, key: str, scenario: Scenario) -> dict[str, RobotKnowledge] | None:
@@ -83,12 +84,9 @@ def _load(path: Path, key: str, scenario: Scenario) -> dict[str, RobotKnowledge]
         return None
 
 
-def _store(path: Path, key: str, knowledge: dict[str, RobotKnowledge]) -> None:
+def _store(path: Path, key: str, knowledge: dict[str, Any]) -> None:
     """Write the cache file atomically (a temporary file, then a rename)."""
-    data: dict[str, Any] = {
-        "format": FORMAT, "key": key,
-        "knowledge": {r: k.model_dump(mode="json") for r, k in knowledge.items()},
-    }
+    data = {"format": FORMAT, "key": key, "knowledge": knowledge}
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         tmp.write_text(json.dumps(data))

@@ -46,8 +46,8 @@ def to_knowledge(
     marginal = est.object_marginal()
     table = {
         obj: ObjectPresence(
-            marginal=float(marginal[d]),
-            presence={name: float(p_io[d, members].sum()) for name, members in groups},
+            marginal=round(float(marginal[d]), 6),
+            presence={name: round(float(p_io[d, members].sum()), 6) for name, members in groups},
         )
         for d, obj in enumerate(objects)
     }
