@@ -1,0 +1,91 @@
+"""Benchmark of the spatial concept learner: throughput and flatness of the step cost.
+
+Prints observations per second (30 particles, lag 10) on the paper's house, and the mean
+time per step after 150 and after 1,500 observations with their ratio (near 1 when the
+step cost is bounded by the lag). Ends with one JSON line of all figures.
+
+    python benchmarks/spatial_concepts.py [--seed N] [--window 50]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+
+import numpy as np
+
+from onsite.scenario import load_scenario
+from onsite.spatial_concepts import (
+    Observation,
+    SpatialConceptConfig,
+    SpatialConceptLearner,
+    generate_sessions,
+    learn_scenario,
+)
+
+
+def make_learner(obs: list[Observation], cfg: SpatialConceptConfig, seed: int,
+                 place_words: list[str]) -> SpatialConceptLearner:
+    """A learner over the vocabularies of ``obs``, centred on its bounding box."""
+    words = list(dict.fromkeys([*place_words, *(w for o in obs for w in o.words)]))
+    objects = list(dict.fromkeys(x for o in obs for x in o.objects))
+    xy = np.array([(o.x, o.y) for o in obs])
+    mid = (xy.min(axis=0) + xy.max(axis=0)) / 2
+    return SpatialConceptLearner(words, objects, config=cfg, origin=(mid[0], mid[1]), seed=seed)
+
+
+def step_times(learner: SpatialConceptLearner, obs: list[Observation]) -> list[float]:
+    """Wall time of each update, in seconds."""
+    out = []
+    for o in obs:
+        start = time.perf_counter()
+        learner.update(o)
+        out.append(time.perf_counter() - start)
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--window", type=int, default=50, help="steps averaged per point")
+    args = parser.parse_args()
+    cfg = SpatialConceptConfig()
+    house = load_scenario("paper_house")
+    rooms = house.zone_of("robot1").rooms
+    visits = (1500 + args.window) // len(rooms) + 1
+    long_run = generate_sessions(house, "robot1", seed=args.seed, visits=visits)
+    # interleave rooms so that the stream keeps visiting every room (a long robot life)
+    stream = [long_run[r * visits + v] for v in range(visits) for r in range(len(rooms))]
+    times = step_times(make_learner(stream, cfg, args.seed, rooms), stream)
+    w = args.window
+    early = float(np.mean(times[150:150 + w]))
+    late = float(np.mean(times[1500:1500 + w]))
+    paper = generate_sessions(house, "robot1", seed=args.seed)
+    paper_times = step_times(make_learner(paper, cfg, args.seed, rooms), paper)
+    start = time.perf_counter()
+    learn_scenario(house, seed=args.seed)
+    whole = time.perf_counter() - start
+    figures = {
+        "seed": args.seed, "config": cfg.record(), "python": platform.python_version(),
+        "obs_per_s_paper_sessions": round(len(paper) / sum(paper_times), 1),
+        "obs_per_s_long_run": round(len(times) / sum(times), 1),
+        "ms_per_step_after_150": round(1000 * early, 3),
+        "ms_per_step_after_1500": round(1000 * late, 3),
+        "ratio_1500_over_150": round(late / early, 3),
+        "learn_scenario_paper_house_s": round(whole, 3),
+    }
+    print(f"seed {args.seed}; particles {cfg.particles}, lag {cfg.lag}")
+    print(f"observations/s, paper sessions (150, room by room): "
+          f"{figures['obs_per_s_paper_sessions']}")
+    print(f"observations/s, long run ({len(times)} observations): {figures['obs_per_s_long_run']}")
+    print(f"time per step after 150 observations:   {figures['ms_per_step_after_150']} ms")
+    print(f"time per step after 1,500 observations: {figures['ms_per_step_after_1500']} ms")
+    print(f"ratio: {figures['ratio_1500_over_150']}")
+    print(f"learn both robots of paper_house (2 x 150 sessions): {whole:.2f} s")
+    print(json.dumps(figures))
+
+
+if __name__ == "__main__":
+    main()
