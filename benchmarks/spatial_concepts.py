@@ -1,6 +1,6 @@
 """Benchmark of the spatial concept learner: throughput and flatness of the step cost.
 
-Prints observations per second (30 particles, lag 10) on the paper's house, and the mean
+Prints observations per second (30 particles, lag 10) on the paper's house, and the median
 time per step after 150 and after 1,500 observations with their ratio (near 1 when the
 step cost is bounded by the lag). Ends with one JSON line of all figures.
 
@@ -60,8 +60,8 @@ def main() -> None:
     stream = [long_run[r * visits + v] for v in range(visits) for r in range(len(rooms))]
     times = step_times(make_learner(stream, cfg, args.seed, rooms), stream)
     w = args.window
-    early = float(np.mean(times[150:150 + w]))
-    late = float(np.mean(times[1500:1500 + w]))
+    early = float(np.median(times[150:150 + w]))  # medians: robust to load spikes
+    late = float(np.median(times[1500:1500 + w]))
     paper = generate_sessions(house, "robot1", seed=args.seed)
     paper_times = step_times(make_learner(paper, cfg, args.seed, rooms), paper)
     start = time.perf_counter()
@@ -71,6 +71,7 @@ def main() -> None:
         "seed": args.seed, "config": cfg.record(), "python": platform.python_version(),
         "obs_per_s_paper_sessions": round(len(paper) / sum(paper_times), 1),
         "obs_per_s_long_run": round(len(times) / sum(times), 1),
+        "window_steps": w,
         "ms_per_step_after_150": round(1000 * early, 3),
         "ms_per_step_after_1500": round(1000 * late, 3),
         "ratio_1500_over_150": round(late / early, 3),
@@ -80,8 +81,8 @@ def main() -> None:
     print(f"observations/s, paper sessions (150, room by room): "
           f"{figures['obs_per_s_paper_sessions']}")
     print(f"observations/s, long run ({len(times)} observations): {figures['obs_per_s_long_run']}")
-    print(f"time per step after 150 observations:   {figures['ms_per_step_after_150']} ms")
-    print(f"time per step after 1,500 observations: {figures['ms_per_step_after_1500']} ms")
+    print(f"median time per step after 150 observations:   {figures['ms_per_step_after_150']} ms")
+    print(f"median time per step after 1,500 observations: {figures['ms_per_step_after_1500']} ms")
     print(f"ratio: {figures['ratio_1500_over_150']}")
     print(f"learn both robots of paper_house (2 x 150 sessions): {whole:.2f} s")
     print(json.dumps(figures))
