@@ -6,7 +6,12 @@ import pytest
 
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario
-from onsite.spatial_concepts import SpatialConceptConfig, learn_scenario
+from onsite.spatial_concepts import (
+    SpatialConceptConfig,
+    generate_sessions,
+    learn_robot,
+    learn_scenario,
+)
 
 Learned = dict[int, dict[str, RobotKnowledge]]
 
@@ -54,3 +59,16 @@ def test_unmerged_duplicates_are_disambiguated(house: Scenario) -> None:
     assert {n.rsplit("_", 1)[0] if n[-1].isdigit() else n for n in names} <= set(
         house.zone_of("robot2").rooms
     )
+
+
+def test_a_map_far_from_the_origin_learns_the_same_places(house: Scenario) -> None:
+    """kappa0 = 1 and m0 = 0 would pull regions toward (0, 0): positions are centred first."""
+    obs = generate_sessions(house, "robot1", seed=4, visits=15)
+    far = [o.model_copy(update={"x": o.x + 250.0, "y": o.y - 400.0}) for o in obs]
+    rooms = house.zone_of("robot1").rooms
+    near_k = learn_robot("robot1", obs, place_words=rooms, seed=4)
+    far_k = learn_robot("robot1", far, place_words=rooms, seed=4)
+    assert far_k.place_names() == near_k.place_names() == rooms
+    for a, b in zip(near_k.places, far_k.places, strict=True):
+        assert a.mean is not None and b.mean is not None
+        assert abs(b.mean[0] - 250.0 - a.mean[0]) < 0.3 and abs(b.mean[1] + 400.0 - a.mean[1]) < 0.3
