@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from pydantic import BaseModel, Field
 
 from onsite.execution.executor import Executor
@@ -43,6 +45,7 @@ class RunResult(BaseModel):
     success: bool
     makespan: float
     llm: dict[str, int]
+    events: list[dict[str, Any]] = Field(default_factory=list)
 
 
 def plan(instruction: str, ctx: PlanningContext, planner: Planner) -> tuple[Decomposition, Allocation]:
@@ -104,7 +107,7 @@ def _report(instruction: str, scenario: Scenario, planner: Planner, knowledge_na
         undelivered=[o for o in wanted if o not in delivered],
         halted=[r for r, t in trace.robots.items() if t.halted],
         success=bool(wanted) and len(delivered) == len(wanted),
-        makespan=trace.makespan, llm=planner.llm_usage(),
+        makespan=trace.makespan, llm=planner.llm_usage(), events=list(planner.events),
     )
 
 

@@ -7,11 +7,18 @@ from typing import Annotated
 import typer
 
 from onsite.cli.app import app, knowledge_app
+from onsite.cli.options import (
+    BaseUrlOption,
+    ModelOption,
+    NoCacheOption,
+    TranscriptOption,
+    model_from_options,
+)
 from onsite.cli.render import console, print_knowledge, print_run
 from onsite.errors import UsageError
 from onsite.knowledge_sets import DEFAULT_KNOWLEDGE, resolve_knowledge
 from onsite.pipeline import run_instruction
-from onsite.planning.planners import PLANNERS, make_planner
+from onsite.planning.planners import DEFAULT_PLANNER, PLANNERS, make_planner
 from onsite.scenario import builtin_scenarios, load_scenario
 from onsite.sim.faults import FAULT_FORMS, parse_fault
 
@@ -27,21 +34,26 @@ def run_command(
     instruction: Annotated[str, typer.Argument(help="What the user asks, in plain words.")],
     scenario: ScenarioOpt = "paper_house",
     knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
-    planner: Annotated[
-        str, typer.Option("--planner", help=f"One of: {', '.join(PLANNERS)}.")
-    ] = "grounded",
+    planner: Annotated[str, typer.Option("--planner", help=f"One of: {', '.join(PLANNERS)}.")] = (
+        DEFAULT_PLANNER
+    ),
     seed: SeedOpt = 0,
     fault: Annotated[
         list[str] | None, typer.Option("--fault", help=f"Inject a fault: {FAULT_FORMS}.")
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+    model: ModelOption = None,
+    base_url: BaseUrlOption = None,
+    no_cache: NoCacheOption = False,
+    transcript: TranscriptOption = None,
 ) -> None:
     """Plan an instruction for the robots and run it on the simulated household."""
     if not instruction.strip():
         raise UsageError("the instruction is empty: say what the robots should do, in quotes")
     sc = load_scenario(scenario)
     faults = [parse_fault(f, list(sc.robots)) for f in fault or []]
-    chosen = make_planner(planner, seed=seed)
+    lm = model_from_options(model, base_url, no_cache, transcript)
+    chosen = make_planner(planner, seed=seed, model=lm)
     ks = resolve_knowledge(knowledge, sc, seed=seed)
     result = run_instruction(instruction, sc, ks, chosen, knowledge_name=knowledge, seed=seed,
                              faults=faults)

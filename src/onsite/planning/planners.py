@@ -1,7 +1,9 @@
 """Planners: one object per method, chosen by name (``onsite run --planner NAME``).
 
 A planner decomposes an instruction, allocates the subtasks and makes each robot's
-sequencer. The language-model planners (paper, commonsense, hybrid) register here too.
+sequencer. ``grounded`` and ``random`` need no language model (``grounded`` uses one, when
+given, as a commonsense prior for ambiguous instructions and objects no robot has seen); the
+language-model planners live in ``llm_planners`` and register here.
 """
 
 from __future__ import annotations
@@ -11,18 +13,22 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 from onsite.errors import UsageError
+from onsite.language import ChatModel, ModelError
 from onsite.planning.allocate import allocate_grounded, allocate_random
 from onsite.planning.decompose import decompose_by_lexicon
 from onsite.planning.lexicon import Lexicon
+from onsite.planning.llm_allocate import place_likelihoods
+from onsite.planning.llm_decompose import decomposition_of, infer_objects
 from onsite.planning.sequence import GroundedSequencer, Sequencer
-from onsite.planning.types import Allocation, Decomposition, Subtask
+from onsite.planning.types import Allocation, Assignment, Decomposition, Subtask
 from onsite.planning.view import PlanningContext, RobotView
 
 
 class Planner(Protocol):
-    """Decompose, allocate, sequence; plus the language-model usage it cost."""
+    """Decompose, allocate, sequence; plus what the language model cost and what happened."""
 
     name: str
+    events: list[dict[str, Any]]
 
     def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition: ...
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation: ...
@@ -32,23 +38,54 @@ class Planner(Protocol):
 
 @dataclass
 class GroundedPlanner:
-    """Knowledge only: lexicon decomposition, presence-grounded allocation and sequencing."""
+    """Knowledge first: lexicon decomposition, presence-grounded allocation and sequencing.
+
+    With a model, ambiguous instructions are resolved by it (anchored to known labels) and
+    an object no robot has seen goes to the robot whose places suit it by common sense.
+    """
 
     seed: int = 0
+    model: ChatModel | None = None
     name: str = "grounded"
     events: list[dict[str, Any]] = field(default_factory=list)
 
     def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition:
-        return decompose_by_lexicon(instruction, Lexicon(ctx.labels))
+        found = decompose_by_lexicon(instruction, Lexicon(ctx.labels))
+        if found.subtasks or self.model is None:
+            return found
+        inferred = infer_objects(instruction, ctx, self.model, self.events)
+        return decomposition_of(inferred, "inferred from an instruction that names no object")
 
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
-        return allocate_grounded(subtasks, ctx)
+        alloc = allocate_grounded(subtasks, ctx)
+        if self.model is not None and self.model.can_score:
+            for st in subtasks:
+                if alloc[st.id].unknown:
+                    alloc[st.id] = self._commonsense_prior(st, ctx, alloc[st.id])
+        return alloc
 
     def sequencer(self, view: RobotView, ctx: PlanningContext) -> Sequencer:
         return GroundedSequencer(view)
 
     def llm_usage(self) -> dict[str, int]:
-        return {"calls": 0, "prompt_tokens": 0, "completion_tokens": 0}
+        if self.model is None:
+            return {"calls": 0, "prompt_tokens": 0, "completion_tokens": 0}
+        u = self.model.usage
+        return {"calls": u.calls, "prompt_tokens": u.prompt_tokens,
+                "completion_tokens": u.completion_tokens}
+
+    def _commonsense_prior(self, st: Subtask, ctx: PlanningContext, a: Assignment) -> Assignment:
+        assert self.model is not None
+        try:
+            best = place_likelihoods(st.object, ctx, self.model)
+        except ModelError as err:
+            self.events.append({"stage": "allocate", "event": "scoring failed", "problem": str(err)})
+            return a
+        robot = max(best, key=lambda r: best[r][1])
+        return Assignment(robot=robot, unknown=True, scores={r: round(s, 3) for r, (_, s) in
+                                                             best.items()},
+                          reason=f"no robot has seen {st.object}: commonsense prior puts it in "
+                                 f"the {best[robot][0]} ({robot})")
 
 
 @dataclass
@@ -63,10 +100,17 @@ class RandomPlanner(GroundedPlanner):
 
 PlannerFactory = Callable[..., Planner]
 PLANNERS: dict[str, PlannerFactory] = {"grounded": GroundedPlanner, "random": RandomPlanner}
+MODEL_PLANNERS = {"paper", "commonsense", "hybrid"}
+DEFAULT_PLANNER = "hybrid"
 
 
-def make_planner(name: str, *, seed: int = 0, **options: Any) -> Planner:
+def make_planner(name: str, *, seed: int = 0, model: ChatModel | None = None) -> Planner:
     """Build a registered planner; an unknown name lists the known ones."""
     if name not in PLANNERS:
         raise UsageError(f"unknown planner {name!r}: use one of {', '.join(PLANNERS)}")
-    return PLANNERS[name](seed=seed, **options)
+    if name in MODEL_PLANNERS and model is None:
+        raise UsageError(f"planner {name!r} needs a language model (--model)")
+    return PLANNERS[name](seed=seed, model=model)
+
+
+import onsite.planning.llm_planners  # noqa: E402, F401  (registers the model planners)

@@ -1,0 +1,72 @@
+"""`onsite prompts show`: exactly what a planner would send to the language model."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import typer
+
+from onsite.cli.app import app
+from onsite.cli.options import BaseUrlOption, ModelOption, NoCacheOption, TranscriptOption
+from onsite.cli.run import KnowledgeOpt, ScenarioOpt, SeedOpt
+from onsite.errors import UsageError
+from onsite.knowledge_sets import DEFAULT_KNOWLEDGE, resolve_knowledge
+from onsite.language.types import Message
+from onsite.planning.allocate import allocate_grounded
+from onsite.planning.decompose import decompose_by_lexicon
+from onsite.planning.lexicon import Lexicon
+from onsite.planning.view import planning_view
+from onsite.prompts import allocate_messages, commonsense_messages, decompose_messages, plan_system
+from onsite.scenario import load_scenario
+
+prompts_app = typer.Typer(help="Show the prompts sent to the language model.", no_args_is_help=True)
+app.add_typer(prompts_app, name="prompts")
+Stage = Literal["decompose", "allocate", "commonsense", "plan"]
+
+
+@prompts_app.command("show")
+def show(
+    instruction: Annotated[str, typer.Argument(help="The user's instruction.")],
+    stage: Annotated[str, typer.Option("--stage", help="decompose, allocate, commonsense or plan.")] = (
+        "allocate"
+    ),
+    tables: Annotated[str, typer.Option("--tables", help="lean (rows of the objects allocated) "
+                                                         "or full (every row, as in the paper).")] = "lean",
+    scenario: ScenarioOpt = "paper_house",
+    knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
+    seed: SeedOpt = 0,
+    model: ModelOption = None,
+    base_url: BaseUrlOption = None,
+    no_cache: NoCacheOption = False,
+    transcript: TranscriptOption = None,
+) -> None:
+    """Print the messages of one stage for INSTRUCTION (objects found by the lexicon)."""
+    if stage not in ("decompose", "allocate", "commonsense", "plan"):
+        raise UsageError(f"unknown stage {stage!r}: use decompose, allocate, commonsense or plan")
+    if tables not in ("lean", "full"):
+        raise UsageError(f"unknown tables {tables!r}: use lean or full")
+    sc = load_scenario(scenario)
+    ctx = planning_view(sc, resolve_knowledge(knowledge, sc, seed=seed))
+    subtasks = decompose_by_lexicon(instruction, Lexicon(ctx.labels)).subtasks
+    if stage != "decompose" and not subtasks:
+        raise UsageError("the instruction names no known object; use --stage decompose for it")
+    if stage == "decompose":
+        messages = decompose_messages(instruction, ctx)
+    elif stage == "allocate":
+        messages = allocate_messages(subtasks, ctx, tables)  # type: ignore[arg-type]
+    elif stage == "commonsense":
+        messages = commonsense_messages(subtasks, ctx)
+    else:
+        first = subtasks[0]
+        view = ctx.robots[allocate_grounded(subtasks, ctx)[first.id].robot]
+        messages = [{"role": "system", "content": plan_system(view, [first.object], tables)},  # type: ignore[arg-type]
+                    {"role": "user", "content": f"{first.description} Deliver it to {view.gather}."}]
+    _print(messages)
+
+
+def _print(messages: list[Message]) -> None:
+    for m in messages:
+        typer.echo(f"--- {m['role']} ---")
+        typer.echo(m["content"].rstrip())
+    chars = sum(len(m["content"]) for m in messages)
+    typer.echo(f"--- {len(messages)} messages, {chars} characters ---")

@@ -1,0 +1,186 @@
+"""The paper's sequential action planning: the model proposes one skill call per turn, and each
+outcome ("succeeded", or "failed" with its reason) is the next user turn of the dialogue.
+
+A proposal outside the robot's skills, places or subtask object is told to the model once;
+then the grounded policy takes that step. Steps per subtask are bounded.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from onsite.execution.skills import Outcome, Skill, SkillCall
+from onsite.language import ChatModel
+from onsite.language.types import Message
+from onsite.planning.llm_io import Events, ask_validated
+from onsite.planning.sequence import SubtaskResult, SubtaskStatus, search_order
+from onsite.planning.types import Subtask
+from onsite.planning.view import RobotView
+from onsite.prompts import plan_system
+
+_CALL = re.compile(r"^\s*([a-z_]+)\s*\(\s*([^()]*?)\s*\)\s*$")
+
+
+@dataclass
+class Progress:
+    """What is known about the current subtask, whoever proposed the calls."""
+
+    subtask: Subtask
+    here: str
+    carrying: bool = False
+    detected: bool = False
+    searched: list[str] = field(default_factory=list)
+    failures: int = 0
+    steps: int = 0
+
+
+def grounded_step(view: RobotView, p: Progress) -> SkillCall | None:
+    """The knowledge-grounded next call for the progress so far; None if nothing is left."""
+    obj = p.subtask.object
+    if p.carrying:
+        skill = Skill.PLACE if p.here == view.gather else Skill.NAVIGATION
+        return SkillCall(skill=skill, argument=view.gather)
+    if p.detected:
+        return SkillCall(skill=Skill.PICK, argument=obj)
+    left = [pl for pl in search_order(view, obj, p.here) if pl not in p.searched]
+    if not left:
+        return None
+    if left[0] == p.here:
+        return SkillCall(skill=Skill.OBJECT_DETECTION, argument=obj)
+    return SkillCall(skill=Skill.NAVIGATION, argument=left[0])
+
+
+def valid_calls(view: RobotView, obj: str) -> list[str]:
+    """Every call this robot may make for this subtask, in dialogue form."""
+    places = list(dict.fromkeys([*view.places, view.gather]))
+    calls = [f"{Skill.NAVIGATION.value} ({p})" for p in places]
+    calls += [f"{s.value} ({obj})" for s in (Skill.OBJECT_DETECTION, Skill.PICK)]
+    calls.append(f"{Skill.PLACE.value} ({view.gather})")
+    return [c for c in calls if Skill(c.split(" ")[0]) in view.skills]
+
+
+def parse_call(text: str, allowed: list[str]) -> tuple[SkillCall | None, str | None]:
+    """A proposal checked against the allowed calls; else the problem to tell the model."""
+    m = _CALL.match(text)
+    if m is None or m.group(1) not in Skill.__members__.values():
+        return None, f"{text!r} is not a skill call; use one of: {', '.join(allowed)}"
+    if f"{m.group(1)} ({m.group(2)})" not in allowed:
+        return None, f"{text!r} is not allowed here; use one of: {', '.join(allowed)}"
+    return SkillCall(skill=Skill(m.group(1)), argument=m.group(2)), None
+
+
+@dataclass
+class DialogueSequencer:
+    """One robot's step-by-step planner driven by a language model (the ``paper`` planner)."""
+
+    view: RobotView
+    model: ChatModel
+    events: Events
+    max_steps: int = 24
+    _queue: list[Subtask] = field(default_factory=list)
+    _progress: Progress | None = None
+    _dialogue: list[Message] = field(default_factory=list)
+    _done: list[SubtaskResult] = field(default_factory=list)
+    _here: str = ""
+
+    @property
+    def robot(self) -> str:
+        return self.view.id
+
+    def add(self, subtask: Subtask) -> None:
+        self._queue.append(subtask)
+
+    def next_call(self) -> SkillCall | None:
+        """Ask the model for the next call; validated; the grounded step if it fails twice."""
+        while (p := self._current()) is not None:
+            fallback = grounded_step(self.view, p)
+            if fallback is None or p.steps >= self.max_steps:
+                why = "step budget exhausted" if fallback else "not found in any place"
+                self._finish(SubtaskStatus.FAILED, f"{p.subtask.object} {why}")
+                continue
+            return self._propose(p) or self._fallback(fallback)
+        return None
+
+    def observe(self, call: SkillCall, outcome: Outcome) -> None:
+        """Record the turn and update progress from the outcome."""
+        p = self._progress
+        if p is None:
+            return
+        p.steps += 1
+        self._dialogue += [{"role": "assistant", "content": str(call)},
+                           {"role": "user", "content": outcome.feedback()}]
+        self._update(p, call, outcome)
+        if call.skill is Skill.PLACE and outcome.ok:
+            self._finish(SubtaskStatus.DELIVERED, None)
+
+    def unfinished(self) -> list[Subtask]:
+        current = [self._progress.subtask] if self._progress and not self._progress.carrying else []
+        return current + list(self._queue)
+
+    def drop_unfinished(self) -> list[Subtask]:
+        out = self.unfinished()
+        if self._progress is not None:
+            if self._progress.carrying:
+                self._finish(SubtaskStatus.FAILED, "robot halted while carrying the object")
+            self._progress = None
+        self._queue = []
+        return out
+
+    def results(self) -> list[SubtaskResult]:
+        pending = [self._result(self._progress.subtask)] if self._progress else []
+        return self._done + pending + [self._result(st) for st in self._queue]
+
+    def _current(self) -> Progress | None:
+        if self._progress is None and self._queue:
+            st = self._queue.pop(0)
+            self._progress = Progress(subtask=st, here=self._here or self.view.start)
+            system = plan_system(self.view, [st.object])
+            self._dialogue = [{"role": "system", "content": system},
+                              {"role": "user", "content": f"{st.description} Deliver it to "
+                                                          f"{self.view.gather}."}]
+        return self._progress
+
+    def _propose(self, p: Progress) -> SkillCall | None:
+        allowed = valid_calls(self.view, p.subtask.object)
+        schema = {"type": "object", "properties": {"call": {"enum": allowed}}, "required": ["call"]}
+
+        def validate(data: Any) -> tuple[SkillCall | None, str | None]:
+            text = data.get("call") if isinstance(data, dict) else data
+            return parse_call(str(text), allowed)
+
+        return ask_validated(self.model, self._dialogue, schema, validate, stage="plan",
+                             events=self.events, max_tokens=40)
+
+    def _fallback(self, call: SkillCall) -> SkillCall:
+        self.events.append({"stage": "plan", "event": "grounded step", "robot": self.robot,
+                            "call": str(call)})
+        return call
+
+    def _update(self, p: Progress, call: SkillCall, outcome: Outcome) -> None:
+        p.failures = 0 if outcome.ok else p.failures + 1
+        if call.skill is Skill.NAVIGATION and outcome.ok:
+            p.here, p.detected, self._here = call.argument, False, call.argument
+        elif call.skill is Skill.OBJECT_DETECTION:
+            p.detected = outcome.ok
+        elif call.skill is Skill.PICK and outcome.ok:
+            p.carrying, p.detected = True, False
+        elif call.skill is Skill.PLACE and outcome.ok and p.carrying:
+            p.carrying = False
+        if p.failures >= 2 and not p.carrying:
+            target = call.argument if call.skill is Skill.NAVIGATION else p.here
+            p.searched.append(target)
+            p.failures, p.detected = 0, False
+
+    def _result(self, st: Subtask) -> SubtaskResult:
+        return SubtaskResult(subtask=st.id, object=st.object, robot=self.robot)
+
+    def _finish(self, status: SubtaskStatus, reason: str | None) -> None:
+        assert self._progress is not None
+        res = self._result(self._progress.subtask)
+        res.status, res.reason = status, reason
+        res.places_tried = [m["content"].split("(")[1].rstrip(")") for m in self._dialogue
+                            if m["role"] == "assistant" and m["content"].startswith("navigation")]
+        self._done.append(res)
+        self._progress = None
