@@ -1,0 +1,84 @@
+"""Experiment 1: plan every task with every planner (no execution) and score the allocations."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+from pydantic import BaseModel
+
+from onsite.bench.planners import build_planner, task_seed, usage_delta, usage_of
+from onsite.bench.score import TaskScore, task_score
+from onsite.bench.summary import summarize
+from onsite.bench.tasks import Task, generate_tasks
+from onsite.knowledge import KnowledgeSet
+from onsite.pipeline import plan
+from onsite.planning.view import PlanningContext, planning_view
+from onsite.scenario import Scenario
+
+Progress = Callable[[int, int], None]
+
+
+class Exp1Report(BaseModel):
+    """What ``onsite bench exp1 --json`` writes: configuration, summary, every task's result."""
+
+    config: dict[str, Any]
+    summary: dict[str, dict[str, Any]]
+    tasks: list[dict[str, Any]]
+
+
+def task_sets(scenario: Scenario, seeds: list[int], fixed: list[Task] | None) -> dict[int, list[Task]]:
+    """The task set of each seed: regenerated per seed, or the same fixed set for every seed."""
+    return {s: list(fixed) if fixed is not None else generate_tasks(scenario, s) for s in seeds}
+
+
+def plan_task(task: Task, index: int, name: str, seed: int, ctx: PlanningContext,
+              scenario: Scenario, model: Any = None) -> TaskScore:
+    """Plan one task with a fresh planner seeded for this task, and score it."""
+    ts = task_seed(seed, index)
+    planner = build_planner(name, ts, model)
+    before = usage_of(planner)
+    started = time.perf_counter()
+    decomposition, allocation = plan(task.instruction, ctx, planner)
+    seconds = time.perf_counter() - started
+    score = task_score(task, name, (seed, ts), decomposition, allocation, scenario)
+    score.llm = usage_delta(before, usage_of(planner))
+    score.seconds = round(seconds, 4)
+    return score
+
+
+def run_exp1(scenario: Scenario, knowledge: KnowledgeSet, planners: list[str], seeds: list[int],
+             *, tasks: list[Task] | None = None, model: Any = None,
+             config: dict[str, Any] | None = None, progress: Progress | None = None) -> Exp1Report:
+    """Every planner on every seed's task set; ``progress(done, total)`` after each plan."""
+    ctx = planning_view(scenario, knowledge)
+    sets = task_sets(scenario, seeds, tasks)
+    total = sum(len(t) for t in sets.values()) * len(planners)
+    scores: list[TaskScore] = []
+    for seed, items in sets.items():
+        for index, task in enumerate(items):
+            for name in planners:
+                scores.append(plan_task(task, index, name, seed, ctx, scenario, model))
+                if progress is not None:
+                    progress(len(scores), total)
+    return Exp1Report(config=_config(scenario, planners, seeds, model, config),
+                      summary=summarize(scores, planners, seeds), tasks=_by_task(scores))
+
+
+def _config(scenario: Scenario, planners: list[str], seeds: list[int], model: Any,
+            extra: dict[str, Any] | None) -> dict[str, Any]:
+    return {"planners": planners, "model": getattr(model, "name", None), "knowledge": None,
+            "scenario": scenario.name, "seeds": seeds, **(extra or {})}
+
+
+def _by_task(scores: list[TaskScore]) -> list[dict[str, Any]]:
+    """One record per (seed, task) with every planner's result under ``results``."""
+    out: dict[tuple[int, str], dict[str, Any]] = {}
+    for s in scores:
+        rec = out.setdefault((s.seed, s.id), {"seed": s.seed, "id": s.id, "type": s.type,
+                                              "instruction": s.instruction, "objects": s.objects,
+                                              "results": {}})
+        rec["results"][s.planner] = s.model_dump(
+            exclude={"planner", "seed", "id", "type", "instruction", "objects"})
+    return list(out.values())

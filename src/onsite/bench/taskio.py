@@ -1,0 +1,67 @@
+"""Task sets as JSONL: one ``{"id", "type", "instruction", "objects"}`` object a line."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from onsite.bench.tasks import Task
+from onsite.errors import UsageError
+from onsite.scenario import Scenario
+
+
+def write_tasks(tasks: list[Task], path: Path) -> None:
+    """Write ``tasks`` to ``path``, one JSON object a line."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("".join(t.model_dump_json() + "\n" for t in tasks), encoding="utf-8")
+
+
+def read_tasks(path: Path, scenario: Scenario | None = None) -> list[Task]:
+    """Read a JSONL task set; a bad line is a usage error naming ``file:line``.
+
+    With ``scenario``, every object must be one of its labels.
+    """
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except OSError as err:
+        raise UsageError(f"{path}: cannot read the task file ({err.strerror}); give a JSONL file") from err
+    tasks: list[Task] = []
+    seen: set[str] = set()
+    for n, line in enumerate(lines, start=1):
+        if not line.strip():
+            continue
+        task = _parse_line(line, f"{path}:{n}")
+        if task.id in seen:
+            raise UsageError(f"{path}:{n}: duplicate task id {task.id!r}; give every task its own id")
+        if scenario is not None:
+            _check_objects(task, scenario, f"{path}:{n}")
+        seen.add(task.id)
+        tasks.append(task)
+    if not tasks:
+        raise UsageError(f"{path}: no tasks; write one JSON object a line "
+                         '({"id", "type", "instruction", "objects"})')
+    return tasks
+
+
+def _parse_line(line: str, where: str) -> Task:
+    try:
+        data = json.loads(line)
+    except json.JSONDecodeError as err:
+        raise UsageError(f"{where}: not valid JSON ({err.msg})") from err
+    if not isinstance(data, dict):
+        raise UsageError(f"{where}: expected an object with id, type, instruction, objects")
+    try:
+        return Task.model_validate(data)
+    except ValidationError as err:
+        first = err.errors()[0]
+        field = ".".join(str(p) for p in first["loc"]) or "line"
+        raise UsageError(f"{where}: {field}: {first['msg']}") from err
+
+
+def _check_objects(task: Task, scenario: Scenario, where: str) -> None:
+    unknown = [o for o in task.objects if o not in scenario.objects]
+    if unknown:
+        raise UsageError(f"{where}: unknown object(s) {', '.join(unknown)} for scenario "
+                         f"{scenario.name}; use object ids of the scenario file")

@@ -1,0 +1,118 @@
+"""Experiment 1 task sets: the paper's four instruction types, generated per its protocol.
+
+Random: single-object instructions, ``per_zone`` objects from each zone (floor), placement
+ignored. Hard-to-Predict / Common-Sense: one hard / one commonsense object from each zone.
+Mixed: one hard and one commonsense object, one from each zone. Seeded: the same seed gives
+the same tasks, wording included. This module reads the scenario's ground truth (true rooms,
+placement classes): only the benchmark may.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+from pydantic import BaseModel, Field
+
+from onsite.bench.wording import object_name, sentence
+from onsite.errors import UsageError
+from onsite.planning.lexicon import Lexicon
+from onsite.scenario import Scenario
+
+TASK_TYPES = ("random", "hard", "commonsense", "mixed")
+TYPE_TITLES = {"random": "Random", "hard": "Hard-to-Predict", "commonsense": "Common-Sense",
+               "mixed": "Mixed"}
+PAPER_COUNTS = {"random": 20, "hard": 10, "commonsense": 10, "mixed": 10}
+
+
+class Task(BaseModel):
+    """One benchmark instruction and the objects it asks for (one JSONL line)."""
+
+    id: str = Field(min_length=1)
+    type: str = Field(min_length=1)
+    instruction: str = Field(min_length=1)
+    objects: list[str] = Field(min_length=1)
+
+
+def zone_objects(scenario: Scenario, placement: str | None = None) -> dict[str, list[str]]:
+    """Objects by the one zone that holds their room (objects in shared rooms are left out)."""
+    out: dict[str, list[str]] = {z: [] for z in scenario.zones}
+    for o in scenario.objects.values():
+        zones = scenario.zones_holding(o.room)
+        if len(zones) == 1 and (placement is None or o.placement == placement):
+            out[zones[0]].append(o.id)
+    return out
+
+
+def generate_tasks(scenario: Scenario, seed: int = 0, per_zone: int = 10,
+                   combined: int = 10) -> list[Task]:
+    """The paper's task set for ``scenario``: Random, Hard-to-Predict, Common-Sense, Mixed."""
+    if len(scenario.zones) < 2:
+        raise UsageError(f"scenario {scenario.name} has one zone; Experiment 1 needs two or more")
+    rng = np.random.default_rng(seed)
+    combos = {
+        "random": _random_singles(scenario, rng, per_zone),
+        "hard": _one_per_zone(rng, [_pool(scenario, "hard")], combined),
+        "commonsense": _one_per_zone(rng, [_pool(scenario, "commonsense")], combined),
+        "mixed": _mixed(scenario, rng, combined),
+    }
+    lexicon = Lexicon({o.id: list(o.aliases) for o in scenario.objects.values()})
+    tasks = []
+    for kind in TASK_TYPES:
+        for i, objects in enumerate(combos[kind], start=1):
+            text = _instruction(scenario, objects, lexicon, rng)
+            tasks.append(Task(id=f"{kind}-{i:02d}", type=kind, instruction=text, objects=objects))
+    return tasks
+
+
+def _pool(scenario: Scenario, placement: str) -> list[list[str]]:
+    """One object list per zone, of one placement class; an empty one is a usage error."""
+    pools = list(zone_objects(scenario, placement).values())
+    if not all(pools):
+        raise UsageError(f"scenario {scenario.name}: some zone has no {placement!r} objects; "
+                         f"mark objects with placement: {placement}")
+    return pools
+
+
+def _random_singles(scenario: Scenario, rng: np.random.Generator, per_zone: int) -> list[list[str]]:
+    """``per_zone`` distinct objects from each zone, one per instruction, in shuffled order."""
+    chosen: list[list[str]] = []
+    for objects in zone_objects(scenario).values():
+        if not objects:
+            continue
+        picks = rng.choice(len(objects), size=per_zone, replace=per_zone > len(objects))
+        chosen += [[objects[int(i)]] for i in picks]
+    order = rng.permutation(len(chosen))
+    return [chosen[int(i)] for i in order]
+
+
+def _one_per_zone(rng: np.random.Generator, layouts: list[list[list[str]]],
+                  n: int) -> list[list[str]]:
+    """``n`` combinations taking one object from each zone's pool; distinct while they last."""
+    every = [list(c) for pools in layouts for c in itertools.product(*pools)]
+    picks = rng.choice(len(every), size=n, replace=n > len(every))
+    return [every[int(i)] for i in picks]
+
+
+def _mixed(scenario: Scenario, rng: np.random.Generator, n: int) -> list[list[str]]:
+    """One hard and the rest commonsense, one per zone; which zone gives the hard one alternates."""
+    hard, common = _pool(scenario, "hard"), _pool(scenario, "commonsense")
+    layouts = [[hard[z] if z == k else common[z] for z in range(len(hard))] for k in range(len(hard))]
+    out: list[list[str]] = []
+    for k, layout in enumerate(layouts):
+        share = n // len(layouts) + (1 if k < n % len(layouts) else 0)
+        out += _one_per_zone(rng, [layout], share)
+    order = rng.permutation(len(out))
+    return [out[int(i)] for i in order]
+
+
+def _instruction(scenario: Scenario, objects: list[str], lexicon: Lexicon,
+                 rng: np.random.Generator) -> str:
+    """A varied sentence naming exactly ``objects`` (re-drawn if a name would be read otherwise)."""
+    text = ""
+    for _ in range(20):
+        names = [object_name(o, list(scenario.objects[o].aliases), rng) for o in objects]
+        text = sentence(names, rng)
+        if lexicon.find(text) == objects:
+            return text
+    return text
