@@ -10,6 +10,7 @@ from typing import Any
 
 from onsite.errors import UsageError
 from onsite.language.base import ChatModel, Scored
+from onsite.language.cache import ResponseCache
 from onsite.language.embedded import EMBEDDED_FILE, embedded_path
 from onsite.language.errors import ModelError
 from onsite.language.llama_runtime import chat_formatter, load_llama
@@ -19,7 +20,11 @@ from onsite.language.types import Message, Reply, Request
 
 class LocalModel(ChatModel):
     """A GGUF model in process: greedy at temperature 0 (deterministic), grammar-constrained
-    JSON for a ``schema``, and scoring with the prompt evaluated once for all continuations."""
+    JSON for a ``schema``, and scoring with the prompt evaluated once for all continuations.
+
+    ``n_threads`` defaults to half the CPUs (about the physical cores): llama.cpp's threads
+    spin-wait on each other, so using every CPU stalls badly when anything else runs.
+    """
 
     can_score = True
 
@@ -31,14 +36,14 @@ class LocalModel(ChatModel):
         n_threads: int | None = None,
         extra_buffers: bool = False,
         reuse_prefix: bool = True,
-        cache: bool = True,
+        cache: bool | ResponseCache = True,
         transcript: Path | None = None,
     ) -> None:
         super().__init__(f"local:{path.name if path else EMBEDDED_FILE}", cache=cache,
                          transcript=transcript)
         self.path = path
         self.n_ctx = n_ctx
-        self.n_threads = n_threads or os.cpu_count() or 1
+        self.n_threads = n_threads or max(1, (os.cpu_count() or 2) // 2)
         self.extra_buffers = extra_buffers
         self.reuse_prefix = reuse_prefix
         self._llm: Any = None

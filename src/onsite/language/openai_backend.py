@@ -12,6 +12,7 @@ from typing import Any
 
 from onsite.errors import UsageError
 from onsite.language.base import ChatModel
+from onsite.language.cache import ResponseCache
 from onsite.language.openai_errors import Failure, classify, not_a_completion
 from onsite.language.types import Message, Reply, Request
 
@@ -36,7 +37,7 @@ class OpenAIModel(ChatModel):
         timeout: float = 60.0,
         retries: int = 2,
         backoff: float = 0.5,
-        cache: bool = True,
+        cache: bool | ResponseCache = True,
         transcript: Path | None = None,
     ) -> None:
         if not model:
@@ -125,7 +126,7 @@ class OpenAIModel(ChatModel):
 
 def _quiet_http_logs() -> None:
     """Keep the HTTP stack's INFO lines (they carry the server URL) out of the user's logs."""
-    for name in ("httpx", "httpx2", "openai"):
+    for name in ("httpx", "httpx2", "httpcore", "httpcore2", "openai"):
         logger = logging.getLogger(name)
         if logger.level == logging.NOTSET:
             logger.setLevel(logging.WARNING)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from onsite.errors import UsageError
 from onsite.language.base import ChatModel, Scored
+from onsite.language.cache import ResponseCache
 from onsite.language.errors import ModelError
 from onsite.language.types import Message, Reply, Request
 
@@ -28,7 +29,7 @@ class ScriptedModel(ChatModel):
         scores: ScoreFn | None = None,
         *,
         name: str = "scripted",
-        cache: bool = False,
+        cache: bool | ResponseCache = False,
         transcript: Path | None = None,
     ) -> None:
         super().__init__(name, cache=cache, transcript=transcript)
@@ -39,7 +40,9 @@ class ScriptedModel(ChatModel):
         self.requests: list[Request] = []
 
     @classmethod
-    def from_file(cls, path: Path, **options: object) -> ScriptedModel:
+    def from_file(
+        cls, path: Path, *, cache: bool | ResponseCache = False, transcript: Path | None = None
+    ) -> ScriptedModel:
         """A scripted model whose replies come from a JSON file: a list of strings, or
         ``{"replies": [...]}``."""
         try:
@@ -50,7 +53,8 @@ class ScriptedModel(ChatModel):
         if not isinstance(replies, list) or not all(isinstance(r, str) for r in replies):
             raise UsageError(f"{path} must hold a JSON list of reply strings or"
                              ' {"replies": [...]}')
-        return cls(replies, name=f"scripted:{Path(path).name}", **options)  # type: ignore[arg-type]
+        return cls(replies, name=f"scripted:{Path(path).name}", cache=cache,
+                   transcript=transcript)
 
     @property
     def can_score(self) -> bool:

@@ -1,0 +1,87 @@
+"""`onsite models` and the shared model options."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import typer
+from typer.testing import CliRunner
+
+from onsite.cli.app import app
+from onsite.cli.options import (
+    BaseUrlOption,
+    ModelOption,
+    NoCacheOption,
+    TranscriptOption,
+    model_from_options,
+)
+from onsite.language import LocalModel, OpenAIModel, ScriptedModel, read_transcript
+
+runner = CliRunner()
+
+
+def test_models_lists_backends_and_the_embedded_model(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-very-secret")
+    result = runner.invoke(app, ["models"])
+    assert result.exit_code == 0, result.output
+    for text in ("local:PATH.gguf", "openai:MODEL", "scripted", "SmolLM2-135M-Instruct.Q4_1.gguf",
+                 "installed", "MB", "OPENAI_API_KEY set: yes"):
+        assert text in result.output
+    assert "sk-very-secret" not in result.output
+
+
+def test_models_json_says_yes_or_no_only(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("OPENAI_BASE_URL", "http://10.1.2.3:8000/v1")
+    result = runner.invoke(app, ["models", "--json"])
+    report = json.loads(result.output)
+    assert report["embedded"]["installed"] and report["embedded"]["size_bytes"] > 1e6
+    assert report["openai_api_key_set"] is False and report["openai_base_url_set"] is True
+    assert "10.1.2.3" not in result.output and report["default"] == "local"
+
+
+def test_model_from_options_builds_each_backend(tmp_path: Path) -> None:
+    assert isinstance(model_from_options(None, None, False, None), LocalModel)
+    served = model_from_options("openai:m", "http://127.0.0.1:1/v1", True, None)
+    assert isinstance(served, OpenAIModel) and served._cache is None
+    scripted = model_from_options("scripted", None, False, tmp_path / "t.jsonl")
+    assert isinstance(scripted, ScriptedModel)
+
+
+def test_every_command_can_take_the_four_options(tmp_path: Path) -> None:
+    probe = typer.Typer()
+    seen: dict[str, object] = {}
+
+    @probe.command()
+    def ask(model: ModelOption = None, base_url: BaseUrlOption = None,
+            no_cache: NoCacheOption = False, transcript: TranscriptOption = None) -> None:
+        chat = model_from_options(model, base_url, no_cache, transcript)
+        seen["text"] = chat.complete([{"role": "user", "content": "hi"}]).text
+
+    replies = tmp_path / "r.json"
+    replies.write_text('["canned"]', encoding="utf-8")
+    log = tmp_path / "t.jsonl"
+    result = runner.invoke(probe, ["--model", f"scripted:{replies}", "--no-cache",
+                                   "--transcript", str(log)])
+    assert result.exit_code == 0, result.output
+    assert seen["text"] == "canned" and read_transcript(log)[0]["response"] == "canned"
+    result = runner.invoke(probe, [], env={"ONSITE_MODEL": f"scripted:{replies}"})
+    assert result.exit_code == 0 and seen["text"] == "canned"
+
+
+def test_an_unknown_model_is_one_line_and_exit_2() -> None:
+    code = ("import typer, sys\n"
+            "from onsite.cli import main\n"
+            "from onsite.cli.app import app\n"
+            "from onsite.cli.options import ModelOption, model_from_options\n"
+            "@app.command('probe-model')\n"
+            "def probe(model: ModelOption = None) -> None:\n"
+            "    model_from_options(model, None, False, None)\n"
+            "sys.argv = ['onsite', 'probe-model', '--model', 'gpt4']\n"
+            "main()\n")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2
+    assert p.stderr.count("\n") == 1 and "Known forms" in p.stderr and "openai:MODEL" in p.stderr

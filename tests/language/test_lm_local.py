@@ -1,0 +1,84 @@
+"""The embedded model in process: deterministic, JSON by grammar, scoring with a shared prompt."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from onsite.language import LocalModel, make_model
+from onsite.language.llama_scoring import score_continuations
+
+pytestmark = pytest.mark.slow
+
+FRUIT = [{"role": "user", "content": "Name one fruit."}]
+WHERE = [{"role": "system", "content": "You answer with one place in a home."},
+         {"role": "user", "content": "Where is the toothbrush usually kept?"}]
+PLACES = ["bathroom", "kitchen", "garage", "bedroom"]
+
+
+def test_generation_is_deterministic_at_temperature_zero(local_model: LocalModel) -> None:
+    first = local_model.complete(FRUIT, max_tokens=8)
+    local_model.score(WHERE, PLACES)  # other work in between must not change the answer
+    second = local_model.complete(FRUIT, max_tokens=8)
+    assert first.text == second.text and first.text.strip()
+    assert 0 < first.completion_tokens <= 8 and first.prompt_tokens > 5
+
+
+def test_a_schema_with_an_enum_constrains_the_output(local_model: LocalModel) -> None:
+    schema = {"type": "object", "properties": {"robot": {"enum": ["robot1", "robot2"]}},
+              "required": ["robot"]}
+    prompt = [{"role": "user", "content": "robot2 is in the kitchen. Which robot should fetch"
+               " the apple from the kitchen? Reply in JSON."}]
+    reply = local_model.complete(prompt, schema=schema, max_tokens=24)
+    assert reply.parsed()["robot"] in ("robot1", "robot2")
+
+
+def test_scores_are_log_probabilities(local_model: LocalModel) -> None:
+    scores = local_model.score(WHERE, PLACES)
+    assert len(scores) == 4 and all(s < 0 for s in scores)
+    assert scores[0] == max(scores)  # a toothbrush belongs in the bathroom
+
+
+def test_reusing_the_prompt_gives_the_same_scores_as_evaluating_it_afresh(
+    local_model: LocalModel,
+) -> None:
+    llm = local_model._llm
+    assert local_model._format is not None
+    prefix = local_model._tokens(local_model._format(WHERE), special=True)
+    options = [local_model._tokens(p, special=False) for p in ["living room", *PLACES]]
+    reused, reused_tokens = score_continuations(llm, prefix, options, reuse=True)
+    fresh, fresh_tokens = score_continuations(llm, prefix, options, reuse=False)
+    assert reused == pytest.approx(fresh, abs=1e-3)
+    assert fresh_tokens > reused_tokens  # the prompt was evaluated once, not five times
+
+
+def test_pmi_subtracts_the_neutral_prompt(local_model: LocalModel) -> None:
+    neutral = [{"role": "user", "content": "Name a place."}]
+    plain = local_model.score(WHERE, PLACES)
+    base = local_model.score(neutral, PLACES)
+    pmi = local_model.score(WHERE, PLACES, neutral=neutral)
+    assert pmi == pytest.approx([a - b for a, b in zip(plain, base, strict=True)], abs=1e-6)
+
+
+def test_multi_token_continuations_sum_their_tokens(local_model: LocalModel) -> None:
+    (short,) = local_model.score(WHERE, ["bath"])
+    (longer,) = local_model.score(WHERE, ["bathroom cabinet drawer"])
+    assert math.isfinite(short) and longer < 0
+
+
+def test_llama_cpp_stays_off_the_terminal(capfd: pytest.CaptureFixture[str]) -> None:
+    model = LocalModel(cache=False)
+    model.complete(FRUIT, max_tokens=2)
+    model.score(FRUIT, ["apple"])
+    model.close()
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
+
+
+def test_the_local_model_counts_usage_and_caches() -> None:
+    model = make_model("local")
+    first = model.complete(FRUIT, max_tokens=4)
+    again = make_model("local").complete(FRUIT, max_tokens=4)
+    assert again.cached and again.text == first.text
+    assert model.usage.calls == 1 and model.usage.completion_tokens == first.completion_tokens
