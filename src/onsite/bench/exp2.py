@@ -29,12 +29,16 @@ class Exp2Report(BaseModel):
 
 
 def allocated_objects(result: RunResult) -> dict[str, list[str]]:
-    """The objects each robot was given, robots in scenario order."""
+    """The objects each robot was given at first (before any reallocation), in scenario order."""
+    first = {}
+    for move in reversed(result.reallocations):
+        first[move["subtask"]] = move["from"]
     out: dict[str, list[str]] = {r: [] for r in result.robots}
     for st in result.subtasks:
         a = result.allocation.get(st.id)
-        if a is not None:
-            out.setdefault(a.robot, []).append(st.object)
+        robot = first.get(st.id, a.robot if a is not None else None)
+        if robot is not None:
+            out.setdefault(robot, []).append(st.object)
     return out
 
 

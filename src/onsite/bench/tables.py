@@ -20,19 +20,25 @@ def cell(by: list[int] | tuple[int, int], ci: list[Any] | None, repeats: int) ->
 
 
 def exp1_rows(summary: dict[str, dict[str, Any]]) -> Rows:
-    """Our planners: success per type and in total, then accuracy, exact match and cost."""
+    """Our planners in the paper's layout: success per instruction type and in total."""
     types = _types(summary)
-    headers = ["planner (ours)", *[TYPE_TITLES.get(t, t) for t in types], "Total",
-               "subtask acc.", "decomp. exact", "LLM calls/task", "prompt tok/task", "s/task"]
+    headers = ["planner (ours)", *[TYPE_TITLES.get(t, t) for t in types], "Total"]
     rows = []
     for name, s in summary.items():
         k = int(s.get("repeats", 1))
         ci = s.get("ci95", {})
         cells = [cell(s["by_type"].get(t, [0, 0]), ci.get(t), k) for t in types]
-        rows.append([name, *cells, cell(s["total"], ci.get("total"), k),
-                     f"{s['subtask_accuracy']:.3f}", f"{s['decomposition_exact']:.3f}",
-                     f"{s['llm_calls_per_task']:.2f}", f"{s['prompt_tokens_per_task']:.0f}",
-                     f"{s['seconds_per_task']:.3f}"])
+        rows.append([name, *cells, cell(s["total"], ci.get("total"), k)])
+    return headers, rows
+
+
+def exp1_metric_rows(summary: dict[str, dict[str, Any]]) -> Rows:
+    """Our planners: subtask allocation accuracy, decomposition exact match, cost per instruction."""
+    headers = ["planner (ours)", "subtask accuracy", "decomposition exact", "LLM calls/task",
+               "prompt tokens/task", "seconds/task"]
+    rows = [[name, f"{s['subtask_accuracy']:.3f}", f"{s['decomposition_exact']:.3f}",
+             f"{s['llm_calls_per_task']:.2f}", f"{s['prompt_tokens_per_task']:.0f}",
+             f"{s['seconds_per_task']:.3f}"] for name, s in summary.items()]
     return headers, rows
 
 
@@ -45,10 +51,10 @@ def paper_rows() -> Rows:
 
 
 def efficiency_rows(summary: dict[str, dict[str, Any]]) -> Rows:
-    """Per planner or reference: completion, objects delivered, makespan, travel, skill calls."""
-    headers = ["planner", "tasks completed", "objects delivered", "makespan s/task",
-               "travel m/task", "skill calls/task", "makespan ×oracle (paired/all)",
-               "travel ×oracle (paired/all)", "calls ×oracle (paired/all)"]
+    """Per planner or reference: tasks completed, objects delivered, makespan, travel and skill
+    calls per task (mean ± 95% CI), and ratios to the oracle (tasks both completed/all tasks)."""
+    headers = ["planner", "completed", "delivered", "makespan s", "travel m", "skill calls",
+               "makespan ÷ oracle", "travel ÷ oracle", "calls ÷ oracle"]
     rows = []
     for name, s in summary.items():
         r = s.get("vs_oracle", {})
@@ -79,4 +85,4 @@ def _ratios(r: dict[str, float | None], metric: str) -> str:
     """``paired / all tasks`` ratios to the oracle; ``-`` for the oracle itself."""
     if not r:
         return "-"
-    return " / ".join("-" if v is None else f"{v:.2f}" for v in (r.get(metric), r.get(f"{metric}_all")))
+    return "/".join("-" if v is None else f"{v:.2f}" for v in (r.get(metric), r.get(f"{metric}_all")))
