@@ -1,0 +1,50 @@
+"""`onsite bench` as a user runs it: real processes, files written, one-line errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+
+def onsite(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "onsite", *args], capture_output=True, text=True,
+                          timeout=120)
+
+
+def test_tasks_then_exp1_from_the_file(tmp_path: Path) -> None:
+    tasks, out, png = tmp_path / "tasks.jsonl", tmp_path / "exp1.json", tmp_path / "exp1.png"
+    p = onsite("bench", "tasks", "--out", str(tasks), "--seed", "3")
+    assert p.returncode == 0, p.stderr
+    assert len(tasks.read_text().splitlines()) == 50
+    p = onsite("bench", "exp1", "--planners", "grounded,random", "--knowledge", "paper_tables",
+               "--tasks", str(tasks), "--repeats", "2", "--json", str(out), "--plot", str(png))
+    assert p.returncode == 0, p.stderr
+    assert "Reported in the paper (GPT-4" in p.stdout and "47/50" in p.stdout
+    assert "50.0 ± 0.0 /50" in p.stdout
+    data = json.loads(out.read_text())
+    assert set(data) == {"config", "summary", "tasks"}
+    assert data["config"]["seeds"] == [0, 1] and data["config"]["tasks"] == str(tasks)
+    assert data["summary"]["grounded"]["total"] == [100, 100]
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_exp2_with_the_fault_reports_the_halted_robot() -> None:
+    p = onsite("bench", "exp2", "--planner", "grounded", "--fault", "robot1:halt-after-pick",
+               "--instruction", "bring the bag, the snacks, the water bottle and the fruit juice")
+    assert p.returncode == 0, p.stderr
+    assert "robot2 action sequence" in p.stdout and "(halted)" in p.stdout
+    assert "halted ['robot1']" in p.stdout and "undelivered" in p.stdout and "Makespan" in p.stdout
+
+
+def test_misuse_is_one_line_and_exit_2(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.jsonl"
+    good = '{"id": "a", "type": "random", "instruction": "find apple", "objects": ["apple"]}'
+    bad.write_text(good + "\n{oops\n")
+    for args, words in [(["exp1", "--tasks", str(bad)], f"{bad}:2"),
+                        (["exp1", "--planners", "grounded,clever"], "clever"),
+                        (["exp2", "--fault", "robot1:explode"], "bad fault")]:
+        p = onsite("bench", *args)
+        lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
+        assert p.returncode == 2 and len(lines) == 1 and words in lines[0], (args, p.stderr)
