@@ -84,4 +84,4 @@ def test_an_unknown_model_is_one_line_and_exit_2() -> None:
             "main()\n")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert p.returncode == 2
-    assert p.stderr.count("\n") == 1 and "Known forms" in p.stderr and "openai:MODEL" in p.stderr
+    assert p.stderr.count("\n") == 1 and "known forms" in p.stderr and "openai:MODEL" in p.stderr

@@ -75,7 +75,7 @@ def test_base_url_is_only_for_openai_specs() -> None:
 
 
 @pytest.mark.parametrize(("spec", "hint"), [("lcoal", "did you mean 'local'"),
-                                            ("gpt-4o", "Known forms")])
+                                            ("gpt-4o", "known forms")])
 def test_an_unknown_spec_lists_the_known_forms(spec: str, hint: str) -> None:
     with pytest.raises(UsageError, match=hint) as err:
         make_model(spec)

@@ -81,8 +81,8 @@ def known_forms() -> list[str]:
 def _unknown(spec: str, kind: str) -> str:
     """The message for an unknown spec: the closest kind and all known forms."""
     close = difflib.get_close_matches(kind, list(_BACKENDS), n=1)
-    hint = f"; did you mean {close[0]!r}?" if close else ""
-    return f"unknown model {spec!r}{hint} Known forms: {', '.join(known_forms())}"
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    return f"unknown model {spec!r}{hint}; known forms: {', '.join(known_forms())}"
 
 
 def _make_local(arg: str, options: ModelOptions) -> ChatModel:

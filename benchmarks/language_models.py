@@ -1,0 +1,113 @@
+"""Benchmark the embedded language model on this machine.
+
+    python benchmarks/language_models.py [--threads N] [--repeats R] [--seed S]
+
+Prints the load time, generation speed (tokens per second), and the time to score 10
+continuations after one prompt with the prompt evaluated once (prefix reuse) and once per
+continuation (no reuse), with the speed-up; the last line is the same as one JSON object.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import time
+from typing import Any
+
+from onsite.language import LocalModel
+from onsite.language.llama_scoring import score_continuations
+
+HOUSE = (
+    "You allocate household retrieval tasks to robots. Each robot knows only its own part of"
+    " the home. robot1 covers the kitchen, the dining room and the living room; robot2 covers"
+    " the bathroom, the bedroom and the study; robot3 covers the entrance, the garage and the"
+    " laundry room. Object-presence probabilities learned by each robot: robot1 - apple:"
+    " kitchen 0.62, dining room 0.31, living room 0.07; banana: kitchen 0.55, dining room 0.40;"
+    " cup: kitchen 0.48, living room 0.30; remote control: living room 0.81. robot2 -"
+    " toothbrush: bathroom 0.90; towel: bathroom 0.64, bedroom 0.20; book: study 0.71, bedroom"
+    " 0.25; glasses: bedroom 0.52, study 0.38. robot3 - umbrella: entrance 0.77; shoes:"
+    " entrance 0.69, laundry room 0.12; toolbox: garage 0.93; detergent: laundry room 0.88."
+)
+PROMPT = [{"role": "system", "content": HOUSE},
+          {"role": "user", "content": "The user asks for a towel. Which place should be searched"
+           " first? Answer with the place only."}]
+PLACES = ["kitchen", "dining room", "living room", "bathroom", "bedroom", "study", "entrance",
+          "garage", "laundry room", "balcony"]
+GENERATE = ["List ten household objects, one per line.",
+            "Describe a tidy kitchen in a few sentences.",
+            "Explain how a robot could find a lost cup at home."]
+
+
+def measure_load(threads: int | None) -> tuple[LocalModel, float]:
+    """Load the embedded model; the model and the seconds it took."""
+    model = LocalModel(cache=False, n_threads=threads)
+    started = time.perf_counter()
+    model.setup()
+    return model, time.perf_counter() - started
+
+
+def measure_generation(model: LocalModel, seed: int, max_tokens: int = 64) -> dict[str, float]:
+    """Tokens per second over a few different prompts (prompt evaluation included)."""
+    rates, tokens = [], 0
+    for text in GENERATE:
+        reply = model.complete([{"role": "user", "content": text}], max_tokens=max_tokens,
+                               seed=seed)
+        rates.append(reply.completion_tokens / reply.seconds)
+        tokens += reply.completion_tokens
+    return {"tokens_per_second": statistics.median(rates), "tokens": tokens}
+
+
+def measure_scoring(model: LocalModel, repeats: int) -> dict[str, Any]:
+    """Median milliseconds to score the 10 places, with and without prefix reuse."""
+    llm = model._llm
+    assert model._format is not None
+    prefix = model._tokens(model._format(PROMPT), special=True)
+    options = [model._tokens(place, special=False) for place in PLACES]
+    times: dict[bool, list[float]] = {True: [], False: []}
+    results: dict[bool, list[float]] = {}
+    for _ in range(repeats):
+        for reuse in (True, False):
+            llm.n_tokens = 0  # nothing cached between runs: each starts from an empty context
+            started = time.perf_counter()
+            results[reuse], _ = score_continuations(llm, prefix, options, reuse=reuse)
+            times[reuse].append(time.perf_counter() - started)
+    drift = max(abs(a - b) for a, b in zip(results[True], results[False], strict=True))
+    reused, fresh = statistics.median(times[True]), statistics.median(times[False])
+    best = PLACES[max(range(len(PLACES)), key=lambda i: results[True][i])]
+    return {"prompt_tokens": len(prefix), "continuations": len(PLACES),
+            "reuse_ms": reused * 1e3, "no_reuse_ms": fresh * 1e3, "speedup": fresh / reused,
+            "max_score_difference": drift, "top_place": best}
+
+
+def main() -> None:
+    """Run the three measurements and print them."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--threads", type=int, default=None, help="llama.cpp threads")
+    parser.add_argument("--repeats", type=int, default=5, help="scoring repeats (median)")
+    parser.add_argument("--seed", type=int, default=0, help="generation seed")
+    args = parser.parse_args()
+    model, load = measure_load(args.threads)
+    print(f"model: {model.name}  threads: {model.n_threads}  seed: {args.seed}")
+    print(f"load: {load:.2f} s")
+    generation = measure_generation(model, args.seed)
+    print(f"generation: {generation['tokens_per_second']:.1f} tokens/s"
+          f" ({generation['tokens']} tokens over {len(GENERATE)} prompts)")
+    scoring = measure_scoring(model, args.repeats)
+    print(f"scoring {scoring['continuations']} continuations after a"
+          f" {scoring['prompt_tokens']}-token prompt: {scoring['reuse_ms']:.0f} ms with prefix"
+          f" reuse, {scoring['no_reuse_ms']:.0f} ms without; speed-up"
+          f" {scoring['speedup']:.1f}x (scores agree within"
+          f" {scoring['max_score_difference']:.1e})")
+    model.close()
+    record = {"benchmark": "language_models", "model": model.name, "seed": args.seed,
+              "threads": model.n_threads, "cpus": os.cpu_count(), "machine": platform.machine(),
+              "python": platform.python_version(), "load_seconds": round(load, 3),
+              "generation": generation, "scoring": scoring}
+    print(json.dumps(record))
+
+
+if __name__ == "__main__":
+    main()
