@@ -71,7 +71,7 @@ def _table(rows: Rows, title: str) -> Table:
     headers, body = rows
     table = Table(title=title, title_justify="left")
     for i, h in enumerate(headers):
-        table.add_column(h, justify="left" if i == 0 else "right")
+        table.add_column(h, justify="left" if i == 0 else "right", no_wrap=i == 0)
     for r in body:
         table.add_row(*r)
     return table
