@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import pytest
 
@@ -67,13 +69,18 @@ def test_multi_token_continuations_sum_their_tokens(local_model: LocalModel) -> 
     assert math.isfinite(short) and longer < 0
 
 
-def test_llama_cpp_stays_off_the_terminal(capfd: pytest.CaptureFixture[str]) -> None:
-    model = LocalModel(cache=False)
-    model.complete(FRUIT, max_tokens=2)
-    model.score(FRUIT, ["apple"])
-    model.close()
-    out, err = capfd.readouterr()
-    assert out == "" and err == ""
+def test_llama_cpp_stays_off_the_terminal() -> None:
+    code = ("from onsite.language import make_model\n"
+            "m = make_model('local', cache=False)\n"
+            "m.complete([{'role': 'user', 'content': 'Hi'}], max_tokens=2)\n"
+            "m.complete([{'role': 'user', 'content': 'Hi'}], max_tokens=8,\n"
+            "           schema={'type': 'object', 'properties': {'a': {'enum': ['x', 'y']}}})\n"
+            "m.score([{'role': 'user', 'content': 'Hi'}], ['there', 'you all'])\n"
+            "m.close()\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == "" and done.stderr == ""
 
 
 def test_the_local_model_counts_usage_and_caches() -> None:

@@ -118,8 +118,7 @@ class ChatModel(ABC):
         *,
         neutral: list[Message] | None = None,
     ) -> list[float]:
-        """log P(continuation | prompt) per continuation; with ``neutral``, that minus
-        log P(continuation | neutral) (pointwise mutual information)."""
+        """Summed token log-probs of each continuation after ``prompt``; PMI given ``neutral``."""
         prompt = check_messages(prompt)
         neutral = None if neutral is None else check_messages(neutral)
         options = check_continuations(continuations)
@@ -129,9 +128,9 @@ class ChatModel(ABC):
                 " local:PATH.gguf) for scoring"
             )
         started = time.perf_counter()
-        record = {"model": self.name, "kind": "score", "messages": prompt,
-                  "continuations": options, "neutral": neutral}
-        key = self._key({k: v for k, v in record.items() if k != "model"})
+        record = {"kind": "score", "messages": prompt, "continuations": options,
+                  "neutral": neutral}
+        key = self._key(record)
         scored = self._lookup(key, _scored_from_entry)
         cached = scored is not None
         if scored is None:
