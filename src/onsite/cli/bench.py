@@ -13,6 +13,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+import onsite.planning.planners as planners_module
 from onsite import __version__
 from onsite.bench.efficiency import run_efficiency, summarize_efficiency
 from onsite.bench.exp1 import run_exp1, task_sets
@@ -230,8 +231,8 @@ def _print_exp2(report: Exp2Report) -> None:
 
 
 def _default_planner() -> str:
-    """The paper's method when it is registered, else the grounded planner."""
-    return "paper" if "paper" in PLANNERS else "grounded"
+    """The default planner of ``onsite run`` (when it defines one), else the grounded planner."""
+    return str(getattr(planners_module, "DEFAULT_PLANNER", "grounded"))
 
 
 @bench_app.command("tasks")
