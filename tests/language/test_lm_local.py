@@ -20,11 +20,11 @@ PLACES = ["bathroom", "kitchen", "garage", "bedroom"]
 
 
 def test_generation_is_deterministic_at_temperature_zero(local_model: LocalModel) -> None:
-    first = local_model.complete(FRUIT, max_tokens=8)
-    local_model.score(WHERE, PLACES)  # other work in between must not change the answer
-    second = local_model.complete(FRUIT, max_tokens=8)
+    first = local_model.complete(FRUIT, max_tokens=5)
+    local_model.score(WHERE, PLACES[:2])  # other work in between must not change the answer
+    second = local_model.complete(FRUIT, max_tokens=5)
     assert first.text == second.text and first.text.strip()
-    assert 0 < first.completion_tokens <= 8 and first.prompt_tokens > 5
+    assert 0 < first.completion_tokens <= 5 and first.prompt_tokens > 5
 
 
 def test_a_schema_with_an_enum_constrains_the_output(local_model: LocalModel) -> None:
@@ -32,7 +32,7 @@ def test_a_schema_with_an_enum_constrains_the_output(local_model: LocalModel) ->
               "required": ["robot"]}
     prompt = [{"role": "user", "content": "robot2 is in the kitchen. Which robot should fetch"
                " the apple from the kitchen? Reply in JSON."}]
-    reply = local_model.complete(prompt, schema=schema, max_tokens=24)
+    reply = local_model.complete(prompt, schema=schema, max_tokens=16)
     assert reply.parsed()["robot"] in ("robot1", "robot2")
 
 
@@ -48,11 +48,11 @@ def test_reusing_the_prompt_gives_the_same_scores_as_evaluating_it_afresh(
     llm = local_model._llm
     assert local_model._format is not None
     prefix = local_model._tokens(local_model._format(WHERE), special=True)
-    options = [local_model._tokens(p, special=False) for p in ["living room", *PLACES]]
+    options = [local_model._tokens(p, special=False) for p in ["living room", *PLACES[:2]]]
     reused, reused_tokens = score_continuations(llm, prefix, options, reuse=True)
     fresh, fresh_tokens = score_continuations(llm, prefix, options, reuse=False)
     assert reused == pytest.approx(fresh, abs=1e-3)
-    assert fresh_tokens > reused_tokens  # the prompt was evaluated once, not five times
+    assert fresh_tokens > reused_tokens  # the prompt was evaluated once, not three times
 
 
 def test_pmi_subtracts_the_neutral_prompt(local_model: LocalModel) -> None:

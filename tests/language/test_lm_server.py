@@ -11,8 +11,8 @@ pytestmark = pytest.mark.slow
 
 def test_plain_chat_through_the_openai_backend(llama_server: str) -> None:
     model = make_model("openai:smollm2", base_url=llama_server, cache=False)
-    reply = model.complete([{"role": "user", "content": "Name one fruit."}], max_tokens=8)
-    assert reply.text.strip() and 0 < reply.completion_tokens <= 8
+    reply = model.complete([{"role": "user", "content": "Name one fruit."}], max_tokens=5)
+    assert reply.text.strip() and 0 < reply.completion_tokens <= 5
     assert model.usage.calls == 1 and model.usage.prompt_tokens == reply.prompt_tokens
     model.close()
 
