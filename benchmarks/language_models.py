@@ -18,7 +18,6 @@ import time
 from typing import Any
 
 from onsite.language import LocalModel
-from onsite.language.llama_scoring import score_continuations
 
 HOUSE = (
     "You allocate household retrieval tasks to robots. Each robot knows only its own part of"
@@ -62,22 +61,20 @@ def measure_generation(model: LocalModel, seed: int, max_tokens: int = 64) -> di
 
 def measure_scoring(model: LocalModel, repeats: int) -> dict[str, Any]:
     """Median milliseconds to score the 10 places, with and without prefix reuse."""
-    llm = model._llm
-    assert model._format is not None
-    prefix = model._tokens(model._format(PROMPT), special=True)
-    options = [model._tokens(place, special=False) for place in PLACES]
     times: dict[bool, list[float]] = {True: [], False: []}
     results: dict[bool, list[float]] = {}
     for _ in range(repeats):
         for reuse in (True, False):
-            llm.n_tokens = 0  # nothing cached between runs: each starts from an empty context
+            model.reset()  # each run starts from an empty context: nothing carried over
+            model.reuse_prefix = reuse
             started = time.perf_counter()
-            results[reuse], _ = score_continuations(llm, prefix, options, reuse=reuse)
+            results[reuse] = model.score(PROMPT, PLACES)
             times[reuse].append(time.perf_counter() - started)
+    model.reuse_prefix = True
     drift = max(abs(a - b) for a, b in zip(results[True], results[False], strict=True))
     reused, fresh = statistics.median(times[True]), statistics.median(times[False])
     best = PLACES[max(range(len(PLACES)), key=lambda i: results[True][i])]
-    return {"prompt_tokens": len(prefix), "continuations": len(PLACES),
+    return {"prompt_tokens": model.count_tokens(PROMPT), "continuations": len(PLACES),
             "reuse_ms": reused * 1e3, "no_reuse_ms": fresh * 1e3, "speedup": fresh / reused,
             "max_score_difference": drift, "top_place": best}
 

@@ -9,7 +9,6 @@ import sys
 import pytest
 
 from onsite.language import LocalModel, make_model
-from onsite.language.llama_scoring import score_continuations
 
 pytestmark = pytest.mark.slow
 
@@ -45,14 +44,18 @@ def test_scores_are_log_probabilities(local_model: LocalModel) -> None:
 def test_reusing_the_prompt_gives_the_same_scores_as_evaluating_it_afresh(
     local_model: LocalModel,
 ) -> None:
-    llm = local_model._llm
-    assert local_model._format is not None
-    prefix = local_model._tokens(local_model._format(WHERE), special=True)
-    options = [local_model._tokens(p, special=False) for p in ["living room", *PLACES[:2]]]
-    reused, reused_tokens = score_continuations(llm, prefix, options, reuse=True)
-    fresh, fresh_tokens = score_continuations(llm, prefix, options, reuse=False)
-    assert reused == pytest.approx(fresh, abs=1e-3)
-    assert fresh_tokens > reused_tokens  # the prompt was evaluated once, not three times
+    options = ["living room", *PLACES[:2]]
+    counted = []
+    results = []
+    for reuse in (True, False):
+        local_model.reset()
+        local_model.reuse_prefix = reuse
+        before = local_model.usage.prompt_tokens
+        results.append(local_model.score(WHERE, options))
+        counted.append(local_model.usage.prompt_tokens - before)
+    local_model.reuse_prefix = True
+    assert results[0] == pytest.approx(results[1], abs=1e-3)
+    assert counted[1] > 2 * counted[0]  # the prompt was evaluated once, not three times
 
 
 def test_pmi_subtracts_the_neutral_prompt(local_model: LocalModel) -> None:

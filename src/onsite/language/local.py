@@ -62,6 +62,19 @@ class LocalModel(ChatModel):
         """The name plus the weights' size, so two files with one name do not share answers."""
         return f"{self.name}|{self.weights().stat().st_size}"
 
+    def count_tokens(self, messages: list[Message]) -> int:
+        """How many tokens ``messages`` take once formatted with the model's chat template."""
+        self.setup()
+        assert self._format is not None
+        with self._lock:
+            return len(self._tokens(self._format(messages), special=True))
+
+    def reset(self) -> None:
+        """Forget the evaluated tokens, so the next call evaluates its prompt from scratch."""
+        with self._lock:
+            if self._llm is not None:
+                self._llm.reset()
+
     def _setup(self) -> None:
         """Load the weights (fast for small models) and the model's chat template."""
         self._llm = load_llama(self.weights(), n_ctx=self.n_ctx, seed=0,
