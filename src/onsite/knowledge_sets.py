@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from importlib import resources
 from pathlib import Path
 
@@ -10,30 +11,37 @@ from onsite.knowledge import KnowledgeSet, RobotKnowledge, load_knowledge_path
 from onsite.scenario import Scenario
 
 KNOWLEDGE_SETS = ("learned", "paper_tables")
-DEFAULT_KNOWLEDGE = "paper_tables"
+DEFAULT_KNOWLEDGE = "learned"
 
 
 def paper_tables() -> KnowledgeSet:
     """The paper's two probability tables (Robot1 on 1F, Robot2 on 2F)."""
     text = (resources.files("onsite") / "scenarios" / "paper_tables.json").read_text()
-    import json
-
     return {k: RobotKnowledge.model_validate(v) for k, v in json.loads(text).items()}
+
+
+def _learned(spec: str, scenario: Scenario, seed: int) -> KnowledgeSet:
+    """``learned`` (the scenario's visits per room) or ``learned:N`` (N visits per room)."""
+    from onsite.spatial_concepts import learned_knowledge
+
+    visits = spec.partition(":")[2]
+    if visits and not (visits.isdigit() and int(visits) > 0):
+        raise UsageError(f"bad knowledge {spec!r}: use learned:N with N visits per room, N >= 1")
+    return learned_knowledge(scenario, seed=seed, visits=int(visits) if visits else None)
 
 
 def resolve_knowledge(spec: str, scenario: Scenario, seed: int = 0) -> KnowledgeSet:
     """Knowledge for every robot of ``scenario`` from a set name or a file/folder path."""
     if spec == "paper_tables":
         knowledge = paper_tables()
-    elif spec == "learned":
-        from onsite.spatial_concepts import learned_knowledge
-
-        knowledge = learned_knowledge(scenario, seed=seed)
+    elif spec == "learned" or spec.startswith("learned:"):
+        knowledge = _learned(spec, scenario, seed)
     elif Path(spec).exists():
         knowledge = load_knowledge_path(Path(spec))
     else:
         raise UsageError(
-            f"unknown knowledge {spec!r}: use {' or '.join(KNOWLEDGE_SETS)}, or a JSON file/folder"
+            f"unknown knowledge {spec!r}: use learned, learned:VISITS, paper_tables, or a JSON "
+            "file/folder"
         )
     missing = [r for r in scenario.robots if r not in knowledge]
     if missing:

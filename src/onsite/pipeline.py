@@ -36,6 +36,7 @@ class RunResult(BaseModel):
     notes: list[str] = Field(default_factory=list)
     subtasks: list[Subtask]
     allocation: dict[str, Assignment]
+    initial_allocation: dict[str, Assignment] = Field(default_factory=dict)
     robots: dict[str, RobotTrace]
     results: list[SubtaskResult]
     reallocations: list[dict[str, str]] = Field(default_factory=list)
@@ -71,6 +72,7 @@ def run_instruction(instruction: str, scenario: Scenario, knowledge: KnowledgeSe
     ctx = planning_view(scenario, knowledge)
     decomposition, allocation = plan(instruction, ctx, planner)
     sequencers = make_sequencers(ctx, planner, decomposition, allocation)
+    initial = dict(allocation)
     world = SimulatedHousehold(scenario, seed=seed, faults=faults)
     executor = Executor(world.backends(), {r: v.skills for r, v in ctx.robots.items()})
 
@@ -86,8 +88,9 @@ def run_instruction(instruction: str, scenario: Scenario, knowledge: KnowledgeSe
         return out
 
     trace = executor.run(sequencers, reallocate)
-    return _report(instruction, scenario, planner, knowledge_name, seed, decomposition,
-                   allocation, trace, sequencers, world)
+    result = _report(instruction, scenario, planner, knowledge_name, seed, decomposition,
+                     allocation, trace, sequencers, world)
+    return result.model_copy(update={"initial_allocation": initial})
 
 
 def _report(instruction: str, scenario: Scenario, planner: Planner, knowledge_name: str, seed: int,

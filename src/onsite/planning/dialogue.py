@@ -1,8 +1,9 @@
 """The paper's sequential action planning: the model proposes one skill call per turn, and each
 outcome ("succeeded", or "failed" with its reason) is the next user turn of the dialogue.
 
-A proposal outside the robot's skills, places or subtask object is told to the model once;
-then the grounded policy takes that step. Steps per subtask are bounded.
+The model chooses among the calls whose preconditions hold (its affordances, as in SayCan);
+a proposal outside them, the robot's skills, places or subtask object is told to the model
+once, then the grounded policy takes that step. Steps per subtask are bounded.
 """
 
 from __future__ import annotations
@@ -52,12 +53,18 @@ def grounded_step(view: RobotView, p: Progress) -> SkillCall | None:
     return SkillCall(skill=Skill.NAVIGATION, argument=left[0])
 
 
-def valid_calls(view: RobotView, obj: str) -> list[str]:
-    """Every call this robot may make for this subtask, in dialogue form."""
-    places = list(dict.fromkeys([*view.places, view.gather]))
-    calls = [f"{Skill.NAVIGATION.value} ({p})" for p in places]
-    calls += [f"{s.value} ({obj})" for s in (Skill.OBJECT_DETECTION, Skill.PICK)]
-    calls.append(f"{Skill.PLACE.value} ({view.gather})")
+def valid_calls(view: RobotView, p: Progress) -> list[str]:
+    """The calls whose preconditions hold now, in dialogue form (the robot's affordances):
+    navigation to any other of its places; detection before a pick; place only at the gather
+    room while carrying."""
+    obj = p.subtask.object
+    places = dict.fromkeys([*view.places, view.gather])
+    calls = [f"{Skill.NAVIGATION.value} ({pl})" for pl in places if pl != p.here]
+    if p.carrying and p.here == view.gather:
+        calls.append(f"{Skill.PLACE.value} ({view.gather})")
+    elif not p.carrying:
+        calls.append(f"{Skill.PICK.value} ({obj})" if p.detected
+                     else f"{Skill.OBJECT_DETECTION.value} ({obj})")
     return [c for c in calls if Skill(c.split(" ")[0]) in view.skills]
 
 
@@ -78,7 +85,7 @@ class DialogueSequencer:
     view: RobotView
     model: ChatModel
     events: Events
-    max_steps: int = 24
+    max_steps: int = 16
     _queue: list[Subtask] = field(default_factory=list)
     _progress: Progress | None = None
     _dialogue: list[Message] = field(default_factory=list)
@@ -143,7 +150,7 @@ class DialogueSequencer:
         return self._progress
 
     def _propose(self, p: Progress) -> SkillCall | None:
-        allowed = valid_calls(self.view, p.subtask.object)
+        allowed = valid_calls(self.view, p)
         schema = {"type": "object", "properties": {"call": {"enum": allowed}}, "required": ["call"]}
 
         def validate(data: Any) -> tuple[SkillCall | None, str | None]:

@@ -81,7 +81,9 @@ def verify(proposed: Allocation, subtasks: list[Subtask], ctx: PlanningContext,
                   for r, v in ctx.active().items()}
         if best.unknown or best.robot == mine.robot or \
                 scores[best.robot] < CONTRADICTS * scores[mine.robot]:
-            out[st.id] = mine.model_copy(update={"scores": scores})
+            numbers = ", ".join(f"{r} {m:.3f}" for r, m in scores.items())
+            out[st.id] = mine.model_copy(update={"scores": scores, "reason": f"{mine.reason}; "
+                                                 f"knowledge does not contradict ({numbers})"})
             continue
         reason = (f"override: the model chose {mine.robot} (marginal {scores[mine.robot]:.3f}) "
                   f"but {best.robot} has marginal {scores[best.robot]:.3f} for {st.object}")

@@ -13,7 +13,7 @@ import re
 from collections.abc import Callable
 from typing import Any, TypeVar
 
-from onsite.language import ChatModel, ModelError
+from onsite.language import ChatModel, ModelError, ModelResponseError
 from onsite.language.types import Message
 
 T = TypeVar("T")
@@ -36,12 +36,16 @@ def extract_json(text: str) -> Any:
 
 def _attempt(model: ChatModel, messages: list[Message], schema: dict[str, Any],
              validate: Validator[T], max_tokens: int) -> tuple[T | None, str, str | None]:
-    """One call: (value, raw text, problem). A transport error is a problem too."""
+    """One call: (value, raw text, problem). A transport error is a problem too; an answer
+    off the schema still goes to ``validate``, which may repair it (an alias for a label)."""
     try:
         text = model.complete(messages, schema=schema, max_tokens=max_tokens).text
+    except ModelResponseError as err:
+        if not err.text:
+            return None, "", f"{type(err).__name__}: {err}"
+        text = err.text
     except ModelError as err:
-        raw = getattr(err, "text", "") or ""
-        return None, raw if isinstance(raw, str) else "", f"{type(err).__name__}: {err}"
+        return None, "", f"{type(err).__name__}: {err}"
     try:
         data = extract_json(text)
     except ValueError as err:

@@ -71,8 +71,8 @@ class GroundedPlanner:
         if self.model is None:
             return {"calls": 0, "prompt_tokens": 0, "completion_tokens": 0}
         u = self.model.usage
-        return {"calls": u.calls, "prompt_tokens": u.prompt_tokens,
-                "completion_tokens": u.completion_tokens}
+        return {"calls": u.calls + u.failed_calls, "failed_calls": u.failed_calls,
+                "prompt_tokens": u.prompt_tokens, "completion_tokens": u.completion_tokens}
 
     def _commonsense_prior(self, st: Subtask, ctx: PlanningContext, a: Assignment) -> Assignment:
         assert self.model is not None

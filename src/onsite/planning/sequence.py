@@ -68,15 +68,18 @@ def search_order(view: RobotView, obj: str, here: str) -> list[str]:
     """The robot's places for ``obj``: most likely first, ties (to 3 decimals) by distance.
 
     Places the robot has no probability for (an unseen object, or a place absent from its
-    row) come after the known ones, nearest first.
+    row) come after the known ones, nearest first; then the rooms of its map that never
+    became a learned place (weak knowledge must not leave rooms unsearched).
     """
     presence = dict(view.knowledge.ranked_places(obj))
+    learned = set(view.places)
 
-    def key(place: str) -> tuple[float, float]:
+    def key(place: str) -> tuple[float, int, float]:
         d = view.map.distance(here, place)
-        return -round(presence.get(place, -1.0), 3), d if math.isfinite(d) else 1e9
+        return (-round(presence.get(place, -1.0), 3), int(place not in learned),
+                d if math.isfinite(d) else 1e9)
 
-    return sorted(view.places, key=key)
+    return sorted(dict.fromkeys([*view.places, *view.map.rooms]), key=key)
 
 
 @dataclass

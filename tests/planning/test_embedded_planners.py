@@ -1,0 +1,55 @@
+"""The planners on the embedded model (SmolLM2-135M) with learned knowledge: real runs."""
+
+from __future__ import annotations
+
+import pytest
+
+from onsite.knowledge_sets import resolve_knowledge
+from onsite.language import make_model
+from onsite.language.base import ChatModel
+from onsite.pipeline import RunResult, run_instruction
+from onsite.planning.planners import make_planner
+from onsite.scenario import load_scenario
+
+pytestmark = pytest.mark.slow
+SCENARIO = load_scenario("paper_house")
+
+
+@pytest.fixture(scope="module")
+def model() -> ChatModel:
+    m = make_model("local", cache=False)
+    m.setup()
+    return m
+
+
+def _run(instruction: str, planner: str, model: ChatModel) -> RunResult:
+    knowledge = resolve_knowledge("learned", SCENARIO, seed=0)
+    return run_instruction(instruction, SCENARIO, knowledge, make_planner(planner, model=model),
+                           knowledge_name="learned", seed=0)
+
+
+def test_hybrid_explicit_smoothie(model: ChatModel) -> None:
+    r = _run("I want to make a fruit smoothie, so please find an apple and a banana", "hybrid", model)
+    assert [s.object for s in r.subtasks] == ["apple", "banana"]
+    assert {s.object: r.allocation[s.id].robot for s in r.subtasks} == {"apple": "robot1",
+                                                                        "banana": "robot2"}
+    assert r.success and r.llm["calls"] >= 1 and r.llm["prompt_tokens"] > 0
+
+
+def test_hybrid_ambiguous_bath(model: ChatModel) -> None:
+    r = _run("Get ready for a bath", "hybrid", model)
+    objects = {s.object for s in r.subtasks}
+    assert objects and objects <= set(SCENARIO.objects)
+    assert objects & {"body_sponge", "bath_slipper", "towel"}
+    assert all(s.inferred and s.reason for s in r.subtasks)
+    for s in r.subtasks:  # every allocation is where the knowledge puts the object
+        assert r.allocation[s.id].robot in SCENARIO.robots_reaching(SCENARIO.objects[s.object].room)
+    assert all(r.robots[a.robot].steps for a in r.allocation.values())
+
+
+def test_paper_planner_runs_the_dialogue(model: ChatModel) -> None:
+    r = _run("Could you please find a banana?", "paper", model)
+    assert all(s.object in SCENARIO.objects for s in r.subtasks)
+    steps = [st for t in r.robots.values() for st in t.steps]
+    assert steps, "the dialogue planner executed no step"
+    assert r.llm["calls"] > 2
