@@ -75,7 +75,8 @@ def load_llama(path: Path, *, n_ctx: int, seed: int, n_threads: int | None,
 
     quiet_llama()
     kwargs: dict[str, Any] = {"model_path": str(path), "n_ctx": n_ctx, "seed": seed,
-                              "verbose": False, "n_threads": n_threads}
+                              "verbose": False, "n_threads": n_threads,
+                              "n_threads_batch": n_threads}
     if extra_buffers:
         return llama_cpp.Llama(**kwargs)
     with _without_extra_buffers():

@@ -22,11 +22,10 @@ class LocalModel(ChatModel):
     """A GGUF model in process: greedy at temperature 0 (deterministic), grammar-constrained
     JSON for a ``schema``, and scoring with the prompt evaluated once for all continuations.
 
-    ``n_threads`` defaults to half the CPUs (about the physical cores): llama.cpp's threads
-    spin-wait on each other, so using every CPU stalls badly when anything else runs.
+    ``n_threads`` (for generation and prompt batches) defaults to half the CPUs (about the
+    physical cores): llama.cpp's threads spin-wait on each other, so using every CPU stalls
+    badly when anything else runs.
     """
-
-    can_score = True
 
     def __init__(
         self,

@@ -3,12 +3,14 @@
     python -m onsite.language.serve --host 127.0.0.1 --port 8000 [--model PATH.gguf] [...]
 
 Runs ``llama_cpp.server`` (install ``llama-cpp-python[server]``) with onsite's safe loading
-settings; every other option is the server's own. Then use ``--model openai:NAME
+settings and thread counts (half the CPUs, for generation and prompt batches alike); every
+other option is the server's own. Then use ``--model openai:NAME
 --base-url http://127.0.0.1:8000/v1``.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 
 from onsite.language.embedded import embedded_path
@@ -20,6 +22,10 @@ def main(argv: list[str] | None = None) -> None:
     args = list(sys.argv[1:] if argv is None else argv)
     if "--model" not in args:
         args = ["--model", str(embedded_path()), *args]
+    threads = str(max(1, (os.cpu_count() or 2) // 2))
+    for option in ("--n_threads", "--n_threads_batch"):
+        if option not in args:
+            args += [option, threads]
     from llama_cpp.server.__main__ import main as serve
 
     disable_extra_buffers()
