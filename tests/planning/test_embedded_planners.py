@@ -4,12 +4,18 @@ from __future__ import annotations
 
 import pytest
 
+from onsite.execution.executor import Executor
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.language import make_model
 from onsite.language.base import ChatModel
 from onsite.pipeline import RunResult, run_instruction
+from onsite.planning.dialogue import DialogueSequencer
 from onsite.planning.planners import make_planner
+from onsite.planning.sequence import GroundedSequencer, SubtaskStatus
+from onsite.planning.types import make_subtasks
+from onsite.planning.view import planning_view
 from onsite.scenario import load_scenario
+from onsite.sim.household import SimulatedHousehold
 
 pytestmark = pytest.mark.slow
 SCENARIO = load_scenario("paper_house")
@@ -47,9 +53,16 @@ def test_hybrid_ambiguous_bath(model: ChatModel) -> None:
     assert all(r.robots[a.robot].steps for a in r.allocation.values())
 
 
-def test_paper_planner_runs_the_dialogue(model: ChatModel) -> None:
-    r = _run("Could you please find a banana?", "paper", model)
-    assert all(s.object in SCENARIO.objects for s in r.subtasks)
-    steps = [st for t in r.robots.values() for st in t.steps]
-    assert steps, "the dialogue planner executed no step"
-    assert r.llm["calls"] > 2
+def test_paper_dialogue_sequencer_closes_the_loop(model: ChatModel) -> None:
+    ctx = planning_view(SCENARIO, resolve_knowledge("learned", SCENARIO, seed=0))
+    events: list[dict[str, object]] = []
+    seq = DialogueSequencer(ctx.robots["robot2"], model, events, max_steps=8)
+    seq.add(make_subtasks(["banana"])[0])
+    world = SimulatedHousehold(SCENARIO, seed=0)
+    trace = Executor(world.backends(), {r: v.skills for r, v in ctx.robots.items()}).run(
+        {"robot1": GroundedSequencer(ctx.robots["robot1"]), "robot2": seq})
+    steps = trace.robots["robot2"].steps
+    assert 1 <= len(steps) <= 8 and steps[0].skill == "navigation"
+    assert all(s.argument == "banana" for s in steps if s.skill in ("object_detection", "pick"))
+    assert seq.results()[0].status in (SubtaskStatus.DELIVERED, SubtaskStatus.FAILED)
+    assert model.usage.calls >= len(steps)

@@ -1,7 +1,9 @@
 """The paper's sequential action planning: the model proposes one skill call per turn, and each
 outcome ("succeeded", or "failed" with its reason) is the next user turn of the dialogue.
 
-The model chooses among the calls whose preconditions hold (its affordances, as in SayCan);
+The model chooses among the calls whose preconditions hold (its affordances, as in SayCan):
+a model that can score picks the most likely of them as its next turn; any other model
+generates one, constrained to them by a JSON schema.
 a proposal outside them, the robot's skills, places or subtask object is told to the model
 once, then the grounded policy takes that step. Steps per subtask are bounded.
 """
@@ -13,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from onsite.execution.skills import Outcome, Skill, SkillCall
-from onsite.language import ChatModel
+from onsite.language import ChatModel, ModelError
 from onsite.language.types import Message
 from onsite.planning.llm_io import Events, ask_validated
 from onsite.planning.sequence import SubtaskResult, SubtaskStatus, search_order
@@ -55,16 +57,17 @@ def grounded_step(view: RobotView, p: Progress) -> SkillCall | None:
 
 def valid_calls(view: RobotView, p: Progress) -> list[str]:
     """The calls whose preconditions hold now, in dialogue form (the robot's affordances):
-    navigation to any other of its places; detection before a pick; place only at the gather
-    room while carrying."""
+    navigation to any other of its places; detection where it has not already failed;
+    pick after a detection; place only at the gather room while carrying."""
     obj = p.subtask.object
     places = dict.fromkeys([*view.places, view.gather])
     calls = [f"{Skill.NAVIGATION.value} ({pl})" for pl in places if pl != p.here]
     if p.carrying and p.here == view.gather:
         calls.append(f"{Skill.PLACE.value} ({view.gather})")
-    elif not p.carrying:
-        calls.append(f"{Skill.PICK.value} ({obj})" if p.detected
-                     else f"{Skill.OBJECT_DETECTION.value} ({obj})")
+    elif p.detected:
+        calls.append(f"{Skill.PICK.value} ({obj})")
+    elif not p.carrying and p.here not in p.searched:
+        calls.append(f"{Skill.OBJECT_DETECTION.value} ({obj})")
     return [c for c in calls if Skill(c.split(" ")[0]) in view.skills]
 
 
@@ -151,6 +154,11 @@ class DialogueSequencer:
 
     def _propose(self, p: Progress) -> SkillCall | None:
         allowed = valid_calls(self.view, p)
+        if self.model.can_score:
+            try:
+                return self._score_calls(allowed)
+            except ModelError as err:
+                self.events.append({"stage": "plan", "event": "scoring failed", "problem": str(err)})
         schema = {"type": "object", "properties": {"call": {"enum": allowed}}, "required": ["call"]}
 
         def validate(data: Any) -> tuple[SkillCall | None, str | None]:
@@ -159,6 +167,20 @@ class DialogueSequencer:
 
         return ask_validated(self.model, self._dialogue, schema, validate, stage="plan",
                              events=self.events, max_tokens=40)
+
+    def _score_calls(self, allowed: list[str]) -> SkillCall | None:
+        """SayCan-style: the allowed call the model finds most likely as its next turn, the
+        skill first (so long arguments do not bias it), then the argument."""
+        skills = list(dict.fromkeys(c.split(" (")[0] for c in allowed))
+        skill = self._most_likely([f"{k} (" for k in skills])[: -len(" (")]
+        options = [c for c in allowed if c.startswith(f"{skill} (")]
+        return parse_call(self._most_likely(options), allowed)[0]
+
+    def _most_likely(self, options: list[str]) -> str:
+        if len(options) == 1:
+            return options[0]
+        scores = self.model.score(self._dialogue, options)
+        return options[max(range(len(options)), key=lambda i: scores[i])]
 
     def _fallback(self, call: SkillCall) -> SkillCall:
         self.events.append({"stage": "plan", "event": "grounded step", "robot": self.robot,
