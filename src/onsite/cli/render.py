@@ -66,6 +66,9 @@ def print_run(r: RunResult) -> None:
     if not r.subtasks:
         console.print("[yellow]No subtasks: nothing to do.[/]")
         return
+    for st in r.subtasks:
+        if st.inferred:
+            console.print(f"inferred [bold]{st.object}[/]: {escape(st.reason or 'no reason given')}")
     alloc = Table(title="Subtasks and allocation", title_justify="left")
     for col in ("subtask", "object", "robot"):
         alloc.add_column(col, no_wrap=True)
