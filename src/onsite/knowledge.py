@@ -13,7 +13,7 @@ from typing import Any
 
 from pydantic import BaseModel, Field, ValidationError, field_validator
 
-from onsite.errors import UsageError
+from onsite.errors import UsageError, first_problem
 
 
 class Place(BaseModel):
@@ -86,9 +86,8 @@ def load_knowledge_file(path: Path) -> KnowledgeSet:
         try:
             k = RobotKnowledge.model_validate(item)
         except ValidationError as err:
-            first = err.errors()[0]
-            where = ".".join(str(p) for p in first["loc"])
-            raise UsageError(f"{path}: {where}: {first['msg']}") from err
+            where, msg = first_problem(err)
+            raise UsageError(f"{path}: {where}: {msg}") from err
         out[k.robot] = k
     return out
 

@@ -16,7 +16,7 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from onsite.errors import UsageError
+from onsite.errors import UsageError, first_problem
 from onsite.execution.skills import Skill
 
 Point = tuple[float, float]
@@ -209,9 +209,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     try:
         spec = ScenarioFile.model_validate(raw)
     except ValidationError as err:
-        first = err.errors()[0]
-        where = ".".join(str(p) for p in first["loc"]) or "top level"
-        raise UsageError(f"{source}: {where}: {first['msg']}") from err
+        where, msg = first_problem(err)
+        raise UsageError(f"{source}: {where}: {msg}") from err
     return _build(spec, source)
 
 

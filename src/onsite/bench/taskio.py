@@ -8,7 +8,7 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from onsite.bench.tasks import Task
-from onsite.errors import UsageError
+from onsite.errors import UsageError, first_problem
 from onsite.scenario import Scenario
 
 
@@ -55,9 +55,8 @@ def _parse_line(line: str, where: str) -> Task:
     try:
         return Task.model_validate(data)
     except ValidationError as err:
-        first = err.errors()[0]
-        field = ".".join(str(p) for p in first["loc"]) or "line"
-        raise UsageError(f"{where}: {field}: {first['msg']}") from err
+        field, msg = first_problem(err, "line")
+        raise UsageError(f"{where}: {field}: {msg}") from err
 
 
 def _check_objects(task: Task, scenario: Scenario, where: str) -> None:
