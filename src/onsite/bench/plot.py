@@ -46,11 +46,13 @@ def _bars(ax: Axes, series: Mapping[str, tuple[list[float], list[float] | None]]
     for i, (name, (rates, errs)) in enumerate(series.items()):
         bars = ax.bar(x + (i - (len(series) - 1) / 2) * width, rates, width, label=name,
                       color=_colour(name, i), yerr=errs, capsize=3 if errs else 0)
+        many = len(series) > 3  # narrow bars: small upright labels above them
         for bar, r in zip(bars, rates, strict=True):
-            ax.text(bar.get_x() + bar.get_width() / 2, 0.015, f"{r:.0%}", ha="center",
-                    va="bottom", fontsize=7, color="white" if r > 0.08 else "black")
+            ax.text(bar.get_x() + bar.get_width() / 2, r + 0.015, f"{r:.0%}", ha="center",
+                    va="bottom", fontsize=6 if many else 7, rotation=90 if many else 0)
     ax.set_xticks(x, [TYPE_TITLES.get(t, t.title()) for t in types], fontsize=8)
-    ax.set_ylim(0, 1.15)
+    ax.set_ylim(0, 1.25)
+    ax.set_yticks(np.linspace(0, 1, 6))
     ax.set_title(title, fontsize=10)
     ax.yaxis.set_major_formatter(matplotlib.ticker.PercentFormatter(1.0))
     ax.grid(axis="y", alpha=0.3)
