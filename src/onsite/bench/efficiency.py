@@ -15,7 +15,7 @@ from pydantic import BaseModel
 from onsite.bench.oracle import OraclePlanner, SingleRobotPlanner
 from onsite.bench.planners import build_planner, task_seed
 from onsite.bench.summary import mean_ci
-from onsite.bench.tasks import Task
+from onsite.bench.tasks import Task, run_grid
 from onsite.knowledge import KnowledgeSet
 from onsite.maps import ZoneMap
 from onsite.pipeline import RunResult, run_instruction
@@ -86,15 +86,8 @@ def run_efficiency(scenario: Scenario, knowledge: KnowledgeSet, planners: list[s
                    progress: Callable[[int, int], None] | None = None) -> list[RunRecord]:
     """Every planner and reference on every task of every seed's set."""
     names = [*planners, *[r for r in REFERENCES if r not in planners]]
-    total = sum(len(t) for t in task_sets.values()) * len(names)
-    records: list[RunRecord] = []
-    for seed, tasks in task_sets.items():
-        for index, task in enumerate(tasks):
-            for name in names:
-                records.append(run_task(task, index, name, seed, scenario, knowledge, model))
-                if progress is not None:
-                    progress(len(records), total)
-    return records
+    return run_grid(task_sets, names, lambda task, index, name, seed: run_task(
+        task, index, name, seed, scenario, knowledge, model), progress)
 
 
 def summarize_efficiency(records: list[RunRecord]) -> dict[str, dict[str, Any]]:

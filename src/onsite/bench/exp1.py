@@ -11,7 +11,7 @@ from pydantic import BaseModel
 from onsite.bench.planners import build_planner, task_seed, usage_delta, usage_of
 from onsite.bench.score import TaskScore, task_score
 from onsite.bench.summary import summarize
-from onsite.bench.tasks import Task, generate_tasks
+from onsite.bench.tasks import Task, generate_tasks, run_grid
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import plan
 from onsite.planning.view import PlanningContext, planning_view
@@ -54,14 +54,8 @@ def run_exp1(scenario: Scenario, knowledge: KnowledgeSet, planners: list[str], s
     """Every planner on every seed's task set; ``progress(done, total)`` after each plan."""
     ctx = planning_view(scenario, knowledge)
     sets = task_sets(scenario, seeds, tasks)
-    total = sum(len(t) for t in sets.values()) * len(planners)
-    scores: list[TaskScore] = []
-    for seed, items in sets.items():
-        for index, task in enumerate(items):
-            for name in planners:
-                scores.append(plan_task(task, index, name, seed, ctx, scenario, model))
-                if progress is not None:
-                    progress(len(scores), total)
+    scores = run_grid(sets, planners, lambda task, index, name, seed: plan_task(
+        task, index, name, seed, ctx, scenario, model), progress)
     return Exp1Report(config=_config(scenario, planners, seeds, model, config),
                       summary=summarize(scores, planners, seeds), tasks=_by_task(scores))
 

@@ -10,6 +10,8 @@ placement classes): only the benchmark may.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
+from typing import TypeVar
 
 import numpy as np
 from pydantic import BaseModel, Field
@@ -116,3 +118,22 @@ def _instruction(scenario: Scenario, objects: list[str], lexicon: Lexicon,
         if lexicon.find(text) == objects:
             return text
     return text
+
+
+T = TypeVar("T")
+
+
+def run_grid(task_sets: dict[int, list[Task]], names: list[str],
+             run: Callable[[Task, int, str, int], T],
+             progress: Callable[[int, int], None] | None = None) -> list[T]:
+    """``run(task, index, name, seed)`` for every seed's task set and every name, in order;
+    ``progress(done, total)`` after each."""
+    total = sum(len(t) for t in task_sets.values()) * len(names)
+    out: list[T] = []
+    for seed, tasks in task_sets.items():
+        for index, task in enumerate(tasks):
+            for name in names:
+                out.append(run(task, index, name, seed))
+                if progress is not None:
+                    progress(len(out), total)
+    return out

@@ -18,7 +18,7 @@ from onsite.execution.skills import Outcome, Skill, SkillCall
 from onsite.language import ChatModel, ModelError
 from onsite.language.types import Message
 from onsite.planning.llm_io import Events, ask_validated
-from onsite.planning.sequence import SubtaskResult, SubtaskStatus, search_order
+from onsite.planning.sequence import SubtaskQueue, SubtaskResult, SubtaskStatus, search_order
 from onsite.planning.types import Subtask
 from onsite.planning.view import RobotView
 from onsite.prompts import plan_system
@@ -82,7 +82,7 @@ def parse_call(text: str, allowed: list[str]) -> tuple[SkillCall | None, str | N
 
 
 @dataclass
-class DialogueSequencer:
+class DialogueSequencer(SubtaskQueue):
     """One robot's step-by-step planner driven by a language model (the ``paper`` planner)."""
 
     view: RobotView
@@ -94,13 +94,6 @@ class DialogueSequencer:
     _dialogue: list[Message] = field(default_factory=list)
     _done: list[SubtaskResult] = field(default_factory=list)
     _here: str = ""
-
-    @property
-    def robot(self) -> str:
-        return self.view.id
-
-    def add(self, subtask: Subtask) -> None:
-        self._queue.append(subtask)
 
     def next_call(self) -> SkillCall | None:
         """Ask the model for the next call; validated; the grounded step if it fails twice."""

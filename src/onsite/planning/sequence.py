@@ -51,6 +51,20 @@ class Sequencer(Protocol):
     def results(self) -> list[SubtaskResult]: ...
 
 
+class SubtaskQueue:
+    """What every sequencer shares: its robot's view and the subtasks waiting for it."""
+
+    view: RobotView
+    _queue: list[Subtask]
+
+    @property
+    def robot(self) -> str:
+        return self.view.id
+
+    def add(self, subtask: Subtask) -> None:
+        self._queue.append(subtask)
+
+
 @dataclass
 class Retries:
     """How often a failed skill is tried again before moving on."""
@@ -93,7 +107,7 @@ class _Job:
 
 
 @dataclass
-class GroundedSequencer:
+class GroundedSequencer(SubtaskQueue):
     """The knowledge-grounded sequencer for one robot (no language model)."""
 
     view: RobotView
@@ -105,13 +119,6 @@ class GroundedSequencer:
 
     def __post_init__(self) -> None:
         self.here = self.here or self.view.start
-
-    @property
-    def robot(self) -> str:
-        return self.view.id
-
-    def add(self, subtask: Subtask) -> None:
-        self._queue.append(subtask)
 
     def next_call(self) -> SkillCall | None:
         """The next skill call, or None when every subtask has ended."""
