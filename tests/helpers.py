@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import subprocess
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -77,3 +78,11 @@ def tiny_knowledge() -> dict[str, RobotKnowledge]:
             "apple": (0.01, {"b_bed": 1.0}),
         }),
     }
+
+
+def onsite(*args: str) -> subprocess.CompletedProcess[str]:
+    """Run the command line in a real process, as a user would."""
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "onsite", *args], capture_output=True,
+                          text=True, timeout=300)

@@ -3,16 +3,11 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-
-def onsite(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "onsite", *args], capture_output=True,
-                          text=True, timeout=120)
+from helpers import onsite
 
 
 def test_run_json_has_the_documented_keys() -> None:
