@@ -10,7 +10,6 @@ from onsite.errors import UsageError
 from onsite.knowledge import KnowledgeSet, RobotKnowledge, load_knowledge_path
 from onsite.scenario import Scenario
 
-KNOWLEDGE_SETS = ("learned", "paper_tables")
 DEFAULT_KNOWLEDGE = "learned"
 
 

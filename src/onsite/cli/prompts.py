@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated
 
 import typer
 
@@ -21,7 +21,7 @@ from onsite.scenario import load_scenario
 
 prompts_app = typer.Typer(help="Show the prompts sent to the language model.", no_args_is_help=True)
 app.add_typer(prompts_app, name="prompts")
-Stage = Literal["decompose", "allocate", "commonsense", "plan"]
+STAGES = ("decompose", "allocate", "commonsense", "plan")
 
 
 @prompts_app.command("show")
@@ -41,7 +41,7 @@ def show(
     transcript: TranscriptOption = None,
 ) -> None:
     """Print the messages of one stage for INSTRUCTION (objects found by the lexicon)."""
-    if stage not in ("decompose", "allocate", "commonsense", "plan"):
+    if stage not in STAGES:
         raise UsageError(f"unknown stage {stage!r}: use decompose, allocate, commonsense or plan")
     if tables not in ("lean", "full"):
         raise UsageError(f"unknown tables {tables!r}: use lean or full")
