@@ -1,0 +1,156 @@
+"""A run as timestamped channel messages in Foxglove's well-known schemas.
+
+``run_messages`` is the one translation from a replay to channels; the sinks in
+``onsite.viz.record`` (an MCAP file, a live server) only log what it returns.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from foxglove.messages import (
+    FrameTransform,
+    Log,
+    LogLevel,
+    Quaternion,
+    SceneEntityDeletion,
+    SceneUpdate,
+    Vector3,
+)
+
+from onsite.core.skills import Status
+from onsite.viz.motion import position
+from onsite.viz.replay import Replay
+from onsite.viz.scene import (
+    MAP_FRAME,
+    floor_entities,
+    heat_entity,
+    load_entity,
+    note_entity,
+    robot_entity,
+    stamp,
+)
+
+POSE_PERIOD = 0.5  # seconds between pose samples (besides every keyframe)
+
+
+@dataclass(frozen=True)
+class ChannelMessage:
+    """One message: its topic, its time in seconds of run time, and a Foxglove message or a dict."""
+
+    topic: str
+    time: float
+    message: Any
+
+
+def pose_times(replay: Replay, robot: str) -> list[float]:
+    """When a robot's pose is published: every keyframe, step start and end, and a regular grid."""
+    times = {round(k.t, 3) for k in replay.tracks[robot]}
+    for s in replay.run.robots[robot].steps:
+        times |= {round(s.start, 3), round(s.end, 3)}
+    n = int(replay.end / POSE_PERIOD)
+    times |= {round(i * POSE_PERIOD, 3) for i in range(n + 1)}
+    return sorted(t for t in times if t <= replay.end)
+
+
+def _poses(replay: Replay) -> list[ChannelMessage]:
+    out = []
+    for robot, frames in replay.tracks.items():
+        for t in pose_times(replay, robot):
+            x, y = position(frames, t)
+            tf = FrameTransform(timestamp=stamp(t), parent_frame_id=MAP_FRAME, child_frame_id=robot,
+                                translation=Vector3(x=x, y=y, z=0.0),
+                                rotation=Quaternion(x=0, y=0, z=0, w=1))
+            out.append(ChannelMessage("/tf", t, tf))
+    return out
+
+
+def _loads(replay: Replay) -> list[ChannelMessage]:
+    out = []
+    for robot, changes in replay.carrying.items():
+        for c in changes[1:]:
+            update = (SceneUpdate(entities=[load_entity(robot, c.object, c.t)]) if c.object else
+                      SceneUpdate(deletions=[SceneEntityDeletion(timestamp=stamp(c.t), id=f"carry/{robot}")]))
+            out.append(ChannelMessage("/carrying", c.t, update))
+    return out
+
+
+def _log(t: float, name: str, message: str, level: LogLevel = LogLevel.Info) -> ChannelMessage:
+    return ChannelMessage("/log", t, Log(timestamp=stamp(t), level=level, message=message, name=name))
+
+
+def step_logs(replay: Replay) -> list[ChannelMessage]:
+    """One log line per skill call at its end, and one per halted robot."""
+    out = []
+    for robot, trace in replay.run.robots.items():
+        for s in trace.steps:
+            ok = s.outcome is Status.SUCCEEDED
+            said = s.outcome.value + ("" if ok or not s.reason else f": {s.reason}")
+            out.append(_log(s.end, robot, f"{robot} step {s.step}: {s.skill}({s.argument}) {said}",
+                            LogLevel.Info if ok else LogLevel.Warning))
+        if trace.halted:
+            out.append(_log(trace.end, robot, f"{robot} halted: {trace.halt_reason}", LogLevel.Error))
+    return out
+
+
+def _assignments(replay: Replay, initial: bool) -> dict[str, dict[str, Any]]:
+    run = replay.run
+    chosen = run.initial_allocation if initial and run.initial_allocation else run.allocation
+    objects = {st.id: st.object for st in run.subtasks}
+    return {sid: {"object": objects.get(sid, ""), **a.model_dump(mode="json")} for sid, a in chosen.items()}
+
+
+def allocation_messages(replay: Replay) -> list[ChannelMessage]:
+    """The initial allocation at time 0 and every reallocation when it happened (JSON and log)."""
+    first = _assignments(replay, initial=True)
+    out = [ChannelMessage("/allocation", 0.0, {"kind": "initial", "time": 0.0, "assignments": first})]
+    out += [_log(0.0, "allocation", f"{sid} {a['object']} -> {a['robot']}: {a['reason']}")
+            for sid, a in first.items()]
+    final = _assignments(replay, initial=False)
+    for r in replay.run.reallocations:
+        moved = r.model_dump(mode="json", by_alias=True)
+        out.append(ChannelMessage("/allocation", r.time, {"kind": "reallocation", **moved,
+                                                          "assignments": final}))
+        why = f" ({r.reason})" if r.reason else ""
+        out.append(_log(r.time, "allocation", f"{r.subtask} {r.object} reallocated: "
+                        f"{r.from_robot} -> {r.to}{why}", LogLevel.Warning))
+    return out
+
+
+def knowledge_messages(replay: Replay) -> list[ChannelMessage]:
+    """Per robot, its places over their rooms coloured by P(place | the selected object)."""
+    out = []
+    obj = replay.object
+    for robot, k in replay.knowledge.items():
+        rooms = replay.place_rooms[robot]
+        entities = []
+        if obj is not None and k.knows(obj):
+            entities = [heat_entity(robot, place, replay.plan.rooms[room], p)
+                        for place, p in k.ranked_places(obj) if (room := rooms.get(place))]
+        else:
+            start = replay.plan.rooms[replay.plan.robots[robot].start].centre
+            entities = [note_entity(robot, f"{robot} has not seen {obj}", start)]
+        out.append(ChannelMessage(f"/knowledge/{robot}", 0.0, SceneUpdate(entities=entities)))
+    return out
+
+
+def summary(replay: Replay) -> dict[str, Any]:
+    """What the run was, in one JSON message."""
+    run = replay.run
+    return {"instruction": run.instruction, "scenario": run.scenario, "planner": run.planner,
+            "knowledge": run.knowledge, "seed": run.seed, "success": run.success,
+            "makespan": run.makespan, "delivered": run.delivered, "undelivered": run.undelivered,
+            "halted": run.halted, "object": replay.object}
+
+
+def run_messages(replay: Replay) -> list[ChannelMessage]:
+    """Every message of a run, in time order (static scene first)."""
+    robots = list(replay.plan.robots)
+    static = [ChannelMessage("/run", 0.0, summary(replay)),
+              ChannelMessage("/floor_plan", 0.0, SceneUpdate(entities=floor_entities(replay.plan))),
+              ChannelMessage("/robots", 0.0, SceneUpdate(
+                  entities=[robot_entity(r, robots.index(r)) for r in replay.tracks]))]
+    timed = (_poses(replay) + _loads(replay) + step_logs(replay) + allocation_messages(replay)
+             + knowledge_messages(replay))
+    return static + sorted(timed, key=lambda m: m.time)

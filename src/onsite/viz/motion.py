@@ -1,0 +1,122 @@
+"""Where each robot is and what it carries over a run, from its trace and the floor plan.
+
+A successful navigation step moves the robot from room centre to room centre through the
+doors of the shortest door-graph path, at constant speed over the step's [start, end]; any
+other step leaves it where it is.
+"""
+
+from __future__ import annotations
+
+import math
+from contextlib import suppress
+from itertools import pairwise
+
+from pydantic import BaseModel
+
+from onsite.core.skills import Skill, Status
+from onsite.execution.trace import RobotTrace
+from onsite.maps import ZoneMap
+from onsite.viz.floorplan import FloorPlan, Point
+
+
+class Keyframe(BaseModel):
+    """A robot's position at a time; positions between keyframes are linear."""
+
+    t: float
+    x: float
+    y: float
+    room: str
+
+
+class Carry(BaseModel):
+    """From time ``t`` on, the robot carries ``object`` (``None``: nothing)."""
+
+    t: float
+    object: str | None
+
+
+def zone_map(plan: FloorPlan, zone: str) -> ZoneMap:
+    """Door-graph distances of one zone of the plan."""
+    centres = {r: plan.rooms[r].centre for r in plan.zones[zone]}
+    return ZoneMap(centres, [(d.a, d.b) for d in plan.doors if d.zone == zone])
+
+
+def room_path(plan: FloorPlan, zone: str, start: str, goal: str, zmap: ZoneMap) -> list[str]:
+    """The rooms of a shortest door-graph path from ``start`` to ``goal`` (both included)."""
+    path = [start]
+    while path[-1] != goal and len(path) <= len(plan.zones[zone]):
+        here = path[-1]
+        left = zmap.distance(here, goal)
+        step = [n for n in plan.neighbours(zone, here)
+                if math.isclose(zmap.distance(here, n) + zmap.distance(n, goal), left, abs_tol=1e-6)]
+        if not step:
+            return [start, goal]
+        path.append(step[0])
+    return path
+
+
+def waypoints(plan: FloorPlan, zone: str, rooms: list[str]) -> list[tuple[Point, str]]:
+    """Room centres with the doors between them, each with the room it belongs to."""
+    out = [(plan.rooms[rooms[0]].centre, rooms[0])]
+    for a, b in pairwise(rooms):
+        with suppress(KeyError):
+            out.append((plan.door(zone, a, b), b))
+        out.append((plan.rooms[b].centre, b))
+    return out
+
+
+def _timed(points: list[tuple[Point, str]], start: float, end: float,
+           offset: Point) -> list[Keyframe]:
+    """Keyframes along ``points`` at constant speed from ``start`` to ``end``."""
+    legs = [math.dist(p, q) for (p, _), (q, _) in pairwise(points)]
+    total = sum(legs) or 1.0
+    frames, walked = [], 0.0
+    for i, ((x, y), room) in enumerate(points):
+        walked += legs[i - 1] if i else 0.0
+        frames.append(Keyframe(t=start + (end - start) * walked / total, x=x + offset[0],
+                               y=y + offset[1], room=room))
+    return frames
+
+
+def track(plan: FloorPlan, robot: str, trace: RobotTrace, until: float) -> list[Keyframe]:
+    """The robot's keyframes from time 0 to ``until``."""
+    spec = plan.robots[robot]
+    zmap = zone_map(plan, spec.zone)
+    room = spec.start
+    cx, cy = plan.rooms[room].centre
+    frames = [Keyframe(t=0.0, x=cx + spec.offset[0], y=cy + spec.offset[1], room=room)]
+    for s in trace.steps:
+        goal = plan.resolve(robot, s.argument) if s.skill == Skill.NAVIGATION else None
+        if s.outcome is not Status.SUCCEEDED or goal is None or goal == room or not zmap.has(goal):
+            continue
+        rooms = room_path(plan, spec.zone, room, goal, zmap)
+        frames += _timed(waypoints(plan, spec.zone, rooms), s.start, s.end, spec.offset)
+        room = goal
+    last = frames[-1]
+    if until > last.t:
+        frames.append(last.model_copy(update={"t": until}))
+    return frames
+
+
+def carrying(trace: RobotTrace) -> list[Carry]:
+    """When the robot's load changes: a successful pick takes an object, a place puts it down."""
+    out = [Carry(t=0.0, object=None)]
+    for s in trace.steps:
+        if s.outcome is not Status.SUCCEEDED:
+            continue
+        if s.skill == Skill.PICK:
+            out.append(Carry(t=s.end, object=s.argument))
+        elif s.skill == Skill.PLACE:
+            out.append(Carry(t=s.end, object=None))
+    return out
+
+
+def position(frames: list[Keyframe], t: float) -> tuple[float, float]:
+    """Interpolated position at time ``t`` (clamped to the first and last keyframe)."""
+    if t <= frames[0].t:
+        return frames[0].x, frames[0].y
+    for a, b in pairwise(frames):
+        if a.t <= t <= b.t:
+            u = (t - a.t) / (b.t - a.t) if b.t > a.t else 1.0
+            return a.x + (b.x - a.x) * u, a.y + (b.y - a.y) * u
+    return frames[-1].x, frames[-1].y

@@ -1,0 +1,93 @@
+"""The one-file HTML replay page: the replay as plain JSON inside an inline template."""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import jinja2
+
+from onsite.errors import UsageError
+from onsite.viz.replay import Replay
+from onsite.viz.scene import ROBOT_COLOURS
+
+TEMPLATE = "replay.html.j2"
+
+
+def _hex(rgb: tuple[float, float, float]) -> str:
+    return "#" + "".join(f"{round(c * 255):02x}" for c in rgb)
+
+
+def _robots(replay: Replay) -> list[dict[str, Any]]:
+    out = []
+    for i, (robot, spec) in enumerate(replay.plan.robots.items()):
+        trace = replay.run.robots.get(robot)
+        out.append({
+            "id": robot, "zone": spec.zone, "colour": _hex(ROBOT_COLOURS[i % len(ROBOT_COLOURS)]),
+            "frames": [[k.t, k.x, k.y] for k in replay.tracks.get(robot, [])],
+            "carry": [[c.t, c.object] for c in replay.carrying.get(robot, [])],
+            "steps": [s.model_dump(mode="json") for s in trace.steps] if trace else [],
+            "halted": bool(trace and trace.halted), "halt_reason": trace.halt_reason if trace else None,
+        })
+    return out
+
+
+def _allocation(replay: Replay) -> list[dict[str, Any]]:
+    run = replay.run
+    rows = []
+    for st in run.subtasks:
+        a = run.allocation.get(st.id)
+        first = run.initial_allocation.get(st.id, a)
+        rows.append({"subtask": st.id, "object": st.object, "inferred": st.inferred,
+                     "robot": a.robot if a else None, "reason": a.reason if a else "not allocated",
+                     "scores": a.scores if a else {}, "initial": first.robot if first else None})
+    return rows
+
+
+def _knowledge(replay: Replay) -> list[dict[str, Any]]:
+    wanted = [st.object for st in replay.run.subtasks]
+    out = []
+    for robot, k in replay.knowledge.items():
+        places = k.place_names()
+        order = sorted(k.objects, key=lambda o: (o not in wanted, -k.objects[o].marginal, o))
+        rows = [{"object": o, "marginal": k.objects[o].marginal, "wanted": o in wanted,
+                 "cells": [k.objects[o].presence.get(p, 0.0) for p in places]} for o in order]
+        out.append({"robot": robot, "places": places, "rooms": replay.place_rooms.get(robot, {}),
+                    "rows": rows})
+    return out
+
+
+def page_data(replay: Replay) -> dict[str, Any]:
+    """Everything the page's script draws, as plain JSON values."""
+    run, plan = replay.run, replay.plan
+    return {
+        "instruction": run.instruction, "scenario": run.scenario, "planner": run.planner,
+        "knowledge_name": run.knowledge, "seed": run.seed, "success": run.success,
+        "makespan": run.makespan, "end": replay.end, "delivered": run.delivered,
+        "undelivered": run.undelivered, "halted": run.halted, "notes": run.notes,
+        "bounds": list(plan.bounds),
+        "rooms": [{"id": r.id, "outline": r.outline, "centre": r.centre, "gather": r.gather,
+                   "zone": r.zones[0] if r.zones else ""} for r in plan.rooms.values()],
+        "doors": [{"a": d.a, "b": d.b, "at": d.at} for d in plan.doors],
+        "robots": _robots(replay), "allocation": _allocation(replay),
+        "reallocations": [r.model_dump(mode="json", by_alias=True) for r in run.reallocations],
+        "knowledge": _knowledge(replay), "object": replay.object,
+    }
+
+
+def render_page(replay: Replay) -> str:
+    """The replay page as one HTML document (inline script and style, nothing fetched)."""
+    folder = resources.files("onsite.viz") / "templates"
+    env = jinja2.Environment(loader=jinja2.FunctionLoader(lambda n: (folder / n).read_text()),
+                             autoescape=True, undefined=jinja2.StrictUndefined)
+    return env.get_template(TEMPLATE).render(data=page_data(replay), title=replay.run.instruction)
+
+
+def write_page(replay: Replay, path: Path) -> Path:
+    """Write the replay page to ``path``."""
+    if path.is_dir():
+        raise UsageError(f"{path} is a folder; give a file name for the page, e.g. run.html")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(render_page(replay), encoding="utf-8")
+    return path

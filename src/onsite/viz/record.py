@@ -1,0 +1,78 @@
+"""Sinks for a run's channel messages: an MCAP file (Foxglove opens it) and, later, a live server."""
+
+from __future__ import annotations
+
+import json
+import logging
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+import foxglove
+import foxglove.channels as fc
+
+from onsite.errors import UsageError
+from onsite.viz.channels import ChannelMessage, run_messages
+from onsite.viz.replay import Replay
+
+log = logging.getLogger(__name__)
+
+JSON_SCHEMAS: dict[str, dict[str, Any]] = {
+    "/run": {"type": "object", "title": "onsite.Run", "properties": {
+        "instruction": {"type": "string"}, "scenario": {"type": "string"},
+        "planner": {"type": "string"}, "success": {"type": "boolean"},
+        "makespan": {"type": "number"}}},
+    "/allocation": {"type": "object", "title": "onsite.Allocation", "properties": {
+        "kind": {"type": "string", "enum": ["initial", "reallocation"]}, "time": {"type": "number"},
+        "assignments": {"type": "object"}}},
+}
+
+
+def to_ns(t: float, origin_ns: int = 0) -> int:
+    """Log time in nanoseconds of ``t`` seconds after ``origin_ns``."""
+    return origin_ns + round(t * 1e9)
+
+
+class Channels:
+    """Channels of one Foxglove context, made on first use with the schema of the first message."""
+
+    def __init__(self, context: foxglove.Context):
+        self.context = context
+        self.made: dict[str, Any] = {}
+        self.counts: dict[str, int] = {}
+
+    def _make(self, m: ChannelMessage) -> Any:
+        if isinstance(m.message, dict):
+            schema = JSON_SCHEMAS.get(m.topic, {"type": "object"})
+            return foxglove.Channel(m.topic, schema=schema, context=self.context)
+        kind = getattr(fc, f"{type(m.message).__name__}Channel")
+        return kind(m.topic, context=self.context)
+
+    def log(self, m: ChannelMessage, origin_ns: int = 0) -> None:
+        """Log one message at its run time (shifted by ``origin_ns``)."""
+        channel = self.made.get(m.topic)
+        if channel is None:
+            channel = self.made[m.topic] = self._make(m)
+        channel.log(m.message, log_time=to_ns(m.time, origin_ns))
+        self.counts[m.topic] = self.counts.get(m.topic, 0) + 1
+
+
+def publish(messages: Iterable[ChannelMessage], context: foxglove.Context,
+            origin_ns: int = 0) -> dict[str, int]:
+    """Log every message on its channel of ``context``; returns messages per topic."""
+    channels = Channels(context)
+    for m in messages:
+        channels.log(m, origin_ns)
+    return channels.counts
+
+
+def write_mcap(replay: Replay, path: Path) -> dict[str, int]:
+    """Record a replay to an MCAP file (replacing it); returns messages per topic."""
+    if path.exists() and path.is_dir():
+        raise UsageError(f"{path} is a folder; give a file name for the recording, e.g. run.mcap")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    context = foxglove.Context()
+    with foxglove.open_mcap(path, allow_overwrite=True, context=context):
+        counts = publish(run_messages(replay), context)
+    log.info("recorded %s: %s", path, json.dumps(counts))
+    return counts

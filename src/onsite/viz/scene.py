@@ -1,0 +1,130 @@
+"""Foxglove scene entities for the floor plan, the robots, their loads and the heat layers."""
+
+from __future__ import annotations
+
+from itertools import pairwise
+
+from foxglove.messages import (
+    Color,
+    CubePrimitive,
+    CylinderPrimitive,
+    LinePrimitive,
+    LinePrimitiveLineType,
+    Point3,
+    Pose,
+    Quaternion,
+    SceneEntity,
+    TextPrimitive,
+    Timestamp,
+    TriangleListPrimitive,
+    Vector3,
+)
+
+from onsite.viz.floorplan import FloorPlan, PlanRoom, Point
+
+MAP_FRAME = "map"
+ZONE_COLOURS = [(0.55, 0.70, 0.90), (0.60, 0.85, 0.60), (0.95, 0.75, 0.55), (0.80, 0.65, 0.90)]
+ROBOT_COLOURS = [(0.85, 0.25, 0.20), (0.15, 0.45, 0.85), (0.20, 0.65, 0.30), (0.65, 0.30, 0.75)]
+GATHER_COLOUR = (0.98, 0.85, 0.35)
+
+
+def stamp(t: float) -> Timestamp:
+    """A message timestamp for ``t`` seconds of run time."""
+    ns = round(t * 1e9)
+    return Timestamp(ns // 1_000_000_000, ns % 1_000_000_000)
+
+
+def colour(rgb: tuple[float, float, float], a: float = 1.0) -> Color:
+    return Color(r=rgb[0], g=rgb[1], b=rgb[2], a=a)
+
+
+def heat(p: float) -> tuple[float, float, float]:
+    """Pale blue for 0 through yellow to red for 1 (a probability as a colour)."""
+    p = min(max(p, 0.0), 1.0)
+    if p < 0.5:
+        u = p / 0.5
+        return 0.75 + 0.25 * u, 0.85 + 0.1 * u, 0.95 - 0.6 * u
+    u = (p - 0.5) / 0.5
+    return 1.0, 0.95 - 0.7 * u, 0.35 - 0.2 * u
+
+
+def pose(x: float, y: float, z: float = 0.0) -> Pose:
+    return Pose(position=Vector3(x=x, y=y, z=z), orientation=Quaternion(x=0, y=0, z=0, w=1))
+
+
+def _fan(outline: list[Point], z: float) -> list[Point3]:
+    """Triangles covering a convex outline, as a flat list of corners."""
+    p0 = outline[0]
+    pts = []
+    for a, b in pairwise(outline[1:]):
+        pts += [Point3(x=p0[0], y=p0[1], z=z), Point3(x=a[0], y=a[1], z=z), Point3(x=b[0], y=b[1], z=z)]
+    return pts
+
+
+def text(label: str, x: float, y: float, z: float, size: float = 14.0) -> TextPrimitive:
+    return TextPrimitive(pose=pose(x, y, z), billboard=True, font_size=size, scale_invariant=True,
+                         color=colour((0.1, 0.1, 0.1)), text=label)
+
+
+def room_entity(room: PlanRoom, zone_index: int, t: float) -> SceneEntity:
+    """A room: a filled outline, its walls and its name."""
+    fill = GATHER_COLOUR if room.gather else ZONE_COLOURS[zone_index % len(ZONE_COLOURS)]
+    walls = [Point3(x=x, y=y, z=0.01) for x, y in room.outline]
+    label = f"{room.id} (gather)" if room.gather else room.id
+    return SceneEntity(
+        timestamp=stamp(t), frame_id=MAP_FRAME, id=f"room/{room.id}",
+        triangles=[TriangleListPrimitive(points=_fan(room.outline, 0.0), color=colour(fill, 0.5))],
+        lines=[LinePrimitive(type=LinePrimitiveLineType.LineLoop, thickness=0.05, points=walls,
+                             color=colour((0.2, 0.2, 0.2)))],
+        texts=[text(label, room.centre[0], room.centre[1], 0.3)],
+    )
+
+
+def floor_entities(plan: FloorPlan, t: float = 0.0) -> list[SceneEntity]:
+    """Every room and door of the plan."""
+    zone_index = {z: i for i, z in enumerate(plan.zones)}
+    out = [room_entity(r, zone_index[r.zones[0]] if r.zones else 0, t) for r in plan.rooms.values()]
+    for d in plan.doors:
+        out.append(SceneEntity(
+            timestamp=stamp(t), frame_id=MAP_FRAME, id=f"door/{d.zone}/{d.a}/{d.b}",
+            cubes=[CubePrimitive(pose=pose(d.at[0], d.at[1], 0.02), size=Vector3(x=0.5, y=0.5, z=0.04),
+                                 color=colour((0.45, 0.30, 0.15)))],
+        ))
+    return out
+
+
+def robot_entity(robot: str, index: int, t: float = 0.0) -> SceneEntity:
+    """A robot body drawn in its own frame (moved by its transforms)."""
+    rgb = ROBOT_COLOURS[index % len(ROBOT_COLOURS)]
+    return SceneEntity(
+        timestamp=stamp(t), frame_id=robot, id=f"robot/{robot}", frame_locked=True,
+        cylinders=[CylinderPrimitive(pose=pose(0, 0, 0.3), size=Vector3(x=0.5, y=0.5, z=0.6),
+                                     bottom_scale=1.0, top_scale=1.0, color=colour(rgb))],
+        texts=[text(robot, 0.0, 0.0, 0.9)],
+    )
+
+
+def load_entity(robot: str, obj: str, t: float) -> SceneEntity:
+    """The object a robot carries, drawn on top of it."""
+    return SceneEntity(
+        timestamp=stamp(t), frame_id=robot, id=f"carry/{robot}", frame_locked=True,
+        cubes=[CubePrimitive(pose=pose(0, 0, 0.7), size=Vector3(x=0.25, y=0.25, z=0.2),
+                             color=colour((0.95, 0.6, 0.1)))],
+        texts=[text(obj, 0.0, 0.0, 1.2, 12.0)],
+    )
+
+
+def heat_entity(robot: str, place: str, room: PlanRoom, p: float, t: float = 0.0) -> SceneEntity:
+    """One place of a robot's knowledge over its room, coloured by P(place | object)."""
+    x, y = room.centre
+    return SceneEntity(
+        timestamp=stamp(t), frame_id=MAP_FRAME, id=f"heat/{robot}/{place}",
+        triangles=[TriangleListPrimitive(points=_fan(room.outline, 0.05), color=colour(heat(p), 0.8))],
+        texts=[text(f"{place} {p:.2f}", x, y - 0.5, 0.4, 12.0)],
+    )
+
+
+def note_entity(robot: str, label: str, at: Point, t: float = 0.0) -> SceneEntity:
+    """A text note on the map (e.g. that a robot has never seen the object)."""
+    return SceneEntity(timestamp=stamp(t), frame_id=MAP_FRAME, id=f"heat/{robot}/note",
+                       texts=[text(label, at[0], at[1], 0.5, 12.0)])
