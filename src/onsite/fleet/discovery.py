@@ -1,0 +1,134 @@
+"""The coordinator's view of a fleet: who is live, waiting for robots, what each reports."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from collections.abc import Callable
+from typing import Any
+
+from pydantic import BaseModel
+
+from onsite.errors import UsageError
+from onsite.fleet.protocol import RobotInfo, RobotStatus, robot_key, robot_of
+from onsite.fleet.session import Bridge
+from onsite.knowledge import KnowledgeSet, RobotKnowledge
+from onsite.site import Site
+
+SETTLE = 0.5
+"""Seconds between the two answers that must agree when no robot count is given."""
+Wanted = int | list[str] | None
+"""How many robots to wait for, or which ids; None: whoever is live (at least one)."""
+
+
+async def live_robots(bridge: Bridge, fleet: str, timeout: float = 1.0) -> list[str]:
+    """Ids of the robots whose liveliness token is up, sorted."""
+    replies = await bridge.get(robot_key(fleet, "*", "alive"), liveliness=True, timeout=timeout)
+    return sorted({robot_of(key) for key, _ in replies} - {""})
+
+
+def _missing(live: list[str], wanted: Wanted) -> list[str] | int:
+    """Who is still missing (ids), or how many (a count); empty / 0 when satisfied."""
+    if isinstance(wanted, list):
+        return [r for r in wanted if r not in live]
+    need = 1 if wanted is None else wanted
+    return max(need - len(live), 0)
+
+
+async def wait_for_robots(bridge: Bridge, fleet: str, wanted: Wanted = None,
+                          timeout: float = 10.0) -> list[str]:
+    """Wait until the wanted robots are live; the message names who is missing on timeout."""
+    until = time.monotonic() + timeout
+    before: list[str] | None = None
+    while True:
+        live = await live_robots(bridge, fleet)
+        missing = _missing(live, wanted)
+        if not missing and isinstance(wanted, list):
+            return [r for r in live if r in wanted]
+        if not missing and (wanted is not None or live == before):
+            return live  # with no count given, the same answer twice: nobody is still joining
+        if time.monotonic() >= until:
+            if not missing:
+                return live
+            raise UsageError(_missing_message(fleet, live, missing, timeout))
+        before = live
+        await asyncio.sleep(SETTLE if not missing else 0.2)
+
+
+def _missing_message(fleet: str, live: list[str], missing: list[str] | int, timeout: float) -> str:
+    who = (f"robot(s) {', '.join(missing)}" if isinstance(missing, list)
+           else f"{missing} more robot(s)")
+    seen = ", ".join(live) or "none"
+    return (f"waited {timeout:g} s on fleet {fleet} for {who}; live: {seen}; start them "
+            "(onsite fleet up, or onsite robot serve --robot ID) or check --fleet-name and the endpoint")
+
+
+async def query_robots(bridge: Bridge, fleet: str, ids: list[str],
+                       timeout: float = 5.0) -> dict[str, tuple[RobotInfo, RobotKnowledge]]:
+    """Every robot's info and knowledge, asked of all robots at once (one query each)."""
+    infos, knowledge = await asyncio.gather(
+        _gather(bridge, robot_key(fleet, "*", "info"), RobotInfo.model_validate_json, timeout),
+        _gather(bridge, robot_key(fleet, "*", "knowledge"), RobotKnowledge.model_validate_json,
+                timeout))
+    silent = [r for r in ids if r not in infos or r not in knowledge]
+    if silent:
+        raise UsageError(f"robot(s) {', '.join(silent)} on fleet {fleet} did not answer for their "
+                         "info and knowledge; check that they run the same onsite version")
+    return {r: (infos[r], knowledge[r]) for r in ids}
+
+
+async def _gather(bridge: Bridge, key: str, parse: Callable[[str], Any],
+                  timeout: float) -> dict[str, Any]:
+    return {robot_of(k): parse(v) for k, v in await bridge.get(key, timeout=timeout)}
+
+
+async def robot_statuses(bridge: Bridge, fleet: str, timeout: float = 2.0) -> dict[str, RobotStatus]:
+    """What every live robot is doing now."""
+    return await _gather(bridge, robot_key(fleet, "*", "status"), RobotStatus.model_validate_json,
+                         timeout)
+
+
+def fleet_site(reports: dict[str, tuple[RobotInfo, RobotKnowledge]], name: str = "") -> Site:
+    """The site as the robots report it: their rooms, zones, specs and known labels, merged."""
+    infos = [info for info, _ in reports.values()]
+    rooms = {room.id: room for info in infos for room in info.rooms}
+    zones = {info.zone.id: info.zone for info in infos}
+    labels: dict[str, list[str]] = {}
+    for info in infos:
+        for label, aliases in info.labels.items():
+            labels.setdefault(label, [])
+            labels[label] += [a for a in aliases if a not in labels[label]]
+    sites = sorted({info.site for info in infos})
+    return Site(name=name or "+".join(sites) or "fleet", rooms=rooms, zones=zones,
+                robots={info.robot: info.spec for info in infos}, labels=labels)
+
+
+def fleet_knowledge(reports: dict[str, tuple[RobotInfo, RobotKnowledge]]) -> KnowledgeSet:
+    """Each robot's knowledge, exactly as it answered."""
+    return {r: k for r, (_, k) in reports.items()}
+
+
+class RobotRow(BaseModel):
+    """One live robot as ``onsite fleet status`` lists it."""
+
+    robot: str
+    skills: list[str]
+    places: list[str]
+    backend: str
+    pid: int
+    step: str
+
+
+async def fleet_status(bridge: Bridge, fleet: str) -> list[RobotRow]:
+    """Every live robot with its skills, places and current step."""
+    ids = await live_robots(bridge, fleet)
+    infos = await _gather(bridge, robot_key(fleet, "*", "info"), RobotInfo.model_validate_json, 2.0)
+    statuses = await robot_statuses(bridge, fleet)
+    rows = []
+    for r in ids:
+        info, status = infos.get(r), statuses.get(r)
+        step = str(status.call) if status is not None and status.call is not None else "idle"
+        rows.append(RobotRow(robot=r, skills=[s.value for s in info.skills] if info else [],
+                             places=info.places if info else [], backend=info.backend if info else "?",
+                             pid=info.pid if info else 0, step=step))
+    return rows

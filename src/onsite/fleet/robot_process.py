@@ -1,0 +1,128 @@
+"""``onsite robot serve``: build one robot (knowledge, backend, what it reports) and serve it."""
+
+from __future__ import annotations
+
+import asyncio
+import importlib
+import logging
+import os
+import signal
+from dataclasses import dataclass
+from pathlib import Path
+
+from onsite.errors import UsageError
+from onsite.execution.backend import AnyBackend, BlockingRobotBackend, RobotBackend, as_async
+from onsite.execution.skills import Skill
+from onsite.fleet.protocol import RobotInfo
+from onsite.fleet.robot_server import RobotServer
+from onsite.fleet.session import Bridge, Endpoints, check_name, close_session, open_session
+from onsite.fleet.world import WorldBackend, expected_durations
+from onsite.knowledge import RobotKnowledge
+from onsite.scenario import Scenario, load_scenario
+
+log = logging.getLogger(__name__)
+DEFAULT_EXPECTED = 60.0
+"""Expected wall seconds of a skill on a user's backend that does not say (``expected``)."""
+
+
+@dataclass(frozen=True)
+class RobotOptions:
+    """Everything ``onsite robot serve`` takes."""
+
+    robot: str
+    scenario: str
+    endpoints: Endpoints
+    fleet: str = "default"
+    knowledge: str | None = None
+    observations: Path | None = None
+    backend: str | None = None
+    time_scale: float = 1.0
+    seed: int = 0
+
+
+def robot_knowledge(sc: Scenario, robot: str, options: RobotOptions) -> RobotKnowledge:
+    """The robot's own knowledge: learned from its observation log, a file/set, or learned."""
+    if options.observations is not None:
+        from onsite.spatial_concepts import learn_robot, read_observations
+
+        if options.knowledge is not None:
+            raise UsageError("give --knowledge or --observations, not both")
+        return learn_robot(robot, read_observations(options.observations), seed=options.seed)
+    from onsite.knowledge_sets import resolve_knowledge
+
+    return resolve_knowledge(options.knowledge or "learned", sc, seed=options.seed)[robot]
+
+
+def user_backend(spec: str, robot: str) -> AnyBackend:
+    """Import ``module:Class`` and make ``Class(robot)``; a bad spec says what to give."""
+    module_name, _, cls_name = spec.partition(":")
+    if not module_name or not cls_name:
+        raise UsageError(f"bad --backend {spec!r}: give module:Class, e.g. my_robot:MyBackend")
+    try:
+        cls = getattr(importlib.import_module(module_name), cls_name)
+    except (ImportError, AttributeError) as err:
+        raise UsageError(f"--backend {spec}: cannot import it ({err}); check PYTHONPATH") from err
+    backend = cls(robot)
+    if not isinstance(backend, RobotBackend | BlockingRobotBackend):
+        raise UsageError(f"--backend {spec}: not a RobotBackend or BlockingRobotBackend subclass")
+    backend.robot = robot
+    return backend
+
+
+def robot_info(sc: Scenario, robot: str, knowledge: RobotKnowledge, options: RobotOptions,
+               expected: dict[Skill, float]) -> RobotInfo:
+    """What the robot reports about itself: its part of the site and its skills' durations."""
+    site = sc.site
+    zone = site.zone_of(robot)
+    return RobotInfo(robot=robot, site=site.name, spec=site.robots[robot], zone=zone,
+                     rooms=[site.rooms[r] for r in zone.rooms], places=knowledge.place_names(),
+                     labels={o: list(a) for o, a in site.labels.items()}, expected=expected,
+                     backend=options.backend or "simulated", time_scale=options.time_scale,
+                     pid=os.getpid())
+
+
+def check_options(options: RobotOptions) -> Scenario:
+    check_name(options.robot, "robot id")
+    check_name(options.fleet, "fleet name")
+    if options.time_scale <= 0:
+        raise UsageError("--time-scale must be > 0 (1 = real time, 0.01 = 100x faster)")
+    sc = load_scenario(options.scenario)
+    if options.robot not in sc.robots:
+        raise UsageError(f"unknown robot {options.robot!r} in scenario {sc.name}: use one of "
+                         f"{', '.join(sc.robots)}")
+    return sc
+
+
+async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) -> None:
+    """Run one robot until ``stop`` is set (or SIGTERM/SIGINT)."""
+    sc = check_options(options)
+    knowledge = robot_knowledge(sc, options.robot, options)
+    session = open_session(options.endpoints)
+    bridge = Bridge(session, asyncio.get_running_loop())
+    backend: RobotBackend
+    if options.backend:
+        backend = as_async(user_backend(options.backend, options.robot))
+        bounds = getattr(backend, "expected", None) or getattr(
+            getattr(backend, "inner", None), "expected", None) or {}
+        expected = {s: float(bounds.get(s, DEFAULT_EXPECTED)) for s in Skill}
+    else:
+        backend = WorldBackend(bridge, options.fleet, options.robot, options.time_scale)
+        expected = {s: v * options.time_scale for s, v in expected_durations(sc, options.robot).items()}
+    server = RobotServer(bridge, options.fleet, robot_info(sc, options.robot, knowledge, options,
+                                                           expected), knowledge, backend)
+    stop = stop or stop_on_signals()
+    try:
+        await server.start()
+        await stop.wait()
+    finally:
+        await server.stop()
+        close_session(session)
+
+
+def stop_on_signals() -> asyncio.Event:
+    """An event set by SIGTERM or SIGINT (a clean stop: token undeclared, session closed)."""
+    stop = asyncio.Event()
+    loop = asyncio.get_running_loop()
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        loop.add_signal_handler(sig, stop.set)
+    return stop

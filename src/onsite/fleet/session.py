@@ -1,0 +1,188 @@
+"""Zenoh sessions for the fleet: safe configuration and asyncio bridges over Zenoh's callbacks.
+
+Defaults never leave the machine: explicit ``tcp/127.0.0.1:PORT`` endpoints, multicast scouting
+off. A process that listens runs in Zenoh's router mode (the hub the others connect to); one
+that connects runs in client mode. ``--zenoh-config FILE`` starts from the user's own file (TLS,
+access control, routers); explicit ``--connect``/``--listen`` still override its endpoints.
+Zenoh is imported lazily, so importing this module is cheap.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import logging
+import re
+from collections.abc import Awaitable, Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from onsite.errors import UsageError
+
+if TYPE_CHECKING:
+    import zenoh
+
+log = logging.getLogger(__name__)
+
+DEFAULT_FLEET = "default"
+DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
+_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
+
+LEASE_MS = 2000
+"""Transport lease: a hung peer (SIGSTOP, cable cut) is dropped, its tokens lost, within it."""
+
+
+@dataclass(frozen=True)
+class Endpoints:
+    """Where a process connects or listens, and an optional Zenoh configuration file."""
+
+    connect: tuple[str, ...] = ()
+    listen: tuple[str, ...] = ()
+    config_file: Path | None = None
+
+
+def check_name(name: str, what: str) -> str:
+    """A fleet or robot name is one key chunk: letters, digits, ``_ . -`` (no ``/ * $ ? #``)."""
+    if not _NAME.match(name):
+        raise UsageError(f"bad {what} {name!r}: use letters, digits, '_', '.' or '-' only")
+    return name
+
+
+def check_endpoint(endpoint: str) -> str:
+    """A Zenoh locator such as ``tcp/127.0.0.1:7447``; anything else is a usage error."""
+    proto, _, rest = endpoint.partition("/")
+    if not proto or not rest or ":" not in rest:
+        raise UsageError(f"bad endpoint {endpoint!r}: use PROTOCOL/HOST:PORT, e.g. tcp/127.0.0.1:7447")
+    return endpoint
+
+
+def zenoh_config(where: Endpoints) -> zenoh.Config:
+    """A Zenoh config: router mode when listening, client mode when only connecting."""
+    import zenoh
+
+    if where.config_file is not None:
+        if not where.config_file.is_file():
+            raise UsageError(f"--zenoh-config {where.config_file}: no such file")
+        try:
+            conf = zenoh.Config.from_file(str(where.config_file))
+        except Exception as err:  # zenoh raises its own error type for a bad file
+            raise UsageError(f"--zenoh-config {where.config_file}: {err}") from err
+    else:
+        conf = zenoh.Config()
+        conf.insert_json5("scouting/multicast/enabled", "false")
+        conf.insert_json5("transport/link/tx/lease", str(LEASE_MS))
+    if where.listen:
+        conf.insert_json5("mode", json.dumps("router"))
+        conf.insert_json5("listen/endpoints", json.dumps(list(where.listen)))
+    elif where.connect or where.config_file is None:
+        conf.insert_json5("mode", json.dumps("client"))
+        conf.insert_json5("listen/endpoints", "[]")
+    if where.connect:
+        conf.insert_json5("connect/endpoints", json.dumps(list(where.connect)))
+    return conf
+
+
+def open_session(where: Endpoints) -> zenoh.Session:
+    """Open a Zenoh session; a hub that cannot be reached or bound is a usage error."""
+    import zenoh
+
+    try:
+        return zenoh.open(zenoh_config(where))
+    except zenoh.ZError as err:
+        target = ", ".join(where.listen or where.connect) or "the configured endpoints"
+        verb = "listen on" if where.listen else "connect to"
+        raise UsageError(f"cannot {verb} {target} ({err}); start the fleet (onsite fleet up) or "
+                         "give another endpoint") from err
+
+
+def close_session(session: Any) -> None:
+    """Close a Zenoh session (its liveliness tokens drop at once for every peer)."""
+    session.close()
+
+
+def text(payload: Any) -> str:
+    """A Zenoh payload (ZBytes or None) as text."""
+    return payload.to_string() if payload is not None else ""
+
+
+class Bridge:
+    """Runs Zenoh callbacks (Zenoh's threads) on one asyncio loop."""
+
+    def __init__(self, session: zenoh.Session, loop: asyncio.AbstractEventLoop) -> None:
+        self.session, self.loop = session, loop
+        self._keep: list[Any] = []
+
+    def call(self, fn: Callable[..., Any], *args: Any) -> None:
+        """Schedule ``fn(*args)`` on the loop from any thread (ignored once the loop closed)."""
+        if not self.loop.is_closed():
+            self.loop.call_soon_threadsafe(fn, *args)
+
+    def queryable(self, key: str, handler: Callable[[Any], Awaitable[None]]) -> None:
+        """Serve ``key``: each query is handed to ``handler`` on the loop, then finalized."""
+        async def serve(query: Any) -> None:
+            try:
+                await handler(query)
+            except Exception as err:
+                log.warning("query on %s failed: %s", key, err)
+                query.reply_err(str(err))
+            finally:
+                query.drop()
+
+        def on_query(query: Any) -> None:
+            if not self.loop.is_closed():
+                asyncio.run_coroutine_threadsafe(serve(query), self.loop)
+
+        self._keep.append(self.session.declare_queryable(key, on_query))
+
+    def subscribe(self, key: str, fn: Callable[[Any], None], liveliness: bool = False) -> Any:
+        """Call ``fn(sample)`` on the loop for every sample (or liveliness change) on ``key``."""
+        def on_sample(sample: Any) -> None:
+            self.call(fn, sample)
+
+        if liveliness:
+            sub = self.session.liveliness().declare_subscriber(key, on_sample, history=True)
+        else:
+            sub = self.session.declare_subscriber(key, on_sample)
+        self._keep.append(sub)
+        return sub
+
+    async def get(self, key: str, payload: str | None = None, timeout: float = 5.0,
+                  liveliness: bool = False) -> list[tuple[str, str]]:
+        """Query ``key`` and gather every reply as (key, text); error replies are skipped."""
+        import zenoh
+
+        done: asyncio.Future[None] = self.loop.create_future()
+        replies: list[tuple[str, str]] = []
+
+        def on_reply(reply: Any) -> None:
+            if reply.ok is not None:
+                self.call(replies.append, (str(reply.ok.key_expr), text(reply.ok.payload)))
+            else:
+                self.call(log.debug, "error reply on %s: %s", key, text(reply.err.payload))
+
+        def finish() -> None:
+            if not done.done():
+                done.set_result(None)
+
+        def on_done() -> None:
+            self.call(finish)
+
+        handler = zenoh.handlers.Callback(on_reply, on_done)
+        if liveliness:
+            self.session.liveliness().get(key, handler, timeout=timeout)
+        else:
+            self.session.get(key, handler, payload=payload, timeout=timeout,
+                             consolidation=zenoh.ConsolidationMode.NONE)
+        await done
+        await asyncio.sleep(0)  # let the last scheduled appends run before reading
+        return replies
+
+    def close(self) -> None:
+        """Undeclare everything declared through the bridge."""
+        for item in self._keep:
+            try:
+                item.undeclare()
+            except Exception as err:
+                log.debug("undeclare failed: %s", err)
+        self._keep.clear()
