@@ -2,52 +2,97 @@
 
 This is all a planner may know about a robot's area. It is learned from the robot's own
 observations (``onsite.spatial_concepts``) or loaded from a file; it never contains a
-scenario's ground truth.
+scenario's ground truth. Every number is finite and every probability lies in [0, 1]; files
+are bounded in size and in the number of robots, places, objects and words.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
+import re
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
-from pydantic import BaseModel, Field, ValidationError, field_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    Field,
+    FiniteFloat,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from onsite.errors import UsageError, first_problem
+from onsite.limits import MAX_COORDINATE, Probability, check_shape, one_line, read_text_file
+
+MAX_FILE_BYTES = 16_000_000
+MAX_ROBOTS, MAX_PLACES, MAX_OBJECTS, MAX_WORDS = 1_000, 500, 10_000, 1_000
+MAX_NAME = 200
+COORDINATE_LIMIT = MAX_COORDINATE
+
+
+def _encodable(text: str) -> str:
+    """Reject lone surrogates: every name must be writable as UTF-8."""
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError as err:
+        raise ValueError("text must be valid Unicode (no lone surrogates)") from err
+    return text
+
+
+Name = Annotated[str, Field(min_length=1, max_length=MAX_NAME), AfterValidator(_encodable)]
+Coordinate = Annotated[float, Field(ge=-COORDINATE_LIMIT, le=COORDINATE_LIMIT, allow_inf_nan=False)]
 
 
 class Place(BaseModel):
     """A region of the robot's map, named by its most likely place word."""
 
-    id: str
-    name: str
-    words: dict[str, float] = Field(default_factory=dict)
-    mean: list[float] | None = None
-    covariance: list[list[float]] | None = None
+    id: Name
+    name: Name
+    words: dict[Name, Probability] = Field(default_factory=dict, max_length=MAX_WORDS)
+    mean: list[Coordinate] | None = Field(default=None, min_length=2, max_length=2)
+    covariance: list[Annotated[list[FiniteFloat], Field(min_length=2, max_length=2)]] | None = (
+        Field(default=None, min_length=2, max_length=2)
+    )
 
 
 class ObjectPresence(BaseModel):
     """Where one object is likely to be: P(place | object) and the area's overall association."""
 
-    marginal: float = Field(ge=0.0)
-    presence: dict[str, float]
+    marginal: Probability
+    presence: dict[Name, Probability] = Field(max_length=MAX_PLACES)
 
     @field_validator("presence")
     @classmethod
     def _normalised(cls, value: dict[str, float]) -> dict[str, float]:
         total = sum(value.values())
-        if not value or total <= 0 or any(p < 0 for p in value.values()):
-            raise ValueError("presence needs at least one place with a non-negative probability")
+        if not value or total <= 0:
+            raise ValueError("presence needs at least one place with a positive probability")
         return {k: v / total for k, v in value.items()}
 
 
 class RobotKnowledge(BaseModel):
     """One robot's on-site knowledge: places, place vocabulary and the object-presence table."""
 
-    robot: str
-    places: list[Place]
-    objects: dict[str, ObjectPresence] = Field(default_factory=dict)
+    robot: Name
+    places: list[Place] = Field(max_length=MAX_PLACES)
+    objects: dict[Name, ObjectPresence] = Field(default_factory=dict, max_length=MAX_OBJECTS)
     source: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _presence_names_places(self) -> RobotKnowledge:
+        names = self.place_names()
+        if len(set(names)) != len(names):
+            raise ValueError(f"place names must be unique (got {', '.join(names)})")
+        for obj, row in self.objects.items():
+            extra = [p for p in row.presence if p not in names]
+            if extra:
+                raise ValueError(f"objects.{obj}.presence: {extra[0]!r} is not one of the "
+                                 f"robot's places ({', '.join(names) or 'none'})")
+        return self
 
     def place_names(self) -> list[str]:
         """Place names in the order of the robot's table columns."""
@@ -64,32 +109,71 @@ class RobotKnowledge(BaseModel):
         presence = self.objects[obj].presence
         return sorted(presence.items(), key=lambda kv: -kv[1])
 
+    def to_json(self, indent: int | None = 2) -> str:
+        """Strict JSON (no NaN or Infinity)."""
+        return json.dumps(self.model_dump(mode="json"), indent=indent, allow_nan=False)
+
 
 KnowledgeSet = dict[str, RobotKnowledge]
 
 
+def file_stem(text: str, limit: int = 64) -> str:
+    """``text`` as a safe file-name stem: word characters, ``.`` and ``-`` only, no leading dot.
+
+    A changed or shortened name gets a short hash of the original, so two names never share
+    a file.
+    """
+    stem = re.sub(r"[^\w.-]", "_", text)[:limit].lstrip(".") or "_"
+    if stem != text:
+        digest = hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
+        stem = f"{stem}-{digest}"
+    return stem
+
+
+def parse_json(text: str, where: str, line: bool = False) -> Any:
+    """``json.loads`` whose every failure (syntax, depth, huge integers) is one UsageError line.
+
+    ``line``: ``text`` is one line of a file named by ``where`` (report the column).
+    """
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as err:
+        if line:
+            raise UsageError(f"{where}: not valid JSON ({err.msg} at column {err.colno})") from err
+        raise UsageError(f"{where}:{err.lineno}: not valid JSON ({err.msg})") from err
+    except RecursionError as err:
+        raise UsageError(f"{where}: JSON nested too deeply; flatten the structure") from err
+    except ValueError as err:  # e.g. an integer of more than 4300 digits
+        raise UsageError(one_line(f"{where}: not valid JSON ({err})")) from err
+
+
 def load_knowledge_file(path: Path) -> KnowledgeSet:
     """Read one robot's JSON, or a ``{robot_id: knowledge}`` JSON, into a knowledge set."""
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError as err:
-        raise UsageError(f"{path}: no such knowledge file; give a JSON file or a folder") from err
-    except json.JSONDecodeError as err:
-        raise UsageError(f"{path}:{err.lineno}: not valid JSON ({err.msg})") from err
+    data = parse_json(read_text_file(path, "knowledge file", MAX_FILE_BYTES), str(path))
+    check_shape(data, str(path))
     items = [data] if isinstance(data, dict) and "robot" in data else None
     if items is None and isinstance(data, dict):
         items = list(data.values())
     if not isinstance(items, list):
         raise UsageError(f"{path}: expected a knowledge object or {{robot_id: knowledge}}")
+    if len(items) > MAX_ROBOTS:
+        raise UsageError(f"{path}: {len(items):,} robots; the limit is {MAX_ROBOTS:,} per file")
     out: KnowledgeSet = {}
     for item in items:
-        try:
-            k = RobotKnowledge.model_validate(item)
-        except ValidationError as err:
-            where, msg = first_problem(err)
-            raise UsageError(f"{path}: {where}: {msg}") from err
+        k = _validate(item, path)
         out[k.robot] = k
     return out
+
+
+def _validate(item: object, path: Path) -> RobotKnowledge:
+    """One robot's knowledge, or a UsageError naming the robot and the field."""
+    try:
+        return RobotKnowledge.model_validate(item)
+    except ValidationError as err:
+        where, msg = first_problem(err)
+        robot = item.get("robot") if isinstance(item, dict) else None
+        who = f"robot {robot}: " if isinstance(robot, str) and len(robot) <= MAX_NAME else ""
+        raise UsageError(one_line(f"{path}: {who}{where}: {msg}")) from err
 
 
 def load_knowledge_path(path: Path) -> KnowledgeSet:
@@ -99,6 +183,8 @@ def load_knowledge_path(path: Path) -> KnowledgeSet:
         files = sorted(path.glob("*.json"))
         if not files:
             raise UsageError(f"{path}: folder holds no *.json knowledge files")
+        if len(files) > MAX_ROBOTS:
+            raise UsageError(f"{path}: {len(files):,} files; the limit is {MAX_ROBOTS:,}")
         for f in files:
             out.update(load_knowledge_file(f))
         return out
@@ -106,11 +192,27 @@ def load_knowledge_path(path: Path) -> KnowledgeSet:
 
 
 def save_knowledge(knowledge: KnowledgeSet, folder: Path) -> list[Path]:
-    """Write one ``ROBOT.json`` per robot into ``folder``; returns the paths written."""
-    folder.mkdir(parents=True, exist_ok=True)
+    """Write one ``ROBOT.json`` per robot into ``folder`` atomically; returns the paths written.
+
+    File names are the robot ids made safe (``file_stem``); an unwritable folder is a UsageError.
+    """
     paths = []
-    for robot, k in knowledge.items():
-        p = folder / f"{robot}.json"
-        p.write_text(k.model_dump_json(indent=2))
-        paths.append(p)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        for robot, k in knowledge.items():
+            paths.append(_write_atomically(folder / f"{file_stem(robot)}.json", k.to_json()))
+    except OSError as err:
+        raise UsageError(f"{folder}: cannot write knowledge there ({err.strerror or err}); "
+                         "give a writable folder") from err
     return paths
+
+
+def _write_atomically(path: Path, text: str) -> Path:
+    """Write via a temporary file and a rename: never a partial file."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from importlib import resources
 from pathlib import Path
 
@@ -24,7 +25,7 @@ def _learned(spec: str, scenario: Scenario, seed: int) -> KnowledgeSet:
     from onsite.spatial_concepts import learned_knowledge
 
     visits = spec.partition(":")[2]
-    if visits and not (visits.isdigit() and int(visits) > 0):
+    if visits and not (re.fullmatch(r"[0-9]{1,9}", visits) and int(visits) > 0):
         raise UsageError(f"bad knowledge {spec!r}: use learned:N with N visits per room, N >= 1")
     return learned_knowledge(scenario, seed=seed, visits=int(visits) if visits else None)
 
@@ -48,4 +49,17 @@ def resolve_knowledge(spec: str, scenario: Scenario, seed: int = 0) -> Knowledge
             f"knowledge {spec!r} has no entry for robot(s) {', '.join(missing)} of scenario "
             f"{scenario.name}; give knowledge for every robot"
         )
+    for robot in scenario.robots:
+        _check_places(spec, knowledge[robot], scenario)
     return {r: knowledge[r] for r in scenario.robots}
+
+
+def _check_places(spec: str, k: RobotKnowledge, scenario: Scenario) -> None:
+    """Every place of a robot's knowledge must be a room of its zone (else it navigates nowhere)."""
+    zone = scenario.zone_of(k.robot)
+    for n, name in enumerate(k.place_names()):
+        if name not in zone.rooms:
+            raise UsageError(
+                f"knowledge {spec!r}: robot {k.robot}: places.{n}.name {name!r} is not a room "
+                f"of its zone {zone.id}; use one of {', '.join(zone.rooms)}"
+            )

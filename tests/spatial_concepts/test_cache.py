@@ -14,6 +14,10 @@ def _files() -> list[Path]:
     return sorted(cache_dir("knowledge").glob("*.json"))
 
 
+def _renamed(house: Scenario, name: str) -> Scenario:
+    return house.model_copy(update={"site": house.site.model_copy(update={"name": name})})
+
+
 def _forbid_learning(monkeypatch: pytest.MonkeyPatch) -> None:
     def fail(*args: object, **kwargs: object) -> None:
         raise AssertionError("learned again instead of using the cache")
@@ -38,7 +42,7 @@ def test_key_covers_seed_visits_config_and_scenario(house: Scenario) -> None:
         cache.cache_key(house, 1, None, cfg),
         cache.cache_key(house, 0, 30, cfg),
         cache.cache_key(house, 0, None, SpatialConceptConfig(alpha=20.0)),
-        cache.cache_key(house.model_copy(update={"name": "other"}), 0, None, cfg),
+        cache.cache_key(_renamed(house, "other"), 0, None, cfg),
     }
     assert len(keys) == 5
 
@@ -64,3 +68,21 @@ def test_a_corrupt_or_stale_file_is_rebuilt(house: Scenario, damage: object) -> 
 def test_use_cache_false_neither_reads_nor_writes(house: Scenario) -> None:
     learned_knowledge(house, seed=0, visits=3, use_cache=False)
     assert _files() == []
+
+
+def test_a_scenario_name_cannot_escape_the_cache_folder(house: Scenario, tmp_path: Path) -> None:
+    evil = _renamed(house, "../../../../escape")
+    learned_knowledge(evil, seed=0, visits=2)
+    (path,) = _files()
+    assert path.parent == cache_dir("knowledge") and "escape" in path.name
+    assert not list(tmp_path.rglob("escape*.json"))[1:]  # only the one inside the cache
+
+
+def test_an_unusable_cache_folder_means_learning_without_a_cache(
+    house: Scenario, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    blocker = tmp_path / "not_a_folder"
+    blocker.write_text("")
+    monkeypatch.setenv("ONSITE_CACHE_DIR", str(blocker))
+    k = learned_knowledge(house, seed=0, visits=2)
+    assert set(k) == {"robot1", "robot2"}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -63,7 +64,7 @@ def test_a_bad_log_is_one_line_and_leaves_outputs_alone(
     args = ["learn", "--observations", str(log), "--robot", "hsr", "--out", str(out)]
     assert _run(monkeypatch, *args) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == [f"error: {log}:2: missing field 'y'; every line needs a position x, y in metres"]
+    assert err == [f"error: {log}:2: missing field 'y'; every line needs a position x, y"]
     assert [p.name for p in out.iterdir()] == ["hsr.json"]
     assert (out / "hsr.json").read_text() == "previous knowledge"
 
@@ -86,3 +87,81 @@ def test_knowledge_plot_writes_a_png(tmp_path: Path, monkeypatch: pytest.MonkeyP
     png = tmp_path / "plot.png"
     assert _run(monkeypatch, "knowledge", "plot", "--seed", "0", "--out", str(png)) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_learn_json_writes_nothing_without_out(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    assert _run(monkeypatch, "learn", "--visits", "3", "--json") == 0
+    assert set(json.loads(capsys.readouterr().out)) == {"robot1", "robot2"}
+    assert list(work.iterdir()) == []
+    assert _run(monkeypatch, "learn", "--visits", "3") == 0
+    assert sorted(p.name for p in (work / "knowledge").iterdir()) == ["robot1.json",
+                                                                           "robot2.json"]
+
+
+def _doc_logs() -> list[str]:
+    text = (Path(__file__).parents[2] / "docs" / "observations.md").read_text()
+    return re.findall(r"```json\n(.*?)```", text, flags=re.S)
+
+
+@pytest.mark.parametrize("index", [0, 1])
+def test_the_documented_example_logs_learn(
+    index: int, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    log = tmp_path / "log.jsonl"
+    log.write_text(_doc_logs()[index])
+    args = ["learn", "--observations", str(log), "--robot", "hsr", "--place-words",
+            "living_room,kitchen,entrance", "--json"]
+    assert _run(monkeypatch, *args) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert {p["name"] for p in data["hsr"]["places"]} <= {"living_room", "kitchen", "entrance"}
+
+
+@pytest.mark.parametrize(
+    ("line", "option", "message"),
+    [
+        ('{"x": 1e308, "y": 0, "words": ["a"]}', [], "a position must be a finite number"),
+        ('{"x": 1, "y": 0, "words": ["a"]}', ["--robot", "a/b"], "--robot 'a/b': use letters"),
+        ('{"x": 1, "y": 0, "words": ["a"]}', ["--out", "{tmp}/file/sub"], "cannot write"),
+    ],
+)
+def test_learn_errors_are_one_line_that_starts_the_output(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
+    line: str, option: list[str], message: str,
+) -> None:
+    (tmp_path / "file").write_text("")
+    log = tmp_path / "log.jsonl"
+    log.write_text(line + "\n")
+    extra = [o.replace("{tmp}", str(tmp_path)) for o in option]
+    robot = [] if "--robot" in extra else ["--robot", "hsr"]
+    assert _run(monkeypatch, "learn", "--observations", str(log), *robot, *extra) == 2
+    captured = capsys.readouterr()
+    assert captured.err.startswith("error: ") and captured.err.count("\n") == 1
+    assert message in captured.err and captured.out == ""
+
+
+@pytest.mark.parametrize(
+    ("command", "content"),
+    [
+        (["learn", "--robot", "r", "--observations"], b'{"x": 1e999, "y": 0}'),
+        (["learn", "--robot", "r", "--observations"], b"\xc3\x28"),
+        (["learn", "--robot", "r", "--observations"], b"[" * 50_000),
+        (["knowledge", "show", "--knowledge"], b'{"robot": "robot1", "places": 3}'),
+        (["knowledge", "show", "--knowledge"], b'{"x": ' + b"7" * 5000 + b"}"),
+    ],
+)
+def test_random_looking_inputs_exit_2_with_one_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
+    command: list[str], content: bytes,
+) -> None:
+    path = tmp_path / "input.json"
+    path.write_bytes(content)
+    monkeypatch.chdir(tmp_path)
+    assert _run(monkeypatch, *command, str(path)) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1

@@ -56,5 +56,5 @@ def test_bad_files_name_the_file_and_line(tmp_path: Path, text: str, expected: s
 
 
 def test_missing_file(tmp_path: Path) -> None:
-    with pytest.raises(UsageError, match="no such observations file"):
+    with pytest.raises(UsageError, match=r"cannot read the observations file \(No such file"):
         read_observations(tmp_path / "nope.jsonl")

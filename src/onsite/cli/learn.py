@@ -3,25 +3,31 @@
 from __future__ import annotations
 
 import json
-import os
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+import re
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from onsite.cli.app import app, knowledge_app
-from onsite.cli.render import console, print_knowledge
+from onsite.cli.app import (
+    DEFAULT_KNOWLEDGE,
+    JsonFlag,
+    KnowledgeOpt,
+    ScenarioOpt,
+    app,
+    knowledge_app,
+    seed_option,
+)
 from onsite.errors import UsageError
-from onsite.knowledge import KnowledgeSet, load_knowledge_path
-from onsite.scenario import load_scenario
-from onsite.spatial_concepts import learn_robot, learned_knowledge, read_observations
 
-ScenarioOpt = Annotated[str, typer.Option("--scenario", help="Built-in scenario name or YAML path.")]
-SeedOpt = Annotated[int, typer.Option("--seed", help="Seed for the sessions and the learner.")]
+if TYPE_CHECKING:
+    from onsite.spatial_concepts import Observation
+
+SeedOpt = Annotated[int, seed_option("for the generated sessions and the learner")]
+
+
+ROBOT_ID = re.compile(r"\w[\w.-]{0,63}")
 
 
 @app.command("learn")
@@ -29,12 +35,13 @@ def learn_command(
     scenario: ScenarioOpt = "paper_house",
     seed: SeedOpt = 0,
     visits: Annotated[
-        int | None, typer.Option("--visits", min=1, help="Sessions per room (default: scenario's).")
+        int | None, typer.Option("--visits", min=1, max=10_000,
+                                 help="Sessions per room (default: scenario's).")
     ] = None,
-    out: Annotated[Path, typer.Option("--out", help="Folder for ROBOT.json files.")] = Path(
-        "knowledge"
-    ),
-    as_json: Annotated[bool, typer.Option("--json", help="Print {robot: knowledge} JSON.")] = False,
+    out: Annotated[Path | None, typer.Option(
+        "--out", help="Folder for ROBOT.json files [default: ./knowledge; with --json: none].",
+    )] = None,
+    as_json: JsonFlag = False,
     observations: Annotated[
         Path | None, typer.Option("--observations", help="A robot's JSONL log to learn from.")
     ] = None,
@@ -45,83 +52,74 @@ def learn_command(
     no_cache: Annotated[bool, typer.Option("--no-cache", help="Learn again, ignore the cache.")]
     = False,
 ) -> None:
-    """Learn every robot's knowledge (or one robot's from a log), print and save it."""
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out}: is a file; give a folder for the ROBOT.json files")
-    with _progress_bar() as tick:
-        if observations is not None:
-            knowledge = _learn_log(observations, robot, place_words, seed, tick)
-        else:
-            if robot is not None or place_words is not None:
-                raise UsageError("--robot and --place-words go with --observations FILE")
-            sc = load_scenario(scenario)
+    """Learn every robot's knowledge (or one robot's from a log), print and save it.
+
+    Files are written to --out; without --out, to ./knowledge unless --json is given.
+    """
+    from onsite.cli.progress import progress_bar
+    from onsite.cli.render import print_knowledge
+    from onsite.knowledge import save_knowledge
+    from onsite.scenario import load_scenario
+    from onsite.spatial_concepts import learn_robot, learned_knowledge
+
+    folder = out if out is not None or as_json else Path("knowledge")
+    if folder is not None and folder.exists() and not folder.is_dir():
+        raise UsageError(f"--out {folder}: is a file; give a folder for the ROBOT.json files")
+    if observations is not None:
+        rid, obs, words = _read_log(observations, robot, place_words)
+        with progress_bar("learning sessions") as tick:
+            knowledge = {rid: learn_robot(rid, obs, place_words=words, seed=seed, progress=tick)}
+    else:
+        if robot is not None or place_words is not None:
+            raise UsageError("--robot and --place-words go with --observations FILE")
+        sc = load_scenario(scenario)
+        with progress_bar("learning sessions") as tick:
             knowledge = learned_knowledge(sc, seed=seed, visits=visits, use_cache=not no_cache,
                                           progress=tick)
-    written = _write_atomically(knowledge, out)
+    written = save_knowledge(knowledge, folder) if folder is not None else []
     if as_json:
-        typer.echo(json.dumps({r: k.model_dump(mode="json") for r, k in knowledge.items()},
-                              indent=2))
+        data = {r: k.model_dump(mode="json") for r, k in knowledge.items()}
+        typer.echo(json.dumps(data, indent=2, allow_nan=False))
     else:
         for k in knowledge.values():
             print_knowledge(k)
-    Console(stderr=True).print(f"wrote {', '.join(str(p) for p in written)}")
+    if written:
+        Console(stderr=True).print(f"wrote {', '.join(str(p) for p in written)}")
 
 
-def _learn_log(
-    path: Path, robot: str | None, place_words: str | None, seed: int,
-    tick: Callable[[int, int], None],
-) -> KnowledgeSet:
-    """Learn one robot from a JSONL log (read and checked in full before learning)."""
+def _read_log(
+    path: Path, robot: str | None, place_words: str | None
+) -> tuple[str, list[Observation], list[str] | None]:
+    """The robot id, its log (read and checked in full before learning) and the place words."""
+    from onsite.spatial_concepts import read_observations
+
     if robot is None:
         raise UsageError("--observations needs --robot ID: the robot whose log it is")
+    if not ROBOT_ID.fullmatch(robot):
+        raise UsageError(f"--robot {robot!r}: use letters, digits, '_', '-' and '.' (at most 64, "
+                         "not starting with '.' or '-')")
     words = [w.strip() for w in place_words.split(",") if w.strip()] if place_words else None
     if place_words is not None and not words:
         raise UsageError("--place-words is empty; give words like kitchen,bedroom")
-    obs = read_observations(path)
-    return {robot: learn_robot(robot, obs, place_words=words, seed=seed, progress=tick)}
-
-
-@contextmanager
-def _progress_bar() -> Iterator[Callable[[int, int], None]]:
-    """A rich progress bar on stderr; yields the ``progress(done, total)`` callback."""
-    bar = Progress(TextColumn("learning sessions"), BarColumn(), MofNCompleteColumn(),
-                   TimeElapsedColumn(), console=Console(stderr=True), transient=True)
-    task = bar.add_task("learn", total=None)
-
-    def tick(done: int, total: int) -> None:
-        bar.update(task, completed=done, total=total)
-
-    with bar:
-        yield tick
-
-
-def _write_atomically(knowledge: KnowledgeSet, folder: Path) -> list[Path]:
-    """Write ROBOT.json files via temporary files and renames: never a partial file."""
-    folder.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for robot, k in knowledge.items():
-        path = folder / f"{robot}.json"
-        tmp = folder / f".{robot}.json.{os.getpid()}.tmp"
-        tmp.write_text(k.model_dump_json(indent=2))
-        os.replace(tmp, path)
-        paths.append(path)
-    return paths
+    return robot, read_observations(path), words
 
 
 @knowledge_app.command("plot")
 def knowledge_plot(
     scenario: ScenarioOpt = "paper_house",
-    seed: SeedOpt = 0,
-    out: Annotated[Path, typer.Option("--out", help="PNG file to write.")] = Path("knowledge.png"),
-    knowledge: Annotated[
-        Path | None, typer.Option("--knowledge", help="Knowledge JSON file/folder to draw.")
-    ] = None,
+    seed: Annotated[int, seed_option("the knowledge is learned with (for learned knowledge)")] = 0,
+    out: Annotated[Path, typer.Option("--out", metavar="PNG", help="PNG file to write.")] = Path(
+        "knowledge.png"),
+    knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
 ) -> None:
     """Draw each robot's learned regions on the floor plan and its P(place | object) heatmap."""
+    from onsite.cli.render import console
+    from onsite.knowledge_sets import resolve_knowledge
+    from onsite.scenario import load_scenario
     from onsite.spatial_concepts.plot import plot_knowledge
 
-    if out.suffix.lower() != ".png":
+    if out.suffix.lower() != ".png" or out.is_dir():
         raise UsageError(f"--out {out}: give a file name ending in .png")
     sc = load_scenario(scenario)
-    ks = load_knowledge_path(knowledge) if knowledge else learned_knowledge(sc, seed=seed)
+    ks = resolve_knowledge(knowledge, sc, seed=seed)
     console.print(f"wrote {plot_knowledge(ks, out, sc)}")

@@ -18,7 +18,7 @@ from typing import Any
 from pydantic import ValidationError
 
 from onsite.cache import cache_dir
-from onsite.knowledge import RobotKnowledge
+from onsite.knowledge import RobotKnowledge, file_stem
 from onsite.scenario import Scenario
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.learning import learn_scenario
@@ -54,17 +54,27 @@ def learned_knowledge(
     """Every robot's learned knowledge for (scenario, seed, visits, config), cached on disk."""
     cfg = config or SpatialConceptConfig()
     key = cache_key(scenario, seed, visits, cfg)
-    path = cache_dir("knowledge") / f"{scenario.name}-{key[:20]}.json"
-    if use_cache:
+    path = _cache_path(scenario, key) if use_cache else None
+    if path is not None:
         cached = _load(path, key, scenario)
         if cached is not None:
             log.debug("learned knowledge from cache %s", path)
             return cached
     learned = learn_scenario(scenario, seed=seed, visits=visits, config=cfg, progress=progress)
     raw = {r: k.model_dump(mode="json") for r, k in learned.items()}
-    if use_cache:
+    if path is not None:
         _store(path, key, raw)
     return {r: RobotKnowledge.model_validate(v) for r, v in raw.items()}  # same as a cache hit
+
+
+def _cache_path(scenario: Scenario, key: str) -> Path | None:
+    """The cache file (its name made safe from the scenario's name); None if no cache folder."""
+    try:
+        folder = cache_dir("knowledge")
+    except OSError as err:
+        log.warning("no cache folder (%s); learning without a cache", err)
+        return None
+    return folder / f"{file_stem(scenario.name, limit=40)}-{key[:20]}.json"
 
 
 def _load(path: Path, key: str, scenario: Scenario) -> dict[str, RobotKnowledge] | None:
@@ -72,14 +82,15 @@ def _load(path: Path, key: str, scenario: Scenario) -> dict[str, RobotKnowledge]
     if not path.is_file():
         return None
     try:
-        data = json.loads(path.read_text())
+        data = json.loads(path.read_text(encoding="utf-8"))
         if data.get("format") != FORMAT or data.get("key") != key:
             raise ValueError("stale key or format")
         raw = data["knowledge"]
         if set(raw) != set(scenario.robots):
             raise ValueError("robots differ from the scenario's")
         return {r: RobotKnowledge.model_validate(raw[r]) for r in scenario.robots}
-    except (OSError, ValueError, KeyError, TypeError, AttributeError, ValidationError) as err:
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, RecursionError,
+            ValidationError) as err:
         log.warning("ignoring cache file %s (%s); learning again", path, err)
         return None
 
@@ -89,8 +100,8 @@ def _store(path: Path, key: str, knowledge: dict[str, Any]) -> None:
     data = {"format": FORMAT, "key": key, "knowledge": knowledge}
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
-        tmp.write_text(json.dumps(data))
+        tmp.write_text(json.dumps(data, allow_nan=False), encoding="utf-8")
         os.replace(tmp, path)
-    except OSError as err:
+    except (OSError, ValueError) as err:
         log.warning("could not write cache file %s (%s)", path, err)
         tmp.unlink(missing_ok=True)

@@ -1,28 +1,43 @@
-"""Observations (one learning session each) and their JSONL file format."""
+"""Observations (one learning session each) and their JSONL file format.
+
+Limits keep a log learnable: at most ``MAX_SESSIONS`` lines and ``MAX_FILE_BYTES`` bytes,
+positions within ``COORDINATE_LIMIT`` map units of the origin, at most ``MAX_BAG`` words or
+objects per session, ``MAX_FEATURES`` feature values and ``MAX_VOCABULARY`` distinct words
+(and as many distinct object labels) per log.
+"""
 
 from __future__ import annotations
 
-import json
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, Field, FiniteFloat, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from onsite.errors import UsageError
+from onsite.knowledge import COORDINATE_LIMIT, Coordinate, Name, parse_json
+from onsite.limits import check_shape, one_line, read_text_file
 
 FIELDS = ("x", "y", "words", "objects", "features")
+MAX_FILE_BYTES = 64_000_000
+MAX_SESSIONS = 100_000
+MAX_BAG = 1_000
+MAX_FEATURES = 4_096
+MAX_VOCABULARY = 5_000
+
+Feature = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
 
 
 class Observation(BaseModel):
-    """One session: position (metres), place words heard, object labels detected, features."""
+    """One session: position (map units), place words heard, object labels detected, features."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    x: FiniteFloat
-    y: FiniteFloat
-    words: list[str] = Field(default_factory=list)
-    objects: list[str] = Field(default_factory=list)
-    features: list[FiniteFloat] | None = None
+    x: Coordinate
+    y: Coordinate
+    words: list[Name] = Field(default_factory=list, max_length=MAX_BAG)
+    objects: list[Name] = Field(default_factory=list, max_length=MAX_BAG)
+    features: list[Feature] | None = Field(default=None, max_length=MAX_FEATURES)
 
     def to_json(self) -> str:
         """One JSONL line (no ``features`` key when there are none)."""
@@ -31,34 +46,39 @@ class Observation(BaseModel):
 
 def write_observations(observations: Iterable[Observation], path: Path) -> None:
     """Write observations as JSONL, one session per line."""
-    path.write_text("".join(o.to_json() + "\n" for o in observations))
+    path.write_text("".join(o.to_json() + "\n" for o in observations), encoding="utf-8")
 
 
 def read_observations(path: Path) -> list[Observation]:
     """Read a JSONL observation file; a bad line raises UsageError naming file and line."""
-    try:
-        text = Path(path).read_text()
-    except FileNotFoundError as err:
-        raise UsageError(f"{path}: no such observations file") from err
-    except (OSError, UnicodeDecodeError) as err:
-        raise UsageError(f"{path}: cannot read observations ({err})") from err
-    lines = [(n, line) for n, line in enumerate(text.splitlines(), 1) if line.strip()]
+    text = read_text_file(Path(path), "observations file", MAX_FILE_BYTES)
+    lines = [(n, line) for n, line in enumerate(text.split("\n"), 1) if line.strip()]
     if not lines:
         raise UsageError(
             f"{path}: no observations; write one JSON object per line with x, y, words, objects"
         )
+    if len(lines) > MAX_SESSIONS:
+        raise UsageError(f"{path}: {len(lines):,} sessions; the limit is {MAX_SESSIONS:,}")
     out = [_parse(line, path, n) for n, line in lines]
     _check_features(out, [n for n, _ in lines], path)
+    check_vocabularies(out, str(path))
     return out
+
+
+def check_vocabularies(observations: Sequence[Observation], where: str) -> None:
+    """At most ``MAX_VOCABULARY`` distinct words and as many object labels."""
+    for what in ("words", "objects"):
+        distinct = {w for o in observations for w in getattr(o, what)}
+        if len(distinct) > MAX_VOCABULARY:
+            raise UsageError(f"{where}: {len(distinct):,} distinct {what}; the limit is "
+                             f"{MAX_VOCABULARY:,}")
 
 
 def _parse(line: str, path: Path, lineno: int) -> Observation:
     """Parse one line into an Observation, or raise a one-line UsageError."""
     where = f"{path}:{lineno}"
-    try:
-        raw = json.loads(line)
-    except json.JSONDecodeError as err:
-        raise UsageError(f"{where}: not valid JSON ({err.msg} at column {err.colno})") from err
+    raw = parse_json(line, where, line=True)
+    check_shape(raw, where)
     if not isinstance(raw, dict):
         raise UsageError(f'{where}: expected a JSON object like {{"x": 1.0, "y": 2.0}}')
     try:
@@ -72,14 +92,20 @@ def _explain(err: ValidationError) -> str:
     first = err.errors()[0]
     field = ".".join(str(p) for p in first["loc"])
     if first["type"] == "missing":
-        return f"missing field {field!r}; every line needs a position x, y in metres"
+        return f"missing field {field!r}; every line needs a position x, y"
     if first["type"] == "extra_forbidden":
         return f"unknown field {field!r}; allowed fields are {', '.join(FIELDS)}"
-    return f"field {field!r}: {first['msg']}"
+    if field in ("x", "y") and first["type"] in ("less_than_equal", "greater_than_equal",
+                                                 "finite_number"):
+        return (f"field {field!r}: a position must be a finite number within "
+                f"+-{COORDINATE_LIMIT:,.0f} map units")
+    if field.startswith("features.") and first["type"] == "greater_than_equal":
+        return "'features' is a histogram: values must be >= 0"
+    return one_line(f"field {field!r}: {first['msg']}")
 
 
 def _check_features(observations: list[Observation], linenos: list[int], path: Path) -> None:
-    """Feature histograms: non-negative, one length, given on every line or on none."""
+    """Feature histograms: one length, given on every line or on none."""
     first = observations[0].features
     want = None if first is None else len(first)
     for obs, n in zip(observations, linenos, strict=True):
@@ -89,5 +115,3 @@ def _check_features(observations: list[Observation], linenos: list[int], path: P
                 f"{path}:{n}: 'features' has length {got}, line {linenos[0]} has {want}; "
                 f"give histograms of one length on every line, or leave them out everywhere"
             )
-        if obs.features is not None and min(obs.features, default=0.0) < 0:
-            raise UsageError(f"{path}:{n}: 'features' is a histogram: values must be >= 0")

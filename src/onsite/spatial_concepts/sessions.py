@@ -17,6 +17,8 @@ from onsite.errors import UsageError
 from onsite.scenario import Room, Scenario
 from onsite.spatial_concepts.observations import Observation
 
+MAX_VISITS = 10_000
+
 
 def generate_sessions(
     scenario: Scenario, robot: str, *, seed: int = 0, visits: int | None = None
@@ -26,8 +28,8 @@ def generate_sessions(
         known = ", ".join(scenario.robots)
         raise UsageError(f"unknown robot {robot!r} in scenario {scenario.name}; use one of {known}")
     count = scenario.learning.visits_per_room if visits is None else visits
-    if count < 1:
-        raise UsageError(f"visits must be at least 1 (got {count})")
+    if not 1 <= count <= MAX_VISITS:
+        raise UsageError(f"visits must be between 1 and {MAX_VISITS:,} per room (got {count})")
     rng = np.random.default_rng([seed, zlib.crc32(robot.encode())])
     zone_objects = [o for o in scenario.objects.values() if o.room in scenario.zone_of(robot).rooms]
     out = []
