@@ -9,6 +9,7 @@ from pydantic import ValidationError
 
 from onsite.bench.tasks import Task
 from onsite.errors import UsageError, first_problem
+from onsite.limits import MAX_TASKS, MAX_TASKS_BYTES, check_shape, one_line, read_text_file
 from onsite.scenario import Scenario
 
 
@@ -23,18 +24,18 @@ def read_tasks(path: Path, scenario: Scenario | None = None) -> list[Task]:
 
     With ``scenario``, every object must be one of its labels.
     """
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except OSError as err:
-        raise UsageError(f"{path}: cannot read the task file ({err.strerror}); give a JSONL file") from err
+    lines = read_text_file(path, "task file", MAX_TASKS_BYTES).split("\n")
     tasks: list[Task] = []
     seen: set[str] = set()
     for n, line in enumerate(lines, start=1):
         if not line.strip():
             continue
+        if len(tasks) == MAX_TASKS:
+            raise UsageError(f"{path}:{n}: more than {MAX_TASKS:,} tasks, the limit; split the file")
         task = _parse_line(line, f"{path}:{n}")
         if task.id in seen:
-            raise UsageError(f"{path}:{n}: duplicate task id {task.id!r}; give every task its own id")
+            raise UsageError(one_line(f"{path}:{n}: duplicate task id {task.id!r}; give every task "
+                                      "its own id"))
         if scenario is not None:
             _check_objects(task, scenario, f"{path}:{n}")
         seen.add(task.id)
@@ -50,17 +51,20 @@ def _parse_line(line: str, where: str) -> Task:
         data = json.loads(line)
     except json.JSONDecodeError as err:
         raise UsageError(f"{where}: not valid JSON ({err.msg})") from err
+    except (ValueError, RecursionError) as err:  # a 5000-digit number, nesting past the stack
+        raise UsageError(f"{where}: not valid JSON (a value is too long or nested too deeply)") from err
     if not isinstance(data, dict):
         raise UsageError(f"{where}: expected an object with id, type, instruction, objects")
+    check_shape(data, where)
     try:
         return Task.model_validate(data)
     except ValidationError as err:
         field, msg = first_problem(err, "line")
-        raise UsageError(f"{where}: {field}: {msg}") from err
+        raise UsageError(one_line(f"{where}: {field}: {msg}")) from err
 
 
 def _check_objects(task: Task, scenario: Scenario, where: str) -> None:
     unknown = [o for o in task.objects if o not in scenario.objects]
     if unknown:
-        raise UsageError(f"{where}: unknown object(s) {', '.join(unknown)} for scenario "
-                         f"{scenario.name}; use object ids of the scenario file")
+        raise UsageError(one_line(f"{where}: unknown object(s) {', '.join(unknown)} for scenario "
+                                  f"{scenario.name}; use object ids of the scenario file"))

@@ -11,29 +11,38 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable
-from typing import TypeVar
+from typing import Annotated, Literal, TypeVar, get_args
 
 import numpy as np
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, ConfigDict, Field
 
 from onsite.bench.wording import object_name, sentence
 from onsite.errors import UsageError
+from onsite.limits import MAX_ID_CHARS, MAX_INSTRUCTION_CHARS, MAX_TASK_OBJECTS
 from onsite.planning.lexicon import Lexicon
 from onsite.scenario import Scenario
 
-TASK_TYPES = ("random", "hard", "commonsense", "mixed")
 TYPE_TITLES = {"random": "Random", "hard": "Hard-to-Predict", "commonsense": "Common-Sense",
                "mixed": "Mixed"}
 PAPER_COUNTS = {"random": 20, "hard": 10, "commonsense": 10, "mixed": 10}
 
 
+TaskType = Literal["random", "hard", "commonsense", "mixed"]
+
+
 class Task(BaseModel):
     """One benchmark instruction and the objects it asks for (one JSONL line)."""
 
-    id: str = Field(min_length=1)
-    type: str = Field(min_length=1)
-    instruction: str = Field(min_length=1)
-    objects: list[str] = Field(min_length=1)
+    model_config = ConfigDict(extra="forbid")
+
+    id: str = Field(min_length=1, max_length=MAX_ID_CHARS)
+    type: TaskType
+    instruction: str = Field(min_length=1, max_length=MAX_INSTRUCTION_CHARS)
+    objects: list[Annotated[str, Field(min_length=1, max_length=MAX_ID_CHARS)]] = Field(
+        min_length=1, max_length=MAX_TASK_OBJECTS)
+
+
+TASK_TYPES: tuple[str, ...] = get_args(TaskType)
 
 
 def zone_objects(scenario: Scenario, placement: str | None = None) -> dict[str, list[str]]:

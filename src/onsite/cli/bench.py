@@ -1,74 +1,78 @@
-"""`onsite bench`: the paper's experiments as benchmarks (exp1, exp2, efficiency, tasks)."""
+"""`onsite bench`: the paper's experiments as benchmarks (exp1, exp2, efficiency, tasks).
+
+The library is imported inside the commands, so ``onsite --help`` stays fast.
+"""
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+import math
+from collections.abc import Callable
+from contextlib import AbstractContextManager
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-from rich.table import Table
 
-import onsite.planning.planners as planners_module
 from onsite import __version__
-from onsite.bench.efficiency import run_efficiency, summarize_efficiency
-from onsite.bench.exp1 import run_exp1, task_sets
-from onsite.bench.exp2 import (
-    EXP2_INSTRUCTION,
-    EXP2_KNOWLEDGE,
-    EXP2_SCENARIO,
-    PAPER_EXP2,
-    Exp2Report,
-    run_exp2,
+from onsite.cli.app import (
+    DEFAULT_KNOWLEDGE,
+    DEFAULT_PLANNER,
+    DEFAULT_SCENARIO,
+    PLANNER_NAMES,
+    FaultOpt,
+    JsonFlag,
+    KnowledgeOpt,
+    PlannerOpt,
+    ScenarioOpt,
+    app,
+    seed_option,
 )
-from onsite.bench.planners import build_planner, needs_model, parse_planners
-from onsite.bench.plot import plot_exp1
-from onsite.bench.tables import Rows, efficiency_rows, exp1_metric_rows, exp1_rows, paper_rows
-from onsite.bench.taskio import read_tasks, write_tasks
-from onsite.bench.tasks import generate_tasks
-from onsite.cli.app import app
 from onsite.cli.options import (
     BaseUrlOption,
     ModelOption,
     NoCacheOption,
+    TimeoutOption,
     TranscriptOption,
+    instruction_text,
     model_from_options,
 )
-from onsite.cli.render import console, print_run
+from onsite.cli.view import HtmlOption, ObjectOption, RecordOption
 from onsite.errors import UsageError
-from onsite.knowledge_sets import DEFAULT_KNOWLEDGE, resolve_knowledge
-from onsite.language import ChatModel
-from onsite.planning.planners import PLANNERS
-from onsite.scenario import Scenario, load_scenario
-from onsite.sim.faults import FAULT_FORMS, parse_fault
 
-bench_app = typer.Typer(help="The paper's experiments as benchmarks.", no_args_is_help=True)
+if TYPE_CHECKING:
+    from rich.table import Table
+
+    from onsite.bench.exp2 import Exp2Report
+    from onsite.bench.tables import Rows
+    from onsite.language import ChatModel
+    from onsite.scenario import Scenario
+
+bench_app = typer.Typer(help="The paper's experiments as benchmarks.", no_args_is_help=True,
+                        rich_markup_mode=None)
 app.add_typer(bench_app, name="bench")
 
-ScenarioOpt = Annotated[str, typer.Option("--scenario", help="Built-in scenario name or YAML path.")]
-KnowledgeOpt = Annotated[
-    str, typer.Option("--knowledge", help="learned, paper_tables, or a knowledge JSON file/folder.")
-]
-SeedOpt = Annotated[int, typer.Option("--seed", help="Seed of the (first) task set, planners, simulator.")]
-RepeatsOpt = Annotated[
-    int, typer.Option("--repeats", min=1, help="Task sets seed..seed+K-1; means with 95% CIs.")
-]
-PlannersOpt = Annotated[
-    str | None, typer.Option("--planners", help=f"Comma-separated; default all: {','.join(PLANNERS)}.")
-]
-TasksOpt = Annotated[
-    Path | None, typer.Option("--tasks", help="Read the task set from this JSONL file.", dir_okay=False)
-]
-JsonOpt = Annotated[Path | None, typer.Option("--json", help="Write results to this JSON file.",
-                                              dir_okay=False)]
+EXP2_INSTRUCTION = "Get ready for a field trip."
+EXP2_SCENARIO = "robocup_arena"
+SeedOpt = Annotated[int, seed_option("of the (first) task set, the planners and the simulator")]
+RepeatsOpt = Annotated[int, typer.Option("--repeats", min=1, max=1000, metavar="K",
+                                         help="Task sets seed..seed+K-1; means with 95% CIs.")]
+PlannersOpt = Annotated[str | None, typer.Option(
+    "--planners", "--planner", metavar="A,B,...",
+    help=f"Comma-separated planners to compare; default all: {','.join(PLANNER_NAMES)}.")]
+TasksOpt = Annotated[Path | None, typer.Option(
+    "--tasks", metavar="JSONL", help="Read the task set from this JSONL file.", dir_okay=False)]
+OutJsonOpt = Annotated[Path | None, typer.Option(
+    "--out", metavar="JSON", help="Write the results (config, summary, every task) to this JSON file.",
+    dir_okay=False)]
+JsonOpt = OutJsonOpt  # the name other bench commands import
 err_console = Console(stderr=True)
 
 
 def _table(rows: Rows, title: str) -> Table:
+    from rich.table import Table
+
     headers, body = rows
     table = Table(title=title, title_justify="left")
     for i, h in enumerate(headers):
@@ -78,32 +82,78 @@ def _table(rows: Rows, title: str) -> Table:
     return table
 
 
-@contextmanager
-def _progress(what: str) -> Iterator[Callable[[int, int], None]]:
-    """A rich progress bar on stderr; yields the ``progress(done, total)`` callback."""
-    columns = (TextColumn(what), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
-    with Progress(*columns, console=err_console, transient=True) as bar:
-        task = bar.add_task(what, total=None)
-        yield lambda done, total: bar.update(task, completed=done, total=total)
+def _progress(what: str) -> AbstractContextManager[Callable[[int, int], None]]:
+    """A progress bar on stderr (on a terminal); yields the ``progress(done, total)`` callback."""
+    from onsite.cli.progress import progress_bar
+
+    return progress_bar(what, err_console)
 
 
-def _model_for(planners: list[str], options: tuple[str | None, str | None, bool, Path | None],
+def _names(spec: str | None) -> list[str]:
+    """The planners a ``--planners`` value names (all when left out; an empty list is an error)."""
+    from onsite.bench.planners import parse_planners
+
+    if spec is not None and not [n for n in spec.split(",") if n.strip()]:
+        raise UsageError(f"--planners {spec!r} names no planner: give names like grounded,random "
+                         "or leave the option out for all")
+    return parse_planners(spec)
+
+
+def _model_for(planners: list[str],
+               options: tuple[Any, ...],
                always: bool = False) -> ChatModel | None:
-    """The language model, made only when a planner needs one (or ``always``); not yet set up."""
+    """The language model, made only when a planner needs one (or ``always``); not yet set up.
+
+    ``options`` are the shared model options in ``model_from_options``' order."""
+    from onsite.bench.planners import needs_model
+
     if always or any(needs_model(p) for p in planners):
         return model_from_options(*options)
     return None
 
 
-def _write_json(path: Path | None, data: dict[str, Any]) -> None:
+def _cache_note(summary: dict[str, dict[str, Any]]) -> None:
+    """Say when cached answers make the cost figures differ from a fresh run's."""
+    calls = sum(s.get("llm_calls_per_task", 0.0) for s in summary.values())
+    cached = sum(s.get("cached_calls_per_task", 0.0) for s in summary.values())
+    if cached > 0:
+        err_console.print(f"[yellow]note:[/] {cached / calls:.0%} of the model calls were answered "
+                          "from the response cache; token counts are of uncached calls only "
+                          "(--no-cache asks the model again)")
+
+
+def _finite(data: Any) -> Any:
+    """``data`` with NaN and infinities as null, so the output is strict JSON."""
+    if isinstance(data, float) and not math.isfinite(data):
+        return None
+    if isinstance(data, dict):
+        return {k: _finite(v) for k, v in data.items()}
+    if isinstance(data, list | tuple):
+        return [_finite(v) for v in data]
+    return data
+
+
+def _write_json(path: Path | None, data: dict[str, Any], stdout: bool = False) -> None:
+    """Write ``data`` to ``path`` (when given) and, with ``stdout``, print it there."""
+    text = json.dumps(_finite(data), indent=2, default=str, allow_nan=False) + "\n"
     if path is not None:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(data, indent=2, default=str) + "\n", encoding="utf-8")
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(text, encoding="utf-8")
+        except OSError as err:
+            raise UsageError(f"--out {path}: cannot write ({err.strerror or err}); give a writable "
+                             "file path") from err
         err_console.print(f"wrote {path}")
+    if stdout:
+        typer.echo(text, nl=False)
 
 
 def _setup(scenario: str, knowledge: str, seed: int, repeats: int,
            tasks: Path | None) -> tuple[Scenario, Any, list[int], Any]:
+    from onsite.bench.taskio import read_tasks
+    from onsite.knowledge_sets import resolve_knowledge
+    from onsite.scenario import load_scenario
+
     sc = load_scenario(scenario)
     fixed = read_tasks(tasks, sc) if tasks is not None else None
     ks = resolve_knowledge(knowledge, sc, seed=seed)
@@ -112,6 +162,8 @@ def _setup(scenario: str, knowledge: str, seed: int, repeats: int,
 
 def _config(sc: Scenario, knowledge: str, seed: int, tasks: Path | None,
             model: ChatModel | None, planners: list[str]) -> dict[str, Any]:
+    from onsite.bench.planners import needs_model
+
     return {"knowledge": knowledge, "knowledge_seed": seed, "scenario": sc.name,
             "tasks": str(tasks) if tasks else "generated", "model": model.name if model else None,
             "model_planners": [p for p in planners if needs_model(p)], "onsite": __version__}
@@ -124,29 +176,40 @@ def exp1_command(
     base_url: BaseUrlOption = None,
     no_cache: NoCacheOption = False,
     transcript: TranscriptOption = None,
+    timeout: TimeoutOption = None,
     knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
-    scenario: ScenarioOpt = "paper_house",
+    scenario: ScenarioOpt = DEFAULT_SCENARIO,
     seed: SeedOpt = 0,
     repeats: RepeatsOpt = 1,
     tasks: TasksOpt = None,
-    json_path: JsonOpt = None,
-    plot: Annotated[Path | None, typer.Option("--plot", help="Write the figure (PNG).",
+    as_json: JsonFlag = False,
+    out: OutJsonOpt = None,
+    plot: Annotated[Path | None, typer.Option("--plot", metavar="PNG", help="Write the figure (PNG).",
                                               dir_okay=False)] = None,
 ) -> None:
     """Experiment 1: allocation success per instruction type, beside the paper's GPT-4 numbers."""
-    names = parse_planners(planners)
+    from onsite.bench.exp1 import run_exp1
+    from onsite.bench.plot import plot_exp1
+    from onsite.bench.tables import exp1_metric_rows, exp1_rows, paper_rows
+    from onsite.cli.render import console
+
+    names = _names(planners)
     sc, ks, seeds, fixed = _setup(scenario, knowledge, seed, repeats, tasks)
-    lm = _model_for(names, (model, base_url, no_cache, transcript))
+    lm = _model_for(names, (model, base_url, no_cache, transcript, timeout))
     config = _config(sc, knowledge, seed, tasks, lm, names)
     with _progress("exp1") as progress:
         report = run_exp1(sc, ks, names, seeds, tasks=fixed, model=lm, config=config,
                           progress=progress)
-    console.print(f"[bold]Experiment 1[/] on {sc.name}: knowledge {knowledge}, seeds {seeds}, "
-                  f"model {config['model'] or '-'} (used by: {', '.join(config['model_planners']) or '-'})")
-    console.print(_table(exp1_rows(report.summary), "Allocation success, measured by onsite (ours)"))
-    console.print(_table(exp1_metric_rows(report.summary), "Accuracy and cost per instruction (ours)"))
-    console.print(_table(paper_rows(), "Reported in the paper (GPT-4; not rerun here)"))
-    _write_json(json_path, report.model_dump())
+    if not as_json:
+        console.print(f"[bold]Experiment 1[/] on {sc.name}: knowledge {knowledge}, seeds {seeds}, "
+                      f"model {config['model'] or '-'} "
+                      f"(used by: {', '.join(config['model_planners']) or '-'})")
+        console.print(_table(exp1_rows(report.summary), "Allocation success, measured by onsite (ours)"))
+        console.print(_table(exp1_metric_rows(report.summary),
+                             "Accuracy and cost per instruction (ours)"))
+        console.print(_table(paper_rows(), "Reported in the paper (GPT-4; not rerun here)"))
+    _cache_note(report.summary)
+    _write_json(out, report.model_dump(), stdout=as_json)
     if plot is not None:
         plot_exp1(report.summary, plot, f"{knowledge}, {len(seeds)} task set(s)")
         err_console.print(f"wrote {plot}")
@@ -154,35 +217,41 @@ def exp1_command(
 
 @bench_app.command("efficiency")
 def efficiency_command(
-    planners: Annotated[
-        str, typer.Option("--planners", help="Comma-separated planners.")
-    ] = "grounded,random",
+    planners: PlannersOpt = "grounded,random",
     model: ModelOption = None,
     base_url: BaseUrlOption = None,
     no_cache: NoCacheOption = False,
     transcript: TranscriptOption = None,
+    timeout: TimeoutOption = None,
     knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
-    scenario: ScenarioOpt = "paper_house",
+    scenario: ScenarioOpt = DEFAULT_SCENARIO,
     seed: SeedOpt = 0,
     repeats: RepeatsOpt = 1,
     tasks: TasksOpt = None,
-    json_path: JsonOpt = None,
+    as_json: JsonFlag = False,
+    out: OutJsonOpt = None,
 ) -> None:
     """Execute Experiment 1's tasks in the simulator, against one robot alone and an oracle."""
-    names = parse_planners(planners)
+    from onsite.bench.efficiency import run_efficiency, summarize_efficiency
+    from onsite.bench.exp1 import task_sets
+    from onsite.bench.tables import efficiency_rows
+    from onsite.cli.render import console
+
+    names = _names(planners)
     sc, ks, seeds, fixed = _setup(scenario, knowledge, seed, repeats, tasks)
-    lm = _model_for(names, (model, base_url, no_cache, transcript))
+    lm = _model_for(names, (model, base_url, no_cache, transcript, timeout))
     with _progress("efficiency") as progress:
         records = run_efficiency(sc, ks, names, task_sets(sc, seeds, fixed), model=lm,
                                  progress=progress)
     summary = summarize_efficiency(records)
     config = {**_config(sc, knowledge, seed, tasks, lm, names), "planners": names, "seeds": seeds}
-    console.print(f"[bold]Efficiency[/] on {sc.name}: knowledge {knowledge}, seeds {seeds}. Per task: "
-                  "completed and delivered are rates; means ± 95% CI; ÷ oracle is the ratio of means "
-                  "over tasks both completed/all tasks.")
-    console.print(_table(efficiency_rows(summary), "Executed in the simulator"))
-    _write_json(json_path, {"config": config, "summary": summary,
-                            "tasks": [r.model_dump() for r in records]})
+    if not as_json:
+        console.print(f"[bold]Efficiency[/] on {sc.name}: knowledge {knowledge}, seeds {seeds}. "
+                      "Per task: completed and delivered are rates; means ± 95% CI; ÷ oracle is the "
+                      "ratio of means over tasks both completed/all tasks.")
+        console.print(_table(efficiency_rows(summary), "Executed in the simulator"))
+    _write_json(out, {"config": config, "summary": summary,
+                      "tasks": [r.model_dump() for r in records]}, stdout=as_json)
 
 
 @bench_app.command("exp2")
@@ -191,34 +260,55 @@ def exp2_command(
     base_url: BaseUrlOption = None,
     no_cache: NoCacheOption = False,
     transcript: TranscriptOption = None,
-    planner: Annotated[str | None, typer.Option("--planner", help=f"One of: {', '.join(PLANNERS)}.")] = None,
-    seed: SeedOpt = 0,
-    fault: Annotated[list[str] | None, typer.Option("--fault", help=f"Inject: {FAULT_FORMS}.")] = None,
-    instruction: Annotated[str, typer.Option("--instruction", help="Override the instruction.")] = (
-        EXP2_INSTRUCTION
-    ),
-    knowledge: KnowledgeOpt = EXP2_KNOWLEDGE,
+    timeout: TimeoutOption = None,
+    planner: PlannerOpt = DEFAULT_PLANNER,
+    seed: Annotated[int, seed_option("for learning, the planner and the simulator")] = 0,
+    fault: FaultOpt = None,
+    instruction: Annotated[str, typer.Option("--instruction", metavar="TEXT",
+                                             help="Override the instruction.")] = EXP2_INSTRUCTION,
+    knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
     scenario: ScenarioOpt = EXP2_SCENARIO,
-    json_path: JsonOpt = None,
+    as_json: JsonFlag = False,
+    out: OutJsonOpt = None,
+    record: RecordOption = None,
+    record_object: ObjectOption = None,
+    html: HtmlOption = None,
 ) -> None:
     """Experiment 2: "Get ready for a field trip." on the RoboCup-style arena, end to end."""
+    from onsite.bench.exp2 import run_exp2
+    from onsite.bench.planners import build_planner
+    from onsite.cli.progress import WatchedPlanner, stages
+    from onsite.cli.view import check_object, export_run
+    from onsite.knowledge_sets import resolve_knowledge
+    from onsite.scenario import load_scenario
+    from onsite.sim.faults import parse_faults
+
     if not instruction.strip():
         raise UsageError("the instruction is empty: give --instruction TEXT or leave it out")
-    name = parse_planners(planner or _default_planner())[0]
+    instruction = instruction_text(instruction)
+    name = _names(planner)[0]
     sc = load_scenario(scenario)
-    faults = [parse_fault(f, list(sc.robots)) for f in fault or []]
-    lm = _model_for([name], (model, base_url, no_cache, transcript), always=model is not None)
+    check_object(record_object, sc.site)
+    faults = parse_faults(fault or [], sc)
+    lm = _model_for([name], (model, base_url, no_cache, transcript, timeout), always=model is not None)
     chosen = build_planner(name, seed, lm, optional_model=True)
-    ks = resolve_knowledge(knowledge, sc, seed=seed)
     config = {"knowledge": knowledge, "model": lm.name if lm else None, "onsite": __version__}
-    report = run_exp2(sc, ks, chosen, instruction=instruction, seed=seed, faults=faults,
-                      config=config)
-    _print_exp2(report)
-    _write_json(json_path, report.model_dump(mode="json"))
+    with stages(err_console) as show:
+        show(f"loading knowledge {knowledge} (learned once per scenario and seed, then cached)")
+        ks = resolve_knowledge(knowledge, sc, seed=seed)
+        report = run_exp2(sc, ks, WatchedPlanner(chosen, show), instruction=instruction, seed=seed,
+                          faults=faults, config=config)
+    if not as_json:
+        _print_exp2(report)
+    _write_json(out, report.model_dump(mode="json"), stdout=as_json)
+    export_run(report.result, sc.site, ks, record=record, html=html, obj=record_object)
 
 
 def _print_exp2(report: Exp2Report) -> None:
     """The configuration, inferred objects and allocation (beside the paper's), then the run."""
+    from onsite.bench.exp2 import PAPER_EXP2
+    from onsite.cli.render import console, print_run
+
     c = report.config
     faults = f", faults {', '.join(c['faults'])}" if c["faults"] else ""
     console.print(f"[bold]Experiment 2[/] on {c['scenario']}: planner {c['planner']}, model "
@@ -230,19 +320,23 @@ def _print_exp2(report: Exp2Report) -> None:
     print_run(report.result)
 
 
-def _default_planner() -> str:
-    """The default planner of ``onsite run`` (when it defines one), else the grounded planner."""
-    return str(getattr(planners_module, "DEFAULT_PLANNER", "grounded"))
-
-
 @bench_app.command("tasks")
 def tasks_command(
-    out: Annotated[Path, typer.Option("--out", help="Write the task set here (JSONL).", dir_okay=False)],
-    seed: SeedOpt = 0,
-    scenario: ScenarioOpt = "paper_house",
+    out: Annotated[Path, typer.Option("--out", metavar="JSONL", help="Write the task set here (JSONL).",
+                                      dir_okay=False)],
+    seed: Annotated[int, seed_option("of the task set")] = 0,
+    scenario: ScenarioOpt = DEFAULT_SCENARIO,
 ) -> None:
     """Write Experiment 1's task set for a seed, to fix, share and rerun it (--tasks FILE)."""
+    from onsite.bench.taskio import write_tasks
+    from onsite.bench.tasks import generate_tasks
+    from onsite.scenario import load_scenario
+
     sc = load_scenario(scenario)
     items = generate_tasks(sc, seed)
-    write_tasks(items, out)
+    try:
+        write_tasks(items, out)
+    except OSError as err:
+        raise UsageError(f"--out {out}: cannot write ({err.strerror or err}); give a writable "
+                         "file path") from err
     err_console.print(f"wrote {len(items)} tasks (scenario {sc.name}, seed {seed}) to {out}")

@@ -1,0 +1,79 @@
+"""Progress on the terminal: a stage line for long commands and a bar for benchmark grids.
+
+Both draw on stderr, and only when stderr is a terminal, so stdout stays clean (``--json``)
+and captured output never holds spinner frames.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import TYPE_CHECKING, Any
+
+from rich.console import Console
+
+if TYPE_CHECKING:
+    from onsite.planning.planners import Planner
+
+Show = Callable[[str], None]
+
+
+def stderr_console() -> Console:
+    """A console on stderr."""
+    return Console(stderr=True)
+
+
+@contextmanager
+def stages(console: Console | None = None) -> Iterator[Show]:
+    """A transient status line on stderr; yields ``show(text)`` that names the current stage."""
+    err = console or stderr_console()
+    if not err.is_terminal:
+        yield lambda text: None
+        return
+    with err.status("starting", spinner="dots") as status:
+        yield lambda text: status.update(text)
+
+
+@contextmanager
+def progress_bar(what: str, console: Console | None = None) -> Iterator[Callable[[int, int], None]]:
+    """A transient progress bar on stderr; yields the ``progress(done, total)`` callback."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    err = console or stderr_console()
+    columns = (TextColumn(what), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
+    with Progress(*columns, console=err, transient=True, disable=not err.is_terminal) as bar:
+        task = bar.add_task(what, total=None)
+        yield lambda done, total: bar.update(task, completed=done, total=total)
+
+
+class WatchedPlanner:
+    """A planner that names each stage it enters (decompose, allocate, execute) before running it."""
+
+    def __init__(self, planner: Planner, show: Show):
+        self._planner, self._show = planner, show
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._planner, name)
+
+    @property
+    def name(self) -> str:
+        return self._planner.name
+
+    @property
+    def events(self) -> list[dict[str, Any]]:
+        return self._planner.events
+
+    def decompose(self, instruction: str, ctx: Any) -> Any:
+        self._show(f"{self.name}: decomposing the instruction")
+        return self._planner.decompose(instruction, ctx)
+
+    def allocate(self, subtasks: Any, ctx: Any) -> Any:
+        self._show(f"{self.name}: allocating {len(subtasks)} subtask(s)")
+        return self._planner.allocate(subtasks, ctx)
+
+    def sequencer(self, view: Any, ctx: Any) -> Any:
+        self._show(f"{self.name}: executing (robots run their skills; simulated time)")
+        return self._planner.sequencer(view, ctx)
+
+    def llm_usage(self) -> dict[str, int]:
+        return self._planner.llm_usage()

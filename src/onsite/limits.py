@@ -1,0 +1,105 @@
+"""Limits on user input: file sizes, nesting, counts and numeric ranges, each named in its error.
+
+Every input file (scenario, task set) is read through ``read_text_file`` and its parsed data is
+checked by ``check_shape`` before validation, so a huge, deeply nested or self-referencing
+file fails fast with one line instead of hanging. The numeric types here make pydantic models
+reject NaN, infinities and values out of range.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Annotated, Any
+
+from pydantic import Field
+
+from onsite.errors import UsageError
+
+MAX_SCENARIO_BYTES = 1_000_000
+MAX_TASKS_BYTES = 2_000_000
+MAX_DEPTH = 32
+MAX_NODES = 200_000
+MAX_ZONES = 100
+MAX_ROOMS_PER_ZONE = 500
+MAX_DOORS_PER_ZONE = 5_000
+MAX_ROBOTS = 100
+MAX_OBJECTS = 5_000
+MAX_WORDS = 200
+MAX_POLYGON_POINTS = 1_000
+MAX_COORDINATE = 100_000.0
+MAX_SPEED = 100.0
+MAX_DURATION = 86_400.0
+MAX_VISITS_PER_ROOM = 10_000
+MAX_WORDS_PER_SESSION = 100
+MAX_TASKS = 10_000
+MAX_TASK_OBJECTS = 100
+MAX_INSTRUCTION_CHARS = 2_000
+MAX_ID_CHARS = 200
+
+Coordinate = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
+Probability = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=1.0)]
+Seconds = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=MAX_DURATION)]
+Speed = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=MAX_SPEED)]
+
+
+def one_line(text: str) -> str:
+    """``text`` with every line break and control character escaped, so it prints as one line."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def read_text_file(path: Path, what: str, max_bytes: int) -> str:
+    """The UTF-8 text of ``path``; a missing, unreadable, oversized or non-UTF-8 file is a usage error."""
+    try:
+        size = path.stat().st_size
+        if size > max_bytes:
+            raise UsageError(f"{path}: {what} is {size:,} bytes; the limit is {max_bytes:,} bytes")
+        with path.open("rb") as f:
+            data = f.read(max_bytes + 1)
+    except OSError as err:
+        raise UsageError(f"{path}: cannot read the {what} ({err.strerror or err})") from err
+    if len(data) > max_bytes:
+        raise UsageError(f"{path}: {what} is over the limit of {max_bytes:,} bytes")
+    return decode_utf8(data, f"{path}", what)
+
+
+def decode_utf8(data: bytes, source: str, what: str) -> str:
+    """``data`` as UTF-8; invalid bytes are a usage error naming the byte offset."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise UsageError(f"{source}: {what} is not UTF-8 text (invalid byte at offset {err.start}); "
+                         "save it as UTF-8") from err
+
+
+def flow_depth(text: str) -> int:
+    """How deep ``[`` and ``{`` nest in ``text`` (brackets in strings counted too: an upper bound)."""
+    depth = deepest = 0
+    for c in re.sub(r"[^\[\]{}]", "", text):
+        depth = depth + 1 if c in "[{" else max(depth - 1, 0)
+        deepest = max(deepest, depth)
+    return deepest
+
+
+def check_shape(data: Any, source: str, max_depth: int = MAX_DEPTH, max_nodes: int = MAX_NODES) -> None:
+    """Reject data nested deeper than ``max_depth`` or with more than ``max_nodes`` values.
+
+    Shared references (YAML anchors) count every time they are reached, so an alias bomb
+    is caught before a validator walks it.
+    """
+    stack: list[tuple[Any, int]] = [(data, 1)]
+    nodes = 0
+    while stack:
+        value, depth = stack.pop()
+        nodes += 1
+        if nodes > max_nodes:
+            raise UsageError(f"{source}: more than {max_nodes:,} values (aliases count each time "
+                             "they are used); the limit is there to keep loading fast")
+        if depth > max_depth:
+            raise UsageError(f"{source}: nested deeper than {max_depth} levels; flatten the file")
+        if isinstance(value, Mapping):
+            stack.extend((v, depth + 1) for v in value.values())
+            stack.extend((k, depth + 1) for k in value)
+        elif isinstance(value, list | tuple):
+            stack.extend((v, depth + 1) for v in value)
