@@ -28,7 +28,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     scenario = load_scenario("paper_house")
-    ctx = planning_view(scenario, resolve_knowledge(args.knowledge, scenario, seed=args.seed))
+    ctx = planning_view(scenario.site, resolve_knowledge(args.knowledge, scenario, seed=args.seed))
     model = LocalModel(cache=False)
     sizes: dict[str, list[int]] = {"lean": [], "full": []}
     for task in generate_tasks(scenario, seed=args.seed):

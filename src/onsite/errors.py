@@ -1,9 +1,16 @@
-"""Exceptions for misuse. Expected outcomes (a failed skill, a plan with no subtasks) are values."""
+"""Exceptions for misuse and for failing models, under one root (``OnsiteError``).
+
+Expected outcomes (a failed skill, a plan with no subtasks) are values, not exceptions.
+"""
 
 from pydantic import ValidationError
 
 
-class UsageError(Exception):
+class OnsiteError(Exception):
+    """The root of every error onsite raises on purpose; the message says what to do next."""
+
+
+class UsageError(OnsiteError):
     """Bad input from the user (a file, a name, an option): the message says what to fix."""
 
 

@@ -11,7 +11,7 @@ import math
 import numpy as np
 from scipy.sparse.csgraph import shortest_path
 
-from onsite.scenario import Scenario
+from onsite.site import Site
 
 
 class ZoneMap:
@@ -28,10 +28,10 @@ class ZoneMap:
         self._dist = shortest_path(graph, directed=False)
 
     @classmethod
-    def for_robot(cls, scenario: Scenario, robot: str) -> ZoneMap:
+    def for_robot(cls, site: Site, robot: str) -> ZoneMap:
         """The map of the zone ``robot`` is confined to."""
-        zone = scenario.zone_of(robot)
-        centres = {r: scenario.rooms[r].centre for r in zone.rooms}
+        zone = site.zone_of(robot)
+        centres = {r: site.rooms[r].centre for r in zone.rooms}
         return cls(centres, zone.doors)
 
     def has(self, room: str) -> bool:

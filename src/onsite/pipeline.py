@@ -1,27 +1,31 @@
-"""One instruction end to end: decompose, allocate, sequence and execute, then report."""
+"""One instruction end to end: decompose, allocate, sequence and execute, then report.
+
+``run_instruction`` runs on any robot backends (simulated, remote, a user's); success is read
+from the subtasks' results, never from a simulator. ``run_simulated`` is the in-process
+simulated household, the default of ``onsite run``.
+"""
 
 from __future__ import annotations
 
+import asyncio
+from collections.abc import Mapping
 from typing import Any
 
 from pydantic import BaseModel, Field
 
-from onsite.execution.executor import Executor
-from onsite.execution.trace import RobotTrace, Trace
+from onsite.core.tasks import Sequencer, Subtask, SubtaskResult, SubtaskStatus
+from onsite.execution.backend import AnyBackend
+from onsite.execution.clock import Clock, SimulatedClock
+from onsite.execution.executor import DEFAULT_DEADLINE, Deadline, Executor
+from onsite.execution.trace import ClockKind, Reallocation, RobotTrace, Trace
 from onsite.knowledge import KnowledgeSet
 from onsite.planning.planners import Planner
-from onsite.planning.sequence import Sequencer, SubtaskResult, SubtaskStatus
-from onsite.planning.types import (
-    Allocation,
-    Assignment,
-    Decomposition,
-    DecompositionStatus,
-    Subtask,
-)
+from onsite.planning.types import Allocation, Assignment, Decomposition, DecompositionStatus
 from onsite.planning.view import PlanningContext, planning_view
 from onsite.scenario import Scenario
 from onsite.sim.faults import Fault
 from onsite.sim.household import SimulatedHousehold
+from onsite.site import Site
 
 
 class RunResult(BaseModel):
@@ -39,20 +43,29 @@ class RunResult(BaseModel):
     initial_allocation: dict[str, Assignment] = Field(default_factory=dict)
     robots: dict[str, RobotTrace]
     results: list[SubtaskResult]
-    reallocations: list[dict[str, str]] = Field(default_factory=list)
+    reallocations: list[Reallocation] = Field(default_factory=list)
     delivered: list[str]
     undelivered: list[str]
     halted: list[str]
     success: bool
     makespan: float
+    clock: ClockKind = "simulated"
     llm: dict[str, int]
     events: list[dict[str, Any]] = Field(default_factory=list)
+
+
+def allocate(planner: Planner, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
+    """The planner's allocation, kept to robots that can act; none when no robot can."""
+    if not subtasks or not ctx.active():
+        return {}
+    alloc = planner.allocate(subtasks, ctx)
+    return {sid: a for sid, a in alloc.items() if a.robot in ctx.active()}
 
 
 def plan(instruction: str, ctx: PlanningContext, planner: Planner) -> tuple[Decomposition, Allocation]:
     """Decompose and allocate (no execution): what the benchmarks score."""
     decomposition = planner.decompose(instruction, ctx)
-    return decomposition, planner.allocate(decomposition.subtasks, ctx)
+    return decomposition, allocate(planner, decomposition.subtasks, ctx)
 
 
 def make_sequencers(ctx: PlanningContext, planner: Planner, decomposition: Decomposition,
@@ -65,60 +78,99 @@ def make_sequencers(ctx: PlanningContext, planner: Planner, decomposition: Decom
     return sequencers
 
 
-def run_instruction(instruction: str, scenario: Scenario, knowledge: KnowledgeSet,
-                    planner: Planner, *, knowledge_name: str = "", seed: int = 0,
-                    faults: list[Fault] | None = None) -> RunResult:
-    """Plan ``instruction`` and execute it on the simulated household."""
-    ctx = planning_view(scenario, knowledge)
+async def arun_instruction(instruction: str, site: Site, knowledge: KnowledgeSet, planner: Planner,
+                           backends: Mapping[str, AnyBackend], *, clock: Clock | None = None,
+                           deadline: Deadline = DEFAULT_DEADLINE, knowledge_name: str = "",
+                           seed: int = 0) -> RunResult:
+    """Plan ``instruction`` and execute it on ``backends`` (one per robot of the site)."""
+    ctx = planning_view(site, knowledge)
     decomposition, allocation = plan(instruction, ctx, planner)
     sequencers = make_sequencers(ctx, planner, decomposition, allocation)
     initial = dict(allocation)
-    world = SimulatedHousehold(scenario, seed=seed, faults=faults)
-    executor = Executor(world.backends(), {r: v.skills for r, v in ctx.robots.items()})
+    skills = {r: v.skills for r, v in ctx.robots.items()}
+    executor = Executor(backends, skills, clock=clock or SimulatedClock(), deadline=deadline)
 
     def reallocate(halted: str, left: list[Subtask]) -> dict[str, list[Subtask]]:
         nonlocal ctx
         ctx = ctx.without(halted)
-        new = planner.allocate(left, ctx)
+        new = allocate(planner, left, ctx)
         allocation.update(new)
+        for st in left:
+            if st.id not in new:
+                allocation.pop(st.id, None)
         out: dict[str, list[Subtask]] = {}
         for st in left:
             if st.id in new:
                 out.setdefault(new[st.id].robot, []).append(st)
         return out
 
-    trace = executor.run(sequencers, reallocate)
-    result = _report(instruction, scenario, planner, knowledge_name, seed, decomposition,
-                     allocation, trace, sequencers, world)
+    trace = await executor.arun(sequencers, reallocate)
+    result = _report(instruction, site.name, planner, knowledge_name, seed, decomposition,
+                     allocation, trace, sequencers)
     return result.model_copy(update={"initial_allocation": initial})
 
 
-def _report(instruction: str, scenario: Scenario, planner: Planner, knowledge_name: str, seed: int,
+def run_instruction(instruction: str, site: Site, knowledge: KnowledgeSet, planner: Planner,
+                    backends: Mapping[str, AnyBackend], *, clock: Clock | None = None,
+                    deadline: Deadline = DEFAULT_DEADLINE, knowledge_name: str = "",
+                    seed: int = 0) -> RunResult:
+    """The same as ``arun_instruction``, from synchronous code."""
+    return asyncio.run(arun_instruction(instruction, site, knowledge, planner, backends,
+                                        clock=clock, deadline=deadline,
+                                        knowledge_name=knowledge_name, seed=seed))
+
+
+def run_simulated(instruction: str, scenario: Scenario, knowledge: KnowledgeSet, planner: Planner,
+                  *, knowledge_name: str = "", seed: int = 0,
+                  faults: list[Fault] | None = None) -> RunResult:
+    """Plan ``instruction`` and execute it on the simulated household, in simulated time."""
+    world = SimulatedHousehold(scenario, seed=seed, faults=faults)
+    return run_instruction(instruction, scenario.site, knowledge, planner, world.backends(),
+                           knowledge_name=knowledge_name, seed=seed)
+
+
+def _report(instruction: str, scenario: str, planner: Planner, knowledge_name: str, seed: int,
             decomposition: Decomposition, allocation: Allocation, trace: Trace,
-            sequencers: dict[str, Sequencer], world: SimulatedHousehold) -> RunResult:
-    results = _final_results(sequencers)
-    wanted = [st.object for st in decomposition.subtasks]
-    delivered = [o for o in wanted if o in world.delivered]
+            sequencers: dict[str, Sequencer]) -> RunResult:
+    results = final_results(decomposition.subtasks, sequencers, trace)
+    done = {r.subtask for r in results if r.status is SubtaskStatus.DELIVERED}
+    wanted = decomposition.subtasks
     notes = list(decomposition.notes)
-    notes += [f"{st.id} ({st.object}) was not allocated: no robot can act"
-              for st in decomposition.subtasks if st.id not in allocation]
+    notes += [f"{r.subtask} ({r.object}): {r.reason}" for r in results if not r.robot]
     return RunResult(
-        instruction=instruction, scenario=scenario.name, planner=planner.name,
+        instruction=instruction, scenario=scenario, planner=planner.name,
         knowledge=knowledge_name, seed=seed, status=decomposition.status, notes=notes,
-        subtasks=decomposition.subtasks, allocation=allocation, robots=trace.robots,
-        results=results, reallocations=trace.reallocations, delivered=delivered,
-        undelivered=[o for o in wanted if o not in delivered],
+        subtasks=wanted, allocation=allocation, robots=trace.robots,
+        results=results, reallocations=trace.reallocations,
+        delivered=[st.object for st in wanted if st.id in done],
+        undelivered=[st.object for st in wanted if st.id not in done],
         halted=[r for r, t in trace.robots.items() if t.halted],
-        success=bool(wanted) and len(delivered) == len(wanted),
-        makespan=trace.makespan, llm=planner.llm_usage(), events=list(planner.events),
+        success=bool(wanted) and len(done) == len(wanted),
+        makespan=trace.makespan, clock=trace.clock, llm=planner.llm_usage(),
+        events=list(planner.events),
     )
 
 
-def _final_results(sequencers: dict[str, Sequencer]) -> list[SubtaskResult]:
-    """Each subtask's last result (a reallocated subtask ends on the robot that took it over)."""
+def final_results(subtasks: list[Subtask], sequencers: Mapping[str, Sequencer],
+                  trace: Trace) -> list[SubtaskResult]:
+    """Each subtask's last result (a reallocated one ends on the robot that took it over);
+    a subtask no robot could take ends failed, saying so."""
     last: dict[str, SubtaskResult] = {}
     for seq in sequencers.values():
         for res in seq.results():
             if res.subtask not in last or last[res.subtask].status is SubtaskStatus.PENDING:
                 last[res.subtask] = res
-    return sorted(last.values(), key=lambda r: int(r.subtask[1:]) if r.subtask[1:].isdigit() else 0)
+    for st in subtasks:
+        if st.id not in last:
+            last[st.id] = SubtaskResult(subtask=st.id, object=st.object, robot="",
+                                        status=SubtaskStatus.FAILED,
+                                        reason=_why_unassigned(st, trace))
+    return [last[st.id] for st in subtasks]
+
+
+def _why_unassigned(st: Subtask, trace: Trace) -> str:
+    halted = [r for r, t in trace.robots.items() if t.halted]
+    if any(m.subtask == st.id for m in trace.reallocations) or halted:
+        return "not reallocated: no robot able to take it is left" + (
+            f" (halted: {', '.join(halted)})" if halted else "")
+    return "not allocated: no robot can act"

@@ -1,103 +1,41 @@
-"""Scenarios: the ground truth of a household (rooms, robots, objects, simulator settings).
+"""Scenarios: a household's site (what robots may know) and its truth (what only the world knows).
 
-Only the simulator, the observation generator and the benchmark scorer read a scenario's
-ground truth (true rooms, placement classes). Planners see ``onsite.planning.view`` instead.
+A scenario file holds both. ``Scenario.site`` is the known side (``onsite.site``: rooms, zones,
+robots, object labels); the rest is the truth: each object's room and placement class, simulator
+and observation-generator settings. Only the simulator, the observation generator and the
+benchmark scorer read the truth; planners get ``Scenario.site``, through ``onsite.planning.view``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from functools import cached_property
 from importlib import resources
 from pathlib import Path
-from typing import Literal, TypeVar
+from typing import Annotated, Literal, TypeVar
 
-import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from onsite import limits
+from onsite.core.skills import Skill
 from onsite.errors import UsageError, first_problem
-from onsite.execution.skills import Skill
+from onsite.limits import Probability, Seconds, Speed
+from onsite.site import Point, RobotSpec, Room, Site, Zone
 
-Point = tuple[float, float]
+__all__ = ["Point", "RobotSpec", "Room", "Scenario", "Site", "Zone", "load_scenario"]
 
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-class Room(_Strict):
-    """A room: id, shape in metres (rectangle or polygon) and the place words heard there."""
-
-    id: str
-    rect: tuple[float, float, float, float] | None = None
-    polygon: list[Point] | None = None
-    words: list[str] = Field(default_factory=list)
-
-    @model_validator(mode="after")
-    def _one_shape(self) -> Room:
-        if (self.rect is None) == (self.polygon is None):
-            raise ValueError(f"room {self.id!r}: give exactly one of rect [x0, y0, x1, y1] or polygon")
-        if self.polygon is not None and len(self.polygon) < 3:
-            raise ValueError(f"room {self.id!r}: a polygon needs at least 3 points")
-        if self.rect is not None and not (self.rect[0] < self.rect[2] and self.rect[1] < self.rect[3]):
-            raise ValueError(f"room {self.id!r}: rect must be [x0, y0, x1, y1] with x0 < x1, y0 < y1")
-        return self
-
-    @property
-    def vertices(self) -> list[Point]:
-        """The outline as a polygon."""
-        if self.polygon is not None:
-            return list(self.polygon)
-        x0, y0, x1, y1 = self.rect  # type: ignore[misc]
-        return [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
-
-    @property
-    def centre(self) -> Point:
-        """Centroid of the outline (vertex mean is enough for convex rooms)."""
-        v = np.asarray(self.vertices)
-        return float(v[:, 0].mean()), float(v[:, 1].mean())
-
-    def contains(self, x: float, y: float) -> bool:
-        """Point-in-polygon by ray casting."""
-        inside = False
-        pts = self.vertices
-        for (x1, y1), (x2, y2) in zip(pts, pts[1:] + pts[:1], strict=True):
-            if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
-                inside = not inside
-        return inside
-
-    @property
-    def name_word(self) -> str:
-        """The word that names this room (its id)."""
-        return self.id
-
-
-class Zone(_Strict):
-    """An area a robot is confined to: its rooms (in visiting order), doors and gather room."""
-
-    id: str
-    rooms: list[str]
-    doors: list[tuple[str, str]] = Field(default_factory=list)
-    gather: str
-
-
 class ZoneSpec(_Strict):
     """A zone as written in a file: rooms are definitions, or ids of rooms defined in another zone."""
 
     id: str
-    rooms: list[Room | str]
-    doors: list[tuple[str, str]] = Field(default_factory=list)
+    rooms: list[Room | str] = Field(max_length=limits.MAX_ROOMS_PER_ZONE)
+    doors: list[tuple[str, str]] = Field(default_factory=list, max_length=limits.MAX_DOORS_PER_ZONE)
     gather: str
-
-
-class RobotSpec(_Strict):
-    """A robot: id, the zone it is confined to, its start room and its skills."""
-
-    id: str
-    zone: str
-    start: str
-    skills: list[Skill] = Field(default_factory=lambda: list(Skill))
 
 
 class ObjectSpec(_Strict):
@@ -105,15 +43,15 @@ class ObjectSpec(_Strict):
 
     id: str
     room: str
-    aliases: list[str] = Field(default_factory=list)
+    aliases: list[str] = Field(default_factory=list, max_length=limits.MAX_WORDS)
     placement: Literal["commonsense", "hard"] | None = None
 
 
 class SimulatorSettings(_Strict):
     """Robot speed (m/s), skill durations (s) and failure probabilities per skill."""
 
-    speed: float = Field(default=0.5, gt=0)
-    durations: dict[Skill, float] = Field(
+    speed: Speed = 0.5
+    durations: dict[Skill, Seconds] = Field(
         default_factory=lambda: {
             Skill.NAVIGATION: 2.0,
             Skill.OBJECT_DETECTION: 3.0,
@@ -121,21 +59,32 @@ class SimulatorSettings(_Strict):
             Skill.PLACE: 5.0,
         }
     )
-    failure: dict[Skill, float] = Field(default_factory=dict)
+    failure: dict[Skill, Probability] = Field(default_factory=dict)
 
     def failure_rate(self, skill: Skill) -> float:
         return self.failure.get(skill, 0.0)
 
 
+_WordCount = Annotated[int, Field(ge=0, le=limits.MAX_WORDS_PER_SESSION)]
+
+
 class LearningSettings(_Strict):
     """How the observation generator imitates the paper's learning sessions."""
 
-    visits_per_room: int = Field(default=30, ge=1)
-    words_per_session: tuple[int, int] = (1, 3)
-    noise_words: list[str] = Field(default_factory=lambda: ["here", "this", "room", "place"])
-    noise_word_rate: float = Field(default=0.2, ge=0, le=1)
-    miss_rate: float = Field(default=0.2, ge=0, le=1)
-    false_positive_rate: float = Field(default=0.02, ge=0, le=1)
+    visits_per_room: int = Field(default=30, ge=1, le=limits.MAX_VISITS_PER_ROOM)
+    words_per_session: tuple[_WordCount, _WordCount] = (1, 3)
+    noise_words: list[str] = Field(default_factory=lambda: ["here", "this", "room", "place"],
+                                   max_length=limits.MAX_WORDS)
+    noise_word_rate: Probability = 0.2
+    miss_rate: Probability = 0.2
+    false_positive_rate: Probability = 0.02
+
+    @field_validator("words_per_session")
+    @classmethod
+    def _ordered(cls, value: tuple[int, int]) -> tuple[int, int]:
+        if value[0] > value[1]:
+            raise ValueError(f"give [fewest, most] with fewest <= most, like [1, 3] (got {list(value)})")
+        return value
 
 
 class ScenarioFile(_Strict):
@@ -143,50 +92,59 @@ class ScenarioFile(_Strict):
 
     name: str
     description: str = ""
-    zones: list[ZoneSpec]
-    robots: list[RobotSpec]
-    objects: list[ObjectSpec]
+    zones: list[ZoneSpec] = Field(max_length=limits.MAX_ZONES)
+    robots: list[RobotSpec] = Field(max_length=limits.MAX_ROBOTS)
+    objects: list[ObjectSpec] = Field(max_length=limits.MAX_OBJECTS)
     simulator: SimulatorSettings = Field(default_factory=SimulatorSettings)
     learning: LearningSettings = Field(default_factory=LearningSettings)
 
 
 class Scenario(BaseModel):
-    """A validated household: rooms by id, zones, robots, objects and settings."""
+    """A validated household: the site robots may know, and the truth only the world knows."""
 
-    model_config = ConfigDict(frozen=True, arbitrary_types_allowed=True)
+    model_config = ConfigDict(frozen=True)
 
-    name: str
-    description: str
-    rooms: dict[str, Room]
-    zones: dict[str, Zone]
-    robots: dict[str, RobotSpec]
+    site: Site
     objects: dict[str, ObjectSpec]
     simulator: SimulatorSettings
     learning: LearningSettings
     source: str = ""
 
+    @property
+    def name(self) -> str:
+        return self.site.name
+
+    @property
+    def description(self) -> str:
+        return self.site.description
+
+    @property
+    def rooms(self) -> dict[str, Room]:
+        return self.site.rooms
+
+    @property
+    def zones(self) -> dict[str, Zone]:
+        return self.site.zones
+
+    @property
+    def robots(self) -> dict[str, RobotSpec]:
+        return self.site.robots
+
+    @property
+    def place_words(self) -> list[str]:
+        return self.site.place_words
+
     def zone_of(self, robot: str) -> Zone:
-        return self.zones[self.robots[robot].zone]
+        return self.site.zone_of(robot)
 
     def rooms_of(self, robot: str) -> list[Room]:
-        """The rooms of a robot's zone, in the zone's order."""
-        return [self.rooms[r] for r in self.zone_of(robot).rooms]
+        return self.site.rooms_of(robot)
 
     def zones_holding(self, room: str) -> list[str]:
-        return [z.id for z in self.zones.values() if room in z.rooms]
+        return self.site.zones_holding(room)
 
     def robots_reaching(self, room: str) -> list[str]:
-        """Robots whose zone holds ``room`` (the ones that can retrieve an object there)."""
-        return [r.id for r in self.robots.values() if room in self.zones[r.zone].rooms]
-
-    @cached_property
-    def place_words(self) -> list[str]:
-        """Every place word of every room (the observation vocabulary)."""
-        seen: dict[str, None] = {}
-        for room in self.rooms.values():
-            for w in [room.name_word, *room.words]:
-                seen.setdefault(w, None)
-        return list(seen)
+        return self.site.robots_reaching(room)
 
 
 def builtin_scenarios() -> list[str]:
@@ -198,36 +156,57 @@ def builtin_scenarios() -> list[str]:
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Load a built-in scenario by name, or a YAML file by path, and validate it."""
     text, source = _read(str(name_or_path))
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        line = f":{mark.line + 1}" if mark is not None else ""
-        raise UsageError(f"{source}{line}: not valid YAML ({getattr(err, 'problem', err)})") from err
+    raw = _parse_yaml(text, source)
     if not isinstance(raw, dict):
         raise UsageError(f"{source}: a scenario file is a YAML mapping with zones, robots, objects")
+    limits.check_shape(raw, source)
     try:
         spec = ScenarioFile.model_validate(raw)
     except ValidationError as err:
         where, msg = first_problem(err)
-        raise UsageError(f"{source}: {where}: {msg}") from err
+        raise UsageError(limits.one_line(f"{source}: {where}: {msg}")) from err
     return _build(spec, source)
+
+
+def _parse_yaml(text: str, source: str) -> object:
+    """The YAML document in ``text``; any parse failure is a one-line usage error."""
+    try:
+        return yaml.load(text, Loader=_loader_for(text))  # a safe loader, C or Python
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        line = f":{mark.line + 1}" if mark is not None else ""
+        problem = limits.one_line(str(getattr(err, "problem", None) or err))
+        raise UsageError(f"{source}{line}: not valid YAML ({problem})") from err
+    except RecursionError as err:
+        raise UsageError(f"{source}: nested too deeply to read; flatten the file") from err
+    except (ValueError, OverflowError) as err:  # e.g. a date like 2024-02-30, a 5000-digit number
+        raise UsageError(limits.one_line(f"{source}: a value cannot be read ({err})")) from err
+
+
+def _loader_for(text: str) -> type[yaml.SafeLoader]:
+    """libyaml's safe loader (fast), unless brackets nest deep enough to overflow its C stack."""
+    fast: type[yaml.SafeLoader] | None = getattr(yaml, "CSafeLoader", None)
+    return fast if fast is not None and limits.flow_depth(text) <= _C_LOADER_DEPTH else yaml.SafeLoader
+
+
+_C_LOADER_DEPTH = 500
 
 
 def _read(name_or_path: str) -> tuple[str, str]:
     if name_or_path in builtin_scenarios():
         path = resources.files("onsite") / "scenarios" / f"{name_or_path}.yaml"
-        return path.read_text(), f"{name_or_path}.yaml"
+        return path.read_text(encoding="utf-8"), f"{name_or_path}.yaml"
     p = Path(name_or_path)
     if not p.is_file():
         known = ", ".join(builtin_scenarios())
-        raise UsageError(f"unknown scenario {name_or_path!r}: give a YAML file or one of {known}")
-    return p.read_text(), str(p)
+        raise UsageError(limits.one_line(f"unknown scenario {name_or_path!r}: give a YAML file or "
+                                         f"one of {known}"))
+    return limits.read_text_file(p, "scenario file", limits.MAX_SCENARIO_BYTES), str(p)
 
 
 def _build(spec: ScenarioFile, source: str) -> Scenario:
     def fail(msg: str) -> UsageError:
-        return UsageError(f"{source}: {msg}")
+        return UsageError(limits.one_line(f"{source}: {msg}"))
 
     rooms: dict[str, Room] = {}
     for z in spec.zones:
@@ -263,9 +242,11 @@ def _build(spec: ScenarioFile, source: str) -> Scenario:
     for o in objects.values():
         if o.room not in rooms:
             raise fail(f"objects.{o.id}.room: unknown room {o.room!r}; use a room id of some zone")
-    return Scenario(name=spec.name, description=spec.description, rooms=rooms, zones=zones,
-                    robots=robots, objects=objects, simulator=spec.simulator,
-                    learning=spec.learning, source=source)
+    labels = {o.id: list(o.aliases) for o in objects.values()}
+    site = Site(name=spec.name, description=spec.description, rooms=rooms, zones=zones,
+                robots=robots, labels=labels)
+    return Scenario(site=site, objects=objects, simulator=spec.simulator, learning=spec.learning,
+                    source=source)
 
 
 T = TypeVar("T", RobotSpec, ObjectSpec)

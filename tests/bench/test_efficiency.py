@@ -10,8 +10,8 @@ from onsite.bench.oracle import OraclePlanner, SingleRobotPlanner, truth_knowled
 from onsite.bench.tables import efficiency_rows
 from onsite.bench.tasks import Task, generate_tasks
 from onsite.knowledge import KnowledgeSet
-from onsite.pipeline import run_instruction
-from onsite.planning.planners import make_planner
+from onsite.pipeline import run_simulated
+from onsite.planning.registry import make_planner
 from onsite.scenario import Scenario
 
 CUP = Task(id="c", type="random", instruction="find the cup", objects=["cup"])
@@ -20,7 +20,7 @@ BOTH = Task(id="b", type="mixed", instruction="find the apple and the cup", obje
 
 def test_travel_is_door_graph_metres_of_successful_moves(tmp_path: Path) -> None:
     sc = tiny_scenario(tmp_path)
-    result = run_instruction("find the cup", sc, tiny_knowledge(), make_planner("grounded"))
+    result = run_simulated("find the cup", sc, tiny_knowledge(), make_planner("grounded"))
     # r2: b_hall -> b_bath (2 m, cup not there) -> b_bed (2 m) -> b_hall (4 m)
     assert result.success and travel_distance(result, sc) == 8.0
 
@@ -46,7 +46,7 @@ def test_a_single_robot_does_only_what_it_can_reach(tmp_path: Path) -> None:
     sc = tiny_scenario(tmp_path)
     record = run_task(BOTH, 0, "single_robot", 0, sc, tiny_knowledge())
     assert not record.success and record.delivered in (["apple"], ["cup"])
-    result = run_instruction("find the cup and the sponge", sc, tiny_knowledge(), SingleRobotPlanner(sc))
+    result = run_simulated("find the cup and the sponge", sc, tiny_knowledge(), SingleRobotPlanner(sc))
     assert set(result.delivered) == {"cup", "sponge"} and not result.robots["r1"].steps
 
 

@@ -1,29 +1,39 @@
-"""The closed-loop parallel executor on the simulator."""
+"""The closed-loop parallel executor: simulated and wall clocks, deadlines, hand-over."""
 
 from __future__ import annotations
 
+import asyncio
+import itertools
+import threading
+import time
+from collections.abc import Sequence
 from pathlib import Path
 
 from helpers import tiny_knowledge, tiny_scenario
+from onsite.core.skills import Outcome, Skill, SkillCall
+from onsite.execution.backend import BlockingRobotBackend, RobotBackend
+from onsite.execution.clock import WallClock
 from onsite.execution.executor import Executor
-from onsite.execution.skills import Skill, SkillCall
 from onsite.planning.sequence import GroundedSequencer, SubtaskStatus
 from onsite.planning.types import Subtask, make_subtasks
 from onsite.planning.view import planning_view
 from onsite.sim.faults import parse_fault
-from onsite.sim.household import SimulatedHousehold
+from onsite.sim.household import SimulatedHousehold, SimulatedRobot
+
+SEQ = dict[str, GroundedSequencer]
 
 
-def _setup(tmp_path: Path, faults: list[str] = (), **sim: object):  # type: ignore[no-untyped-def]
+def _setup(tmp_path: Path, faults: Sequence[str] = (),
+           **sim: object) -> tuple[SimulatedHousehold, SEQ, Executor]:
     sc = tiny_scenario(tmp_path, **sim)
-    ctx = planning_view(sc, tiny_knowledge())
+    ctx = planning_view(sc.site, tiny_knowledge())
     world = SimulatedHousehold(sc, seed=0, faults=[parse_fault(f, list(sc.robots)) for f in faults])
     seqs = {r: GroundedSequencer(v) for r, v in ctx.robots.items()}
     executor = Executor(world.backends(), {r: v.skills for r, v in ctx.robots.items()})
     return world, seqs, executor
 
 
-def test_robots_run_in_parallel(tmp_path: Path) -> None:
+def test_simulated_makespan_is_the_longest_robot(tmp_path: Path) -> None:
     world, seqs, ex = _setup(tmp_path)
     apple, sponge = make_subtasks(["apple", "sponge"])
     seqs["r1"].add(apple)
@@ -76,12 +86,144 @@ def test_halted_robot_hands_over_unfinished_subtasks(tmp_path: Path) -> None:
 
     trace = ex.run(seqs, reallocate)
     assert trace.robots["r1"].halted
-    assert [r["object"] for r in trace.reallocations] == ["apple", "sponge"]
+    assert [r.object for r in trace.reallocations] == ["apple", "sponge"]
     assert "sponge" in world.delivered and "apple" not in world.delivered
 
 
-def test_call_outside_the_skill_set_is_never_executed(tmp_path: Path) -> None:
-    _world, _seqs, ex = _setup(tmp_path)
-    ex.skills = {"r1": frozenset({Skill.NAVIGATION}), "r2": frozenset(Skill)}
-    out = ex._execute("r1", SkillCall(skill=Skill.PICK, argument="apple"))
-    assert not out.ok and "not a skill of r1" in (out.reason or "")
+class SpyBackend(RobotBackend):
+    """Records every call it receives and answers from the simulated robot it wraps."""
+
+    def __init__(self, inner: SimulatedRobot) -> None:
+        self.inner, self.robot = inner, inner.robot
+        self.calls: list[SkillCall] = []
+
+    async def execute(self, call: SkillCall) -> Outcome:
+        self.calls.append(call)
+        return self.inner.act(call)
+
+
+class SleepyBackend(BlockingRobotBackend):
+    """A blocking robot: each skill takes ``scale`` wall seconds per simulated second."""
+
+    def __init__(self, inner: SimulatedRobot, scale: float, log: list[tuple[str, float, float]]):
+        self.inner, self.robot, self.scale, self.log = inner, inner.robot, scale, log
+
+    def execute(self, call: SkillCall) -> Outcome:
+        start = time.monotonic()
+        out = self.inner.act(call)
+        time.sleep(out.duration * self.scale)
+        self.log.append((self.robot, start, time.monotonic()))
+        return out
+
+
+class HangingBackend(RobotBackend):
+    """A robot that never answers its first call (SIGSTOP-like); counts cancellations."""
+
+    def __init__(self, robot: str) -> None:
+        self.robot, self.cancelled = robot, 0
+
+    async def execute(self, call: SkillCall) -> Outcome:
+        await asyncio.Event().wait()
+        raise AssertionError("unreachable")
+
+    async def cancel(self) -> None:
+        self.cancelled += 1
+
+
+class CrashingBackend(RobotBackend):
+    def __init__(self, robot: str) -> None:
+        self.robot = robot
+
+    async def execute(self, call: SkillCall) -> Outcome:
+        raise ConnectionError("robot unplugged")
+
+
+def _two_subtasks(seqs: SEQ) -> None:
+    apple, sponge = make_subtasks(["apple", "sponge"])
+    seqs["r1"].add(apple)
+    seqs["r2"].add(sponge)
+
+
+def test_call_outside_the_skill_set_never_reaches_the_backend(tmp_path: Path) -> None:
+    world, seqs, _ = _setup(tmp_path)
+    spies = {r: SpyBackend(world.robot(r)) for r in seqs}
+    ex = Executor(spies, {"r1": frozenset({Skill.NAVIGATION}), "r2": frozenset(Skill)})
+    _two_subtasks(seqs)
+    trace = ex.run(seqs)
+    assert all(c.skill is Skill.NAVIGATION for c in spies["r1"].calls)
+    refused = [s for s in trace.robots["r1"].steps if s.skill is Skill.OBJECT_DETECTION]
+    assert refused and all("not a skill of r1" in (s.reason or "") for s in refused)
+    assert {c.skill for c in spies["r2"].calls} == set(Skill)
+
+
+def test_blocking_backends_overlap_in_wall_time(tmp_path: Path) -> None:
+    """Two blocking robots on the wall clock run at once: their busy intervals overlap."""
+    world, seqs, _ = _setup(tmp_path)
+    log: list[tuple[str, float, float]] = []
+    backends = {r: SleepyBackend(world.robot(r), 0.002, log) for r in seqs}
+    ex = Executor(backends, {r: frozenset(Skill) for r in seqs}, clock=WallClock())
+    _two_subtasks(seqs)
+    trace = ex.run(seqs)
+    assert trace.clock == "wall" and sorted(world.delivered) == ["apple", "sponge"]
+    r1 = [(a, b) for r, a, b in log if r == "r1"]
+    r2 = [(a, b) for r, a, b in log if r == "r2"]
+    assert max(a for a, _ in r1) > min(a for a, _ in r2) and max(a for a, _ in r2) > min(a for a, _ in r1)
+    assert min(b for _, b in r1) > min(a for a, _ in r2)  # r2 started before r1's first call ended
+    assert all(s.end >= s.start for t in trace.robots.values() for s in t.steps)
+
+
+def test_wall_timestamps_come_from_the_clock_not_the_backend(tmp_path: Path) -> None:
+    """A backend that reports no duration still gets real, increasing timestamps."""
+
+    class NoDuration(SleepyBackend):
+        def execute(self, call: SkillCall) -> Outcome:
+            out = super().execute(call)
+            return out.model_copy(update={"duration": 0.0})
+
+    world, seqs, _ = _setup(tmp_path)
+    log: list[tuple[str, float, float]] = []
+    backends = {r: NoDuration(world.robot(r), 0.001, log) for r in seqs}
+    _two_subtasks(seqs)
+    trace = Executor(backends, {r: frozenset(Skill) for r in seqs}, clock=WallClock()).run(seqs)
+    assert trace.makespan > 0
+    steps = trace.robots["r1"].steps
+    assert all(a.end <= b.start for a, b in itertools.pairwise(steps))
+
+
+def test_a_hanging_robot_is_cut_off_at_its_deadline_and_its_work_moves(tmp_path: Path) -> None:
+    world, seqs, _ = _setup(tmp_path)
+    hang = HangingBackend("r1")
+    ex = Executor({"r1": hang, "r2": world.robot("r2")}, {r: frozenset(Skill) for r in seqs},
+                  deadline=0.05)
+    seqs["r1"].add(make_subtasks(["apple"])[0])
+    trace = ex.run(seqs, lambda robot, left: {"r2": left})
+    assert trace.robots["r1"].halted and hang.cancelled == 1
+    assert "no answer within 0.05 s" in (trace.robots["r1"].halt_reason or "")
+    assert [m.to for m in trace.reallocations] == ["r2"]
+    assert not world.delivered  # the apple is in r1's zone: r2 searches in vain, but it tried
+    assert trace.robots["r2"].steps
+
+
+def test_a_crashing_backend_halts_its_robot_not_the_team(tmp_path: Path) -> None:
+    world, seqs, _ = _setup(tmp_path)
+    ex = Executor({"r1": CrashingBackend("r1"), "r2": world.robot("r2")},
+                  {r: frozenset(Skill) for r in seqs})
+    _two_subtasks(seqs)
+    trace = ex.run(seqs)
+    assert trace.robots["r1"].halted and "robot unplugged" in (trace.robots["r1"].halt_reason or "")
+    assert world.delivered == ["sponge"]
+
+
+def test_blocking_backend_runs_off_the_event_loop_thread(tmp_path: Path) -> None:
+    world, seqs, _ = _setup(tmp_path)
+    threads: set[int] = set()
+
+    class Where(SleepyBackend):
+        def execute(self, call: SkillCall) -> Outcome:
+            threads.add(threading.get_ident())
+            return super().execute(call)
+
+    backends = {r: Where(world.robot(r), 0.0, []) for r in seqs}
+    _two_subtasks(seqs)
+    Executor(backends, {r: frozenset(Skill) for r in seqs}).run(seqs)
+    assert threads and threading.get_ident() not in threads

@@ -13,7 +13,7 @@ from onsite.scenario import load_scenario
 
 
 def test_highest_marginal_wins(tmp_path: Path) -> None:
-    ctx = planning_view(tiny_scenario(tmp_path), tiny_knowledge())
+    ctx = planning_view(tiny_scenario(tmp_path).site, tiny_knowledge())
     alloc = allocate_grounded(make_subtasks(["apple", "sponge"]), ctx)
     assert alloc["s1"].robot == "r1" and alloc["s1"].scores == {"r1": 0.2, "r2": 0.01}
     assert alloc["s2"].robot == "r2" and not alloc["s2"].unknown
@@ -21,21 +21,21 @@ def test_highest_marginal_wins(tmp_path: Path) -> None:
 
 
 def test_unknown_object_goes_to_least_loaded(tmp_path: Path) -> None:
-    ctx = planning_view(tiny_scenario(tmp_path), tiny_knowledge())
+    ctx = planning_view(tiny_scenario(tmp_path).site, tiny_knowledge())
     alloc = allocate_grounded(make_subtasks(["sponge", "pear"]), ctx)
     assert alloc["s2"].unknown and alloc["s2"].robot == "r1"
     assert "no robot has seen pear" in alloc["s2"].reason
 
 
 def test_halted_robot_gets_nothing(tmp_path: Path) -> None:
-    ctx = planning_view(tiny_scenario(tmp_path), tiny_knowledge()).without("r1")
+    ctx = planning_view(tiny_scenario(tmp_path).site, tiny_knowledge()).without("r1")
     alloc = allocate_grounded(make_subtasks(["apple"]), ctx)
     assert alloc["s1"].robot == "r2"
 
 
 def test_paper_tables_allocate_every_object_to_its_floor() -> None:
     s = load_scenario("paper_house")
-    ctx = planning_view(s, paper_tables())
+    ctx = planning_view(s.site, paper_tables())
     objects = list(s.objects)
     alloc = allocate_grounded(make_subtasks(objects), ctx)
     for st in make_subtasks(objects):
@@ -43,7 +43,7 @@ def test_paper_tables_allocate_every_object_to_its_floor() -> None:
 
 
 def test_random_is_balanced_and_seeded() -> None:
-    ctx = planning_view(load_scenario("paper_house"), paper_tables())
+    ctx = planning_view(load_scenario("paper_house").site, paper_tables())
     subtasks = make_subtasks(["apple", "banana", "cup", "bowl"])
     a = allocate_random(subtasks, ctx, seed=3)
     assert a == allocate_random(subtasks, ctx, seed=3)

@@ -8,9 +8,9 @@ from onsite.execution.executor import Executor
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.language import make_model
 from onsite.language.base import ChatModel
-from onsite.pipeline import RunResult, run_instruction
+from onsite.pipeline import RunResult, run_simulated
 from onsite.planning.dialogue import DialogueSequencer
-from onsite.planning.planners import make_planner
+from onsite.planning.registry import make_planner
 from onsite.planning.sequence import GroundedSequencer, SubtaskStatus
 from onsite.planning.types import make_subtasks
 from onsite.planning.view import planning_view
@@ -30,7 +30,7 @@ def model() -> ChatModel:
 
 def _run(instruction: str, planner: str, model: ChatModel) -> RunResult:
     knowledge = resolve_knowledge("learned", SCENARIO, seed=0)
-    return run_instruction(instruction, SCENARIO, knowledge, make_planner(planner, model=model),
+    return run_simulated(instruction, SCENARIO, knowledge, make_planner(planner, model=model),
                            knowledge_name="learned", seed=0)
 
 
@@ -54,7 +54,7 @@ def test_hybrid_ambiguous_bath(model: ChatModel) -> None:
 
 
 def test_paper_dialogue_sequencer_closes_the_loop(model: ChatModel) -> None:
-    ctx = planning_view(SCENARIO, resolve_knowledge("learned", SCENARIO, seed=0))
+    ctx = planning_view(SCENARIO.site, resolve_knowledge("learned", SCENARIO, seed=0))
     events: list[dict[str, object]] = []
     seq = DialogueSequencer(ctx.robots["robot2"], model, events, max_steps=8)
     seq.add(make_subtasks(["banana"])[0])

@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 from onsite.knowledge_sets import paper_tables
 from onsite.language import ScriptedModel
 from onsite.language.types import Message
-from onsite.pipeline import RunResult, run_instruction
-from onsite.planning.planners import make_planner
+from onsite.pipeline import RunResult, run_simulated
+from onsite.planning.registry import make_planner
 from onsite.scenario import load_scenario
 
 SCENARIO = load_scenario("paper_house")
@@ -63,5 +63,5 @@ def test_garbage_never_crashes_or_escapes_the_skill_set(planner: str, script: li
         return [next(values) for _ in options]
 
     model = ScriptedModel(lambda messages: next(cycle), scores=score)
-    r = run_instruction(instruction or "find", SCENARIO, KNOWLEDGE, make_planner(planner, model=model))
+    r = run_simulated(instruction or "find", SCENARIO, KNOWLEDGE, make_planner(planner, model=model))
     _check(r)

@@ -9,8 +9,8 @@ import pytest
 from onsite.knowledge_sets import paper_tables
 from onsite.language import ScriptedModel
 from onsite.language.types import Message
-from onsite.pipeline import run_instruction
-from onsite.planning.planners import make_planner
+from onsite.pipeline import run_simulated
+from onsite.planning.registry import make_planner
 from onsite.planning.types import make_subtasks
 from onsite.planning.view import PlanningContext, planning_view
 from onsite.scenario import load_scenario
@@ -18,7 +18,7 @@ from onsite.scenario import load_scenario
 
 @pytest.fixture(scope="module")
 def ctx() -> PlanningContext:
-    return planning_view(load_scenario("paper_house"), paper_tables())
+    return planning_view(load_scenario("paper_house").site, paper_tables())
 
 
 def assign(*pairs: tuple[str, str]) -> str:
@@ -122,7 +122,7 @@ def test_grounded_with_a_model_uses_a_commonsense_prior_for_unseen_objects() -> 
     s = load_scenario("paper_house")
     knowledge = paper_tables()
     del knowledge["robot2"].objects["cup"]
-    ctx = planning_view(s, knowledge)
+    ctx = planning_view(s.site, knowledge)
 
     def scores(messages: list[Message], options: list[str]) -> list[float]:
         neutral = "is it usually" in messages[0]["content"]
@@ -145,7 +145,7 @@ def test_paper_dialogue_runs_a_subtask_and_takes_over_invalid_steps() -> None:
              "navigation (front_of_stairs)", "place (front_of_stairs)"]
     model = _dialogue_model([decomposition, assign(("s1", "robot2")), *steps])
     planner = make_planner("paper", model=model)
-    r = run_instruction("find a banana", s, paper_tables(), planner, seed=1)
+    r = run_simulated("find a banana", s, paper_tables(), planner, seed=1)
     calls = [(st.skill, st.argument) for st in r.robots["robot2"].steps]
     assert calls[:3] == [("navigation", "parent_room"), ("object_detection", "banana"),
                          ("pick", "banana")]

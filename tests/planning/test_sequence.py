@@ -5,14 +5,14 @@ from __future__ import annotations
 from pathlib import Path
 
 from helpers import tiny_knowledge, tiny_scenario
-from onsite.execution.skills import Outcome, Skill, SkillCall
+from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.planning.sequence import GroundedSequencer, Retries, SubtaskStatus, search_order
 from onsite.planning.types import make_subtasks
 from onsite.planning.view import planning_view
 
 
 def _sequencer(tmp_path: Path, obj: str, robot: str = "r2") -> GroundedSequencer:
-    ctx = planning_view(tiny_scenario(tmp_path), tiny_knowledge())
+    ctx = planning_view(tiny_scenario(tmp_path).site, tiny_knowledge())
     seq = GroundedSequencer(ctx.robots[robot], Retries(navigation=1, object_detection=1, pick=1))
     for st in make_subtasks([obj]):
         seq.add(st)
@@ -27,7 +27,7 @@ def _step(seq: GroundedSequencer, ok: bool) -> SkillCall:
 
 
 def test_most_likely_place_first_then_distance(tmp_path: Path) -> None:
-    ctx = planning_view(tiny_scenario(tmp_path), tiny_knowledge())
+    ctx = planning_view(tiny_scenario(tmp_path).site, tiny_knowledge())
     assert search_order(ctx.robots["r2"], "cup", "b_hall") == ["b_bath", "b_bed", "b_hall"]
     # an unseen object: every place, nearest first
     assert search_order(ctx.robots["r1"], "pear", "a_den") == ["a_den", "a_kitchen", "a_hall"]

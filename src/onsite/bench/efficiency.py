@@ -18,7 +18,7 @@ from onsite.bench.summary import mean_ci
 from onsite.bench.tasks import Task, run_grid
 from onsite.knowledge import KnowledgeSet
 from onsite.maps import ZoneMap
-from onsite.pipeline import RunResult, run_instruction
+from onsite.pipeline import RunResult, run_simulated
 from onsite.planning.planners import Planner
 from onsite.scenario import Scenario
 from onsite.sim.household import SimulatedHousehold
@@ -41,6 +41,7 @@ class RunRecord(BaseModel):
     travel: float
     skill_calls: int
     llm_calls: int
+    llm_cached_calls: int = 0
 
 
 def travel_distance(result: RunResult, scenario: Scenario) -> float:
@@ -48,7 +49,7 @@ def travel_distance(result: RunResult, scenario: Scenario) -> float:
     world = SimulatedHousehold(scenario)
     total = 0.0
     for robot, trace in result.robots.items():
-        zone_map, here = ZoneMap.for_robot(scenario, robot), scenario.robots[robot].start
+        zone_map, here = ZoneMap.for_robot(scenario.site, robot), scenario.robots[robot].start
         for step in trace.steps:
             if step.skill == "navigation" and step.outcome == "succeeded":
                 room = world.resolve_place(robot, step.argument) or step.argument
@@ -70,7 +71,7 @@ def run_task(task: Task, index: int, name: str, seed: int, scenario: Scenario,
              knowledge: KnowledgeSet, model: Any = None) -> RunRecord:
     """Execute one task with one planner (simulator seeded per task, the same for all planners)."""
     ts = task_seed(seed, index)
-    result = run_instruction(task.instruction, scenario, knowledge, make_runner(name, ts, scenario, model),
+    result = run_simulated(task.instruction, scenario, knowledge, make_runner(name, ts, scenario, model),
                              seed=ts)
     return RunRecord(
         planner=name, seed=seed, id=task.id, type=task.type, objects=task.objects,
@@ -78,6 +79,7 @@ def run_task(task: Task, index: int, name: str, seed: int, scenario: Scenario,
         makespan=result.makespan, travel=travel_distance(result, scenario),
         skill_calls=sum(len(t.steps) for t in result.robots.values()),
         llm_calls=int(result.llm.get("calls", 0)),
+        llm_cached_calls=int(result.llm.get("cached_calls", 0)),
     )
 
 
@@ -104,6 +106,7 @@ def summarize_efficiency(records: list[RunRecord]) -> dict[str, dict[str, Any]]:
             "objects_delivered": sum(len(set(r.delivered) & set(r.objects)) for r in rs) / max(targets, 1),
             **{m: list(mean_ci([float(getattr(r, m)) for r in rs])) for m in METRICS},
             "llm_calls_per_task": sum(r.llm_calls for r in rs) / max(len(rs), 1),
+            "cached_calls_per_task": sum(r.llm_cached_calls for r in rs) / max(len(rs), 1),
         }
         for ref in REFERENCES:
             if ref in by and ref != n:

@@ -52,7 +52,7 @@ def run_exp1(scenario: Scenario, knowledge: KnowledgeSet, planners: list[str], s
              *, tasks: list[Task] | None = None, model: Any = None,
              config: dict[str, Any] | None = None, progress: Progress | None = None) -> Exp1Report:
     """Every planner on every seed's task set; ``progress(done, total)`` after each plan."""
-    ctx = planning_view(scenario, knowledge)
+    ctx = planning_view(scenario.site, knowledge)
     sets = task_sets(scenario, seeds, tasks)
     scores = run_grid(sets, planners, lambda task, index, name, seed: plan_task(
         task, index, name, seed, ctx, scenario, model), progress)

@@ -7,7 +7,7 @@ from typing import Any
 from pydantic import BaseModel
 
 from onsite.knowledge import KnowledgeSet
-from onsite.pipeline import RunResult, run_instruction
+from onsite.pipeline import RunResult, run_simulated
 from onsite.planning.planners import Planner
 from onsite.scenario import Scenario
 from onsite.sim.faults import Fault
@@ -32,7 +32,7 @@ def allocated_objects(result: RunResult) -> dict[str, list[str]]:
     """The objects each robot was given at first (before any reallocation), in scenario order."""
     first = {}
     for move in reversed(result.reallocations):
-        first[move["subtask"]] = move["from"]
+        first[move.subtask] = move.from_robot
     out: dict[str, list[str]] = {r: [] for r in result.robots}
     for st in result.subtasks:
         a = result.allocation.get(st.id)
@@ -46,7 +46,7 @@ def run_exp2(scenario: Scenario, knowledge: KnowledgeSet, planner: Planner, *,
              instruction: str = EXP2_INSTRUCTION, seed: int = 0, faults: list[Fault] | None = None,
              config: dict[str, Any] | None = None) -> Exp2Report:
     """Run the instruction on the simulated arena (faults injected); never waits on a halted robot."""
-    result = run_instruction(instruction, scenario, knowledge, planner,
+    result = run_simulated(instruction, scenario, knowledge, planner,
                              knowledge_name=str((config or {}).get("knowledge", "")), seed=seed,
                              faults=faults)
     record = {"scenario": scenario.name, "planner": planner.name, "instruction": instruction,

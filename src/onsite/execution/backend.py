@@ -1,14 +1,17 @@
-"""The robot backend interface: one method that executes one skill call.
+"""Robot backends: what executes one skill call on one robot.
 
-A simulated robot (``onsite.sim``) implements it; a ROS robot can implement the same method
-by sending the call to its behaviour engine and waiting for succeeded/failed.
+``RobotBackend`` has an async lifecycle (``setup``, ``execute``, ``cancel``, ``close``); only
+``execute`` is required. A robot with a plain blocking API implements ``BlockingRobotBackend``
+instead, and ``as_async`` runs it in a worker thread so the other robots keep going. A ROS robot
+implements ``execute`` by sending the call to its behaviour engine and awaiting succeeded/failed.
 """
 
 from __future__ import annotations
 
+import asyncio
 from abc import ABC, abstractmethod
 
-from onsite.execution.skills import Outcome, SkillCall
+from onsite.core.skills import Outcome, SkillCall
 
 
 class RobotBackend(ABC):
@@ -16,9 +19,59 @@ class RobotBackend(ABC):
 
     robot: str
 
-    def setup(self) -> None:  # noqa: B027  (optional hook, not abstract)
-        """Connect to the robot (nothing to do for a simulated one)."""
+    async def setup(self) -> None:  # noqa: B027  (optional hook)
+        """Connect to the robot (nothing to do by default)."""
+
+    @abstractmethod
+    async def execute(self, call: SkillCall) -> Outcome:
+        """Run one skill call to its end and say how it went (and, simulated, how long it took)."""
+
+    async def cancel(self) -> None:  # noqa: B027  (optional hook)
+        """Abort the call in progress (its deadline passed)."""
+
+    async def close(self) -> None:  # noqa: B027  (optional hook)
+        """Disconnect (nothing to do by default)."""
+
+
+class BlockingRobotBackend(ABC):
+    """The synchronous form of a backend: ``execute`` blocks until the skill has ended."""
+
+    robot: str
+
+    def setup(self) -> None:  # noqa: B027  (optional hook)
+        """Connect to the robot (nothing to do by default)."""
 
     @abstractmethod
     def execute(self, call: SkillCall) -> Outcome:
-        """Run one skill call to its end and say how it went and how long it took."""
+        """Run one skill call to its end and say how it went."""
+
+    def close(self) -> None:  # noqa: B027  (optional hook)
+        """Disconnect (nothing to do by default)."""
+
+
+class ThreadedBackend(RobotBackend):
+    """A blocking backend run in a worker thread (a cancelled call's thread is left to end)."""
+
+    def __init__(self, inner: BlockingRobotBackend) -> None:
+        self.inner, self.robot = inner, inner.robot
+
+    async def setup(self) -> None:
+        await asyncio.to_thread(self.inner.setup)
+
+    async def execute(self, call: SkillCall) -> Outcome:
+        return await asyncio.to_thread(self.inner.execute, call)
+
+    async def close(self) -> None:
+        await asyncio.to_thread(self.inner.close)
+
+
+AnyBackend = RobotBackend | BlockingRobotBackend
+
+
+def as_async(backend: AnyBackend) -> RobotBackend:
+    """The backend itself if it is async, else the blocking one run in a thread."""
+    if isinstance(backend, RobotBackend):
+        return backend
+    if isinstance(backend, BlockingRobotBackend):
+        return ThreadedBackend(backend)
+    raise TypeError(f"{backend!r} is not a RobotBackend or BlockingRobotBackend")

@@ -1,101 +1,148 @@
 """The closed-loop parallel executor: the only place that loops over time.
 
-Every robot runs its own loop (ask its sequencer for the next skill call, execute it on its
-backend, feed the outcome back) concurrently in simulated time: events are processed in time
-order, so robots overlap and the makespan is the latest end. A halted robot's unfinished
-subtasks are handed to a reallocation callback at run time.
+Every robot runs its own loop as an asyncio task: ask its sequencer for the next skill call,
+execute it on its backend (within a deadline), feed the outcome back. A clock says what time
+is: simulated (virtual time, exact and deterministic) or wall (real time, robots concurrent).
+A halted robot's unfinished subtasks are handed to a reallocation callback at run time.
 """
 
 from __future__ import annotations
 
-import heapq
+import asyncio
 import logging
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from collections.abc import Awaitable, Callable, Mapping
+from dataclasses import dataclass, field
 
-from onsite.execution.backend import RobotBackend
-from onsite.execution.skills import Outcome, Skill, SkillCall
-from onsite.execution.trace import RobotTrace, Step, Trace
-from onsite.planning.sequence import Sequencer
-from onsite.planning.types import Subtask
+from onsite.core.skills import Outcome, Skill, SkillCall
+from onsite.core.tasks import Sequencer, Subtask
+from onsite.execution.backend import AnyBackend, RobotBackend, as_async
+from onsite.execution.clock import Clock, SimulatedClock
+from onsite.execution.trace import Reallocation, RobotTrace, Step, Trace
 
 log = logging.getLogger(__name__)
 
 Reallocate = Callable[[str, list[Subtask]], dict[str, list[Subtask]]]
+Deadline = float | Callable[[str, SkillCall], float]
+DEFAULT_DEADLINE = 120.0
+
+
+@dataclass
+class _Run:
+    """The state of one run: sequencers, traces and when each robot is next free."""
+
+    sequencers: Mapping[str, Sequencer]
+    reallocate: Reallocate | None
+    trace: Trace
+    free_at: dict[str, float] = field(default_factory=dict)
+    parked: set[str] = field(default_factory=set)
 
 
 @dataclass
 class Executor:
-    """Runs sequencers against backends; ``skills`` limits what each robot may execute."""
+    """Runs sequencers against backends; ``skills`` limits what each robot may execute.
 
-    backends: Mapping[str, RobotBackend]
+    ``deadline`` (wall seconds, or a function of robot and call) bounds every call: a call past
+    it is cancelled and its robot treated as halted.
+    """
+
+    backends: Mapping[str, AnyBackend]
     skills: Mapping[str, frozenset[Skill]]
+    clock: Clock = field(default_factory=SimulatedClock)
+    deadline: Deadline = DEFAULT_DEADLINE
     max_steps: int = 200
 
     def run(self, sequencers: Mapping[str, Sequencer],
             reallocate: Reallocate | None = None) -> Trace:
         """Execute until every robot is idle or halted; returns the trace."""
-        for backend in self.backends.values():
-            backend.setup()
-        traces = {r: RobotTrace() for r in sequencers}
-        trace = Trace(robots=traces)
-        clock = dict.fromkeys(sequencers, 0.0)
-        ready = [(0.0, i, r) for i, r in enumerate(sequencers)]
-        heapq.heapify(ready)
-        idle: set[str] = set()
-        order = {r: i for i, r in enumerate(sequencers)}
-        while ready:
-            now, _, robot = heapq.heappop(ready)
-            call = sequencers[robot].next_call()
-            if call is None or len(traces[robot].steps) >= self.max_steps:
-                if call is not None:
-                    self._halt(robot, traces, "step limit reached")
-                idle.add(robot)
-                continue
-            outcome = self._execute(robot, call)
-            end = now + outcome.duration
-            traces[robot].steps.append(self._step(len(traces[robot].steps) + 1, call, outcome,
-                                                  now, end))
-            sequencers[robot].observe(call, outcome)
-            clock[robot] = end
-            if outcome.halted:
-                self._halt(robot, traces, outcome.reason)
-                for other in self._hand_over(robot, end, sequencers, reallocate, trace):
-                    if other in idle:
-                        idle.discard(other)
-                        heapq.heappush(ready, (max(clock[other], end), order[other], other))
-                continue
-            heapq.heappush(ready, (end, order[robot], robot))
-        return trace
+        return asyncio.run(self.arun(sequencers, reallocate))
 
-    def _execute(self, robot: str, call: SkillCall) -> Outcome:
-        """Validate the call against the robot's skills, then run it on the backend."""
+    async def arun(self, sequencers: Mapping[str, Sequencer],
+                   reallocate: Reallocate | None = None) -> Trace:
+        """The same as ``run``, awaitable from a running event loop."""
+        backends = {r: as_async(self.backends[r]) for r in sequencers}
+        await asyncio.gather(*(b.setup() for b in backends.values()))
+        kind = "simulated" if isinstance(self.clock, SimulatedClock) else "wall"
+        state = _Run(sequencers, reallocate, Trace(robots={r: RobotTrace() for r in sequencers},
+                                                   clock=kind))
+        self.clock.start(list(sequencers))
+        try:
+            await asyncio.gather(*(self._loop(r, backends[r], state) for r in sequencers))
+        finally:
+            await asyncio.gather(*(b.close() for b in backends.values()), return_exceptions=True)
+        return state.trace
+
+    async def _loop(self, robot: str, backend: RobotBackend, state: _Run) -> None:
+        """One robot: next call, execute, observe, until idle for good or halted."""
+        sequencer, steps = state.sequencers[robot], state.trace.robots[robot].steps
+        at: float | None = 0.0
+        while await self.clock.turn(robot, at):
+            state.parked.discard(robot)
+            call = sequencer.next_call()
+            if call is None or len(steps) >= self.max_steps:
+                if call is not None:
+                    self._halt(robot, state, "step limit reached")
+                    break
+                state.parked.add(robot)
+                at = None
+                continue
+            start = self.clock.now()
+            outcome = await self._execute(robot, backend, call)
+            end = self.clock.end_of(start, outcome)
+            steps.append(_step(len(steps) + 1, call, outcome, start, end))
+            sequencer.observe(call, outcome)
+            state.free_at[robot] = end
+            if outcome.halted:
+                self._halt(robot, state, outcome.reason)
+                self._hand_over(robot, end, state)
+                break
+            at = end
+        self.clock.finish(robot)
+
+    async def _execute(self, robot: str, backend: RobotBackend, call: SkillCall) -> Outcome:
+        """Validate the call against the robot's skills, then run it within its deadline."""
         if call.skill not in self.skills[robot]:
             return Outcome.failure(f"{call.skill.value} is not a skill of {robot}")
-        return self.backends[robot].execute(call)
+        limit = self.deadline(robot, call) if callable(self.deadline) else self.deadline
+        try:
+            return await asyncio.wait_for(backend.execute(call), timeout=limit)
+        except TimeoutError:
+            await _quietly(backend.cancel())
+            return Outcome.failure(f"no answer within {limit:g} s: robot treated as halted",
+                                   halted=True)
+        except Exception as err:  # a backend that crashes halts its robot, not the team
+            log.warning("%s: backend failed on %s: %s", robot, call, err)
+            return Outcome.failure(f"backend error: {err}", halted=True)
 
     @staticmethod
-    def _step(n: int, call: SkillCall, outcome: Outcome, start: float, end: float) -> Step:
-        return Step(step=n, skill=call.skill.value, argument=call.argument,
-                    outcome=outcome.status, reason=outcome.reason, start=round(start, 2),
-                    end=round(end, 2))
-
-    @staticmethod
-    def _halt(robot: str, traces: dict[str, RobotTrace], reason: str | None) -> None:
-        traces[robot].halted, traces[robot].halt_reason = True, reason
+    def _halt(robot: str, state: _Run, reason: str | None) -> None:
+        trace = state.trace.robots[robot]
+        trace.halted, trace.halt_reason = True, reason
         log.info("%s halted: %s", robot, reason)
 
-    @staticmethod
-    def _hand_over(robot: str, when: float, sequencers: Mapping[str, Sequencer],
-                   reallocate: Reallocate | None, trace: Trace) -> list[str]:
-        """Give a halted robot's unfinished subtasks to others; returns who received any."""
-        left = sequencers[robot].drop_unfinished()
-        if not left or reallocate is None:
-            return []
-        plan = reallocate(robot, left)
+    def _hand_over(self, robot: str, when: float, state: _Run) -> None:
+        """Give a halted robot's unfinished subtasks to others, waking idle receivers."""
+        left = state.sequencers[robot].drop_unfinished()
+        if not left or state.reallocate is None:
+            return
+        plan = state.reallocate(robot, left)
         for other, subtasks in plan.items():
             for st in subtasks:
-                sequencers[other].add(st)
-                trace.reallocations.append({"subtask": st.id, "object": st.object,
-                                            "from": robot, "to": other, "time": f"{when:.1f}"})
-        return [r for r, s in plan.items() if s]
+                state.sequencers[other].add(st)
+                state.trace.reallocations.append(Reallocation(
+                    subtask=st.id, object=st.object, from_robot=robot, to=other,
+                    time=round(when, 2), reason=state.trace.robots[robot].halt_reason or ""))
+            if subtasks and other in state.parked:
+                self.clock.wake(other, max(state.free_at.get(other, 0.0), when))
+
+
+def _step(n: int, call: SkillCall, outcome: Outcome, start: float, end: float) -> Step:
+    return Step(step=n, skill=call.skill, argument=call.argument, outcome=outcome.status,
+                reason=outcome.reason, start=round(start, 2), end=round(end, 2))
+
+
+async def _quietly(awaitable: Awaitable[None]) -> None:
+    """Await a cleanup call; its failure must not mask the outcome being reported."""
+    try:
+        await awaitable
+    except Exception as err:
+        log.warning("cleanup failed: %s", err)

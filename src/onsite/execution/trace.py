@@ -2,21 +2,38 @@
 
 from __future__ import annotations
 
-from pydantic import BaseModel, Field
+from typing import Literal
 
-from onsite.execution.skills import Status
+from pydantic import BaseModel, ConfigDict, Field
+
+from onsite.core.skills import Skill, Status
+
+ClockKind = Literal["simulated", "wall"]
 
 
 class Step(BaseModel):
-    """One executed skill call with its outcome and simulated (or wall) times."""
+    """One executed skill call with its outcome and its times (simulated or wall seconds)."""
 
     step: int
-    skill: str
+    skill: Skill
     argument: str
     outcome: Status
     reason: str | None = None
     start: float
     end: float
+
+
+class Reallocation(BaseModel):
+    """A subtask moved from one robot to another during the run."""
+
+    model_config = ConfigDict(populate_by_name=True, serialize_by_alias=True)
+
+    subtask: str
+    object: str
+    from_robot: str = Field(alias="from", serialization_alias="from")
+    to: str
+    time: float
+    reason: str = ""
 
 
 class RobotTrace(BaseModel):
@@ -37,10 +54,11 @@ class RobotTrace(BaseModel):
 
 
 class Trace(BaseModel):
-    """All robots' steps, keyed by robot id."""
+    """All robots' steps, keyed by robot id, and the subtasks that moved between them."""
 
     robots: dict[str, RobotTrace]
-    reallocations: list[dict[str, str]] = Field(default_factory=list)
+    reallocations: list[Reallocation] = Field(default_factory=list)
+    clock: ClockKind = "simulated"
 
     @property
     def makespan(self) -> float:

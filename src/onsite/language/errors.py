@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from onsite.errors import OnsiteError
 
-class ModelError(Exception):
+
+class ModelError(OnsiteError):
     """A model call failed at run time (the base of all errors here); the message says what to do."""
 
 
@@ -25,3 +27,10 @@ class ModelResponseError(ModelError):
 
 class ScoringUnsupported(ModelError):
     """This backend cannot score continuations (e.g. chat-only APIs); use a local model."""
+
+
+class EmptyChoice(ModelError, ValueError):
+    """A schema offers an empty set to choose from (``{"enum": []}``): nothing is asked.
+
+    Also a ValueError (the caller should have noticed that there is nothing to choose).
+    """

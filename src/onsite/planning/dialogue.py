@@ -14,25 +14,23 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
-from onsite.execution.skills import Outcome, Skill, SkillCall
+from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.language import ChatModel, ModelError
 from onsite.language.types import Message
 from onsite.planning.llm_io import Events, ask_validated
-from onsite.planning.sequence import SubtaskQueue, SubtaskResult, SubtaskStatus, search_order
+from onsite.planning.sequence import Job, Retries, SubtaskQueue, SubtaskResult, SubtaskStatus, search_order
 from onsite.planning.types import Subtask
 from onsite.planning.view import RobotView
-from onsite.prompts import plan_system
+from onsite.prompts import Tables, plan_messages
 
 _CALL = re.compile(r"^\s*([a-z_]+)\s*\(\s*([^()]*?)\s*\)\s*$")
 
 
 @dataclass
-class Progress:
+class Progress(Job):
     """What is known about the current subtask, whoever proposed the calls."""
 
-    subtask: Subtask
-    here: str
-    carrying: bool = False
+    here: str = ""
     detected: bool = False
     searched: list[str] = field(default_factory=list)
     failures: int = 0
@@ -88,9 +86,11 @@ class DialogueSequencer(SubtaskQueue):
     view: RobotView
     model: ChatModel
     events: Events
+    tables: Tables = "lean"
     max_steps: int = 16
+    retries: Retries = field(default_factory=Retries)
     _queue: list[Subtask] = field(default_factory=list)
-    _progress: Progress | None = None
+    _job: Progress | None = None
     _dialogue: list[Message] = field(default_factory=list)
     _done: list[SubtaskResult] = field(default_factory=list)
     _here: str = ""
@@ -108,7 +108,7 @@ class DialogueSequencer(SubtaskQueue):
 
     def observe(self, call: SkillCall, outcome: Outcome) -> None:
         """Record the turn and update progress from the outcome."""
-        p = self._progress
+        p = self._job
         if p is None:
             return
         p.steps += 1
@@ -118,32 +118,13 @@ class DialogueSequencer(SubtaskQueue):
         if call.skill is Skill.PLACE and outcome.ok:
             self._finish(SubtaskStatus.DELIVERED, None)
 
-    def unfinished(self) -> list[Subtask]:
-        current = [self._progress.subtask] if self._progress and not self._progress.carrying else []
-        return current + list(self._queue)
-
-    def drop_unfinished(self) -> list[Subtask]:
-        out = self.unfinished()
-        if self._progress is not None:
-            if self._progress.carrying:
-                self._finish(SubtaskStatus.FAILED, "robot halted while carrying the object")
-            self._progress = None
-        self._queue = []
-        return out
-
-    def results(self) -> list[SubtaskResult]:
-        pending = [self._result(self._progress.subtask)] if self._progress else []
-        return self._done + pending + [self._result(st) for st in self._queue]
-
     def _current(self) -> Progress | None:
-        if self._progress is None and self._queue:
+        if self._job is None and self._queue:
             st = self._queue.pop(0)
-            self._progress = Progress(subtask=st, here=self._here or self.view.start)
-            system = plan_system(self.view, [st.object])
-            self._dialogue = [{"role": "system", "content": system},
-                              {"role": "user", "content": f"{st.description} Deliver it to "
-                                                          f"{self.view.gather}."}]
-        return self._progress
+            self._job = Progress(subtask=st, result=self._result(st),
+                                 here=self._here or self.view.start)
+            self._dialogue = plan_messages(self.view, st, self.tables)
+        return self._job
 
     def _propose(self, p: Progress) -> SkillCall | None:
         allowed = valid_calls(self.view, p)
@@ -184,25 +165,15 @@ class DialogueSequencer(SubtaskQueue):
         p.failures = 0 if outcome.ok else p.failures + 1
         if call.skill is Skill.NAVIGATION and outcome.ok:
             p.here, p.detected, self._here = call.argument, False, call.argument
+            if not p.carrying:
+                p.result.places_tried.append(call.argument)
         elif call.skill is Skill.OBJECT_DETECTION:
             p.detected = outcome.ok
         elif call.skill is Skill.PICK and outcome.ok:
             p.carrying, p.detected = True, False
         elif call.skill is Skill.PLACE and outcome.ok and p.carrying:
             p.carrying = False
-        if p.failures >= 2 and not p.carrying:
+        if p.failures > self.retries.limit(call.skill) and not p.carrying:
             target = call.argument if call.skill is Skill.NAVIGATION else p.here
             p.searched.append(target)
             p.failures, p.detected = 0, False
-
-    def _result(self, st: Subtask) -> SubtaskResult:
-        return SubtaskResult(subtask=st.id, object=st.object, robot=self.robot)
-
-    def _finish(self, status: SubtaskStatus, reason: str | None) -> None:
-        assert self._progress is not None
-        res = self._result(self._progress.subtask)
-        res.status, res.reason = status, reason
-        res.places_tried = [m["content"].split("(")[1].rstrip(")") for m in self._dialogue
-                            if m["role"] == "assistant" and m["content"].startswith("navigation")]
-        self._done.append(res)
-        self._progress = None

@@ -5,19 +5,27 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from onsite.language import ChatModel
 from onsite.planning.allocate import allocate_random
 from onsite.planning.dialogue import DialogueSequencer
 from onsite.planning.llm_allocate import allocate_commonsense, allocate_paper, verify
 from onsite.planning.llm_decompose import decomposition_of, generate_objects
-from onsite.planning.planners import PLANNERS, GroundedPlanner
+from onsite.planning.planners import GroundedPlanner
 from onsite.planning.sequence import Sequencer
 from onsite.planning.types import Allocation, Decomposition, Subtask, make_subtasks
 from onsite.planning.view import PlanningContext, RobotView
 from onsite.prompts import Tables
 
 
-@dataclass
-class PaperPlanner(GroundedPlanner):
+@dataclass(kw_only=True)
+class ModelPlanner(GroundedPlanner):
+    """A planner that cannot work without a language model: ``model`` is required."""
+
+    model: ChatModel
+
+
+@dataclass(kw_only=True)
+class PaperPlanner(ModelPlanner):
     """The paper's pipeline: LLM decomposition, LLM allocation with the probability lists,
     LLM step-by-step planning in the dialogue format. Fallbacks are grounded and recorded."""
 
@@ -25,7 +33,6 @@ class PaperPlanner(GroundedPlanner):
     tables: Tables = "lean"
 
     def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition:
-        assert self.model is not None
         proposal = generate_objects(instruction, ctx, self.model, self.events)
         if proposal is None:
             self.events.append({"stage": "decompose", "event": "lexicon fallback"})
@@ -36,16 +43,14 @@ class PaperPlanner(GroundedPlanner):
         return decomposition_of(subtasks)
 
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
-        assert self.model is not None
         return allocate_paper(subtasks, ctx, self.model, self.events, self.tables)
 
     def sequencer(self, view: RobotView, ctx: PlanningContext) -> Sequencer:
-        assert self.model is not None
-        return DialogueSequencer(view, self.model, self.events)
+        return DialogueSequencer(view, self.model, self.events, self.tables)
 
 
-@dataclass
-class CommonsensePlanner(GroundedPlanner):
+@dataclass(kw_only=True)
+class CommonsensePlanner(ModelPlanner):
     """The paper's baseline: allocation by common sense from place names only (no
     probabilities). Decomposition as the hybrid's (lexicon, then the model), so that only
     allocation differs."""
@@ -53,7 +58,6 @@ class CommonsensePlanner(GroundedPlanner):
     name: str = "commonsense"
 
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
-        assert self.model is not None
         alloc = allocate_commonsense(subtasks, ctx, self.model, self.events)
         if alloc is None:
             self.events.append({"stage": "allocate", "event": "random fallback"})
@@ -61,8 +65,8 @@ class CommonsensePlanner(GroundedPlanner):
         return alloc
 
 
-@dataclass
-class HybridPlanner(GroundedPlanner):
+@dataclass(kw_only=True)
+class HybridPlanner(ModelPlanner):
     """Explicit objects by the lexicon, the model for the rest (the grounded planner's
     decomposition); the model's allocation is checked against the grounded posterior and
     overridden when the knowledge clearly contradicts it. Sequencing grounded."""
@@ -71,10 +75,5 @@ class HybridPlanner(GroundedPlanner):
     tables: Tables = "lean"
 
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
-        assert self.model is not None
         proposed = allocate_paper(subtasks, ctx, self.model, self.events, self.tables)
         return verify(proposed, subtasks, ctx, self.events)
-
-
-PLANNERS.update({"paper": PaperPlanner, "commonsense": CommonsensePlanner,
-                 "hybrid": HybridPlanner})

@@ -3,22 +3,20 @@
 A planner decomposes an instruction, allocates the subtasks and makes each robot's
 sequencer. ``grounded`` and ``random`` need no language model (``grounded`` uses one, when
 given, as a commonsense prior for ambiguous instructions and objects no robot has seen); the
-language-model planners live in ``llm_planners`` and register here.
+language-model planners live in ``llm_planners``. Names map to classes in ``registry``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from onsite.errors import UsageError
-from onsite.language import ChatModel, ModelError
+from onsite.language import ChatModel, ModelError, Usage
 from onsite.planning.allocate import allocate_grounded, allocate_random
 from onsite.planning.decompose import decompose_by_lexicon
 from onsite.planning.lexicon import Lexicon
 from onsite.planning.llm_allocate import place_likelihoods
-from onsite.planning.llm_decompose import decomposition_of, infer_objects
+from onsite.planning.llm_decompose import infer_decomposition
 from onsite.planning.sequence import GroundedSequencer, Sequencer
 from onsite.planning.types import Allocation, Assignment, Decomposition, Subtask
 from onsite.planning.view import PlanningContext, RobotView
@@ -27,8 +25,10 @@ from onsite.planning.view import PlanningContext, RobotView
 class Planner(Protocol):
     """Decompose, allocate, sequence; plus what the language model cost and what happened."""
 
-    name: str
-    events: list[dict[str, Any]]
+    @property
+    def name(self) -> str: ...
+    @property
+    def events(self) -> list[dict[str, Any]]: ...
 
     def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition: ...
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation: ...
@@ -53,14 +53,13 @@ class GroundedPlanner:
         found = decompose_by_lexicon(instruction, Lexicon(ctx.labels))
         if found.subtasks or self.model is None:
             return found
-        inferred = infer_objects(instruction, ctx, self.model, self.events)
-        return decomposition_of(inferred, "inferred from an instruction that names no object")
+        return infer_decomposition(instruction, ctx, self.model, self.events)
 
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
         alloc = allocate_grounded(subtasks, ctx)
         if self.model is not None and self.model.can_score:
             for st in subtasks:
-                if alloc[st.id].unknown:
+                if st.id in alloc and alloc[st.id].unknown:
                     alloc[st.id] = self._commonsense_prior(st, ctx, alloc[st.id])
         return alloc
 
@@ -68,18 +67,18 @@ class GroundedPlanner:
         return GroundedSequencer(view)
 
     def llm_usage(self) -> dict[str, int]:
-        if self.model is None:
-            return {"calls": 0, "prompt_tokens": 0, "completion_tokens": 0}
-        u = self.model.usage
-        return {"calls": u.calls + u.failed_calls, "failed_calls": u.failed_calls,
-                "prompt_tokens": u.prompt_tokens, "completion_tokens": u.completion_tokens}
+        """Calls (cached and failed ones included, and counted apart) and uncached tokens."""
+        return (self.model.usage if self.model is not None else Usage()).counts()
 
     def _commonsense_prior(self, st: Subtask, ctx: PlanningContext, a: Assignment) -> Assignment:
-        assert self.model is not None
+        if self.model is None:
+            return a
         try:
             best = place_likelihoods(st.object, ctx, self.model)
         except ModelError as err:
             self.events.append({"stage": "allocate", "event": "scoring failed", "problem": str(err)})
+            return a
+        if not best:
             return a
         robot = max(best, key=lambda r: best[r][1])
         return Assignment(robot=robot, unknown=True, scores={r: round(s, 3) for r, (_, s) in
@@ -96,21 +95,3 @@ class RandomPlanner(GroundedPlanner):
 
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
         return allocate_random(subtasks, ctx, self.seed)
-
-
-PlannerFactory = Callable[..., Planner]
-PLANNERS: dict[str, PlannerFactory] = {"grounded": GroundedPlanner, "random": RandomPlanner}
-MODEL_PLANNERS = {"paper", "commonsense", "hybrid"}
-DEFAULT_PLANNER = "hybrid"
-
-
-def make_planner(name: str, *, seed: int = 0, model: ChatModel | None = None) -> Planner:
-    """Build a registered planner; an unknown name lists the known ones."""
-    if name not in PLANNERS:
-        raise UsageError(f"unknown planner {name!r}: use one of {', '.join(PLANNERS)}")
-    if name in MODEL_PLANNERS and model is None:
-        raise UsageError(f"planner {name!r} needs a language model (--model)")
-    return PLANNERS[name](seed=seed, model=model)
-
-
-import onsite.planning.llm_planners  # noqa: E402, F401  (registers the model planners)

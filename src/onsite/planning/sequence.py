@@ -10,52 +10,32 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from enum import StrEnum
-from typing import Protocol
 
-from pydantic import BaseModel, Field
-
-from onsite.execution.skills import Outcome, Skill, SkillCall
-from onsite.planning.types import Subtask
+from onsite.core.skills import Outcome, Skill, SkillCall
+from onsite.core.tasks import Sequencer, Subtask, SubtaskResult, SubtaskStatus
 from onsite.planning.view import RobotView
 
-
-class SubtaskStatus(StrEnum):
-    PENDING = "pending"
-    DELIVERED = "delivered"
-    FAILED = "failed"
+__all__ = ["GroundedSequencer", "Job", "Retries", "Sequencer", "SubtaskQueue", "SubtaskResult",
+           "SubtaskStatus", "search_order"]
 
 
-class SubtaskResult(BaseModel):
-    """How one subtask ended on one robot."""
+@dataclass
+class Job:
+    """The subtask a sequencer is working on, its result so far, and whether it is carried."""
 
-    subtask: str
-    object: str
-    robot: str
-    status: SubtaskStatus = SubtaskStatus.PENDING
-    reason: str | None = None
-    places_tried: list[str] = Field(default_factory=list)
-
-
-class Sequencer(Protocol):
-    """A robot's closed-loop planner: proposes the next skill call and learns its outcome."""
-
-    @property
-    def robot(self) -> str: ...
-
-    def add(self, subtask: Subtask) -> None: ...
-    def next_call(self) -> SkillCall | None: ...
-    def observe(self, call: SkillCall, outcome: Outcome) -> None: ...
-    def unfinished(self) -> list[Subtask]: ...
-    def drop_unfinished(self) -> list[Subtask]: ...
-    def results(self) -> list[SubtaskResult]: ...
+    subtask: Subtask
+    result: SubtaskResult
+    carrying: bool = False
 
 
 class SubtaskQueue:
-    """What every sequencer shares: its robot's view and the subtasks waiting for it."""
+    """What every sequencer shares: its robot's view, the subtasks waiting, the current job and
+    the ended results; handing work back when the robot halts."""
 
     view: RobotView
     _queue: list[Subtask]
+    _done: list[SubtaskResult]
+    _job: Job | None
 
     @property
     def robot(self) -> str:
@@ -63,6 +43,34 @@ class SubtaskQueue:
 
     def add(self, subtask: Subtask) -> None:
         self._queue.append(subtask)
+
+    def unfinished(self) -> list[Subtask]:
+        """Subtasks not yet ended (the current one unless its object is being carried)."""
+        current = [self._job.subtask] if self._job and not self._job.carrying else []
+        return current + list(self._queue)
+
+    def drop_unfinished(self) -> list[Subtask]:
+        """Hand back the unfinished subtasks (for reallocation) and forget them here."""
+        out = self.unfinished()
+        if self._job is not None and self._job.carrying:
+            self._finish(SubtaskStatus.FAILED, "robot halted while carrying the object: lost in transit")
+        self._job, self._queue = None, []
+        return out
+
+    def results(self) -> list[SubtaskResult]:
+        pending = [self._job.result] if self._job else []
+        return self._done + pending + [self._result(st) for st in self._queue]
+
+    def _result(self, st: Subtask) -> SubtaskResult:
+        return SubtaskResult(subtask=st.id, object=st.object, robot=self.robot)
+
+    def _finish(self, status: SubtaskStatus, reason: str | None) -> None:
+        """End the current job with ``status``."""
+        if self._job is None:
+            return
+        self._job.result.status, self._job.result.reason = status, reason
+        self._done.append(self._job.result)
+        self._job = None
 
 
 @dataclass
@@ -97,12 +105,9 @@ def search_order(view: RobotView, obj: str, here: str) -> list[str]:
 
 
 @dataclass
-class _Job:
-    subtask: Subtask
-    places: list[str]
-    result: SubtaskResult
+class _Job(Job):
+    places: list[str] = field(default_factory=list)
     step: Skill = Skill.NAVIGATION
-    carrying: bool = False
     failures: int = 0
 
 
@@ -145,35 +150,14 @@ class GroundedSequencer(SubtaskQueue):
             return
         self._give_up_step(job, call, outcome.reason or "failed")
 
-    def unfinished(self) -> list[Subtask]:
-        """Subtasks not yet ended (the current one unless its object is being carried)."""
-        current = [self._job.subtask] if self._job and not self._job.carrying else []
-        return current + list(self._queue)
-
-    def drop_unfinished(self) -> list[Subtask]:
-        """Hand back the unfinished subtasks (for reallocation) and forget them here."""
-        out = self.unfinished()
-        if self._job and self._job.carrying:
-            self._finish(self._job, SubtaskStatus.FAILED, "robot halted while carrying the object")
-        self._job, self._queue = None, []
-        return out
-
-    def results(self) -> list[SubtaskResult]:
-        pending = [self._job.result] if self._job else []
-        queued = [self._result(st) for st in self._queue]
-        return self._done + pending + queued
-
     def _current(self) -> _Job | None:
         while self._job is None and self._queue:
             st = self._queue.pop(0)
             places = search_order(self.view, st.object, self.here)
             self._job = _Job(subtask=st, places=places, result=self._result(st))
             if not places:
-                self._finish(self._job, SubtaskStatus.FAILED, "the robot knows no places")
+                self._finish(SubtaskStatus.FAILED, "the robot knows no places")
         return self._job
-
-    def _result(self, st: Subtask) -> SubtaskResult:
-        return SubtaskResult(subtask=st.id, object=st.object, robot=self.robot)
 
     def _advance(self, job: _Job, call: SkillCall) -> None:
         job.failures = 0
@@ -187,20 +171,15 @@ class GroundedSequencer(SubtaskQueue):
         elif call.skill is Skill.PICK:
             job.carrying, job.step = True, Skill.NAVIGATION
         else:
-            self._finish(job, SubtaskStatus.DELIVERED, None)
+            self._finish(SubtaskStatus.DELIVERED, None)
 
     def _give_up_step(self, job: _Job, call: SkillCall, reason: str) -> None:
         if job.carrying:
-            self._finish(job, SubtaskStatus.FAILED, f"{call.skill.value} failed: {reason}")
+            self._finish(SubtaskStatus.FAILED, f"{call.skill.value} failed: {reason}")
             return
         job.places.pop(0)
         job.failures, job.step = 0, Skill.NAVIGATION
         if not job.places:
             tried = ", ".join(job.result.places_tried) or "none reachable"
-            self._finish(job, SubtaskStatus.FAILED,
+            self._finish(SubtaskStatus.FAILED,
                          f"{job.subtask.object} not found in any place (searched: {tried})")
-
-    def _finish(self, job: _Job, status: SubtaskStatus, reason: str | None) -> None:
-        job.result.status, job.result.reason = status, reason
-        self._done.append(job.result)
-        self._job = None

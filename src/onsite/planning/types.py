@@ -6,15 +6,10 @@ from enum import StrEnum
 
 from pydantic import BaseModel, Field
 
+from onsite.core.tasks import Subtask
 
-class Subtask(BaseModel):
-    """Retrieve one object to the gather room (the paper's functional subtask)."""
-
-    id: str
-    object: str
-    description: str
-    inferred: bool = False
-    reason: str | None = None
+__all__ = ["Allocation", "Assignment", "Decomposition", "DecompositionStatus", "Subtask",
+           "make_subtasks"]
 
 
 class DecompositionStatus(StrEnum):

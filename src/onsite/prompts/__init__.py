@@ -10,9 +10,9 @@ from typing import Literal
 
 from jinja2 import Environment, PackageLoader, StrictUndefined
 
+from onsite.context import PlanningContext, RobotView
+from onsite.core.tasks import Subtask
 from onsite.language.types import Message
-from onsite.planning.types import Subtask
-from onsite.planning.view import PlanningContext, RobotView
 
 Tables = Literal["lean", "full"]
 _ENV = Environment(loader=PackageLoader("onsite", "prompts"), undefined=StrictUndefined,
@@ -78,3 +78,14 @@ def plan_system(view: RobotView, objects: list[str], tables: Tables = "lean") ->
     rows = probability_rows(view, None if tables == "full" else objects)
     return render("plan", robot=view.id, gather=view.gather, vocabulary=vocabulary(view),
                   places=view.places, rows=rows)
+
+
+def plan_first_turn(subtask: Subtask, gather: str) -> str:
+    """The user turn that opens a robot's dialogue for one subtask."""
+    return f"{subtask.description} Deliver it to {gather}."
+
+
+def plan_messages(view: RobotView, subtask: Subtask, tables: Tables = "lean") -> list[Message]:
+    """The opening of a robot's step-by-step dialogue for one subtask (what the planner sends)."""
+    return [{"role": "system", "content": plan_system(view, [subtask.object], tables)},
+            {"role": "user", "content": plan_first_turn(subtask, view.gather)}]

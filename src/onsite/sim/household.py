@@ -2,14 +2,15 @@
 
 Simulated time: a skill returns its duration instead of sleeping, so a whole run takes
 milliseconds. Failures are seeded per robot, so one robot's luck does not depend on another's.
+``SimulatedRobot.act`` is the synchronous simulation step; ``execute`` is the async backend call.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.execution.backend import RobotBackend
-from onsite.execution.skills import Outcome, Skill, SkillCall
 from onsite.maps import ZoneMap
 from onsite.scenario import Scenario
 from onsite.sim.faults import Fault
@@ -51,7 +52,7 @@ class SimulatedRobot(RobotBackend):
         self.world, self.robot, self.rng, self.faults = world, robot, rng, faults
         spec = world.scenario.robots[robot]
         self.room = spec.start
-        self.map = ZoneMap.for_robot(world.scenario, robot)
+        self.map = ZoneMap.for_robot(world.scenario.site, robot)
         self.settings = world.scenario.simulator
         self.holding: str | None = None
         self.detected: set[str] = set()
@@ -59,7 +60,11 @@ class SimulatedRobot(RobotBackend):
         self.picks = 0
         self.halted = False
 
-    def execute(self, call: SkillCall) -> Outcome:
+    async def execute(self, call: SkillCall) -> Outcome:
+        return self.act(call)
+
+    def act(self, call: SkillCall) -> Outcome:
+        """Simulate one skill call: its outcome and how long it took."""
         self.calls += 1
         if self.halted or self._fault_halts():
             self.halted = True
@@ -76,7 +81,7 @@ class SimulatedRobot(RobotBackend):
         for f in self.faults:
             if f.kind == "halt-after-pick" and self.picks >= 1:
                 return True
-            if f.kind == "halt-at-step" and self.calls > int(f.arg):
+            if f.kind == "halt-at-step" and self.calls >= f.step:
                 return True
         return False
 
