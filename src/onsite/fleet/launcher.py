@@ -14,6 +14,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 from pydantic import BaseModel
 
@@ -21,7 +22,7 @@ from onsite.cache import cache_dir
 from onsite.errors import UsageError
 from onsite.fleet.discovery import live_robots
 from onsite.fleet.protocol import world_key
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
+from onsite.fleet.session import Bridge, Endpoints, close_session, open_session_waiting
 
 
 class Process(BaseModel):
@@ -78,17 +79,15 @@ def robot_args(robot: str, scenario: str, fleet: str, endpoint: str, extra: list
             "--connect", endpoint, *extra]
 
 
-async def _wait_up(endpoint: str, fleet: str, robots: list[str], procs: list[Process],
+async def wait_until_up(endpoint: str, fleet: str, robots: list[str], procs: list[Process],
                    timeout: float) -> None:
     """Wait until the world and every robot are live; a process that died says why."""
-    session = open_session(Endpoints(connect=(endpoint,)))
-    bridge = Bridge(session, asyncio.get_running_loop())
     until = time.monotonic() + timeout
+    session = await _connect(endpoint, procs, until)
+    bridge = Bridge(session, asyncio.get_running_loop())
     try:
         while True:
-            dead = [p for p in procs if not alive(p.pid)]
-            if dead:
-                raise UsageError(f"{dead[0].role} exited at start: {_tail(dead[0].log)}")
+            _check_alive(procs)
             world = await bridge.get(world_key(fleet, "alive"), liveliness=True, timeout=0.5)
             missing = sorted(set(robots) - set(await live_robots(bridge, fleet, timeout=0.5)))
             if world and not missing:
@@ -101,6 +100,24 @@ async def _wait_up(endpoint: str, fleet: str, robots: list[str], procs: list[Pro
     finally:
         bridge.close()
         close_session(session)
+
+
+async def _connect(endpoint: str, procs: list[Process], until: float) -> Any:
+    """A session to the hub, retried while it starts (a process that died says why)."""
+    while True:
+        _check_alive(procs)
+        try:
+            return await open_session_waiting(Endpoints(connect=(endpoint,)), timeout=0.0)
+        except UsageError:
+            if time.monotonic() > until:
+                raise
+            await asyncio.sleep(0.2)
+
+
+def _check_alive(procs: list[Process]) -> None:
+    dead = [p for p in procs if not alive(p.pid)]
+    if dead:
+        raise UsageError(f"{dead[0].role} exited at start: {_tail(dead[0].log)}")
 
 
 def _tail(log: str, lines: int = 3) -> str:
@@ -123,7 +140,7 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
     try:
         procs += [spawn(r, robot_args(r, scenario, fleet, endpoint, robot_extra), logs) for r in robots]
         state_path(fleet).write_text(state.model_dump_json(indent=2))
-        asyncio.run(_wait_up(endpoint, fleet, robots, procs, timeout))
+        asyncio.run(wait_until_up(endpoint, fleet, robots, procs, timeout))
     except BaseException:
         stop_processes(procs)
         state_path(fleet).unlink(missing_ok=True)

@@ -78,9 +78,10 @@ class RemoteRobotBackend(RobotBackend):
             await asyncio.wait(either, return_when=asyncio.FIRST_COMPLETED)
         finally:
             lost.cancel()
-            if not reply.done():
+            answered = reply.done()
+            if not answered:
                 reply.cancel()
-        if reply.cancelled():
+        if not answered:
             return Outcome.failure(LOST, halted=True)
         replies = reply.result()
         if not replies:

@@ -15,7 +15,7 @@ from onsite.execution.backend import AnyBackend, BlockingRobotBackend, RobotBack
 from onsite.execution.skills import Skill
 from onsite.fleet.protocol import RobotInfo
 from onsite.fleet.robot_server import RobotServer
-from onsite.fleet.session import Bridge, Endpoints, check_name, close_session, open_session
+from onsite.fleet.session import Bridge, Endpoints, check_name, close_session, open_session_waiting
 from onsite.fleet.world import WorldBackend, expected_durations
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario, load_scenario
@@ -97,7 +97,7 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
     """Run one robot until ``stop`` is set (or SIGTERM/SIGINT)."""
     sc = check_options(options)
     knowledge = robot_knowledge(sc, options.robot, options)
-    session = open_session(options.endpoints)
+    session = await open_session_waiting(options.endpoints)
     bridge = Bridge(session, asyncio.get_running_loop())
     backend: RobotBackend
     if options.backend:

@@ -13,6 +13,7 @@ import asyncio
 import json
 import logging
 import re
+import time
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -94,6 +95,18 @@ def open_session(where: Endpoints) -> zenoh.Session:
         verb = "listen on" if where.listen else "connect to"
         raise UsageError(f"cannot {verb} {target} ({err}); start the fleet (onsite fleet up) or "
                          "give another endpoint") from err
+
+
+async def open_session_waiting(where: Endpoints, timeout: float = 30.0) -> zenoh.Session:
+    """Open a session, retrying while the hub is not up yet (for up to ``timeout`` seconds)."""
+    until = time.monotonic() + timeout
+    while True:
+        try:
+            return open_session(where)
+        except UsageError:
+            if where.listen or time.monotonic() > until:
+                raise
+            await asyncio.sleep(0.25)
 
 
 def close_session(session: Any) -> None:

@@ -1,0 +1,77 @@
+"""The demo through a real fleet (world + two robot processes + coordinator) on loopback."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import subprocess
+import sys
+
+from fleetproc import LocalFleet
+
+from onsite.fleet.coordinator import FleetOptions, run_fleet
+from onsite.fleet.session import Endpoints
+from onsite.knowledge_sets import resolve_knowledge
+from onsite.pipeline import RunResult, run_simulated
+from onsite.planning.registry import make_planner
+from onsite.scenario import load_scenario
+
+DEMO = "Could you please find an apple and a banana?"
+
+
+def options(fleet: LocalFleet, **kw: object) -> FleetOptions:
+    return FleetOptions(endpoints=Endpoints(connect=(fleet.endpoint,)), fleet=fleet.name, **kw)  # type: ignore[arg-type]
+
+
+def in_process() -> RunResult:
+    sc = load_scenario("paper_house")
+    return run_simulated(DEMO, sc, resolve_knowledge("paper_tables", sc), make_planner("grounded"))
+
+
+def calls(result: RunResult) -> dict[str, list[tuple[str, str, str]]]:
+    return {r: [(s.skill.value, s.argument, s.outcome.value) for s in t.steps]
+            for r, t in result.robots.items() if t.steps}
+
+
+def test_demo_through_the_fleet_delivers_what_the_in_process_run_delivers(fresh_world: LocalFleet) -> None:
+    fleet_run = run_fleet(DEMO, make_planner("grounded"), options(fresh_world, wait=2))
+    local = in_process()
+    assert fleet_run.clock == "wall" and local.clock == "simulated"
+    assert fleet_run.delivered == local.delivered == ["apple", "banana"]
+    assert calls(fleet_run) == calls(local)  # same skill calls and outcomes, robot by robot
+    r1, r2 = fleet_run.robots["robot1"].steps, fleet_run.robots["robot2"].steps
+    assert r1[0].start < r2[-1].end and r2[0].start < r1[-1].end  # the robots overlapped in time
+
+
+def test_fleet_status_lists_live_robots_with_skills_and_places(fresh_world: LocalFleet) -> None:
+    out = subprocess.run([sys.executable, "-m", "onsite", "fleet", "status", "--fleet", fresh_world.name,
+                          "--connect", fresh_world.endpoint, "--json"], capture_output=True, text=True,
+                         env=fresh_world.env, timeout=60, check=True)
+    rows = {r["robot"]: r for r in json.loads(out.stdout)}
+    assert sorted(rows) == ["robot1", "robot2"]
+    assert "kitchen" in rows["robot1"]["places"] and "pick" in rows["robot2"]["skills"]
+    assert rows["robot1"]["pid"] == fresh_world.pid("robot1")
+
+
+def test_cli_run_on_the_fleet_prints_wall_clock_json(fresh_world: LocalFleet) -> None:
+    out = subprocess.run([sys.executable, "-m", "onsite", "run", DEMO, "--planner", "grounded", "--fleet",
+                          "--connect", fresh_world.endpoint, "--fleet-name", fresh_world.name,
+                          "--wait-robots", "robot1,robot2", "--json"],
+                         capture_output=True, text=True, env=fresh_world.env, timeout=120)
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    assert result["clock"] == "wall" and result["success"]
+    assert sorted(r for r, t in result["robots"].items() if t["steps"]) == ["robot1", "robot2"]
+
+
+def test_waiting_for_a_robot_that_never_comes_names_it(fresh_world: LocalFleet) -> None:
+    from onsite.errors import UsageError
+    from onsite.fleet.coordinator import arun_fleet
+
+    opts = options(fresh_world, wait=["robot1", "robot9"], wait_timeout=1.0)
+    try:
+        asyncio.run(arun_fleet(DEMO, make_planner("grounded"), opts))
+    except UsageError as err:
+        assert "robot9" in str(err) and "live: robot1, robot2" in str(err)
+    else:
+        raise AssertionError("waiting for a missing robot did not fail")
