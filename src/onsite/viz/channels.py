@@ -90,7 +90,7 @@ def step_logs(replay: Replay) -> list[ChannelMessage]:
             out.append(_log(s.end, robot, f"{robot} step {s.step}: {s.skill}({s.argument}) {said}",
                             LogLevel.Info if ok else LogLevel.Warning))
         if trace.halted:
-            out.append(_log(trace.end, robot, f"{robot} halted: {trace.halt_reason}", LogLevel.Error))
+            out.append(_log(trace.end, robot, f"{robot} out of service: {trace.halt_reason}", LogLevel.Error))
     return out
 
 
