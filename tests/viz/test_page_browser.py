@@ -104,7 +104,8 @@ def test_play_runs_the_clock_and_a_bar_click_jumps_to_its_step(page: Any, halted
     page.execute_script("document.querySelector(`#timeline .bar[data-robot='robot1'][data-step='3']`)"
                         ".dispatchEvent(new MouseEvent('click', {bubbles: true}))")
     assert float(page.find_element("id", "time").get_attribute("value")) == pytest.approx(step.start, abs=0.1)
-    assert f"step {step.step}: {step.skill}({step.argument})" in page.find_element("id", "status").text
+    assert f"step {step.step}: {step.skill}({step.argument}), {step.outcome.value} at {step.end:.1f} s" \
+        in page.find_element("id", "status").text
 
 
 def test_heat_layer_follows_the_chosen_object(page: Any, halted_replay: Replay) -> None:
