@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.sparse.csgraph import shortest_path
+from scipy.sparse.csgraph import csgraph_from_dense, shortest_path
 
 from onsite.site import Site
 
@@ -21,11 +21,12 @@ class ZoneMap:
         self.rooms = list(centres)
         self.centres = centres
         self._index = {r: i for i, r in enumerate(self.rooms)}
-        graph = np.zeros((len(self.rooms), len(self.rooms)))
+        graph = np.full((len(self.rooms), len(self.rooms)), np.inf)
         for a, b in doors:
             d = math.dist(centres[a], centres[b])
             graph[self._index[a], self._index[b]] = graph[self._index[b], self._index[a]] = d
-        self._dist = shortest_path(graph, directed=False)
+        # inf marks "no door", so a door between rooms whose centres coincide (0 m) stays an edge
+        self._dist = shortest_path(csgraph_from_dense(graph, null_value=np.inf), directed=False)
 
     @classmethod
     def for_robot(cls, site: Site, robot: str) -> ZoneMap:

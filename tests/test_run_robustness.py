@@ -1,0 +1,89 @@
+"""Runs that must end with a report, never a crash: no robot left, dead models, odd maps."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from onsite.core.tasks import SubtaskStatus
+from onsite.knowledge_sets import paper_tables
+from onsite.language import ScriptedModel
+from onsite.maps import ZoneMap
+from onsite.pipeline import run_simulated
+from onsite.planning.registry import make_planner
+from onsite.scenario import load_scenario
+from onsite.sim.faults import parse_fault
+
+FOUR = "Find the apple, the orange, the banana and the cup"
+
+
+def _paper_house(tmp_path: Path, **changes: Any) -> Path:
+    raw = yaml.safe_load((resources.files("onsite") / "scenarios" / "paper_house.yaml").read_text())
+    for key, value in changes.items():
+        raw[key] = value
+    path = tmp_path / "house.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    return path
+
+
+def test_every_robot_halted_still_reports_every_subtask() -> None:
+    sc = load_scenario("paper_house")
+    faults = [parse_fault(f"{r}:halt-at-step:1", list(sc.robots)) for r in sc.robots]
+    for name in ("grounded", "random"):
+        r = run_simulated(FOUR, sc, paper_tables(), make_planner(name), faults=faults)
+        assert [res.object for res in r.results] == ["apple", "orange", "banana", "cup"], name
+        assert all(res.status is SubtaskStatus.FAILED and res.reason for res in r.results)
+        assert sorted(r.halted) == ["robot1", "robot2"] and not r.success
+        assert r.undelivered == ["apple", "orange", "banana", "cup"]
+
+
+def test_every_robot_halted_through_the_cli_prints_json() -> None:
+    args = [sys.executable, "-m", "onsite", "run", FOUR, "--planner", "grounded", "--json",
+            "--knowledge", "paper_tables", "--fault", "robot1:halt-at-step:1",
+            "--fault", "robot2:halt-at-step:1"]
+    p = subprocess.run(args, capture_output=True, text=True, timeout=120,
+                       env={**__import__("os").environ, "ONSITE_MODEL": "scripted"})
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert len(out["results"]) == 4 and all(r["status"] == "failed" for r in out["results"])
+
+
+def test_no_robot_that_can_pick_ends_with_a_reason(tmp_path: Path) -> None:
+    raw = yaml.safe_load(_paper_house(tmp_path).read_text())
+    for robot in raw["robots"]:
+        robot["skills"] = ["navigation", "object_detection"]
+    path = tmp_path / "scouts.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    r = run_simulated("find the apple", load_scenario(path), paper_tables(), make_planner("grounded"))
+    assert r.results[0].status is SubtaskStatus.FAILED
+    assert "no robot can act" in (r.results[0].reason or "") and r.notes
+
+
+def test_a_dead_model_server_does_not_lose_a_detected_object(tmp_path: Path) -> None:
+    """The paper planner's grounded fallback keeps a place where the object was seen."""
+    raw = yaml.safe_load(_paper_house(tmp_path).read_text())
+    raw["simulator"]["failure"]["pick"] = 0.6
+    path = tmp_path / "clumsy.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    sc = load_scenario(path)
+    picks_failed = 0
+    for seed in range(6):
+        g = run_simulated("find the apple", sc, paper_tables(), make_planner("grounded"), seed=seed)
+        q = run_simulated("find the apple", sc, paper_tables(),
+                          make_planner("paper", seed=seed, model=ScriptedModel([])), seed=seed)
+        assert q.success == g.success, seed
+        picks_failed += sum(s.skill == "pick" and s.outcome == "failed"
+                            for t in q.robots.values() for s in t.steps)
+    assert picks_failed >= 2
+
+
+def test_a_door_between_rooms_with_the_same_centre_is_kept() -> None:
+    zone = ZoneMap({"a": (0.0, 0.0), "b": (0.0, 0.0), "c": (3.0, 4.0)}, [("a", "b"), ("b", "c")])
+    assert zone.distance("a", "b") == 0.0 and zone.distance("a", "c") == 5.0
+    assert zone.distance("c", "a") == 5.0
