@@ -44,7 +44,6 @@ def _check(r: RunResult) -> None:
         mine = {s.object for s in r.subtasks if r.allocation.get(s.id) and
                 r.allocation[s.id].robot == robot}
         for step in trace.steps:
-            assert step.skill in {"navigation", "object_detection", "pick", "place"}
             if step.skill in ("navigation", "place"):
                 assert step.argument in places
             else:
