@@ -23,9 +23,9 @@ def new_fleet(tmp_path: Path) -> Iterator[LocalFleet]:
         fleet.stop()
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def demo_fleet(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LocalFleet]:
-    """The paper house's world and its two robots, live, shared by a module's tests.
+    """The paper house's world and its two robots, live, shared by the session's tests.
 
     Tests that use it leave the robots running; ``fresh_world`` puts the objects back.
     """

@@ -135,16 +135,22 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
     logs.mkdir(parents=True, exist_ok=True)
     procs = [spawn("world", ["fleet", "world", "--scenario", scenario, "--fleet", fleet,
                              "--listen", endpoint, *world_args], logs)]
-    state = FleetState(fleet=fleet, endpoint=endpoint, scenario=scenario, processes=procs)
-    state_path(fleet).write_text(state.model_dump_json(indent=2))
+    state = _save(FleetState(fleet=fleet, endpoint=endpoint, scenario=scenario, processes=procs))
     try:
-        procs += [spawn(r, robot_args(r, scenario, fleet, endpoint, robot_extra), logs) for r in robots]
-        state_path(fleet).write_text(state.model_dump_json(indent=2))
+        for r in robots:
+            procs.append(spawn(r, robot_args(r, scenario, fleet, endpoint, robot_extra), logs))
+            state = _save(state.model_copy(update={"processes": list(procs)}))
         asyncio.run(wait_until_up(endpoint, fleet, robots, procs, timeout))
     except BaseException:
         stop_processes(procs)
         state_path(fleet).unlink(missing_ok=True)
         raise
+    return state
+
+
+def _save(state: FleetState) -> FleetState:
+    """Write the state file at once, so ``down`` can stop whatever was already started."""
+    state_path(state.fleet).write_text(state.model_dump_json(indent=2))
     return state
 
 

@@ -18,6 +18,8 @@ from onsite.fleet.protocol import CancelRequest, ExecuteReply, ExecuteRequest, r
 from onsite.fleet.session import Bridge
 
 log = logging.getLogger(__name__)
+LOST_GRACE = 1.0
+"""Seconds an unanswered call waits for the robot's liveliness to confirm it is gone."""
 LOST = "robot lost: its liveliness token dropped (process killed, hung or disconnected)"
 
 
@@ -84,8 +86,12 @@ class RemoteRobotBackend(RobotBackend):
         if not answered:
             return Outcome.failure(LOST, halted=True)
         replies = reply.result()
-        if not replies:
-            return Outcome.failure("no answer from the robot", halted=True)
+        if not replies:  # the query ended unanswered: its robot's session ended or it restarted
+            gone = self.liveliness.lost(self.robot)
+            await asyncio.wait([gone], timeout=LOST_GRACE)
+            confirmed = gone.done()
+            gone.cancel()
+            return Outcome.failure(LOST if confirmed else "no answer from the robot", halted=True)
         return ExecuteReply.model_validate_json(replies[0][1]).outcome
 
     async def cancel(self) -> None:

@@ -1,0 +1,53 @@
+"""`onsite fleet up|status|down` on this machine: processes started, listed, stopped by PID."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+from fleetproc import free_port
+
+from onsite.fleet.launcher import FleetState, alive
+
+
+def onsite(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "onsite", *args], capture_output=True, text=True,
+                          env=env, timeout=120)
+
+
+def test_fleet_up_status_down(tmp_path: Path) -> None:
+    env = {**os.environ, "ONSITE_CACHE_DIR": str(tmp_path / "cache")}
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    state_file = tmp_path / "cache" / "fleet" / "updown.json"
+    try:
+        up = onsite(env, "fleet", "up", "--fleet", "updown", "--endpoint", endpoint, "--time-scale", "0.01",
+                    "--knowledge", "paper_tables")
+        assert up.returncode == 0, up.stderr + up.stdout
+        state = FleetState.model_validate_json(state_file.read_text())
+        assert sorted(p.role for p in state.processes) == ["robot1", "robot2", "world"]
+        again = onsite(env, "fleet", "up", "--fleet", "updown", "--endpoint", endpoint)
+        assert again.returncode == 2 and "already up" in again.stderr
+        status = onsite(env, "fleet", "status", "--fleet", "updown", "--connect", endpoint, "--json")
+        assert [r["robot"] for r in json.loads(status.stdout)] == ["robot1", "robot2"]
+        down = onsite(env, "fleet", "down", "--fleet", "updown")
+        assert down.returncode == 0 and "robot1" in down.stdout
+        assert not any(alive(p.pid) for p in state.processes) and not state_file.exists()
+        assert onsite(env, "fleet", "down", "--fleet", "updown").returncode == 2  # nothing left to stop
+    finally:
+        if state_file.exists():
+            for p in FleetState.model_validate_json(state_file.read_text()).processes:
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(p.pid, signal.SIGKILL)
+
+
+def test_a_robot_command_with_a_bad_option_fails_in_one_line(tmp_path: Path) -> None:
+    env = {**os.environ, "ONSITE_CACHE_DIR": str(tmp_path / "cache")}
+    out = onsite(env, "robot", "serve", "--robot", "robot9", "--connect", f"tcp/127.0.0.1:{free_port()}")
+    assert out.returncode == 2 and "unknown robot 'robot9'" in out.stderr and "Traceback" not in out.stderr
+    out = onsite(env, "robot", "serve", "--robot", "robot1", "--connect", "localhost")
+    assert out.returncode == 2 and "PROTOCOL/HOST:PORT" in out.stderr
