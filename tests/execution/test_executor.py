@@ -227,3 +227,21 @@ def test_blocking_backend_runs_off_the_event_loop_thread(tmp_path: Path) -> None
     _two_subtasks(seqs)
     Executor(backends, {r: frozenset(Skill) for r in seqs}).run(seqs)
     assert threads and threading.get_ident() not in threads
+
+
+def test_a_slow_sequencer_does_not_stall_the_other_robots(tmp_path: Path) -> None:
+    """In real time, a sequencer thinking for a while (a language model) runs off the loop."""
+    world, seqs, _ = _setup(tmp_path)
+
+    class Thinking(GroundedSequencer):
+        def next_call(self) -> SkillCall | None:
+            time.sleep(0.3)
+            return super().next_call()
+
+    seqs["r1"] = Thinking(seqs["r1"].view)
+    _two_subtasks(seqs)
+    log: list[tuple[str, float, float]] = []
+    backends = {r: SleepyBackend(world.robot(r), 0.0005, log) for r in seqs}
+    trace = Executor(backends, {r: frozenset(Skill) for r in seqs}, clock=WallClock()).run(seqs)
+    first_r1 = trace.robots["r1"].steps[0].start
+    assert any(s.end <= first_r1 for s in trace.robots["r2"].steps)

@@ -77,7 +77,7 @@ class Executor:
         at: float | None = 0.0
         while await self.clock.turn(robot, at):
             state.parked.discard(robot)
-            call = sequencer.next_call()
+            call = await self._next_call(sequencer)
             if call is None or len(steps) >= self.max_steps:
                 if call is not None:
                     self._halt(robot, state, "step limit reached")
@@ -97,6 +97,13 @@ class Executor:
                 break
             at = end
         self.clock.finish(robot)
+
+    async def _next_call(self, sequencer: Sequencer) -> SkillCall | None:
+        """The sequencer's next call; in real time off the event loop, so that a sequencer that
+        asks a language model (the paper's dialogue) does not stall the other robots."""
+        if isinstance(self.clock, SimulatedClock):
+            return sequencer.next_call()
+        return await asyncio.to_thread(sequencer.next_call)
 
     async def _execute(self, robot: str, backend: RobotBackend, call: SkillCall) -> Outcome:
         """Validate the call against the robot's skills, then run it within its deadline."""
