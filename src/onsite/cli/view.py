@@ -61,6 +61,29 @@ def export_run(run: RunResult, site: Site, knowledge: KnowledgeSet, *, record: P
         typer.echo(f"wrote {html}", err=True)
 
 
+def serve_live(run: RunResult, site: Site, knowledge: KnowledgeSet, obj: str | None, port: int) -> None:
+    """Play the run to Foxglove over a WebSocket on 127.0.0.1, in real time, until Ctrl-C."""
+    import time
+
+    from onsite.viz import build_replay
+    from onsite.viz.live import REFRESH, LiveServer, stream
+    from onsite.viz.record import publish_scene
+
+    check_object(obj, site, knowledge)
+    replay = build_replay(run, site, knowledge, obj)
+    with LiveServer(port) as server:
+        typer.echo(f"serving the run on ws://127.0.0.1:{server.port}: in Foxglove, Open connection, "
+                   "Foxglove WebSocket (the run starts when a client subscribes; Ctrl-C stops)", err=True)
+        try:
+            stream(replay, server, client_timeout=600.0)
+            typer.echo(f"the run ended ({replay.end:.1f} s); still serving its scene", err=True)
+            while True:
+                time.sleep(REFRESH)
+                publish_scene(replay, server.channels, time.time())
+        except KeyboardInterrupt:
+            typer.echo("stopped", err=True)
+
+
 def read_run(path: Path) -> RunResult:
     """A run from ``onsite run --json`` output (or the ``result`` of ``bench exp2 --json``)."""
     from pydantic import ValidationError
@@ -106,13 +129,18 @@ def view_command(
         "--scenario", help="Scenario name or YAML path; default the run's.", show_default=False)] = None,
     knowledge: Annotated[str | None, typer.Option(
         "--knowledge", help="Knowledge set or path; default the run's.", show_default=False)] = None,
+    foxglove: Annotated[int | None, typer.Option(
+        "--foxglove", help="Play the run live to Foxglove on this port of 127.0.0.1 (8765 is"
+        " Foxglove's default).", min=0, max=65535, show_default=False)] = None,
 ) -> None:
-    """Turn a saved run into a replay page (--html) and/or a Foxglove recording (--record)."""
-    if html is None and record is None:
-        raise UsageError("say what to write: --html run.html and/or --record run.mcap")
+    """Turn a saved run into a replay page (--html), a Foxglove recording (--record) or a live view."""
+    if html is None and record is None and foxglove is None:
+        raise UsageError("say what to make: --html run.html, --record run.mcap or --foxglove 8765")
     from onsite.knowledge_sets import DEFAULT_KNOWLEDGE, resolve_knowledge
 
     run = read_run(run_json)
     sc = _scenario_for(run, scenario)
     ks = resolve_knowledge(knowledge or run.knowledge or DEFAULT_KNOWLEDGE, sc, seed=run.seed)
     export_run(run, sc.site, ks, record=record, html=html, obj=record_object)
+    if foxglove is not None:
+        serve_live(run, sc.site, ks, record_object, foxglove)

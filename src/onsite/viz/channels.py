@@ -37,7 +37,7 @@ POSE_PERIOD = 0.5  # seconds between pose samples (besides every keyframe)
 
 @dataclass(frozen=True)
 class ChannelMessage:
-    """One message: its topic, its time in seconds of run time, and a Foxglove message or a dict."""
+    """One message: its topic, its time (seconds since ``origin``), and a Foxglove message or a dict."""
 
     topic: str
     time: float
@@ -54,25 +54,26 @@ def pose_times(replay: Replay, robot: str) -> list[float]:
     return sorted(t for t in times if t <= replay.end)
 
 
-def _poses(replay: Replay) -> list[ChannelMessage]:
+def _poses(replay: Replay, origin: float) -> list[ChannelMessage]:
     out = []
     for robot, frames in replay.tracks.items():
         for t in pose_times(replay, robot):
             x, y = position(frames, t)
-            tf = FrameTransform(timestamp=stamp(t), parent_frame_id=MAP_FRAME, child_frame_id=robot,
-                                translation=Vector3(x=x, y=y, z=0.0),
+            tf = FrameTransform(timestamp=stamp(origin + t), parent_frame_id=MAP_FRAME,
+                                child_frame_id=robot, translation=Vector3(x=x, y=y, z=0.0),
                                 rotation=Quaternion(x=0, y=0, z=0, w=1))
-            out.append(ChannelMessage("/tf", t, tf))
+            out.append(ChannelMessage("/tf", origin + t, tf))
     return out
 
 
-def _loads(replay: Replay) -> list[ChannelMessage]:
+def _loads(replay: Replay, origin: float) -> list[ChannelMessage]:
     out = []
     for robot, changes in replay.carrying.items():
         for c in changes[1:]:
-            update = (SceneUpdate(entities=[load_entity(robot, c.object, c.t)]) if c.object else
-                      SceneUpdate(deletions=[SceneEntityDeletion(timestamp=stamp(c.t), id=f"carry/{robot}")]))
-            out.append(ChannelMessage("/carrying", c.t, update))
+            at = origin + c.t
+            update = (SceneUpdate(entities=[load_entity(robot, c.object, at)]) if c.object else
+                      SceneUpdate(deletions=[SceneEntityDeletion(timestamp=stamp(at), id=f"carry/{robot}")]))
+            out.append(ChannelMessage("/carrying", at, update))
     return out
 
 
@@ -80,17 +81,18 @@ def _log(t: float, name: str, message: str, level: LogLevel = LogLevel.Info) -> 
     return ChannelMessage("/log", t, Log(timestamp=stamp(t), level=level, message=message, name=name))
 
 
-def step_logs(replay: Replay) -> list[ChannelMessage]:
+def step_logs(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
     """One log line per skill call at its end, and one per halted robot."""
     out = []
     for robot, trace in replay.run.robots.items():
         for s in trace.steps:
             ok = s.outcome is Status.SUCCEEDED
             said = s.outcome.value + ("" if ok or not s.reason else f": {s.reason}")
-            out.append(_log(s.end, robot, f"{robot} step {s.step}: {s.skill}({s.argument}) {said}",
+            out.append(_log(origin + s.end, robot, f"{robot} step {s.step}: {s.skill}({s.argument}) {said}",
                             LogLevel.Info if ok else LogLevel.Warning))
         if trace.halted:
-            out.append(_log(trace.end, robot, f"{robot} out of service: {trace.halt_reason}", LogLevel.Error))
+            out.append(_log(origin + trace.end, robot, f"{robot} out of service: {trace.halt_reason}",
+                            LogLevel.Error))
     return out
 
 
@@ -101,24 +103,24 @@ def _assignments(replay: Replay, initial: bool) -> dict[str, dict[str, Any]]:
     return {sid: {"object": objects.get(sid, ""), **a.model_dump(mode="json")} for sid, a in chosen.items()}
 
 
-def allocation_messages(replay: Replay) -> list[ChannelMessage]:
+def allocation_messages(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
     """The initial allocation at time 0 and every reallocation when it happened (JSON and log)."""
     first = _assignments(replay, initial=True)
-    out = [ChannelMessage("/allocation", 0.0, {"kind": "initial", "time": 0.0, "assignments": first})]
-    out += [_log(0.0, "allocation", f"{sid} {a['object']} -> {a['robot']}: {a['reason']}")
+    out = [ChannelMessage("/allocation", origin, {"kind": "initial", "time": 0.0, "assignments": first})]
+    out += [_log(origin, "allocation", f"{sid} {a['object']} -> {a['robot']}: {a['reason']}")
             for sid, a in first.items()]
     final = _assignments(replay, initial=False)
     for r in replay.run.reallocations:
         moved = r.model_dump(mode="json", by_alias=True)
-        out.append(ChannelMessage("/allocation", r.time, {"kind": "reallocation", **moved,
+        out.append(ChannelMessage("/allocation", origin + r.time, {"kind": "reallocation", **moved,
                                                           "assignments": final}))
         why = f" ({r.reason})" if r.reason else ""
-        out.append(_log(r.time, "allocation", f"{r.subtask} {r.object} reallocated: "
+        out.append(_log(origin + r.time, "allocation", f"{r.subtask} {r.object} reallocated: "
                         f"{r.from_robot} -> {r.to}{why}", LogLevel.Warning))
     return out
 
 
-def knowledge_messages(replay: Replay) -> list[ChannelMessage]:
+def knowledge_messages(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
     """Per robot, its places over their rooms coloured by P(place | the selected object)."""
     out = []
     obj = replay.object
@@ -126,12 +128,12 @@ def knowledge_messages(replay: Replay) -> list[ChannelMessage]:
         rooms = replay.place_rooms[robot]
         entities = []
         if obj is not None and k.knows(obj):
-            entities = [heat_entity(robot, place, replay.plan.rooms[room], p)
+            entities = [heat_entity(robot, place, replay.plan.rooms[room], p, origin)
                         for place, p in k.ranked_places(obj) if (room := rooms.get(place))]
         else:
             start = replay.plan.rooms[replay.plan.robots[robot].start].centre
-            entities = [note_entity(robot, f"{robot} has not seen {obj}", start)]
-        out.append(ChannelMessage(f"/knowledge/{robot}", 0.0, SceneUpdate(entities=entities)))
+            entities = [note_entity(robot, f"{robot} has not seen {obj}", start, origin)]
+        out.append(ChannelMessage(f"/knowledge/{robot}", origin, SceneUpdate(entities=entities)))
     return out
 
 
@@ -144,13 +146,22 @@ def summary(replay: Replay) -> dict[str, Any]:
             "halted": run.halted, "object": replay.object}
 
 
-def run_messages(replay: Replay) -> list[ChannelMessage]:
-    """Every message of a run, in time order (static scene first)."""
+def scene_messages(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
+    """The messages that hold for the whole run: floor plan, robot bodies, knowledge layers."""
     robots = list(replay.plan.robots)
-    static = [ChannelMessage("/run", 0.0, summary(replay)),
-              ChannelMessage("/floor_plan", 0.0, SceneUpdate(entities=floor_entities(replay.plan))),
-              ChannelMessage("/robots", 0.0, SceneUpdate(
-                  entities=[robot_entity(r, robots.index(r)) for r in replay.tracks]))]
-    timed = (_poses(replay) + _loads(replay) + step_logs(replay) + allocation_messages(replay)
-             + knowledge_messages(replay))
-    return static + sorted(timed, key=lambda m: m.time)
+    return [ChannelMessage("/floor_plan", origin, SceneUpdate(entities=floor_entities(replay.plan, origin))),
+            ChannelMessage("/robots", origin, SceneUpdate(
+                entities=[robot_entity(r, robots.index(r), origin) for r in replay.tracks])),
+            *knowledge_messages(replay, origin)]
+
+
+def run_messages(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
+    """Every message of a run, in time order (what holds for the whole run first).
+
+    Times are ``origin`` plus run seconds: 0 for a recording of simulated time, the epoch
+    seconds of the start for a live view.
+    """
+    first = [ChannelMessage("/run", origin, summary(replay)), *scene_messages(replay, origin)]
+    timed = (_poses(replay, origin) + _loads(replay, origin) + step_logs(replay, origin)
+             + allocation_messages(replay, origin))
+    return first + sorted(timed, key=lambda m: m.time)

@@ -12,7 +12,7 @@ import foxglove
 import foxglove.channels as fc
 
 from onsite.errors import UsageError
-from onsite.viz.channels import ChannelMessage, run_messages
+from onsite.viz.channels import ChannelMessage, run_messages, scene_messages
 from onsite.viz.replay import Replay
 
 log = logging.getLogger(__name__)
@@ -28,9 +28,9 @@ JSON_SCHEMAS: dict[str, dict[str, Any]] = {
 }
 
 
-def to_ns(t: float, origin_ns: int = 0) -> int:
-    """Log time in nanoseconds of ``t`` seconds after ``origin_ns``."""
-    return origin_ns + round(t * 1e9)
+def to_ns(t: float) -> int:
+    """Log time in nanoseconds of ``t`` seconds."""
+    return round(t * 1e9)
 
 
 class Channels:
@@ -48,22 +48,31 @@ class Channels:
         kind = getattr(fc, f"{type(m.message).__name__}Channel")
         return kind(m.topic, context=self.context)
 
-    def log(self, m: ChannelMessage, origin_ns: int = 0) -> None:
-        """Log one message at its run time (shifted by ``origin_ns``)."""
+    def declare(self, m: ChannelMessage) -> Any:
+        """The channel of ``m``'s topic, made (and advertised to sinks) if new."""
         channel = self.made.get(m.topic)
         if channel is None:
             channel = self.made[m.topic] = self._make(m)
-        channel.log(m.message, log_time=to_ns(m.time, origin_ns))
+        return channel
+
+    def log(self, m: ChannelMessage) -> None:
+        """Log one message at its time."""
+        self.declare(m).log(m.message, log_time=to_ns(m.time))
         self.counts[m.topic] = self.counts.get(m.topic, 0) + 1
 
 
-def publish(messages: Iterable[ChannelMessage], context: foxglove.Context,
-            origin_ns: int = 0) -> dict[str, int]:
+def publish(messages: Iterable[ChannelMessage], context: foxglove.Context) -> dict[str, int]:
     """Log every message on its channel of ``context``; returns messages per topic."""
     channels = Channels(context)
     for m in messages:
-        channels.log(m, origin_ns)
+        channels.log(m)
     return channels.counts
+
+
+def publish_scene(replay: Replay, channels: Channels, at: float) -> None:
+    """Log the whole-run scene again at time ``at`` (for live clients that joined late)."""
+    for m in scene_messages(replay, at):
+        channels.log(m)
 
 
 def write_mcap(replay: Replay, path: Path) -> dict[str, int]:

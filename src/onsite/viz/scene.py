@@ -29,7 +29,7 @@ GATHER_COLOUR = (0.98, 0.85, 0.35)
 
 
 def stamp(t: float) -> Timestamp:
-    """A message timestamp for ``t`` seconds of run time."""
+    """A message timestamp for ``t`` seconds (since the epoch, or since a simulated run began)."""
     ns = round(t * 1e9)
     return Timestamp(ns // 1_000_000_000, ns % 1_000_000_000)
 
