@@ -15,6 +15,7 @@ from onsite.cli.options import (
     model_from_options,
 )
 from onsite.cli.render import console, print_knowledge, print_run
+from onsite.cli.view import HtmlOption, ObjectOption, RecordOption, check_object, export_run
 from onsite.errors import UsageError
 from onsite.knowledge_sets import DEFAULT_KNOWLEDGE, resolve_knowledge
 from onsite.pipeline import run_instruction
@@ -46,12 +47,16 @@ def run_command(
     base_url: BaseUrlOption = None,
     no_cache: NoCacheOption = False,
     transcript: TranscriptOption = None,
+    record: RecordOption = None,
+    record_object: ObjectOption = None,
+    html: HtmlOption = None,
 ) -> None:
     """Plan an instruction for the robots and run it on the simulated household."""
     if not instruction.strip():
         raise UsageError("the instruction is empty: say what the robots should do, in quotes")
     sc = load_scenario(scenario)
     faults = [parse_fault(f, list(sc.robots)) for f in fault or []]
+    check_object(record_object, sc.site)
     lm = model_from_options(model, base_url, no_cache, transcript)
     chosen = make_planner(planner, seed=seed, model=lm)
     ks = resolve_knowledge(knowledge, sc, seed=seed)
@@ -61,6 +66,7 @@ def run_command(
         typer.echo(result.model_dump_json(indent=2))
     else:
         print_run(result)
+    export_run(result, sc.site, ks, record=record, html=html, obj=record_object)
 
 
 @app.command("scenarios")
