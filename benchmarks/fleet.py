@@ -1,0 +1,182 @@
+"""The fleet runtime's costs on loopback: call round trip, discovery, overhead, memory.
+
+    python benchmarks/fleet.py [--sizes 2,4,8,16] [--calls 300] [--makespan 5] [--planner grounded]
+
+1. Per skill call round trip over Zenoh (coordinator -> robot process -> world process and
+   back, the skill itself taking ~0 s at time scale 1e-6): median and p99.
+2. Time for a fresh coordinator to discover and query N robot processes (liveliness, then
+   every robot's info and knowledge), N = 2, 4, 8, 16: median of 5.
+3. The demo's wall makespan / (simulated makespan x time scale), at the time scale where the
+   demo's makespan is ``--makespan`` seconds (the runtime's overhead; 1.0 = none).
+4. Resident memory per robot process (VmRSS), mean and max.
+Ends with one JSON line: figures, seed, scenario, knowledge, planner and configuration.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import os
+import socket
+import statistics
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from onsite.execution.skills import Skill, SkillCall
+from onsite.fleet.coordinator import FleetOptions, arun_fleet
+from onsite.fleet.discovery import query_robots, wait_for_robots
+from onsite.fleet.launcher import FleetState, fleet_down, fleet_up
+from onsite.fleet.remote import Liveliness, RemoteRobotBackend
+from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
+from onsite.knowledge import save_knowledge
+from onsite.knowledge_sets import resolve_knowledge
+from onsite.pipeline import run_simulated
+from onsite.planning.registry import make_planner
+from onsite.scenario import load_scenario
+
+DEMO = "Could you please find an apple and a banana?"
+
+
+def free_endpoint() -> str:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return f"tcp/127.0.0.1:{s.getsockname()[1]}"
+
+
+def many_robots(n: int, folder: Path) -> tuple[Path, Path]:
+    """The paper house with ``n`` robots (alternating floors) and their knowledge (copied tables)."""
+    raw = yaml.safe_load((Path(__file__).parents[1] / "src/onsite/scenarios/paper_house.yaml").read_text())
+    base = {r["id"]: r for r in raw["robots"]}
+    raw["robots"] = [{**base[f"robot{1 + i % 2}"], "id": f"robot{i + 1}"} for i in range(n)]
+    raw["name"] = f"paper_house_{n}"
+    scenario = folder / f"paper_house_{n}.yaml"
+    scenario.write_text(yaml.safe_dump(raw))
+    tables = resolve_knowledge("paper_tables", load_scenario("paper_house"))
+    ks = {f"robot{i + 1}": tables[f"robot{1 + i % 2}"].model_copy(update={"robot": f"robot{i + 1}"})
+          for i in range(n)}
+    save_knowledge(ks, folder / f"knowledge_{n}")
+    return scenario, folder / f"knowledge_{n}"
+
+
+async def round_trips(endpoint: str, fleet: str, calls: int) -> list[float]:
+    session = open_session(Endpoints(connect=(endpoint,)))
+    bridge = Bridge(session, asyncio.get_running_loop())
+    try:
+        liveliness = Liveliness(bridge, fleet)
+        await wait_for_robots(bridge, fleet, ["robot1"])
+        await asyncio.sleep(0.3)
+        robot = RemoteRobotBackend(bridge, fleet, "robot1", liveliness)
+        call = SkillCall(skill=Skill.OBJECT_DETECTION, argument="apple")
+        out = []
+        for _ in range(calls):
+            t = time.perf_counter()
+            await robot.execute(call)
+            out.append(time.perf_counter() - t)
+        return out
+    finally:
+        close_session(session)
+
+
+async def discover(endpoint: str, fleet: str, n: int) -> float:
+    started = time.perf_counter()
+    session = open_session(Endpoints(connect=(endpoint,)))
+    bridge = Bridge(session, asyncio.get_running_loop())
+    try:
+        ids = await wait_for_robots(bridge, fleet, n, timeout=120)
+        await query_robots(bridge, fleet, ids)
+        return time.perf_counter() - started
+    finally:
+        close_session(session)
+
+
+def rss_mb(state: FleetState) -> list[float]:
+    out = []
+    for p in state.processes:
+        if p.role != "world":
+            for line in Path(f"/proc/{p.pid}/status").read_text().splitlines():
+                if line.startswith("VmRSS:"):
+                    out.append(int(line.split()[1]) / 1024)
+    return out
+
+
+def up(name: str, scenario: str, robots: list[str], extra: list[str]) -> FleetState:
+    return fleet_up(scenario, robots, name, free_endpoint(), ["--seed", "0"], extra, timeout=300)
+
+
+def bench_sizes(sizes: list[int], folder: Path, figures: dict[str, Any]) -> None:
+    for n in sizes:
+        scenario, knowledge = many_robots(n, folder)
+        state = up(f"bench{n}", str(scenario), [f"robot{i + 1}" for i in range(n)],
+                   ["--time-scale", "1e-6", "--knowledge", str(knowledge)])
+        try:
+            times = [asyncio.run(discover(state.endpoint, state.fleet, n)) for _ in range(5)]
+            figures[f"discover_query_s_{n}"] = round(statistics.median(times), 4)
+            mem = rss_mb(state)
+            figures[f"rss_mb_mean_{n}"] = round(statistics.mean(mem), 1)
+            figures[f"rss_mb_max_{n}"] = round(max(mem), 1)
+            print(f"N={n:2d}: discover+query {times and statistics.median(times) * 1000:.1f} ms (median "
+                  f"of 5); robot process RSS mean {statistics.mean(mem):.1f} MB, max {max(mem):.1f} MB")
+        finally:
+            fleet_down(state.fleet)
+
+
+def bench_round_trip(calls: int, figures: dict[str, Any]) -> None:
+    state = up("benchrt", "paper_house", ["robot1"], ["--time-scale", "1e-6", "--knowledge", "paper_tables"])
+    try:
+        rt = sorted(asyncio.run(round_trips(state.endpoint, state.fleet, calls)))
+    finally:
+        fleet_down(state.fleet)
+    figures["round_trip_ms_median"] = round(statistics.median(rt) * 1000, 3)
+    figures["round_trip_ms_p99"] = round(rt[int(0.99 * (len(rt) - 1))] * 1000, 3)
+    print(f"skill call round trip ({calls} calls, via the world process): median "
+          f"{figures['round_trip_ms_median']} ms, p99 {figures['round_trip_ms_p99']} ms")
+
+
+def bench_overhead(planner: str, knowledge: str, target: float, figures: dict[str, Any]) -> None:
+    sc = load_scenario("paper_house")
+    sim = run_simulated(DEMO, sc, resolve_knowledge(knowledge, sc), make_planner(planner))
+    scale = target / sim.makespan
+    state = up("benchdemo", "paper_house", list(sc.robots),
+               ["--time-scale", f"{scale:.6f}", "--knowledge", knowledge])
+    try:
+        options = FleetOptions(endpoints=Endpoints(connect=(state.endpoint,)), fleet=state.fleet, wait=2)
+        started = time.perf_counter()
+        wall = asyncio.run(arun_fleet(DEMO, make_planner(planner), options))
+        total = time.perf_counter() - started
+    finally:
+        fleet_down(state.fleet)
+    same = wall.delivered == sim.delivered
+    figures.update(sim_makespan_s=sim.makespan, time_scale=round(scale, 6), wall_makespan_s=wall.makespan,
+                   overhead_ratio=round(wall.makespan / (sim.makespan * scale), 4),
+                   coordinator_total_s=round(total, 3), same_delivered=same)
+    print(f"demo: simulated makespan {sim.makespan:.1f} s x time scale {scale:.5f} = {target:.2f} s; "
+          f"wall makespan {wall.makespan:.2f} s; ratio {figures['overhead_ratio']:.3f}; "
+          f"coordinator total {total:.2f} s; same objects delivered: {same}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", default="2,4,8,16")
+    parser.add_argument("--calls", type=int, default=300)
+    parser.add_argument("--makespan", type=float, default=5.0)
+    parser.add_argument("--planner", default="grounded")
+    parser.add_argument("--knowledge", default="paper_tables")
+    args = parser.parse_args()
+    figures: dict[str, Any] = {}
+    bench_round_trip(args.calls, figures)
+    bench_overhead(args.planner, args.knowledge, args.makespan, figures)
+    with tempfile.TemporaryDirectory() as tmp:
+        bench_sizes([int(n) for n in args.sizes.split(",")], Path(tmp), figures)
+    config = {"seed": 0, "scenario": "paper_house", "knowledge": args.knowledge, "planner": args.planner,
+              "model": None, "instruction": DEMO, "transport": "zenoh tcp loopback, client->router",
+              "cpus": os.cpu_count()}
+    print(json.dumps({"config": config, "figures": figures}))
+
+
+if __name__ == "__main__":
+    main()
