@@ -19,7 +19,7 @@ def test_tasks_then_exp1_from_the_file(tmp_path: Path) -> None:
     assert p.returncode == 0, p.stderr
     assert len(tasks.read_text().splitlines()) == 50
     p = onsite("bench", "exp1", "--planners", "grounded,random", "--knowledge", "paper_tables",
-               "--tasks", str(tasks), "--repeats", "2", "--json", str(out), "--plot", str(png))
+               "--tasks", str(tasks), "--repeats", "2", "--out", str(out), "--plot", str(png))
     assert p.returncode == 0, p.stderr
     assert "Reported in the paper (GPT-4" in p.stdout and "47/50" in p.stdout
     assert "50.0 ± 0.0 /50" in p.stdout
@@ -36,6 +36,16 @@ def test_exp2_with_the_fault_reports_the_halted_robot() -> None:
     assert p.returncode == 0, p.stderr
     assert "robot2 action sequence" in p.stdout and "(halted)" in p.stdout
     assert "halted ['robot1']" in p.stdout and "undelivered" in p.stdout and "Makespan" in p.stdout
+
+
+def test_json_prints_the_record_on_stdout_and_out_writes_it(tmp_path: Path) -> None:
+    out = tmp_path / "eff.json"
+    p = onsite("bench", "efficiency", "--planner", "grounded", "--knowledge", "paper_tables", "--json",
+               "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    printed = json.loads(p.stdout)
+    assert printed == json.loads(out.read_text())
+    assert printed["config"]["planners"] == ["grounded"] and "Executed in the simulator" not in p.stdout
 
 
 def test_misuse_is_one_line_and_exit_2(tmp_path: Path) -> None:

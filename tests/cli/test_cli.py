@@ -12,7 +12,7 @@ from helpers import onsite
 
 def test_run_json_has_the_documented_keys() -> None:
     p = onsite("run", "Could you please find an apple and a banana?", "--json",
-               "--knowledge", "paper_tables")
+               "--knowledge", "paper_tables", "--planner", "grounded")
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
     for key in ("instruction", "scenario", "subtasks", "allocation", "robots", "delivered",
@@ -24,7 +24,7 @@ def test_run_json_has_the_documented_keys() -> None:
 
 
 def test_run_prints_tables() -> None:
-    p = onsite("run", "find the banana", "--knowledge", "paper_tables")
+    p = onsite("run", "find the banana", "--knowledge", "paper_tables", "--planner", "grounded")
     assert p.returncode == 0, p.stderr
     assert "robot2 action sequence" in p.stdout and "Makespan" in p.stdout
 
@@ -52,8 +52,7 @@ def test_bad_input_exits_2_with_one_line(tmp_path: Path) -> None:
         assert p.returncode == 2, (args, p.stderr)
         lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
         assert "Traceback" not in p.stderr, args
-        if args[-1] != "abc":  # click's own usage error keeps its usage banner
-            assert len(lines) == 1, (args, p.stderr)
+        assert len(lines) == 1 and lines[0].startswith("error: "), (args, p.stderr)
 
 
 @pytest.mark.parametrize("args", [["scenarios"], ["knowledge", "show", "--knowledge", "paper_tables"]])

@@ -64,7 +64,7 @@ def seed_option(what: str) -> Any:
 def run_cli(args: list[str] | None = None) -> int:
     """Run the app; misuse ends with one line on stderr and exit code 2, never a traceback."""
     try:
-        code = app(args=args, standalone_mode=False)
+        code = app(args=args, prog_name="onsite", standalone_mode=False)
         sys.stdout.flush()
     except typer.TyperException as err:  # the command line's own usage errors
         if type(err).__name__ == "NoArgsIsHelpError":

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING, Any
 
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from onsite.execution.trace import RobotTrace
-from onsite.knowledge import RobotKnowledge
-from onsite.pipeline import RunResult
+if TYPE_CHECKING:
+    from onsite.execution.trace import RobotTrace
+    from onsite.knowledge import RobotKnowledge
+    from onsite.pipeline import RunResult
 
 console = Console(width=None if sys.stdout.isatty() else 120)
 
@@ -56,6 +58,35 @@ def trace_table(robot: str, trace: RobotTrace) -> Table:
     return table
 
 
+_STAGES = {"decompose": "decomposition", "allocate": "allocation", "plan": "step planning"}
+_FALLBACKS = {"grounded fallback": "grounded", "lexicon fallback": "the lexicon",
+              "random fallback": "random allocation", "grounded step": "grounded steps"}
+
+
+def fallback_lines(events: list[dict[str, Any]]) -> list[str]:
+    """One line per planning stage whose model call failed: what it fell back to, and why."""
+    lines, said = [], ""
+    for stage, noun in _STAGES.items():
+        mine = [e for e in events if e.get("stage") == stage]
+        failed = [e for e in mine if e.get("event") in ("fallback", "scoring failed")]
+        if not failed:
+            continue
+        why = _reason(str(failed[0].get("problem", "no usable answer")))
+        why, said = ("the same failure" if why == said else why), why
+        to = [_FALLBACKS[e["event"]] for e in mine if e.get("event") in _FALLBACKS]
+        times = f" ({len(to)} times)" if len(to) > 1 else ""
+        lines.append(f"{noun} fell back to {to[0]}{times}: {why}" if to
+                     else f"{noun} went on without the model's answer: {why}")
+    return lines
+
+
+def _reason(problem: str) -> str:
+    """A model failure's message without its error class and the cooldown remark."""
+    head, sep, rest = problem.partition(": ")
+    text = rest if sep and head.isidentifier() and head[:1].isupper() else problem
+    return text.split(" [not asked again")[0][:200]
+
+
 def print_run(r: RunResult) -> None:
     """Subtasks, allocation with reasons, each robot's trace and the result."""
     console.print(f"[bold]Instruction:[/] {r.instruction}  "
@@ -63,6 +94,8 @@ def print_run(r: RunResult) -> None:
                   f"seed {r.seed})[/]")
     for note in r.notes:
         console.print(f"[yellow]note:[/] {note}")
+    for line in fallback_lines(r.events):
+        console.print(f"[yellow]fallback:[/] {escape(line)}", soft_wrap=True)
     if not r.subtasks:
         console.print("[yellow]No subtasks: nothing to do.[/]")
         return
@@ -89,11 +122,15 @@ def _print_outcome(r: RunResult) -> None:
             console.print(f"[red]{res.subtask} {res.object}[/] ({res.robot}): {res.status}, "
                           f"{res.reason}")
     for re in r.reallocations:
-        console.print(f"reallocated {re['subtask']} ({re['object']}) from {re['from']} to "
-                      f"{re['to']} at {re['time']} s")
+        console.print(f"reallocated {re.subtask} ({re.object}) from {re.from_robot} to "
+                      f"{re.to} at {re.time:.1f} s")
+    for robot, t in r.robots.items():
+        if t.halted:
+            console.print(f"[red]{robot} halted[/]: {escape(t.halt_reason or 'no reason given')}")
     busy = " + ".join(f"{robot} {t.busy:.1f}" for robot, t in r.robots.items() if t.steps)
     verdict = "[green]success[/]" if r.success else "[red]incomplete[/]"
     console.print(f"Result: {verdict}; delivered {r.delivered or 'nothing'}"
                   + (f"; undelivered {r.undelivered}" if r.undelivered else "")
                   + (f"; halted {r.halted}" if r.halted else ""))
-    console.print(f"Makespan {r.makespan:.1f} s (simulated; busy time {busy} s)")
+    console.print(f"Makespan {r.makespan:.1f} s ({'wall clock' if r.clock == 'wall' else 'simulated'}; "
+                  f"busy time {busy} s)")

@@ -1,0 +1,81 @@
+"""One convention across commands: flags, --out, --planner(s), --knowledge, --seed, help texts."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from onsite.cli import run_cli
+from onsite.cli.app import DEFAULT_KNOWLEDGE, DEFAULT_PLANNER, FAULT_FORMS, PLANNER_NAMES
+
+COMMANDS = [["run"], ["learn"], ["models"], ["scenarios"], ["knowledge", "show"], ["knowledge", "plot"],
+            ["bench", "exp1"], ["bench", "exp2"], ["bench", "efficiency"], ["bench", "tasks"],
+            ["prompts", "show"]]
+
+
+def help_of(capsys: pytest.CaptureFixture[str], *command: str) -> str:
+    assert run_cli([*command, "--help"]) == 0
+    return " ".join(capsys.readouterr().out.split())
+
+
+def test_the_names_in_help_texts_are_the_librarys() -> None:
+    from onsite.knowledge_sets import DEFAULT_KNOWLEDGE as library_knowledge
+    from onsite.planning.registry import DEFAULT_PLANNER as library_planner
+    from onsite.planning.registry import PLANNERS
+    from onsite.sim.faults import FAULT_FORMS as library_faults
+
+    assert list(PLANNER_NAMES) == list(PLANNERS) and library_planner == DEFAULT_PLANNER
+    assert library_knowledge == DEFAULT_KNOWLEDGE and library_faults == FAULT_FORMS
+
+
+def test_the_exp2_defaults_are_the_librarys() -> None:
+    from onsite.bench import exp2
+    from onsite.cli import bench
+
+    assert (bench.EXP2_INSTRUCTION, bench.EXP2_SCENARIO) == (exp2.EXP2_INSTRUCTION, exp2.EXP2_SCENARIO)
+    assert exp2.EXP2_KNOWLEDGE == DEFAULT_KNOWLEDGE
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_flags_take_no_value_and_seeds_say_what_they_seed(capsys: pytest.CaptureFixture[str],
+                                                          command: list[str]) -> None:
+    text = help_of(capsys, *command)
+    assert "<bool>" not in text
+    if "--json" in text:
+        assert "--json Print the result as one JSON object on stdout." in text
+    if "--seed" in text:
+        assert re.search(r"--seed N Seed \w", text) and "0<=x" in text
+
+
+def test_knowledge_show_seed_is_about_knowledge(capsys: pytest.CaptureFixture[str]) -> None:
+    text = help_of(capsys, "knowledge", "show")
+    assert "the knowledge is learned with" in text and "simulator" not in text
+
+
+def test_exp2_shows_its_default_planner(capsys: pytest.CaptureFixture[str]) -> None:
+    assert f"--planner NAME One of: {', '.join(PLANNER_NAMES)}. [default: hybrid]" in help_of(
+        capsys, "bench", "exp2")
+
+
+def test_the_top_help_states_the_conventions(capsys: pytest.CaptureFixture[str]) -> None:
+    text = help_of(capsys)
+    for words in ["--json prints the result as one JSON object on stdout", "--out PATH is the file",
+                  "--planner NAME", "exit code 2"]:
+        assert words in text
+
+
+def test_comparisons_take_planner_or_planners(capsys: pytest.CaptureFixture[str]) -> None:
+    text = help_of(capsys, "bench", "exp1")
+    assert "--planners, --planner A,B,..." in text
+
+
+def test_knowledge_plot_takes_every_knowledge_set(tmp_path: Path) -> None:
+    out = tmp_path / "k.png"
+    p = subprocess.run([sys.executable, "-m", "onsite", "knowledge", "plot", "--knowledge",
+                        "paper_tables", "--out", str(out)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert out.read_bytes()[:4] == b"\x89PNG"
