@@ -67,3 +67,54 @@ class FakeServer:
     def close(self) -> None:
         self.httpd.shutdown()
         self.httpd.server_close()
+
+
+class TricklingServer:
+    """A server that sends its answer one byte at a time, every ``gap`` seconds, for ``limit``
+    seconds at most; with ``headers_first`` the headers arrive at once and the body trickles.
+
+    A per-read timeout longer than ``gap`` never fires against it; only a deadline on the
+    whole call does. ``closed`` is set once the client has gone (a send failed).
+    """
+
+    def __init__(self, gap: float = 0.2, limit: float = 30.0, headers_first: bool = False) -> None:
+        self.gap, self.limit, self.headers_first = gap, limit, headers_first
+        self.closed = threading.Event()
+        self.connections = 0
+        self._listener = socket.socket()
+        self._listener.bind(("127.0.0.1", 0))
+        self._listener.listen(8)
+        self._listener.settimeout(0.1)
+        self._stop = threading.Event()
+        self.url = f"http://127.0.0.1:{self._listener.getsockname()[1]}/v1"
+        threading.Thread(target=self._accept, daemon=True).start()
+
+    def _accept(self) -> None:
+        while not self._stop.is_set():
+            try:
+                conn, _ = self._listener.accept()
+            except OSError:
+                continue
+            self.connections += 1
+            threading.Thread(target=self._trickle, args=(conn,), daemon=True).start()
+
+    def _trickle(self, conn: socket.socket) -> None:
+        body = json.dumps(chat_body("x" * 2000)).encode()
+        head = (b"HTTP/1.1 200 OK\r\ncontent-type: application/json\r\ncontent-length: "
+                + str(len(body)).encode() + b"\r\n\r\n")
+        conn.recv(65536)
+        try:
+            if self.headers_first:
+                conn.sendall(head)
+            for byte in (body if self.headers_first else head + body)[: int(self.limit / self.gap)]:
+                if self._stop.wait(self.gap):
+                    break
+                conn.sendall(bytes([byte]))
+        except OSError:
+            self.closed.set()
+        finally:
+            conn.close()
+
+    def close(self) -> None:
+        self._stop.set()
+        self._listener.close()

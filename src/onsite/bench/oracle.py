@@ -11,6 +11,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from onsite.knowledge import KnowledgeSet, ObjectPresence, Place, RobotKnowledge
+from onsite.language import Usage
 from onsite.planning.allocate import allocate_grounded
 from onsite.planning.decompose import decompose_by_lexicon
 from onsite.planning.lexicon import Lexicon
@@ -19,7 +20,7 @@ from onsite.planning.types import Allocation, Assignment, Decomposition, Subtask
 from onsite.planning.view import PlanningContext, RobotView
 from onsite.scenario import Scenario
 
-NO_LLM = {"calls": 0, "prompt_tokens": 0, "completion_tokens": 0}
+NO_LLM = Usage().counts()
 
 
 def truth_knowledge(scenario: Scenario) -> KnowledgeSet:

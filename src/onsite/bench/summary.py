@@ -51,6 +51,7 @@ def summarize_planner(scores: list[TaskScore], seeds: list[int]) -> dict[str, An
         "subtask_accuracy": sum(s.correct_subtasks for s in scores) / max(targets, 1),
         "decomposition_exact": sum(s.decomposition_exact for s in scores) / n,
         "llm_calls_per_task": sum(s.llm.get("calls", 0) for s in scores) / n,
+        "cached_calls_per_task": sum(s.llm.get("cached_calls", 0) for s in scores) / n,
         "prompt_tokens_per_task": sum(s.llm.get("prompt_tokens", 0) for s in scores) / n,
         "seconds_per_task": sum(s.seconds for s in scores) / n,
         "repeats": len(seeds),

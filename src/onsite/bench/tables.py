@@ -35,10 +35,11 @@ def exp1_rows(summary: dict[str, dict[str, Any]]) -> Rows:
 def exp1_metric_rows(summary: dict[str, dict[str, Any]]) -> Rows:
     """Our planners: subtask allocation accuracy, decomposition exact match, cost per instruction."""
     headers = ["planner (ours)", "subtask accuracy", "decomposition exact", "LLM calls/task",
-               "prompt tokens/task", "seconds/task"]
+               "of them cached", "prompt tokens/task (uncached)", "seconds/task"]
     rows = [[name, f"{s['subtask_accuracy']:.3f}", f"{s['decomposition_exact']:.3f}",
-             f"{s['llm_calls_per_task']:.2f}", f"{s['prompt_tokens_per_task']:.0f}",
-             f"{s['seconds_per_task']:.3f}"] for name, s in summary.items()]
+             f"{s['llm_calls_per_task']:.2f}", f"{s.get('cached_calls_per_task', 0.0):.2f}",
+             f"{s['prompt_tokens_per_task']:.0f}", f"{s['seconds_per_task']:.3f}"]
+            for name, s in summary.items()]
     return headers, rows
 
 

@@ -10,6 +10,7 @@ from onsite.language.base import ChatModel, Scored
 from onsite.language.cache import ResponseCache
 from onsite.language.embedded import EMBEDDED_FILE, EmbeddedModel, find_embedded
 from onsite.language.errors import (
+    EmptyChoice,
     ModelError,
     ModelResponseError,
     ModelTimeout,
@@ -39,6 +40,7 @@ __all__ = [
     "ChatModel",
     "Completion",
     "EmbeddedModel",
+    "EmptyChoice",
     "LocalModel",
     "Message",
     "ModelError",

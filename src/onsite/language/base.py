@@ -10,11 +10,13 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Self, TypeVar
+from typing import Any, ClassVar, Self, TypeVar
 
 from onsite.language.cache import ResponseCache, cache_key
 from onsite.language.checks import check_continuations, check_messages, check_params
+from onsite.language.deadline import CallTimer, check_timeout
 from onsite.language.errors import ScoringUnsupported
+from onsite.language.outage import Outage
 from onsite.language.schema import parse_json
 from onsite.language.transcript import Transcript
 from onsite.language.types import Completion, Message, Reply, Request, Usage
@@ -35,8 +37,14 @@ class ChatModel(ABC):
     """A chat model: messages in; text, token counts and latency out; optionally scoring.
 
     Subclasses implement ``_complete`` (and ``_score`` if they can score); connecting or
-    loading weights belongs in ``_setup``, never the constructor.
+    loading weights belongs in ``_setup``, never the constructor. Backend calls are made one
+    at a time (a lock: llama.cpp contexts are not thread-safe), each within ``timeout``
+    seconds (backends read ``time_left()``); with ``cooldown``, a server found down or hung
+    fails the following calls at once for that many seconds.
     """
+
+    default_timeout: ClassVar[float | None] = None
+    """The deadline of one call when none is given (None: no deadline)."""
 
     @property
     def can_score(self) -> bool:
@@ -44,14 +52,24 @@ class ChatModel(ABC):
         return type(self)._score is not ChatModel._score
 
     def __init__(
-        self, name: str, *, cache: bool | ResponseCache = False, transcript: Path | None = None
+        self,
+        name: str,
+        *,
+        cache: bool | ResponseCache = False,
+        transcript: Path | None = None,
+        timeout: float | None = None,
+        cooldown: float | None = None,
     ) -> None:
         self.name = name
         self.usage = Usage()
+        self.timeout = check_timeout(timeout) if timeout is not None else self.default_timeout
         self._cache = ResponseCache() if cache is True else (cache or None)
         self._transcript = Transcript(transcript) if transcript is not None else None
         self._usage_lock = threading.Lock()
         self._setup_lock = threading.Lock()
+        self._call_lock = threading.RLock()
+        self._clock = CallTimer()
+        self._outage = Outage(cooldown)
         self._ready = False
 
     def __repr__(self) -> str:
@@ -95,8 +113,8 @@ class ChatModel(ABC):
         request = Request(check_messages(messages), schema, max_tokens, temperature, seed)
         check_params(request)
         started = time.perf_counter()
-        key = self._key({"kind": "complete", "messages": request.messages, "schema": schema,
-                         "params": request.params()})
+        key = self._key(lambda: {"kind": "complete", "messages": request.messages,
+                                 "schema": schema, "params": request.params()})
         reply = self._lookup(key, _reply_from_entry)
         cached = reply is not None
         if reply is None:
@@ -118,7 +136,9 @@ class ChatModel(ABC):
         *,
         neutral: list[Message] | None = None,
     ) -> list[float]:
-        """Summed token log-probs of each continuation after ``prompt``; PMI given ``neutral``."""
+        """Summed token log-probs of each continuation after ``prompt``; PMI given ``neutral``.
+
+        No continuations, no scores: the backend is not asked."""
         prompt = check_messages(prompt)
         neutral = None if neutral is None else check_messages(neutral)
         options = check_continuations(continuations)
@@ -127,10 +147,12 @@ class ChatModel(ABC):
                 f"{self.name} cannot score continuations; use a local model (local or"
                 " local:PATH.gguf) for scoring"
             )
+        if not options:
+            return []
         started = time.perf_counter()
         record = {"kind": "score", "messages": prompt, "continuations": options,
                   "neutral": neutral}
-        key = self._key(record)
+        key = self._key(lambda: record)
         scored = self._lookup(key, _scored_from_entry)
         cached = scored is not None
         if scored is None:
@@ -145,6 +167,10 @@ class ChatModel(ABC):
     def cache_identity(self) -> str:
         """What tells this model apart in cache keys (more than ``name`` where names clash)."""
         return self.name
+
+    def time_left(self) -> float | None:
+        """Seconds left before the deadline of the backend call in progress (None: no limit)."""
+        return self._clock.remaining()
 
     def _setup(self) -> None:  # noqa: B027  (an optional hook)
         """Load weights or build the client (a hook; the default has nothing to set up)."""
@@ -184,7 +210,7 @@ class ChatModel(ABC):
         """Run a backend call; on failure count it, write it to the transcript, re-raise."""
         started = time.perf_counter()
         try:
-            return call()
+            return self._exclusive(call)
         except Exception as err:
             seconds = time.perf_counter() - started
             with self._usage_lock:
@@ -194,20 +220,38 @@ class ChatModel(ABC):
                          "seconds": round(seconds, 4), "cached": False})
             raise
 
-    def _key(self, payload: dict[str, Any]) -> str:
-        """The cache key of a request to this model."""
-        return cache_key({"model": self.cache_identity(), **payload})
+    def _exclusive(self, call: Callable[[], T]) -> T:
+        """One backend call at a time, within the deadline, failing fast during an outage."""
+        with self._call_lock:
+            self._outage.check()
+            self.setup()  # loading weights or importing a client is not part of the deadline
+            self._clock.start(self.timeout)
+            try:
+                value = call()
+            except Exception as err:
+                self._outage.note(err)
+                raise
+            finally:
+                self._clock.stop()
+        self._outage.clear()
+        return value
 
-    def _lookup(self, key: str, decode: Callable[[dict[str, Any]], T | None]) -> T | None:
-        """A cached answer for ``key`` if caching is on and the entry decodes."""
+    def _key(self, payload: Callable[[], dict[str, Any]]) -> str | None:
+        """The cache key of a request to this model (None when caching is off)."""
         if self._cache is None:
+            return None
+        return cache_key({"model": self.cache_identity(), **payload()})
+
+    def _lookup(self, key: str | None, decode: Callable[[dict[str, Any]], T | None]) -> T | None:
+        """A cached answer for ``key`` if caching is on and the entry decodes."""
+        if self._cache is None or key is None:
             return None
         entry = self._cache.get(key)
         return None if entry is None else decode(entry)
 
-    def _store(self, key: str, entry: dict[str, Any]) -> None:
+    def _store(self, key: str | None, entry: dict[str, Any]) -> None:
         """Cache an answer (when caching is on)."""
-        if self._cache is not None:
+        if self._cache is not None and key is not None:
             self._cache.put(key, {"model": self.name, **entry})
 
     def _count(self, prompt_tokens: int, completion_tokens: int, seconds: float, cached: bool) -> None:

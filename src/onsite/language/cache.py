@@ -1,4 +1,8 @@
-"""The on-disk response cache: a rerun with the same model, messages and parameters costs nothing."""
+"""The on-disk response cache: a rerun with the same model, messages and parameters costs nothing.
+
+A cache folder that cannot be made or written (read-only, or ``ONSITE_CACHE_DIR`` naming a
+file) turns the cache off with one warning: answers are then asked for every time.
+"""
 
 from __future__ import annotations
 
@@ -16,9 +20,12 @@ log = logging.getLogger(__name__)
 
 
 def cache_key(payload: dict[str, Any]) -> str:
-    """The sha256 of a JSON payload, with sorted keys so equal requests share a key."""
+    """The sha256 of a JSON payload, with sorted keys so equal requests share a key.
+
+    Lone surrogates (undecodable input bytes) are hashed as they are, never an error.
+    """
     text = json.dumps(payload, sort_keys=True, ensure_ascii=False, separators=(",", ":"))
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+    return hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()
 
 
 class ResponseCache:
@@ -26,40 +33,69 @@ class ResponseCache:
 
     def __init__(self, folder: Path | None = None) -> None:
         self._folder = folder
+        self._off = False
+        self._checked = False
 
     @property
-    def folder(self) -> Path:
-        """The cache folder, created on first use."""
-        if self._folder is None:
-            self._folder = cache_dir("llm")
-        self._folder.mkdir(parents=True, exist_ok=True)
+    def folder(self) -> Path | None:
+        """The cache folder, created and checked writable on first use; None if unusable."""
+        if self._off:
+            return None
+        if not self._checked:
+            try:
+                if self._folder is None:
+                    self._folder = cache_dir("llm")
+                self._folder.mkdir(parents=True, exist_ok=True)
+                tempfile.TemporaryFile(dir=self._folder).close()
+            except OSError as err:
+                self._turn_off(err)
+                return None
+            self._checked = True
         return self._folder
 
-    def _path(self, key: str) -> Path:
+    def _turn_off(self, err: OSError) -> None:
+        """Stop caching, with one warning that says why and what to do."""
+        self._off = True
+        reason = str(err.strerror or err)
+        if err.filename and str(err.filename) not in reason:
+            reason += f" ({err.filename})"
+        log.warning("the response cache is off: %s; set ONSITE_CACHE_DIR to a writable folder,"
+                    " or pass --no-cache", reason)
+
+    def _path(self, key: str) -> Path | None:
         """Where the entry for ``key`` lives (two-level fan-out keeps folders small)."""
-        return self.folder / key[:2] / f"{key}.json"
+        folder = self.folder
+        return None if folder is None else folder / key[:2] / f"{key}.json"
 
     def get(self, key: str) -> dict[str, Any] | None:
         """The stored entry, or None if absent or unreadable (a corrupt entry is ignored)."""
         path = self._path(key)
+        if path is None:
+            return None
         try:
             entry = json.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:
             return None
-        except (OSError, ValueError):
-            log.warning("ignoring a corrupt response-cache entry %s", path.name)
+        except (OSError, ValueError, RecursionError) as err:
+            log.warning("ignoring an unreadable response-cache entry %s (%s)", path.name, err)
             return None
         return entry if isinstance(entry, dict) else None
 
     def put(self, key: str, entry: dict[str, Any]) -> None:
         """Store ``entry`` atomically, so a crash never leaves a half-written file."""
         path = self._path(key)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        handle, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+        if path is None:
+            return
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            handle, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+        except OSError as err:
+            self._turn_off(err)
+            return
         try:
             with os.fdopen(handle, "w", encoding="utf-8") as out:
-                json.dump(entry, out, ensure_ascii=False)
+                json.dump(entry, out, ensure_ascii=True)
             os.replace(tmp, path)
-        except OSError:
-            log.warning("could not write a response-cache entry", exc_info=True)
+        except (OSError, ValueError) as err:
+            log.warning("could not write a response-cache entry (%s)", err)
             Path(tmp).unlink(missing_ok=True)

@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
+from typing import Any
 
+from onsite.language.errors import EmptyChoice
 from onsite.language.types import ROLES, Message, Request
+
+_SURROGATE = re.compile("[\ud800-\udfff]")
+CHOICES = ("enum", "anyOf", "oneOf", "type")
+"""Schema keywords whose list is a choice: empty, nothing can match."""
 
 
 def check_messages(messages: list[Message]) -> list[Message]:
@@ -16,15 +23,25 @@ def check_messages(messages: list[Message]) -> list[Message]:
             raise ValueError(f"a message must be a dict with a 'content' string, not {message!r}")
         if message.get("role") not in ROLES:
             raise ValueError(f"a message role must be one of {ROLES}, not {message.get('role')!r}")
-    return [{"role": m["role"], "content": m["content"]} for m in messages]
+    return [{"role": m["role"], "content": clean_text(m["content"])} for m in messages]
+
+
+def clean_text(text: str) -> str:
+    """``text`` as valid Unicode: lone surrogates (undecodable bytes from a command line or a
+    file read with ``surrogateescape``) become U+FFFD, so no encoder downstream fails."""
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return _SURROGATE.sub("\ufffd", text)
+    return text
 
 
 def check_continuations(continuations: Sequence[str]) -> list[str]:
-    """The continuations as a list; ValueError unless they are non-empty strings."""
+    """The continuations as a list (maybe empty); ValueError unless they are non-empty strings."""
     options = list(continuations)
-    if not options or not all(isinstance(c, str) and c for c in options):
-        raise ValueError("continuations must be a non-empty list of non-empty strings")
-    return options
+    if not all(isinstance(c, str) and c for c in options):
+        raise ValueError("continuations must be a list of non-empty strings")
+    return [clean_text(c) for c in options]
 
 
 def check_params(request: Request) -> None:
@@ -35,3 +52,33 @@ def check_params(request: Request) -> None:
         raise ValueError(f"temperature must be within 0..2, not {request.temperature}")
     if request.schema is not None and not isinstance(request.schema, dict):
         raise ValueError("schema must be a JSON-schema dict")
+    if request.schema is not None:
+        check_schema(request.schema)
+
+
+def check_schema(schema: dict[str, Any]) -> None:
+    """EmptyChoice if the schema offers an empty choice anywhere (``enum``, ``anyOf``,
+    ``oneOf`` or ``type`` as ``[]``): no reply could match it, and the llama.cpp grammar
+    built from it is invalid (it crashes the process)."""
+    where = _empty_choice(schema, "schema")
+    if where is not None:
+        raise EmptyChoice(f"{where} is an empty list, so no reply can match; check for an empty"
+                          " choice (no objects, robots or places) before asking the model")
+
+
+def _empty_choice(node: Any, where: str) -> str | None:
+    """The path of the first empty choice list in a schema, or None."""
+    if isinstance(node, dict):
+        for key in CHOICES:
+            if isinstance(node.get(key), list) and not node[key]:
+                return f"{where}.{key}"
+        items = list(node.items())
+    elif isinstance(node, list):
+        items = [(str(i), v) for i, v in enumerate(node)]
+    else:
+        return None
+    for key, value in items:
+        found = _empty_choice(value, f"{where}.{key}")
+        if found is not None:
+            return found
+    return None

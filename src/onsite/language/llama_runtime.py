@@ -102,3 +102,20 @@ def chat_formatter(llm: Any) -> Callable[[list[dict[str, str]]], str]:
 def _token_text(llm: Any, token: int) -> str:
     """The text of a special token, or "" when the model has none."""
     return "" if token == -1 else str(llm._model.token_get_text(token))
+
+
+def stop_when(llm: Any, stop: Callable[[], bool]) -> None:
+    """Make every completion of ``llm`` end as soon as ``stop()`` is true (checked per token).
+
+    The chat handler calls ``llm.create_completion``; this wraps it on the instance to add a
+    stopping criterion, so chat completions stop too (used for call deadlines).
+    """
+    from llama_cpp import StoppingCriteriaList
+
+    original = llm.create_completion
+
+    def create_completion(*args: Any, stopping_criteria: Any = None, **kwargs: Any) -> Any:
+        criteria = StoppingCriteriaList([*(stopping_criteria or []), lambda ids, logits: stop()])
+        return original(*args, stopping_criteria=criteria, **kwargs)
+
+    llm.create_completion = create_completion

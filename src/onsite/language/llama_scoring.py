@@ -7,7 +7,7 @@ continuation token is scored from the prefix's last logits, the others from the 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -17,11 +17,13 @@ Logits = npt.NDArray[np.float64]
 
 
 def score_continuations(
-    llm: Any, prefix: list[int], options: Sequence[list[int]], *, reuse: bool = True
+    llm: Any, prefix: list[int], options: Sequence[list[int]], *, reuse: bool = True,
+    check: Callable[[], None] | None = None,
 ) -> tuple[list[float], int]:
     """Sum of token log-probs of each option after ``prefix``, and the tokens evaluated.
 
     With ``reuse=False`` the prefix is evaluated afresh for every option (the slow baseline).
+    ``check`` runs before each option (it raises to stop, e.g. at a deadline).
     """
     if not prefix or not all(options):
         raise ValueError("the prompt and every continuation must have at least one token")
@@ -29,6 +31,8 @@ def score_continuations(
     first: Logits | None = None
     scores: list[float] = []
     for tokens in options:
+        if check is not None:
+            check()
         if first is None or not reuse:
             first, count = _eval_prefix(llm, prefix, fresh=not reuse)
             evaluated += count

@@ -12,8 +12,9 @@ from onsite.errors import UsageError
 from onsite.language.base import ChatModel, Scored
 from onsite.language.cache import ResponseCache
 from onsite.language.embedded import EMBEDDED_FILE, embedded_path
-from onsite.language.errors import ModelError
-from onsite.language.llama_runtime import chat_formatter, load_llama
+from onsite.language.errors import ModelError, ModelTimeout
+from onsite.language.fingerprint import check_gguf, file_digest
+from onsite.language.llama_runtime import chat_formatter, load_llama, stop_when
 from onsite.language.llama_scoring import score_continuations
 from onsite.language.types import Message, Reply, Request
 
@@ -24,8 +25,11 @@ class LocalModel(ChatModel):
 
     ``n_threads`` (for generation and prompt batches) defaults to half the CPUs (about the
     physical cores): llama.cpp's threads spin-wait on each other, so using every CPU stalls
-    badly when anything else runs.
+    badly when anything else runs. A call stops generating at its deadline (``timeout``,
+    two minutes by default) and raises ModelTimeout.
     """
+
+    default_timeout = 120.0
 
     def __init__(
         self,
@@ -37,9 +41,10 @@ class LocalModel(ChatModel):
         reuse_prefix: bool = True,
         cache: bool | ResponseCache = True,
         transcript: Path | None = None,
+        timeout: float | None = None,
     ) -> None:
         super().__init__(f"local:{path.name if path else EMBEDDED_FILE}", cache=cache,
-                         transcript=transcript)
+                         transcript=transcript, timeout=timeout)
         self.path = path
         self.n_ctx = n_ctx
         self.n_threads = n_threads or max(1, (os.cpu_count() or 2) // 2)
@@ -58,8 +63,10 @@ class LocalModel(ChatModel):
         return path
 
     def cache_identity(self) -> str:
-        """The name plus the weights' size, so two files with one name do not share answers."""
-        return f"{self.name}|{self.weights().stat().st_size}"
+        """The name plus the sha256 of the weights, so only the same file shares answers."""
+        folder = self._cache.folder if self._cache is not None else None
+        digest = file_digest(self.weights(), folder / "gguf" if folder is not None else None)
+        return f"{self.name}|sha256:{digest}"
 
     def count_tokens(self, messages: list[Message]) -> int:
         """How many tokens ``messages`` take once formatted with the model's chat template."""
@@ -76,9 +83,20 @@ class LocalModel(ChatModel):
 
     def _setup(self) -> None:
         """Load the weights (fast for small models) and the model's chat template."""
-        self._llm = load_llama(self.weights(), n_ctx=self.n_ctx, seed=0,
-                               n_threads=self.n_threads, extra_buffers=self.extra_buffers)
-        self._format = chat_formatter(self._llm)
+        path = self.weights()
+        check_gguf(path)
+        try:
+            self._llm = load_llama(path, n_ctx=self.n_ctx, seed=0, n_threads=self.n_threads,
+                                   extra_buffers=self.extra_buffers)
+            self._format = chat_formatter(self._llm)
+            stop_when(self._llm, self._clock.passed)
+        except Exception as err:  # llama.cpp and the template loader raise many kinds
+            if self._llm is not None:
+                self._llm.close()
+            self._llm = None
+            raise UsageError(f"cannot load {path.name} as a GGUF model ({_first_line(err)});"
+                             " check the file, or pass --model local:PATH.gguf to another"
+                             " one") from None
 
     def _close(self) -> None:
         """Free the weights."""
@@ -98,6 +116,7 @@ class LocalModel(ChatModel):
                 response = self._llm.create_chat_completion(request.messages, **options)
             except ValueError as err:
                 raise ModelError(f"{self.name}: {err}; shorten the prompt") from None
+        self._check_deadline()
         usage = response.get("usage") or {}
         return Reply(response["choices"][0]["message"]["content"] or "",
                      int(usage.get("prompt_tokens", 0)), int(usage.get("completion_tokens", 0)))
@@ -113,9 +132,23 @@ class LocalModel(ChatModel):
                 raise ModelError(f"{self.name}: prompt and continuation need {longest} tokens,"
                                  f" more than the context window of {self.n_ctx}; shorten them")
             scores, evaluated = score_continuations(self._llm, prefix, options,
-                                                    reuse=self.reuse_prefix)
+                                                    reuse=self.reuse_prefix,
+                                                    check=self._check_deadline)
         return Scored(scores, evaluated)
+
+    def _check_deadline(self) -> None:
+        """ModelTimeout if the call's deadline has passed."""
+        if self._clock.passed():
+            raise ModelTimeout(f"{self.name}: no answer within {self.timeout:g} s; allow a"
+                               " longer timeout (--timeout) or use a smaller model")
 
     def _tokens(self, text: str, *, special: bool) -> list[int]:
         """Token ids of ``text``; the chat prompt gets the model's BOS if it uses one."""
         return list(self._llm.tokenize(text.encode("utf-8"), add_bos=special, special=special))
+
+
+def _first_line(err: Exception) -> str:
+    """An exception's message, cut to its first line and without a trailing file path."""
+    lines = str(err).strip().splitlines()
+    text = lines[0].split(": /")[0] if lines else type(err).__name__
+    return text[:200]

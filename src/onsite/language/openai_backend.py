@@ -13,6 +13,7 @@ from typing import Any
 from onsite.errors import UsageError
 from onsite.language.base import ChatModel
 from onsite.language.cache import ResponseCache
+from onsite.language.deadline import DeadlinePassed, run_within
 from onsite.language.openai_errors import Failure, classify, not_a_completion
 from onsite.language.types import Message, Reply, Request
 
@@ -25,8 +26,15 @@ LOCAL_KEY = "not-needed"
 
 
 class OpenAIModel(ChatModel):
-    """A chat model behind an OpenAI-compatible HTTP API, with a per-call deadline and bounded
-    retries (exponential backoff on timeouts, connection errors, 429 and 5xx)."""
+    """A chat model behind an OpenAI-compatible HTTP API, with bounded retries (exponential
+    backoff on timeouts, connection errors, 429 and 5xx).
+
+    One deadline (``timeout``, 60 s by default) covers a whole call: every attempt, every
+    backoff and every byte read, so a server that trickles bytes cannot hold onsite. After a
+    server is found down or hung, calls fail at once for ``cooldown`` seconds.
+    """
+
+    default_timeout = 60.0
 
     def __init__(
         self,
@@ -34,17 +42,18 @@ class OpenAIModel(ChatModel):
         *,
         base_url: str | None = None,
         api_key: str | None = None,
-        timeout: float = 60.0,
+        timeout: float | None = None,
         retries: int = 2,
         backoff: float = 0.5,
+        cooldown: float | None = 30.0,
         cache: bool | ResponseCache = True,
         transcript: Path | None = None,
     ) -> None:
         if not model:
             raise UsageError("openai:MODEL needs a model name, e.g. openai:gpt-4o")
-        super().__init__(f"openai:{model}", cache=cache, transcript=transcript)
+        super().__init__(f"openai:{model}", cache=cache, transcript=transcript, timeout=timeout,
+                         cooldown=cooldown)
         self.model = model
-        self.timeout = timeout
         self.retries = retries
         self.backoff = backoff
         self._base_url = base_url
@@ -63,6 +72,10 @@ class OpenAIModel(ChatModel):
 
     def _setup(self) -> None:
         """Build the SDK client (the SDK's own retries are off: this class retries)."""
+        self._client = self._new_client()
+
+    def _new_client(self) -> Any:
+        """An SDK client for the server (UsageError without a key or a URL)."""
         import openai
 
         url = self.base_url()
@@ -71,8 +84,8 @@ class OpenAIModel(ChatModel):
             raise UsageError(f"{self.name} needs OPENAI_API_KEY; set it, or pass --base-url for"
                              " a local OpenAI-compatible server")
         _quiet_http_logs()
-        self._client = openai.OpenAI(api_key=key or LOCAL_KEY, base_url=url,
-                                     timeout=self.timeout, max_retries=0)
+        return openai.OpenAI(api_key=key or LOCAL_KEY, base_url=url, timeout=self.timeout,
+                             max_retries=0)
 
     def _close(self) -> None:
         """Close the HTTP client."""
@@ -93,19 +106,19 @@ class OpenAIModel(ChatModel):
                 self._format += 1
 
     def _with_retries(self, request: Request) -> Reply:
-        """One request, retried with backoff while failures are transient."""
+        """One request, retried with backoff while failures are transient and time is left."""
         attempts = self.retries + 1
         for attempt in range(1, attempts + 1):
             try:
                 response = self._send(request)
             except Exception as err:
-                failure = classify(err, self.name, self.timeout, attempts,
+                failure = classify(err, self.name, self.timeout, attempt,
                                    asked_format=request.schema is not None)
                 if failure.format_rejected:
                     raise _FormatRejected(failure) from None
-                if not failure.retryable or attempt == attempts:
-                    raise failure.error from None
                 delay = self.backoff * 2 ** (attempt - 1)
+                if not failure.retryable or attempt == attempts or not self._time_for(delay):
+                    raise failure.error from None
                 log.warning("%s: %s (attempt %d of %d); retrying in %.1f s", self.name,
                             failure.summary, attempt, attempts, delay)
                 time.sleep(delay)
@@ -113,15 +126,31 @@ class OpenAIModel(ChatModel):
                 return _reply_of(response, self.name)
         raise AssertionError("unreachable")
 
+    def _time_for(self, delay: float) -> bool:
+        """Whether the deadline leaves time to wait ``delay`` seconds and try again."""
+        left = self.time_left()
+        return left is None or left > delay + 0.05
+
     def _send(self, request: Request) -> Any:
-        """One HTTP request through the SDK."""
+        """One HTTP request through the SDK, cut off at the call's deadline."""
         messages, response_format = _with_format(request, FORMATS[self._format])
         options: dict[str, Any] = {"model": self.model, "messages": messages,
                                    "max_tokens": request.max_tokens,
                                    "temperature": request.temperature, "seed": request.seed}
         if response_format is not None:
             options["response_format"] = response_format
-        return self._client.chat.completions.create(**options)
+        if self._client is None:
+            self._client = self._new_client()
+        client, left = self._client, self.time_left()
+        if left is None:
+            return client.chat.completions.create(**options)
+        try:
+            return run_within(lambda: client.chat.completions.create(**options, timeout=left),
+                              left)
+        except DeadlinePassed:
+            self._client = None  # its connection is stuck: closing it ends the abandoned read
+            client.close()
+            raise
 
 
 def _quiet_http_logs() -> None:

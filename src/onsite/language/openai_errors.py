@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from onsite.errors import UsageError
+from onsite.language.deadline import DeadlinePassed
 from onsite.language.errors import (
     ModelError,
     ModelResponseError,
@@ -24,7 +25,7 @@ class Failure:
 
 
 def classify(
-    err: Exception, name: str, timeout: float, attempts: int, *, asked_format: bool = False
+    err: Exception, name: str, timeout: float | None, attempts: int, *, asked_format: bool = False
 ) -> Failure:
     """Classify an exception raised by one request of model ``name``.
 
@@ -33,13 +34,14 @@ def classify(
     """
     import openai
 
-    if isinstance(err, openai.APITimeoutError):
+    if isinstance(err, DeadlinePassed | openai.APITimeoutError):
+        within = f"within {timeout:g} s" if timeout is not None else "in time"
         return Failure("timeout", True, ModelTimeout(
-            f"{name}: no answer within {timeout:g} s ({attempts} attempts); check the server"
-            " or allow a longer timeout"))
+            f"{name}: the model server gave no complete answer {within} ({_tries(attempts)});"
+            " check the server, or allow a longer --timeout"))
     if isinstance(err, openai.APIConnectionError):
         return Failure("connection failed", True, ModelUnavailable(
-            f"{name}: cannot reach the model server ({attempts} attempts); check that it is"
+            f"{name}: cannot reach the model server ({_tries(attempts)}); check that it is"
             " running and that --base-url or OPENAI_BASE_URL points at it"))
     if isinstance(err, openai.APIResponseValidationError):
         return Failure("malformed answer", False, not_a_completion(name))
@@ -58,7 +60,7 @@ def _status_failure(status: int, message: str, name: str, attempts: int) -> Fail
     """Classify an HTTP error status."""
     if status == 429 or status >= 500:
         return Failure(f"HTTP {status}", True, ModelUnavailable(
-            f"{name}: the server kept answering HTTP {status} ({attempts} attempts); wait and"
+            f"{name}: the server kept answering HTTP {status} ({_tries(attempts)}); wait and"
             " retry, or lower the request rate"))
     if status in (401, 403):
         return Failure(f"HTTP {status}", False, UsageError(
@@ -71,6 +73,11 @@ def _status_failure(status: int, message: str, name: str, attempts: int) -> Fail
         return Failure(f"HTTP {status}", False, ModelResponseError(
             f"{name}: the server rejected the request (HTTP {status}): {message}"))
     return Failure(f"HTTP {status}", False, ModelError(f"{name}: HTTP {status}: {message}"))
+
+
+def _tries(attempts: int) -> str:
+    """"1 attempt" or "N attempts"."""
+    return f"{attempts} attempt" + ("s" if attempts != 1 else "")
 
 
 def _server_message(err: Exception) -> str:

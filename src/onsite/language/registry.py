@@ -10,6 +10,7 @@ from pathlib import Path
 
 from onsite.errors import UsageError
 from onsite.language.base import ChatModel
+from onsite.language.deadline import check_timeout
 from onsite.language.local import LocalModel
 from onsite.language.openai_backend import OpenAIModel
 from onsite.language.scripted import ScriptedModel
@@ -19,11 +20,15 @@ DEFAULT_SPEC = "local"
 
 @dataclass(frozen=True)
 class ModelOptions:
-    """The options every backend is made with (from ``--base-url``, ``--no-cache``, ...)."""
+    """The options every backend is made with (from ``--base-url``, ``--no-cache``, ...).
+
+    ``timeout`` is the deadline of one call in seconds (None: the backend's default).
+    """
 
     base_url: str | None = None
     cache: bool = True
     transcript: Path | None = None
+    timeout: float | None = None
 
 
 Factory = Callable[[str, ModelOptions], ChatModel]
@@ -60,9 +65,18 @@ def make_model(
     base_url: str | None = None,
     cache: bool = True,
     transcript: Path | None = None,
+    timeout: float | None = None,
 ) -> ChatModel:
-    """The model named by ``spec`` (default ``$ONSITE_MODEL``, else ``local``), not yet set up."""
+    """The model named by ``spec`` (default ``$ONSITE_MODEL``, else ``local``), not yet set up.
+
+    ``timeout`` bounds each call, in seconds (default: the backend's, 120 s local, 60 s
+    servers); a timeout that is not a positive number is a UsageError.
+    """
     spec = (spec or os.environ.get("ONSITE_MODEL") or DEFAULT_SPEC).strip()
+    try:
+        timeout = check_timeout(timeout)
+    except ValueError as err:
+        raise UsageError(f"{err}; pass --timeout SECONDS, e.g. --timeout 30") from None
     kind, _, arg = spec.partition(":")
     backend = _BACKENDS.get(kind)
     if backend is None:
@@ -70,7 +84,7 @@ def make_model(
     if base_url and kind != "openai":
         raise UsageError(f"--base-url is for OpenAI-compatible servers; use --model openai:MODEL"
                          f" instead of {spec!r}")
-    return backend.factory(arg, ModelOptions(base_url, cache, transcript))
+    return backend.factory(arg, ModelOptions(base_url, cache, transcript, timeout))
 
 
 def known_forms() -> list[str]:
@@ -88,13 +102,15 @@ def _unknown(spec: str, kind: str) -> str:
 def _make_local(arg: str, options: ModelOptions) -> ChatModel:
     """``local`` (the embedded model) or ``local:PATH.gguf``."""
     if not arg:
-        return LocalModel(cache=options.cache, transcript=options.transcript)
+        return LocalModel(cache=options.cache, transcript=options.transcript,
+                          timeout=options.timeout)
     path = Path(arg).expanduser()
     if path.suffix.lower() != ".gguf":
         raise UsageError(f"{arg!r} is not a .gguf file; local:PATH needs a GGUF model file")
     if not path.is_file():
         raise UsageError(f"no GGUF file at {arg!r}; check the path in --model local:PATH.gguf")
-    return LocalModel(path, cache=options.cache, transcript=options.transcript)
+    return LocalModel(path, cache=options.cache, transcript=options.transcript,
+                      timeout=options.timeout)
 
 
 def _make_openai(arg: str, options: ModelOptions) -> ChatModel:
@@ -102,7 +118,7 @@ def _make_openai(arg: str, options: ModelOptions) -> ChatModel:
     if not arg:
         raise UsageError("openai:MODEL needs a model name, e.g. openai:gpt-4o")
     return OpenAIModel(arg, base_url=options.base_url, cache=options.cache,
-                       transcript=options.transcript)
+                       transcript=options.transcript, timeout=options.timeout)
 
 
 def _make_scripted(arg: str, options: ModelOptions) -> ChatModel:

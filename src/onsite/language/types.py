@@ -10,6 +10,8 @@ Message = dict[str, str]
 """One chat message: ``{"role": "system" | "user" | "assistant", "content": "..."}``."""
 
 ROLES = ("system", "user", "assistant")
+USAGE_KEYS = ("calls", "cached_calls", "failed_calls", "prompt_tokens", "completion_tokens")
+"""The counts a planner reports as ``llm`` (see ``Usage.counts``)."""
 
 
 @dataclass(frozen=True)
@@ -75,6 +77,13 @@ class Usage:
             self.prompt_tokens += prompt_tokens
             self.completion_tokens += completion_tokens
         self.seconds += seconds
+
+    def counts(self) -> dict[str, int]:
+        """What planners report as ``llm``: ``calls`` is every call asked for (answered from
+        the cache, by the model, or failed); tokens are those of uncached calls only."""
+        return {"calls": self.calls + self.failed_calls, "cached_calls": self.cached_calls,
+                "failed_calls": self.failed_calls, "prompt_tokens": self.prompt_tokens,
+                "completion_tokens": self.completion_tokens}
 
     def as_dict(self) -> dict[str, Any]:
         """The usage as plain data for ``--json`` outputs and benchmark records."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from onsite.language import ChatModel, ModelError
+from onsite.language import ChatModel, EmptyChoice, ModelError
 from onsite.language.types import Message
 from onsite.planning.allocate import allocate_grounded, knowledge_score
 from onsite.planning.llm_io import Events, ask_validated
@@ -98,6 +98,8 @@ def place_likelihoods(obj: str, ctx: PlanningContext, model: ChatModel) -> dict[
     """Per robot, its place where ``obj`` is most likely by commonsense (calibrated PMI)."""
     name = obj.replace("_", " ")
     places = [(r, p) for r, v in ctx.active().items() for p in v.places]
+    if not places:
+        return {}
     prompt: list[Message] = [{"role": "user", "content": _WHERE.format(f"a {name}")},
                              {"role": "assistant", "content": _ANSWER}]
     neutral: list[Message] = [{"role": "user", "content": _WHERE.format("it")},
@@ -116,6 +118,8 @@ def allocate_by_places(subtasks: list[Subtask], ctx: PlanningContext,
     out: Allocation = {}
     for st in subtasks:
         best = place_likelihoods(st.object, ctx, model)
+        if not best:
+            raise EmptyChoice("no robot has a place to score")
         robot = max(best, key=lambda r: best[r][1])
         place, score = best[robot]
         out[st.id] = Assignment(robot=robot, reason=f"commonsense: a {st.object} is usually in "

@@ -3,7 +3,9 @@
 A model's reply is untrusted input. ``ask_validated`` parses it against a schema and a
 validator that checks it against the known robots, objects and skills; a reply that fails is
 shown back to the model once with what was wrong; a second failure returns None so the caller
-falls back to its grounded stage. Every step is recorded as an event.
+falls back to its grounded stage. A server that is down or did not answer in time is not asked
+again for a repair (nor is an empty choice), so a stage waits for at most one call's deadline.
+Every step is recorded as an event.
 """
 
 from __future__ import annotations
@@ -13,7 +15,14 @@ import re
 from collections.abc import Callable
 from typing import Any, TypeVar
 
-from onsite.language import ChatModel, ModelError, ModelResponseError
+from onsite.language import (
+    ChatModel,
+    EmptyChoice,
+    ModelError,
+    ModelResponseError,
+    ModelTimeout,
+    ModelUnavailable,
+)
 from onsite.language.types import Message
 
 T = TypeVar("T")
@@ -21,6 +30,8 @@ Validator = Callable[[Any], tuple[T | None, str | None]]
 Events = list[dict[str, Any]]
 
 _JSON = re.compile(r"\{.*\}", re.DOTALL)
+_NOT_REPAIRABLE = tuple(f"{kind.__name__}: " for kind in (ModelTimeout, ModelUnavailable,
+                                                           EmptyChoice))
 
 
 def extract_json(text: str) -> Any:
@@ -61,6 +72,9 @@ def ask_validated(model: ChatModel, messages: list[Message], schema: dict[str, A
     value, text, problem = _attempt(model, messages, schema, validate, max_tokens)
     if problem is None:
         return value
+    if problem.startswith(_NOT_REPAIRABLE):
+        events.append({"stage": stage, "event": "fallback", "problem": problem, "reply": ""})
+        return None
     events.append({"stage": stage, "event": "invalid", "problem": problem, "reply": text[:300]})
     repair = [*messages, {"role": "assistant", "content": text or "(no answer)"},
               {"role": "user", "content": f"That answer is invalid: {problem}. Answer again "
