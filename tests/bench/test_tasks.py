@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections import Counter
 from pathlib import Path
 
@@ -11,6 +12,7 @@ from onsite.bench.taskio import read_tasks, write_tasks
 from onsite.bench.tasks import Task, generate_tasks
 from onsite.bench.wording import VERBS
 from onsite.errors import UsageError
+from onsite.limits import MAX_TASKS, MAX_TASKS_BYTES
 from onsite.planning.lexicon import Lexicon
 from onsite.scenario import Scenario
 
@@ -84,3 +86,39 @@ def test_missing_and_empty_files(tmp_path: Path) -> None:
     (tmp_path / "empty.jsonl").write_text("\n")
     with pytest.raises(UsageError, match="no tasks"):
         read_tasks(tmp_path / "empty.jsonl")
+
+
+@pytest.mark.parametrize(("line", "message"), [
+    ('{"id": "x", "type": "bogus", "instruction": "find apple", "objects": ["apple"]}',
+     "type: Input should be 'random', 'hard', 'commonsense' or 'mixed'"),
+    ('{"id": "x", "type": "random", "instruction": "find apple", "objects": ["apple"], "note": 1}',
+     "note: Extra inputs are not permitted"),
+    ('{"id": "x", "type": "random", "instruction": "' + "a" * 2001 + '", "objects": ["apple"]}',
+     "instruction: String should have at most 2000 characters"),
+    ('{"id": ' + "9" * 5000 + "}", "not valid JSON"),
+    ('{"id": ' + "[" * 100_000 + "]" * 100_000 + "}", "not valid JSON"),
+    ('{"id": "x", "objects": ' + "[" * 40 + "]" * 40 + "}", "nested deeper than"),
+])
+def test_lines_that_used_to_pass_or_crash(tmp_path: Path, line: str, message: str) -> None:
+    path = tmp_path / "bad.jsonl"
+    path.write_text(line + "\n")
+    with pytest.raises(UsageError, match=re.escape(message)) as err:
+        read_tasks(path)
+    assert str(err.value).startswith(f"{path}:1:") and "\n" not in str(err.value)
+
+
+def test_files_too_big_or_not_utf8(tmp_path: Path) -> None:
+    latin1 = tmp_path / "latin1.jsonl"
+    latin1.write_bytes(b'{"id": "caf\xe9"}\n')
+    with pytest.raises(UsageError, match="not UTF-8 text"):
+        read_tasks(latin1)
+    big = tmp_path / "big.jsonl"
+    big.write_text(" " * (MAX_TASKS_BYTES + 1))
+    with pytest.raises(UsageError, match=f"the limit is {MAX_TASKS_BYTES:,} bytes"):
+        read_tasks(big)
+    many = tmp_path / "many.jsonl"
+    many.write_text("".join(Task(id=f"t{i}", type="random", instruction="find apple",
+                                 objects=["apple"]).model_dump_json() + "\n"
+                            for i in range(MAX_TASKS + 1)))
+    with pytest.raises(UsageError, match=f"more than {MAX_TASKS:,} tasks"):
+        read_tasks(many)
