@@ -1,13 +1,12 @@
 """Decomposition with a language model: few-shot generation anchored to known labels, and
-ranking of known labels by calibrated relevance (PMI) for ambiguous instructions."""
+inference of the objects of ambiguous instructions (``onsite.planning.infer``)."""
 
 from __future__ import annotations
 
-import statistics
 from typing import Any
 
 from onsite.language import ChatModel, ModelError
-from onsite.language.types import Message
+from onsite.planning.infer import Inference, candidates_for, infer_scored
 from onsite.planning.lexicon import Lexicon
 from onsite.planning.llm_io import Events, ask_validated
 from onsite.planning.types import Decomposition, DecompositionStatus, Subtask, make_subtasks
@@ -15,9 +14,7 @@ from onsite.planning.view import PlanningContext
 from onsite.prompts import decompose_messages
 
 MAX_OBJECTS = 4
-CLEARLY_ABOVE = 1.5  # z-score over all labels' relevance
-_ASK = 'The user says: "{}" What should the robot bring?'
-_ANSWER = "The robot should bring the"
+INFERRED_NOTE = "inferred from an instruction that names no object"
 
 Proposal = list[tuple[str, str]]
 
@@ -54,63 +51,54 @@ def _validator(lexicon: Lexicon) -> Any:
 
 def generate_objects(instruction: str, ctx: PlanningContext, model: ChatModel,
                      events: Events) -> Proposal | None:
-    """The few-shot decomposition prompt; the answer validated against the known labels."""
+    """The few-shot decomposition prompt; the answer validated against the known labels.
+
+    No known label means nothing to choose from: nothing is asked and nothing proposed."""
+    if not ctx.labels:
+        events.append({"stage": "decompose", "event": "no known objects"})
+        return []
     schema = decomposition_schema(sorted(ctx.labels))
     return ask_validated(model, decompose_messages(instruction, ctx), schema,
                          _validator(Lexicon(ctx.labels)), stage="decompose", events=events)
 
 
-def _names(label: str, aliases: list[str]) -> list[str]:
-    return list(dict.fromkeys([label.replace("_", " "), *aliases]))
+def _generated(instruction: str, ctx: PlanningContext, model: ChatModel,
+               events: Events) -> Inference:
+    """The few-shot path (models that cannot score): the same gate, then generation."""
+    candidates, note = candidates_for(instruction, ctx)
+    if note is not None:
+        events.append({"stage": "decompose", "event": "unknown object", "note": note})
+        return Inference([], note)
+    generated = generate_objects(instruction, ctx, model, events) or []
+    kept = [(o, f"proposed by the model: {r}" if r else "proposed by the model")
+            for o, r in generated if o in candidates]
+    return Inference(kept[:MAX_OBJECTS])
 
 
-def rank_by_relevance(instruction: str, ctx: PlanningContext,
-                      model: ChatModel) -> list[tuple[str, float]]:
-    """Known labels by PMI relevance to the instruction (max over a label's names), best first."""
-    names = {lb: _names(lb, al) for lb, al in ctx.labels.items()}
-    flat = [(lb, n) for lb, ns in names.items() for n in ns]
-    prompt: list[Message] = [{"role": "user", "content": _ASK.format(instruction)},
-                             {"role": "assistant", "content": _ANSWER}]
-    neutral: list[Message] = [{"role": "user", "content": _ASK.format("...")},
-                              {"role": "assistant", "content": _ANSWER}]
-    scores = model.score(prompt, [f" {n}" for _, n in flat], neutral=neutral)
-    best: dict[str, float] = {}
-    for (label, _), s in zip(flat, scores, strict=True):
-        best[label] = max(best.get(label, -1e9), s)
-    return sorted(best.items(), key=lambda kv: -kv[1])
-
-
-def clearly_above(ranked: list[tuple[str, float]]) -> list[tuple[str, float, float]]:
-    """The labels whose relevance stands out (z >= 1.5), at most four, at least the best."""
-    values = [s for _, s in ranked]
-    spread = statistics.pstdev(values) or 1.0
-    mean = statistics.fmean(values)
-    scored = [(lb, s, (s - mean) / spread) for lb, s in ranked]
-    keep = [x for x in scored if x[2] >= CLEARLY_ABOVE][:MAX_OBJECTS]
-    return keep or scored[:1]
+def infer_decomposition(instruction: str, ctx: PlanningContext, model: ChatModel,
+                        events: Events) -> Decomposition:
+    """The subtasks of a request that names no known object: scored where the model can
+    score, else generated (few-shot); nothing, with the reason, for an unknown thing."""
+    if not ctx.labels:
+        events.append({"stage": "decompose", "event": "no known objects"})
+        return decomposition_of([], "no robot knows any object, so none can be inferred")
+    if model.can_score:
+        try:
+            found = infer_scored(instruction, ctx, model, events)
+        except ModelError as err:
+            events.append({"stage": "decompose", "event": "scoring failed", "problem": str(err)})
+            found = _generated(instruction, ctx, model, events)
+    else:
+        found = _generated(instruction, ctx, model, events)
+    if not found.objects:
+        return decomposition_of([], found.note)
+    return decomposition_of(_subtasks(found.objects), INFERRED_NOTE)
 
 
 def infer_objects(instruction: str, ctx: PlanningContext, model: ChatModel,
                   events: Events) -> list[Subtask]:
-    """Objects an ambiguous instruction needs: generated (few-shot) and, where the model can
-    score, ranked by relevance; generated items must also rank near the top to be kept."""
-    generated = generate_objects(instruction, ctx, model, events) or []
-    if not model.can_score:
-        return _subtasks([(o, f"proposed by the model: {r}") for o, r in generated[:MAX_OBJECTS]])
-    try:
-        ranked = rank_by_relevance(instruction, ctx, model)
-    except ModelError as err:
-        events.append({"stage": "decompose", "event": "scoring failed", "problem": str(err)})
-        return _subtasks([(o, f"proposed by the model: {r}") for o, r in generated[:MAX_OBJECTS]])
-    rank = {lb: i for i, (lb, _) in enumerate(ranked)}
-    chosen = [(lb, f"relevance {s:.2f} (z {z:.1f}, rank {rank[lb] + 1} of {len(ranked)})")
-              for lb, s, z in clearly_above(ranked)]
-    for obj, why in generated:
-        if rank[obj] < MAX_OBJECTS + 1 and obj not in [c for c, _ in chosen]:
-            chosen.append((obj, f"proposed by the model ({why}) and ranked {rank[obj] + 1}"))
-    events.append({"stage": "decompose", "event": "ranked",
-                   "top": [[lb, round(s, 2)] for lb, s in ranked[:6]]})
-    return _subtasks(chosen[:MAX_OBJECTS])
+    """The objects an ambiguous instruction needs (see ``infer_decomposition``)."""
+    return infer_decomposition(instruction, ctx, model, events).subtasks
 
 
 def _subtasks(items: list[tuple[str, str]]) -> list[Subtask]:

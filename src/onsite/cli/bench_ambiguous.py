@@ -1,0 +1,122 @@
+"""`onsite bench ambiguous`: everyday requests that name no object, inferred and allocated."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+
+from onsite import __version__
+from onsite.cli.app import DEFAULT_KNOWLEDGE, JsonFlag, KnowledgeOpt
+from onsite.cli.bench import (
+    OutJsonOpt,
+    SeedOpt,
+    _model_for,
+    _names,
+    _progress,
+    _table,
+    _write_json,
+    bench_app,
+    err_console,
+)
+from onsite.cli.options import (
+    BaseUrlOption,
+    ModelOption,
+    NoCacheOption,
+    TimeoutOption,
+    TranscriptOption,
+)
+from onsite.errors import UsageError
+
+if TYPE_CHECKING:
+    from onsite.bench.ambiguous import AmbiguousTask
+
+HEADERS = ["planner", "requests", "acceptable set", "precision", "recall", "allocated right",
+           "empty", "unknown rejected", "LLM calls", "tokens", "s/request"]
+COLUMNS = ["requests", "acceptable_rate", "precision", "recall", "allocation", "empty",
+           "unknown_rejected", "llm_calls", "tokens", "seconds"]
+RATES = {"acceptable_rate", "precision", "recall", "allocation", "unknown_rejected"}
+
+
+def _cell(key: str, v: object) -> str:
+    if v is None:
+        return "-"
+    return f"{float(str(v)):.0%}" if key in RATES else str(v)
+
+
+def _load_parts(files: list[Path], scenario: str | None) -> dict[str, list[AmbiguousTask]]:
+    from onsite.bench.ambiguous import part_name, read_ambiguous
+
+    parts: dict[str, list[AmbiguousTask]] = {}
+    for f in files:
+        tasks = [t for t in read_ambiguous(f) if scenario is None or t.scenario == scenario]
+        if tasks:
+            parts.setdefault(part_name(f), []).extend(tasks)
+    if not parts:
+        raise UsageError(f"no request is for scenario {scenario!r}; leave --scenario out or "
+                         "give a scenario the request files name")
+    return parts
+
+
+def _worlds(parts: dict[str, list[AmbiguousTask]], knowledge: str, seed: int) -> dict[str, Any]:
+    """Each scenario the requests name, with its knowledge; the requests checked against it."""
+    from onsite.bench.ambiguous import check_tasks
+    from onsite.knowledge_sets import resolve_knowledge
+    from onsite.scenario import load_scenario
+
+    used = sorted({t.scenario for ts in parts.values() for t in ts})
+    scenarios = {n: load_scenario(n) for n in used}
+    for part, tasks in parts.items():
+        check_tasks(tasks, scenarios, f"part {part}")
+    return {n: (sc, resolve_knowledge(knowledge, sc, seed=seed)) for n, sc in scenarios.items()}
+
+
+@bench_app.command("ambiguous")
+def ambiguous_command(
+    tasks: Annotated[list[Path] | None, typer.Option(
+        "--tasks", metavar="JSONL", help="Request file(s), one part each; default the dev and "
+        "held-out sets in benchmarks/tasks/.", dir_okay=False)] = None,
+    scenario: Annotated[str | None, typer.Option(
+        "--scenario", metavar="NAME", help="Only the requests for this built-in scenario.",
+        show_default=False)] = None,
+    planners: Annotated[str, typer.Option("--planners", "--planner", metavar="A,B,...",
+                                          help="Comma-separated planners.")] = "grounded",
+    model: ModelOption = None,
+    base_url: BaseUrlOption = None,
+    no_cache: NoCacheOption = False,
+    transcript: TranscriptOption = None,
+    timeout: TimeoutOption = None,
+    knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
+    seed: SeedOpt = 0,
+    as_json: JsonFlag = False,
+    out: OutJsonOpt = None,
+    plot: Annotated[Path | None, typer.Option("--plot", metavar="PNG", help="Write the figure (PNG).",
+                                              dir_okay=False)] = None,
+) -> None:
+    """Everyday requests that name no object: acceptable inferred sets, and allocation."""
+    from onsite.bench.ambiguous import default_task_files, plot_ambiguous, run_ambiguous, summarize
+    from onsite.cli.render import console
+
+    names = _names(planners)
+    files = list(tasks or default_task_files())
+    parts = _load_parts(files, scenario)
+    worlds = _worlds(parts, knowledge, seed)
+    lm = _model_for(names, (model, base_url, no_cache, transcript, timeout), always=True)
+    with _progress("ambiguous") as progress:
+        scores = run_ambiguous(parts, names, worlds, seed=seed, model=lm, progress=progress)
+    summary = summarize(scores)
+    config = {"seed": seed, "model": lm.name if lm else None, "scenarios": sorted(worlds),
+              "knowledge": knowledge, "planners": names, "tasks": [str(f) for f in files],
+              "onsite": __version__}
+    if not as_json:
+        console.print(f"[bold]Everyday requests that name no object[/]: model {config['model']}, "
+                      f"knowledge {knowledge}, seed {seed}, scenarios {', '.join(sorted(worlds))}")
+        for part, by_planner in summary.items():
+            rows = [[p, *(_cell(k, f[k]) for k in COLUMNS)] for p, f in by_planner.items()]
+            console.print(_table((HEADERS, rows), f"part {part}"))
+    _write_json(out, {"config": config, "summary": summary,
+                      "requests": [s.model_dump() for s in scores]}, stdout=as_json)
+    if plot is not None:
+        plot_ambiguous(summary, plot, f"{config['model']}, knowledge {knowledge}")
+        err_console.print(f"wrote {plot}")

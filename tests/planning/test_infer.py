@@ -1,0 +1,134 @@
+"""Inference of the objects of requests that name none: words, places, gate, selection, fallbacks."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from tests.helpers import tiny_knowledge, tiny_scenario
+
+from onsite.knowledge_sets import paper_tables
+from onsite.language import ModelError, ScriptedModel
+from onsite.language.types import Message
+from onsite.planning.infer import InferenceSettings, candidates_for, infer_scored, select
+from onsite.planning.infer_words import asked_for, place_hits, place_support, stem
+from onsite.planning.planners import GroundedPlanner
+from onsite.planning.types import DecompositionStatus
+from onsite.planning.view import PlanningContext, planning_view
+from onsite.scenario import load_scenario
+
+
+@pytest.fixture(scope="module")
+def house() -> PlanningContext:
+    return planning_view(load_scenario("paper_house").site, paper_tables())
+
+
+@pytest.fixture
+def tiny(tmp_path: Path) -> PlanningContext:
+    return planning_view(tiny_scenario(tmp_path).site, tiny_knowledge())
+
+
+def liking(wanted: set[str], bias: str | None = None):  # type: ignore[no-untyped-def]
+    """A score function: high for the wanted names on a real request, ``bias`` high always."""
+    def scores(messages: list[Message], options: list[str]) -> list[float]:
+        neutral = "..." in messages[0]["content"]
+        return [(3.0 if o.strip() == bias else 0.0) + (0.0 if neutral else
+                                                       4.0 if o.strip() in wanted else 0.1 * (i % 3))
+                for i, o in enumerate(options)]
+    return scores
+
+
+class NoCalls(ScriptedModel):
+    """A scoring model that fails the test if it is ever asked anything."""
+
+    def __init__(self) -> None:
+        super().__init__(scores=lambda m, o: [0.0] * len(o))
+
+    def _complete(self, request):  # type: ignore[no-untyped-def]
+        raise AssertionError("the model was asked to complete")
+
+    def _score(self, prompt, continuations):  # type: ignore[no-untyped-def]
+        raise AssertionError("the model was asked to score")
+
+
+@pytest.mark.parametrize(("text", "named"), [
+    ("Bring me my laptop.", ["laptop"]),
+    ("Where is my wallet? Bring it here.", ["wallet"]),
+    ("Could you fetch the phone charger for me", ["phone", "charger"]),
+    ("Get me something to drink.", []),
+    ("Get ready for a bath", []),
+    ("Get what we need to eat dinner", []),
+    ("I'm thirsty.", []),
+])
+def test_asked_for_finds_the_named_thing(text: str, named: list[str]) -> None:
+    assert asked_for(text) == named
+
+
+def test_stem_takes_plural_endings_off() -> None:
+    assert [stem(w) for w in ["dishes", "berries", "toys", "glass", "shoes"]] == \
+        ["dish", "berry", "toy", "glass", "shoe"]
+
+
+def test_place_words_point_at_the_objects_seen_there(tiny: PlanningContext) -> None:
+    hits = place_hits("I want to have a bath", tiny)
+    assert [(h.robot, h.place) for h in hits] == [("r2", "b_bath")]
+    support = place_support(hits, tiny)
+    assert support["sponge"][0] > support["cup"][0] > 0 and "apple" not in support
+    assert support["sponge"][1] == "'b_bath' is a word of b_bath (r2)"
+
+
+def test_a_named_unknown_thing_infers_nothing_and_says_so(house: PlanningContext) -> None:
+    model = NoCalls()
+    d = GroundedPlanner(model=model).decompose("Find a unicorn.", house)
+    assert d.subtasks == [] and d.status is DecompositionStatus.NO_KNOWN_OBJECTS
+    assert "no robot knows 'unicorn'" in d.notes[0] and "pig_doll" in d.notes[0]
+    assert model.usage.calls == 0
+
+
+def test_explicit_objects_need_no_model_call(house: PlanningContext) -> None:
+    d = GroundedPlanner(model=NoCalls()).decompose("Could you find the apples and a mug?", house)
+    assert [s.object for s in d.subtasks] == ["apple", "cup"] and not d.subtasks[0].inferred
+
+
+def test_a_category_word_keeps_only_the_labels_it_fits(house: PlanningContext) -> None:
+    assert sorted(candidates_for("Bring me a toy, please", house)[0]) == \
+        ["airplane_toy", "car_toy", "truck_toy"]
+    model = ScriptedModel(scores=liking({"pig doll", "truck toy"}))
+    found = infer_scored("Bring me a toy, please", house, model, [])
+    assert [o for o, _ in found.objects] == ["truck_toy"]
+
+
+def test_the_relevant_label_wins_over_one_the_model_always_likes(house: PlanningContext) -> None:
+    model = ScriptedModel(scores=liking({"toothpaste"}, bias="chips bag"))
+    events: list[dict[str, object]] = []
+    found = infer_scored("I need to clean my teeth before bed.", house, model, events)
+    assert found.objects[0][0] == "tooth_paste" and "chips_bag" not in dict(found.objects)
+    assert events[-1]["event"] == "ranked"
+
+
+def test_selection_keeps_close_labels_up_to_the_limit() -> None:
+    scored = {"a": (3.0, ["x"]), "b": (2.8, ["y"]), "c": (2.7, []), "d": (1.0, [])}
+    settings = InferenceSettings(max_objects=2, margin=0.5, floor=1.5)
+    assert [o for o, _ in select(scored, list(scored), settings)] == ["a", "b"]
+    assert [o for o, _ in select(scored, ["d"], settings)] == ["d"]
+    assert select(scored, [], settings) == []
+
+
+def test_scoring_failure_falls_back_to_few_shot_generation(house: PlanningContext) -> None:
+    def broken(messages: list[Message], options: list[str]) -> list[float]:
+        raise ModelError("scoring broke")
+
+    reply = json.dumps({"subtasks": [{"object": "toothpaste", "reason": "teeth"}]})
+    planner = GroundedPlanner(model=ScriptedModel([reply], scores=broken))
+    d = planner.decompose("I need to clean my teeth before bed.", house)
+    assert [s.object for s in d.subtasks] == ["tooth_paste"]
+    assert any(e["event"] == "scoring failed" for e in planner.events)
+
+
+def test_a_model_that_cannot_score_uses_the_same_gate(house: PlanningContext) -> None:
+    model = ScriptedModel([json.dumps({"subtasks": [{"object": "pig doll", "reason": "?"}]})])
+    d = GroundedPlanner(model=model).decompose("Bring me my laptop.", house)
+    assert d.subtasks == [] and "laptop" in d.notes[0] and model.remaining == 1
+    d = GroundedPlanner(model=model).decompose("The baby wants a stuffed animal.", house)
+    assert [s.object for s in d.subtasks] == ["pig_doll"] and d.subtasks[0].inferred
