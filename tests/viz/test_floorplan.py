@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from itertools import combinations
+from pathlib import Path
 
+from helpers import knowledge_for, tiny_scenario_dict, write_scenario
 from onsite.scenario import Scenario, load_scenario
 from onsite.site import Room
 from onsite.viz import floor_plan
 from onsite.viz.floorplan import floors
+from onsite.viz.replay import place_rooms
 
 
 def _overlap(a: list[tuple[float, float]], b: list[tuple[float, float]]) -> bool:
@@ -65,3 +68,19 @@ def test_robots_sharing_a_room_stand_apart() -> None:
     cx, cy = plan.rooms["gather"].centre
     assert room.contains(cx + a.offset[0], cy + a.offset[1])
     assert room.contains(cx + b.offset[0], cy + b.offset[1])
+
+
+def test_polygon_rooms_and_places_known_only_by_their_mean(tmp_path: Path) -> None:
+    data = tiny_scenario_dict()
+    pentagon = [[4, 0], [6, 0], [6.5, 1], [6, 2], [4, 2]]
+    data["zones"][1]["rooms"][2] = {"id": "b_bed", "polygon": pentagon, "words": ["b_bed", "bed"]}
+    site = load_scenario(write_scenario(tmp_path, data)).site
+    plan = floor_plan(site)
+    bed = plan.rooms["b_bed"]
+    assert len(bed.outline) == 5 and bed.shift != (0.0, 0.0)  # zone B is drawn beside zone A
+    k = knowledge_for("r2", ["b_hall", "a sleepy spot"],
+                      {"cup": (0.1, {"b_hall": 0.2, "a sleepy spot": 0.8})})
+    k.places[1].mean = [6.2, 1.0]  # in the scenario's own frame: inside b_bed's pointed end
+    assert place_rooms(plan, "r2", k) == {"b_hall": "b_hall", "a sleepy spot": "b_bed"}
+    k.places[1].mean = [20.0, 20.0]
+    assert place_rooms(plan, "r2", k)["a sleepy spot"] is None
