@@ -66,8 +66,10 @@ def up_command(
     state = fleet_up(scenario, ids, fleet, check_endpoint(endpoint), world_args, extra)
     for p in state.processes:
         console.print(f"{p.role}: pid {p.pid}, log {p.log}")
-    console.print(f"fleet {fleet} up on {endpoint}: run `onsite run \"...\" --fleet {endpoint}"
-                  f"{'' if fleet == 'default' else f' --fleet-name {fleet}'}`")
+    connect = "" if endpoint == DEFAULT_ENDPOINT else f" --connect {endpoint}"
+    name = "" if fleet == "default" else f" --fleet-name {fleet}"
+    console.print(f"fleet {fleet} up on {endpoint}: run `onsite run \"...\" --fleet{connect}{name}`, "
+                  f"stop with `onsite fleet down{'' if fleet == 'default' else f' --fleet {fleet}'}`")
 
 
 @fleet_app.command("down")

@@ -93,7 +93,6 @@ class ExecuteRequest(BaseModel):
 
     id: str
     call: SkillCall
-    deadline: float | None = None
 
 
 class ExecuteReply(BaseModel):
