@@ -1,0 +1,87 @@
+"""A user's backend in a robot process that is its own hub: results, deadlines, cancel, bad specs."""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+from fleetproc import LocalFleet
+
+from onsite.execution.skills import Skill, SkillCall
+from onsite.fleet.discovery import query_robots, robot_statuses, wait_for_robots
+from onsite.fleet.remote import Liveliness, RemoteRobotBackend
+from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
+
+HERE = Path(__file__).parent
+
+
+@pytest.fixture
+def user_env(new_fleet: LocalFleet) -> LocalFleet:
+    new_fleet.env["PYTHONPATH"] = os.pathsep.join([str(HERE), new_fleet.env.get("PYTHONPATH", "")])
+    return new_fleet
+
+
+def serve(fleet: LocalFleet, robot: str, backend: str) -> subprocess.Popen[bytes]:
+    """A robot process that listens itself (the hub): no world process needed."""
+    return fleet.start(robot, "robot", "serve", "--robot", robot, "--fleet", fleet.name, "--listen",
+                       fleet.endpoint, "--knowledge", "paper_tables", "--backend", backend)
+
+
+async def calls_on(fleet: LocalFleet, robot: str, calls: list[SkillCall],
+                   cancel_after: float | None = None) -> tuple[list[str], float, bool]:
+    session = None
+    for _ in range(200):  # the robot is the hub: wait until it listens
+        try:
+            session = open_session(Endpoints(connect=(fleet.endpoint,)))
+            break
+        except Exception:
+            await asyncio.sleep(0.2)
+    assert session is not None, "the robot process never listened"
+    bridge = Bridge(session, asyncio.get_running_loop())
+    try:
+        await wait_for_robots(bridge, fleet.name, [robot], timeout=60)
+        info = (await query_robots(bridge, fleet.name, [robot]))[robot][0]
+        backend = RemoteRobotBackend(bridge, fleet.name, robot, Liveliness(bridge, fleet.name))
+        await asyncio.sleep(0.3)  # the liveliness subscriber has seen the robot
+        reasons = []
+        for call in calls:
+            try:
+                outcome = await asyncio.wait_for(backend.execute(call), timeout=cancel_after)
+                reasons.append(outcome.reason or "ok")
+            except TimeoutError:
+                await backend.cancel()
+                reasons.append("timed out")
+        await asyncio.sleep(0.5)
+        busy = (await robot_statuses(bridge, fleet.name))[robot].busy
+        return reasons, info.expected[Skill.NAVIGATION], busy
+    finally:
+        close_session(session)
+
+
+def test_a_users_blocking_backend_executes_calls_and_reports_its_durations(user_env: LocalFleet) -> None:
+    serve(user_env, "robot1", "toy_robots:CountingRobot")
+    calls = [SkillCall(skill=Skill.NAVIGATION, argument="kitchen"),
+             SkillCall(skill=Skill.PICK, argument="rock")]
+    reasons, expected, busy = asyncio.run(calls_on(user_env, "robot1", calls))
+    assert reasons == ["ok", "too heavy (call 2)"] and expected == 5.0 and not busy
+
+
+def test_a_call_past_its_deadline_is_cancelled_on_the_robot(user_env: LocalFleet) -> None:
+    serve(user_env, "robot1", "toy_robots:StuckRobot")
+    calls = [SkillCall(skill=Skill.PICK, argument="apple")]
+    reasons, expected, busy = asyncio.run(calls_on(user_env, "robot1", calls, cancel_after=0.5))
+    assert reasons == ["timed out"] and expected == 60.0  # no expected durations: the default
+    assert not busy  # the cancel reached the robot, which is free again
+
+
+@pytest.mark.parametrize(("spec", "message"), [
+    ("toy_robots:NotARobot", "not a RobotBackend"), ("toy_robots:Missing", "cannot import"),
+    ("toy_robots", "give module:Class")])
+def test_a_bad_backend_spec_says_what_to_give(user_env: LocalFleet, spec: str, message: str) -> None:
+    proc = serve(user_env, "robot1", spec)
+    assert proc.wait(timeout=60) == 2
+    log = next(log for _, p, log in user_env.procs if p is proc).read_text()
+    assert message in log and "Traceback" not in log

@@ -1,0 +1,40 @@
+"""Users' robot backends for the tests, loaded by robot processes with ``--backend toy_robots:X``."""
+
+from __future__ import annotations
+
+import asyncio
+
+from onsite.execution.backend import BlockingRobotBackend, RobotBackend
+from onsite.execution.skills import Outcome, Skill, SkillCall
+
+
+class CountingRobot(BlockingRobotBackend):
+    """Succeeds at everything but picking a ``rock``; says how many calls it has run."""
+
+    def __init__(self, robot: str) -> None:
+        self.robot, self.calls = robot, 0
+        self.expected = {Skill.NAVIGATION: 5.0}
+
+    def execute(self, call: SkillCall) -> Outcome:
+        self.calls += 1
+        if call.skill is Skill.PICK and call.argument == "rock":
+            return Outcome.failure(f"too heavy (call {self.calls})")
+        return Outcome.success()
+
+
+class StuckRobot(RobotBackend):
+    """Never finishes a call until cancelled."""
+
+    def __init__(self, robot: str) -> None:
+        self.robot = robot
+
+    async def execute(self, call: SkillCall) -> Outcome:
+        await asyncio.Event().wait()
+        return Outcome.success()
+
+
+class NotARobot:
+    """Not a backend at all."""
+
+    def __init__(self, robot: str) -> None:
+        self.robot = robot
