@@ -12,7 +12,7 @@ from onsite.site import Site
 
 Point = tuple[float, float]
 FLOOR_GAP = 2.0  # metres between floors laid side by side
-ROBOT_SPREAD = 0.35  # metres between robots that share a room
+ROBOT_SPREAD = 1.0  # metres between robots that share a room
 
 
 class PlanRoom(BaseModel):
