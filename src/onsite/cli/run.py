@@ -7,6 +7,7 @@ from typing import Annotated
 import typer
 
 from onsite.cli.app import app, knowledge_app
+from onsite.cli.fleet import FleetFlag, WaitRobotsOpt, WaitTimeoutOpt, run_on_fleet
 from onsite.cli.options import (
     BaseUrlOption,
     ModelOption,
@@ -15,6 +16,7 @@ from onsite.cli.options import (
     model_from_options,
 )
 from onsite.cli.render import console, print_knowledge, print_run
+from onsite.cli.robot import ConnectOpt, ZenohConfigOpt
 from onsite.cli.view import HtmlOption, ObjectOption, RecordOption, check_object, export_run
 from onsite.errors import UsageError
 from onsite.knowledge_sets import DEFAULT_KNOWLEDGE, resolve_knowledge
@@ -47,11 +49,18 @@ def run_command(
     base_url: BaseUrlOption = None,
     no_cache: NoCacheOption = False,
     transcript: TranscriptOption = None,
+    fleet: FleetFlag = False,
+    connect: ConnectOpt = None,
+    fleet_name: Annotated[str, typer.Option("--fleet-name", help="With --fleet: the fleet's name.")]
+    = "default",
+    wait_robots: WaitRobotsOpt = None,
+    wait_timeout: WaitTimeoutOpt = 10.0,
+    zenoh_config: ZenohConfigOpt = None,
     record: RecordOption = None,
     record_object: ObjectOption = None,
     html: HtmlOption = None,
 ) -> None:
-    """Plan an instruction for the robots and run it on the simulated household."""
+    """Plan an instruction for the robots and run it on the simulated household (or a fleet)."""
     if not instruction.strip():
         raise UsageError("the instruction is empty: say what the robots should do, in quotes")
     sc = load_scenario(scenario)
@@ -59,6 +68,10 @@ def run_command(
     check_object(record_object, sc.site)
     lm = model_from_options(model, base_url, no_cache, transcript)
     chosen = make_planner(planner, seed=seed, model=lm)
+    if fleet:
+        run_on_fleet(instruction, chosen, connect=connect, fleet=fleet_name, wait=wait_robots,
+                     wait_timeout=wait_timeout, zenoh_config=zenoh_config, as_json=as_json, seed=seed)
+        return
     ks = resolve_knowledge(knowledge, sc, seed=seed)
     result = run_instruction(instruction, sc, ks, chosen, knowledge_name=knowledge, seed=seed,
                              faults=faults)
