@@ -68,6 +68,9 @@ def run_command(
     check_object(record_object, sc.site)
     lm = model_from_options(model, base_url, no_cache, transcript)
     chosen = make_planner(planner, seed=seed, model=lm)
+    if fleet and (record or html):
+        raise UsageError("--record and --html do not work with --fleet yet: save the run with --json, then "
+                         "onsite view RUN.json --html run.html --scenario S --knowledge K")
     if fleet:
         run_on_fleet(instruction, chosen, connect=connect, fleet=fleet_name, wait=wait_robots,
                      wait_timeout=wait_timeout, zenoh_config=zenoh_config, as_json=as_json, seed=seed)
