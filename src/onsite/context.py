@@ -24,6 +24,8 @@ class RobotView:
     map: ZoneMap
     start: str
     gather: str
+    speed: float | None = None
+    capacity: int = 1
 
     @property
     def can_retrieve(self) -> bool:
@@ -62,6 +64,8 @@ def planning_view(site: Site, knowledge: KnowledgeSet) -> PlanningContext:
             map=ZoneMap.for_robot(site, r.id),
             start=r.start,
             gather=site.zones[r.zone].gather,
+            speed=r.speed,
+            capacity=r.capacity,
         )
         for r in site.robots.values()
     }

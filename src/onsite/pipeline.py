@@ -19,6 +19,9 @@ from onsite.execution.clock import Clock, SimulatedClock
 from onsite.execution.executor import DEFAULT_DEADLINE, Deadline, Executor
 from onsite.execution.trace import ClockKind, Reallocation, RobotTrace, Trace
 from onsite.knowledge import KnowledgeSet
+from onsite.planning.belief_scout import ScoutSequencer
+from onsite.planning.optimize import annotate
+from onsite.planning.optimize_adapt import Adaptation, adaptive_sequencer
 from onsite.planning.planners import Planner
 from onsite.planning.types import Allocation, Assignment, Decomposition, DecompositionStatus
 from onsite.planning.view import PlanningContext, planning_view
@@ -55,11 +58,13 @@ class RunResult(BaseModel):
 
 
 def allocate(planner: Planner, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
-    """The planner's allocation, kept to robots that can act; none when no robot can."""
+    """The planner's allocation, kept to robots that can act, with each subtask's expected cost
+    and success probability; none when no robot can act."""
     if not subtasks or not ctx.active():
         return {}
     alloc = planner.allocate(subtasks, ctx)
-    return {sid: a for sid, a in alloc.items() if a.robot in ctx.active()}
+    kept = {sid: a for sid, a in alloc.items() if a.robot in ctx.active()}
+    return annotate(kept, subtasks, ctx)
 
 
 def plan(instruction: str, ctx: PlanningContext, planner: Planner) -> tuple[Decomposition, Allocation]:
@@ -69,26 +74,43 @@ def plan(instruction: str, ctx: PlanningContext, planner: Planner) -> tuple[Deco
 
 
 def make_sequencers(ctx: PlanningContext, planner: Planner, decomposition: Decomposition,
-                    allocation: Allocation) -> dict[str, Sequencer]:
-    """One sequencer per robot, loaded with its subtasks in decomposition order."""
+                    allocation: Allocation, adapt: bool = False) -> dict[str, Sequencer]:
+    """One sequencer per robot, loaded with its subtasks in decomposition order; with ``adapt``,
+    grounded sequencers become adaptive ones and scouts look for every subtask's object."""
     sequencers = {r: planner.sequencer(v, ctx) for r, v in ctx.robots.items()}
+    if adapt:
+        sequencers = {r: adaptive_sequencer(s, ctx.robots[r]) for r, s in sequencers.items()}
     for st in decomposition.subtasks:
         if st.id in allocation:
             sequencers[allocation[st.id].robot].add(st)
+        for seq in sequencers.values():
+            if isinstance(seq, ScoutSequencer):
+                seq.add(st)
     return sequencers
+
+
+def adapts(planner: Planner, adapt: bool | None) -> bool:
+    """Whether a run re-plans while it executes: as asked, else as the planner prefers."""
+    return bool(getattr(planner, "adaptive", False)) if adapt is None else adapt
 
 
 async def arun_instruction(instruction: str, site: Site, knowledge: KnowledgeSet, planner: Planner,
                            backends: Mapping[str, AnyBackend], *, clock: Clock | None = None,
                            deadline: Deadline = DEFAULT_DEADLINE, knowledge_name: str = "",
-                           seed: int = 0) -> RunResult:
-    """Plan ``instruction`` and execute it on ``backends`` (one per robot of the site)."""
+                           seed: int = 0, adapt: bool | None = None) -> RunResult:
+    """Plan ``instruction`` and execute it on ``backends`` (one per robot of the site).
+
+    ``adapt`` re-plans during execution (hand-over, idle robots taking queued work, Bayesian
+    search, scouts' sightings); None leaves it to the planner (on for ``optimal``).
+    """
     ctx = planning_view(site, knowledge)
     decomposition, allocation = plan(instruction, ctx, planner)
-    sequencers = make_sequencers(ctx, planner, decomposition, allocation)
+    adaptive = adapts(planner, adapt)
+    sequencers = make_sequencers(ctx, planner, decomposition, allocation, adaptive)
     initial = dict(allocation)
     skills = {r: v.skills for r, v in ctx.robots.items()}
-    executor = Executor(backends, skills, clock=clock or SimulatedClock(), deadline=deadline)
+    executor = Executor(backends, skills, clock=clock or SimulatedClock(), deadline=deadline,
+                        adapter=Adaptation(ctx) if adaptive else None)
 
     def reallocate(halted: str, left: list[Subtask]) -> dict[str, list[Subtask]]:
         nonlocal ctx
@@ -113,20 +135,20 @@ async def arun_instruction(instruction: str, site: Site, knowledge: KnowledgeSet
 def run_instruction(instruction: str, site: Site, knowledge: KnowledgeSet, planner: Planner,
                     backends: Mapping[str, AnyBackend], *, clock: Clock | None = None,
                     deadline: Deadline = DEFAULT_DEADLINE, knowledge_name: str = "",
-                    seed: int = 0) -> RunResult:
+                    seed: int = 0, adapt: bool | None = None) -> RunResult:
     """The same as ``arun_instruction``, from synchronous code."""
     return asyncio.run(arun_instruction(instruction, site, knowledge, planner, backends,
                                         clock=clock, deadline=deadline,
-                                        knowledge_name=knowledge_name, seed=seed))
+                                        knowledge_name=knowledge_name, seed=seed, adapt=adapt))
 
 
 def run_simulated(instruction: str, scenario: Scenario, knowledge: KnowledgeSet, planner: Planner,
                   *, knowledge_name: str = "", seed: int = 0,
-                  faults: list[Fault] | None = None) -> RunResult:
+                  faults: list[Fault] | None = None, adapt: bool | None = None) -> RunResult:
     """Plan ``instruction`` and execute it on the simulated household, in simulated time."""
     world = SimulatedHousehold(scenario, seed=seed, faults=faults)
     return run_instruction(instruction, scenario.site, knowledge, planner, world.backends(),
-                           knowledge_name=knowledge_name, seed=seed)
+                           knowledge_name=knowledge_name, seed=seed, adapt=adapt)
 
 
 def _report(instruction: str, scenario: str, planner: Planner, knowledge_name: str, seed: int,

@@ -14,9 +14,10 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from onsite.core.skills import Skill
-from onsite.limits import MAX_POLYGON_POINTS, MAX_WORDS, Coordinate
+from onsite.limits import MAX_POLYGON_POINTS, MAX_WORDS, Coordinate, Speed
 
 Point = tuple[float, float]
+MAX_CAPACITY = 100
 
 
 class _Strict(BaseModel):
@@ -81,12 +82,18 @@ class Zone(_Strict):
 
 
 class RobotSpec(_Strict):
-    """A robot: id, the zone it is confined to, its start room and its skills."""
+    """A robot: id, the zone it is confined to, its start room and its skills.
+
+    ``speed`` (m/s) overrides the simulator's; ``capacity`` is how many objects it holds at
+    once. A robot without ``pick`` can still search: it is a scout.
+    """
 
     id: str
     zone: str
     start: str
     skills: list[Skill] = Field(default_factory=lambda: list(Skill))
+    speed: Speed | None = None
+    capacity: int = Field(default=1, ge=1, le=MAX_CAPACITY)
 
 
 class Site(BaseModel):

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import asyncio
 import logging
-from collections.abc import Awaitable, Callable, Mapping
+from collections.abc import Awaitable, Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.core.tasks import Sequencer, Subtask
@@ -22,6 +23,30 @@ from onsite.execution.trace import Reallocation, RobotTrace, Step, Trace
 log = logging.getLogger(__name__)
 
 Reallocate = Callable[[str, list[Subtask]], dict[str, list[Subtask]]]
+
+
+class Move(Protocol):
+    """A subtask moved between robots during the run (see ``Adapter``)."""
+
+    @property
+    def subtask(self) -> Subtask: ...
+    @property
+    def from_robot(self) -> str: ...
+    @property
+    def to(self) -> str: ...
+    @property
+    def reason(self) -> str: ...
+
+
+class Adapter(Protocol):
+    """Run-time re-planning: wired to the sequencers, asked when a robot is idle, told of halts;
+    the moves it made are drained after every step (traced, receivers woken)."""
+
+    def attach(self, sequencers: Mapping[str, Sequencer]) -> None: ...
+    def when_idle(self, robot: str, now: float, free_at: Mapping[str, float]) -> bool: ...
+    def robot_halted(self, robot: str) -> None: ...
+    def take_moves(self) -> Sequence[Move]: ...
+
 Deadline = float | Callable[[str, SkillCall], float]
 DEFAULT_DEADLINE = 120.0
 
@@ -50,6 +75,7 @@ class Executor:
     clock: Clock = field(default_factory=SimulatedClock)
     deadline: Deadline = DEFAULT_DEADLINE
     max_steps: int = 200
+    adapter: Adapter | None = None
 
     def run(self, sequencers: Mapping[str, Sequencer],
             reallocate: Reallocate | None = None) -> Trace:
@@ -65,6 +91,8 @@ class Executor:
         state = _Run(sequencers, reallocate, Trace(robots={r: RobotTrace() for r in sequencers},
                                                    clock=kind))
         self.clock.start(list(sequencers))
+        if self.adapter is not None:
+            self.adapter.attach(sequencers)
         try:
             await asyncio.gather(*(self._loop(r, backends[r], state) for r in sequencers))
         finally:
@@ -82,6 +110,9 @@ class Executor:
                 if call is not None:
                     self._halt(robot, state, "step limit reached")
                     break
+                if self._took_work(robot, state):
+                    at = self.clock.now()
+                    continue
                 state.parked.add(robot)
                 at = None
                 continue
@@ -91,6 +122,7 @@ class Executor:
             steps.append(_step(len(steps) + 1, call, outcome, start, end))
             sequencer.observe(call, outcome)
             state.free_at[robot] = end
+            self._apply_moves(end, state)
             if outcome.halted:
                 self._halt(robot, state, outcome.reason)
                 self._hand_over(robot, end, state)
@@ -120,11 +152,31 @@ class Executor:
             log.warning("%s: backend failed on %s: %s", robot, call, err)
             return Outcome.failure(f"backend error: {err}", halted=True)
 
-    @staticmethod
-    def _halt(robot: str, state: _Run, reason: str | None) -> None:
+    def _took_work(self, robot: str, state: _Run) -> bool:
+        """Ask the adapter for work for an idle robot; apply what moved."""
+        if self.adapter is None:
+            return False
+        took = self.adapter.when_idle(robot, self.clock.now(), state.free_at)
+        self._apply_moves(self.clock.now(), state)
+        return took
+
+    def _apply_moves(self, when: float, state: _Run) -> None:
+        """Trace the adapter's moves and wake idle receivers."""
+        if self.adapter is None:
+            return
+        for m in self.adapter.take_moves():
+            state.trace.reallocations.append(Reallocation(
+                subtask=m.subtask.id, object=m.subtask.object, from_robot=m.from_robot, to=m.to,
+                time=round(when, 2), reason=m.reason))
+            if m.to in state.parked:
+                self.clock.wake(m.to, max(state.free_at.get(m.to, 0.0), when))
+
+    def _halt(self, robot: str, state: _Run, reason: str | None) -> None:
         trace = state.trace.robots[robot]
         trace.halted, trace.halt_reason = True, reason
         log.info("%s halted: %s", robot, reason)
+        if self.adapter is not None:
+            self.adapter.robot_halted(robot)
 
     def _hand_over(self, robot: str, when: float, state: _Run) -> None:
         """Give a halted robot's unfinished subtasks to others, waking idle receivers."""

@@ -32,6 +32,8 @@ PLANNERS: dict[str, PlannerEntry] = {
                              "knowledge-grounded allocation; a model only for ambiguous requests"),
     "random": PlannerEntry("onsite.planning.planners:RandomPlanner", "optional",
                            "the paper's random-allocation baseline"),
+    "optimal": PlannerEntry("onsite.planning.optimize_planner:OptimalPlanner", "optional",
+                            "expected-makespan allocation (CP-SAT) and plans that adapt"),
     "paper": PlannerEntry("onsite.planning.llm_planners:PaperPlanner", "required",
                           "the paper's method: the model decomposes, allocates and plans"),
     "commonsense": PlannerEntry("onsite.planning.llm_planners:CommonsensePlanner", "required",

@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Protocol
 
 from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.core.tasks import Sequencer, Subtask, SubtaskResult, SubtaskStatus
 from onsite.planning.view import RobotView
 
 __all__ = ["GroundedSequencer", "Job", "Retries", "Sequencer", "SubtaskQueue", "SubtaskResult",
-           "SubtaskStatus", "search_order"]
+           "SubtaskStatus", "retries_spent", "search_order"]
 
 
 @dataclass
@@ -43,6 +44,17 @@ class SubtaskQueue:
 
     def add(self, subtask: Subtask) -> None:
         self._queue.append(subtask)
+
+    def waiting(self) -> list[Subtask]:
+        """Subtasks queued and not yet started."""
+        return list(self._queue)
+
+    def withdraw(self, subtask: str) -> Subtask | None:
+        """Take a queued, not yet started subtask away (another robot will do it)."""
+        for i, st in enumerate(self._queue):
+            if st.id == subtask:
+                return self._queue.pop(i)
+        return None
 
     def unfinished(self) -> list[Subtask]:
         """Subtasks not yet ended (the current one unless its object is being carried)."""
@@ -84,6 +96,16 @@ class Retries:
 
     def limit(self, skill: Skill) -> int:
         return int(getattr(self, skill.value))
+
+
+class _Counts(Protocol):
+    failures: int
+
+
+def retries_spent(job: _Counts, retries: Retries, skill: Skill) -> bool:
+    """Count a failed call; True once it has failed more often than its retries allow."""
+    job.failures += 1
+    return job.failures > retries.limit(skill)
 
 
 def search_order(view: RobotView, obj: str, here: str) -> list[str]:
@@ -145,10 +167,8 @@ class GroundedSequencer(SubtaskQueue):
         if outcome.ok:
             self._advance(job, call)
             return
-        job.failures += 1
-        if job.failures <= self.retries.limit(call.skill):
-            return
-        self._give_up_step(job, call, outcome.reason or "failed")
+        if retries_spent(job, self.retries, call.skill):
+            self._give_up_step(job, call, outcome.reason or "failed")
 
     def _current(self) -> _Job | None:
         while self._job is None and self._queue:

@@ -35,6 +35,8 @@ class Assignment(BaseModel):
     reason: str
     scores: dict[str, float] = Field(default_factory=dict)
     unknown: bool = False
+    expected_cost: float | None = None
+    success_probability: float | None = None
 
 
 Allocation = dict[str, Assignment]

@@ -54,7 +54,9 @@ class SimulatedRobot(RobotBackend):
         self.room = spec.start
         self.map = ZoneMap.for_robot(world.scenario.site, robot)
         self.settings = world.scenario.simulator
-        self.holding: str | None = None
+        self.speed = spec.speed or self.settings.speed
+        self.capacity = spec.capacity
+        self.held: list[str] = []
         self.detected: set[str] = set()
         self.calls = 0
         self.picks = 0
@@ -76,6 +78,11 @@ class SimulatedRobot(RobotBackend):
             Skill.PLACE: self._place,
         }[call.skill]
         return handler(call.argument)
+
+    @property
+    def holding(self) -> str | None:
+        """The first object held (the one ``place`` puts down next), or None."""
+        return self.held[0] if self.held else None
 
     def _fault_halts(self) -> bool:
         for f in self.faults:
@@ -103,7 +110,7 @@ class SimulatedRobot(RobotBackend):
         distance = self.map.distance(self.room, room)
         if not np.isfinite(distance):
             return Outcome.failure(f"unreachable: no path to {room}", duration=base)
-        travel = base + distance / self.settings.speed
+        travel = base + distance / self.speed
         if not self._lucky(Skill.NAVIGATION):
             return Outcome.failure("navigation failed: path blocked", duration=travel / 2)
         self.room, self.detected = room, set()
@@ -118,26 +125,27 @@ class SimulatedRobot(RobotBackend):
 
     def _pick(self, obj: str) -> Outcome:
         duration = self._duration(Skill.PICK)
-        if self.holding is not None:
-            return Outcome.failure(f"hands full: holding {self.holding}", duration=0.0)
+        if len(self.held) >= self.capacity:
+            return Outcome.failure(f"hands full: holding {', '.join(self.held)}", duration=0.0)
         if obj not in self.detected or self.world.location.get(obj) != self.room:
             return Outcome.failure("object not detected here", duration=0.0)
         if not self._lucky(Skill.PICK):
             return Outcome.failure("grasp failed", duration=duration)
-        self.holding, self.picks = obj, self.picks + 1
+        self.held.append(obj)
+        self.picks += 1
         self.world.location[obj] = f"carried by {self.robot}"
         return Outcome.success(duration=duration)
 
     def _place(self, place: str) -> Outcome:
         duration = self._duration(Skill.PLACE)
         room = self.world.resolve_place(self.robot, place)
-        if self.holding is None:
+        if not self.held:
             return Outcome.failure("nothing to place", duration=0.0)
         if room != self.room:
             return Outcome.failure(f"not at {place}", duration=0.0)
         if not self._lucky(Skill.PLACE):
             return Outcome.failure("place failed", duration=duration)
-        obj, self.holding = self.holding, None
+        obj = self.held.pop(0)
         self.world.location[obj] = room
         if room == self.world.scenario.zone_of(self.robot).gather:
             self.world.delivered.append(obj)

@@ -1,0 +1,108 @@
+"""Expected cost of a retrieval subtask for one robot, from that robot's own knowledge.
+
+Search goes over the robot's places in its search order; each visit costs travel (door-graph
+metres at the robot's speed, plus the navigation overhead) and one detection, and happens only
+if the object was not found earlier, so it is weighted by P(not found yet). A found object adds
+pick, the trip to the gather room and place. An object the robot has never seen gets a low
+probability of being in its zone, spread evenly over its rooms: a low success probability, not
+a zero cost. Capacity k shares one return trip among k objects.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from onsite.core.skills import Skill
+from onsite.planning.view import RobotView
+
+NOMINAL_SPEED = 0.5
+
+
+@dataclass(frozen=True)
+class CostModel:
+    """Nominal skill durations (s), speed (m/s) and detector figures the planner assumes."""
+
+    durations: dict[Skill, float] = field(default_factory=lambda: {
+        Skill.NAVIGATION: 2.0, Skill.OBJECT_DETECTION: 3.0, Skill.PICK: 8.0, Skill.PLACE: 5.0})
+    speed: float = NOMINAL_SPEED
+    miss_rate: float = 0.2
+    seen_prior: float = 0.95
+    unseen_prior: float = 0.1
+
+    def seconds(self, skill: Skill) -> float:
+        return self.durations.get(skill, 0.0)
+
+    def speed_of(self, view: RobotView) -> float:
+        return view.speed or self.speed
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """Expected seconds, success probability and expected travel (m) of one robot doing one subtask."""
+
+    robot: str
+    cost: float
+    success: float
+    travel: float
+
+
+def presence(view: RobotView, obj: str, model: CostModel) -> tuple[float, dict[str, float]]:
+    """P(object in this robot's zone) and P(place | object) over the places it would search."""
+    ranked = dict(view.knowledge.ranked_places(obj))
+    if ranked:
+        return model.seen_prior, ranked
+    rooms = list(dict.fromkeys([*view.places, *view.map.rooms]))
+    return model.unseen_prior, {r: 1.0 / len(rooms) for r in rooms} if rooms else {}
+
+
+def distance(view: RobotView, a: str, b: str) -> float:
+    """Door-graph metres between two places of the robot; a place off its map counts as far."""
+    d = view.map.distance(a, b)
+    if math.isfinite(d):
+        return d
+    return 0.0 if a == b else _far(view)
+
+
+def _far(view: RobotView) -> float:
+    rooms = view.map.rooms
+    ds = [view.map.distance(a, b) for a in rooms for b in rooms]
+    finite = [d for d in ds if math.isfinite(d)]
+    return max(finite, default=10.0)
+
+
+def estimate(view: RobotView, obj: str, model: CostModel, here: str | None = None,
+             order: list[str] | None = None, prior: float | None = None,
+             belief: dict[str, float] | None = None) -> Estimate:
+    """Expected cost of retrieving ``obj`` starting at ``here`` (default: the gather room)."""
+    from onsite.planning.sequence import search_order
+
+    here = here or view.gather
+    p_zone, p_place = presence(view, obj, model)
+    if prior is not None:
+        p_zone = prior
+    if belief is not None:
+        p_place = belief
+    order = order or [p for p in search_order(view, obj, here) if p in p_place]
+    speed, detect = model.speed_of(view), 1.0 - model.miss_rate
+    nav, look = model.seconds(Skill.NAVIGATION), model.seconds(Skill.OBJECT_DETECTION)
+    finish = model.seconds(Skill.PICK) + nav + model.seconds(Skill.PLACE)
+    back_share = 1.0 / max(view.capacity, 1)
+    cost = travel = 0.0
+    reach, where = 1.0, here
+    for place in order:
+        leg = distance(view, where, place)
+        cost += reach * (nav + leg / speed + look)
+        travel += reach * leg
+        found = p_zone * p_place.get(place, 0.0) * detect
+        home = distance(view, place, view.gather)
+        cost += found * (finish + back_share * home / speed)
+        travel += found * back_share * home
+        reach, where = max(reach - found, 0.0), place
+    success = p_zone * detect * sum(p_place.get(p, 0.0) for p in order)
+    return Estimate(view.id, round(cost, 3), round(min(success, 1.0), 4), round(travel, 3))
+
+
+def start_offset(view: RobotView, model: CostModel) -> float:
+    """Seconds from the robot's start to its gather room (estimates assume it starts there)."""
+    return distance(view, view.start, view.gather) / model.speed_of(view)

@@ -1,0 +1,155 @@
+"""Joint allocation that minimises the expected makespan (tie-break: expected travel).
+
+Each subtask goes to one robot able to retrieve whose success probability is at least
+``min_success`` (or, when no robot reaches it, to the most likely one); a robot's expected
+finish is the sum of its subtasks' expected costs from its gather room plus the trip there
+from its start. Solved with OR-Tools CP-SAT within a time limit, warm-started from a greedy
+longest-first assignment that is also the fallback when the solver finds nothing.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+from onsite.planning.cost import CostModel, Estimate, estimate, start_offset
+from onsite.planning.types import Allocation, Assignment, Subtask
+from onsite.planning.view import PlanningContext
+
+log = logging.getLogger(__name__)
+SCALE = 10  # CP-SAT works in integers: tenths of a second / of a metre
+Table = dict[str, dict[str, Estimate]]  # subtask id -> robot -> estimate
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Solver limits and the success threshold."""
+
+    min_success: float = 0.3
+    time_limit: float = 0.5
+    workers: int = 2
+    model: CostModel = field(default_factory=CostModel)
+
+
+def estimates(subtasks: list[Subtask], ctx: PlanningContext, model: CostModel) -> Table:
+    """Every active robot's estimate for every subtask."""
+    robots = ctx.active()
+    return {st.id: {r: estimate(v, st.object, model) for r, v in robots.items()} for st in subtasks}
+
+
+def eligible(table: Table, min_success: float) -> dict[str, list[str]]:
+    """Robots allowed per subtask: likely enough, else only the likeliest ones."""
+    out: dict[str, list[str]] = {}
+    for sid, row in table.items():
+        ok = [r for r, e in row.items() if e.success >= min_success]
+        if not ok and row:
+            best = max(e.success for e in row.values())
+            ok = [r for r, e in row.items() if e.success >= best - 1e-9]
+        out[sid] = ok
+    return out
+
+
+def greedy(table: Table, allowed: dict[str, list[str]], offset: dict[str, float]) -> dict[str, str]:
+    """Longest subtask first, each to the robot that would finish it soonest."""
+    finish = {r: 0.0 for row in table.values() for r in row}
+    out: dict[str, str] = {}
+    order = sorted(table, key=lambda s: -min((table[s][r].cost for r in allowed[s]), default=0.0))
+    for sid in order:
+        if not allowed[sid]:
+            continue
+        best = min(allowed[sid], key=lambda r: (_after(finish, offset, r, table[sid][r].cost),
+                                                table[sid][r].travel, r))
+        finish[best] = _after(finish, offset, best, table[sid][best].cost)
+        out[sid] = best
+    return out
+
+
+def _after(finish: dict[str, float], offset: dict[str, float], robot: str, cost: float) -> float:
+    return finish[robot] + cost + (offset[robot] if finish[robot] == 0.0 else 0.0)
+
+
+def solve(table: Table, allowed: dict[str, list[str]], offset: dict[str, float],
+          settings: Settings) -> tuple[dict[str, str], str]:
+    """CP-SAT's assignment and how it was found (optimal, feasible or greedy fallback)."""
+    hint = greedy(table, allowed, offset)
+    if not hint:
+        return hint, "greedy"
+    try:
+        return _cp_sat(table, allowed, offset, settings, hint)
+    except ImportError as err:  # pragma: no cover - ortools is a dependency
+        log.warning("OR-Tools unavailable (%s): greedy allocation", err)
+        return hint, "greedy"
+
+
+def _cp_sat(table: Table, allowed: dict[str, list[str]], offset: dict[str, float],
+            settings: Settings, hint: dict[str, str]) -> tuple[dict[str, str], str]:
+    from ortools.sat.python import cp_model
+
+    m = cp_model.CpModel()
+    robots = sorted({r for rs in allowed.values() for r in rs})
+    x = {(s, r): m.new_bool_var(f"x_{s}_{r}") for s, rs in allowed.items() for r in rs}
+    used = {r: m.new_bool_var(f"used_{r}") for r in robots}
+    horizon = sum(max(int(table[s][r].cost * SCALE) for r in rs) for s, rs in allowed.items() if rs)
+    horizon += max((int(offset[r] * SCALE) for r in robots), default=0) + 1
+    makespan = m.new_int_var(0, horizon, "makespan")
+    for s, rs in allowed.items():
+        if rs:
+            m.add_exactly_one(x[s, r] for r in rs)
+    for r in robots:
+        mine = [(s, x[s, r]) for s in allowed if (s, r) in x]
+        for _, var in mine:
+            m.add_implication(var, used[r])
+        load = sum(int(table[s][r].cost * SCALE) * v for s, v in mine)
+        m.add(load + int(offset[r] * SCALE) * used[r] <= makespan)
+    travel = sum(int(table[s][r].travel * SCALE) * v for (s, r), v in x.items())
+    weight = 1 + sum(max(int(table[s][r].travel * SCALE) for r in rs) for s, rs in allowed.items()
+                     if rs)
+    m.minimize(makespan * weight + travel)
+    for (s, r), v in x.items():
+        m.add_hint(v, hint.get(s) == r)
+    solver = cp_model.CpSolver()
+    solver.parameters.max_time_in_seconds = settings.time_limit
+    solver.parameters.num_workers = settings.workers
+    status = solver.solve(m)
+    if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+        return hint, "greedy"
+    how = "optimal" if status == cp_model.OPTIMAL else "feasible"
+    return {s: r for (s, r), v in x.items() if solver.boolean_value(v)}, how
+
+
+def allocate_optimal(subtasks: list[Subtask], ctx: PlanningContext,
+                     settings: Settings | None = None) -> Allocation:
+    """The makespan-optimal allocation of ``subtasks`` to the robots of ``ctx``."""
+    settings = settings or Settings()
+    robots = ctx.active()
+    if not robots or not subtasks:
+        return {}
+    table = estimates(subtasks, ctx, settings.model)
+    allowed = eligible(table, settings.min_success)
+    offset = {r: start_offset(v, settings.model) for r, v in robots.items()}
+    chosen, how = solve(table, allowed, offset, settings)
+    out: Allocation = {}
+    for st in subtasks:
+        if st.id not in chosen:
+            continue
+        e = table[st.id][chosen[st.id]]
+        out[st.id] = Assignment(
+            robot=e.robot, unknown=not robots[e.robot].knowledge.knows(st.object),
+            reason=f"expected makespan {how}: {e.cost:.0f} s at success {e.success:.2f}",
+            scores={r: v.success for r, v in table[st.id].items()},
+            expected_cost=e.cost, success_probability=e.success)
+    return out
+
+
+def annotate(alloc: Allocation, subtasks: list[Subtask], ctx: PlanningContext,
+             model: CostModel | None = None) -> Allocation:
+    """Fill in expected cost and success probability where an allocation lacks them."""
+    model = model or CostModel()
+    objects = {st.id: st.object for st in subtasks}
+    out: Allocation = {}
+    for sid, a in alloc.items():
+        if a.expected_cost is None and sid in objects and a.robot in ctx.robots:
+            e = estimate(ctx.robots[a.robot], objects[sid], model)
+            a = a.model_copy(update={"expected_cost": e.cost, "success_probability": e.success})
+        out[sid] = a
+    return out
