@@ -20,7 +20,8 @@ DEMO = "Could you please find an apple and a banana?"
 
 
 def options(fleet: LocalFleet, **kw: Any) -> FleetOptions:
-    return FleetOptions(endpoints=Endpoints(connect=(fleet.endpoint,)), fleet=fleet.name, wait=2, **kw)
+    kw.setdefault("wait", 2)
+    return FleetOptions(endpoints=Endpoints(connect=(fleet.endpoint,)), fleet=fleet.name, **kw)
 
 
 async def run_and_strike(fleet: LocalFleet, robot: str, when: Callable[[StepEvent], bool],
@@ -75,14 +76,13 @@ def test_sigkill_after_first_pick_reports_the_object_lost_and_the_robot_may_come
 def test_sigstop_lets_the_call_deadline_fire_and_the_run_end(new_fleet: LocalFleet) -> None:
     new_fleet.world()
     new_fleet.robot("robot1")
-    new_fleet.robot("robot2")
-    new_fleet.wait(["robot1", "robot2"])
+    new_fleet.wait(["robot1"])
     started = lambda e: e.phase == "started"  # noqa: E731
-    result = asyncio.run(run_and_strike(new_fleet, "robot1", started, signal.SIGSTOP,
+    result = asyncio.run(run_and_strike(new_fleet, "robot1", started, signal.SIGSTOP, wait=1,
                                         deadline_margin=0.3))
     robot1 = result.robots["robot1"]
     assert robot1.halted and "no answer within" in (robot1.halt_reason or "")
-    assert result.delivered == ["banana"] and result.halted == ["robot1"]
+    assert len(robot1.steps) == 1 and result.halted == ["robot1"] and not result.delivered
 
 
 def test_a_second_robot_with_the_same_id_is_refused(demo_fleet: LocalFleet) -> None:

@@ -1,18 +1,19 @@
-"""`onsite fleet up|status|down` on this machine: processes started, listed, stopped by PID."""
+"""`onsite fleet up|down` on this machine: processes started and stopped by their PIDs."""
 
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import signal
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from fleetproc import free_port
 
-from onsite.fleet.launcher import FleetState, alive
+from onsite.errors import UsageError
+from onsite.fleet.launcher import FleetState, alive, fleet_down, fleet_up
 
 
 def onsite(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
@@ -20,7 +21,8 @@ def onsite(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
                           env=env, timeout=120)
 
 
-def test_fleet_up_status_down(tmp_path: Path) -> None:
+def test_fleet_up_then_down_stops_every_process_it_started(tmp_path: Path,
+                                                           monkeypatch: pytest.MonkeyPatch) -> None:
     env = {**os.environ, "ONSITE_CACHE_DIR": str(tmp_path / "cache")}
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     state_file = tmp_path / "cache" / "fleet" / "updown.json"
@@ -30,14 +32,14 @@ def test_fleet_up_status_down(tmp_path: Path) -> None:
         assert up.returncode == 0, up.stderr + up.stdout
         state = FleetState.model_validate_json(state_file.read_text())
         assert sorted(p.role for p in state.processes) == ["robot1", "robot2", "world"]
-        again = onsite(env, "fleet", "up", "--fleet", "updown", "--endpoint", endpoint)
-        assert again.returncode == 2 and "already up" in again.stderr
-        status = onsite(env, "fleet", "status", "--fleet", "updown", "--connect", endpoint, "--json")
-        assert [r["robot"] for r in json.loads(status.stdout)] == ["robot1", "robot2"]
+        monkeypatch.setenv("ONSITE_CACHE_DIR", env["ONSITE_CACHE_DIR"])
+        with pytest.raises(UsageError, match="already up"):
+            fleet_up("paper_house", ["robot1"], "updown", endpoint, [], [])
         down = onsite(env, "fleet", "down", "--fleet", "updown")
         assert down.returncode == 0 and "robot1" in down.stdout
         assert not any(alive(p.pid) for p in state.processes) and not state_file.exists()
-        assert onsite(env, "fleet", "down", "--fleet", "updown").returncode == 2  # nothing left to stop
+        with pytest.raises(UsageError, match="not up"):
+            fleet_down("updown")  # nothing left to stop
     finally:
         if state_file.exists():
             for p in FleetState.model_validate_json(state_file.read_text()).processes:
