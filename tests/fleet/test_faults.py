@@ -28,7 +28,8 @@ async def run_and_strike(fleet: LocalFleet, robot: str, when: Callable[[StepEven
                          sig: signal.Signals, **kw: Any) -> RunResult:
     """Run the demo; send ``sig`` to ``robot``'s process at its first event matching ``when``."""
     session = open_session(Endpoints(connect=(fleet.endpoint,)))
-    bridge, pid, struck = Bridge(session, asyncio.get_running_loop()), fleet.pid(robot), []
+    bridge, pid = Bridge(session, asyncio.get_running_loop()), fleet.pid(robot)
+    struck: list[StepEvent] = []
 
     def on_event(sample: Any) -> None:
         event = StepEvent.model_validate_json(text(sample.payload))
