@@ -9,12 +9,12 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from onsite.cli.app import app
+from onsite.cli.app import DEFAULT_SCENARIO, FaultOpt, JsonFlag, KnowledgeOpt, ScenarioOpt, app, seed_option
 from onsite.cli.robot import (
     ConnectOpt,
     FleetNameOpt,
     ListenOpt,
-    ScenarioOpt,
+    TimeScaleOpt,
     ZenohConfigOpt,
     endpoints,
 )
@@ -28,24 +28,21 @@ if TYPE_CHECKING:
 fleet_app = typer.Typer(help="Start, stop and list a fleet of robot processes.", no_args_is_help=True)
 app.add_typer(fleet_app, name="fleet")
 
-EndpointOpt = Annotated[str, typer.Option("--endpoint", help="Where the world process listens.")]
-TimeScaleOpt = Annotated[
-    float, typer.Option("--time-scale", help="Wall seconds per simulated second of every robot.")
-]
-FaultOpt = Annotated[list[str] | None, typer.Option("--fault", help="Inject a simulator fault.")]
+EndpointOpt = Annotated[str, typer.Option("--endpoint", metavar="ENDPOINT",
+                                          help="Where the world process listens (the fleet's hub).")]
 
 
 @fleet_app.command("up")
 def up_command(
-    scenario: ScenarioOpt = "paper_house",
+    scenario: ScenarioOpt = DEFAULT_SCENARIO,
     fleet: FleetNameOpt = "default",
     endpoint: EndpointOpt = DEFAULT_ENDPOINT,
     time_scale: TimeScaleOpt = 1.0,
-    knowledge: Annotated[str, typer.Option("--knowledge", help="Each robot's knowledge (set or path).")]
-    = "learned",
-    robots: Annotated[str | None, typer.Option("--robots", help="Comma-separated ids (default all).")]
+    knowledge: KnowledgeOpt = "learned",
+    robots: Annotated[str | None, typer.Option("--robots", metavar="ID,ID,...", show_default=False,
+                                               help="The robots to start (default: every robot).")]
     = None,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of the world and of learning.")] = 0,
+    seed: Annotated[int, seed_option("of the simulated world and of learning")] = 0,
     fault: FaultOpt = None,
 ) -> None:
     """Start the world process and one process per robot; returns when all are live."""
@@ -87,7 +84,7 @@ def status_command(
     fleet: FleetNameOpt = "default",
     connect: ConnectOpt = None,
     zenoh_config: ZenohConfigOpt = None,
-    as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+    as_json: JsonFlag = False,
 ) -> None:
     """List the live robots with their skills, places and current step."""
     from rich.table import Table
@@ -122,12 +119,12 @@ async def _status(fleet: str, connect: list[str] | None, config: Path | None) ->
 
 @fleet_app.command("world")
 def world_command(
-    scenario: ScenarioOpt = "paper_house",
+    scenario: ScenarioOpt = DEFAULT_SCENARIO,
     fleet: FleetNameOpt = "default",
     listen: ListenOpt = None,
     connect: ConnectOpt = None,
     zenoh_config: ZenohConfigOpt = None,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of the simulated outcomes.")] = 0,
+    seed: Annotated[int, seed_option("of the simulated outcomes")] = 0,
     fault: FaultOpt = None,
 ) -> None:
     """Serve the simulated world (ground truth) that simulated robot processes act on."""
@@ -146,13 +143,13 @@ def world_command(
 FleetFlag = Annotated[
     bool, typer.Option("--fleet", help="Run on the live robot processes of a fleet (see onsite fleet up).")
 ]
-WaitRobotsOpt = Annotated[
-    str | None, typer.Option("--wait-robots", help="With --fleet: wait for N robots, or these ids "
-                             "(comma-separated).", show_default=False)
-]
-WaitTimeoutOpt = Annotated[
-    float, typer.Option("--wait-timeout", help="With --fleet: seconds to wait for the robots.")
-]
+FleetNameRunOpt = Annotated[str, typer.Option(
+    "--fleet-name", metavar="NAME", help="With --fleet: the fleet's name (it namespaces every key).")]
+WaitRobotsOpt = Annotated[str | None, typer.Option(
+    "--wait-robots", metavar="N|ID,ID,...", show_default=False,
+    help="With --fleet: wait for N robots, or for these robot ids.")]
+WaitTimeoutOpt = Annotated[float, typer.Option(
+    "--wait-timeout", metavar="SECONDS", min=0, help="With --fleet: how long to wait for the robots.")]
 
 
 def parse_wanted(spec: str | None) -> int | list[str] | None:

@@ -8,29 +8,25 @@ from typing import Annotated
 
 import typer
 
-from onsite.cli.app import app
+from onsite.cli.app import DEFAULT_SCENARIO, ScenarioOpt, app, seed_option
 from onsite.fleet.session import DEFAULT_ENDPOINT, Endpoints, check_endpoint
 
 robot_app = typer.Typer(help="Run one robot as its own process on a fleet.", no_args_is_help=True)
 app.add_typer(robot_app, name="robot")
 
-FleetNameOpt = Annotated[str, typer.Option("--fleet", help="Fleet name: namespaces every key.")]
-ConnectOpt = Annotated[
-    list[str] | None,
-    typer.Option("--connect", help=f"Zenoh endpoint to connect to (default {DEFAULT_ENDPOINT}).",
-                 show_default=False),
-]
-ListenOpt = Annotated[
-    list[str] | None,
-    typer.Option("--listen", help="Zenoh endpoint to listen on (this process becomes the hub).",
-                 show_default=False),
-]
-ZenohConfigOpt = Annotated[
-    Path | None,
-    typer.Option("--zenoh-config", help="Your Zenoh config file (TLS, access control, routers).",
-                 dir_okay=False, show_default=False),
-]
-ScenarioOpt = Annotated[str, typer.Option("--scenario", help="Built-in scenario name or YAML path.")]
+FleetNameOpt = Annotated[str, typer.Option("--fleet", metavar="NAME",
+                                           help="Fleet name: namespaces every key.")]
+ConnectOpt = Annotated[list[str] | None, typer.Option(
+    "--connect", metavar="ENDPOINT", show_default=False,
+    help=f"Zenoh endpoint to connect to (repeatable; default {DEFAULT_ENDPOINT}).")]
+ListenOpt = Annotated[list[str] | None, typer.Option(
+    "--listen", metavar="ENDPOINT", show_default=False,
+    help="Zenoh endpoint to listen on: this process becomes the hub the others connect to.")]
+ZenohConfigOpt = Annotated[Path | None, typer.Option(
+    "--zenoh-config", metavar="FILE", dir_okay=False, show_default=False,
+    help="Your own Zenoh configuration file (TLS, access control, routers).")]
+TimeScaleOpt = Annotated[float, typer.Option(
+    "--time-scale", metavar="X", min=1e-9, help="Wall seconds per simulated second (simulated robots).")]
 
 
 def endpoints(connect: list[str] | None, listen: list[str] | None, config: Path | None) -> Endpoints:
@@ -44,31 +40,24 @@ def endpoints(connect: list[str] | None, listen: list[str] | None, config: Path 
 
 @robot_app.command("serve")
 def serve_command(
-    robot: Annotated[str, typer.Option("--robot", help="This robot's id (as in the scenario).")],
-    scenario: ScenarioOpt = "paper_house",
-    knowledge: Annotated[
-        str | None,
-        typer.Option("--knowledge", help="learned (default), paper_tables, or a knowledge JSON file.",
-                     show_default=False),
-    ] = None,
-    observations: Annotated[
-        Path | None,
-        typer.Option("--observations", help="Learn this robot's knowledge from its JSONL log.",
-                     dir_okay=False, show_default=False),
-    ] = None,
-    backend: Annotated[
-        str | None,
-        typer.Option("--backend", help="module:Class of your robot backend (default: the simulated "
-                     "world process).", show_default=False),
-    ] = None,
-    time_scale: Annotated[
-        float, typer.Option("--time-scale", help="Wall seconds per simulated second (simulated robots).")
-    ] = 1.0,
+    robot: Annotated[str, typer.Option("--robot", metavar="ID", help="This robot's id, as in the scenario.")],
+    scenario: ScenarioOpt = DEFAULT_SCENARIO,
+    knowledge: Annotated[str | None, typer.Option(
+        "--knowledge", metavar="SET", show_default=False,
+        help="learned (the default), learned:VISITS, paper_tables, or a knowledge JSON file or folder.")]
+    = None,
+    observations: Annotated[Path | None, typer.Option(
+        "--observations", metavar="FILE", dir_okay=False, show_default=False,
+        help="Learn this robot's knowledge at start from its own observation log (JSONL).")] = None,
+    backend: Annotated[str | None, typer.Option(
+        "--backend", metavar="MODULE:CLASS", show_default=False,
+        help="Your robot backend class (default: a simulated body in the world process).")] = None,
+    time_scale: TimeScaleOpt = 1.0,
     fleet: FleetNameOpt = "default",
     connect: ConnectOpt = None,
     listen: ListenOpt = None,
     zenoh_config: ZenohConfigOpt = None,
-    seed: Annotated[int, typer.Option("--seed", help="Seed for learning.")] = 0,
+    seed: Annotated[int, seed_option("for learning this robot's knowledge")] = 0,
 ) -> None:
     """Serve one robot: liveliness, knowledge and map queries, skill execution, step events."""
     from onsite.fleet.robot_process import RobotOptions, serve_robot

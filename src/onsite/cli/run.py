@@ -7,7 +7,7 @@ from typing import Annotated
 import typer
 
 from onsite.cli.app import app, knowledge_app
-from onsite.cli.fleet import FleetFlag, WaitRobotsOpt, WaitTimeoutOpt, run_on_fleet
+from onsite.cli.fleet import FleetFlag, FleetNameRunOpt, WaitRobotsOpt, WaitTimeoutOpt, run_on_fleet
 from onsite.cli.options import (
     BaseUrlOption,
     ModelOption,
@@ -51,8 +51,7 @@ def run_command(
     transcript: TranscriptOption = None,
     fleet: FleetFlag = False,
     connect: ConnectOpt = None,
-    fleet_name: Annotated[str, typer.Option("--fleet-name", help="With --fleet: the fleet's name.")]
-    = "default",
+    fleet_name: FleetNameRunOpt = "default",
     wait_robots: WaitRobotsOpt = None,
     wait_timeout: WaitTimeoutOpt = 10.0,
     zenoh_config: ZenohConfigOpt = None,
