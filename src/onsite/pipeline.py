@@ -16,7 +16,7 @@ from pydantic import BaseModel, Field
 from onsite.core.tasks import Sequencer, Subtask, SubtaskResult, SubtaskStatus
 from onsite.execution.backend import AnyBackend
 from onsite.execution.clock import Clock, SimulatedClock
-from onsite.execution.executor import DEFAULT_DEADLINE, Deadline, Executor
+from onsite.execution.executor import DEFAULT_DEADLINE, Deadline, Executor, Observer
 from onsite.execution.trace import ClockKind, Reallocation, RobotTrace, Trace
 from onsite.knowledge import KnowledgeSet
 from onsite.planning.belief_scout import ScoutSequencer
@@ -97,11 +97,13 @@ def adapts(planner: Planner, adapt: bool | None) -> bool:
 async def arun_instruction(instruction: str, site: Site, knowledge: KnowledgeSet, planner: Planner,
                            backends: Mapping[str, AnyBackend], *, clock: Clock | None = None,
                            deadline: Deadline = DEFAULT_DEADLINE, knowledge_name: str = "",
-                           seed: int = 0, adapt: bool | None = None) -> RunResult:
+                           seed: int = 0, adapt: bool | None = None,
+                           observer: Observer | None = None) -> RunResult:
     """Plan ``instruction`` and execute it on ``backends`` (one per robot of the site).
 
     ``adapt`` re-plans during execution (hand-over, idle robots taking queued work, Bayesian
     search, scouts' sightings); None leaves it to the planner (on for ``optimal``).
+    ``observer`` is told of each finished step and each reallocation as it happens.
     """
     ctx = planning_view(site, knowledge)
     decomposition, allocation = plan(instruction, ctx, planner)
@@ -110,7 +112,7 @@ async def arun_instruction(instruction: str, site: Site, knowledge: KnowledgeSet
     initial = dict(allocation)
     skills = {r: v.skills for r, v in ctx.robots.items()}
     executor = Executor(backends, skills, clock=clock or SimulatedClock(), deadline=deadline,
-                        adapter=Adaptation(ctx) if adaptive else None)
+                        adapter=Adaptation(ctx) if adaptive else None, observer=observer)
 
     def reallocate(halted: str, left: list[Subtask]) -> dict[str, list[Subtask]]:
         nonlocal ctx
@@ -135,11 +137,13 @@ async def arun_instruction(instruction: str, site: Site, knowledge: KnowledgeSet
 def run_instruction(instruction: str, site: Site, knowledge: KnowledgeSet, planner: Planner,
                     backends: Mapping[str, AnyBackend], *, clock: Clock | None = None,
                     deadline: Deadline = DEFAULT_DEADLINE, knowledge_name: str = "",
-                    seed: int = 0, adapt: bool | None = None) -> RunResult:
+                    seed: int = 0, adapt: bool | None = None,
+                    observer: Observer | None = None) -> RunResult:
     """The same as ``arun_instruction``, from synchronous code."""
     return asyncio.run(arun_instruction(instruction, site, knowledge, planner, backends,
                                         clock=clock, deadline=deadline,
-                                        knowledge_name=knowledge_name, seed=seed, adapt=adapt))
+                                        knowledge_name=knowledge_name, seed=seed, adapt=adapt,
+                                        observer=observer))
 
 
 def run_simulated(instruction: str, scenario: Scenario, knowledge: KnowledgeSet, planner: Planner,

@@ -49,6 +49,9 @@ class Adapter(Protocol):
 
 Deadline = float | Callable[[str, SkillCall], float]
 DEFAULT_DEADLINE = 120.0
+Observer = Callable[[str, Step | Reallocation], None]
+"""Told of each finished step (its robot, the step) and each reallocation (the robot that gave
+the subtask up, the move) as it happens; a failing observer is logged and never stops the run."""
 
 
 @dataclass
@@ -76,6 +79,7 @@ class Executor:
     deadline: Deadline = DEFAULT_DEADLINE
     max_steps: int = 200
     adapter: Adapter | None = None
+    observer: Observer | None = None
 
     def run(self, sequencers: Mapping[str, Sequencer],
             reallocate: Reallocate | None = None) -> Trace:
@@ -120,6 +124,7 @@ class Executor:
             outcome = await self._execute(robot, backend, call)
             end = self.clock.end_of(start, outcome)
             steps.append(_step(len(steps) + 1, call, outcome, start, end))
+            self._observe(robot, steps[-1])
             sequencer.observe(call, outcome)
             state.free_at[robot] = end
             self._apply_moves(end, state)
@@ -168,8 +173,18 @@ class Executor:
             state.trace.reallocations.append(Reallocation(
                 subtask=m.subtask.id, object=m.subtask.object, from_robot=m.from_robot, to=m.to,
                 time=round(when, 2), reason=m.reason))
+            self._observe(m.from_robot, state.trace.reallocations[-1])
             if m.to in state.parked:
                 self.clock.wake(m.to, max(state.free_at.get(m.to, 0.0), when))
+
+    def _observe(self, robot: str, event: Step | Reallocation) -> None:
+        """Tell the observer, if any; its failure is logged, never raised into the run."""
+        if self.observer is None:
+            return
+        try:
+            self.observer(robot, event)
+        except Exception as err:
+            log.warning("run observer failed on %s: %s", robot, err)
 
     def _halt(self, robot: str, state: _Run, reason: str | None) -> None:
         trace = state.trace.robots[robot]
@@ -190,6 +205,7 @@ class Executor:
                 state.trace.reallocations.append(Reallocation(
                     subtask=st.id, object=st.object, from_robot=robot, to=other,
                     time=round(when, 2), reason=state.trace.robots[robot].halt_reason or ""))
+                self._observe(robot, state.trace.reallocations[-1])
             if subtasks and other in state.parked:
                 self.clock.wake(other, max(state.free_at.get(other, 0.0), when))
 
