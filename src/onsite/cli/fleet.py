@@ -22,7 +22,9 @@ from onsite.errors import UsageError
 from onsite.fleet.session import DEFAULT_ENDPOINT, check_endpoint, check_name
 
 if TYPE_CHECKING:
+    from onsite.fleet.coordinator import Watch
     from onsite.fleet.discovery import RobotRow
+    from onsite.pipeline import RunResult
     from onsite.planning.planners import Planner
 
 fleet_app = typer.Typer(help="Start, stop and list a fleet of robot processes.", no_args_is_help=True)
@@ -168,16 +170,18 @@ def parse_wanted(spec: str | None) -> int | list[str] | None:
 
 def run_on_fleet(instruction: str, planner: Planner, *, connect: list[str] | None, fleet: str,
                  wait: str | None, wait_timeout: float, zenoh_config: Path | None,
-                 as_json: bool = False, seed: int = 0) -> None:
-    """``onsite run --fleet``: discover, plan from what the robots report, execute, print."""
+                 as_json: bool = False, seed: int = 0, watch: Watch | None = None) -> RunResult:
+    """``onsite run --fleet``: discover, plan from what the robots report, execute, print;
+    returns the run (``watch`` is told the reported site and knowledge, see ``run_fleet``)."""
     from onsite.cli.render import print_run
     from onsite.fleet.coordinator import FleetOptions, run_fleet
 
     check_name(fleet, "fleet name")
     options = FleetOptions(endpoints=endpoints(connect, None, zenoh_config), fleet=fleet,
                            wait=parse_wanted(wait), wait_timeout=wait_timeout)
-    result = run_fleet(instruction, planner, options, seed=seed)
+    result = run_fleet(instruction, planner, options, seed=seed, watch=watch)
     if as_json:
         typer.echo(result.model_dump_json(indent=2))
     else:
         print_run(result)
+    return result

@@ -13,6 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from onsite.execution.clock import WallClock
+from onsite.execution.executor import Observer
 from onsite.execution.skills import SkillCall
 from onsite.fleet.discovery import Wanted, fleet_knowledge, fleet_site, query_robots, wait_for_robots
 from onsite.fleet.protocol import RobotInfo
@@ -27,8 +28,14 @@ from onsite.fleet.session import (
     close_session,
     open_session,
 )
+from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import RunResult, arun_instruction
 from onsite.planning.planners import Planner
+from onsite.site import Site
+
+Watch = Callable[[Site, KnowledgeSet], Observer | None]
+"""Called once the robots have answered, with the site and knowledge they reported; the
+observer it returns (if any) is told of each step and reallocation of the run."""
 
 log = logging.getLogger(__name__)
 
@@ -55,7 +62,8 @@ def call_deadlines(infos: dict[str, RobotInfo], factor: float,
 
 
 async def arun_fleet(instruction: str, planner: Planner, options: FleetOptions,
-                     knowledge_name: str = "reported by the robots", seed: int = 0) -> RunResult:
+                     knowledge_name: str = "reported by the robots", seed: int = 0,
+                     watch: Watch | None = None) -> RunResult:
     """Plan ``instruction`` for the live robots of the fleet and execute it on them."""
     check_name(options.fleet, "fleet name")
     session = open_session(options.endpoints)
@@ -67,11 +75,13 @@ async def arun_fleet(instruction: str, planner: Planner, options: FleetOptions,
         infos = {r: info for r, (info, _) in reports.items()}
         backends = {r: RemoteRobotBackend(bridge, options.fleet, r, liveliness) for r in ids}
         log.info("fleet %s: robots %s", options.fleet, ", ".join(ids))
+        site, knowledge = fleet_site(reports), fleet_knowledge(reports)
         result = await arun_instruction(
-            instruction, fleet_site(reports), fleet_knowledge(reports), planner, backends,
+            instruction, site, knowledge, planner, backends,
             clock=WallClock(), deadline=call_deadlines(infos, options.deadline_factor,
                                                        options.deadline_margin),
-            knowledge_name=knowledge_name, seed=seed)
+            knowledge_name=knowledge_name, seed=seed,
+            observer=watch(site, knowledge) if watch is not None else None)
         return mark_lost_in_transit(result)
     finally:
         bridge.close()
@@ -79,6 +89,7 @@ async def arun_fleet(instruction: str, planner: Planner, options: FleetOptions,
 
 
 def run_fleet(instruction: str, planner: Planner, options: FleetOptions,
-              knowledge_name: str = "reported by the robots", seed: int = 0) -> RunResult:
+              knowledge_name: str = "reported by the robots", seed: int = 0,
+              watch: Watch | None = None) -> RunResult:
     """The same as ``arun_fleet``, from synchronous code (the CLI)."""
-    return asyncio.run(arun_fleet(instruction, planner, options, knowledge_name, seed))
+    return asyncio.run(arun_fleet(instruction, planner, options, knowledge_name, seed, watch))
