@@ -10,9 +10,11 @@ from pathlib import Path
 import pytest
 from fleetproc import LocalFleet
 
+from onsite.errors import UsageError
 from onsite.execution.skills import Skill, SkillCall
 from onsite.fleet.discovery import query_robots, robot_statuses, wait_for_robots
 from onsite.fleet.remote import Liveliness, RemoteRobotBackend
+from onsite.fleet.robot_process import user_backend
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
 
 HERE = Path(__file__).parent
@@ -77,11 +79,18 @@ def test_a_call_past_its_deadline_is_cancelled_on_the_robot(user_env: LocalFleet
     assert not busy  # the cancel reached the robot, which is free again
 
 
-@pytest.mark.parametrize(("spec", "message"), [
-    ("toy_robots:NotARobot", "not a RobotBackend"), ("toy_robots:Missing", "cannot import"),
-    ("toy_robots", "give module:Class")])
-def test_a_bad_backend_spec_says_what_to_give(user_env: LocalFleet, spec: str, message: str) -> None:
-    proc = serve(user_env, "robot1", spec)
+def test_a_backend_that_is_not_one_stops_the_process_with_one_line(user_env: LocalFleet) -> None:
+    proc = serve(user_env, "robot1", "toy_robots:NotARobot")
     assert proc.wait(timeout=60) == 2
     log = next(log for _, p, log in user_env.procs if p is proc).read_text()
-    assert message in log and "Traceback" not in log
+    assert "not a RobotBackend or BlockingRobotBackend" in log and "Traceback" not in log
+
+
+@pytest.mark.parametrize(("spec", "message"), [("toy_robots:Missing", "cannot import"),
+                                               ("toy_robots", "give module:Class")])
+def test_a_bad_backend_spec_says_what_to_give(monkeypatch: pytest.MonkeyPatch, spec: str,
+                                              message: str) -> None:
+    monkeypatch.syspath_prepend(str(HERE))
+    with pytest.raises(UsageError, match=message):
+        user_backend(spec, "robot1")
+    assert user_backend("toy_robots:CountingRobot", "robot7").robot == "robot7"
