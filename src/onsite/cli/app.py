@@ -37,7 +37,7 @@ knowledge_app = typer.Typer(help="Show and plot the robots' on-site knowledge.",
                             rich_markup_mode=None)
 app.add_typer(knowledge_app, name="knowledge")
 
-PLANNER_NAMES = ("grounded", "random", "paper", "commonsense", "hybrid")
+PLANNER_NAMES = ("grounded", "random", "optimal", "paper", "commonsense", "hybrid")
 DEFAULT_PLANNER = "hybrid"
 DEFAULT_KNOWLEDGE = "learned"
 DEFAULT_SCENARIO = "paper_house"

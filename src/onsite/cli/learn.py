@@ -22,7 +22,7 @@ from onsite.cli.app import (
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
-    from onsite.spatial_concepts import Observation
+    from onsite.spatial_concepts import Learned, Observation
 
 SeedOpt = Annotated[int, seed_option("for the generated sessions and the learner")]
 
@@ -54,31 +54,38 @@ def learn_command(
 ) -> None:
     """Learn every robot's knowledge (or one robot's from a log), print and save it.
 
-    Files are written to --out; without --out, to ./knowledge unless --json is given.
+    Files are written to --out; without --out, to ./knowledge unless --json is given. The JSON
+    also lists every session's concept, region and place ("sessions").
     """
     from onsite.cli.progress import progress_bar
     from onsite.cli.render import print_knowledge
     from onsite.knowledge import save_knowledge
     from onsite.scenario import load_scenario
-    from onsite.spatial_concepts import learn_robot, learned_knowledge
+    from onsite.spatial_concepts import learn, learn_scenario_sessions, learned_knowledge
 
     folder = out if out is not None or as_json else Path("knowledge")
     if folder is not None and folder.exists() and not folder.is_dir():
         raise UsageError(f"--out {folder}: is a file; give a folder for the ROBOT.json files")
+    sessions: dict[str, Learned] = {}
     if observations is not None:
         rid, obs, words = _read_log(observations, robot, place_words)
         with progress_bar("learning sessions") as tick:
-            knowledge = {rid: learn_robot(rid, obs, place_words=words, seed=seed, progress=tick)}
+            sessions = {rid: learn(rid, obs, place_words=words, seed=seed, progress=tick)}
+        knowledge = {r: x.knowledge for r, x in sessions.items()}
     else:
         if robot is not None or place_words is not None:
             raise UsageError("--robot and --place-words go with --observations FILE")
         sc = load_scenario(scenario)
         with progress_bar("learning sessions") as tick:
-            knowledge = learned_knowledge(sc, seed=seed, visits=visits, use_cache=not no_cache,
-                                          progress=tick)
+            if as_json:  # the sessions' assignments are not cached: learn them again
+                sessions = learn_scenario_sessions(sc, seed=seed, visits=visits, progress=tick)
+                knowledge = {r: x.knowledge for r, x in sessions.items()}
+            else:
+                knowledge = learned_knowledge(sc, seed=seed, visits=visits,
+                                              use_cache=not no_cache, progress=tick)
     written = save_knowledge(knowledge, folder) if folder is not None else []
     if as_json:
-        data = {r: k.model_dump(mode="json") for r, k in knowledge.items()}
+        data = {r: x.to_data() for r, x in sessions.items()}
         typer.echo(json.dumps(data, indent=2, allow_nan=False))
     else:
         for k in knowledge.values():

@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Annotated, Any
+from typing import Any
 
 import typer
 
-from onsite.cli.app import app
-from onsite.language import DEFAULT_SPEC, EMBEDDED_FILE, backends, find_embedded
+from onsite.cli.app import JsonFlag, app
 
 
 def models_report() -> dict[str, Any]:
     """What ``onsite models`` shows, as plain data (secrets only as set / not set)."""
+    from onsite.language import DEFAULT_SPEC, EMBEDDED_FILE, backends, find_embedded
+
     embedded = find_embedded()
     return {
         "backends": [{"forms": list(b.forms), "summary": b.summary} for b in backends()],
@@ -52,7 +53,7 @@ def _lines(report: dict[str, Any]) -> list[str]:
 
 @app.command("models")
 def models_command(
-    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+    as_json: JsonFlag = False,
 ) -> None:
     """List the language-model backends and whether the embedded model is installed."""
     report = models_report()

@@ -2,24 +2,20 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from onsite.cli.app import app
+from onsite.cli.app import DEFAULT_KNOWLEDGE, KnowledgeOpt, ScenarioOpt, app, seed_option
 from onsite.cli.options import BaseUrlOption, ModelOption, NoCacheOption, TranscriptOption
-from onsite.cli.run import KnowledgeOpt, ScenarioOpt, SeedOpt
 from onsite.errors import UsageError
-from onsite.knowledge_sets import DEFAULT_KNOWLEDGE, resolve_knowledge
-from onsite.language.types import Message
-from onsite.planning.allocate import allocate_grounded
-from onsite.planning.decompose import decompose_by_lexicon
-from onsite.planning.lexicon import Lexicon
-from onsite.planning.view import planning_view
-from onsite.prompts import allocate_messages, commonsense_messages, decompose_messages, plan_system
-from onsite.scenario import load_scenario
 
-prompts_app = typer.Typer(help="Show the prompts sent to the language model.", no_args_is_help=True)
+if TYPE_CHECKING:
+    from onsite.language.types import Message
+
+SeedOpt = Annotated[int, seed_option("the knowledge is learned with (for learned knowledge)")]
+prompts_app = typer.Typer(help="Show the prompts sent to the language model.", no_args_is_help=True,
+                          rich_markup_mode=None)
 app.add_typer(prompts_app, name="prompts")
 STAGES = ("decompose", "allocate", "commonsense", "plan")
 
@@ -41,12 +37,20 @@ def show(
     transcript: TranscriptOption = None,
 ) -> None:
     """Print the messages of one stage for INSTRUCTION (objects found by the lexicon)."""
+    from onsite.knowledge_sets import resolve_knowledge
+    from onsite.planning.allocate import allocate_grounded
+    from onsite.planning.decompose import decompose_by_lexicon
+    from onsite.planning.lexicon import Lexicon
+    from onsite.planning.view import planning_view
+    from onsite.prompts import allocate_messages, commonsense_messages, decompose_messages, plan_messages
+    from onsite.scenario import load_scenario
+
     if stage not in STAGES:
         raise UsageError(f"unknown stage {stage!r}: use decompose, allocate, commonsense or plan")
     if tables not in ("lean", "full"):
         raise UsageError(f"unknown tables {tables!r}: use lean or full")
     sc = load_scenario(scenario)
-    ctx = planning_view(sc, resolve_knowledge(knowledge, sc, seed=seed))
+    ctx = planning_view(sc.site, resolve_knowledge(knowledge, sc, seed=seed))
     subtasks = decompose_by_lexicon(instruction, Lexicon(ctx.labels)).subtasks
     if stage != "decompose" and not subtasks:
         raise UsageError("the instruction names no known object; use --stage decompose for it")
@@ -59,8 +63,7 @@ def show(
     else:
         first = subtasks[0]
         view = ctx.robots[allocate_grounded(subtasks, ctx)[first.id].robot]
-        messages = [{"role": "system", "content": plan_system(view, [first.object], tables)},  # type: ignore[arg-type]
-                    {"role": "user", "content": f"{first.description} Deliver it to {view.gather}."}]
+        messages = plan_messages(view, first, tables)  # type: ignore[arg-type]
     _print(messages)
 
 
