@@ -50,15 +50,17 @@ class Belief:
     def found(self, place: str) -> None:
         self.places, self.elsewhere = {place: 1.0}, 0.0
 
-    def next_place(self, view: RobotView, here: str, threshold: float, max_visits: int = 3,
+    def next_place(self, view: RobotView, here: str, threshold: float, max_visits: int = 5,
                    likely_only: bool = True) -> str | None:
         """The most probable place worth a visit (ties: nearer): a likely one, or (with
-        ``likely_only`` off) any place not yet searched; None when there is none."""
+        ``likely_only`` off) any place not yet searched or still above a fifth of the
+        threshold; None when there is none."""
         best: tuple[float, float, str] | None = None
         for place, p in self.places.items():
             seen = self.visits.get(place, 0)
             likely = p >= threshold and seen < max_visits
-            if not (likely or (not likely_only and seen == 0)):
+            some = seen == 0 or (p >= threshold / 5 and seen < max_visits)
+            if not (likely or (not likely_only and some)):
                 continue
             d = distance(view, here, place)
             key = (-round(p, 3), d if math.isfinite(d) else 1e9, place)

@@ -21,7 +21,7 @@ from onsite.planning.cost import CostModel
 from onsite.planning.sequence import Job, Retries, SubtaskQueue, retries_spent
 from onsite.planning.view import RobotView
 
-HandOver = Callable[[str, Subtask], str | None]
+HandOver = Callable[[str, Subtask, list[str], bool], str | None]
 Sighted = Callable[[str, Subtask, str], None]
 
 
@@ -135,13 +135,14 @@ class FleetSequencer(SubtaskQueue):
     def _plan(self, job: _Search) -> None:
         """Choose the next place from the belief; hand over or give up when none is left."""
         target = job.belief.next_place(self.view, self.here, self.threshold)
-        if target is None and not job.asked and self.handover is not None:
-            job.asked = True
-            if self._job is job and self.handover(self.robot, job.subtask) is not None:
-                self._job = None
+        if target is None and not job.asked:
+            job.asked = True  # likely places exhausted: to a robot likely to find it, if any
+            if self._handed(job, strict=True):
                 return
         if target is None:
             target = job.belief.next_place(self.view, self.here, self.threshold, likely_only=False)
+        if target is None and self._handed(job, strict=False):  # everything searched
+            return
         if target is None:
             tried = ", ".join(dict.fromkeys(job.result.places_tried)) or "none reachable"
             self._end(job, f"{job.subtask.object} not found in any likely place (searched: {tried})")
@@ -149,6 +150,16 @@ class FleetSequencer(SubtaskQueue):
         job.target, job.failures = target, 0
         job.step = Skill.OBJECT_DETECTION if target == self.here and job.result.places_tried \
             else Skill.NAVIGATION
+
+    def _handed(self, job: _Search, strict: bool) -> bool:
+        """Ask to move the subtask to another robot; True (and forgotten here) if it moved."""
+        if self.handover is None or self._job is not job:
+            return False
+        searched = list(dict.fromkeys(job.result.places_tried))
+        if self.handover(self.robot, job.subtask, searched, strict) is None:
+            return False
+        self._job = None
+        return True
 
     def _observe_search(self, job: _Search, call: SkillCall, outcome: Outcome) -> None:
         if outcome.ok:

@@ -18,6 +18,8 @@ from onsite.planning.cost import CostModel, estimate
 from onsite.planning.sequence import GroundedSequencer
 from onsite.planning.view import PlanningContext, RobotView
 
+LAST_CHANCE = 0.02  # below this, a subtask whose robot searched everything ends not found
+
 
 @dataclass(frozen=True)
 class Move:
@@ -40,6 +42,7 @@ class Adaptation:
     fleet: dict[str, FleetSequencer] = field(default_factory=dict)
     tried: dict[str, set[str]] = field(default_factory=dict)
     halted: set[str] = field(default_factory=set)
+    searched: dict[str, set[str]] = field(default_factory=dict)
     _moves: list[Move] = field(default_factory=list)
 
     def attach(self, sequencers: Mapping[str, Sequencer]) -> None:
@@ -58,20 +61,25 @@ class Adaptation:
         out, self._moves = self._moves, []
         return out
 
-    def hand_over(self, robot: str, st: Subtask) -> str | None:
-        """Move ``st`` to the untried robot now most likely to find it, if likely enough."""
+    def hand_over(self, robot: str, st: Subtask, searched: list[str], strict: bool) -> str | None:
+        """Move ``st`` to the untried robot now most likely to find it, given where it was not
+        found; ``strict`` asks for at least ``min_success``, else any chance above ``LAST_CHANCE``."""
+        self.searched.setdefault(st.id, set()).update(searched)
         tried = self.tried.setdefault(st.id, set()) | {robot}
         self.tried[st.id] = tried
-        best, p_best = None, self.min_success
-        for other, seq in self._open_robots(tried).items():
-            p = estimate(seq.view, st.object, self.model, here=seq.here,
-                         belief=seq.belief_of(st.object).places, prior=1.0).success
-            if p >= p_best:
+        best, p_best = None, self.min_success if strict else LAST_CHANCE
+        for other, seq in sorted(self._open_robots(tried).items()):
+            belief = seq.belief_of(st.object)
+            for place in self.searched[st.id]:
+                belief.missed(place, self.model.miss_rate)
+            p = estimate(seq.view, st.object, self.model, here=seq.here, belief=belief.places,
+                         prior=1.0).success
+            if p >= p_best and (best is None or p > p_best):
                 best, p_best = other, p
         if best is None:
             return None
-        return self._move(st, robot, best, f"not found in {robot}'s likely places; {best} "
-                                           f"finds it with probability {p_best:.2f}")
+        return self._move(st, robot, best, f"not found in {robot}'s {'likely ' if strict else ''}"
+                                           f"places; {best} finds it with probability {p_best:.2f}")
 
     def sighted(self, scout: str, st: Subtask, place: str) -> None:
         """A scout saw ``st``'s object at ``place``: the cheapest capable robot fetches it."""

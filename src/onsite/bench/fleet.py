@@ -1,0 +1,174 @@
+"""``onsite bench fleet``: multi-object instructions where efficiency matters, against a bound.
+
+Per scenario, tasks of ``min_objects`` to ``max_objects`` objects (any object some robot able to
+retrieve can reach), run in the simulator by every planner and by ``OptimalOracle``. Per run:
+success, makespan and its ratio to the oracle's, travel, skill calls, planning time (decompose
+and allocate) and language-model prompt tokens. This module reads ground truth: only the
+benchmark may.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel
+
+from onsite.bench.efficiency import travel_distance
+from onsite.bench.fleet_oracle import OptimalOracle
+from onsite.bench.planners import build_planner, task_seed
+from onsite.bench.summary import mean_ci
+from onsite.knowledge import KnowledgeSet
+from onsite.pipeline import run_simulated
+from onsite.planning.planners import Planner
+from onsite.scenario import Scenario
+
+ORACLE = "oracle"
+
+
+class FleetTask(BaseModel):
+    """One instruction and its objects."""
+
+    id: str
+    instruction: str
+    objects: list[str]
+
+
+class FleetRecord(BaseModel):
+    """One task run by one planner on one scenario."""
+
+    scenario: str
+    robots: int
+    planner: str
+    task: str
+    objects: int
+    success: bool
+    delivered: int
+    makespan: float
+    travel: float
+    skill_calls: int
+    planning_seconds: float
+    prompt_tokens: int = 0
+
+
+def fleet_tasks(scenario: Scenario, n: int, seed: int, min_objects: int = 4,
+                max_objects: int = 12) -> list[FleetTask]:
+    """``n`` seeded tasks naming objects by id ("Bring the kettle, the mug and the bread.")."""
+    capable = [r for r in scenario.robots.values() if {"pick", "place"} <= set(r.skills)]
+    reach = sorted(o.id for o in scenario.objects.values()
+                   if any(o.room in scenario.zones[r.zone].rooms for r in capable))
+    rng = np.random.default_rng([seed, 7])
+    out = []
+    for i in range(n):
+        k = int(rng.integers(min_objects, max_objects + 1))
+        objs = [str(o) for o in rng.choice(reach, size=min(k, len(reach)), replace=False)]
+        names = [f"the {o.replace('_', ' ')}" for o in objs]
+        text = f"Bring {', '.join(names[:-1])} and {names[-1]}." if len(names) > 1 else \
+            f"Bring {names[0]}."
+        out.append(FleetTask(id=f"f{i + 1}", instruction=text, objects=objs))
+    return out
+
+
+class _Timed:
+    """A planner whose decompose and allocate are timed (the planning time)."""
+
+    def __init__(self, inner: Planner) -> None:
+        self.inner, self.seconds = inner, 0.0
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.inner, name)
+
+    def decompose(self, instruction: str, ctx: Any) -> Any:
+        return self._timed(self.inner.decompose, instruction, ctx)
+
+    def allocate(self, subtasks: Any, ctx: Any) -> Any:
+        return self._timed(self.inner.allocate, subtasks, ctx)
+
+    def _timed(self, fn: Callable[..., Any], *args: Any) -> Any:
+        t0 = time.perf_counter()
+        try:
+            return fn(*args)
+        finally:
+            self.seconds += time.perf_counter() - t0
+
+
+def run_fleet_task(task: FleetTask, index: int, name: str, seed: int, scenario: Scenario,
+                   knowledge: KnowledgeSet, model: Any = None) -> FleetRecord:
+    """One task, one planner; the simulator is seeded per task, the same for every planner."""
+    ts = task_seed(seed, index)
+    inner = OptimalOracle(seed=ts, scenario=scenario) if name == ORACLE else \
+        build_planner(name, ts, model)
+    planner = _Timed(inner)
+    result = run_simulated(task.instruction, scenario, knowledge, planner, seed=ts)
+    wanted = set(task.objects)
+    return FleetRecord(
+        scenario=scenario.name, robots=len(scenario.robots), planner=name, task=task.id,
+        objects=len(task.objects), success=wanted <= set(result.delivered),
+        delivered=len(wanted & set(result.delivered)), makespan=result.makespan,
+        travel=travel_distance(result, scenario),
+        skill_calls=sum(len(t.steps) for t in result.robots.values()),
+        planning_seconds=round(planner.seconds, 4),
+        prompt_tokens=int(result.llm.get("prompt_tokens", 0)))
+
+
+def summarize_fleet(records: list[FleetRecord]) -> dict[str, dict[str, Any]]:
+    """Per scenario and planner: success, makespan / oracle (paired on tasks both completed),
+    travel, skill calls, planning time (means with 95% CIs)."""
+    oracle = {(r.scenario, r.task): r for r in records if r.planner == ORACLE}
+    out: dict[str, dict[str, Any]] = {}
+    for key in dict.fromkeys((r.scenario, r.planner) for r in records):
+        rs = [r for r in records if (r.scenario, r.planner) == key]
+        ratios = [r.makespan / o.makespan for r in rs if r.success and
+                  (o := oracle.get((r.scenario, r.task))) and o.success and o.makespan > 0]
+        out[f"{key[0]}/{key[1]}"] = {
+            "scenario": key[0], "planner": key[1], "robots": rs[0].robots, "tasks": len(rs),
+            "success": sum(r.success for r in rs) / len(rs),
+            "makespan_vs_oracle": list(mean_ci(ratios)) if ratios else None,
+            **{m: list(mean_ci([float(getattr(r, m)) for r in rs]))
+               for m in ("makespan", "travel", "skill_calls", "planning_seconds", "prompt_tokens")},
+        }
+    return out
+
+
+def knowledge_for(scenario: Scenario, spec: str, knowledge: str, seed: int) -> KnowledgeSet:
+    """The named knowledge for built-in scenarios and files; synthetic for generated sites."""
+    from onsite.bench.fleet_oracle import noisy_knowledge
+    from onsite.knowledge_sets import resolve_knowledge
+
+    if spec.startswith("generated:"):
+        return noisy_knowledge(scenario, seed)
+    return resolve_knowledge(knowledge, scenario, seed=seed)
+
+
+def run_fleet(scenarios: dict[str, tuple[Scenario, KnowledgeSet]], planners: list[str],
+              tasks: int, seed: int, *, min_objects: int = 4, max_objects: int = 12,
+              model: Any = None,
+              progress: Callable[[int, int], None] | None = None) -> list[FleetRecord]:
+    """Every planner and the oracle on ``tasks`` tasks of every scenario."""
+    names = [*[p for p in planners if p != ORACLE], ORACLE]
+    total = len(scenarios) * tasks * len(names)
+    out: list[FleetRecord] = []
+    for sc, ks in scenarios.values():
+        for i, task in enumerate(fleet_tasks(sc, tasks, seed, min_objects, max_objects)):
+            for name in names:
+                out.append(run_fleet_task(task, i, name, seed, sc, ks, model))
+                if progress is not None:
+                    progress(len(out), total)
+    return out
+
+
+def fleet_rows(summary: dict[str, dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
+    """The table: one row per scenario and planner."""
+    def pm(v: list[Any] | None, digits: int = 1) -> str:
+        if not v or v[0] != v[0]:
+            return "-"
+        return f"{v[0]:.{digits}f}" + (f" ± {v[1]:.{digits}f}" if v[1] is not None else "")
+
+    headers = ["scenario / planner", "robots", "tasks", "success", "makespan s", "÷ oracle",
+               "travel m", "skill calls", "planning s", "prompt tokens"]
+    body = [[k, str(s["robots"]), str(s["tasks"]), f"{s['success']:.0%}", pm(s["makespan"]),
+             pm(s["makespan_vs_oracle"], 3), pm(s["travel"]), pm(s["skill_calls"]),
+             pm(s["planning_seconds"], 3), pm(s["prompt_tokens"], 0)] for k, s in summary.items()]
+    return headers, body

@@ -1,0 +1,55 @@
+"""`onsite scenarios` (list the built-ins) and `onsite scenarios generate` (a large site)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from onsite.cli.app import app
+from onsite.cli.run import scenarios_command
+
+scenarios_app = typer.Typer(help="Built-in scenarios, and generated sites for scale tests.",
+                            invoke_without_command=True, rich_markup_mode=None)
+app.add_typer(scenarios_app, name="scenarios")
+
+
+@scenarios_app.callback()
+def scenarios_default(ctx: typer.Context) -> None:
+    """List the built-in scenarios (the default), or generate a site."""
+    if ctx.invoked_subcommand is None:
+        scenarios_command()
+
+
+@scenarios_app.command("list")
+def scenarios_list() -> None:
+    """List the built-in scenarios."""
+    scenarios_command()
+
+
+@scenarios_app.command("generate")
+def scenarios_generate(
+    out: Annotated[Path, typer.Option("--out", metavar="FILE", dir_okay=False,
+                                      help="Write the scenario YAML here.")],
+    rooms: Annotated[int, typer.Option("--rooms", metavar="R", help="Rooms in all.")] = 24,
+    robots: Annotated[int, typer.Option("--robots", metavar="N", help="Robots (every fourth "
+                                        "is a scout).")] = 4,
+    objects: Annotated[int, typer.Option("--objects", metavar="M", help="Objects.")] = 50,
+    seed: Annotated[int, typer.Option("--seed", metavar="S", help="Random seed.")] = 0,
+) -> None:
+    """Write a generated site (rooms on a grid, shared zones, robots that differ) as a scenario."""
+    import yaml
+
+    from onsite.bench.fleet_sites import generate_site
+    from onsite.errors import UsageError
+    from onsite.scenario import load_scenario
+
+    data = generate_site(rooms, robots, objects, seed)
+    try:
+        out.write_text(yaml.safe_dump(data, sort_keys=False, width=120), encoding="utf-8")
+    except OSError as err:
+        raise UsageError(f"--out {out}: cannot write ({err.strerror or err})") from err
+    sc = load_scenario(out)
+    typer.echo(f"wrote {out}: {len(sc.rooms)} rooms in {len(sc.zones)} zones, "
+               f"{len(sc.robots)} robots, {len(sc.objects)} objects")
