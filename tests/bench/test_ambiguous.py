@@ -84,7 +84,7 @@ def test_scoring_of_one_request(house: Scenario) -> None:
 def test_run_and_summary_with_a_scripted_model(house: Scenario, tables: KnowledgeSet) -> None:
     def scores(messages: list[Message], options: list[str]) -> list[float]:
         said = messages[0]["content"]
-        wanted = "toothpaste" if "teeth" in said else "pudding box" if "sweet" in said else "-"
+        wanted = "tooth paste" if "teeth" in said else "pudding box" if "sweet" in said else "-"
         return [4.0 if o.strip() == wanted else 0.0 for o in options]
 
     tasks = [task("t", "I need to clean my teeth before bed.", ["tooth_paste", "cup"]),

@@ -29,13 +29,13 @@ def tiny(tmp_path: Path) -> PlanningContext:
     return planning_view(tiny_scenario(tmp_path).site, tiny_knowledge())
 
 
-def liking(wanted: set[str], bias: str | None = None):  # type: ignore[no-untyped-def]
-    """A score function: high for the wanted names on a real request, ``bias`` high always."""
+def liking(trigger: str, wanted: set[str], bias: str | None = None):  # type: ignore[no-untyped-def]
+    """A score function: high for the wanted labels when the request says ``trigger``, and
+    ``bias`` high whatever is asked (as a small model likes some labels)."""
     def scores(messages: list[Message], options: list[str]) -> list[float]:
-        neutral = "..." in messages[0]["content"]
-        return [(3.0 if o.strip() == bias else 0.0) + (0.0 if neutral else
-                                                       4.0 if o.strip() in wanted else 0.1 * (i % 3))
-                for i, o in enumerate(options)]
+        said = trigger in messages[0]["content"]
+        return [(3.0 if o.strip() == bias else 0.0) + (4.0 if said and o.strip() in wanted else 0.0)
+                + 0.1 * (i % 3) for i, o in enumerate(options)]
     return scores
 
 
@@ -94,13 +94,13 @@ def test_explicit_objects_need_no_model_call(house: PlanningContext) -> None:
 def test_a_category_word_keeps_only_the_labels_it_fits(house: PlanningContext) -> None:
     assert sorted(candidates_for("Bring me a toy, please", house)[0]) == \
         ["airplane_toy", "car_toy", "truck_toy"]
-    model = ScriptedModel(scores=liking({"pig doll", "truck toy"}))
+    model = ScriptedModel(scores=liking("toy", {"pig doll", "truck toy"}))
     found = infer_scored("Bring me a toy, please", house, model, [])
     assert [o for o, _ in found.objects] == ["truck_toy"]
 
 
 def test_the_relevant_label_wins_over_one_the_model_always_likes(house: PlanningContext) -> None:
-    model = ScriptedModel(scores=liking({"toothpaste"}, bias="chips bag"))
+    model = ScriptedModel(scores=liking("teeth", {"tooth paste"}, bias="chips bag"))
     events: list[dict[str, object]] = []
     found = infer_scored("I need to clean my teeth before bed.", house, model, events)
     assert found.objects[0][0] == "tooth_paste" and "chips_bag" not in dict(found.objects)
@@ -132,3 +132,13 @@ def test_a_model_that_cannot_score_uses_the_same_gate(house: PlanningContext) ->
     assert d.subtasks == [] and "laptop" in d.notes[0] and model.remaining == 1
     d = GroundedPlanner(model=model).decompose("The baby wants a stuffed animal.", house)
     assert [s.object for s in d.subtasks] == ["pig_doll"] and d.subtasks[0].inferred
+
+
+def test_neutral_requests_are_scored_once_per_model(house: PlanningContext) -> None:
+    from onsite.planning.infer_scoring import NEUTRAL_REQUESTS, PHRASINGS
+
+    model = ScriptedModel(scores=liking("teeth", {"tooth paste"}))
+    infer_scored("I need to clean my teeth before bed.", house, model, [])
+    assert model.usage.calls == len(PHRASINGS) * (len(NEUTRAL_REQUESTS) + 1)
+    infer_scored("Time to brush my teeth.", house, model, [])
+    assert model.usage.calls == len(PHRASINGS) * (len(NEUTRAL_REQUESTS) + 2)

@@ -173,6 +173,7 @@ def _figures(scores: list[RequestScore]) -> dict[str, Any]:
         "unknown_requests": len(unknown),
         "unknown_rejected": _ratio(sum(s.acceptable_set for s in unknown), len(unknown)),
         "llm_calls": round(sum(s.llm.get("calls", 0) for s in scores) / n, 2),
+        "cached_calls": round(sum(s.llm.get("cached_calls", 0) for s in scores) / n, 2),
         "tokens": round(sum(s.llm.get("prompt_tokens", 0) + s.llm.get("completion_tokens", 0)
                             for s in scores) / n, 1),
         "seconds": round(sum(s.seconds for s in scores) / n, 3),

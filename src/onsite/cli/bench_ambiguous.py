@@ -33,9 +33,9 @@ if TYPE_CHECKING:
     from onsite.bench.ambiguous import AmbiguousTask
 
 HEADERS = ["planner", "requests", "acceptable set", "precision", "recall", "allocated right",
-           "empty", "unknown rejected", "LLM calls", "tokens", "s/request"]
+           "empty", "unknown rejected", "LLM calls", "of them cached", "tokens", "s/request"]
 COLUMNS = ["requests", "acceptable_rate", "precision", "recall", "allocation", "empty",
-           "unknown_rejected", "llm_calls", "tokens", "seconds"]
+           "unknown_rejected", "llm_calls", "cached_calls", "tokens", "seconds"]
 RATES = {"acceptable_rate", "precision", "recall", "allocation", "unknown_rejected"}
 
 

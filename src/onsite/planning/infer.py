@@ -30,10 +30,11 @@ Chosen = list[tuple[str, str]]
 
 @dataclass(frozen=True)
 class InferenceSettings:
-    """How evidence is weighed and how many labels are kept (chosen on the development set)."""
+    """How evidence is weighed and how many labels are kept (chosen on the development set:
+    a second object within ``margin`` of the best cost more precision than it added)."""
 
-    max_objects: int = 3
-    margin: float = 0.6
+    max_objects: int = 1
+    margin: float = 0.1
     floor: float = 1.0
     place_weight: float = 1.0
     word_weight: float = 0.5

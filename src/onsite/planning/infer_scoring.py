@@ -1,14 +1,19 @@
 """Closed-set scoring of the known labels with a scoring model, calibrated.
 
-Each phrasing asks, in its own words, which object the request needs, and scores every name of
-every label as the answer; the score is contrasted with the same phrasing about a neutral
-request (PMI), so labels the model likes whatever is asked do not win. Scores are z-normalised
-over the labels per phrasing and averaged over the phrasings.
+Each phrasing asks, in its own words, which object the request needs, and scores every label
+(read as words) as the answer. A small model prefers some labels whatever is asked, so each
+label's log-probability is contrasted with its scores for a fixed set of neutral everyday
+requests (a standard score per label: the neutral-request contrast, with many neutral
+requests). The calibrated scores are z-normalised over the labels per phrasing and averaged
+over the phrasings. The neutral requests' scores depend only on the model and the labels:
+they are computed once per process (and the model's response cache keeps them across runs).
 """
 
 from __future__ import annotations
 
+import logging
 import statistics
+import weakref
 
 from onsite.language import ChatModel
 from onsite.language.types import Message
@@ -18,14 +23,25 @@ from onsite.planning.view import PlanningContext
 PHRASINGS: list[tuple[str, str]] = [
     ('The user says: "{}" What should the robot bring?', "The robot should bring the"),
     ("{} Which one thing from the house do I need?", "You need the"),
-    ('A person at home says: "{}" To help, a robot fetches an object.', "The robot fetches the"),
 ]
-NEUTRAL = "..."
-
-
-def label_names(label: str, aliases: list[str]) -> list[str]:
-    """The names a label is scored by: the label read as words, then its aliases."""
-    return list(dict.fromkeys([label.replace("_", " "), *aliases]))
+# Everyday requests about nothing in particular: what a label scores for any request.
+NEUTRAL_REQUESTS: list[str] = [
+    "I'm cold.", "I want to relax.", "Let's cook dinner.", "I need to clean the house.",
+    "Time for bed.", "I'm bored.", "I'm going out.", "I have work to do.", "It's my birthday.",
+    "I want to exercise.", "I'm tired.", "Guests are coming over.", "I need to fix something.",
+    "It's hot today.", "Help me, please.", "I'm waiting for a phone call.",
+    "I want to listen to music.", "I have a meeting soon.", "The floor is dirty.",
+    "I want to paint a picture.", "I'm feeling lonely.", "Let's play a game.",
+    "I need to write a letter.", "It's cold outside.", "My back hurts.",
+    "I'm getting ready for work.", "The kids are home.", "I need to do the laundry.",
+    "It's Sunday morning.", "We are having a party tonight.", "I just woke up.",
+    "It's been a long day.",
+]
+log = logging.getLogger(__name__)
+Scores = dict[str, float]
+Baseline = dict[str, tuple[float, float]]
+_BASELINES: weakref.WeakKeyDictionary[ChatModel, dict[tuple[str, ...], Baseline]] = (
+    weakref.WeakKeyDictionary())
 
 
 def _pair(question: str, answer: str, request: str) -> list[Message]:
@@ -33,20 +49,28 @@ def _pair(question: str, answer: str, request: str) -> list[Message]:
             {"role": "assistant", "content": answer}]
 
 
-def pmi_by_label(instruction: str, ctx: PlanningContext, model: ChatModel,
-                 phrasing: tuple[str, str]) -> dict[str, float]:
-    """One phrasing: each label's best PMI over its names."""
-    flat = [(lb, n) for lb, al in ctx.labels.items() for n in label_names(lb, al)]
+def logprobs(request: str, labels: list[str], model: ChatModel,
+             phrasing: tuple[str, str]) -> Scores:
+    """One phrasing: the log-probability of each label (read as words) as the answer."""
     question, answer = phrasing
-    scores = model.score(_pair(question, answer, instruction), [f" {n}" for _, n in flat],
-                         neutral=_pair(question, answer, NEUTRAL))
-    best: dict[str, float] = {}
-    for (label, _), s in zip(flat, scores, strict=True):
-        best[label] = max(best.get(label, -1e9), s)
-    return best
+    scores = model.score(_pair(question, answer, request),
+                         [" " + lb.replace("_", " ") for lb in labels])
+    return dict(zip(labels, scores, strict=True))
 
 
-def zscores(values: dict[str, float]) -> dict[str, float]:
+def baseline(labels: list[str], model: ChatModel, phrasing: tuple[str, str]) -> Baseline:
+    """Each label's mean and spread over the neutral requests (computed once per model)."""
+    memo = _BASELINES.setdefault(model, {})
+    key = (*phrasing, *labels)
+    if key not in memo:
+        log.info("calibrating %d labels on %d neutral requests", len(labels), len(NEUTRAL_REQUESTS))
+        rows = [logprobs(r, labels, model, phrasing) for r in NEUTRAL_REQUESTS]
+        memo[key] = {lb: (statistics.fmean(r[lb] for r in rows),
+                          statistics.pstdev([r[lb] for r in rows]) or 1.0) for lb in labels}
+    return memo[key]
+
+
+def zscores(values: Scores) -> Scores:
     """Standard scores over the labels (all zero when they are all equal)."""
     spread = statistics.pstdev(values.values()) if len(values) > 1 else 0.0
     mean = statistics.fmean(values.values())
@@ -54,11 +78,15 @@ def zscores(values: dict[str, float]) -> dict[str, float]:
 
 
 def relevance(instruction: str, ctx: PlanningContext, model: ChatModel,
-              phrasings: list[tuple[str, str]] | None = None) -> dict[str, float]:
-    """Each label's calibrated relevance to the request: mean z-scored PMI over the phrasings."""
+              phrasings: list[tuple[str, str]] | None = None) -> Scores:
+    """Each label's calibrated relevance to the request, averaged over the phrasings."""
     chosen = phrasings or PHRASINGS
-    total: dict[str, float] = dict.fromkeys(ctx.labels, 0.0)
+    labels = sorted(ctx.labels)
+    total = dict.fromkeys(labels, 0.0)
     for phrasing in chosen:
-        for label, z in zscores(pmi_by_label(instruction, ctx, model, phrasing)).items():
+        base = baseline(labels, model, phrasing)
+        mine = logprobs(instruction, labels, model, phrasing)
+        calibrated = {lb: (mine[lb] - base[lb][0]) / base[lb][1] for lb in labels}
+        for label, z in zscores(calibrated).items():
             total[label] += z / len(chosen)
     return total
