@@ -2,9 +2,12 @@
 
     python benchmarks/language_models.py [--threads N] [--repeats R] [--seed S]
 
-Prints the load time, generation speed (tokens per second), and the time to score 10
+Prints the load time, generation speed (tokens per second), the time to score 10
 continuations after one prompt with the prompt evaluated once (prefix reuse) and once per
-continuation (no reuse), with the speed-up; the last line is the same as one JSON object.
+continuation (no reuse), with the speed-up, the time to hash the weights for the response
+cache's key (once, then remembered), and how long a planner waits for a model server that
+accepts connections but never answers (a deadline of ``--deadline`` seconds per call); the
+last line is the same as one JSON object.
 """
 
 from __future__ import annotations
@@ -13,11 +16,17 @@ import argparse
 import json
 import os
 import platform
+import socket
 import statistics
 import time
 from typing import Any
 
-from onsite.language import LocalModel
+import onsite.language.fingerprint as fingerprint
+from onsite.knowledge_sets import paper_tables
+from onsite.language import LocalModel, OpenAIModel
+from onsite.pipeline import run_simulated
+from onsite.planning.registry import make_planner
+from onsite.scenario import load_scenario
 
 HOUSE = (
     "You allocate household retrieval tasks to robots. Each robot knows only its own part of"
@@ -79,12 +88,45 @@ def measure_scoring(model: LocalModel, repeats: int) -> dict[str, Any]:
             "max_score_difference": drift, "top_place": best}
 
 
+def measure_fingerprint(model: LocalModel) -> dict[str, float]:
+    """Seconds to hash the weights the first time, and to look the digest up again."""
+    path = model.weights()
+    fingerprint._memo.clear()
+    started = time.perf_counter()
+    fingerprint.file_digest(path)
+    first = time.perf_counter() - started
+    started = time.perf_counter()
+    fingerprint.file_digest(path)
+    return {"megabytes": round(path.stat().st_size / 1e6, 1), "first_seconds": round(first, 3),
+            "again_seconds": round(time.perf_counter() - started, 6)}
+
+
+def measure_hung_server(deadline: float) -> dict[str, float]:
+    """Wall seconds of one run per language-model planner against a server that never answers."""
+    listener = socket.socket()
+    listener.bind(("127.0.0.1", 0))
+    listener.listen(64)  # connections queue up; nothing ever answers them
+    url = f"http://127.0.0.1:{listener.getsockname()[1]}/v1"
+    scenario, knowledge = load_scenario("paper_house"), paper_tables()
+    out = {}
+    for name in ("hybrid", "paper"):
+        model = OpenAIModel("hung", base_url=url, timeout=deadline, cache=False)
+        started = time.perf_counter()
+        result = run_simulated("Find the apple", scenario, knowledge, make_planner(name, model=model))
+        out[name] = round(time.perf_counter() - started, 2)
+        out[f"{name}_calls"] = result.llm["calls"]
+    listener.close()
+    return out
+
+
 def main() -> None:
-    """Run the three measurements and print them."""
+    """Run the measurements and print them."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--threads", type=int, default=None, help="llama.cpp threads")
     parser.add_argument("--repeats", type=int, default=5, help="scoring repeats (median)")
     parser.add_argument("--seed", type=int, default=0, help="generation seed")
+    parser.add_argument("--deadline", type=float, default=10.0,
+                        help="seconds per model call against the hung server")
     args = parser.parse_args()
     model, load = measure_load(args.threads)
     print(f"model: {model.name}  threads: {model.n_threads}  seed: {args.seed}")
@@ -98,11 +140,20 @@ def main() -> None:
           f" reuse, {scoring['no_reuse_ms']:.0f} ms without; speed-up"
           f" {scoring['speedup']:.1f}x (scores agree within"
           f" {scoring['max_score_difference']:.1e})")
+    digest = measure_fingerprint(model)
+    print(f"cache key of the weights: {digest['first_seconds']:.2f} s to hash"
+          f" {digest['megabytes']} MB once, then {digest['again_seconds'] * 1e6:.0f} µs")
     model.close()
+    hung = measure_hung_server(args.deadline)
+    print(f"a server that never answers, deadline {args.deadline:g} s per call: 'Find the apple'"
+          f" takes {hung['hybrid']:.1f} s with hybrid ({hung['hybrid_calls']} calls),"
+          f" {hung['paper']:.1f} s with paper ({hung['paper_calls']} calls)")
     record = {"benchmark": "language_models", "model": model.name, "seed": args.seed,
               "threads": model.n_threads, "cpus": os.cpu_count(), "machine": platform.machine(),
               "python": platform.python_version(), "load_seconds": round(load, 3),
-              "generation": generation, "scoring": scoring}
+              "generation": generation, "scoring": scoring, "fingerprint": digest,
+              "hung_server": {"deadline": args.deadline, "scenario": "paper_house",
+                              "knowledge": "paper_tables", **hung}}
     print(json.dumps(record))
 
 
