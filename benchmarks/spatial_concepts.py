@@ -5,6 +5,12 @@ time per step after 150 and after 1,500 observations with their ratio (near 1 wh
 step cost is bounded by the lag). Ends with one JSON line of all figures.
 
     python benchmarks/spatial_concepts.py [--seed N] [--window 50]
+    python benchmarks/spatial_concepts.py --realistic [--seeds 3]
+
+``--realistic`` instead scores the learner (``SpatialConceptConfig.for_logs()``) on the
+generated realistic logs (office floor, building, shared names), over several seeds, without
+and with 365-dimensional image features in centimetres: concept and region ARI, places vs
+the truth, P(true place | object).
 """
 
 from __future__ import annotations
@@ -46,11 +52,39 @@ def step_times(learner: SpatialConceptLearner, obs: list[Observation]) -> list[f
     return out
 
 
+def realistic(seeds: int) -> None:
+    """Mean figures over seeds 0..seeds-1 on each generated log, without and with features."""
+    from onsite.bench.learning import SYNTHETIC, evaluate, summary, synthetic_log
+
+    cfg = SpatialConceptConfig.for_logs()
+    out = {}
+    for name in SYNTHETIC:
+        for features, unit in ((0, 1.0), (365, 100.0)):
+            scores = []
+            for seed in range(seeds):
+                obs, truth = synthetic_log(name, seed, features=features, unit=unit)
+                scores.extend(evaluate(obs, truth, [seed], config=cfg)[0])
+            mean = summary(scores)
+            key = f"{name}{'+features,cm' if features else ''}"
+            out[key] = {**mean, "min_concept_ari": min(s.concept_ari for s in scores),
+                        "places_each_seed": [s.places for s in scores]}
+            print(f"{key:34} concept ARI {mean['concept_ari']:.3f} (min "
+                  f"{out[key]['min_concept_ari']:.3f})  region ARI {mean['region_ari']:.3f}  "
+                  f"places {out[key]['places_each_seed']} of {mean['true_places']:g}  "
+                  f"P(true place|object) {mean['presence_of_true_place']:.3f}")
+    print(json.dumps({"seeds": seeds, "config": cfg.record(), "results": out}))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--window", type=int, default=50, help="steps averaged per point")
+    parser.add_argument("--realistic", action="store_true", help="score on realistic logs")
+    parser.add_argument("--seeds", type=int, default=3, help="with --realistic")
     args = parser.parse_args()
+    if args.realistic:
+        realistic(args.seeds)
+        return
     cfg = SpatialConceptConfig()
     house = load_scenario("paper_house")
     rooms = house.zone_of("robot1").rooms

@@ -165,3 +165,38 @@ def test_random_looking_inputs_exit_2_with_one_line(
     assert _run(monkeypatch, *command, str(path)) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and err.count("\n") == 1
+
+
+def test_learn_json_lists_every_sessions_assignment(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert _run(monkeypatch, "learn", "--visits", "3", "--json") == 0
+    data = json.loads(capsys.readouterr().out)
+    for robot in ("robot1", "robot2"):
+        sessions = data[robot]["sessions"]
+        assert len(sessions) == 15 and {"concept", "region", "place"} <= set(sessions[0])
+        names = {p["name"] for p in data[robot]["places"]}
+        assert {s["place"] for s in sessions} - {None} <= names
+
+
+def test_bench_learning_scores_a_log_against_its_truth(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from onsite.spatial_concepts import synthetic
+
+    obs, truth = synthetic.shared_names_home(0, sessions=40)
+    log, labels = tmp_path / "log.jsonl", tmp_path / "truth.json"
+    write_observations(obs, log)
+    labels.write_text(truth.model_dump_json())
+    png = tmp_path / "regions.png"
+    args = ["bench", "learning", "--observations", str(log), "--truth", str(labels),
+            "--seeds", "2", "--json", "--plot", str(png)]
+    assert _run(monkeypatch, *args) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["seeds"] == [0, 1] and len(data["runs"]) == 2
+    assert 0.0 <= data["summary"]["concept_ari"] <= 1.0 and data["summary"]["true_places"] == 5
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    labels.write_text('{"sessions": []}')
+    assert _run(monkeypatch, *args) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: the truth has 0 sessions") and err.count("\n") == 1

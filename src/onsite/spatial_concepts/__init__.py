@@ -5,23 +5,36 @@ concepts, regions, place words and object labels; the best particle's estimates 
 ``RobotKnowledge`` (named places, P(w | i), P(i | o)).
 """
 
+from onsite.spatial_concepts import synthetic
 from onsite.spatial_concepts.cache import learned_knowledge
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.estimates import Estimates
 from onsite.spatial_concepts.learner import SpatialConceptLearner
-from onsite.spatial_concepts.learning import learn_robot, learn_scenario
+from onsite.spatial_concepts.learning import (
+    Learned,
+    SessionAssignment,
+    learn,
+    learn_robot,
+    learn_scenario,
+    learn_scenario_sessions,
+)
 from onsite.spatial_concepts.observations import Observation, read_observations, write_observations
 from onsite.spatial_concepts.sessions import generate_sessions
 
 __all__ = [
     "Estimates",
+    "Learned",
     "Observation",
+    "SessionAssignment",
     "SpatialConceptConfig",
     "SpatialConceptLearner",
     "generate_sessions",
+    "learn",
     "learn_robot",
     "learn_scenario",
+    "learn_scenario_sessions",
     "learned_knowledge",
     "read_observations",
+    "synthetic",
     "write_observations",
 ]

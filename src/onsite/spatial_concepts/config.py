@@ -34,6 +34,18 @@ class SpatialConceptConfig(BaseModel):
     object_table: Literal["rate", "multinomial"] = Field(
         default="rate", description="xi read as detections per session, or per object token"
     )
+    position_prior: Literal["fixed", "adaptive"] = Field(
+        default="fixed", description="V0 and kappa0 as given, or derived from the data's scale"
+    )
+    feature_weight: float = Field(default=1.0, gt=0, le=1000,
+                                  description="feature counts of one session (histogram total)")
+    feature_prior: Literal["uniform", "empirical"] = Field(
+        default="uniform", description="Dir(chi) base measure: uniform or the log's mean histogram"
+    )
+    feature_floor: float = Field(default=0.005, ge=0, lt=1,
+                                 description="feature values below this share are dropped")
+    sweeps: int = Field(default=0, ge=0, le=100,
+                        description="Gibbs sweeps over every session after the online pass")
 
     @model_validator(mode="after")
     def _positive_definite(self) -> SpatialConceptConfig:
@@ -41,6 +53,18 @@ class SpatialConceptConfig(BaseModel):
         if not (a > 0 and d > 0 and b == c and a * d - b * c > 0):
             raise ValueError("V0 must be a symmetric positive definite 2x2 matrix")
         return self
+
+    @classmethod
+    def for_logs(cls, **changes: object) -> SpatialConceptConfig:
+        """The defaults for robots' logs of unknown scale: SpCoSLAM 2.0's code values.
+
+        alpha = 20 and gamma = 0.1 as in the original code; V0 and kappa0 derived from the
+        data (``position_prior="adaptive"``); image features as one unit of counts per session
+        under the log's mean histogram; three Gibbs sweeps over every session at the end.
+        """
+        base: dict[str, object] = {"alpha": 20.0, "gamma": 0.1, "position_prior": "adaptive",
+                                   "feature_prior": "empirical", "sweeps": 3}
+        return cls.model_validate({**base, **changes})
 
     def record(self) -> dict[str, object]:
         """The hyperparameters as plain JSON data, for ``RobotKnowledge.source``."""

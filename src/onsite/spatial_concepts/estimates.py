@@ -26,6 +26,8 @@ class Estimates:
     mean: Array  # (K, 2) region means mu_k
     covariance: Array  # (K, 2, 2) region covariances Sigma_k
     counts: Array  # (K,) observations per region
+    concept_slots: Index  # (L,) the particle's slot of each concept (sorted)
+    region_slots: Index  # (K,) the particle's slot of each region (sorted)
     object_table: str = "rate"
 
     def region_mass(self) -> Array:
@@ -70,7 +72,8 @@ def read_estimates(
     rate = (objects + cfg.lambda_o) / (n_c + 1.0)[:, None]
     mean, cov = _gaussians(state, best, used_k, cfg)
     return Estimates(pi=pi, phi=phi, W=w, xi=xi, rate=rate, mean=mean + origin, covariance=cov,
-                     counts=state.n_k[best, used_k], object_table=cfg.object_table)
+                     counts=state.n_k[best, used_k], concept_slots=used_c, region_slots=used_k,
+                     object_table=cfg.object_table)
 
 
 def _gaussians(

@@ -11,6 +11,7 @@ import numpy as np
 from onsite.errors import UsageError
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.estimates import Estimates, read_estimates
+from onsite.spatial_concepts.history import AssignmentHistory
 from onsite.spatial_concepts.observations import Observation
 from onsite.spatial_concepts.state import Array, Encoded, Index, ParticleState
 from onsite.spatial_concepts.tables import log_table
@@ -32,6 +33,7 @@ class SpatialConceptLearner:
         features: int = 0,
         origin: tuple[float, float] = (0.0, 0.0),
         seed: int = 0,
+        feature_base: Sequence[float] | None = None,
     ) -> None:
         self.config = config or SpatialConceptConfig()
         self.words = list(dict.fromkeys(words))
@@ -46,6 +48,10 @@ class SpatialConceptLearner:
             self.config.particles, len(self.words), len(self.objects), features
         )
         self._window: deque[tuple[Encoded, Index, Index]] = deque(maxlen=self.config.lag)
+        self._history = AssignmentHistory()
+        self._seen: list[Encoded] = []
+        self._final: tuple[Index, Index] | None = None
+        self._feature_prior = _feature_prior(self.config, features, feature_base)
         self.steps = 0
 
     def fit(self, observations: Iterable[Observation], progress: Progress | None = None) -> None:
@@ -58,11 +64,18 @@ class SpatialConceptLearner:
 
     def update(self, obs: Observation) -> None:
         """One time step: resample if degenerate, add the observation, rejuvenate the lag."""
+        if self._final is not None:
+            raise UsageError("the learner was refined; learn further with a new learner")
         enc = self.encode(obs)
+        if self.config.sweeps:
+            self._seen.append(enc)
         self._maybe_resample()
         c, k, log_evidence = self._assign(enc, float(self.steps))
         self._state.log_weights += log_evidence
         self._state.add(c, k, enc)
+        if len(self._window) == self._window.maxlen:
+            _, old_c, old_k = self._window.popleft()
+            self._history.finalise(old_c, old_k)
         self._window.append((enc, c, k))
         self.steps += 1
         self._rejuvenate()
@@ -74,23 +87,60 @@ class SpatialConceptLearner:
         best = int(np.argmax(self._state.log_weights))
         return read_estimates(self._state, best, self.steps, self.config, self.origin)
 
+    def assignments(self) -> tuple[Index, Index]:
+        """Every session's concept and region (dense labels of ``estimates()``), in order."""
+        est = self.estimates()
+        best = int(np.argmax(self._state.log_weights))
+        c, k = self._final or self._history.labels(best, ((c, k) for _, c, k in self._window))
+        return np.searchsorted(est.concept_slots, c), np.searchsorted(est.region_slots, k)
+
+    def refine(self) -> None:
+        """``config.sweeps`` Gibbs sweeps over every session for the best particle, then stop.
+
+        Online learning cannot revisit sessions that left the lag window; a few sweeps over
+        the whole log at the end can. Afterwards the learner holds that one particle.
+        """
+        if not self.config.sweeps or self.steps == 0 or self._final is not None:
+            return
+        best = int(np.argmax(self._state.log_weights))
+        c_all, k_all = self._history.labels(best, ((c, k) for _, c, k in self._window))
+        self._state.select(np.array([best], dtype=np.intp))
+        total = float(self.steps - 1)
+        for _ in range(self.config.sweeps):
+            for t, enc in enumerate(self._seen):
+                self._state.add(c_all[t:t + 1], k_all[t:t + 1], enc, sign=-1.0)
+                c, k, _ = self._assign(enc, total)
+                self._state.add(c, k, enc)
+                c_all[t], k_all[t] = c[0], k[0]
+        self._final = (c_all, k_all)
+
     def encode(self, obs: Observation) -> Encoded:
         """Centre the position and turn the bags into (ids, counts) over the vocabularies."""
         word_ids, word_counts = _bag(obs.words, self._word_ix, "word")
         object_ids, object_counts = _bag(obs.objects, self._object_ix, "object")
-        features = np.asarray(obs.features or [], dtype=float)
-        if features.size != self.feature_size:
-            raise UsageError(
-                f"observation has {features.size} features; this learner expects "
-                f"{self.feature_size}"
-            )
+        features, feature_ids = self._features(obs)
         x = np.array([obs.x, obs.y]) - self.origin
-        return Encoded(x, word_ids, word_counts, object_ids, object_counts, features)
+        return Encoded(x, word_ids, word_counts, object_ids, object_counts, features, feature_ids)
+
+    def _features(self, obs: Observation) -> tuple[Array, Index]:
+        """The histogram scaled to ``feature_weight`` counts, tails below ``feature_floor`` cut."""
+        f = np.asarray(obs.features or [], dtype=float)
+        if f.size != self.feature_size:
+            raise UsageError(f"observation has {f.size} features; this learner expects "
+                             f"{self.feature_size}")
+        total = f.sum()
+        if f.size == 0 or total <= 0:
+            return np.zeros(f.size), np.zeros(0, dtype=np.intp)
+        share = f / total
+        ids = np.flatnonzero(share >= self.config.feature_floor)
+        out = np.zeros(f.size)
+        out[ids] = share[ids] / share[ids].sum() * self.config.feature_weight
+        return out, ids
 
     def _assign(self, enc: Encoded, total: float) -> tuple[Index, Index, Array]:
         """Sample (C, i) for every particle from its table; also return logsumexp(table)."""
         self._state.ensure_free()
-        table = log_table(self._state, enc, total, self.config)
+        table = log_table(self._state, enc, total, self.config, self._feature_prior)
         flat = table.reshape(table.shape[0], -1)
         evidence = logsumexp(flat, axis=1)
         cum = np.cumsum(np.exp(flat - evidence[:, None]), axis=1)
@@ -124,6 +174,7 @@ class SpatialConceptLearner:
             points = np.sort(self._rng.random(r))
         idx = np.minimum(np.searchsorted(np.cumsum(w), points), r - 1)
         self._state.select(idx)
+        self._history.resampled(idx)
         self._window = deque(((e, c[idx], k[idx]) for e, c, k in self._window),
                              maxlen=self.config.lag)
 
@@ -133,6 +184,20 @@ def logsumexp(a: Array, axis: int | None = None) -> Array:
     top = np.max(a, axis=axis, keepdims=True)
     out: Array = np.log(np.sum(np.exp(a - top), axis=axis, keepdims=True)) + top
     return out.squeeze(axis=axis) if axis is not None else out.reshape(())
+
+
+def _feature_prior(
+    cfg: SpatialConceptConfig, size: int, base: Sequence[float] | None
+) -> Array | None:
+    """Dirichlet pseudo-counts per feature class: chi * F * base (None: chi for each)."""
+    if cfg.feature_prior == "uniform" or not size:
+        return None
+    b = np.full(size, 1.0 / size) if base is None else np.asarray(base, dtype=float)
+    if b.size != size or not np.isfinite(b).all() or (b < 0).any() or b.sum() <= 0:
+        raise UsageError(f"feature_base must be {size} non-negative numbers with a positive sum")
+    b = 0.5 * b / b.sum() + 0.5 / size  # keep every class possible
+    out: Array = cfg.chi * size * b
+    return out
 
 
 def _bag(items: Sequence[str], index: dict[str, int], what: str) -> tuple[Index, Array]:

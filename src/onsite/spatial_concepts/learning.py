@@ -4,16 +4,19 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
+from pydantic import BaseModel
 
 from onsite.errors import UsageError
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.learner import SpatialConceptLearner
-from onsite.spatial_concepts.naming import to_knowledge
-from onsite.spatial_concepts.observations import Observation
+from onsite.spatial_concepts.naming import layout, region_places, to_knowledge
+from onsite.spatial_concepts.observations import Observation, check_vocabularies
+from onsite.spatial_concepts.priors import adapt, feature_base
 from onsite.spatial_concepts.sessions import generate_sessions
 
 log = logging.getLogger(__name__)
@@ -21,7 +24,33 @@ log = logging.getLogger(__name__)
 Progress = Callable[[int, int], None]
 
 
-def learn_robot(
+class SessionAssignment(BaseModel):
+    """Which concept and region the learner put one session in, and the place of that region."""
+
+    concept: int
+    region: int
+    place: str | None
+
+
+class Learned(BaseModel):
+    """A robot's learned knowledge and every session's assignment, in the log's order."""
+
+    knowledge: RobotKnowledge
+    sessions: list[SessionAssignment]
+
+    def to_data(self) -> dict[str, Any]:
+        """The knowledge as JSON data with a ``sessions`` list (still loadable as knowledge)."""
+        data = self.knowledge.model_dump(mode="json")
+        data["sessions"] = [s.model_dump(mode="json") for s in self.sessions]
+        return data
+
+
+def learn_robot(robot: str, observations: Sequence[Observation], **options: Any) -> RobotKnowledge:
+    """The robot's knowledge only (``learn`` without the sessions' assignments)."""
+    return learn(robot, observations, **options).knowledge
+
+
+def learn(
     robot: str,
     observations: Sequence[Observation],
     *,
@@ -29,57 +58,73 @@ def learn_robot(
     config: SpatialConceptConfig | None = None,
     seed: int = 0,
     progress: Progress | None = None,
-) -> RobotKnowledge:
-    """Learn a robot's on-site knowledge from its sessions, in order; seeded and reproducible.
+) -> Learned:
+    """Learn a robot's knowledge from its sessions, in order, with every session's assignment.
 
-    ``place_words`` are the words that may name a place (default: every word heard).
+    Seeded and reproducible. ``place_words`` are the words that may name a place (default:
+    every word heard); ``config`` defaults to ``SpatialConceptConfig.for_logs()``.
     """
     if not observations:
         raise UsageError(f"robot {robot}: no observations to learn from")
-    cfg = config or SpatialConceptConfig()
+    check_vocabularies(observations, f"robot {robot}")
+    cfg = adapt(config or SpatialConceptConfig.for_logs(), observations)
     words = _first_seen([*(place_words or []), *(w for o in observations for w in o.words)])
     objects = _first_seen([obj for o in observations for obj in o.objects])
     origin = _origin(observations) if cfg.centre else (0.0, 0.0)
     features = len(observations[0].features or [])
     learner = SpatialConceptLearner(
-        words, objects, config=cfg, features=features, origin=origin, seed=seed
+        words, objects, config=cfg, features=features, origin=origin, seed=seed,
+        feature_base=feature_base(observations),
     )
     learner.fit(observations, progress)
+    learner.refine()
     source = {
         "kind": "learned", "config": cfg.record(), "seed": seed,
         "observations": len(observations), "origin": [round(v, 6) for v in origin],
     }
     log.info("robot %s: learned from %d observations", robot, len(observations))
-    return to_knowledge(
-        robot, learner.estimates(), words=words, objects=objects,
-        place_words=list(place_words) if place_words else words, config=cfg, source=source,
-    )
+    est, names = learner.estimates(), list(place_words) if place_words else words
+    knowledge = to_knowledge(robot, est, words=words, objects=objects, place_words=names,
+                             config=cfg, source=source)
+    keep, groups = layout(est, words=words, place_words=names, config=cfg)
+    places = region_places(keep, groups, est.mean.shape[0])
+    concepts, regions = learner.assignments()
+    sessions = [SessionAssignment(concept=int(c), region=int(k), place=places[int(k)])
+                for c, k in zip(concepts, regions, strict=True)]
+    return Learned(knowledge=knowledge, sessions=sessions)
 
 
-def learn_scenario(
+def learn_scenario(scenario: Scenario, **options: Any) -> dict[str, RobotKnowledge]:
+    """Every robot's knowledge only (``learn_scenario_sessions`` without the assignments)."""
+    return {r: x.knowledge for r, x in learn_scenario_sessions(scenario, **options).items()}
+
+
+def learn_scenario_sessions(
     scenario: Scenario,
     *,
     seed: int = 0,
     visits: int | None = None,
     config: SpatialConceptConfig | None = None,
     progress: Progress | None = None,
-) -> dict[str, RobotKnowledge]:
-    """Generate every robot's sessions and learn its knowledge (no cache)."""
+) -> dict[str, Learned]:
+    """Generate every robot's sessions and learn them (no cache), with the paper's defaults."""
     sessions = {
         r: generate_sessions(scenario, r, seed=seed, visits=visits) for r in scenario.robots
     }
     total, done = sum(len(s) for s in sessions.values()), 0
-    out: dict[str, RobotKnowledge] = {}
+    out: dict[str, Learned] = {}
     for robot, obs in sessions.items():
 
         def tick(n: int, _: int, base: int = done) -> None:
             if progress is not None:
                 progress(base + n, total)
 
-        k = learn_robot(robot, obs, place_words=scenario.zone_of(robot).rooms,
-                        config=config, seed=seed, progress=tick)
+        x = learn(robot, obs, place_words=scenario.zone_of(robot).rooms,
+                  config=config or SpatialConceptConfig(), seed=seed, progress=tick)
+        k = x.knowledge
         order = [o for o in scenario.objects if o in k.objects]
-        out[robot] = k.model_copy(update={"objects": {o: k.objects[o] for o in order}})
+        ordered = k.model_copy(update={"objects": {o: k.objects[o] for o in order}})
+        out[robot] = x.model_copy(update={"knowledge": ordered})
         done += len(obs)
     return out
 

@@ -31,13 +31,8 @@ def to_knowledge(
     source: dict[str, Any],
 ) -> RobotKnowledge:
     """The RobotKnowledge of one robot: named places, their words, P(i | o) and marginals."""
-    mass = est.region_mass()
-    keep = np.flatnonzero(mass >= config.min_region_mass)
-    if keep.size == 0:
-        keep = np.array([int(np.argmax(mass))])
+    keep, groups = layout(est, words=words, place_words=place_words, config=config)
     p_wi = est.words_given_region()
-    names = _names(p_wi[:, keep], list(words), place_words)
-    groups = _group(names, mass[keep], place_words, config.merge_duplicate_names)
     places = [
         _place(f"place{n}", name, keep[members], est, p_wi, list(words), config.top_words)
         for n, (name, members) in enumerate(groups, 1)
@@ -52,6 +47,28 @@ def to_knowledge(
         for d, obj in enumerate(objects)
     }
     return RobotKnowledge(robot=robot, places=places, objects=table, source=source)
+
+
+def layout(
+    est: Estimates, *, words: Sequence[str], place_words: Sequence[str],
+    config: SpatialConceptConfig,
+) -> tuple[Index, list[tuple[str, list[int]]]]:
+    """The regions kept (mass >= min_region_mass) and the places: (name, positions in keep)."""
+    mass = est.region_mass()
+    keep = np.flatnonzero(mass >= config.min_region_mass)
+    if keep.size == 0:
+        keep = np.array([int(np.argmax(mass))])
+    names = _names(est.words_given_region()[:, keep], list(words), place_words)
+    return keep, _group(names, mass[keep], place_words, config.merge_duplicate_names)
+
+
+def region_places(keep: Index, groups: list[tuple[str, list[int]]], regions: int) -> list[str | None]:
+    """The place each region belongs to (None for a dropped region)."""
+    out: list[str | None] = [None] * regions
+    for name, members in groups:
+        for m in members:
+            out[int(keep[m])] = name
+    return out
 
 
 def _names(p_wi: Array, words: list[str], place_words: Sequence[str]) -> list[str]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
@@ -15,6 +16,8 @@ from matplotlib.patches import Ellipse, Polygon
 
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario
+from onsite.spatial_concepts.learning import Learned
+from onsite.spatial_concepts.observations import Observation
 
 COLOURS: list[tuple[float, float, float]] = [
     tuple(c[:3]) for c in plt.get_cmap("tab10")(np.arange(10))
@@ -87,3 +90,37 @@ def _heatmap(ax: Axes, k: RobotKnowledge) -> None:
     ax.set_xticks(range(len(names)), names, rotation=30, ha="right")
     ax.set_yticks(range(len(objects)), objects)
     ax.set_title(f"{k.robot}: P(place | object)")
+
+
+def plot_sessions(
+    observations: Sequence[Observation], learned: Learned, path: Path,
+    truth: Sequence[str] | None = None,
+) -> Path:
+    """Sessions coloured by learned region, with each place's 2-sigma ellipse; beside the truth."""
+    panels = 1 if truth is None else 2
+    fig, axes = plt.subplots(1, panels, figsize=(7.5 * panels, 6), squeeze=False)
+    xy = np.array([(o.x, o.y) for o in observations])
+    _scatter(axes[0, 0], xy, [s.region for s in learned.sessions], "learned regions")
+    for n, place in enumerate(learned.knowledge.places):
+        if place.mean is None or place.covariance is None:
+            continue
+        width, height, angle = _ellipse(np.asarray(place.covariance), sigmas=2.0)
+        colour = COLOURS[n % len(COLOURS)]
+        axes[0, 0].add_patch(Ellipse((place.mean[0], place.mean[1]), width, height, angle=angle,
+                                     fill=False, ec=colour, lw=1.5))
+        axes[0, 0].annotate(place.name, (place.mean[0], place.mean[1]), fontsize=8, ha="center")
+    if truth is not None:
+        _scatter(axes[0, 1], xy, list(truth), "true places")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _scatter(ax: Axes, xy: np.ndarray, labels: Sequence[object], title: str) -> None:
+    """Positions coloured by label (a colour per distinct label, cycling)."""
+    ids = {v: n for n, v in enumerate(dict.fromkeys(labels))}
+    colours = [COLOURS[ids[v] % len(COLOURS)] for v in labels]
+    ax.scatter(xy[:, 0], xy[:, 1], c=colours, s=14)
+    ax.set_aspect("equal")
+    ax.set_title(f"{title} ({len(ids)})")

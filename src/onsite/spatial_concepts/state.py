@@ -28,6 +28,7 @@ class Encoded:
     object_ids: Index
     object_counts: Array
     features: Array
+    feature_ids: Index = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
     xx: Array = field(init=False)
 
     def __post_init__(self) -> None:

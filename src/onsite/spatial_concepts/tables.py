@@ -15,16 +15,21 @@ from onsite.spatial_concepts.state import Array, Encoded, Index, Mask, ParticleS
 NEG = -np.inf
 
 
-def log_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConceptConfig) -> Array:
-    """The (R, L, K) log joint predictive of ``obs`` under each particle's statistics."""
+def log_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConceptConfig,
+              feature_prior: Array | None = None) -> Array:
+    """The (R, L, K) log joint predictive of ``obs`` under each particle's statistics.
+
+    ``feature_prior``: Dirichlet pseudo-counts per feature class (default ``chi`` each).
+    """
     crp_c, new_c = _crp_concepts(state.n_c, total, cfg.alpha)
     crp_i = _crp_regions(state, new_c, cfg.gamma)
     position = student_t(state, obs.x, cfg)
     modal = dm_predictive(state.words, obs.word_ids, obs.word_counts, cfg.beta)
     modal += dm_predictive(state.objects, obs.object_ids, obs.object_counts, cfg.lambda_o)
-    if obs.features.size:
-        ids = np.arange(obs.features.size)
-        modal += dm_predictive(state.features, ids, obs.features, cfg.chi)
+    if obs.feature_ids.size:
+        ids = obs.feature_ids
+        prior = cfg.chi if feature_prior is None else feature_prior
+        modal += dm_predictive(state.features, ids, obs.features[ids], prior)
     out: Array = (crp_c + modal)[:, :, None] + crp_i + position[:, None, :]
     return out
 
@@ -90,13 +95,19 @@ def _log_gamma_ratio(df: Array) -> Array:
     return out
 
 
-def dm_predictive(counts: Array, ids: Index, bag: Array, prior: float) -> Array:
-    """log Dirichlet-multinomial predictive of a bag (ids, counts) per concept slot: (R, L)."""
+def dm_predictive(counts: Array, ids: Index, bag: Array, prior: float | Array) -> Array:
+    """log Dirichlet-multinomial predictive of a bag (ids, counts) per concept slot: (R, L).
+
+    ``prior``: one pseudo-count for every item, or a vector of pseudo-counts per item.
+    """
     if ids.size == 0:
         return np.zeros(counts.shape[:2])
-    size = counts.shape[2] * prior
+    if isinstance(prior, np.ndarray):
+        size, pseudo = float(prior.sum()), prior[ids]
+    else:
+        size, pseudo = counts.shape[2] * prior, np.full(ids.size, prior)
     totals = counts.sum(axis=2)
-    picked = counts[:, :, ids] + prior
+    picked = counts[:, :, ids] + pseudo
     out: Array = (
         gammaln(totals + size) - gammaln(totals + size + bag.sum())
         + (gammaln(picked + bag) - gammaln(picked)).sum(axis=2)

@@ -1,0 +1,108 @@
+"""`onsite bench learning`: score spatial concepts learned from a log against its true labels."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+
+from onsite.cli.app import JsonFlag
+from onsite.cli.bench import OutJsonOpt, _progress, _table, _write_json, bench_app, err_console
+from onsite.errors import UsageError
+
+if TYPE_CHECKING:
+    from onsite.bench.learning import LearningScore
+
+HEADERS = ["seed", "concept ARI", "region ARI", "places (true)", "concepts", "regions (true)",
+           "P(true place | object)"]
+
+
+@bench_app.command("learning")
+def learning_command(
+    observations: Annotated[Path | None, typer.Option(
+        "--observations", metavar="JSONL", help="The log to learn from (with --truth).")] = None,
+    truth: Annotated[Path | None, typer.Option(
+        "--truth", metavar="JSON", help='True labels: {"sessions": [{"place", "region"}], '
+        '"objects": {label: place}}.')] = None,
+    log: Annotated[str | None, typer.Option(
+        "--log", metavar="NAME", help="A generated log instead: office_floor, building or "
+        "shared_names_home.")] = None,
+    features: Annotated[int, typer.Option(
+        "--features", min=0, max=4096, help="With --log: image features per session.")] = 0,
+    unit: Annotated[float, typer.Option(
+        "--unit", min=1e-3, max=1e3, help="With --log: map units per metre (100: centimetres).")]
+    = 1.0,
+    seed: Annotated[int, typer.Option("--seed", min=0, max=2**31 - 1, metavar="N",
+                                      help="First seed of the learner (and of --log).")] = 0,
+    seeds: Annotated[int, typer.Option("--seeds", min=1, max=100, metavar="K",
+                                       help="Learn with seeds N..N+K-1.")] = 3,
+    place_words: Annotated[str | None, typer.Option(
+        "--place-words", help="Comma-separated place words [default: the true place labels].")]
+    = None,
+    hyper: Annotated[str, typer.Option(
+        "--config", metavar="NAME", help="Hyperparameters: logs (adaptive) or paper.")] = "logs",
+    plot: Annotated[Path | None, typer.Option(
+        "--plot", metavar="PNG", help="Draw the first seed's regions over the sessions.")] = None,
+    out: OutJsonOpt = None,
+    as_json: JsonFlag = False,
+) -> None:
+    """Learn a log over several seeds; ARI of concepts and regions, places vs the truth."""
+    from onsite.bench.learning import evaluate, summary
+    from onsite.spatial_concepts import SpatialConceptConfig
+
+    if hyper not in ("logs", "paper"):
+        raise UsageError(f"--config {hyper!r}: use logs or paper")
+    if plot is not None and plot.suffix.lower() != ".png":
+        raise UsageError(f"--plot {plot}: give a file name ending in .png")
+    obs, labels, source = _inputs(observations, truth, log, seed, features, unit)
+    words = [w.strip() for w in place_words.split(",") if w.strip()] if place_words else None
+    cfg = SpatialConceptConfig.for_logs() if hyper == "logs" else SpatialConceptConfig()
+    runs = list(range(seed, seed + seeds))
+    with _progress("learning") as tick:
+        scores, first = evaluate(obs, labels, runs, place_words=words, config=cfg, progress=tick)
+    mean = summary(scores)
+    data: dict[str, Any] = {"source": source, "seeds": runs, "config": cfg.record(),
+                            "sessions": len(obs), "summary": mean,
+                            "runs": [s.model_dump() for s in scores]}
+    if plot is not None:
+        from onsite.spatial_concepts.plot import plot_sessions
+
+        plot_sessions(obs, first, plot, [t.place for t in labels.sessions])
+        err_console.print(f"wrote {plot}")
+    _write_json(out, data, stdout=as_json)
+    if not as_json:
+        _print(scores, runs, mean, source)
+
+
+def _inputs(observations: Path | None, truth: Path | None, log: str | None, seed: int,
+            features: int, unit: float) -> tuple[list[Any], Any, dict[str, Any]]:
+    """The log, its truth and a record of where they came from."""
+    from onsite.bench.learning import read_truth, synthetic_log
+    from onsite.spatial_concepts import read_observations
+
+    if log is not None:
+        if observations is not None or truth is not None:
+            raise UsageError("--log NAME replaces --observations and --truth; give one or the other")
+        obs, labels = synthetic_log(log, seed, features=features, unit=unit)
+        return obs, labels, {"log": log, "seed": seed, "features": features, "unit": unit}
+    if observations is None or truth is None:
+        raise UsageError("give --observations FILE and --truth FILE, or --log NAME")
+    return (read_observations(observations), read_truth(truth),
+            {"observations": str(observations), "truth": str(truth)})
+
+
+def _print(scores: list[LearningScore], runs: list[int], mean: dict[str, Any],
+           source: dict[str, Any]) -> None:
+    from onsite.cli.render import console
+
+    def row(name: str, s: dict[str, Any]) -> list[str]:
+        p = s["presence_of_true_place"]
+        return [name, f"{s['concept_ari']:.3f}", f"{s['region_ari']:.3f}",
+                f"{s['places']:g} ({s['true_places']:g})", f"{s['concepts']:g}",
+                f"{s['regions']:g} ({s['true_regions']:g})", "-" if p is None else f"{p:.3f}"]
+
+    body = [row(str(r), s.model_dump()) for r, s in zip(runs, scores, strict=True)]
+    body.append(row("mean", mean))
+    title = "Spatial concepts against the truth: " + ", ".join(f"{k} {v}" for k, v in source.items())
+    console.print(_table((HEADERS, body), title))
