@@ -8,12 +8,17 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from rich.console import Console
 
+from onsite.planning.wrapper import PlannerWrapper
+
 if TYPE_CHECKING:
     from onsite.planning.planners import Planner
+    from onsite.planning.sequence import Sequencer
+    from onsite.planning.types import Allocation, Decomposition, Subtask
+    from onsite.planning.view import PlanningContext, RobotView
 
 Show = Callable[[str], None]
 
@@ -46,34 +51,21 @@ def progress_bar(what: str, console: Console | None = None) -> Iterator[Callable
         yield lambda done, total: bar.update(task, completed=done, total=total)
 
 
-class WatchedPlanner:
+class WatchedPlanner(PlannerWrapper):
     """A planner that names each stage it enters (decompose, allocate, execute) before running it."""
 
     def __init__(self, planner: Planner, show: Show):
-        self._planner, self._show = planner, show
+        super().__init__(planner)
+        self._show = show
 
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._planner, name)
-
-    @property
-    def name(self) -> str:
-        return self._planner.name
-
-    @property
-    def events(self) -> list[dict[str, Any]]:
-        return self._planner.events
-
-    def decompose(self, instruction: str, ctx: Any) -> Any:
+    def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition:
         self._show(f"{self.name}: decomposing the instruction")
-        return self._planner.decompose(instruction, ctx)
+        return super().decompose(instruction, ctx)
 
-    def allocate(self, subtasks: Any, ctx: Any) -> Any:
+    def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
         self._show(f"{self.name}: allocating {len(subtasks)} subtask(s)")
-        return self._planner.allocate(subtasks, ctx)
+        return super().allocate(subtasks, ctx)
 
-    def sequencer(self, view: Any, ctx: Any) -> Any:
+    def sequencer(self, view: RobotView, ctx: PlanningContext) -> Sequencer:
         self._show(f"{self.name}: executing (robots run their skills; simulated time)")
-        return self._planner.sequencer(view, ctx)
-
-    def llm_usage(self) -> dict[str, int]:
-        return self._planner.llm_usage()
+        return super().sequencer(view, ctx)
