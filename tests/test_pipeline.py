@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import pytest
+
+from helpers import tiny_knowledge, tiny_scenario
 from onsite.knowledge_sets import paper_tables
 from onsite.pipeline import run_simulated
 from onsite.planning.registry import make_planner
@@ -51,3 +56,14 @@ def test_random_planner_is_seeded() -> None:
     again = run_simulated("find the apple", s, paper_tables(), make_planner("random", seed=3),
                             seed=3)
     assert again.model_dump() == runs[3].model_dump()
+
+
+@pytest.mark.parametrize("planner", ["grounded", "random", "optimal"])
+def test_every_allocation_reports_expected_cost_and_success(tmp_path: Path, planner: str) -> None:
+    sc = tiny_scenario(tmp_path)
+    result = run_simulated("bring the apple and the sponge", sc, tiny_knowledge(),
+                           make_planner(planner))
+    assert result.allocation
+    for a in result.allocation.values():
+        assert a.expected_cost is not None and a.expected_cost > 0
+        assert a.success_probability is not None and 0 < a.success_probability <= 1

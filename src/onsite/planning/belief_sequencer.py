@@ -147,9 +147,10 @@ class FleetSequencer(SubtaskQueue):
             tried = ", ".join(dict.fromkeys(job.result.places_tried)) or "none reachable"
             self._end(job, f"{job.subtask.object} not found in any likely place (searched: {tried})")
             return
-        job.target, job.failures = target, 0
-        job.step = Skill.OBJECT_DETECTION if target == self.here and job.result.places_tried \
-            else Skill.NAVIGATION
+        job.target, job.failures, job.step = target, 0, Skill.NAVIGATION
+        if target == self.here:  # already there: look again without moving
+            job.step = Skill.OBJECT_DETECTION
+            job.result.places_tried.append(target)
 
     def _handed(self, job: _Search, strict: bool) -> bool:
         """Ask to move the subtask to another robot; True (and forgotten here) if it moved."""

@@ -104,6 +104,8 @@ class Adaptation:
                 for r, s in self.fleet.items() if r != robot and s.waiting()}
         for busy in sorted(ends, key=lambda r: -ends[r]):
             st = self.fleet[busy].waiting()[-1]
+            if robot in self.tried.get(st.id, set()):
+                continue  # it searched in vain for this one already
             mine = estimate(me.view, st.object, self.model, here=me.here)
             if mine.success >= self.min_success and now + mine.cost < ends[busy] and \
                     self.fleet[busy].withdraw(st.id) is not None:
