@@ -128,3 +128,11 @@ def test_the_cli_runs_with_an_unusable_cache_folder(tmp_path: Path) -> None:
                        capture_output=True, text=True, timeout=300, cwd=tmp_path, env=env)
     assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr[-800:]
     assert p.stderr.count("response cache is off") == 1 and "Result: success" in p.stdout
+
+
+def test_a_reply_with_undecodable_text_is_cleaned(tmp_path: Path) -> None:
+    transcript = tmp_path / "t.jsonl"
+    model = ScriptedModel(['{"robot": "r\udcff"}'], transcript=transcript)
+    reply = model.complete(HELLO)
+    assert reply.text == '{"robot": "r\ufffd"}'
+    assert read_transcript(transcript)[0]["response"] == reply.text

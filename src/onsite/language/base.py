@@ -7,15 +7,15 @@ import threading
 import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from types import TracebackType
 from typing import Any, ClassVar, Self, TypeVar
 
 from onsite.language.cache import ResponseCache, cache_key
-from onsite.language.checks import check_continuations, check_messages, check_params
+from onsite.language.checks import check_continuations, check_messages, check_params, clean_text
 from onsite.language.deadline import CallTimer, check_timeout
-from onsite.language.errors import ScoringUnsupported
+from onsite.language.errors import ModelResponseError, ScoringUnsupported
 from onsite.language.outage import Outage
 from onsite.language.schema import parse_json
 from onsite.language.transcript import Transcript
@@ -190,6 +190,9 @@ class ChatModel(ABC):
         """Set up, ask the backend, and check a JSON reply against the request's schema."""
         self.setup()
         reply = self._complete(request)
+        if not isinstance(reply.text, str):
+            raise ModelResponseError(f"{self.name}: the backend's answer is not text")
+        reply = replace(reply, text=clean_text(reply.text))
         if request.schema is not None:
             parse_json(reply.text, request.schema)
         return reply

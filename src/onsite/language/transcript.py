@@ -24,7 +24,7 @@ class Transcript:
         with self._lock:
             try:
                 self.path.parent.mkdir(parents=True, exist_ok=True)
-                with self.path.open("a", encoding="utf-8") as out:
+                with self.path.open("a", encoding="utf-8", errors="replace") as out:
                     out.write(line + "\n")
             except OSError as err:
                 raise UsageError(
