@@ -55,10 +55,11 @@ NAN, INF = float("nan"), float("inf")
     (_set("learning.visits_per_room", 1e9), "learning.visits_per_room", "less than or equal to 10000"),
     (_set("learning.words_per_session", [5, 1]), "learning.words_per_session", "fewest <= most"),
     (_set("learning.miss_rate", NAN), "learning.miss_rate", "finite number"),
-    (_set("zones.0.rooms.0.rect", [0, 0, 1e308, 2]), "zones.0.rooms.0", "less than or equal to 100000"),
-    (_set("zones.0.rooms.0.rect", [0, 0, NAN, 2]), "zones.0.rooms.0", "finite number"),
+    (_set("zones.0.rooms.0.rect", [0, 0, 1e308, 2]), "zones.0.rooms.0.rect.2: ",
+     "less than or equal to 100000"),
+    (_set("zones.0.rooms.0.rect", [0, 0, NAN, 2]), "zones.0.rooms.0.rect.2: ", "finite number"),
     (_set("zones.0.rooms.1", {"id": "a_kitchen", "polygon": [[0, 0], [NAN, 1], [1, 1]]}),
-     "zones.0.rooms.1", "finite number"),
+     "zones.0.rooms.1.polygon.1.0: ", "finite number"),
 ])
 def test_numbers_out_of_range_or_not_finite(tmp_path: Path, mutate: Mutation, where: str,
                                             words: str) -> None:
