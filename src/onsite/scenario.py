@@ -8,6 +8,7 @@ benchmark scorer read the truth; planners get ``Scenario.site``, through ``onsit
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
@@ -164,6 +165,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         spec = ScenarioFile.model_validate(raw)
     except ValidationError as err:
         where, msg = first_problem(err)
+        where = re.sub(r"\.function-\w+\[[^\]]*\]", "", where)  # the tag of the union's Room member
         raise UsageError(limits.one_line(f"{source}: {where}: {msg}")) from err
     return _build(spec, source)
 
