@@ -136,3 +136,13 @@ def test_a_reply_with_undecodable_text_is_cleaned(tmp_path: Path) -> None:
     reply = model.complete(HELLO)
     assert reply.text == '{"robot": "r\ufffd"}'
     assert read_transcript(transcript)[0]["response"] == reply.text
+
+
+@pytest.mark.parametrize("entry", [{"text": "x", "prompt_tokens": "many"},
+                                   {"text": "x", "completion_tokens": -1},
+                                   {"text": 3}, ["not", "a", "dict"]])
+def test_a_cache_entry_of_the_wrong_shape_is_ignored(llm_cache: Path, entry: object) -> None:
+    ScriptedModel(["first"], cache=True).complete(HELLO)
+    (path,) = llm_cache.joinpath("llm").rglob("*.json")
+    path.write_text(json.dumps(entry), encoding="utf-8")
+    assert ScriptedModel(["fresh"], cache=True).complete(HELLO).text == "fresh"

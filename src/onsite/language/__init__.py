@@ -6,9 +6,10 @@ server on request, and a scripted test double; with a response cache and a trans
     scores = model.score(prompt, ["robot1", "robot2"], neutral=neutral_prompt)
 """
 
-from onsite.language.base import ChatModel, Scored
+from onsite.language.base import ChatModel
 from onsite.language.cache import ResponseCache
 from onsite.language.embedded import EMBEDDED_FILE, EmbeddedModel, find_embedded
+from onsite.language.entries import Scored
 from onsite.language.errors import (
     EmptyChoice,
     ModelError,

@@ -7,7 +7,7 @@ import threading
 import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 from types import TracebackType
 from typing import Any, ClassVar, Self, TypeVar
@@ -15,6 +15,7 @@ from typing import Any, ClassVar, Self, TypeVar
 from onsite.language.cache import ResponseCache, cache_key
 from onsite.language.checks import check_continuations, check_messages, check_params, clean_text
 from onsite.language.deadline import CallTimer, check_timeout
+from onsite.language.entries import Scored, reply_from_entry, scored_from_entry
 from onsite.language.errors import ModelResponseError, ScoringUnsupported
 from onsite.language.outage import Outage
 from onsite.language.schema import parse_json
@@ -23,14 +24,6 @@ from onsite.language.types import Completion, Message, Reply, Request, Usage
 
 log = logging.getLogger(__name__)
 T = TypeVar("T")
-
-
-@dataclass(frozen=True)
-class Scored:
-    """What a scoring backend returns: one log-probability per continuation, tokens evaluated."""
-
-    logprobs: list[float]
-    tokens: int = 0
 
 
 class ChatModel(ABC):
@@ -115,7 +108,7 @@ class ChatModel(ABC):
         started = time.perf_counter()
         key = self._key(lambda: {"kind": "complete", "messages": request.messages,
                                  "schema": schema, "params": request.params()})
-        reply = self._lookup(key, _reply_from_entry)
+        reply = self._lookup(key, reply_from_entry)
         cached = reply is not None
         if reply is None:
             reply = self._guarded(lambda: self._validated(request), _record_of(request))
@@ -153,7 +146,7 @@ class ChatModel(ABC):
         record = {"kind": "score", "messages": prompt, "continuations": options,
                   "neutral": neutral}
         key = self._key(lambda: record)
-        scored = self._lookup(key, _scored_from_entry)
+        scored = self._lookup(key, scored_from_entry)
         cached = scored is not None
         if scored is None:
             scored = self._guarded(lambda: self._scored(prompt, options, neutral), record)
@@ -272,19 +265,3 @@ def _record_of(request: Request) -> dict[str, Any]:
     """The request part of a transcript record."""
     return {"kind": "complete", "messages": request.messages, "schema": request.schema,
             "params": request.params()}
-
-
-def _reply_from_entry(entry: dict[str, Any]) -> Reply | None:
-    """A cached completion, or None if the entry is not one."""
-    text = entry.get("text")
-    if not isinstance(text, str):
-        return None
-    return Reply(text, int(entry.get("prompt_tokens", 0)), int(entry.get("completion_tokens", 0)))
-
-
-def _scored_from_entry(entry: dict[str, Any]) -> Scored | None:
-    """Cached scores, or None if the entry is not one."""
-    scores = entry.get("scores")
-    if not isinstance(scores, list) or not all(isinstance(s, int | float) for s in scores):
-        return None
-    return Scored([float(s) for s in scores], int(entry.get("tokens", 0)))

@@ -9,9 +9,10 @@ from pathlib import Path
 from typing import Any
 
 from onsite.errors import UsageError
-from onsite.language.base import ChatModel, Scored
+from onsite.language.base import ChatModel
 from onsite.language.cache import ResponseCache
 from onsite.language.embedded import EMBEDDED_FILE, embedded_path
+from onsite.language.entries import Scored
 from onsite.language.errors import ModelError, ModelTimeout
 from onsite.language.fingerprint import check_gguf, file_digest
 from onsite.language.llama_runtime import chat_formatter, load_llama, stop_when
