@@ -47,6 +47,8 @@ def test_flags_take_no_value_and_seeds_say_what_they_seed(capsys: pytest.Capture
     assert "<bool>" not in text
     if "--json" in text:
         assert "--json Print the result as one JSON object on stdout." in text
+    if "--out" in text:
+        assert re.search(r"--out (DIR|PNG|JSONL|JSON) ", text), "--out names what it writes"
     if "--seed" in text:
         assert re.search(r"--seed N Seed \w", text) and "0<=x" in text
 

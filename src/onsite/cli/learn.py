@@ -39,7 +39,7 @@ def learn_command(
                                  help="Sessions per room (default: scenario's).")
     ] = None,
     out: Annotated[Path | None, typer.Option(
-        "--out", help="Folder for ROBOT.json files [default: ./knowledge; with --json: none].",
+        "--out", metavar="DIR", help="Folder for ROBOT.json files [default: ./knowledge; with --json: none].",
     )] = None,
     as_json: JsonFlag = False,
     observations: Annotated[
