@@ -60,6 +60,9 @@ class NoCalls(ScriptedModel):
     ("Get ready for a bath", []),
     ("Get what we need to eat dinner", []),
     ("I'm thirsty.", []),
+    ("I need to find my way around the city.", []),
+    ("Could you please bring me the scissors", ["scissors"]),
+    ("I'd like you to fetch my keys", ["keys"]),
 ])
 def test_asked_for_finds_the_named_thing(text: str, named: list[str]) -> None:
     assert asked_for(text) == named

@@ -24,6 +24,7 @@ GENERIC = frozenset({"something", "anything", "everything", "nothing", "stuff", 
                      "together", "dressed", "started", "here", "there", "which", "whichever",
                      "ever", "more", "few", "lot", "lots", "to", "is", "are", "in", "on", "and",
                      "so", "because", "from", "with", "at", "by", "now", "too", "as", "if", "or"})
+_ASKING = frozenset({"you", "please", "and", "then", "also", "just", "go", "kindly", "now", "robot"})
 _CLAUSE = re.compile(r"[.?!,;:]")
 _STOP = GENERIC | _SKIP | frozenset({"i", "i'm", "im", "you", "we", "be", "am", "was", "do", "want",
                                      "need", "like", "would", "could", "can", "let", "make", "very",
@@ -63,7 +64,7 @@ def _named_in(words: list[str]) -> list[str]:
     """The noun phrase after the first fetch verb (or "where is") of one clause."""
     for i, w in enumerate(words):
         where = w == "where" and i + 1 < len(words) and words[i + 1] in {"is", "are"}
-        if w not in FETCH_VERBS and not where:
+        if not where and (w not in FETCH_VERBS or not _addressed(words, i)):
             continue
         j = i + 2 if where else i + 1
         while j < len(words) and words[j] in _SKIP:
@@ -75,6 +76,13 @@ def _named_in(words: list[str]) -> list[str]:
         if phrase:
             return phrase
     return []
+
+
+def _addressed(words: list[str], i: int) -> bool:
+    """Whether the verb at ``i`` asks the robot ("bring ...", "could you bring", "I'd like you
+    to bring") rather than tells what the user does ("I need to find my way")."""
+    before = words[max(0, i - 2):i]
+    return not before or before[-1] in _ASKING or before == ["you", "to"]
 
 
 def label_words(ctx: PlanningContext) -> dict[str, set[str]]:
