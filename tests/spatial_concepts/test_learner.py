@@ -97,3 +97,30 @@ def test_image_features_are_used() -> None:
     assert learner._state.features.sum(axis=(1, 2)) == pytest.approx([10.0] * 4)
     with pytest.raises(UsageError, match="expects 2"):
         learner.update(Observation(x=0, y=0))
+
+
+def test_features_are_scaled_to_their_weight_and_their_tails_dropped() -> None:
+    cfg = SpatialConceptConfig(particles=2, lag=2, feature_weight=4.0, feature_floor=0.05,
+                               feature_prior="empirical")
+    learner = SpatialConceptLearner(WORDS, OBJECTS, config=cfg, features=3, seed=0,
+                                    feature_base=[0.8, 0.1, 0.1])
+    enc = learner.encode(Observation(x=0, y=0, features=[6.0, 3.0, 0.2]))
+    assert enc.feature_ids.tolist() == [0, 1]
+    assert enc.features.tolist() == pytest.approx([4 * 6 / 9, 4 * 3 / 9, 0.0])
+    prior = learner._feature_prior
+    assert prior is not None and prior.sum() == pytest.approx(cfg.chi * 3)
+    assert prior[0] > prior[1] == pytest.approx(prior[2])
+    with pytest.raises(UsageError, match="feature_base"):
+        SpatialConceptLearner(WORDS, OBJECTS, config=cfg, features=3, feature_base=[1.0])
+
+
+def test_refine_resamples_every_session_then_ends_online_learning() -> None:
+    learner = _learner(sweeps=2)
+    learner.fit(_toy(30))
+    learner.refine()
+    concepts, regions = learner.assignments()
+    assert concepts.size == regions.size == 30
+    assert learner._state.n_c.shape[0] == 1 and learner._state.n_c.sum() == 30
+    assert np.array_equal(np.bincount(regions), learner.estimates().counts)
+    with pytest.raises(UsageError, match="refined"):
+        learner.update(_toy(1)[0])

@@ -83,15 +83,21 @@ def learn(
         "observations": len(observations), "origin": [round(v, 6) for v in origin],
     }
     log.info("robot %s: learned from %d observations", robot, len(observations))
-    est, names = learner.estimates(), list(place_words) if place_words else words
-    knowledge = to_knowledge(robot, est, words=words, objects=objects, place_words=names,
-                             config=cfg, source=source)
-    keep, groups = layout(est, words=words, place_words=names, config=cfg)
+    names = list(place_words) if place_words else words
+    knowledge = to_knowledge(robot, learner.estimates(), words=words, objects=objects,
+                             place_words=names, config=cfg, source=source)
+    return Learned(knowledge=knowledge, sessions=_assignments(learner, words, names, cfg))
+
+
+def _assignments(learner: SpatialConceptLearner, words: Sequence[str],
+                 place_words: Sequence[str], cfg: SpatialConceptConfig) -> list[SessionAssignment]:
+    """Every session's concept, region and the place that region belongs to."""
+    est = learner.estimates()
+    keep, groups = layout(est, words=words, place_words=place_words, config=cfg)
     places = region_places(keep, groups, est.mean.shape[0])
     concepts, regions = learner.assignments()
-    sessions = [SessionAssignment(concept=int(c), region=int(k), place=places[int(k)])
-                for c, k in zip(concepts, regions, strict=True)]
-    return Learned(knowledge=knowledge, sessions=sessions)
+    return [SessionAssignment(concept=int(c), region=int(k), place=places[int(k)])
+            for c, k in zip(concepts, regions, strict=True)]
 
 
 def learn_scenario(scenario: Scenario, **options: Any) -> dict[str, RobotKnowledge]:
