@@ -105,3 +105,22 @@ def test_no_robot_able_to_retrieve_gives_no_allocation(tmp_path: Path,
     if not robots:
         ctx = ctx.without("r1")
     assert allocate_optimal(make_subtasks(["apple"]), ctx) == {}
+
+
+def test_the_cost_check_overrides_a_lopsided_proposal(tmp_path: Path) -> None:
+    from onsite.planning.optimize import check_costs
+    from onsite.planning.types import Assignment
+
+    sc = _shared(tmp_path, [{"id": "r1", "zone": "A", "start": "a_hall"},
+                            {"id": "r2", "zone": "A", "start": "a_hall"}])
+    row = {o: (0.2, {"a_den": 1.0}) for o in ("apple", "sponge", "cup", "pear")}
+    ks = {r: knowledge_for(r, ["a_hall", "a_kitchen", "a_den"], row) for r in ("r1", "r2")}
+    ctx, subtasks = planning_view(sc.site, ks), make_subtasks(list(row))
+    events: list[dict[str, object]] = []
+    lopsided = {st.id: Assignment(robot="r1", reason="model") for st in subtasks}
+    checked = check_costs(lopsided, subtasks, ctx, events)
+    assert sorted(a.robot for a in checked.values()) == ["r1", "r1", "r2", "r2"]
+    assert events and events[0]["event"] == "override: makespan"
+    even = {st.id: Assignment(robot=("r1", "r2")[i % 2], reason="model")
+            for i, st in enumerate(subtasks)}
+    assert check_costs(even, subtasks, ctx, []) == even

@@ -9,6 +9,7 @@ from onsite.language import ChatModel, EmptyChoice, ModelError
 from onsite.language.types import Message
 from onsite.planning.allocate import allocate_grounded, knowledge_score
 from onsite.planning.llm_io import Events, ask_validated
+from onsite.planning.optimize import check_costs
 from onsite.planning.types import Allocation, Assignment, Subtask
 from onsite.planning.view import PlanningContext
 from onsite.prompts import Tables, allocate_messages, commonsense_messages
@@ -91,7 +92,7 @@ def verify(proposed: Allocation, subtasks: list[Subtask], ctx: PlanningContext,
                        "object": st.object, "proposed": mine.robot, "chosen": best.robot,
                        "scores": scores})
         out[st.id] = Assignment(robot=best.robot, reason=reason, scores=scores)
-    return out
+    return check_costs(out, subtasks, ctx, events)
 
 
 def place_likelihoods(obj: str, ctx: PlanningContext, model: ChatModel) -> dict[str, tuple[str, float]]:

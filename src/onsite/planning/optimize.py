@@ -153,3 +153,35 @@ def annotate(alloc: Allocation, subtasks: list[Subtask], ctx: PlanningContext,
             a = a.model_copy(update={"expected_cost": e.cost, "success_probability": e.success})
         out[sid] = a
     return out
+
+
+def expected_makespan(alloc: Allocation, table: Table, offset: dict[str, float]) -> float:
+    """The largest robot's expected finish under ``alloc`` (estimates from ``table``)."""
+    load: dict[str, float] = {}
+    for sid, a in alloc.items():
+        if sid in table and a.robot in table[sid]:
+            load[a.robot] = load.get(a.robot, offset[a.robot]) + table[sid][a.robot].cost
+    return max(load.values(), default=0.0)
+
+
+def check_costs(proposed: Allocation, subtasks: list[Subtask], ctx: PlanningContext,
+                events: list[dict[str, object]], settings: Settings | None = None,
+                slack: float = 1.15) -> Allocation:
+    """The cost check of a proposed allocation: kept unless its expected makespan exceeds the
+    optimal one by more than ``slack`` (then the optimal allocation, with an event saying so)."""
+    settings = settings or Settings()
+    robots = ctx.active()
+    if not proposed or not robots:
+        return proposed
+    best = allocate_optimal(subtasks, ctx, settings)
+    table = estimates(subtasks, ctx, settings.model)
+    offset = {r: start_offset(v, settings.model) for r, v in robots.items()}
+    mine, optimum = expected_makespan(proposed, table, offset), expected_makespan(best, table, offset)
+    if mine <= slack * optimum or set(best) != set(proposed):
+        return proposed
+    events.append({"stage": "verify", "event": "override: makespan", "proposed": round(mine, 1),
+                   "optimal": round(optimum, 1)})
+    return {sid: a.model_copy(update={"reason": f"override: the proposal's expected makespan "
+                                                f"{mine:.0f} s is over {slack:g}x the optimal "
+                                                f"{optimum:.0f} s; {a.reason}"})
+            for sid, a in best.items()}
