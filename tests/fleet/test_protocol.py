@@ -99,3 +99,13 @@ def test_an_object_a_halted_robot_carried_is_reported_lost_in_transit() -> None:
     healthy = run_simulated("Could you please find an apple and a banana?", sc,
                             resolve_knowledge("paper_tables", sc), make_planner("grounded"))
     assert mark_lost_in_transit(healthy) == healthy
+
+
+def test_nothing_listening_is_a_usage_error_that_says_what_to_start() -> None:
+    from fleetproc import free_port
+
+    from onsite.fleet.session import open_session
+
+    with pytest.raises(UsageError, match=r"start the fleet \(onsite fleet up\)") as err:
+        open_session(Endpoints(connect=(f"tcp/127.0.0.1:{free_port()}",)))
+    assert " at /" not in str(err.value)  # no source locations from Zenoh's message

@@ -92,9 +92,16 @@ def open_session(where: Endpoints) -> zenoh.Session:
         return zenoh.open(zenoh_config(where))
     except zenoh.ZError as err:
         target = ", ".join(where.listen or where.connect) or "the configured endpoints"
-        verb = "listen on" if where.listen else "connect to"
-        raise UsageError(f"cannot {verb} {target} ({err}); start the fleet (onsite fleet up) or "
-                         "give another endpoint") from err
+        if where.listen:
+            raise UsageError(f"cannot listen on {target} ({_reason(err)}): is another fleet's hub "
+                             "there? give another endpoint") from err
+        raise UsageError(f"cannot connect to {target} ({_reason(err)}): start the fleet (onsite "
+                         "fleet up) or give the endpoint its hub listens on") from err
+
+
+def _reason(err: Exception) -> str:
+    """Zenoh's error message without its source location."""
+    return str(err).split(" at /", 1)[0].strip().rstrip("!. ") or type(err).__name__
 
 
 async def open_session_waiting(where: Endpoints, timeout: float = 30.0) -> zenoh.Session:
