@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
@@ -49,22 +50,46 @@ def test_a_property_named_like_a_keyword_is_not_an_empty_choice() -> None:
     assert ScriptedModel(['{"type": "a"}']).complete(HELLO, schema=schema).parsed() == {"type": "a"}
 
 
-def test_a_scenario_with_no_objects_runs_without_asking_the_model(tmp_path: Path) -> None:
+def empty_scenario(tmp_path: Path) -> Path:
+    """The tiny two-robot scenario with no objects at all."""
     from helpers import tiny_scenario_dict
 
     data = tiny_scenario_dict()
     data["objects"] = []
     path = tmp_path / "empty.yaml"
     path.write_text(yaml.safe_dump(data), encoding="utf-8")
-    for planner in ("paper", "hybrid", "grounded"):
-        p = subprocess.run([sys.executable, "-m", "onsite", "run", "Get ready for a bath",
-                            "--scenario", str(path), "--planner", planner, "--json"],
-                           capture_output=True, text=True, timeout=120, cwd=tmp_path)
-        assert p.returncode in (0, 2), (planner, p.returncode, p.stderr[-500:])
-        assert "Traceback" not in p.stderr, p.stderr
-        if p.returncode == 0:
-            result = json.loads(p.stdout)
-            assert result["subtasks"] == [] and result["llm"]["calls"] == 0
+    return path
+
+
+@pytest.mark.slow
+def test_a_scenario_with_no_objects_does_not_crash_the_embedded_model(tmp_path: Path) -> None:
+    p = subprocess.run([sys.executable, "-m", "onsite", "run", "Get ready for a bath",
+                        "--scenario", str(empty_scenario(tmp_path)), "--planner", "paper",
+                        "--json"], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert p.returncode == 0 and "Traceback" not in p.stderr, (p.returncode, p.stderr[-500:])
+    result = json.loads(p.stdout)
+    assert result["subtasks"] == [] and result["llm"]["calls"] == 0
+
+
+@pytest.fixture(scope="module")
+def empty_world(tmp_path_factory: pytest.TempPathFactory) -> tuple[Any, Any]:
+    """The scenario with no objects and its learned knowledge (learned once)."""
+    from onsite.knowledge_sets import resolve_knowledge
+    from onsite.scenario import load_scenario
+
+    scenario = load_scenario(empty_scenario(tmp_path_factory.mktemp("empty")))
+    return scenario, resolve_knowledge("learned", scenario, seed=0)
+
+
+@pytest.mark.parametrize("planner", ["paper", "hybrid", "commonsense", "grounded"])
+def test_no_planner_asks_about_a_scenario_with_no_objects(empty_world: tuple[Any, Any],
+                                                          planner: str) -> None:
+    from onsite.pipeline import run_simulated
+    from onsite.planning.registry import make_planner
+
+    model = ScriptedModel(['{"subtasks": []}'], scores=lambda p, c: [0.0] * len(c))
+    result = run_simulated("Get ready for a bath", *empty_world, make_planner(planner, model=model))
+    assert result.subtasks == [] and model.requests == [] and result.llm["calls"] == 0
 
 
 SURROGATES = "bring the caf\udce9 mug \udcff\ud800"
