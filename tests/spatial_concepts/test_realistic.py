@@ -108,3 +108,14 @@ def test_generated_logs_are_seeded_and_shaped_like_real_ones() -> None:
     _, home_truth = synthetic.shared_names_home(0)
     bedrooms = {t.region for t in home_truth.sessions if t.place == "bedroom"}
     assert len(bedrooms) == 3
+
+
+def test_any_script_learns_the_same_as_ascii() -> None:
+    obs, _ = synthetic.shared_names_home(2, sessions=40)
+    table = {w: f"場所{n}" for n, w in enumerate(sorted({w for o in obs for w in o.words}))}
+    japanese = [o.model_copy(update={"words": [table[w] for w in o.words]}) for o in obs]
+    names = ["entrance", "kitchen", "living", "bathroom", "bedroom"]
+    a = learn("r", obs, place_words=names, seed=0)
+    b = learn("r", japanese, place_words=[table[w] for w in names], seed=0)
+    assert [(s.concept, s.region) for s in a.sessions] == [(s.concept, s.region) for s in b.sessions]
+    assert [table[p] for p in a.knowledge.place_names()] == b.knowledge.place_names()
