@@ -84,3 +84,15 @@ def test_adaptation_is_off_for_the_papers_planners_by_default(tmp_path: Path) ->
     result = _run(sc, rows, "bring the apple", planner="grounded")
     assert not result.reallocations  # grounded keeps the subtask on r1, as in the paper
     assert result.results[0].robot == "r1"
+
+
+def test_an_object_nobody_has_seen_is_looked_for_zone_after_zone(tmp_path: Path) -> None:
+    data = tiny_scenario_dict()
+    data["robots"][1]["speed"] = 0.1  # r2 is slow, so r1 is tried first
+    data["objects"].append({"id": "pear", "room": "b_bed"})
+    sc = load_scenario(write_scenario(tmp_path, data))
+    ks = {"r1": knowledge_for("r1", PLACES, {}), "r2": knowledge_for("r2", ["b_hall", "b_bath", "b_bed"], {})}
+    result = run_simulated("bring the pear", sc, ks, make_planner("optimal"))
+    assert result.allocation["s1"].robot == "r1"
+    assert [(m.from_robot, m.to) for m in result.reallocations] == [("r1", "r2")]
+    assert result.success and result.results[0].robot == "r2"

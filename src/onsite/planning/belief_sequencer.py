@@ -11,7 +11,7 @@ sightings are fetched by the capable robots).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 from onsite.core.skills import Outcome, Skill, SkillCall
@@ -55,6 +55,7 @@ class FleetSequencer(SubtaskQueue):
     threshold: float = 0.05
     board: Board = field(default_factory=Board)
     handover: HandOver | None = None
+    misses: dict[str, Mapping[str, int]] = field(default_factory=dict)
     here: str = ""
     _queue: list[Subtask] = field(default_factory=list)
     _job: _Search | None = None
@@ -70,7 +71,12 @@ class FleetSequencer(SubtaskQueue):
         seen = self.board.found.get(obj)
         if seen is not None and self.view.map.has(seen):
             return Belief.certain(seen)
-        return Belief.prior(self.view, obj, self.model)
+        belief = Belief.prior(self.view, obj, self.model)
+        for place, n in self.misses.get(obj, {}).items():  # others' fruitless searches
+            for _ in range(n):
+                belief.missed(place, self.model.miss_rate)
+        belief.visits.clear()
+        return belief
 
     def next_call(self) -> SkillCall | None:
         """Deliver when full (or out of work), else the next step of the current search."""
@@ -156,8 +162,7 @@ class FleetSequencer(SubtaskQueue):
         """Ask to move the subtask to another robot; True (and forgotten here) if it moved."""
         if self.handover is None or self._job is not job:
             return False
-        searched = list(dict.fromkeys(job.result.places_tried))
-        if self.handover(self.robot, job.subtask, searched, strict) is None:
+        if self.handover(self.robot, job.subtask, list(job.result.places_tried), strict) is None:
             return False
         self._job = None
         return True

@@ -7,6 +7,7 @@ receiver. Every decision uses the robots' own knowledge through ``onsite.plannin
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -18,7 +19,17 @@ from onsite.planning.cost import CostModel, estimate
 from onsite.planning.sequence import GroundedSequencer
 from onsite.planning.view import PlanningContext, RobotView
 
-LAST_CHANCE = 0.02  # below this, a subtask whose robot searched everything ends not found
+FAIR_SHARE = 0.5  # of a zone's average chance left, for a last hand-over
+MAX_HANDOVERS_PER_ROBOT = 3
+
+
+def _per_zone(fleet: Mapping[str, FleetSequencer], chances: Mapping[str, float]) -> dict[str, float]:
+    """The chance per zone (robots sharing a zone count once)."""
+    out: dict[str, float] = {}
+    for r, p in chances.items():
+        key = ",".join(sorted(fleet[r].view.map.rooms))
+        out[key] = max(out.get(key, 0.0), p)
+    return out
 
 
 @dataclass(frozen=True)
@@ -42,7 +53,8 @@ class Adaptation:
     fleet: dict[str, FleetSequencer] = field(default_factory=dict)
     tried: dict[str, set[str]] = field(default_factory=dict)
     halted: set[str] = field(default_factory=set)
-    searched: dict[str, set[str]] = field(default_factory=dict)
+    visits: dict[tuple[str, str], Counter[str]] = field(default_factory=dict)
+    handovers: dict[str, int] = field(default_factory=dict)
     _moves: list[Move] = field(default_factory=list)
 
     def attach(self, sequencers: Mapping[str, Sequencer]) -> None:
@@ -62,24 +74,47 @@ class Adaptation:
         return out
 
     def hand_over(self, robot: str, st: Subtask, searched: list[str], strict: bool) -> str | None:
-        """Move ``st`` to the untried robot now most likely to find it, given where it was not
-        found; ``strict`` asks for at least ``min_success``, else any chance above ``LAST_CHANCE``."""
-        self.searched.setdefault(st.id, set()).update(searched)
-        tried = self.tried.setdefault(st.id, set()) | {robot}
-        self.tried[st.id] = tried
-        best, p_best = None, self.min_success if strict else LAST_CHANCE
-        for other, seq in sorted(self._open_robots(tried).items()):
-            belief = seq.belief_of(st.object)
-            for place in self.searched[st.id]:
-                belief.missed(place, self.model.miss_rate)
-            p = estimate(seq.view, st.object, self.model, here=seq.here, belief=belief.places,
-                         prior=1.0).success
-            if p >= p_best and (best is None or p > p_best):
-                best, p_best = other, p
-        if best is None:
+        """Move ``st`` to the robot now most likely to find it, every search so far counted as a
+        miss: with ``strict``, an untried robot with at least ``min_success``; else (its robot
+        searched everywhere) the likeliest other robot whose zone holds at least half the average
+        chance left per zone. None: the subtask stays (and may end not found)."""
+        self.visits[(st.id, robot)] = Counter(searched)
+        self.tried.setdefault(st.id, set()).add(robot)
+        self.handovers[st.id] = self.handovers.get(st.id, 0) + 1
+        if self.handovers[st.id] > MAX_HANDOVERS_PER_ROBOT * len(self.fleet):
             return None
+        misses = self.misses(st.id)
+        chances = {r: self._chance(seq, st.object, misses) for r, seq in self._open_robots(set()).items()}
+        if strict:
+            pool = {r: p for r, p in chances.items()
+                    if r not in self.tried[st.id] and p >= self.min_success}
+        else:
+            zones = _per_zone(self.fleet, chances)
+            fair = FAIR_SHARE * sum(zones.values()) / max(len(zones), 1)
+            pool = {r: p for r, p in chances.items() if r != robot and p > 1e-4 and p >= fair}
+        if not pool:
+            return None
+        best = max(sorted(pool), key=lambda r: pool[r])
+        self.fleet[best].misses[st.object] = misses
         return self._move(st, robot, best, f"not found in {robot}'s {'likely ' if strict else ''}"
-                                           f"places; {best} finds it with probability {p_best:.2f}")
+                                           f"places; {best} finds it with probability "
+                                           f"{pool[best]:.2f}")
+
+    def misses(self, subtask: str) -> Counter[str]:
+        """Every robot's fruitless visits per place for ``subtask``."""
+        out: Counter[str] = Counter()
+        for (sid, _), seen in self.visits.items():
+            if sid == subtask:
+                out.update(seen)
+        return out
+
+    def _chance(self, seq: FleetSequencer, obj: str, misses: Counter[str]) -> float:
+        belief = seq.belief_of(obj)
+        for place, n in misses.items():
+            for _ in range(n):
+                belief.missed(place, self.model.miss_rate)
+        return estimate(seq.view, obj, self.model, here=seq.here, belief=belief.places,
+                        prior=1.0).success
 
     def sighted(self, scout: str, st: Subtask, place: str) -> None:
         """A scout saw ``st``'s object at ``place``: the cheapest capable robot fetches it."""
