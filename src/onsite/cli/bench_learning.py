@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -29,16 +30,17 @@ def learning_command(
         "--log", metavar="NAME", help="A generated log instead: office_floor, building or "
         "shared_names_home.")] = None,
     features: Annotated[int, typer.Option(
-        "--features", min=0, max=4096, help="With --log: image features per session.")] = 0,
+        "--features", min=0, max=4096, metavar="F", help="With --log: image features per session.")] = 0,
     unit: Annotated[float, typer.Option(
-        "--unit", min=1e-3, max=1e3, help="With --log: map units per metre (100: centimetres).")]
+        "--unit", min=1e-3, max=1e3, metavar="U", help="With --log: map units per metre (100: centimetres).")]
     = 1.0,
     seed: Annotated[int, typer.Option("--seed", min=0, max=2**31 - 1, metavar="N",
                                       help="First seed of the learner (and of --log).")] = 0,
     seeds: Annotated[int, typer.Option("--seeds", min=1, max=100, metavar="K",
                                        help="Learn with seeds N..N+K-1.")] = 3,
     place_words: Annotated[str | None, typer.Option(
-        "--place-words", help="Comma-separated place words [default: the true place labels].")]
+        "--place-words", metavar="A,B,...",
+        help="Comma-separated place words [default: the true place labels].")]
     = None,
     hyper: Annotated[str, typer.Option(
         "--config", metavar="NAME", help="Hyperparameters: logs (adaptive) or paper.")] = "logs",
@@ -51,6 +53,8 @@ def learning_command(
     from onsite.bench.learning import evaluate, summary
     from onsite.spatial_concepts import SpatialConceptConfig
 
+    if not math.isfinite(unit):
+        raise UsageError(f"--unit {unit}: give a finite number of map units per metre")
     if hyper not in ("logs", "paper"):
         raise UsageError(f"--config {hyper!r}: use logs or paper")
     if plot is not None and plot.suffix.lower() != ".png":
