@@ -5,8 +5,9 @@
 
 Runs every planner end to end (plan + simulated execution) on explicit and ambiguous
 instructions with the response cache off, each run in its own process so that a run longer
-than --run-timeout seconds is stopped and counted as timed out, and runs left when the
---budget (seconds in all) is spent are skipped. Progress goes to stderr, one line a run; then
+than --run-timeout seconds is stopped and counted as timed out; each planner gets an equal
+share of the --budget (seconds in all), explicit and ambiguous instructions alternating, and
+its runs left when its share is spent are skipped. Progress goes to stderr, one line a run; then
 one row per planner and kind, and a JSON line with the seed, model, scenario, knowledge,
 limits and figures.
 """
@@ -83,6 +84,29 @@ def print_row(row: dict[str, Any]) -> None:
           f"{row['skipped']}", flush=True)
 
 
+def interleaved() -> list[tuple[str, str]]:
+    """(kind, instruction) alternating kinds, so a budget cut still measures every kind."""
+    columns = [[(kind, s) for s in ss] for kind, ss in INSTRUCTIONS.items()]
+    return [pair for row in zip(*columns, strict=True) for pair in row]
+
+
+def run_planner(planner: str, shared: dict[str, Any], run_timeout: float, share: float,
+                results: dict[tuple[str, str], list[dict[str, Any]]]) -> None:
+    """Every instruction with ``planner`` until its ``share`` of the budget (seconds) is spent."""
+    started = time.perf_counter()
+    for n, (kind, sentence) in enumerate(interleaved(), start=1):
+        left = share - (time.perf_counter() - started)
+        if left <= 0:
+            print(f"{planner}: its {share:.0f} s of the budget are spent; skipping the rest",
+                  file=sys.stderr, flush=True)
+            return
+        r = bounded(planner, sentence, shared, min(run_timeout, left))
+        results.setdefault((planner, kind), []).append(r)
+        figures = f"{r['seconds']:.1f} s, {r['calls']} calls" if r["status"] == "ok" else r["status"]
+        print(f"{planner} [{n}/{len(interleaved())}] {kind} {sentence!r}: {figures}", file=sys.stderr,
+              flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--model", default="local")
@@ -94,19 +118,11 @@ def main() -> None:
     args = parser.parse_args()
     shared = {"model": args.model, "knowledge": args.knowledge, "seed": args.seed}
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
-    plan = [(p, kind, s) for p in planners for kind, ss in INSTRUCTIONS.items() for s in ss]
     started = time.perf_counter()
     results: dict[tuple[str, str], list[dict[str, Any]]] = {}
-    for n, (planner, kind, sentence) in enumerate(plan, start=1):
-        left = args.budget - (time.perf_counter() - started)
-        if left <= 0:
-            print(f"[{n}/{len(plan)}] budget of {args.budget:.0f} s spent: skipping the rest",
-                  file=sys.stderr, flush=True)
-            break
-        r = bounded(planner, sentence, shared, min(args.run_timeout, left))
-        results.setdefault((planner, kind), []).append(r)
-        figures = f"{r['seconds']:.1f} s, {r['calls']} calls" if r["status"] == "ok" else r["status"]
-        print(f"[{n}/{len(plan)}] {planner} {kind} {sentence!r}: {figures}", file=sys.stderr, flush=True)
+    share = args.budget / max(len(planners), 1)
+    for planner in planners:
+        run_planner(planner, shared, args.run_timeout, share, results)
     print(f"{'planner':12} {'kind':10} {'calls':>9} {'prompt tok':>9} {'compl tok':>9} {'seconds':>9} "
           f"{'success':>9} finished/timed out/skipped   (means per finished instruction)")
     rows = []
