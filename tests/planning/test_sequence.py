@@ -74,3 +74,16 @@ def test_unreachable_place_is_skipped(tmp_path: Path) -> None:
     assert str(_step(seq, False)) == "navigation (b_bath)"
     assert str(_step(seq, False)) == "navigation (b_bath)"
     assert str(seq.next_call()) == "navigation (b_bed)"
+
+
+def test_queued_subtasks_can_be_withdrawn_but_not_the_current_one(tmp_path: Path) -> None:
+    ctx = planning_view(tiny_scenario(tmp_path).site, tiny_knowledge())
+    seq = GroundedSequencer(ctx.robots["r2"])
+    for st in make_subtasks(["sponge", "cup"]):
+        seq.add(st)
+    assert seq.next_call() is not None  # s1 (sponge) is now the current job
+    assert [st.id for st in seq.waiting()] == ["s2"]
+    assert seq.withdraw("s1") is None
+    taken = seq.withdraw("s2")
+    assert taken is not None and taken.object == "cup"
+    assert seq.waiting() == [] and [st.id for st in seq.unfinished()] == ["s1"]
