@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass, field
 
 from onsite.core.skills import Skill
+from onsite.planning.sequence import search_order
 from onsite.planning.view import RobotView
 
 NOMINAL_SPEED = 0.5
@@ -75,8 +76,6 @@ def estimate(view: RobotView, obj: str, model: CostModel, here: str | None = Non
              order: list[str] | None = None, prior: float | None = None,
              belief: dict[str, float] | None = None) -> Estimate:
     """Expected cost of retrieving ``obj`` starting at ``here`` (default: the gather room)."""
-    from onsite.planning.sequence import search_order
-
     here = here or view.gather
     p_zone, p_place = presence(view, obj, model)
     if prior is not None:
