@@ -7,7 +7,7 @@ import sys
 
 import typer
 
-from onsite.cli import bench, bench_ambiguous, bench_fleet, fleet, learn, models, prompts, robot, run, scenarios_cli, view  # noqa: F401  (commands register on import)
+from onsite.cli import bench, bench_ambiguous, bench_fleet, bench_learning, fleet, learn, models, prompts, robot, run, scenarios_cli, view  # noqa: F401  (commands register on import)
 from onsite.cli.app import app
 from onsite.errors import UsageError
 
