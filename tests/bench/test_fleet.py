@@ -14,7 +14,7 @@ from onsite.bench.fleet_oracle import noisy_knowledge
 from onsite.bench.fleet_sites import fleet_scenario, generate_site
 from onsite.cli import run_cli
 from onsite.pipeline import run_simulated
-from onsite.planning.belief_record import append_observations, log_path
+from onsite.experience import append_observations, log_path
 from onsite.planning.registry import make_planner
 from onsite.scenario import load_scenario
 from onsite.spatial_concepts.observations import read_observations
