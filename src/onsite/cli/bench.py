@@ -5,6 +5,7 @@ The library is imported inside the commands, so ``onsite --help`` stays fast.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from collections.abc import Callable
@@ -13,7 +14,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.console import Console
 
 from onsite import __version__
 from onsite.cli.app import (
@@ -42,6 +42,7 @@ from onsite.cli.view import HtmlOption, ObjectOption, RecordOption
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
+    from rich.console import Console
     from rich.table import Table
 
     from onsite.bench.exp2 import Exp2Report
@@ -67,7 +68,24 @@ OutJsonOpt = Annotated[Path | None, typer.Option(
     "--out", metavar="JSON", help="Write the results (config, summary, every task) to this JSON file.",
     dir_okay=False)]
 JsonOpt = OutJsonOpt  # the name other bench commands import
-err_console = Console(stderr=True)
+
+
+@functools.cache
+def _stderr() -> Console:
+    """The console on stderr (rich is loaded on first use, not with the command line)."""
+    from rich.console import Console
+
+    return Console(stderr=True)
+
+
+class _Stderr:
+    """Stands for the stderr console until first used (the name other bench commands import)."""
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(_stderr(), name)
+
+
+err_console: Any = _Stderr()
 
 
 def _table(rows: Rows, title: str) -> Table:
@@ -86,7 +104,7 @@ def _progress(what: str) -> AbstractContextManager[Callable[[int, int], None]]:
     """A progress bar on stderr (on a terminal); yields the ``progress(done, total)`` callback."""
     from onsite.cli.progress import progress_bar
 
-    return progress_bar(what, err_console)
+    return progress_bar(what, _stderr())
 
 
 def _names(spec: str | None) -> list[str]:
@@ -117,7 +135,7 @@ def _cache_note(summary: dict[str, dict[str, Any]]) -> None:
     calls = sum(s.get("llm_calls_per_task", 0.0) for s in summary.values())
     cached = sum(s.get("cached_calls_per_task", 0.0) for s in summary.values())
     if cached > 0:
-        err_console.print(f"[yellow]note:[/] {cached / calls:.0%} of the model calls were answered "
+        _stderr().print(f"[yellow]note:[/] {cached / calls:.0%} of the model calls were answered "
                           "from the response cache; token counts are of uncached calls only "
                           "(--no-cache asks the model again)")
 
@@ -143,7 +161,7 @@ def _write_json(path: Path | None, data: dict[str, Any], stdout: bool = False) -
         except OSError as err:
             raise UsageError(f"--out {path}: cannot write ({err.strerror or err}); give a writable "
                              "file path") from err
-        err_console.print(f"wrote {path}")
+        _stderr().print(f"wrote {path}")
     if stdout:
         typer.echo(text, nl=False)
 
@@ -212,7 +230,7 @@ def exp1_command(
     _write_json(out, report.model_dump(), stdout=as_json)
     if plot is not None:
         plot_exp1(report.summary, plot, f"{knowledge}, {len(seeds)} task set(s)")
-        err_console.print(f"wrote {plot}")
+        _stderr().print(f"wrote {plot}")
 
 
 @bench_app.command("efficiency")
@@ -293,7 +311,7 @@ def exp2_command(
     lm = _model_for([name], (model, base_url, no_cache, transcript, timeout), always=model is not None)
     chosen = build_planner(name, seed, lm, optional_model=True)
     config = {"knowledge": knowledge, "model": lm.name if lm else None, "onsite": __version__}
-    with stages(err_console) as show:
+    with stages(_stderr()) as show:
         show(f"loading knowledge {knowledge} (learned once per scenario and seed, then cached)")
         ks = resolve_knowledge(knowledge, sc, seed=seed)
         report = run_exp2(sc, ks, WatchedPlanner(chosen, show), instruction=instruction, seed=seed,
@@ -339,4 +357,4 @@ def tasks_command(
     except OSError as err:
         raise UsageError(f"--out {out}: cannot write ({err.strerror or err}); give a writable "
                          "file path") from err
-    err_console.print(f"wrote {len(items)} tasks (scenario {sc.name}, seed {seed}) to {out}")
+    _stderr().print(f"wrote {len(items)} tasks (scenario {sc.name}, seed {seed}) to {out}")

@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.console import Console
 
 from onsite.cli.app import (
     DEFAULT_KNOWLEDGE,
@@ -91,6 +90,8 @@ def learn_command(
         for k in knowledge.values():
             print_knowledge(k)
     if written:
+        from rich.console import Console
+
         Console(stderr=True).print(f"wrote {', '.join(str(p) for p in written)}")
 
 
