@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import signal
+import subprocess
 import sys
 from pathlib import Path
 
@@ -11,6 +13,7 @@ import pytest
 from helpers import onsite
 from onsite.cli import main
 from viz.mcap_read import read_mcap
+from viz.ws_client import Subscribed, advertised, connect, free_port
 
 
 def test_run_writes_both_and_view_rebuilds_them_from_the_json(tmp_path: Path) -> None:
@@ -54,9 +57,33 @@ def test_bad_input_exits_2_with_one_line(tmp_path: Path, monkeypatch: pytest.Mon
         ["view", str(not_a_run)],
         ["run", "find the banana", "--knowledge", "paper_tables", "--planner", "grounded",
          "--record-object", "unicorn", "--html", page],
+        ["run", "find the banana", "--knowledge", "paper_tables", "--foxglove-port", "9000"],
+        ["view", str(not_a_run), "--foxglove-wait", "5"],
     ]
     for args in cases:
         code, err = _main(args, monkeypatch, capsys)
         lines = [ln for ln in err.splitlines() if ln.strip()]
         assert code == 2 and len(lines) == 1 and lines[0].startswith("error: "), (args, err)
     assert not (tmp_path / "a.html").exists()
+
+
+def test_run_with_foxglove_serves_the_simulated_run_on_loopback() -> None:
+    port = free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "onsite", "run", "find the banana", "--knowledge",
+                             "paper_tables", "--planner", "grounded", "--json", "--foxglove",
+                             "--foxglove-port", str(port), "--foxglove-wait", "60"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        ws = connect(port)
+        client = Subscribed(ws, advertised(ws, 9))
+        first = None
+        while first is None:
+            first = client.next()
+        ws.close()
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0 and "stopped" in err, err
+    assert first.topic == "/run" and first.message["instruction"] == json.loads(out)["instruction"]
+    assert {c["topic"] for c in client.channels.values()} >= {"/tf", "/log", "/knowledge/robot2"}

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import struct
 import threading
-from typing import Any
 
 import pytest
 
@@ -13,8 +12,7 @@ from onsite.errors import UsageError
 from onsite.viz import Replay
 from onsite.viz.channels import run_messages
 from onsite.viz.live import LiveServer, stream
-
-SUBPROTOCOL = "foxglove.sdk.v1"
+from viz.ws_client import advertised, connect
 
 
 class FakeClock:
@@ -30,18 +28,7 @@ class FakeClock:
         self.t += dt
 
 
-def _advertised(ws: Any, topics: int) -> dict[int, str]:
-    channels: dict[int, str] = {}
-    while len(channels) < topics:
-        frame = ws.recv()
-        if isinstance(frame, str) and json.loads(frame)["op"] == "advertise":
-            channels.update({c["id"]: c["topic"] for c in json.loads(frame)["channels"]})
-    return channels
-
-
 def test_a_client_gets_every_message_at_its_time(replay: Replay) -> None:
-    import websocket
-
     clock = FakeClock(1_000.0)
     expected = {m.topic for m in run_messages(replay)}
     with LiveServer(port=0) as server:
@@ -49,9 +36,8 @@ def test_a_client_gets_every_message_at_its_time(replay: Replay) -> None:
         player = threading.Thread(target=lambda: counts.update(
             stream(replay, server, client_timeout=30, clock=clock, sleep=clock.sleep)))
         player.start()
-        ws = websocket.create_connection(f"ws://127.0.0.1:{server.port}", subprotocols=[SUBPROTOCOL],
-                                         timeout=10)
-        channels = _advertised(ws, len(expected))
+        ws = connect(server.port, timeout=10)
+        channels = {c: ad["topic"] for c, ad in advertised(ws, len(expected)).items()}
         assert set(channels.values()) == expected  # advertised before anything is logged
         ws.send(json.dumps({"op": "subscribe",
                             "subscriptions": [{"id": c, "channelId": c} for c in channels]}))

@@ -1,8 +1,13 @@
-"""`onsite view RUN.json`, and the --record / --html outputs of `onsite run` and `bench exp2`."""
+"""`onsite view RUN.json`, and the --record / --html / --foxglove outputs of `onsite run` and
+`bench exp2`."""
 
 from __future__ import annotations
 
+import contextlib
 import json
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -14,8 +19,10 @@ from onsite.errors import UsageError
 if TYPE_CHECKING:
     from onsite.knowledge import KnowledgeSet
     from onsite.pipeline import RunResult
+    from onsite.planning.planners import Planner
     from onsite.scenario import Scenario
     from onsite.site import Site
+    from onsite.viz.watch import FleetWatch
 
 RecordOption = Annotated[
     Path | None,
@@ -32,6 +39,39 @@ ObjectOption = Annotated[
     typer.Option("--record-object", help="Object whose presence the knowledge heat layers show;"
                  " default the first subtask's.", show_default=False),
 ]
+
+
+FoxgloveFlag = Annotated[
+    bool, typer.Option("--foxglove", help="Serve the run to Foxglove over its WebSocket protocol on "
+                       "127.0.0.1: a fleet run live as each step ends, any other run played in real time.")
+]
+FoxglovePortOpt = Annotated[
+    int | None, typer.Option("--foxglove-port", min=0, max=65535, show_default=False,
+                             help="With --foxglove: the port (default 8765, Foxglove's; 0 picks a free one).")
+]
+FoxgloveWaitOpt = Annotated[
+    float | None, typer.Option("--foxglove-wait", min=0, metavar="SECONDS", show_default=False,
+                               help="With --foxglove: wait up to this long for a client to subscribe before "
+                               "a run plays (default 600) or a fleet's robots start (default 0).")
+]
+DEFAULT_FOXGLOVE_PORT = 8765
+
+
+@dataclass(frozen=True)
+class LiveOptions:
+    """Where to serve the live view, and how long to wait for a client (None: the default)."""
+
+    port: int = DEFAULT_FOXGLOVE_PORT
+    wait: float | None = None
+
+
+def live_options(foxglove: bool, port: int | None, wait: float | None) -> LiveOptions | None:
+    """The live view asked for with --foxglove (None without it); its options need it."""
+    if not foxglove:
+        if port is not None or wait is not None:
+            raise UsageError("--foxglove-port and --foxglove-wait go with --foxglove; add it")
+        return None
+    return LiveOptions(DEFAULT_FOXGLOVE_PORT if port is None else port, wait)
 
 
 def check_object(obj: str | None, site: Site, knowledge: KnowledgeSet | None = None) -> None:
@@ -61,27 +101,69 @@ def export_run(run: RunResult, site: Site, knowledge: KnowledgeSet, *, record: P
         typer.echo(f"wrote {html}", err=True)
 
 
-def serve_live(run: RunResult, site: Site, knowledge: KnowledgeSet, obj: str | None, port: int) -> None:
+def serve_live(run: RunResult, site: Site, knowledge: KnowledgeSet, obj: str | None,
+               live: LiveOptions) -> None:
     """Play the run to Foxglove over a WebSocket on 127.0.0.1, in real time, until Ctrl-C."""
     import time
 
     from onsite.viz import build_replay
-    from onsite.viz.live import REFRESH, LiveServer, stream
+    from onsite.viz.live import LiveServer, stream
     from onsite.viz.record import publish_scene
 
     check_object(obj, site, knowledge)
     replay = build_replay(run, site, knowledge, obj)
-    with LiveServer(port) as server:
+    wait = 600.0 if live.wait is None else live.wait
+    with LiveServer(live.port) as server:
         typer.echo(f"serving the run on ws://127.0.0.1:{server.port}: in Foxglove, Open connection, "
-                   "Foxglove WebSocket (the run starts when a client subscribes; Ctrl-C stops)", err=True)
+                   f"Foxglove WebSocket (the run starts when a client subscribes, at most {wait:g} s; "
+                   "Ctrl-C stops)", err=True)
         try:
-            stream(replay, server, client_timeout=600.0)
+            stream(replay, server, client_timeout=wait)
             typer.echo(f"the run ended ({replay.end:.1f} s); still serving its scene", err=True)
-            while True:
-                time.sleep(REFRESH)
-                publish_scene(replay, server.channels, time.time())
+            _serve_on(lambda: publish_scene(replay, server.channels, time.time()))
         except KeyboardInterrupt:
             typer.echo("stopped", err=True)
+
+
+def _serve_on(refresh: Callable[[], None] | None) -> None:
+    """Keep serving (refreshing the scene, if asked) until Ctrl-C."""
+    import time
+
+    from onsite.viz.live import REFRESH
+
+    sys.stdout.flush()
+    while True:
+        time.sleep(REFRESH)
+        if refresh is not None:
+            refresh()
+
+
+def fleet_run(start: Callable[[Planner, FleetWatch], RunResult], planner: Planner, *,
+              record: Path | None, html: Path | None, obj: str | None, live: LiveOptions | None,
+              seed: int = 0) -> RunResult:
+    """A fleet run with the outputs asked for: live while it runs, then recording and page."""
+    from onsite.viz.live import LiveServer
+    from onsite.viz.watch import FleetWatch
+
+    with contextlib.ExitStack() as stack:
+        server = stack.enter_context(LiveServer(live.port)) if live is not None else None
+        wait = (live.wait or 0.0) if live is not None else 0.0
+        if server is not None:
+            typer.echo(f"serving the fleet run on ws://127.0.0.1:{server.port}: in Foxglove, Open "
+                       "connection, Foxglove WebSocket" + (f" (the robots start when a client "
+                       f"subscribes, at most {wait:g} s)" if wait else ""), err=True)
+        watch = stack.enter_context(FleetWatch(server, obj=obj, seed=seed, client_timeout=wait))
+        result = start(watch.planner(planner), watch)
+        watch.finish(result)
+        if watch.site is not None:
+            export_run(result, watch.site, watch.knowledge, record=record, html=html, obj=obj)
+        if server is not None:
+            try:
+                typer.echo("the run ended; still serving its last state (Ctrl-C stops)", err=True)
+                _serve_on(None)
+            except KeyboardInterrupt:
+                typer.echo("stopped", err=True)
+    return result
 
 
 def read_run(path: Path) -> RunResult:
@@ -129,18 +211,19 @@ def view_command(
         "--scenario", help="Scenario name or YAML path; default the run's.", show_default=False)] = None,
     knowledge: Annotated[str | None, typer.Option(
         "--knowledge", help="Knowledge set or path; default the run's.", show_default=False)] = None,
-    foxglove: Annotated[int | None, typer.Option(
-        "--foxglove", help="Play the run live to Foxglove on this port of 127.0.0.1 (8765 is"
-        " Foxglove's default).", min=0, max=65535, show_default=False)] = None,
+    foxglove: FoxgloveFlag = False,
+    foxglove_port: FoxglovePortOpt = None,
+    foxglove_wait: FoxgloveWaitOpt = None,
 ) -> None:
     """Turn a saved run into a replay page (--html), a Foxglove recording (--record) or a live view."""
-    if html is None and record is None and foxglove is None:
-        raise UsageError("say what to make: --html run.html, --record run.mcap or --foxglove 8765")
+    live = live_options(foxglove, foxglove_port, foxglove_wait)
+    if html is None and record is None and live is None:
+        raise UsageError("say what to make: --html run.html, --record run.mcap or --foxglove")
     from onsite.knowledge_sets import DEFAULT_KNOWLEDGE, resolve_knowledge
 
     run = read_run(run_json)
     sc = _scenario_for(run, scenario)
     ks = resolve_knowledge(knowledge or run.knowledge or DEFAULT_KNOWLEDGE, sc, seed=run.seed)
     export_run(run, sc.site, ks, record=record, html=html, obj=record_object)
-    if foxglove is not None:
-        serve_live(run, sc.site, ks, record_object, foxglove)
+    if live is not None:
+        serve_live(run, sc.site, ks, record_object, live)

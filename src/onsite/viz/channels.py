@@ -37,11 +37,13 @@ POSE_PERIOD = 0.5  # seconds between pose samples (besides every keyframe)
 
 @dataclass(frozen=True)
 class ChannelMessage:
-    """One message: its topic, its time (seconds since ``origin``), and a Foxglove message or a dict."""
+    """One message: its topic, its time (seconds since ``origin``), a Foxglove message or a dict,
+    and the robot whose trace it comes from (None for the scene and the allocation)."""
 
     topic: str
     time: float
     message: Any
+    robot: str | None = None
 
 
 def pose_times(replay: Replay, robot: str) -> list[float]:
@@ -54,16 +56,16 @@ def pose_times(replay: Replay, robot: str) -> list[float]:
     return sorted(t for t in times if t <= replay.end)
 
 
+def pose_message(robot: str, x: float, y: float, at: float) -> ChannelMessage:
+    """Where a robot is at time ``at``: the ``map`` to robot transform."""
+    tf = FrameTransform(timestamp=stamp(at), parent_frame_id=MAP_FRAME, child_frame_id=robot,
+                        translation=Vector3(x=x, y=y, z=0.0), rotation=Quaternion(x=0, y=0, z=0, w=1))
+    return ChannelMessage("/tf", at, tf, robot)
+
+
 def _poses(replay: Replay, origin: float) -> list[ChannelMessage]:
-    out = []
-    for robot, frames in replay.tracks.items():
-        for t in pose_times(replay, robot):
-            x, y = position(frames, t)
-            tf = FrameTransform(timestamp=stamp(origin + t), parent_frame_id=MAP_FRAME,
-                                child_frame_id=robot, translation=Vector3(x=x, y=y, z=0.0),
-                                rotation=Quaternion(x=0, y=0, z=0, w=1))
-            out.append(ChannelMessage("/tf", origin + t, tf))
-    return out
+    return [pose_message(robot, *position(frames, t), origin + t)
+            for robot, frames in replay.tracks.items() for t in pose_times(replay, robot)]
 
 
 def _loads(replay: Replay, origin: float) -> list[ChannelMessage]:
@@ -73,12 +75,14 @@ def _loads(replay: Replay, origin: float) -> list[ChannelMessage]:
             at = origin + c.t
             update = (SceneUpdate(entities=[load_entity(robot, c.object, at)]) if c.object else
                       SceneUpdate(deletions=[SceneEntityDeletion(timestamp=stamp(at), id=f"carry/{robot}")]))
-            out.append(ChannelMessage("/carrying", at, update))
+            out.append(ChannelMessage("/carrying", at, update, robot))
     return out
 
 
-def _log(t: float, name: str, message: str, level: LogLevel = LogLevel.Info) -> ChannelMessage:
-    return ChannelMessage("/log", t, Log(timestamp=stamp(t), level=level, message=message, name=name))
+def _log(t: float, name: str, message: str, level: LogLevel = LogLevel.Info,
+         robot: str | None = None) -> ChannelMessage:
+    return ChannelMessage("/log", t, Log(timestamp=stamp(t), level=level, message=message, name=name),
+                          robot)
 
 
 def step_logs(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
@@ -89,10 +93,10 @@ def step_logs(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
             ok = s.outcome is Status.SUCCEEDED
             said = s.outcome.value + ("" if ok or not s.reason else f": {s.reason}")
             out.append(_log(origin + s.end, robot, f"{robot} step {s.step}: {s.skill}({s.argument}) {said}",
-                            LogLevel.Info if ok else LogLevel.Warning))
+                            LogLevel.Info if ok else LogLevel.Warning, robot))
         if trace.halted:
             out.append(_log(origin + trace.end, robot, f"{robot} out of service: {trace.halt_reason}",
-                            LogLevel.Error))
+                            LogLevel.Error, robot))
     return out
 
 
@@ -155,13 +159,18 @@ def scene_messages(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
             *knowledge_messages(replay, origin)]
 
 
+def timed_messages(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
+    """What happens during the run, in time order: poses, loads, step logs, the allocation."""
+    timed = (_poses(replay, origin) + _loads(replay, origin) + step_logs(replay, origin)
+             + allocation_messages(replay, origin))
+    return sorted(timed, key=lambda m: m.time)
+
+
 def run_messages(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
     """Every message of a run, in time order (what holds for the whole run first).
 
     Times are ``origin`` plus run seconds: 0 for a recording of simulated time, the epoch
     seconds of the start for a live view.
     """
-    first = [ChannelMessage("/run", origin, summary(replay)), *scene_messages(replay, origin)]
-    timed = (_poses(replay, origin) + _loads(replay, origin) + step_logs(replay, origin)
-             + allocation_messages(replay, origin))
-    return first + sorted(timed, key=lambda m: m.time)
+    return [ChannelMessage("/run", origin, summary(replay)), *scene_messages(replay, origin),
+            *timed_messages(replay, origin)]

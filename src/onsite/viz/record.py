@@ -1,4 +1,4 @@
-"""Sinks for a run's channel messages: an MCAP file (Foxglove opens it) and, later, a live server."""
+"""Sinks for a run's channel messages: an MCAP file (Foxglove opens it) or a live server."""
 
 from __future__ import annotations
 
@@ -21,7 +21,8 @@ JSON_SCHEMAS: dict[str, dict[str, Any]] = {
     "/run": {"type": "object", "title": "onsite.Run", "properties": {
         "instruction": {"type": "string"}, "scenario": {"type": "string"},
         "planner": {"type": "string"}, "success": {"type": "boolean"},
-        "makespan": {"type": "number"}}},
+        "makespan": {"type": "number"},
+        "state": {"type": "string", "enum": ["running", "finished"]}}},
     "/allocation": {"type": "object", "title": "onsite.Allocation", "properties": {
         "kind": {"type": "string", "enum": ["initial", "reallocation"]}, "time": {"type": "number"},
         "assignments": {"type": "object"}}},

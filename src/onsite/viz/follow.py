@@ -1,0 +1,155 @@
+"""Following a run as it happens: the live view of a real-time (fleet) run.
+
+``LiveRun`` is the executor's observer. Each finished step or reallocation extends the run so
+far; the run so far goes through the same message builder as a recording (``timed_messages``)
+and what is settled and not yet sent goes to the live server. A robot's messages are settled up
+to the end of its last finished step: what it is doing now is known when it ends.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+from foxglove.messages import FrameTransform, Log, SceneUpdate
+
+from onsite.execution.trace import Reallocation, RobotTrace, Step
+from onsite.knowledge import KnowledgeSet
+from onsite.pipeline import RunResult
+from onsite.planning.types import Allocation, Decomposition, DecompositionStatus
+from onsite.site import Site
+from onsite.viz.channels import (
+    ChannelMessage,
+    knowledge_messages,
+    pose_message,
+    scene_messages,
+    summary,
+    timed_messages,
+)
+from onsite.viz.motion import position
+from onsite.viz.record import Channels
+from onsite.viz.replay import Replay, build_replay, default_object
+
+log = logging.getLogger(__name__)
+
+Stream = tuple[str, str | None]  # topic and robot: messages of one stream are sent in time order
+
+
+class LiveRun:
+    """Publishes a run on live channels while it runs; call it with each step or reallocation."""
+
+    def __init__(self, channels: Channels, site: Site, knowledge: KnowledgeSet, *,
+                 obj: str | None = None, knowledge_name: str = "reported by the robots",
+                 seed: int = 0, clock: Callable[[], float] = time.time):
+        self.channels, self.site, self.knowledge = channels, site, knowledge
+        self.obj, self.knowledge_name, self.seed, self.clock = obj, knowledge_name, seed, clock
+        self.origin = clock()
+        self.instruction, self.planner = "", ""
+        self.decomposition: Decomposition | None = None
+        self.allocation: Allocation = {}
+        self.traces = {r: RobotTrace() for r in site.robots}
+        self.reallocations: list[Reallocation] = []
+        self.final: RunResult | None = None
+        self.sent: dict[Stream, int] = {}
+        self.lock = threading.RLock()
+        self.replay = build_replay(self.so_far(), site, knowledge, obj)
+        self._declare()
+        self._log([m for m in scene_messages(self.replay, self.origin)
+                   if obj is not None or not m.topic.startswith("/knowledge/")])
+
+    def planned(self, instruction: str, planner: str, decomposition: Decomposition,
+                allocation: Allocation) -> None:
+        """The plan is made (execution starts now): send it, the heat layers and the start poses."""
+        with self.lock:
+            self.instruction, self.planner = instruction, planner
+            self.decomposition, self.allocation = decomposition, dict(allocation)
+            self.origin = self.clock()
+            self._update("running", scene=False)
+            self._log(knowledge_messages(self.replay, self.origin))
+
+    def __call__(self, robot: str, event: Step | Reallocation) -> None:
+        """The executor's observer: a robot finished a step, or a subtask moved."""
+        with self.lock:
+            if isinstance(event, Step) and robot in self.traces:
+                self.traces[robot].steps.append(event)
+            elif isinstance(event, Reallocation):
+                self.reallocations.append(event)
+            self._update()
+
+    def finish(self, result: RunResult) -> None:
+        """The run ended: send what only the result says (halts, the last poses) and its summary."""
+        with self.lock:
+            self.final = result
+            self._update("finished", scene=True)
+
+    def refresh(self) -> None:
+        """Send the scene and where each robot is now again, for clients that joined late."""
+        with self.lock:
+            now = self.clock()
+            shown = self.obj is not None or self.decomposition is not None or self.final is not None
+            self._log([m for m in scene_messages(self.replay, now)
+                       if shown or not m.topic.startswith("/knowledge/")])
+            self._log([pose_message(r, *position(frames, self._settled(r) - self.origin), now)
+                       for r, frames in self.replay.tracks.items()])
+
+    def so_far(self) -> RunResult:
+        """The run as far as it is known (the result itself once it has ended)."""
+        if self.final is not None:
+            return self.final
+        d = self.decomposition
+        subtasks = d.subtasks if d is not None else []
+        moved = {m.subtask: m.to for m in self.reallocations}
+        allocation = {sid: a.model_copy(update={"robot": moved[sid]}) if sid in moved else a
+                      for sid, a in self.allocation.items()}
+        return RunResult(
+            instruction=self.instruction, scenario=self.site.name, planner=self.planner,
+            knowledge=self.knowledge_name, seed=self.seed,
+            status=d.status if d is not None else DecompositionStatus.OK,
+            subtasks=subtasks, allocation=allocation, initial_allocation=dict(self.allocation),
+            robots=self.traces, results=[], reallocations=list(self.reallocations), delivered=[],
+            undelivered=[st.object for st in subtasks], halted=[], success=False,
+            makespan=max((t.end for t in self.traces.values()), default=0.0), clock="wall", llm={})
+
+    def _update(self, state: str | None = None, scene: bool = False) -> None:
+        run = self.so_far()
+        self.obj = self.obj or default_object(run)
+        self.replay = build_replay(run, self.site, self.knowledge, self.obj)
+        if state is not None:
+            self._log([ChannelMessage("/run", self.clock(), {**summary(self.replay), "state": state})])
+        self._log(self._fresh(self.replay))
+        if scene:
+            self._log(scene_messages(self.replay, self.clock()))
+
+    def _settled(self, robot: str) -> float:
+        """Until when a robot's messages are final (all of them once the run has ended)."""
+        if self.final is not None:
+            return float("inf")
+        return self.origin + self.traces[robot].end
+
+    def _fresh(self, replay: Replay) -> list[ChannelMessage]:
+        """The settled messages of each stream that were not sent yet."""
+        streams: dict[Stream, list[ChannelMessage]] = {}
+        for m in timed_messages(replay, self.origin):
+            streams.setdefault((m.topic, m.robot), []).append(m)
+        out: list[ChannelMessage] = []
+        for key, messages in streams.items():
+            ready = [m for m in messages if m.robot is None or m.time <= self._settled(m.robot) + 1e-6]
+            out += ready[self.sent.get(key, 0):]
+            self.sent[key] = max(len(ready), self.sent.get(key, 0))
+        return sorted(out, key=lambda m: m.time)
+
+    def _declare(self) -> None:
+        """Advertise every channel of a run at once, so that a client can subscribe to all."""
+        kinds: dict[str, Any] = {"/run": {}, "/floor_plan": SceneUpdate(), "/robots": SceneUpdate(),
+                                 "/tf": FrameTransform(), "/carrying": SceneUpdate(), "/log": Log(),
+                                 "/allocation": {}}
+        kinds |= {f"/knowledge/{r}": SceneUpdate() for r in self.site.robots}
+        for topic, proto in kinds.items():
+            self.channels.declare(ChannelMessage(topic, self.origin, proto))
+
+    def _log(self, messages: list[ChannelMessage]) -> None:
+        for m in messages:
+            self.channels.log(m)
