@@ -30,8 +30,19 @@ from onsite.cli.options import (
     model_from_options,
 )
 from onsite.cli.robot import ConnectOpt, ZenohConfigOpt
-from onsite.cli.view import HtmlOption, ObjectOption, RecordOption, check_object, export_run
-from onsite.errors import UsageError
+from onsite.cli.view import (
+    FoxgloveFlag,
+    FoxglovePortOpt,
+    FoxgloveWaitOpt,
+    HtmlOption,
+    ObjectOption,
+    RecordOption,
+    check_object,
+    export_run,
+    fleet_run,
+    live_options,
+    serve_live,
+)
 
 __all__ = ["KnowledgeOpt", "ScenarioOpt", "SeedOpt"]
 SeedOpt = Annotated[int, seed_option("for learning, allocation and the simulator")]
@@ -61,6 +72,9 @@ def run_command(
     record: RecordOption = None,
     record_object: ObjectOption = None,
     html: HtmlOption = None,
+    foxglove: FoxgloveFlag = False,
+    foxglove_port: FoxglovePortOpt = None,
+    foxglove_wait: FoxgloveWaitOpt = None,
     adapt: Annotated[bool | None, typer.Option(
         "--adapt/--no-adapt", help="Re-plan while running: hand-over, idle robots take queued "
         "work, Bayesian search, scouts' sightings (default: the planner's choice; on for optimal).")]
@@ -89,12 +103,13 @@ def run_command(
         check_log_template(record_observations)
     lm = model_from_options(model, base_url, no_cache, transcript, timeout)
     chosen = make_planner(planner, seed=seed, model=lm)
-    if fleet and (record or html):
-        raise UsageError("--record and --html do not work with --fleet yet: save the run with --json, then "
-                         "onsite view RUN.json --html run.html --scenario S --knowledge K")
+    live = live_options(foxglove, foxglove_port, foxglove_wait)
     if fleet:
-        run_on_fleet(instruction, chosen, connect=connect, fleet=fleet_name, wait=wait_robots,
-                     wait_timeout=wait_timeout, zenoh_config=zenoh_config, as_json=as_json, seed=seed)
+        fleet_run(lambda p, watch: run_on_fleet(instruction, p, connect=connect, fleet=fleet_name,
+                                                wait=wait_robots, wait_timeout=wait_timeout,
+                                                zenoh_config=zenoh_config, as_json=as_json,
+                                                seed=seed, watch=watch),
+                  chosen, record=record, html=html, obj=record_object, live=live, seed=seed)
         return
     with stages() as show:
         show(f"loading knowledge {knowledge} (learned once per scenario and seed, then cached)")
@@ -110,6 +125,8 @@ def run_command(
     else:
         print_run(result)
     export_run(result, sc.site, ks, record=record, html=html, obj=record_object)
+    if live is not None:
+        serve_live(result, sc.site, ks, record_object, live)
 
 
 def scenarios_command() -> None:
