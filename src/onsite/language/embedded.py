@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.metadata
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,7 +23,11 @@ class EmbeddedModel:
 
 
 def find_embedded() -> EmbeddedModel | None:
-    """The installed embedded weights, found through the package's file list (never a hub)."""
+    """The installed embedded weights, found through the package's file list (never a hub).
+
+    ``ONSITE_EMBEDDED=off`` hides them, to check that a setup works without them."""
+    if os.environ.get("ONSITE_EMBEDDED", "").lower() == "off":
+        return None
     try:
         files = importlib.metadata.files(EMBEDDED_PACKAGE) or []
         version = importlib.metadata.version(EMBEDDED_PACKAGE)
