@@ -83,4 +83,4 @@ def test_the_front_door_runs_the_demo() -> None:
     assert result.success and sorted(result.delivered) == ["apple", "banana"]
     assert issubclass(onsite.UsageError, onsite.OnsiteError)
     with pytest.raises(AttributeError):
-        _ = onsite.nothing_here  # type: ignore[attr-defined]
+        _ = onsite.nothing_here
