@@ -24,14 +24,21 @@ class Recorded:
     message: Any
 
 
-def _decoder(schema: Schema) -> Callable[[bytes], Any]:
-    if schema.encoding == "jsonschema":
-        return lambda data: json.loads(data)
-    files = descriptor_pb2.FileDescriptorSet.FromString(schema.data)
+def protobuf_decoder(descriptors: bytes, name: str) -> Callable[[bytes], Any]:
+    """Decode messages of type ``name`` from a serialised FileDescriptorSet that defines it."""
+    files = descriptor_pb2.FileDescriptorSet.FromString(descriptors)
     pool = descriptor_pool.DescriptorPool()
     for f in files.file:
         pool.Add(f)
-    return message_factory.GetMessageClass(pool.FindMessageTypeByName(schema.name)).FromString
+    kind = message_factory.GetMessageClass(pool.FindMessageTypeByName(name))
+    decode: Callable[[bytes], Any] = kind.FromString
+    return decode
+
+
+def _decoder(schema: Schema) -> Callable[[bytes], Any]:
+    if schema.encoding == "jsonschema":
+        return lambda data: json.loads(data)
+    return protobuf_decoder(schema.data, schema.name)
 
 
 def read_mcap(path: Path) -> tuple[list[Recorded], dict[str, int]]:

@@ -3,11 +3,10 @@ protocol while it goes on, and its recording and replay page written from the ru
 
 from __future__ import annotations
 
-import json
-import re
 import signal
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 from itertools import pairwise
 from pathlib import Path
@@ -25,6 +24,7 @@ from onsite.scenario import load_scenario
 from onsite.viz import build_replay, render_page
 from onsite.viz.record import write_mcap
 from viz.mcap_read import read_mcap
+from viz.test_page import page_json
 from viz.ws_client import Received, Subscribed, advertised, connect, free_port
 
 DEMO = "Could you please find an apple and a banana?"
@@ -64,7 +64,9 @@ def _watch_until_finished(port: int) -> list[Received]:
         client = Subscribed(ws, advertised(ws, len(TOPICS)))
         assert {c["topic"] for c in client.channels.values()} == TOPICS  # all advertised up front
         got: list[Received] = []
+        end = time.monotonic() + 120
         while not (got and got[-1].topic == "/run" and got[-1].message["state"] == "finished"):
+            assert time.monotonic() < end, f"the run did not finish; got {len(got)} messages"
             if (m := client.next()) is not None:
                 got.append(m)
         return got
@@ -138,14 +140,8 @@ def test_the_fleet_run_writes_the_recording_and_page_that_view_makes_of_it(
     again = tmp_path / "again.mcap"
     assert write_mcap(replay, again) == counts
     page = html.read_text()
-    assert _rounded(_data(page)) == _rounded(_data(render_page(replay)))  # knowledge as sent: to 1e-9
+    assert _rounded(page_json(page)) == _rounded(page_json(render_page(replay)))  # knowledge as sent: to 1e-9
     assert page.count("<script") == 2 and "http" not in page.replace(SVG_NS, "")  # still one offline file
-
-
-def _data(page: str) -> Any:
-    found = re.search(r'<script id="data" type="application/json">(.*?)</script>', page, re.S)
-    assert found is not None
-    return json.loads(found.group(1))
 
 
 def _rounded(value: Any) -> Any:

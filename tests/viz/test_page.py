@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+from typing import Any
 
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import RunResult
@@ -13,7 +14,8 @@ from onsite.viz import Replay, build_replay, render_page
 SVG_NS = "http://www.w3.org/2000/svg"
 
 
-def _data(page: str) -> dict:
+def page_json(page: str) -> Any:
+    """The run's data embedded in a replay page."""
     found = re.search(r'<script id="data" type="application/json">(.*?)</script>', page, re.S)
     assert found is not None
     return json.loads(found.group(1))
@@ -27,7 +29,7 @@ def test_nothing_is_fetched(replay: Replay) -> None:
 
 
 def test_the_embedded_data_is_the_run(replay: Replay) -> None:
-    data = _data(render_page(replay))
+    data = page_json(render_page(replay))
     run = replay.run
     assert [r["id"] for r in data["robots"]] == list(replay.plan.robots)
     assert [len(r["steps"]) for r in data["robots"]] == [len(t.steps) for t in run.robots.values()]
@@ -41,5 +43,5 @@ def test_user_text_cannot_break_out_of_the_page(run: RunResult, house: Scenario,
     nasty = run.model_copy(update={"instruction": "</script><script>alert(1)</script> & <b>"})
     page = render_page(build_replay(nasty, house.site, tables))
     assert page.count("<script") == 2 and page.count("</script>") == 2
-    assert _data(page)["instruction"] == nasty.instruction
+    assert page_json(page)["instruction"] == nasty.instruction
     assert "<title>onsite replay: &lt;/script&gt;" in page

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+from viz.mcap_read import protobuf_decoder
 
 SUBPROTOCOL = "foxglove.sdk.v1"
 MESSAGE_DATA = 1  # opcode of a binary message-data frame
@@ -52,11 +52,7 @@ def decoder(channel: dict[str, Any]) -> Callable[[bytes], Any]:
     """Decode a channel's messages by the schema it advertised (JSON, or protobuf descriptors)."""
     if channel["encoding"] == "json":
         return lambda data: json.loads(data)
-    files = descriptor_pb2.FileDescriptorSet.FromString(base64.b64decode(channel["schema"]))
-    pool = descriptor_pool.DescriptorPool()
-    for f in files.file:
-        pool.Add(f)
-    return message_factory.GetMessageClass(pool.FindMessageTypeByName(channel["schemaName"])).FromString
+    return protobuf_decoder(base64.b64decode(channel["schema"]), channel["schemaName"])
 
 
 def advertised(ws: Any, topics: int) -> dict[int, dict[str, Any]]:

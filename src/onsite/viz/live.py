@@ -65,12 +65,14 @@ class LiveServer:
 
 
 def wait_for_client(server: LiveServer, timeout: float, poll: float = 0.05) -> bool:
-    """Wait up to ``timeout`` seconds (real time) until a client subscribes."""
+    """Wait up to ``timeout`` seconds (real time) until a client subscribes (and a moment more,
+    for the rest of the channels it asked for at once)."""
     end = time.monotonic() + timeout
     while not server.subscribed():
         if time.monotonic() >= end:
             return False
         time.sleep(poll)
+    time.sleep(4 * poll)
     return True
 
 
