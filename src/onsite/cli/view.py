@@ -46,7 +46,7 @@ FoxgloveFlag = Annotated[
                        "127.0.0.1: a fleet run live as each step ends, any other run played in real time.")
 ]
 FoxglovePortOpt = Annotated[
-    int | None, typer.Option("--foxglove-port", min=0, max=65535, show_default=False,
+    int | None, typer.Option("--foxglove-port", min=0, max=65535, metavar="PORT", show_default=False,
                              help="With --foxglove: the port (default 8765, Foxglove's; 0 picks a free one).")
 ]
 FoxgloveWaitOpt = Annotated[
@@ -113,6 +113,7 @@ def serve_live(run: RunResult, site: Site, knowledge: KnowledgeSet, obj: str | N
     check_object(obj, site, knowledge)
     replay = build_replay(run, site, knowledge, obj)
     wait = 600.0 if live.wait is None else live.wait
+    sys.stdout.flush()  # what the command printed, before waiting for a client
     with LiveServer(live.port) as server:
         typer.echo(f"serving the run on ws://127.0.0.1:{server.port}: in Foxglove, Open connection, "
                    f"Foxglove WebSocket (the run starts when a client subscribes, at most {wait:g} s; "
