@@ -98,7 +98,7 @@ def run_command(
     faults = parse_faults(fault or [], sc)
     check_object(record_object, sc.site)
     if record_observations is not None:
-        from onsite.planning.belief_record import check_log_template
+        from onsite.experience import check_log_template
 
         check_log_template(record_observations)
     lm = model_from_options(model, base_url, no_cache, transcript, timeout)
@@ -117,7 +117,7 @@ def run_command(
         result = run_simulated(instruction, sc, ks, WatchedPlanner(chosen, show),
                                knowledge_name=knowledge, seed=seed, faults=faults, adapt=adapt)
     if record_observations is not None:
-        from onsite.planning.belief_record import append_observations
+        from onsite.experience import append_observations
 
         append_observations(sc.site, result.robots, record_observations)
     if as_json:
