@@ -5,13 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from tests.helpers import tiny_knowledge, tiny_scenario
 
 from onsite.language import make_model
 from onsite.language.base import ChatModel
 from onsite.planning.planners import GroundedPlanner
 from onsite.planning.types import DecompositionStatus
 from onsite.planning.view import PlanningContext, planning_view
-from tests.helpers import tiny_knowledge, tiny_scenario
 
 pytestmark = pytest.mark.slow
 

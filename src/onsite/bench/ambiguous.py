@@ -207,10 +207,10 @@ def plot_ambiguous(summary: dict[str, dict[str, dict[str, Any]]], path: Path,
             ax.bar_label(bars, labels=[f"{v:.0%}" for v in values], fontsize=6, rotation=90,
                          padding=2)
         ax.set_xticks(x, list(PLOTTED.values()), fontsize=7, rotation=20)
-        ax.set_ylim(0, 1.2)
         ax.set_title(f"{part} ({next(iter(by_planner.values()))['requests']} requests)", fontsize=9)
         ax.grid(axis="y", alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right")
+        ax.set_ylim(0, 1.4)
+        ax.legend(fontsize=7, loc="upper left", ncols=max(len(by_planner), 1))
     fig.suptitle(f"Everyday requests that name no object{': ' + subtitle if subtitle else ''}",
                  fontsize=10)
     fig.tight_layout()
@@ -227,6 +227,14 @@ def default_task_files() -> list[Path]:
         if all(p.is_file() for p in found):
             return found
     raise UsageError("no request files found under benchmarks/tasks/: give --tasks FILE")
+
+
+def shown_path(path: Path) -> str:
+    """A task file as the results record it: relative to the working folder, else its name."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return path.name
 
 
 def part_name(path: Path) -> str:

@@ -95,7 +95,13 @@ def ambiguous_command(
                                               dir_okay=False)] = None,
 ) -> None:
     """Everyday requests that name no object: acceptable inferred sets, and allocation."""
-    from onsite.bench.ambiguous import default_task_files, plot_ambiguous, run_ambiguous, summarize
+    from onsite.bench.ambiguous import (
+        default_task_files,
+        plot_ambiguous,
+        run_ambiguous,
+        shown_path,
+        summarize,
+    )
     from onsite.cli.render import console
 
     names = _names(planners)
@@ -107,7 +113,7 @@ def ambiguous_command(
         scores = run_ambiguous(parts, names, worlds, seed=seed, model=lm, progress=progress)
     summary = summarize(scores)
     config = {"seed": seed, "model": lm.name if lm else None, "scenarios": sorted(worlds),
-              "knowledge": knowledge, "planners": names, "tasks": [str(f) for f in files],
+              "knowledge": knowledge, "planners": names, "tasks": [shown_path(f) for f in files],
               "onsite": __version__}
     if not as_json:
         console.print(f"[bold]Everyday requests that name no object[/]: model {config['model']}, "
