@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import asyncio
 from collections.abc import Mapping
-from typing import Any
 
 from pydantic import BaseModel, Field
 
@@ -23,7 +22,13 @@ from onsite.planning.belief_scout import ScoutSequencer
 from onsite.planning.optimize import annotate
 from onsite.planning.optimize_adapt import Adaptation, adaptive_sequencer
 from onsite.planning.planners import Planner
-from onsite.planning.types import Allocation, Assignment, Decomposition, DecompositionStatus
+from onsite.planning.types import (
+    Allocation,
+    Assignment,
+    Decomposition,
+    DecompositionStatus,
+    PlannerEvent,
+)
 from onsite.planning.view import PlanningContext, planning_view
 from onsite.scenario import Scenario
 from onsite.sim.faults import Fault
@@ -54,7 +59,7 @@ class RunResult(BaseModel):
     makespan: float
     clock: ClockKind = "simulated"
     llm: dict[str, int]
-    events: list[dict[str, Any]] = Field(default_factory=list)
+    events: list[PlannerEvent] = Field(default_factory=list)
 
 
 def allocate(planner: Planner, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
@@ -173,7 +178,7 @@ def _report(instruction: str, scenario: str, planner: Planner, knowledge_name: s
         halted=[r for r, t in trace.robots.items() if t.halted],
         success=bool(wanted) and len(done) == len(wanted),
         makespan=trace.makespan, clock=trace.clock, llm=planner.llm_usage(),
-        events=list(planner.events),
+        events=[PlannerEvent.model_validate(e) for e in planner.events],
     )
 
 

@@ -86,7 +86,7 @@ def test_a_dead_server_is_one_fallback_line_per_stage() -> None:
     model = OpenAIModel("fake", base_url=url, retries=0, cache=False)
     planner = make_planner("paper", model=model)
     result = run_simulated("Find the apple", load_scenario("paper_house"), paper_tables(), planner)
-    lines = fallback_lines(result.events)
+    lines = fallback_lines([e.model_dump(exclude_none=True) for e in result.events])
     assert lines[0].startswith("decomposition fell back to the lexicon: openai:fake: cannot reach")
     assert lines[1] == "allocation fell back to grounded: the same failure"
     assert lines[2].startswith("step planning fell back to grounded steps (")

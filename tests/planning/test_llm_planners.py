@@ -151,7 +151,7 @@ def test_paper_dialogue_runs_a_subtask_and_takes_over_invalid_steps() -> None:
                          ("pick", "banana")]
     assert r.success and r.delivered == ["banana"]
     assert {"stage": "plan", "event": "grounded step", "robot": "robot2",
-            "call": "pick (banana)"} in r.events
+            "call": "pick (banana)"} in [e.model_dump(exclude_none=True) for e in r.events]
     # the dialogue format: each outcome is the next user turn
     last = model.requests[-1].messages
     assert last[-2:] == [{"role": "assistant", "content": "navigation (front_of_stairs)"},

@@ -94,7 +94,7 @@ def print_run(r: RunResult) -> None:
                   f"seed {r.seed})[/]")
     for note in r.notes:
         console.print(f"[yellow]note:[/] {note}")
-    for line in fallback_lines(r.events):
+    for line in fallback_lines([e.model_dump(exclude_none=True) for e in r.events]):
         console.print(f"[yellow]fallback:[/] {escape(line)}", soft_wrap=True)
     if not r.subtasks:
         console.print("[yellow]No subtasks: nothing to do.[/]")
