@@ -102,20 +102,22 @@ def test_commonsense_without_scoring_asks_the_model(ctx: PlanningContext) -> Non
     assert "List of probabilities" not in prompt and "kitchen" in prompt
 
 
-def test_ambiguous_instruction_keeps_labels_clearly_above(ctx: PlanningContext) -> None:
-    wanted = {"towel", "bath sponge", "bath slippers"}
-
+def test_ambiguous_instruction_infers_the_best_calibrated_label(ctx: PlanningContext) -> None:
     def scores(messages: list[Message], options: list[str]) -> list[float]:
-        if "..." in messages[0]["content"]:
-            return [0.0] * len(options)
-        return [5.0 if o.strip() in wanted else 0.1 * (i % 3) for i, o in enumerate(options)]
+        bath = "bath" in messages[0]["content"]
+        return [5.0 if bath and o.strip() == "body sponge" else 0.1 * (i % 3)
+                for i, o in enumerate(options)]
 
-    gen = json.dumps({"subtasks": [{"object": "towel", "reason": "to dry"},
-                                   {"object": "banana", "reason": "snack"}]})
-    planner = make_planner("hybrid", model=ScriptedModel([gen], scores=scores))
+    planner = make_planner("hybrid", model=ScriptedModel([], scores=scores))
     d = planner.decompose("Prepare for a bath", ctx)
-    assert {s.object for s in d.subtasks} == {"towel", "body_sponge", "bath_slipper"}
+    assert [s.object for s in d.subtasks] == ["body_sponge"]
     assert all(s.inferred and s.reason for s in d.subtasks)
+
+
+def test_the_paper_planner_infers_nothing_for_a_thing_no_robot_knows(ctx: PlanningContext) -> None:
+    planner = make_planner("paper", model=ScriptedModel(['{"subtasks": [{"object": "pig_doll"}]}']))
+    d = planner.decompose("find a unicorn", ctx)
+    assert d.subtasks == [] and any("unicorn" in n for n in d.notes)
 
 
 def test_grounded_with_a_model_uses_a_commonsense_prior_for_unseen_objects() -> None:

@@ -7,7 +7,10 @@ from dataclasses import dataclass
 
 from onsite.language import ChatModel
 from onsite.planning.allocate import allocate_random
+from onsite.planning.decompose import decompose_by_lexicon
 from onsite.planning.dialogue import DialogueSequencer
+from onsite.planning.infer import candidates_for
+from onsite.planning.lexicon import Lexicon
 from onsite.planning.llm_allocate import allocate_commonsense, allocate_paper, verify
 from onsite.planning.llm_decompose import decomposition_of, generate_objects
 from onsite.planning.planners import GroundedPlanner
@@ -33,6 +36,9 @@ class PaperPlanner(ModelPlanner):
     tables: Tables = "lean"
 
     def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition:
+        if not decompose_by_lexicon(instruction, Lexicon(ctx.labels)).subtasks and \
+                candidates_for(instruction, ctx)[1] is not None:
+            return super().decompose(instruction, ctx)  # it asks for a thing no robot knows
         proposal = generate_objects(instruction, ctx, self.model, self.events)
         if proposal is None:
             self.events.append({"stage": "decompose", "event": "lexicon fallback"})
