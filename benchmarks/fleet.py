@@ -27,7 +27,7 @@ from typing import Any
 
 import yaml
 
-from onsite.execution.skills import Skill, SkillCall
+from onsite.core.skills import Skill, SkillCall
 from onsite.fleet.coordinator import FleetOptions, arun_fleet
 from onsite.fleet.discovery import query_robots, wait_for_robots
 from onsite.fleet.launcher import FleetState, fleet_down, fleet_up

@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 from fleetproc import LocalFleet
 
+from onsite.core.skills import Skill, SkillCall
 from onsite.errors import UsageError
-from onsite.execution.skills import Skill, SkillCall
 from onsite.fleet.discovery import query_robots, robot_statuses, wait_for_robots
 from onsite.fleet.remote import Liveliness, RemoteRobotBackend
 from onsite.fleet.robot_process import user_backend

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import asyncio
 
+from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.execution.backend import BlockingRobotBackend, RobotBackend
-from onsite.execution.skills import Outcome, Skill, SkillCall
 
 
 class CountingRobot(BlockingRobotBackend):

@@ -12,9 +12,9 @@ import logging
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from onsite.core.skills import SkillCall
 from onsite.execution.clock import WallClock
 from onsite.execution.executor import Observer
-from onsite.execution.skills import SkillCall
 from onsite.fleet.discovery import Wanted, fleet_knowledge, fleet_site, query_robots, wait_for_robots
 from onsite.fleet.protocol import RobotInfo
 from onsite.fleet.remote import Liveliness, RemoteRobotBackend

@@ -25,7 +25,7 @@ from typing import Literal
 
 from pydantic import BaseModel, Field
 
-from onsite.execution.skills import Outcome, Skill, SkillCall
+from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.site import RobotSpec, Room, Zone
 
 ROBOT_QUERIES = ("info", "knowledge", "skills", "places", "map", "start", "gather", "status")

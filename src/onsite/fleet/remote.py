@@ -12,8 +12,8 @@ import logging
 import uuid
 from typing import Any
 
+from onsite.core.skills import Outcome, SkillCall
 from onsite.execution.backend import RobotBackend
-from onsite.execution.skills import Outcome, SkillCall
 from onsite.fleet.protocol import CancelRequest, ExecuteReply, ExecuteRequest, robot_key, robot_of
 from onsite.fleet.session import Bridge
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from onsite.execution.skills import Skill, Status
+from onsite.core.skills import Skill, Status
 from onsite.execution.trace import RobotTrace
 from onsite.pipeline import RunResult
 

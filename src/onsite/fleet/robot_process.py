@@ -10,9 +10,9 @@ import signal
 from dataclasses import dataclass
 from pathlib import Path
 
+from onsite.core.skills import Skill
 from onsite.errors import UsageError
 from onsite.execution.backend import AnyBackend, BlockingRobotBackend, RobotBackend, as_async
-from onsite.execution.skills import Skill
 from onsite.fleet.protocol import RobotInfo
 from onsite.fleet.robot_server import RobotServer
 from onsite.fleet.session import Bridge, Endpoints, check_name, close_session, open_session_waiting

@@ -11,9 +11,9 @@ import logging
 import time
 from typing import Any
 
+from onsite.core.skills import Outcome
 from onsite.errors import UsageError
 from onsite.execution.backend import RobotBackend
-from onsite.execution.skills import Outcome
 from onsite.fleet.protocol import (
     CancelRequest,
     ExecuteReply,

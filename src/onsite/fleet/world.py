@@ -13,8 +13,8 @@ import logging
 from collections.abc import Callable
 from typing import Any
 
+from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.execution.backend import RobotBackend
-from onsite.execution.skills import Outcome, Skill, SkillCall
 from onsite.fleet.protocol import ActRequest, WorldState, world_key
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
 from onsite.scenario import Scenario
