@@ -6,8 +6,8 @@ import json
 from pathlib import Path
 
 import pytest
-from tests.helpers import onsite
 
+from helpers import onsite
 from onsite.bench.ambiguous import (
     AmbiguousTask,
     check_tasks,
@@ -102,7 +102,7 @@ def test_run_and_summary_with_a_scripted_model(house: Scenario, tables: Knowledg
 
 
 def test_the_command_writes_json_and_a_plot_against_a_server(tmp_path: Path) -> None:
-    from tests.language.lm_fakes import Canned, FakeServer, chat_body
+    from language.lm_fakes import Canned, FakeServer, chat_body
 
     reply = json.dumps({"subtasks": [{"object": "tooth_paste", "reason": "teeth"}]})
     server = FakeServer([Canned(body=chat_body(reply)) for _ in range(4)])

@@ -17,7 +17,7 @@ def test_every_stage_is_named_in_order(tmp_path: Path) -> None:
     shown: list[str] = []
     planner = WatchedPlanner(make_planner("grounded"), shown.append)
     result = run_simulated("find the apple and the sponge", tiny_scenario(tmp_path), tiny_knowledge(),
-                           planner)  # type: ignore[arg-type]
+                           planner)
     assert result.success and result.planner == "grounded"
     assert shown[:2] == ["grounded: decomposing the instruction", "grounded: allocating 2 subtask(s)"]
     assert any("executing" in s for s in shown[2:])

@@ -28,8 +28,10 @@ def user_env(new_fleet: LocalFleet) -> LocalFleet:
 
 def serve(fleet: LocalFleet, robot: str, backend: str) -> subprocess.Popen[bytes]:
     """A robot process that listens itself (the hub): no world process needed."""
-    return fleet.start(robot, "robot", "serve", "--robot", robot, "--fleet", fleet.name, "--listen",
-                       fleet.endpoint, "--knowledge", "paper_tables", "--backend", backend)
+    process: subprocess.Popen[bytes] = fleet.start(
+        robot, "robot", "serve", "--robot", robot, "--fleet", fleet.name, "--listen",
+        fleet.endpoint, "--knowledge", "paper_tables", "--backend", backend)
+    return process
 
 
 async def calls_on(fleet: LocalFleet, robot: str, calls: list[SkillCall],

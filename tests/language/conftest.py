@@ -15,8 +15,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from lm_fakes import Canned, FakeServer, free_port
-
+from language.lm_fakes import Canned, FakeServer, free_port
 from onsite.language import LocalModel, find_embedded
 
 

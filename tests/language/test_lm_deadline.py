@@ -7,9 +7,9 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from lm_fakes import Canned, FakeServer, TricklingServer, chat_body, free_port
 from typer.testing import CliRunner
 
+from language.lm_fakes import Canned, FakeServer, TricklingServer, chat_body, free_port
 from onsite.errors import UsageError
 from onsite.language import (
     LocalModel,
@@ -131,7 +131,8 @@ def test_each_backend_has_a_default_deadline_and_takes_another() -> None:
 def test_run_within_returns_raises_and_gives_up() -> None:
     assert run_within(lambda: 42, 1.0) == 42
     with pytest.raises(KeyError):
-        run_within(lambda: {}["missing"], 1.0)
+        missing: dict[str, int] = {}
+        run_within(lambda: missing["key"], 1.0)
     with pytest.raises(DeadlinePassed):
         run_within(lambda: time.sleep(2), 0.05)
 

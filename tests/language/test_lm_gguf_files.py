@@ -51,7 +51,11 @@ def test_the_digest_is_hashed_once_and_remembered_on_disk(
     path = gguf_like(tmp_path / "model.gguf", os.urandom(5000))
     hashed: list[Path] = []
     real = fingerprint._hash
-    monkeypatch.setattr(fingerprint, "_hash", lambda p: hashed.append(p) or real(p))
+    def spy(p: Path) -> str:
+        hashed.append(p)
+        return real(p)
+
+    monkeypatch.setattr(fingerprint, "_hash", spy)
     cache = ResponseCache(tmp_path / "cache")
     first = LocalModel(path, cache=cache).cache_identity()
     assert LocalModel(path, cache=cache).cache_identity() == first and len(hashed) == 1

@@ -6,8 +6,8 @@ import logging
 import time
 
 import pytest
-from lm_fakes import Canned, FakeServer, chat_body, free_port
 
+from language.lm_fakes import Canned, FakeServer, chat_body, free_port
 from onsite.errors import UsageError
 from onsite.language import (
     ModelResponseError,

@@ -7,8 +7,8 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
-from lm_fakes import free_port
 
+from language.lm_fakes import free_port
 from onsite.cli.render import fallback_lines
 from onsite.knowledge_sets import paper_tables
 from onsite.language import ChatModel, LocalModel, OpenAIModel, Reply, Request, ScriptedModel

@@ -6,8 +6,8 @@ import json
 from pathlib import Path
 
 import pytest
-from tests.helpers import tiny_knowledge, tiny_scenario
 
+from helpers import tiny_knowledge, tiny_scenario
 from onsite.knowledge_sets import paper_tables
 from onsite.language import ModelError, ScriptedModel
 from onsite.language.types import Message

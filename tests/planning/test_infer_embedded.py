@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from tests.helpers import tiny_knowledge, tiny_scenario
 
+from helpers import tiny_knowledge, tiny_scenario
 from onsite.language import make_model
 from onsite.language.base import ChatModel
 from onsite.planning.planners import GroundedPlanner

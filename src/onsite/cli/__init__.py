@@ -5,10 +5,24 @@ from __future__ import annotations
 import logging
 import sys
 
-from onsite.cli import bench, bench_ambiguous, bench_fleet, bench_learning, fleet, learn, models, prompts, robot, run, scenarios_cli, view  # noqa: F401  (commands register on import)
+# the command modules register on import
+from onsite.cli import (  # noqa: F401
+    bench,
+    bench_ambiguous,
+    bench_fleet,
+    bench_learning,
+    fleet,
+    learn,
+    models,
+    prompts,
+    robot,
+    run,
+    scenarios_cli,
+    view,
+)
 from onsite.cli.app import app, run_cli
 
-__all__ = ["app", "main"]
+__all__ = ["app", "main", "run_cli"]
 
 
 def main() -> None:
