@@ -49,10 +49,9 @@ _LAZY = {
 }
 
 __all__ = [
-    "OnsiteError",
-    "UsageError",
     "BlockingRobotBackend",
     "ChatModel",
+    "OnsiteError",
     "Outcome",
     "RobotBackend",
     "RobotKnowledge",
@@ -63,6 +62,7 @@ __all__ = [
     "Site",
     "Skill",
     "SkillCall",
+    "UsageError",
     "learn_robot",
     "load_scenario",
     "make_model",
