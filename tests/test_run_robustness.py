@@ -87,3 +87,13 @@ def test_a_door_between_rooms_with_the_same_centre_is_kept() -> None:
     zone = ZoneMap({"a": (0.0, 0.0), "b": (0.0, 0.0), "c": (3.0, 4.0)}, [("a", "b"), ("b", "c")])
     assert zone.distance("a", "b") == 0.0 and zone.distance("a", "c") == 5.0
     assert zone.distance("c", "a") == 5.0
+
+
+def test_a_blocked_gather_room_is_reported_as_blocked_not_as_not_found() -> None:
+    sc = load_scenario("paper_house")
+    gather = sc.zone_of("robot1").gather
+    fault = parse_fault(f"robot1:block:{gather}", list(sc.robots))
+    r = run_simulated("find the apple", sc, paper_tables(), make_planner("grounded"), faults=[fault])
+    reason = r.results[0].reason or ""
+    assert r.results[0].status is SubtaskStatus.FAILED
+    assert "blocked" in reason and "not found" not in reason
