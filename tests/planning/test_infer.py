@@ -112,10 +112,26 @@ def test_the_relevant_label_wins_over_one_the_model_always_likes(house: Planning
 
 def test_selection_keeps_close_labels_up_to_the_limit() -> None:
     scored = {"a": (3.0, ["x"]), "b": (2.8, ["y"]), "c": (2.7, []), "d": (1.0, [])}
-    settings = InferenceSettings(max_objects=2, margin=0.5, floor=1.5)
+    settings = InferenceSettings(max_objects=2, margin=0.5, floor=1.5, abstain_below=0.5)
     assert [o for o, _ in select(scored, list(scored), settings)] == ["a", "b"]
     assert [o for o, _ in select(scored, ["d"], settings)] == ["d"]
     assert select(scored, [], settings) == []
+
+
+def test_a_weak_best_label_is_not_inferred() -> None:
+    scored = {"a": (1.2, ["x"]), "b": (0.9, ["y"])}
+    assert select(scored, list(scored), InferenceSettings(abstain_below=1.4)) == []
+    assert [o for o, _ in select(scored, list(scored), InferenceSettings(abstain_below=1.0))] \
+        == ["a"]
+
+
+def test_weak_evidence_infers_nothing_and_says_what_to_add(house: PlanningContext) -> None:
+    model = ScriptedModel(scores=liking("never said", set()))
+    events: list[dict[str, object]] = []
+    found = infer_scored("It's a nice day.", house, model, events)
+    assert found.objects == [] and found.note is not None
+    assert "not sure which object" in found.note and "name the object" in found.note
+    assert events[-1]["event"] == "weak evidence"
 
 
 def test_scoring_failure_falls_back_to_few_shot_generation(house: PlanningContext) -> None:

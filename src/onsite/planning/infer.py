@@ -4,8 +4,9 @@ Evidence per known label: the model's calibrated relevance (closed-set scoring, 
 phrasings, contrasted with a neutral request), the robots' own place words (a request about
 a bath points at the place whose words include "bath", and at the objects seen there), and
 the label's own words ("toy" in car_toy). The best label is kept, and the others that score
-close to it. A request that asks for a particular thing no robot knows ("find a unicorn")
-infers nothing and says so; the thresholds were chosen on the development requests.
+close to it; when even the best scores weakly, nothing is inferred and the note says what to
+add. A request that asks for a particular thing no robot knows ("find a unicorn") infers
+nothing and says so; the thresholds were chosen on the development requests.
 """
 
 from __future__ import annotations
@@ -31,11 +32,13 @@ Chosen = list[tuple[str, str]]
 @dataclass(frozen=True)
 class InferenceSettings:
     """How evidence is weighed and how many labels are kept (chosen on the development set:
-    a second object within ``margin`` of the best cost more precision than it added)."""
+    a second object within ``margin`` of the best cost more precision than it added; a best
+    label scoring under ``abstain_below`` was more often wrong than right)."""
 
     max_objects: int = 1
     margin: float = 0.1
     floor: float = 1.0
+    abstain_below: float = 1.4
     place_weight: float = 1.0
     word_weight: float = 0.5
 
@@ -90,11 +93,18 @@ def evidence(instruction: str, ctx: PlanningContext, model: ChatModel,
     return out
 
 
+def weak_note(instruction: str, label: str, score: float) -> str:
+    """The message for a request whose best label scores too weakly to be inferred."""
+    return (f"not sure which object '{instruction.strip()}' needs (the best guess, {label}, "
+            f"scores only {score:.2f}): name the object or say what it is for")
+
+
 def select(scored: dict[str, tuple[float, list[str]]], candidates: list[str],
            settings: InferenceSettings) -> Chosen:
-    """The best candidate, and those within ``margin`` of it and above ``floor``."""
+    """The best candidate, and those within ``margin`` of it and above ``floor``; none when
+    the best scores under ``abstain_below``."""
     ranked = sorted((lb for lb in candidates if lb in scored), key=lambda lb: -scored[lb][0])
-    if not ranked:
+    if not ranked or scored[ranked[0]][0] < settings.abstain_below:
         return []
     top = scored[ranked[0]][0]
     keep = [lb for lb in ranked if scored[lb][0] >= max(top - settings.margin, settings.floor)]
@@ -114,4 +124,9 @@ def infer_scored(instruction: str, ctx: PlanningContext, model: ChatModel, event
     ranked = sorted(scored.items(), key=lambda kv: -kv[1][0])
     events.append({"stage": "decompose", "event": "ranked",
                    "top": [[lb, round(s, 2)] for lb, (s, _) in ranked[:6]]})
-    return Inference(select(scored, candidates, settings))
+    chosen = select(scored, candidates, settings)
+    if chosen or not candidates:
+        return Inference(chosen)
+    best = max(candidates, key=lambda lb: scored[lb][0])
+    events.append({"stage": "decompose", "event": "weak evidence", "best": best})
+    return Inference([], weak_note(instruction, best, scored[best][0]))

@@ -23,6 +23,7 @@ from onsite.planning.view import PlanningContext
 PHRASINGS: list[tuple[str, str]] = [
     ('The user says: "{}" What should the robot bring?', "The robot should bring the"),
     ("{} Which one thing from the house do I need?", "You need the"),
+    ('Someone says: "{}" Which object would help them most?', "The most helpful object is the"),
 ]
 # Everyday requests about nothing in particular: what a label scores for any request.
 NEUTRAL_REQUESTS: list[str] = [
