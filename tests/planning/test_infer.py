@@ -11,7 +11,13 @@ from helpers import tiny_knowledge, tiny_scenario
 from onsite.knowledge_sets import paper_tables
 from onsite.language import ModelError, ScriptedModel
 from onsite.language.types import Message
-from onsite.planning.infer import InferenceSettings, candidates_for, infer_scored, select
+from onsite.planning.infer import (
+    InferenceSettings,
+    abstain_bar,
+    candidates_for,
+    infer_scored,
+    select,
+)
 from onsite.planning.infer_words import asked_for, place_hits, place_support, stem
 from onsite.planning.planners import GroundedPlanner
 from onsite.planning.types import DecompositionStatus
@@ -120,9 +126,17 @@ def test_selection_keeps_close_labels_up_to_the_limit() -> None:
 
 def test_a_weak_best_label_is_not_inferred() -> None:
     scored = {"a": (1.2, ["x"]), "b": (0.9, ["y"])}
-    assert select(scored, list(scored), InferenceSettings(abstain_below=1.4)) == []
-    assert [o for o, _ in select(scored, list(scored), InferenceSettings(abstain_below=1.0))] \
-        == ["a"]
+    strict, lenient = (InferenceSettings(abstain_below=b, abstain_share=2.0) for b in (1.4, 1.0))
+    assert select(scored, list(scored), strict) == []
+    assert [o for o, _ in select(scored, list(scored), lenient)] == ["a"]
+
+
+def test_the_bar_is_lower_in_a_home_with_few_labels() -> None:
+    settings = InferenceSettings(abstain_below=1.4, abstain_share=1 / 3)
+    assert abstain_bar(24, settings) == 1.4
+    assert abstain_bar(4, settings) == pytest.approx(3 ** 0.5 / 3)
+    assert [o for o, _ in select({"a": (0.7, []), "b": (0.2, []), "c": (0.1, []), "d": (0.0, [])},
+                                 ["a", "b"], settings)] == ["a"]
 
 
 def test_weak_evidence_infers_nothing_and_says_what_to_add(house: PlanningContext) -> None:

@@ -11,6 +11,7 @@ nothing and says so; the thresholds were chosen on the development requests.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from onsite.language import ChatModel
@@ -33,12 +34,15 @@ Chosen = list[tuple[str, str]]
 class InferenceSettings:
     """How evidence is weighed and how many labels are kept (chosen on the development set:
     a second object within ``margin`` of the best cost more precision than it added; a best
-    label scoring under ``abstain_below`` was more often wrong than right)."""
+    label scoring under ``abstain_below`` was more often wrong than right; in a home with few
+    labels, where a standard score over n labels is at most sqrt(n - 1), the bar is at most
+    ``abstain_share`` of that)."""
 
     max_objects: int = 1
     margin: float = 0.1
     floor: float = 1.0
     abstain_below: float = 1.4
+    abstain_share: float = 1 / 3
     place_weight: float = 1.0
     word_weight: float = 0.5
 
@@ -99,12 +103,17 @@ def weak_note(instruction: str, label: str, score: float) -> str:
             f"scores only {score:.2f}): name the object or say what it is for")
 
 
+def abstain_bar(labels: int, settings: InferenceSettings) -> float:
+    """The score the best label must reach to be inferred, among ``labels`` known labels."""
+    return min(settings.abstain_below, settings.abstain_share * math.sqrt(max(labels - 1, 0)))
+
+
 def select(scored: dict[str, tuple[float, list[str]]], candidates: list[str],
            settings: InferenceSettings) -> Chosen:
     """The best candidate, and those within ``margin`` of it and above ``floor``; none when
     the best scores under ``abstain_below``."""
     ranked = sorted((lb for lb in candidates if lb in scored), key=lambda lb: -scored[lb][0])
-    if not ranked or scored[ranked[0]][0] < settings.abstain_below:
+    if not ranked or scored[ranked[0]][0] < abstain_bar(len(scored), settings):
         return []
     top = scored[ranked[0]][0]
     keep = [lb for lb in ranked if scored[lb][0] >= max(top - settings.margin, settings.floor)]
