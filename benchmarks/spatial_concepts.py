@@ -5,12 +5,12 @@ time per step after 150 and after 1,500 observations with their ratio (near 1 wh
 step cost is bounded by the lag). Ends with one JSON line of all figures.
 
     python benchmarks/spatial_concepts.py [--seed N] [--window 50]
-    python benchmarks/spatial_concepts.py --realistic [--seeds 3]
+    python benchmarks/spatial_concepts.py --realistic [--seeds 5]
 
 ``--realistic`` instead scores the learner (``SpatialConceptConfig.for_logs()``) on the
 generated realistic logs (office floor, building, shared names), over several seeds, without
-and with 365-dimensional image features in centimetres: concept and region ARI, places vs
-the truth, P(true place | object).
+and with 365-dimensional image features (on the same sessions) in centimetres: concept and
+region ARI, places vs the truth, P(true place | object).
 """
 
 from __future__ import annotations
@@ -80,7 +80,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--window", type=int, default=50, help="steps averaged per point")
     parser.add_argument("--realistic", action="store_true", help="score on realistic logs")
-    parser.add_argument("--seeds", type=int, default=3, help="with --realistic")
+    parser.add_argument("--seeds", type=int, default=5, help="with --realistic")
     args = parser.parse_args()
     if args.realistic:
         realistic(args.seeds)

@@ -106,7 +106,9 @@ def _log(spots: list[Spot], rng: np.random.Generator, sessions: int, features: i
     order = [*range(len(spots)), *range(len(spots))]
     order += [int(i) for i in rng.integers(0, len(spots), max(sessions - len(order), 0))]
     picks = rng.permutation(order)
-    signatures = _signatures(rng, spots, features)
+    # features come from their own stream: with or without them, the sessions are the same
+    (frng,) = rng.spawn(1)
+    signatures = _signatures(frng, spots, features)
     objects = sorted({o for s in spots for o in s.objects})
     out, truth = [], []
     for i in picks:
@@ -114,7 +116,7 @@ def _log(spots: list[Spot], rng: np.random.Generator, sessions: int, features: i
         x0, y0, x1, y1 = spot.box
         x, y = rng.uniform(x0, x1) * unit, rng.uniform(y0, y1) * unit
         seen = [o for o in objects if rng.random() < (0.7 if o in spot.objects else 0.02)]
-        feats = _features(rng, signatures[spot.category]) if features else None
+        feats = _features(frng, signatures[spot.category]) if features else None
         out.append(Observation(x=round(float(x), 3), y=round(float(y), 3),
                                words=_words(rng, spot), objects=seen, features=feats))
         truth.append(SessionTruth(place=spot.category, region=spot.region))
