@@ -108,7 +108,7 @@ def test_features_are_scaled_to_their_weight_and_their_tails_dropped() -> None:
     assert enc.feature_ids.tolist() == [0, 1]
     assert enc.features.tolist() == pytest.approx([4 * 6 / 9, 4 * 3 / 9, 0.0])
     prior = learner._feature_prior
-    assert prior is not None and prior.sum() == pytest.approx(cfg.chi * 3)
+    assert prior is not None and prior.sum() == pytest.approx(cfg.feature_weight)
     assert prior[0] > prior[1] == pytest.approx(prior[2])
     with pytest.raises(UsageError, match="feature_base"):
         SpatialConceptLearner(WORDS, OBJECTS, config=cfg, features=3, feature_base=[1.0])

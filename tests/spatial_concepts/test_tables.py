@@ -6,7 +6,12 @@ from scipy.stats import multivariate_t
 
 from onsite.spatial_concepts import SpatialConceptConfig
 from onsite.spatial_concepts.state import Encoded, ParticleState
-from onsite.spatial_concepts.tables import dm_predictive, log_table, student_t
+from onsite.spatial_concepts.tables import (
+    dm_predictive,
+    log_table,
+    student_t,
+    weighted_predictive,
+)
 
 
 def _encoded(x: float, y: float) -> Encoded:
@@ -50,6 +55,22 @@ def test_dirichlet_multinomial_predictive() -> None:
         full[ids] = bag
         want = gammaln(a.sum()) - gammaln(a.sum() + 3) + np.sum(gammaln(a + full) - gammaln(a))
         assert np.isclose(got[0, c], want)
+
+
+def test_weighted_features_are_a_tempered_multinomial() -> None:
+    # concept 0 has seen a lot of class 0, concept 1 nothing; one session's histogram
+    counts = np.array([[[9.0, 0.5, 0.5], [0.0, 0.0, 0.0]]])
+    ids, bag, chi = np.array([1, 2], dtype=np.intp), np.array([0.6, 0.4]), 0.01
+    got = weighted_predictive(counts, ids, bag, chi)
+    for c in range(2):
+        p = (counts[0, c] + chi) / (counts[0, c].sum() + 3 * chi)
+        assert np.isclose(got[0, c], 0.6 * np.log(p[1]) + 0.4 * np.log(p[2]))
+    one_hot = weighted_predictive(counts, np.array([1], dtype=np.intp), np.ones(1), chi)
+    whole = dm_predictive(counts, np.array([1], dtype=np.intp), np.ones(1), chi)
+    assert np.allclose(one_hot, whole)  # one whole count: the Dirichlet-multinomial
+    # a histogram unlike concept 0's prefers the empty concept (the Gamma ratios did not)
+    assert got[0, 1] > got[0, 0]
+    assert dm_predictive(counts, ids, bag, chi)[0, 1] < dm_predictive(counts, ids, bag, chi)[0, 0]
 
 
 def test_a_new_concept_takes_a_new_region() -> None:

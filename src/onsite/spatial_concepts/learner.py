@@ -189,14 +189,18 @@ def logsumexp(a: Array, axis: int | None = None) -> Array:
 def _feature_prior(
     cfg: SpatialConceptConfig, size: int, base: Sequence[float] | None
 ) -> Array | None:
-    """Dirichlet pseudo-counts per feature class: chi * F * base (None: chi for each)."""
+    """Dirichlet pseudo-counts per feature class (None: chi for each).
+
+    ``empirical``: one session's weight (``feature_weight``) spread like ``base``, so that a
+    concept's features follow its own sessions after a few of them, not the prior.
+    """
     if cfg.feature_prior == "uniform" or not size:
         return None
     b = np.full(size, 1.0 / size) if base is None else np.asarray(base, dtype=float)
     if b.size != size or not np.isfinite(b).all() or (b < 0).any() or b.sum() <= 0:
         raise UsageError(f"feature_base must be {size} non-negative numbers with a positive sum")
     b = 0.5 * b / b.sum() + 0.5 / size  # keep every class possible
-    out: Array = cfg.chi * size * b
+    out: Array = cfg.feature_weight * b
     return out
 
 

@@ -29,7 +29,7 @@ def log_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConc
     if obs.feature_ids.size:
         ids = obs.feature_ids
         prior = cfg.chi if feature_prior is None else feature_prior
-        modal += dm_predictive(state.features, ids, obs.features[ids], prior)
+        modal += weighted_predictive(state.features, ids, obs.features[ids], prior)
     out: Array = (crp_c + modal)[:, :, None] + crp_i + position[:, None, :]
     return out
 
@@ -95,6 +95,28 @@ def _log_gamma_ratio(df: Array) -> Array:
     return out
 
 
+def weighted_predictive(counts: Array, ids: Index, bag: Array, prior: float | Array) -> Array:
+    """log prod_j p_j ** f_j, p the Dirichlet posterior mean per concept slot: (R, L).
+
+    The likelihood of a weighted (fractional) histogram, as the SpCo papers weight features.
+    The Dirichlet-multinomial's Gamma ratios are a probability only for whole counts: for a
+    fraction f of a class with few counts x they fall like f * digamma(x) ~ -f / x, far below
+    f * log(x), which makes concepts rich in features absorb new places.
+    """
+    size, pseudo = _pseudo(counts, ids, prior)
+    totals = counts.sum(axis=2)
+    picked = counts[:, :, ids] + pseudo
+    out: Array = (np.log(picked) * bag).sum(axis=2) - bag.sum() * np.log(totals + size)
+    return out
+
+
+def _pseudo(counts: Array, ids: Index, prior: float | Array) -> tuple[float, Array]:
+    """The prior's total and its pseudo-counts for ``ids``."""
+    if isinstance(prior, np.ndarray):
+        return float(prior.sum()), prior[ids]
+    return counts.shape[2] * prior, np.full(ids.size, prior)
+
+
 def dm_predictive(counts: Array, ids: Index, bag: Array, prior: float | Array) -> Array:
     """log Dirichlet-multinomial predictive of a bag (ids, counts) per concept slot: (R, L).
 
@@ -102,10 +124,7 @@ def dm_predictive(counts: Array, ids: Index, bag: Array, prior: float | Array) -
     """
     if ids.size == 0:
         return np.zeros(counts.shape[:2])
-    if isinstance(prior, np.ndarray):
-        size, pseudo = float(prior.sum()), prior[ids]
-    else:
-        size, pseudo = counts.shape[2] * prior, np.full(ids.size, prior)
+    size, pseudo = _pseudo(counts, ids, prior)
     totals = counts.sum(axis=2)
     picked = counts[:, :, ids] + pseudo
     out: Array = (
