@@ -87,6 +87,31 @@ def _reason(problem: str) -> str:
     return text.split(" [not asked again")[0][:200]
 
 
+def allocation_table(r: RunResult) -> Table:
+    """Subtasks with their robot and reason; expected cost and success probability when the
+    allocation estimated them (the optimising planner)."""
+    costed = any(a.expected_cost is not None for a in r.allocation.values())
+    alloc = Table(title="Subtasks and allocation", title_justify="left")
+    for col in ("subtask", "object", "robot"):
+        alloc.add_column(col, no_wrap=True)
+    if costed:
+        alloc.add_column("expected s", justify="right")
+        alloc.add_column("P(success)", justify="right")
+    alloc.add_column("reason")
+    for st in r.subtasks:
+        a = r.allocation.get(st.id)
+        cells = [st.id, st.object, a.robot if a else "-"]
+        if costed:
+            cells += [_number(a.expected_cost if a else None, "{:.1f}"),
+                      _number(a.success_probability if a else None, "{:.2f}")]
+        alloc.add_row(*cells, a.reason if a else "not allocated")
+    return alloc
+
+
+def _number(value: float | None, form: str) -> str:
+    return "-" if value is None else form.format(value)
+
+
 def print_run(r: RunResult) -> None:
     """Subtasks, allocation with reasons, each robot's trace and the result."""
     console.print(f"[bold]Instruction:[/] {r.instruction}  "
@@ -102,14 +127,7 @@ def print_run(r: RunResult) -> None:
     for st in r.subtasks:
         if st.inferred:
             console.print(f"inferred [bold]{st.object}[/]: {escape(st.reason or 'no reason given')}")
-    alloc = Table(title="Subtasks and allocation", title_justify="left")
-    for col in ("subtask", "object", "robot"):
-        alloc.add_column(col, no_wrap=True)
-    alloc.add_column("reason")
-    for st in r.subtasks:
-        a = r.allocation.get(st.id)
-        alloc.add_row(st.id, st.object, a.robot if a else "-", a.reason if a else "not allocated")
-    console.print(alloc)
+    console.print(allocation_table(r))
     for robot, trace in r.robots.items():
         if trace.steps:
             console.print(trace_table(robot, trace))
