@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import subprocess
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import pytest
 import yaml
 
+from onsite.errors import UsageError
 from onsite.scenario import Scenario, load_scenario
 
 if TYPE_CHECKING:
@@ -86,3 +89,22 @@ def onsite(*args: str) -> subprocess.CompletedProcess[str]:
 
     return subprocess.run([sys.executable, "-m", "onsite", *args], capture_output=True,
                           text=True, timeout=300)
+
+
+def loads_or_one_line(load: Callable[[Path], object], path: Path) -> object | None:
+    """What ``load`` returns, or None after checking its UsageError is one non-empty line."""
+    try:
+        return load(path)
+    except UsageError as err:
+        assert str(err).strip() and len(str(err).splitlines()) == 1, repr(str(err))
+        return None
+
+
+def cli_one_line_error(capsys: pytest.CaptureFixture[str], *args: str) -> str:
+    """Run the CLI in process; it must exit 2 with exactly one ``error:`` line on stderr."""
+    from onsite.cli import run_cli
+
+    code = run_cli(list(args))
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    assert code == 2 and len(err) == 1 and err[0].startswith("error: "), (args, code, err)
+    return err[0]

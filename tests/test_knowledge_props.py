@@ -7,12 +7,13 @@ command line's side of this is in tests/spatial_concepts/test_cli.py).
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from onsite.errors import UsageError
+from helpers import loads_or_one_line
 from onsite.knowledge import load_knowledge_file
 from onsite.spatial_concepts import read_observations
 
@@ -30,12 +31,8 @@ PROPS = settings(max_examples=150, deadline=None,
                  suppress_health_check=[HealthCheck.function_scoped_fixture])
 
 
-def _loads_or_one_line(load: object, path: Path) -> None:
-    try:
-        result = load(path)  # type: ignore[operator]
-    except UsageError as err:
-        assert str(err) and "\n" not in str(err)
-        return
+def _loads_or_one_line(load: Callable[[Path], object], path: Path) -> None:
+    result = loads_or_one_line(load, path)
     if isinstance(result, dict):  # knowledge: what loaded must write back as strict JSON
         for k in result.values():
             json.loads(k.to_json())

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -11,9 +12,8 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from helpers import tiny_scenario_dict
+from helpers import loads_or_one_line, tiny_scenario_dict
 from onsite.bench.taskio import read_tasks
-from onsite.errors import UsageError
 from onsite.scenario import load_scenario
 
 SETTINGS = settings(max_examples=80, deadline=None,
@@ -48,11 +48,8 @@ def _replaced(data: Any, path: tuple[Any, ...], value: Any) -> Any:
     return out
 
 
-def _loads_or_one_line(load: Any, path: Path) -> None:
-    try:
-        load(path)
-    except UsageError as err:
-        assert len(str(err).splitlines()) == 1 and str(err).strip(), repr(str(err))
+def _loads_or_one_line(load: Callable[[Path], object], path: Path) -> None:
+    loads_or_one_line(load, path)
 
 
 @SETTINGS

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from helpers import knowledge_for, tiny_scenario_dict, write_scenario
+from helpers import cli_one_line_error, knowledge_for, tiny_scenario_dict, write_scenario
 from onsite.bench.fleet import fleet_tasks, run_fleet, summarize_fleet
 from onsite.bench.fleet_oracle import noisy_knowledge
 from onsite.bench.fleet_sites import fleet_scenario, generate_site
@@ -67,11 +67,6 @@ def test_observations_of_a_run_are_appended_per_robot(tmp_path: Path) -> None:
     assert (sessions[0].x, sessions[0].y) == sc.rooms["a_den"].centre
 
 
-def _one_line_error(capsys: pytest.CaptureFixture[str], *args: str) -> str:
-    code = run_cli(list(args))
-    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
-    assert code == 2 and len(err) == 1 and err[0].startswith("error: "), (args, code, err)
-    return err[0]
 
 
 @pytest.mark.parametrize(("args", "words"), [
@@ -90,7 +85,7 @@ def test_bad_input_is_one_line_and_exit_2(capsys: pytest.CaptureFixture[str], tm
                                          args: list[str], words: str) -> None:
     if args[:2] == ["scenarios", "generate"]:
         args = [*args, "--out", str(tmp_path / "g.yaml")]
-    assert words in _one_line_error(capsys, *args)
+    assert words in cli_one_line_error(capsys, *args)
 
 
 def test_scenarios_lists_by_default_and_generates(capsys: pytest.CaptureFixture[str],

@@ -13,11 +13,12 @@ import zlib
 
 import numpy as np
 
+from onsite import limits
 from onsite.errors import UsageError
 from onsite.scenario import Room, Scenario
 from onsite.spatial_concepts.observations import Observation
 
-MAX_VISITS = 10_000
+MAX_VISITS = limits.MAX_VISITS_PER_ROOM
 
 
 def generate_sessions(
