@@ -3,8 +3,9 @@
     python benchmarks/language_models.py [--threads N] [--repeats R] [--seed S]
 
 Prints the load time, generation speed (tokens per second), the time to score 10
-continuations after one prompt with the prompt evaluated once (prefix reuse) and once per
-continuation (no reuse), with the speed-up, the time to hash the weights for the response
+continuations after one prompt: decoded together after one evaluation of the prompt (the
+default), one after another after it, and with the prompt evaluated once per continuation (no
+reuse), with the speed-ups, the time to hash the weights for the response
 cache's key (once, then remembered), and how long a planner waits for a model server that
 accepts connections but never answers (a deadline of ``--deadline`` seconds per call); the
 last line is the same as one JSON object.
@@ -68,23 +69,31 @@ def measure_generation(model: LocalModel, seed: int, max_tokens: int = 64) -> di
     return {"tokens_per_second": statistics.median(rates), "tokens": tokens}
 
 
+MODES = {"together": (True, True), "one_by_one": (True, False), "fresh": (False, False)}
+
+
 def measure_scoring(model: LocalModel, repeats: int) -> dict[str, Any]:
-    """Median milliseconds to score the 10 places, with and without prefix reuse."""
-    times: dict[bool, list[float]] = {True: [], False: []}
-    results: dict[bool, list[float]] = {}
+    """Median milliseconds to score the 10 places: continuations decoded together after one
+    evaluation of the prompt, one after another after it, and with the prompt evaluated afresh
+    for each."""
+    times: dict[str, list[float]] = {mode: [] for mode in MODES}
+    results: dict[str, list[float]] = {}
     for _ in range(repeats):
-        for reuse in (True, False):
+        for mode, (reuse, parallel) in MODES.items():
             model.reset()  # each run starts from an empty context: nothing carried over
-            model.reuse_prefix = reuse
+            model.reuse_prefix, model.parallel_scoring = reuse, parallel
             started = time.perf_counter()
-            results[reuse] = model.score(PROMPT, PLACES)
-            times[reuse].append(time.perf_counter() - started)
-    model.reuse_prefix = True
-    drift = max(abs(a - b) for a, b in zip(results[True], results[False], strict=True))
-    reused, fresh = statistics.median(times[True]), statistics.median(times[False])
-    best = PLACES[max(range(len(PLACES)), key=lambda i: results[True][i])]
+            results[mode] = model.score(PROMPT, PLACES)
+            times[mode].append(time.perf_counter() - started)
+    model.reuse_prefix, model.parallel_scoring = True, True
+    drift = max(abs(a - b) for mode in MODES
+                for a, b in zip(results[mode], results["fresh"], strict=True))
+    ms = {mode: statistics.median(times[mode]) * 1e3 for mode in MODES}
+    best = PLACES[max(range(len(PLACES)), key=lambda i: results["together"][i])]
     return {"prompt_tokens": model.count_tokens(PROMPT), "continuations": len(PLACES),
-            "reuse_ms": reused * 1e3, "no_reuse_ms": fresh * 1e3, "speedup": fresh / reused,
+            **{f"{mode}_ms": value for mode, value in ms.items()},
+            "speedup_together": ms["fresh"] / ms["together"],
+            "speedup_one_by_one": ms["fresh"] / ms["one_by_one"],
             "max_score_difference": drift, "top_place": best}
 
 
@@ -136,9 +145,11 @@ def main() -> None:
           f" ({generation['tokens']} tokens over {len(GENERATE)} prompts)")
     scoring = measure_scoring(model, args.repeats)
     print(f"scoring {scoring['continuations']} continuations after a"
-          f" {scoring['prompt_tokens']}-token prompt: {scoring['reuse_ms']:.0f} ms with prefix"
-          f" reuse, {scoring['no_reuse_ms']:.0f} ms without; speed-up"
-          f" {scoring['speedup']:.1f}x (scores agree within"
+          f" {scoring['prompt_tokens']}-token prompt: {scoring['together_ms']:.0f} ms decoded"
+          f" together after one prompt evaluation ({scoring['speedup_together']:.1f}x),"
+          f" {scoring['one_by_one_ms']:.0f} ms one after another"
+          f" ({scoring['speedup_one_by_one']:.1f}x), {scoring['fresh_ms']:.0f} ms with the"
+          f" prompt evaluated for each (scores agree within"
           f" {scoring['max_score_difference']:.1e})")
     digest = measure_fingerprint(model)
     print(f"cache key of the weights: {digest['first_seconds']:.2f} s to hash"

@@ -47,13 +47,14 @@ def test_reusing_the_prompt_gives_the_same_scores_as_evaluating_it_afresh(
     options = ["living room", *PLACES[:2]]
     counted = []
     results = []
+    local_model.parallel_scoring = False  # the same decode shapes: the same numbers
     for reuse in (True, False):
         local_model.reset()
         local_model.reuse_prefix = reuse
         before = local_model.usage.prompt_tokens
         results.append(local_model.score(WHERE, options))
         counted.append(local_model.usage.prompt_tokens - before)
-    local_model.reuse_prefix = True
+    local_model.reuse_prefix, local_model.parallel_scoring = True, True
     assert results[0] == pytest.approx(results[1], abs=1e-3)
     assert counted[1] > 2 * counted[0]  # the prompt was evaluated once, not three times
 
@@ -92,3 +93,27 @@ def test_the_local_model_counts_usage_and_caches() -> None:
     again = make_model("local").complete(FRUIT, max_tokens=4)
     assert again.cached and again.text == first.text
     assert model.usage.calls == 1 and model.usage.completion_tokens == first.completion_tokens
+
+
+def test_continuations_decoded_together_score_as_one_after_another(
+    local_model: LocalModel,
+) -> None:
+    words = ["bathroom", "kitchen cupboard", "garage shelf", "bedroom drawer", "hall",
+             "living room sofa", "dining table", "attic box"] * 5  # more than one decode holds
+    results = []
+    for parallel in (True, False):
+        local_model.parallel_scoring = parallel
+        results.append(local_model.score(WHERE, words))
+    local_model.parallel_scoring = True
+    # llama.cpp's sums depend on the batch's shape (up to a few tenths of a nat here)
+    assert results[0] == pytest.approx(results[1], abs=0.3)
+    assert sorted(range(8), key=lambda i: results[0][i]) == sorted(
+        range(8), key=lambda i: results[1][i])
+    assert results[0][:8] == pytest.approx(results[0][8:16], abs=0.3)
+
+
+def test_an_assistant_answer_is_continued_not_closed(local_model: LocalModel) -> None:
+    started = [*WHERE, {"role": "assistant", "content": "It is kept in the"}]
+    (open_turn,) = local_model.score(started, [" bathroom"])
+    (closed_turn,) = local_model.score(WHERE, ["It is kept in the bathroom"])
+    assert open_turn > -5 and open_turn > closed_turn

@@ -48,17 +48,16 @@ def _safe_defaults(original: Callable[[], Any]) -> Callable[[], Any]:
 
 
 @contextmanager
-def _without_extra_buffers() -> Iterator[None]:
-    """Within the block, models load without the extra buffer types."""
+def _patched_model_defaults() -> Iterator[None]:
+    """Within the block, models load without the extra buffer types (hold ``_lock``)."""
     import llama_cpp.llama_cpp as low
 
     original = low.llama_model_default_params
-    with _lock:
-        low.llama_model_default_params = _safe_defaults(original)
-        try:
-            yield
-        finally:
-            low.llama_model_default_params = original
+    low.llama_model_default_params = _safe_defaults(original)
+    try:
+        yield
+    finally:
+        low.llama_model_default_params = original
 
 
 def disable_extra_buffers() -> None:
@@ -68,19 +67,48 @@ def disable_extra_buffers() -> None:
     low.llama_model_default_params = _safe_defaults(low.llama_model_default_params)
 
 
+def _context_defaults(original: Callable[[], Any], sequences: int) -> Callable[[], Any]:
+    """llama.cpp's default context parameters with room for ``sequences`` sequences that
+    share one KV cache (so a prompt evaluated once serves continuations decoded together)."""
+
+    def defaults() -> Any:
+        params = original()
+        params.n_seq_max = sequences
+        params.kv_unified = True
+        return params
+
+    return defaults
+
+
+@contextmanager
+def _with_sequences(sequences: int) -> Iterator[None]:
+    """Within the block, contexts are made for ``sequences`` sequences (1: llama.cpp's own)."""
+    import llama_cpp.llama_cpp as low
+
+    original = low.llama_context_default_params
+    if sequences > 1:
+        low.llama_context_default_params = _context_defaults(original, sequences)
+    try:
+        yield
+    finally:
+        low.llama_context_default_params = original
+
+
 def load_llama(path: Path, *, n_ctx: int, seed: int, n_threads: int | None,
-               extra_buffers: bool = False) -> Any:
-    """A ``llama_cpp.Llama`` for ``path``, loaded quietly."""
+               extra_buffers: bool = False, sequences: int = 1) -> Any:
+    """A ``llama_cpp.Llama`` for ``path``, loaded quietly; its context holds ``sequences``
+    sequences at once (for scoring continuations in parallel)."""
     import llama_cpp
 
     quiet_llama()
     kwargs: dict[str, Any] = {"model_path": str(path), "n_ctx": n_ctx, "seed": seed,
                               "verbose": False, "n_threads": n_threads,
                               "n_threads_batch": n_threads}
-    if extra_buffers:
-        return llama_cpp.Llama(**kwargs)
-    with _without_extra_buffers():
-        return llama_cpp.Llama(**kwargs)
+    with _lock, _with_sequences(sequences):
+        if extra_buffers:
+            return llama_cpp.Llama(**kwargs)
+        with _patched_model_defaults():
+            return llama_cpp.Llama(**kwargs)
 
 
 def chat_formatter(llm: Any) -> Callable[[list[dict[str, str]]], str]:

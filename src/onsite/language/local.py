@@ -19,10 +19,25 @@ from onsite.language.llama_runtime import chat_formatter, load_llama, stop_when
 from onsite.language.llama_scoring import score_continuations
 from onsite.language.types import Message, Reply, Request
 
+# Continuations scored in one decode at most (each in a sequence of its own).
+SCORING_SEQUENCES = 32
+# How scoring prompts are rendered (in cache keys: a change makes cached scores stale).
+SCORING_FORMAT = 2
+
+
+def scoring_text(render: Callable[[list[Message]], str], prompt: list[Message]) -> str:
+    """The text continuations are scored after: a final assistant message is the start of the
+    model's own answer, so it continues that turn instead of being closed and followed by a
+    new one."""
+    if prompt and prompt[-1]["role"] == "assistant":
+        return render(prompt[:-1]) + prompt[-1]["content"]
+    return render(prompt)
+
 
 class LocalModel(ChatModel):
     """A GGUF model in process: greedy at temperature 0 (deterministic), grammar-constrained
-    JSON for a ``schema``, and scoring with the prompt evaluated once for all continuations.
+    JSON for a ``schema``, and scoring with the prompt evaluated once for all continuations
+    (decoded together, each in a sequence of its own).
 
     ``n_threads`` (for generation and prompt batches) defaults to half the CPUs (about the
     physical cores): llama.cpp's threads spin-wait on each other, so using every CPU stalls
@@ -40,6 +55,7 @@ class LocalModel(ChatModel):
         n_threads: int | None = None,
         extra_buffers: bool = False,
         reuse_prefix: bool = True,
+        parallel_scoring: bool = True,
         cache: bool | ResponseCache = True,
         transcript: Path | None = None,
         timeout: float | None = None,
@@ -51,6 +67,7 @@ class LocalModel(ChatModel):
         self.n_threads = n_threads or max(1, (os.cpu_count() or 2) // 2)
         self.extra_buffers = extra_buffers
         self.reuse_prefix = reuse_prefix
+        self.parallel_scoring = parallel_scoring
         self._llm: Any = None
         self._format: Callable[[list[Message]], str] | None = None
         self._lock = threading.Lock()
@@ -67,7 +84,7 @@ class LocalModel(ChatModel):
         """The name plus the sha256 of the weights, so only the same file shares answers."""
         folder = self._cache.folder if self._cache is not None else None
         digest = file_digest(self.weights(), folder / "gguf" if folder is not None else None)
-        return f"{self.name}|sha256:{digest}"
+        return f"{self.name}|sha256:{digest}|scoring:{SCORING_FORMAT}"
 
     def count_tokens(self, messages: list[Message]) -> int:
         """How many tokens ``messages`` take once formatted with the model's chat template."""
@@ -88,7 +105,8 @@ class LocalModel(ChatModel):
         check_gguf(path)
         try:
             self._llm = load_llama(path, n_ctx=self.n_ctx, seed=0, n_threads=self.n_threads,
-                                   extra_buffers=self.extra_buffers)
+                                   extra_buffers=self.extra_buffers,
+                                   sequences=SCORING_SEQUENCES)
             self._format = chat_formatter(self._llm)
             stop_when(self._llm, self._clock.passed)
         except Exception as err:  # llama.cpp and the template loader raise many kinds
@@ -126,7 +144,7 @@ class LocalModel(ChatModel):
         """Score continuations after the chat-formatted prompt, sharing the evaluated prompt."""
         assert self._format is not None
         with self._lock:
-            prefix = self._tokens(self._format(prompt), special=True)
+            prefix = self._tokens(scoring_text(self._format, prompt), special=True)
             options = [self._tokens(text, special=False) for text in continuations]
             longest = len(prefix) + max(len(tokens) for tokens in options)
             if longest > self.n_ctx:
@@ -134,6 +152,7 @@ class LocalModel(ChatModel):
                                  f" more than the context window of {self.n_ctx}; shorten them")
             scores, evaluated = score_continuations(self._llm, prefix, options,
                                                     reuse=self.reuse_prefix,
+                                                    parallel=self.parallel_scoring,
                                                     check=self._check_deadline)
         return Scored(scores, evaluated)
 
