@@ -46,6 +46,8 @@ class SpatialConceptConfig(BaseModel):
                                  description="feature values below this share are dropped")
     sweeps: int = Field(default=0, ge=0, le=100,
                         description="Gibbs sweeps over every session after the online pass")
+    split_merge: bool = Field(default=False,
+                              description="with sweeps: split and merge moves of whole groups")
 
     @model_validator(mode="after")
     def _positive_definite(self) -> SpatialConceptConfig:
@@ -60,10 +62,12 @@ class SpatialConceptConfig(BaseModel):
 
         alpha = 20 and gamma = 0.1 as in the original code; V0 and kappa0 derived from the
         data (``position_prior="adaptive"``); image features as one unit of counts per session
-        under the log's mean histogram; three Gibbs sweeps over every session at the end.
+        under the log's mean histogram; three Gibbs sweeps over every session at the end, each
+        after split and merge moves of whole concepts and regions.
         """
         base: dict[str, object] = {"alpha": 20.0, "gamma": 0.1, "position_prior": "adaptive",
-                                   "feature_prior": "empirical", "sweeps": 3}
+                                   "feature_prior": "empirical", "sweeps": 3,
+                                   "split_merge": True}
         return cls.model_validate({**base, **changes})
 
     def record(self) -> dict[str, object]:

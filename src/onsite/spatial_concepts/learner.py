@@ -12,7 +12,9 @@ from onsite.errors import UsageError
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.estimates import Estimates, read_estimates
 from onsite.spatial_concepts.history import AssignmentHistory
+from onsite.spatial_concepts.moves import improve
 from onsite.spatial_concepts.observations import Observation
+from onsite.spatial_concepts.posterior import Posterior, Sessions
 from onsite.spatial_concepts.state import Array, Encoded, Index, ParticleState
 from onsite.spatial_concepts.tables import log_table
 
@@ -98,21 +100,38 @@ class SpatialConceptLearner:
         """``config.sweeps`` Gibbs sweeps over every session for the best particle, then stop.
 
         Online learning cannot revisit sessions that left the lag window; a few sweeps over
-        the whole log at the end can. Afterwards the learner holds that one particle.
+        the whole log at the end can. With ``split_merge`` each sweep follows split and merge
+        moves of whole concepts and regions (``moves``), and a last round of moves ends it.
+        Afterwards the learner holds that one particle.
         """
         if not self.config.sweeps or self.steps == 0 or self._final is not None:
             return
         best = int(np.argmax(self._state.log_weights))
         c_all, k_all = self._history.labels(best, ((c, k) for _, c, k in self._window))
         self._state.select(np.array([best], dtype=np.intp))
-        total = float(self.steps - 1)
         for _ in range(self.config.sweeps):
-            for t, enc in enumerate(self._seen):
-                self._state.add(c_all[t:t + 1], k_all[t:t + 1], enc, sign=-1.0)
-                c, k, _ = self._assign(enc, total)
-                self._state.add(c, k, enc)
-                c_all[t], k_all[t] = c[0], k[0]
-        self._final = (c_all, k_all)
+            c_all, k_all = self._moves(c_all, k_all)
+            self._sweep(c_all, k_all)
+        self._final = self._moves(c_all, k_all)
+
+    def _sweep(self, c_all: Index, k_all: Index) -> None:
+        """One Gibbs sweep over every session, in order, updating the labels in place."""
+        total = float(self.steps - 1)
+        for t, enc in enumerate(self._seen):
+            self._state.add(c_all[t:t + 1], k_all[t:t + 1], enc, sign=-1.0)
+            c, k, _ = self._assign(enc, total)
+            self._state.add(c, k, enc)
+            c_all[t], k_all[t] = c[0], k[0]
+
+    def _moves(self, c_all: Index, k_all: Index) -> tuple[Index, Index]:
+        """Split and merge moves (``split_merge``); the particle is rebuilt on the new labels."""
+        if not self.config.split_merge:
+            return c_all, k_all
+        sizes = (len(self.words), len(self.objects), self.feature_size)
+        post = Posterior(Sessions.stack(self._seen, *sizes), self.config, self._feature_prior)
+        c_all, k_all = improve(post, c_all, k_all, limit=len(self._seen))
+        self._state = ParticleState.from_labels(c_all, k_all, self._seen, sizes)
+        return c_all, k_all
 
     def encode(self, obs: Observation) -> Encoded:
         """Centre the position and turn the bags into (ids, counts) over the vocabularies."""

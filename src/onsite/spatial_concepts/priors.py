@@ -23,6 +23,7 @@ from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.observations import Observation
 
 MIN_SESSIONS_PER_WORD = 3
+LOCAL_SHARE = 0.5  # of the spread of all positions: a local word is heard in a part of the map
 
 
 def adapt(config: SpatialConceptConfig, observations: Sequence[Observation]) -> SpatialConceptConfig:
@@ -40,7 +41,12 @@ def adapt(config: SpatialConceptConfig, observations: Sequence[Observation]) -> 
 
 
 def place_scale(observations: Sequence[Observation], xy: np.ndarray) -> float | None:
-    """Lower quartile of the RMS spread of the positions of the sessions that heard each word."""
+    """Median RMS spread of the positions of the sessions that heard each local word.
+
+    A word heard in at least three sessions is local when its spread is under half the
+    spread of all positions: a place's name is heard in that place, filler words and names of
+    rooms all over the map are not. Without local words: the lower quartile of every word's.
+    """
     rows: dict[str, list[int]] = {}
     for n, o in enumerate(observations):
         for w in set(o.words):
@@ -48,6 +54,9 @@ def place_scale(observations: Sequence[Observation], xy: np.ndarray) -> float | 
     spreads = [float(np.sqrt(np.mean(np.var(xy[r], axis=0))))
                for r in rows.values() if len(r) >= MIN_SESSIONS_PER_WORD]
     spreads = [v for v in spreads if v > 0]
+    local = [v for v in spreads if v < LOCAL_SHARE * np.sqrt(np.mean(np.var(xy, axis=0)))]
+    if local:
+        return float(np.median(local))
     return float(np.quantile(spreads, 0.25)) if spreads else None
 
 

@@ -8,6 +8,7 @@ runs out of free slots.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -62,6 +63,22 @@ class ParticleState:
             words=np.zeros((r, slots, vocab)), objects=np.zeros((r, slots, objects)),
             features=np.zeros((r, slots, features)),
         )
+
+    @classmethod
+    def from_labels(cls, concepts: Index, regions: Index, encoded: Sequence[Encoded],
+                    sizes: tuple[int, int, int]) -> ParticleState:
+        """One particle holding every session under dense labels, with a free slot of each."""
+        state = cls.empty(1, *sizes)
+        extra_c = int(concepts.max(initial=-1)) + 2 - state.n_c.shape[1]
+        extra_k = int(regions.max(initial=-1)) + 2 - state.n_k.shape[1]
+        for name in ("n_c", "n_ck", "words", "objects", "features"):
+            setattr(state, name, _pad(getattr(state, name), 1, max(extra_c, 0)))
+        state.n_ck = _pad(state.n_ck, 2, max(extra_k, 0))
+        for name in ("n_k", "sx", "sxx"):
+            setattr(state, name, _pad(getattr(state, name), 1, max(extra_k, 0)))
+        for t, enc in enumerate(encoded):
+            state.add(concepts[t:t + 1], regions[t:t + 1], enc)
+        return state
 
     @property
     def rows(self) -> Index:

@@ -1,0 +1,167 @@
+"""Split and merge moves over the whole log, kept when they raise the collapsed posterior.
+
+A Gibbs step moves one session at a time. A session that leaves a region spanning two rooms
+must open a new region alone, under the prior predictive that spreads over the whole map; a
+session that leaves a concept holding two places must open a new concept with nothing of the
+words, objects and features its place shares with the sessions it leaves behind. Both lose
+to staying put, so such merges are local modes that more sweeps do not leave. These moves
+change groups of sessions at once and are scored on the same model (``posterior``):
+
+- merge two concepts, or two regions;
+- split a concept by region (the sessions of one of its regions become a new concept);
+- split a region by concept (one concept's sessions in it become a new region);
+- split a region in two by position (2-means), with or without a new concept for one half.
+
+The best move is applied while one raises the log posterior (a greedy search for its mode,
+which is what the knowledge is read from).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+
+from onsite.spatial_concepts.posterior import Posterior
+from onsite.spatial_concepts.state import Array, Index
+
+Move = tuple[Index, Index, Index]  # sessions, their new concepts, their new regions
+MIN_GAIN = 1e-6
+MIN_SPLIT = 4  # sessions a region needs before it is split by position
+EMPTY = np.zeros(0, dtype=np.intp)
+
+
+def improve(post: Posterior, concepts: Index, regions: Index, limit: int) -> tuple[Index, Index]:
+    """Apply the best move while it raises the posterior (at most ``limit``); dense labels."""
+    search = Search(post, concepts, regions)
+    for _ in range(limit):
+        if not search.step():
+            break
+    return _dense(search.c), _dense(search.k)
+
+
+class Search:
+    """The current labels and the posterior terms of every concept and region."""
+
+    def __init__(self, post: Posterior, concepts: Index, regions: Index) -> None:
+        self.post = post
+        self.c, self.k = concepts.copy(), regions.copy()
+        self._terms()
+
+    def _terms(self) -> None:
+        """The members of every concept and region in use (sorted session indices)."""
+        self._concepts = dict(self._groups(self.c))
+        self._regions = dict(self._groups(self.k))
+
+    @staticmethod
+    def _groups(labels: Index) -> Iterator[tuple[int, Index]]:
+        for a in np.unique(labels):
+            yield int(a), np.flatnonzero(labels == a)
+
+    def step(self) -> bool:
+        """Apply the best move if it raises the posterior; False when none does."""
+        best, gain = None, MIN_GAIN
+        for move in self.moves():
+            d = self.gain(move)
+            if d > gain:
+                best, gain = move, d
+        if best is None:
+            return False
+        idx, c_new, k_new = best
+        self.c[idx], self.k[idx] = c_new, k_new
+        self._terms()
+        return True
+
+    def gain(self, move: Move) -> float:
+        """Change of the log posterior if ``move`` were applied."""
+        idx, c_new, k_new = move
+        post, out = self.post, 0.0
+        moving = np.zeros(self.c.size, dtype=bool)
+        moving[idx] = True
+        for a in {*self.c[idx].tolist(), *c_new.tolist()}:
+            old = self._concepts.get(a, EMPTY)
+            if old.size:
+                out -= post.concept(old, self.k[old])
+            new = _moved(old, moving, idx[c_new == a])
+            if new.size:
+                out += post.concept(new, _relabel(self.k, new, idx, k_new))
+        for r in {*self.k[idx].tolist(), *k_new.tolist()}:
+            old = self._regions.get(r, EMPTY)
+            if old.size:
+                out -= post.region(old)
+            new = _moved(old, moving, idx[k_new == r])
+            if new.size:
+                out += post.region(new)
+        return out
+
+    def moves(self) -> Iterator[Move]:
+        """Every candidate merge and split of the current labels."""
+        c, k = self.c, self.k
+        new_c, new_k = int(c.max()) + 1, int(k.max()) + 1
+        concepts, regions = np.unique(c), np.unique(k)
+        for i, a in enumerate(concepts):
+            for b in concepts[i + 1:]:
+                idx = np.flatnonzero(c == b)
+                yield idx, np.full(idx.size, a), k[idx]
+        for i, r in enumerate(regions):
+            for s in regions[i + 1:]:
+                idx = np.flatnonzero(k == s)
+                yield idx, c[idx], np.full(idx.size, r)
+        for a, r in {(int(a), int(r)) for a, r in zip(c, k, strict=True)}:
+            idx = np.flatnonzero((c == a) & (k == r))
+            if idx.size < np.count_nonzero(c == a):
+                yield idx, np.full(idx.size, new_c), k[idx]
+            if idx.size < np.count_nonzero(k == r):
+                yield idx, c[idx], np.full(idx.size, new_k)
+        for r in regions:
+            half = self._half(np.flatnonzero(k == r))
+            if half is not None:
+                yield half, c[half], np.full(half.size, new_k)
+                yield half, np.full(half.size, new_c), np.full(half.size, new_k)
+
+    def _half(self, members: Index) -> Index | None:
+        """One side of a 2-means split of the members' positions (None if too few)."""
+        if members.size < MIN_SPLIT:
+            return None
+        side = two_means(self.post.s.x[members])
+        return members[side] if 0 < side.sum() < side.size else None
+
+
+def _moved(members: Index, moving: np.ndarray, joining: Index) -> Index:
+    """The group's members after the move: those not moving, plus the sessions joining it."""
+    out: Index = np.sort(np.concatenate([members[~moving[members]], joining]))
+    return out
+
+
+def _relabel(labels: Index, members: Index, idx: Index, new: Index) -> Index:
+    """``labels[members]`` with the moved sessions (sorted ``idx``) given their ``new`` labels."""
+    out = labels[members].copy()
+    pos = np.minimum(np.searchsorted(idx, members), idx.size - 1)
+    hit = idx[pos] == members
+    out[hit] = new[pos[hit]]
+    return out
+
+
+def two_means(x: Array, rounds: int = 10) -> np.ndarray:
+    """Lloyd's 2-means from a cut through the mean across the principal axis."""
+    centred = x - x.mean(axis=0)
+    _, _, vt = np.linalg.svd(centred, full_matrices=False)
+    side = centred @ vt[0] > 0
+    for _ in range(rounds):
+        if side.all() or not side.any():
+            break
+        a, b = x[side].mean(axis=0), x[~side].mean(axis=0)
+        nxt = ((x - a) ** 2).sum(axis=1) < ((x - b) ** 2).sum(axis=1)
+        if np.array_equal(nxt, side):
+            break
+        side = nxt
+    out: np.ndarray = side
+    return out
+
+
+def _dense(labels: Index) -> Index:
+    """Labels renumbered 0.. in order of first use."""
+    _, first, inverse = np.unique(labels, return_index=True, return_inverse=True)
+    rank = np.argsort(np.argsort(first))
+    out: Index = rank[inverse].astype(np.intp)
+    return out
