@@ -22,7 +22,7 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from onsite.spatial_concepts.posterior import Posterior
+from onsite.spatial_concepts.posterior import Posterior, groups
 from onsite.spatial_concepts.state import Array, Index
 
 Move = tuple[Index, Index, Index]  # sessions, their new concepts, their new regions
@@ -50,27 +50,27 @@ class Search:
 
     def _terms(self) -> None:
         """The members of every concept and region in use (sorted session indices)."""
-        self._concepts = dict(self._groups(self.c))
-        self._regions = dict(self._groups(self.k))
-
-    @staticmethod
-    def _groups(labels: Index) -> Iterator[tuple[int, Index]]:
-        for a in np.unique(labels):
-            yield int(a), np.flatnonzero(labels == a)
+        self._concepts = groups(self.c)
+        self._regions = groups(self.k)
 
     def step(self) -> bool:
-        """Apply the best move if it raises the posterior; False when none does."""
-        best, gain = None, MIN_GAIN
-        for move in self.moves():
-            d = self.gain(move)
-            if d > gain:
-                best, gain = move, d
-        if best is None:
-            return False
-        idx, c_new, k_new = best
-        self.c[idx], self.k[idx] = c_new, k_new
+        """Apply the moves that raise the posterior, best first, each on labels no other
+        applied move touched (so its gain still holds); False when none raises it."""
+        new_c, new_k = int(self.c.max()) + 1, int(self.k.max()) + 1
+        scored = [(g, n, m) for n, m in enumerate(self.moves()) if (g := self.gain(m)) > MIN_GAIN]
+        scored.sort(key=lambda item: (-item[0], item[1]))
+        touched_c, touched_k = {new_c}, {new_k}
+        for _, _, (idx, c_to, k_to) in scored:
+            cs, ks = {*self.c[idx].tolist(), *c_to.tolist()}, {*self.k[idx].tolist(), *k_to.tolist()}
+            if (cs - {new_c}) & touched_c or (ks - {new_k}) & touched_k:
+                continue
+            touched_c |= cs
+            touched_k |= ks
+            # each move's new concept or region gets a label of its own
+            self.c[idx] = np.where(c_to == new_c, int(self.c.max()) + 1, c_to)
+            self.k[idx] = np.where(k_to == new_k, int(self.k.max()) + 1, k_to)
         self._terms()
-        return True
+        return bool(scored)
 
     def gain(self, move: Move) -> float:
         """Change of the log posterior if ``move`` were applied."""

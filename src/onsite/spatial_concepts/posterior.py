@@ -70,6 +70,11 @@ class Posterior:
             self._memo[at] = compute()
         return self._memo[at]
 
+    def total(self, concepts: Index, regions: Index) -> float:
+        """The log posterior of every session's labels, up to a constant."""
+        out = sum(self.concept(m, regions[m]) for m in groups(concepts).values())
+        return out + sum(self.region(m) for m in groups(regions).values())
+
     def concept(self, members: Index, regions: Index) -> float:
         """log alpha + log Gamma(n_C) + R(C) + M(C) of one concept's sessions (in order)."""
         return self.modal(members) + self.regions_of(regions)
@@ -104,8 +109,15 @@ class Posterior:
                             lambda: niw_log_marginal(self.s.x[members], self.cfg))
 
 
+def groups(labels: Index) -> dict[int, Index]:
+    """The members of every label in use (sorted session indices), by label."""
+    return {int(a): np.flatnonzero(labels == a) for a in np.unique(labels)}
+
+
 def dm_log_marginal(counts: Array, prior: float) -> float:
     """log of the Dirichlet-multinomial marginal of a bag of counts (sequence probability)."""
+    if not counts.size:
+        return 0.0
     size = counts.size * prior
     return float(gammaln(size) - gammaln(size + counts.sum())
                  + (gammaln(counts + prior) - gammaln(prior)).sum())
