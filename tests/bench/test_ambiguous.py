@@ -22,7 +22,8 @@ from onsite.errors import UsageError
 from onsite.knowledge import KnowledgeSet
 from onsite.language import ScriptedModel
 from onsite.language.types import Message
-from onsite.scenario import Scenario
+from onsite.planning.lexicon import Lexicon
+from onsite.scenario import Scenario, load_scenario
 
 
 def task(id: str, instruction: str, acceptable: list[str]) -> AmbiguousTask:
@@ -38,10 +39,14 @@ def write(tmp_path: Path, lines: list[str], name: str = "ambiguous_x.jsonl") -> 
 
 def test_the_request_files_are_valid_and_big_enough(house: Scenario, arena: Scenario) -> None:
     files = default_task_files()
-    assert [part_name(f) for f in files] == ["dev", "heldout"]
+    assert [part_name(f) for f in files] == ["dev", "heldout", "heldout2"]
     parts = [read_ambiguous(f) for f in files]
+    homes = {"paper_house": house, "robocup_arena": arena,
+             "shared_floor_home": load_scenario("shared_floor_home")}
     for f, tasks in zip(files, parts, strict=True):
-        check_tasks(tasks, {"paper_house": house, "robocup_arena": arena}, str(f))
+        check_tasks(tasks, homes, str(f))
+        for t in tasks:  # everyday wording: no request names a known object
+            assert not Lexicon(homes[t.scenario].site.labels).find(t.instruction), t.id
     assert sum(1 for tasks in parts for t in tasks if t.acceptable) >= 60
     ids = [t.id for tasks in parts for t in tasks]
     assert len(ids) == len(set(ids))
