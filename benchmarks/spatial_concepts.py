@@ -5,12 +5,13 @@ time per step after 150 and after 1,500 observations with their ratio (near 1 wh
 step cost is bounded by the lag). Ends with one JSON line of all figures.
 
     python benchmarks/spatial_concepts.py [--seed N] [--window 50]
-    python benchmarks/spatial_concepts.py --realistic [--seeds 5]
+    python benchmarks/spatial_concepts.py --realistic [--seeds 10] [--first-seed 0] [--out F]
 
 ``--realistic`` instead scores the learner (``SpatialConceptConfig.for_logs()``) on the
 generated realistic logs (office floor, building, shared names), over several seeds, without
 and with 365-dimensional image features (on the same sessions) in centimetres: concept and
-region ARI, places vs the truth, P(true place | object).
+region ARI, places vs the truth, P(true place | object), each seed's figures, and the seeds
+where features gave fewer places or a lower concept ARI. ``--out`` also writes the JSON.
 """
 
 from __future__ import annotations
@@ -52,27 +53,39 @@ def step_times(learner: SpatialConceptLearner, obs: list[Observation]) -> list[f
     return out
 
 
-def realistic(seeds: int) -> None:
-    """Mean figures over seeds 0..seeds-1 on each generated log, without and with features."""
+def realistic(seeds: range, out_path: str | None = None) -> None:
+    """Figures per seed and their means on each generated log, without and with features."""
     from onsite.bench.learning import SYNTHETIC, evaluate, summary, synthetic_log
 
     cfg = SpatialConceptConfig.for_logs()
-    out = {}
+    out: dict[str, dict[str, object]] = {}
     for name in SYNTHETIC:
+        rows = {}
         for features, unit in ((0, 1.0), (365, 100.0)):
             scores = []
-            for seed in range(seeds):
+            for seed in seeds:
                 obs, truth = synthetic_log(name, seed, features=features, unit=unit)
                 scores.extend(evaluate(obs, truth, [seed], config=cfg)[0])
+            rows[features] = scores
             mean = summary(scores)
             key = f"{name}{'+features,cm' if features else ''}"
             out[key] = {**mean, "min_concept_ari": min(s.concept_ari for s in scores),
-                        "places_each_seed": [s.places for s in scores]}
+                        "places_each_seed": [s.places for s in scores],
+                        "concept_ari_each_seed": [s.concept_ari for s in scores]}
             print(f"{key:34} concept ARI {mean['concept_ari']:.3f} (min "
                   f"{out[key]['min_concept_ari']:.3f})  region ARI {mean['region_ari']:.3f}  "
                   f"places {out[key]['places_each_seed']} of {mean['true_places']:g}  "
                   f"P(true place|object) {mean['presence_of_true_place']:.3f}")
-    print(json.dumps({"seeds": seeds, "config": cfg.record(), "results": out}))
+        worse = [seed for seed, a, b in zip(seeds, rows[0], rows[365], strict=True)
+                 if b.places < a.places or b.concept_ari < a.concept_ari]
+        out[name]["seeds_where_features_did_worse"] = worse
+        print(f"{'':34} seeds where features gave fewer places or a lower ARI: {worse or 'none'}")
+    line = json.dumps({"seeds": [seeds.start, seeds.stop - 1], "config": cfg.record(),
+                       "python": platform.python_version(), "results": out})
+    print(line)
+    if out_path:
+        with open(out_path, "w", encoding="utf-8") as f:
+            f.write(line + "\n")
 
 
 def main() -> None:
@@ -80,10 +93,12 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--window", type=int, default=50, help="steps averaged per point")
     parser.add_argument("--realistic", action="store_true", help="score on realistic logs")
-    parser.add_argument("--seeds", type=int, default=5, help="with --realistic")
+    parser.add_argument("--seeds", type=int, default=10, help="with --realistic")
+    parser.add_argument("--first-seed", type=int, default=0, help="with --realistic")
+    parser.add_argument("--out", help="with --realistic: also write the JSON line here")
     args = parser.parse_args()
     if args.realistic:
-        realistic(args.seeds)
+        realistic(range(args.first_seed, args.first_seed + args.seeds), args.out)
         return
     cfg = SpatialConceptConfig()
     house = load_scenario("paper_house")

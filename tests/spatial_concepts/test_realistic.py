@@ -85,7 +85,7 @@ def test_features_and_centimetres_do_no_harm(maker: str) -> None:
     with_features = score(learn("r", rich, place_words=words, seed=1), truth)
     for s in (without, with_features):
         assert s.concept_ari >= 0.7 and abs(s.places - s.true_places) <= 0.25 * s.true_places
-    assert with_features.places >= without.places - 1
+    assert with_features.places >= without.places
 
 
 def test_read_truth_is_one_line_on_bad_files(tmp_path: Path) -> None:
