@@ -52,9 +52,13 @@ def test_each_term_is_the_product_of_the_gibbs_tables_factors() -> None:
         state.add(zero, zero, enc)
     stacked = Sessions.stack(sessions, len(WORDS), len(OBJECTS), 5)
     assert niw_log_marginal(stacked.x, CFG) == pytest.approx(position, rel=1e-9)
-    assert dm_log_marginal(stacked.words.sum(axis=0), CFG.beta) == pytest.approx(words)
-    assert dm_log_marginal(stacked.objects.sum(axis=0), CFG.lambda_o) == pytest.approx(objects)
-    assert prequential_features(stacked.features, prior) == pytest.approx(features)
+    everyone = np.arange(len(sessions))
+    assert dm_log_marginal(stacked.words.total(everyone), CFG.beta) == pytest.approx(words)
+    assert dm_log_marginal(stacked.objects.total(everyone), CFG.lambda_o) == pytest.approx(
+        objects)
+    assert prequential_features(stacked.features, everyone, prior) == pytest.approx(features)
+    later = everyone[3:]  # a group's terms use only its own sessions
+    assert stacked.words.total(later).sum() == sum(e.word_counts.sum() for e in sessions[3:])
 
 
 def _two_rooms(n: int) -> tuple[Posterior, np.ndarray]:

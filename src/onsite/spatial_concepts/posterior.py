@@ -30,25 +30,54 @@ from onsite.spatial_concepts.state import Array, Encoded, Index
 
 @dataclass(frozen=True)
 class Sessions:
-    """Every session's data as dense rows: positions, word, object and feature counts."""
+    """Every session's data as rows: positions; word, object and feature counts (sparse)."""
 
     x: Array  # (n, 2) centred positions
-    words: Array  # (n, G)
-    objects: Array  # (n, D)
-    features: Array  # (n, F) scaled feature histograms (zeros without features)
+    words: Bags  # over G words
+    objects: Bags  # over D object labels
+    features: Bags  # over F classes: scaled feature histograms, the classes kept
 
     @classmethod
     def stack(cls, encoded: Sequence[Encoded], vocab: int, objects: int,
               features: int) -> Sessions:
-        """Dense rows of the encoded sessions, in the log's order."""
+        """Sparse rows of the encoded sessions, in the log's order."""
         n = len(encoded)
-        w, o, f = np.zeros((n, vocab)), np.zeros((n, objects)), np.zeros((n, features))
-        for t, enc in enumerate(encoded):
-            w[t, enc.word_ids] = enc.word_counts
-            o[t, enc.object_ids] = enc.object_counts
-            if features:
-                f[t] = enc.features
-        return cls(np.array([e.x for e in encoded]).reshape(n, 2), w, o, f)
+        words = Bags.of([(e.word_ids, e.word_counts) for e in encoded], vocab)
+        seen = Bags.of([(e.object_ids, e.object_counts) for e in encoded], objects)
+        feats = Bags.of([(e.feature_ids, e.features[e.feature_ids]) if e.features.size
+                         else (e.feature_ids[:0], np.zeros(0)) for e in encoded], features)
+        return cls(np.array([e.x for e in encoded]).reshape(n, 2), words, seen, feats)
+
+
+@dataclass(frozen=True)
+class Bags:
+    """One sparse bag (ids, values) per session, stored flat (compressed rows)."""
+
+    start: Index  # (n + 1,) where each session's entries begin
+    ids: Index
+    values: Array
+    width: int
+
+    @classmethod
+    def of(cls, bags: Sequence[tuple[Index, Array]], width: int) -> Bags:
+        """The bags of every session, in order."""
+        lengths = [ids.size for ids, _ in bags]
+        start = np.concatenate([[0], np.cumsum(lengths)]).astype(np.intp)
+        ids = np.concatenate([np.zeros(0, dtype=np.intp), *(b[0] for b in bags)])
+        values = np.concatenate([np.zeros(0), *(b[1] for b in bags)]).astype(float)
+        return cls(start, ids.astype(np.intp), values, width)
+
+    def entries(self, members: Index) -> tuple[Index, Index, Array]:
+        """(position in ``members``, id, value) of every entry of the members' bags."""
+        lengths = self.start[members + 1] - self.start[members]
+        offset = np.cumsum(lengths) - lengths
+        at = np.repeat(self.start[members] - offset, lengths) + np.arange(lengths.sum())
+        return np.repeat(np.arange(members.size), lengths), self.ids[at], self.values[at]
+
+    def total(self, members: Index) -> Array:
+        """The summed bag of the members: one count per id."""
+        _, ids, values = self.entries(members)
+        return np.bincount(ids, weights=values, minlength=self.width).astype(float)
 
 
 class Posterior:
@@ -58,7 +87,7 @@ class Posterior:
                  feature_prior: Array | None = None) -> None:
         self.s = sessions
         self.cfg = cfg
-        size = sessions.features.shape[1]
+        size = sessions.features.width
         self._feature_prior = (np.full(size, cfg.chi) if feature_prior is None
                                else np.asarray(feature_prior, dtype=float))
         self._memo: dict[tuple[str, bytes], float] = {}
@@ -86,10 +115,10 @@ class Posterior:
     def _modal(self, members: Index) -> float:
         cfg, s = self.cfg, self.s
         out = np.log(cfg.alpha) + gammaln(members.size)
-        out += dm_log_marginal(s.words[members].sum(axis=0), cfg.beta)
-        out += dm_log_marginal(s.objects[members].sum(axis=0), cfg.lambda_o)
-        if s.features.shape[1]:
-            out += prequential_features(s.features[members], self._feature_prior)
+        out += dm_log_marginal(s.words.total(members), cfg.beta)
+        out += dm_log_marginal(s.objects.total(members), cfg.lambda_o)
+        if s.features.width:
+            out += prequential_features(s.features, members, self._feature_prior)
         return float(out)
 
     def regions_of(self, regions: Index) -> float:
@@ -123,11 +152,21 @@ def dm_log_marginal(counts: Array, prior: float) -> float:
                  + (gammaln(counts + prior) - gammaln(prior)).sum())
 
 
-def prequential_features(rows: Array, prior: Array) -> float:
-    """sum_t sum_j f_tj log p_j(t): each histogram under the posterior mean of those before it."""
-    before = np.cumsum(rows, axis=0) - rows
-    p = (before + prior) / (before.sum(axis=1, keepdims=True) + prior.sum())
-    return float((rows * np.log(p)).sum())
+def prequential_features(features: Bags, members: Index, prior: Array) -> float:
+    """sum_t sum_j f_tj log p_j(t): each histogram under the posterior mean of those before it.
+
+    Over the stored values only: per class, the sum of the earlier members' values of it.
+    """
+    row, ids, values = features.entries(members)
+    weights = np.bincount(row, weights=values, minlength=members.size)
+    earlier = np.cumsum(weights) - weights
+    order = np.lexsort((row, ids))
+    col, val = ids[order], values[order]
+    running = np.cumsum(val) - val
+    start = np.searchsorted(col, col)  # first entry of each class, in class order
+    before = running - running[start]
+    return float((val * np.log(before + prior[col])).sum()
+                 - (weights * np.log(earlier + prior.sum())).sum())
 
 
 def niw_log_marginal(x: Array, cfg: SpatialConceptConfig) -> float:
