@@ -12,8 +12,10 @@ change groups of sessions at once and are scored on the same model (``posterior`
 - split a region by concept (one concept's sessions in it become a new region);
 - split a region in two by position (2-means), with or without a new concept for one half.
 
-The best move is applied while one raises the log posterior (a greedy search for its mode,
-which is what the knowledge is read from).
+In each round every move that raises the log posterior is applied, best first, unless it
+touches a concept or region an applied move of the round touched (the posterior is a sum of
+per-concept and per-region terms, so the gains of the rest still hold); rounds repeat until no
+move raises it: a greedy search for the posterior's mode, which the knowledge is read from.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ EMPTY = np.zeros(0, dtype=np.intp)
 
 
 def improve(post: Posterior, concepts: Index, regions: Index, limit: int) -> tuple[Index, Index]:
-    """Apply the best move while it raises the posterior (at most ``limit``); dense labels."""
+    """Rounds of moves while one raises the posterior (at most ``limit``); dense labels."""
     search = Search(post, concepts, regions)
     for _ in range(limit):
         if not search.step():
