@@ -71,6 +71,8 @@ class ObjectPresence(BaseModel):
         total = sum(value.values())
         if not value or total <= 0:
             raise ValueError("presence needs at least one place with a positive probability")
+        if abs(total - 1.0) <= 1e-12:  # already normalised: a JSON round trip keeps the bits
+            return value
         return {k: v / total for k, v in value.items()}
 
 
