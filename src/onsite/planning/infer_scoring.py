@@ -1,11 +1,12 @@
 """Closed-set scoring of the known labels with a scoring model, calibrated.
 
-Each phrasing asks, in its own words, which object the request needs, and scores every label
-(read as words) as the answer. A small model prefers some labels whatever is asked, so each
-label's log-probability is contrasted with its scores for a fixed set of neutral everyday
-requests (a standard score per label: the neutral-request contrast, with many neutral
-requests). The calibrated scores are z-normalised over the labels per phrasing and averaged
-over the phrasings. The neutral requests' scores depend only on the model and the labels:
+Each phrasing asks, in its own words, which object the request needs, and scores every form of
+every label (the label read as words, and each of its aliases) as the answer. A small model
+prefers some words whatever is asked, so each form's log-probability is contrasted with its
+scores for a fixed set of neutral everyday requests (a standard score per form: the
+neutral-request contrast, with many neutral requests). A label's score is the mean over its
+forms ("muscat", "grapes", ...); the scores are z-normalised over the labels per phrasing and
+averaged over the phrasings. The neutral requests' scores depend only on the model and the labels:
 they are computed once per process (and the model's response cache keeps them across runs).
 """
 
@@ -50,24 +51,32 @@ def _pair(question: str, answer: str, request: str) -> list[Message]:
             {"role": "assistant", "content": answer}]
 
 
-def logprobs(request: str, labels: list[str], model: ChatModel,
+def label_forms(ctx: PlanningContext) -> dict[str, list[str]]:
+    """Each label's forms as words: the label ("fruits juice") and its aliases ("juice")."""
+    out: dict[str, list[str]] = {}
+    for label, aliases in sorted(ctx.labels.items()):
+        names = [label.replace("_", " "), *aliases]
+        out[label] = list(dict.fromkeys(n.strip().lower() for n in names if n.strip()))
+    return out
+
+
+def logprobs(request: str, forms: list[str], model: ChatModel,
              phrasing: tuple[str, str]) -> Scores:
-    """One phrasing: the log-probability of each label (read as words) as the answer."""
+    """One phrasing: the log-probability of each form (words) as the answer."""
     question, answer = phrasing
-    scores = model.score(_pair(question, answer, request),
-                         [" " + lb.replace("_", " ") for lb in labels])
-    return dict(zip(labels, scores, strict=True))
+    scores = model.score(_pair(question, answer, request), [" " + f for f in forms])
+    return dict(zip(forms, scores, strict=True))
 
 
-def baseline(labels: list[str], model: ChatModel, phrasing: tuple[str, str]) -> Baseline:
-    """Each label's mean and spread over the neutral requests (computed once per model)."""
+def baseline(forms: list[str], model: ChatModel, phrasing: tuple[str, str]) -> Baseline:
+    """Each form's mean and spread over the neutral requests (computed once per model)."""
     memo = _BASELINES.setdefault(model, {})
-    key = (*phrasing, *labels)
+    key = (*phrasing, *forms)
     if key not in memo:
-        log.info("calibrating %d labels on %d neutral requests", len(labels), len(NEUTRAL_REQUESTS))
-        rows = [logprobs(r, labels, model, phrasing) for r in NEUTRAL_REQUESTS]
-        memo[key] = {lb: (statistics.fmean(r[lb] for r in rows),
-                          statistics.pstdev([r[lb] for r in rows]) or 1.0) for lb in labels}
+        log.info("calibrating %d forms on %d neutral requests", len(forms), len(NEUTRAL_REQUESTS))
+        rows = [logprobs(r, forms, model, phrasing) for r in NEUTRAL_REQUESTS]
+        memo[key] = {f: (statistics.fmean(r[f] for r in rows),
+                         statistics.pstdev([r[f] for r in rows]) or 1.0) for f in forms}
     return memo[key]
 
 
@@ -82,12 +91,14 @@ def relevance(instruction: str, ctx: PlanningContext, model: ChatModel,
               phrasings: list[tuple[str, str]] | None = None) -> Scores:
     """Each label's calibrated relevance to the request, averaged over the phrasings."""
     chosen = phrasings or PHRASINGS
-    labels = sorted(ctx.labels)
-    total = dict.fromkeys(labels, 0.0)
+    forms = label_forms(ctx)
+    flat = sorted({f for fs in forms.values() for f in fs})
+    total = dict.fromkeys(forms, 0.0)
     for phrasing in chosen:
-        base = baseline(labels, model, phrasing)
-        mine = logprobs(instruction, labels, model, phrasing)
-        calibrated = {lb: (mine[lb] - base[lb][0]) / base[lb][1] for lb in labels}
-        for label, z in zscores(calibrated).items():
+        base = baseline(flat, model, phrasing)
+        mine = logprobs(instruction, flat, model, phrasing)
+        calibrated = {f: (mine[f] - base[f][0]) / base[f][1] for f in flat}
+        per_label = {lb: statistics.fmean(calibrated[f] for f in fs) for lb, fs in forms.items()}
+        for label, z in zscores(per_label).items():
             total[label] += z / len(chosen)
     return total
