@@ -99,7 +99,7 @@ def test_continuations_decoded_together_score_as_one_after_another(
     local_model: LocalModel,
 ) -> None:
     words = ["bathroom", "kitchen cupboard", "garage shelf", "bedroom drawer", "hall",
-             "living room sofa", "dining table", "attic box"] * 5  # more than one decode holds
+             "living room sofa", "dining table", "attic box"] * 20  # more than one decode holds
     results = []
     for parallel in (True, False):
         local_model.parallel_scoring = parallel

@@ -20,7 +20,7 @@ from onsite.language.llama_scoring import score_continuations
 from onsite.language.types import Message, Reply, Request
 
 # Continuations scored in one decode at most (each in a sequence of its own).
-SCORING_SEQUENCES = 32
+SCORING_SEQUENCES = 128
 # How scoring prompts are rendered (in cache keys: a change makes cached scores stale).
 SCORING_FORMAT = 2
 
