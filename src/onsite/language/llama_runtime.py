@@ -6,7 +6,7 @@ import ctypes
 import logging
 import threading
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -32,83 +32,62 @@ def quiet_llama() -> None:
         llama_cpp.llama_log_set(_callback, ctypes.c_void_p(0))
 
 
-def _safe_defaults(original: Callable[[], Any]) -> Callable[[], Any]:
-    """llama.cpp's default model parameters with the extra (repacking, AMX) buffer types off.
-
-    Those buffers crash (SIGSEGV in the AMX matmul) on virtual CPUs that advertise AMX,
-    so onsite leaves them off unless asked.
-    """
+def _with_fields(original: Callable[[], Any], **fields: Any) -> Callable[[], Any]:
+    """A llama.cpp default-parameters function whose result has ``fields`` set."""
 
     def defaults() -> Any:
         params = original()
-        params.use_extra_bufts = False
+        for name, value in fields.items():
+            setattr(params, name, value)
         return params
 
     return defaults
 
 
+# The extra (repacking, AMX) buffer types crash (SIGSEGV in the AMX matmul) on virtual CPUs
+# that advertise AMX, so onsite leaves them off unless asked.
+_NO_EXTRA_BUFFERS = {"use_extra_bufts": False}
+
+
 @contextmanager
-def _patched_model_defaults() -> Iterator[None]:
-    """Within the block, models load without the extra buffer types (hold ``_lock``)."""
+def _patched(name: str, **fields: Any) -> Iterator[None]:
+    """Within the block, llama.cpp's ``name`` defaults have ``fields`` set (hold ``_lock``)."""
     import llama_cpp.llama_cpp as low
 
-    original = low.llama_model_default_params
-    low.llama_model_default_params = _safe_defaults(original)
+    original = getattr(low, name)
+    setattr(low, name, _with_fields(original, **fields))
     try:
         yield
     finally:
-        low.llama_model_default_params = original
+        setattr(low, name, original)
 
 
 def disable_extra_buffers() -> None:
     """For a process that only serves a model: load every model without extra buffer types."""
     import llama_cpp.llama_cpp as low
 
-    low.llama_model_default_params = _safe_defaults(low.llama_model_default_params)
-
-
-def _context_defaults(original: Callable[[], Any], sequences: int) -> Callable[[], Any]:
-    """llama.cpp's default context parameters with room for ``sequences`` sequences that
-    share one KV cache (so a prompt evaluated once serves continuations decoded together)."""
-
-    def defaults() -> Any:
-        params = original()
-        params.n_seq_max = sequences
-        params.kv_unified = True
-        return params
-
-    return defaults
-
-
-@contextmanager
-def _with_sequences(sequences: int) -> Iterator[None]:
-    """Within the block, contexts are made for ``sequences`` sequences (1: llama.cpp's own)."""
-    import llama_cpp.llama_cpp as low
-
-    original = low.llama_context_default_params
-    if sequences > 1:
-        low.llama_context_default_params = _context_defaults(original, sequences)
-    try:
-        yield
-    finally:
-        low.llama_context_default_params = original
+    low.llama_model_default_params = _with_fields(low.llama_model_default_params,
+                                                  **_NO_EXTRA_BUFFERS)
 
 
 def load_llama(path: Path, *, n_ctx: int, seed: int, n_threads: int | None,
                extra_buffers: bool = False, sequences: int = 1) -> Any:
     """A ``llama_cpp.Llama`` for ``path``, loaded quietly; its context holds ``sequences``
-    sequences at once (for scoring continuations in parallel)."""
+    sequences at once, sharing one KV cache (a prompt evaluated once then serves
+    continuations decoded together)."""
     import llama_cpp
 
     quiet_llama()
     kwargs: dict[str, Any] = {"model_path": str(path), "n_ctx": n_ctx, "seed": seed,
                               "verbose": False, "n_threads": n_threads,
                               "n_threads_batch": n_threads}
-    with _lock, _with_sequences(sequences):
-        if extra_buffers:
-            return llama_cpp.Llama(**kwargs)
-        with _patched_model_defaults():
-            return llama_cpp.Llama(**kwargs)
+    with _lock, ExitStack() as patches:
+        if sequences > 1:
+            patches.enter_context(_patched("llama_context_default_params",
+                                           n_seq_max=sequences, kv_unified=True))
+        if not extra_buffers:
+            patches.enter_context(_patched("llama_model_default_params", **_NO_EXTRA_BUFFERS))
+        return llama_cpp.Llama(**kwargs)
 
 
 def chat_formatter(llm: Any) -> Callable[[list[dict[str, str]]], str]:
