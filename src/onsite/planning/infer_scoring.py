@@ -18,6 +18,7 @@ import weakref
 
 from onsite.language import ChatModel
 from onsite.language.types import Message
+from onsite.planning.infer_words import label_forms
 from onsite.planning.view import PlanningContext
 
 # (question about the request, start of the answer); "{}" is the request.
@@ -49,15 +50,6 @@ _BASELINES: weakref.WeakKeyDictionary[ChatModel, dict[tuple[str, ...], Baseline]
 def _pair(question: str, answer: str, request: str) -> list[Message]:
     return [{"role": "user", "content": question.format(request)},
             {"role": "assistant", "content": answer}]
-
-
-def label_forms(ctx: PlanningContext) -> dict[str, list[str]]:
-    """Each label's forms as words: the label ("fruits juice") and its aliases ("juice")."""
-    out: dict[str, list[str]] = {}
-    for label, aliases in sorted(ctx.labels.items()):
-        names = [label.replace("_", " "), *aliases]
-        out[label] = list(dict.fromkeys(n.strip().lower() for n in names if n.strip()))
-    return out
 
 
 def logprobs(request: str, forms: list[str], model: ChatModel,

@@ -85,12 +85,19 @@ def _addressed(words: list[str], i: int) -> bool:
     return not before or before[-1] in _ASKING or before == ["you", "to"]
 
 
+def label_forms(ctx: PlanningContext) -> dict[str, list[str]]:
+    """Each label's forms as words: the label ("fruits juice") and its aliases ("juice")."""
+    out: dict[str, list[str]] = {}
+    for label, aliases in sorted(ctx.labels.items()):
+        names = [label.replace("_", " "), *aliases]
+        out[label] = list(dict.fromkeys(n.strip().lower() for n in names if n.strip()))
+    return out
+
+
 def label_words(ctx: PlanningContext) -> dict[str, set[str]]:
     """Each label's word stems, from the label and its aliases."""
-    out: dict[str, set[str]] = {}
-    for label, aliases in ctx.labels.items():
-        out[label] = {stem(w) for name in [label, *aliases] for w in tokens(name)}
-    return out
+    return {label: {stem(w) for form in forms for w in tokens(form)}
+            for label, forms in label_forms(ctx).items()}
 
 
 @dataclass(frozen=True)
