@@ -11,6 +11,7 @@ from onsite.cli import (  # noqa: F401
     bench_ambiguous,
     bench_fleet,
     bench_learning,
+    calibrate,
     fleet,
     learn,
     models,

@@ -19,6 +19,7 @@ from onsite.language.entries import Scored, reply_from_entry, scored_from_entry
 from onsite.language.errors import ModelResponseError, ScoringUnsupported
 from onsite.language.outage import Outage
 from onsite.language.schema import parse_json
+from onsite.language.spreads import Spread, set_key, shipped, spread_from_entry, spread_of
 from onsite.language.transcript import Transcript
 from onsite.language.types import Completion, Message, Reply, Request, Usage
 
@@ -64,6 +65,7 @@ class ChatModel(ABC):
         self._clock = CallTimer()
         self._outage = Outage(cooldown)
         self._ready = False
+        self._spreads: dict[str, dict[str, Spread]] = {}
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.name!r})"
@@ -135,6 +137,51 @@ class ChatModel(ABC):
         prompt = check_messages(prompt)
         neutral = None if neutral is None else check_messages(neutral)
         options = check_continuations(continuations)
+        return self._score_counted(prompt, options, neutral, lookup=True)
+
+    def score_spread(self, prompts: list[list[Message]], continuations: Sequence[str]) -> list[Spread]:
+        """Each continuation's mean and spread of score over ``prompts`` (a calibration
+        baseline). Kept per continuation (shipped tables, the response cache), so only the
+        continuations not known yet are scored, after every prompt."""
+        prompts = [check_messages(p) for p in prompts]
+        options = check_continuations(continuations)
+        if not prompts:
+            raise ValueError("a baseline needs at least one prompt")
+        key, missing = self._unknown(prompts, options)
+        known = self._spreads[key]
+        if missing:
+            rows = [self._score_counted(p, missing, None, lookup=False) for p in prompts]
+            for j, option in enumerate(missing):
+                known[option] = spread_of([row[j] for row in rows])
+                self._store(self._spread_key(key, option), {"spread": list(known[option])})
+        return [known[o] for o in options]
+
+    def unknown_spreads(self, prompts: list[list[Message]], continuations: Sequence[str]) -> list[str]:
+        """The continuations whose baseline over ``prompts`` is not known yet (neither shipped,
+        nor computed in this process, nor in the response cache): what ``score_spread`` scores."""
+        return self._unknown([check_messages(p) for p in prompts],
+                             check_continuations(continuations))[1]
+
+    def _unknown(self, prompts: list[list[Message]], options: list[str]) -> tuple[str, list[str]]:
+        """The baseline's key, and the options not known for it yet."""
+        key = set_key(self.cache_identity(), prompts)
+        known = self._spreads.setdefault(key, dict(shipped(key)))
+        return key, [o for o in dict.fromkeys(options) if o not in known and not self._recall(key, o)]
+
+    def _recall(self, key: str, option: str) -> bool:
+        """Whether the response cache held ``option``'s baseline (now kept in memory)."""
+        entry = self._lookup(self._spread_key(key, option), spread_from_entry)
+        if entry is not None:
+            self._spreads[key][option] = entry
+        return entry is not None
+
+    def _spread_key(self, key: str, option: str) -> str | None:
+        """The response-cache key of one continuation's baseline."""
+        return self._key(lambda: {"spread": key, "continuation": option})
+
+    def _score_counted(self, prompt: list[Message], options: list[str], neutral: list[Message] | None,
+                *, lookup: bool) -> list[float]:
+        """Score (from the cache when ``lookup`` and known), counted and written down."""
         if not self.can_score:
             raise ScoringUnsupported(
                 f"{self.name} cannot score continuations; use a local model (local or"
@@ -145,7 +192,7 @@ class ChatModel(ABC):
         started = time.perf_counter()
         record = {"kind": "score", "messages": prompt, "continuations": options,
                   "neutral": neutral}
-        key = self._key(lambda: record)
+        key = self._key(lambda: record) if lookup else None
         scored = self._lookup(key, scored_from_entry)
         cached = scored is not None
         if scored is None:

@@ -6,19 +6,18 @@ prefers some words whatever is asked, so each form's log-probability is contrast
 scores for a fixed set of neutral everyday requests (a standard score per form: the
 neutral-request contrast, with many neutral requests). A label's score is the mean over its
 forms ("muscat", "grapes", ...); the scores are z-normalised over the labels per phrasing and
-averaged over the phrasings. The neutral requests' scores depend only on the model and the labels:
-they are computed once per process (and the model's response cache keeps them across runs).
+averaged over the phrasings. A form's neutral scores depend only on the model, the phrasing and
+the form: the model keeps them per form (in memory, in its response cache, and in the tables
+shipped for the embedded model), so a new home costs only the forms never calibrated before.
 """
 
 from __future__ import annotations
 
-import logging
 import statistics
-import weakref
 
 from onsite.language import ChatModel
 from onsite.language.types import Message
-from onsite.planning.infer_words import label_forms
+from onsite.planning.infer_words import forms_of, label_forms
 from onsite.planning.view import PlanningContext
 
 # (question about the request, start of the answer); "{}" is the request.
@@ -40,11 +39,8 @@ NEUTRAL_REQUESTS: list[str] = [
     "It's Sunday morning.", "We are having a party tonight.", "I just woke up.",
     "It's been a long day.",
 ]
-log = logging.getLogger(__name__)
 Scores = dict[str, float]
 Baseline = dict[str, tuple[float, float]]
-_BASELINES: weakref.WeakKeyDictionary[ChatModel, dict[tuple[str, ...], Baseline]] = (
-    weakref.WeakKeyDictionary())
 
 
 def _pair(question: str, answer: str, request: str) -> list[Message]:
@@ -60,16 +56,38 @@ def logprobs(request: str, forms: list[str], model: ChatModel,
     return dict(zip(forms, scores, strict=True))
 
 
+def neutral_prompts(phrasing: tuple[str, str]) -> list[list[Message]]:
+    """One phrasing's prompts for the neutral requests."""
+    return [_pair(*phrasing, request) for request in NEUTRAL_REQUESTS]
+
+
 def baseline(forms: list[str], model: ChatModel, phrasing: tuple[str, str]) -> Baseline:
-    """Each form's mean and spread over the neutral requests (computed once per model)."""
-    memo = _BASELINES.setdefault(model, {})
-    key = (*phrasing, *forms)
-    if key not in memo:
-        log.info("calibrating %d forms on %d neutral requests", len(forms), len(NEUTRAL_REQUESTS))
-        rows = [logprobs(r, forms, model, phrasing) for r in NEUTRAL_REQUESTS]
-        memo[key] = {f: (statistics.fmean(r[f] for r in rows),
-                         statistics.pstdev([r[f] for r in rows]) or 1.0) for f in forms}
-    return memo[key]
+    """Each form's mean and spread over the neutral requests (kept per form by the model:
+    only forms it has not calibrated yet are scored)."""
+    spreads = model.score_spread(neutral_prompts(phrasing), [" " + f for f in forms])
+    return {f: (mean, sd or 1.0) for f, (mean, sd) in zip(forms, spreads, strict=True)}
+
+
+def all_forms(labels: dict[str, list[str]]) -> list[str]:
+    """Every form of the labels (with their aliases), once each."""
+    return sorted({f for fs in forms_of(labels).values() for f in fs})
+
+
+def uncalibrated(labels: dict[str, list[str]], model: ChatModel,
+                 phrasings: list[tuple[str, str]] | None = None) -> list[str]:
+    """The forms the model has no baseline for yet, in some phrasing (those a first request
+    would calibrate)."""
+    forms = all_forms(labels)
+    missing = {o.removeprefix(" ") for p in phrasings or PHRASINGS
+               for o in model.unknown_spreads(neutral_prompts(p), [" " + f for f in forms])}
+    return [f for f in forms if f in missing]
+
+
+def calibrate(labels: dict[str, list[str]], model: ChatModel,
+              phrasings: list[tuple[str, str]] | None = None) -> None:
+    """Calibrate every form of the labels ahead of the first request."""
+    for phrasing in phrasings or PHRASINGS:
+        baseline(all_forms(labels), model, phrasing)
 
 
 def zscores(values: Scores) -> Scores:
@@ -84,7 +102,7 @@ def relevance(instruction: str, ctx: PlanningContext, model: ChatModel,
     """Each label's calibrated relevance to the request, averaged over the phrasings."""
     chosen = phrasings or PHRASINGS
     forms = label_forms(ctx)
-    flat = sorted({f for fs in forms.values() for f in fs})
+    flat = all_forms(ctx.labels)
     total = dict.fromkeys(forms, 0.0)
     for phrasing in chosen:
         base = baseline(flat, model, phrasing)

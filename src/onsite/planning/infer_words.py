@@ -87,8 +87,13 @@ def _addressed(words: list[str], i: int) -> bool:
 
 def label_forms(ctx: PlanningContext) -> dict[str, list[str]]:
     """Each label's forms as words: the label ("fruits juice") and its aliases ("juice")."""
+    return forms_of(ctx.labels)
+
+
+def forms_of(labels: dict[str, list[str]]) -> dict[str, list[str]]:
+    """Each label's forms as words, for labels with their aliases."""
     out: dict[str, list[str]] = {}
-    for label, aliases in sorted(ctx.labels.items()):
+    for label, aliases in sorted(labels.items()):
         names = [label.replace("_", " "), *aliases]
         out[label] = list(dict.fromkeys(n.strip().lower() for n in names if n.strip()))
     return out

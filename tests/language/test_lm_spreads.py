@@ -1,0 +1,79 @@
+"""Calibration baselines: per continuation, computed once, recalled from the cache and tables."""
+
+from __future__ import annotations
+
+import statistics
+from pathlib import Path
+
+import pytest
+
+from onsite.language import ScoringUnsupported, ScriptedModel
+from onsite.language.spreads import read_table, set_key, table_name, write_table
+from onsite.language.types import Message
+
+PROMPTS: list[list[Message]] = [[{"role": "user", "content": f"request {i}"}] for i in range(4)]
+
+
+class Counting:
+    """A score function that remembers which continuations it was asked about."""
+
+    def __init__(self) -> None:
+        self.asked: list[list[str]] = []
+
+    def __call__(self, prompt: list[Message], options: list[str]) -> list[float]:
+        self.asked.append(list(options))
+        i = int(prompt[0]["content"].split()[-1])
+        return [float(len(o) * (i + 1)) for o in options]
+
+
+def test_a_baseline_is_the_mean_and_spread_over_the_prompts() -> None:
+    model = ScriptedModel(scores=Counting())
+    (mean, sd), = model.score_spread(PROMPTS, ["ab"])
+    values = [2.0 * (i + 1) for i in range(4)]
+    assert mean == pytest.approx(statistics.fmean(values))
+    assert sd == pytest.approx(statistics.pstdev(values))
+
+
+def test_only_continuations_not_known_yet_are_scored() -> None:
+    fn = Counting()
+    model = ScriptedModel(scores=fn)
+    first = model.score_spread(PROMPTS, ["a", "bb"])
+    again = model.score_spread(PROMPTS, ["bb", "ccc", "a"])
+    assert fn.asked == [["a", "bb"]] * 4 + [["ccc"]] * 4
+    assert again[0] == first[1] and again[2] == first[0]
+    assert model.usage.calls == 8
+
+
+def test_the_response_cache_keeps_each_continuation_across_models(llm_cache: Path) -> None:
+    ScriptedModel(scores=Counting(), cache=True).score_spread(PROMPTS, ["a", "bb"])
+    fn = Counting()
+    model = ScriptedModel(scores=fn, cache=True)
+    model.score_spread(PROMPTS, ["bb", "a", "dddd"])
+    assert fn.asked == [["dddd"]] * 4
+
+
+def test_other_prompts_or_another_model_share_nothing(llm_cache: Path) -> None:
+    ScriptedModel(scores=Counting(), cache=True).score_spread(PROMPTS, ["a"])
+    fn = Counting()
+    ScriptedModel(scores=fn, cache=True).score_spread(PROMPTS[:3], ["a"])
+    ScriptedModel(scores=fn, cache=True, name="other").score_spread(PROMPTS, ["a"])
+    assert fn.asked == [["a"]] * 7
+
+
+def test_a_model_that_cannot_score_says_so_and_no_prompts_is_misuse() -> None:
+    with pytest.raises(ScoringUnsupported):
+        ScriptedModel(["text"]).score_spread(PROMPTS, ["a"])
+    with pytest.raises(ValueError, match="at least one prompt"):
+        ScriptedModel(scores=Counting()).score_spread([], ["a"])
+    assert ScriptedModel(scores=Counting()).score_spread(PROMPTS, []) == []
+
+
+def test_a_table_is_written_extended_and_read_for_its_key_only(tmp_path: Path) -> None:
+    key = set_key("scripted", PROMPTS)
+    write_table(tmp_path, key, {"model": "scripted"}, {" cup": (-3.0, 0.5)})
+    path = write_table(tmp_path, key, {"model": "scripted"}, {" mug": (-4.0, 0.25)})
+    assert path.name == table_name(key)
+    assert read_table(path, key) == {" cup": (-3.0, 0.5), " mug": (-4.0, 0.25)}
+    assert read_table(path, set_key("other", PROMPTS)) == {}
+    path.write_text("not json", encoding="utf-8")
+    assert read_table(path, key) == {}
