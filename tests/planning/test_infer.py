@@ -175,3 +175,14 @@ def test_neutral_requests_are_scored_once_per_model(house: PlanningContext) -> N
     assert model.usage.calls == len(PHRASINGS) * (len(NEUTRAL_REQUESTS) + 1)
     infer_scored("Time to brush my teeth.", house, model, [])
     assert model.usage.calls == len(PHRASINGS) * (len(NEUTRAL_REQUESTS) + 2)
+
+
+def test_a_first_request_says_which_forms_it_calibrates(house: PlanningContext) -> None:
+    model = ScriptedModel(scores=liking("teeth", {"tooth paste"}))
+    first: list[dict[str, object]] = []
+    infer_scored("I need to clean my teeth before bed.", house, model, first)
+    calibrating = [e for e in first if e["event"] == "calibrating"]
+    assert len(calibrating) == 1 and "tooth paste" in calibrating[0]["forms"]  # type: ignore[operator]
+    again: list[dict[str, object]] = []
+    infer_scored("Time to brush my teeth.", house, model, again)
+    assert not any(e["event"] == "calibrating" for e in again)

@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass
 
 from onsite.language import ChatModel
-from onsite.planning.infer_scoring import relevance
+from onsite.planning.infer_scoring import relevance, uncalibrated
 from onsite.planning.infer_words import (
     asked_for,
     content_stems,
@@ -129,6 +129,11 @@ def infer_scored(instruction: str, ctx: PlanningContext, model: ChatModel, event
     if note is not None:
         events.append({"stage": "decompose", "event": "unknown object", "note": note})
         return Inference([], note)
+    new = uncalibrated(ctx.labels, model)
+    if new:
+        events.append({"stage": "decompose", "event": "calibrating", "forms": new,
+                       "note": f"calibrating {len(new)} object name(s) new to this model, once"
+                               " (onsite calibrate does it ahead of the first request)"})
     scored = evidence(instruction, ctx, model, settings)
     ranked = sorted(scored.items(), key=lambda kv: -kv[1][0])
     events.append({"stage": "decompose", "event": "ranked",
