@@ -10,8 +10,9 @@ response cache.
 
     python benchmarks/build_spreads.py [--vocabulary FILE] [--out FOLDER] [--threads N]
 
-Prints the forms, the seconds and the forms per second; the tables record the model, the
-phrasing and the number of neutral requests.
+Forms already in the tables are kept as they are; only new ones are computed. Prints the
+forms, how many (form, phrasing) pairs were computed, the seconds; the tables record the model,
+the phrasing and the number of neutral requests.
 """
 
 from __future__ import annotations
@@ -49,8 +50,10 @@ def main() -> None:
     forms = vocabulary(args.vocabulary)
     model = LocalModel(cache=False, n_threads=args.threads)
     started = time.perf_counter()
+    new = 0
     for question, answer in PHRASINGS:
         prompts = neutral_prompts((question, answer))
+        new += len(model.unknown_spreads(prompts, [" " + f for f in forms]))
         spreads = model.score_spread(prompts, [" " + f for f in forms])
         key = set_key(model.cache_identity(), prompts)
         about = {"model": model.cache_identity(), "phrasing": [question, answer],
@@ -60,8 +63,9 @@ def main() -> None:
         print(f"{path.name}: {len(forms)} forms, phrasing {answer!r}")
     seconds = time.perf_counter() - started
     print(json.dumps({"forms": len(forms), "phrasings": len(PHRASINGS),
-                      "neutral_requests": len(NEUTRAL_REQUESTS), "seconds": round(seconds, 1),
-                      "forms_per_second": round(len(forms) * len(PHRASINGS) / seconds, 2),
+                      "neutral_requests": len(NEUTRAL_REQUESTS), "computed": new,
+                      "seconds": round(seconds, 1),
+                      "computed_per_second": round(new / seconds, 2) if new else None,
                       "threads": model.n_threads, "model": model.name,
                       "tokens": model.usage.prompt_tokens}))
 
