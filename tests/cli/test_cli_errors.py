@@ -94,3 +94,10 @@ def test_a_full_disk_is_one_line_and_a_failure() -> None:
                             "paper_tables"], stdout=full, stderr=subprocess.PIPE, text=True, timeout=120)
     lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
     assert p.returncode == 1 and lines == ["error: cannot write the output: No space left on device"]
+
+
+def test_calibrate_needs_a_scoring_model_and_a_readable_home(capsys: pytest.CaptureFixture[str],
+                                                             tmp_path: Path) -> None:
+    assert "cannot score" in one_line_error(capsys, "calibrate", "--model", "scripted")
+    missing = tmp_path / "nowhere.yaml"
+    assert "nowhere.yaml" in one_line_error(capsys, "calibrate", "--scenario", str(missing))
