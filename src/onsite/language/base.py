@@ -179,8 +179,8 @@ class ChatModel(ABC):
         """The response-cache key of one continuation's baseline."""
         return self._key(lambda: {"spread": key, "continuation": option})
 
-    def _score_counted(self, prompt: list[Message], options: list[str], neutral: list[Message] | None,
-                *, lookup: bool) -> list[float]:
+    def _score_counted(self, prompt: list[Message], options: list[str],
+                       neutral: list[Message] | None, *, lookup: bool) -> list[float]:
         """Score (from the cache when ``lookup`` and known), counted and written down."""
         if not self.can_score:
             raise ScoringUnsupported(
