@@ -11,7 +11,15 @@ class OnsiteError(Exception):
 
 
 class UsageError(OnsiteError):
-    """Bad input from the user (a file, a name, an option): the message says what to fix."""
+    """Bad input from the user (a file, a name, an option): the message says what to fix.
+
+    ``param`` names the parameter at fault in the library's words (``model``, ``time_scale``);
+    the command line turns it into its flag (``--model``), so library messages never name flags.
+    """
+
+    def __init__(self, message: str, *, param: str | None = None):
+        super().__init__(message)
+        self.param = param
 
 
 def first_problem(err: ValidationError, top: str = "top level") -> tuple[str, str]:

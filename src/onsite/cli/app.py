@@ -79,10 +79,19 @@ def run_cli(args: list[str] | None = None) -> int:
     except Exception as err:
         from onsite.errors import OnsiteError, UsageError
 
+        if isinstance(err, UsageError):
+            return _fail(usage_message(err), 2)
         if isinstance(err, OnsiteError):
-            return _fail(str(err), 2 if isinstance(err, UsageError) else 1)
+            return _fail(str(err), 1)
         raise
     return code if isinstance(code, int) else 0
+
+
+def usage_message(err: Any) -> str:
+    """A library UsageError in the command line's words: its parameter becomes the flag."""
+    param = getattr(err, "param", None)
+    flag = f"--{param.replace('_', '-')}" if param else ""
+    return f"{flag}: {err}" if flag and not str(err).startswith(flag) else str(err)
 
 
 def _click_message(err: Exception, args: list[str]) -> str:
