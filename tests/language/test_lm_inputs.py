@@ -14,7 +14,7 @@ import pytest
 import yaml
 
 from onsite.language import EmptyChoice, LocalModel, ModelError, ScriptedModel, read_transcript
-from onsite.language.cache import ResponseCache, cache_key
+from onsite.language.response_cache import ResponseCache, cache_key
 
 HELLO = [{"role": "user", "content": "say hello"}]
 ROOT = Path(__file__).resolve().parents[2]

@@ -17,7 +17,7 @@ from onsite.errors import UsageError, first_problem
 from onsite.knowledge import parse_json
 from onsite.limits import check_shape, one_line, read_text_file
 from onsite.spatial_concepts.config import SpatialConceptConfig
-from onsite.spatial_concepts.learning import Learned, learn
+from onsite.spatial_concepts.learn_knowledge import Learned, learn
 from onsite.spatial_concepts.observations import Observation
 from onsite.spatial_concepts.synthetic import (
     Log,

@@ -18,7 +18,7 @@ from typing import Any
 
 from pydantic import BaseModel
 
-from onsite.cache import cache_dir
+from onsite.cache_dirs import cache_dir
 from onsite.errors import UsageError
 from onsite.fleet.discovery import live_robots
 from onsite.fleet.protocol import world_key

@@ -7,8 +7,8 @@ server on request, and a scripted test double; with a response cache and a trans
 """
 
 from onsite.language.base import ChatModel
-from onsite.language.cache import ResponseCache
-from onsite.language.embedded import EMBEDDED_FILE, EmbeddedModel, find_embedded
+from onsite.language.response_cache import ResponseCache
+from onsite.language.embedded import EMBEDDED_FILE, EmbeddedWeights, find_embedded
 from onsite.language.entries import Scored
 from onsite.language.errors import (
     EmptyChoice,
@@ -40,7 +40,7 @@ __all__ = [
     "Backend",
     "ChatModel",
     "Completion",
-    "EmbeddedModel",
+    "EmbeddedWeights",
     "EmptyChoice",
     "LocalModel",
     "Message",

@@ -12,7 +12,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, ClassVar, Self, TypeVar
 
-from onsite.language.cache import ResponseCache, cache_key
+from onsite.language.response_cache import ResponseCache, cache_key
 from onsite.language.checks import check_continuations, check_messages, check_params, clean_text
 from onsite.language.deadline import CallTimer, check_timeout
 from onsite.language.entries import Scored, reply_from_entry, scored_from_entry

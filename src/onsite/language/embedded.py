@@ -14,7 +14,7 @@ EMBEDDED_FILE = "SmolLM2-135M-Instruct.Q4_1.gguf"
 
 
 @dataclass(frozen=True)
-class EmbeddedModel:
+class EmbeddedWeights:
     """Where the embedded weights are installed, and how big they are."""
 
     path: Path
@@ -22,7 +22,7 @@ class EmbeddedModel:
     package_version: str
 
 
-def find_embedded() -> EmbeddedModel | None:
+def find_embedded() -> EmbeddedWeights | None:
     """The installed embedded weights, found through the package's file list (never a hub).
 
     ``ONSITE_EMBEDDED=off`` hides them, to check that a setup works without them."""
@@ -37,7 +37,7 @@ def find_embedded() -> EmbeddedModel | None:
         if file.name == EMBEDDED_FILE:
             path = Path(str(file.locate())).resolve()
             if path.is_file():
-                return EmbeddedModel(path, path.stat().st_size, version)
+                return EmbeddedWeights(path, path.stat().st_size, version)
     return None
 
 

@@ -10,7 +10,7 @@ from typing import Any
 
 from onsite.errors import UsageError
 from onsite.language.base import ChatModel
-from onsite.language.cache import ResponseCache
+from onsite.language.response_cache import ResponseCache
 from onsite.language.embedded import EMBEDDED_FILE, embedded_path
 from onsite.language.entries import Scored
 from onsite.language.errors import ModelError, ModelTimeout

@@ -12,7 +12,7 @@ from typing import Any
 
 from onsite.errors import UsageError
 from onsite.language.base import ChatModel
-from onsite.language.cache import ResponseCache
+from onsite.language.response_cache import ResponseCache
 from onsite.language.deadline import DeadlinePassed, run_within
 from onsite.language.openai_errors import Failure, classify, not_a_completion
 from onsite.language.types import Message, Reply, Request

@@ -19,7 +19,7 @@ from importlib.resources.abc import Traversable
 from pathlib import Path
 from typing import Any
 
-from onsite.language.cache import cache_key
+from onsite.language.response_cache import cache_key
 from onsite.language.types import Message
 
 log = logging.getLogger(__name__)

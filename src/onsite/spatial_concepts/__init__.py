@@ -6,11 +6,11 @@ concepts, regions, place words and object labels; the best particle's estimates 
 """
 
 from onsite.spatial_concepts import synthetic
-from onsite.spatial_concepts.cache import learned_knowledge
+from onsite.spatial_concepts.knowledge_cache import learned_knowledge
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.estimates import Estimates
-from onsite.spatial_concepts.learner import SpatialConceptLearner
-from onsite.spatial_concepts.learning import (
+from onsite.spatial_concepts.particle_filter import SpatialConceptLearner
+from onsite.spatial_concepts.learn_knowledge import (
     Learned,
     SessionAssignment,
     learn,

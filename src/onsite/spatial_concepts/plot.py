@@ -16,7 +16,7 @@ from matplotlib.patches import Ellipse, Polygon
 
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario
-from onsite.spatial_concepts.learning import Learned
+from onsite.spatial_concepts.learn_knowledge import Learned
 from onsite.spatial_concepts.observations import Observation
 
 COLOURS: list[tuple[float, float, float]] = [

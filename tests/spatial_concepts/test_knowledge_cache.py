@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from onsite.cache import cache_dir
+from onsite.cache_dirs import cache_dir
 from onsite.scenario import Scenario
 from onsite.spatial_concepts import SpatialConceptConfig, cache, learned_knowledge
 

@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from onsite.cache import cache_dir
+from onsite.cache_dirs import cache_dir
 
 log = logging.getLogger(__name__)
 

@@ -17,11 +17,11 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from onsite.cache import cache_dir
+from onsite.cache_dirs import cache_dir
 from onsite.knowledge import RobotKnowledge, file_stem
 from onsite.scenario import Scenario
 from onsite.spatial_concepts.config import SpatialConceptConfig
-from onsite.spatial_concepts.learning import learn_scenario
+from onsite.spatial_concepts.learn_knowledge import learn_scenario
 
 log = logging.getLogger(__name__)
 
