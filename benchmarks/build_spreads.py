@@ -10,9 +10,11 @@ response cache.
 
     python benchmarks/build_spreads.py [--vocabulary FILE] [--out FOLDER] [--threads N]
 
-Forms already in the tables are kept as they are; only new ones are computed. Prints the
-forms, how many (form, phrasing) pairs were computed, the seconds; the tables record the model,
-the phrasing and the number of neutral requests.
+Forms already in the tables are kept as they are; only new ones are computed. Each table is
+named by model and prompt set (``smollm2-135m-instruct-q4_1.neutral-you-need-the.json``) and
+records its key, the model (with the GGUF file's sha256), the prompts' fingerprint, the phrasing
+and the number of neutral requests. Prints the forms, how many (form, phrasing) pairs were
+computed, the seconds.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ import time
 from pathlib import Path
 
 from onsite.language import LocalModel
-from onsite.language.spreads import set_key, write_table
+from onsite.language.baseline_tables import prompts_fingerprint, table_name, write_table
 from onsite.planning.infer_scoring import NEUTRAL_REQUESTS, PHRASINGS, neutral_prompts
 from onsite.planning.infer_words import forms_of
 from onsite.scenario import builtin_scenarios, load_scenario
@@ -51,15 +53,16 @@ def main() -> None:
     model = LocalModel(cache=False, n_threads=args.threads)
     started = time.perf_counter()
     new = 0
+    options = [" " + f for f in forms]
     for question, answer in PHRASINGS:
         prompts = neutral_prompts((question, answer))
-        new += len(model.unknown_spreads(prompts, [" " + f for f in forms]))
-        spreads = model.score_spread(prompts, [" " + f for f in forms])
-        key = set_key(model.cache_identity(), prompts)
-        about = {"model": model.cache_identity(), "phrasing": [question, answer],
-                 "neutral_requests": len(NEUTRAL_REQUESTS)}
-        path = write_table(args.out, key, about, dict(zip([" " + f for f in forms], spreads,
-                                                          strict=True)))
+        new += len(model.calibrator.unknown(prompts, options))
+        spreads = model.calibrator.spreads(prompts, options)
+        about = {"model": model.cache_identity(), "prompts": prompts_fingerprint(prompts),
+                 "phrasing": [question, answer], "neutral_requests": len(NEUTRAL_REQUESTS)}
+        path = write_table(args.out, table_name(model.name, f"neutral {answer}"),
+                           model.calibrator.key(prompts), about,
+                           dict(zip(options, spreads, strict=True)))
         print(f"{path.name}: {len(forms)} forms, phrasing {answer!r}")
     seconds = time.perf_counter() - started
     print(json.dumps({"forms": len(forms), "phrasings": len(PHRASINGS),

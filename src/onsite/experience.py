@@ -50,11 +50,11 @@ def log_path(template: Path, robot: str) -> Path:
 def check_log_template(template: Path) -> None:
     """Fail before a run whose observation logs could not be written."""
     if not template.parent.is_dir():
-        raise UsageError(f"--record-observations {template}: folder {template.parent} does not "
-                         f"exist; create it or give another path")
+        raise UsageError(f"observation log {template}: folder {template.parent} does not "
+                         f"exist; create it or give another path", param="record_observations")
     if template.is_dir():
-        raise UsageError(f"--record-observations {template}: is a folder; give a file name like "
-                         f"{template / 'observations.jsonl'}")
+        raise UsageError(f"observation log {template}: is a folder; give a file name like "
+                         f"{template / 'observations.jsonl'}", param="record_observations")
 
 
 def append_observations(site: Site, robots: dict[str, RobotTrace], template: Path) -> list[Path]:

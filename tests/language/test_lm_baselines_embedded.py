@@ -13,7 +13,7 @@ from helpers import tiny_scenario_dict, write_scenario
 from onsite.cli.app import app
 from onsite.language import make_model
 from onsite.language.base import ChatModel
-from onsite.language.spreads import set_key, shipped, spread_of
+from onsite.language.baseline_tables import prompts_fingerprint, shipped, spread_of
 from onsite.planning.infer_scoring import PHRASINGS, neutral_prompts, uncalibrated
 from onsite.scenario import builtin_scenarios, load_scenario
 
@@ -35,7 +35,8 @@ def test_every_built_in_home_needs_no_calibration(model: ChatModel, home: str) -
 
 def test_a_shipped_baseline_is_what_the_model_computes(model: ChatModel) -> None:
     prompts = neutral_prompts(PHRASINGS[0])
-    table = shipped(set_key(model.cache_identity(), prompts))
+    table = shipped(model.cache_identity(), prompts_fingerprint(prompts), model.calibrator.key(prompts))
+    assert len(table) > 600  # the tables are found by the model and prompts they record
     forms = [" tooth paste", " cup"]
     rows = [model.score(p, forms) for p in prompts]
     for j, form in enumerate(forms):

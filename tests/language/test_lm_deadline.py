@@ -117,8 +117,9 @@ def test_a_bad_answer_is_still_repaired() -> None:
 def test_a_timeout_must_be_a_positive_number(bad: object) -> None:
     with pytest.raises(ValueError, match="timeout"):
         check_timeout(bad)  # type: ignore[arg-type]
-    with pytest.raises(UsageError, match="--timeout"):
+    with pytest.raises(UsageError, match="timeout") as err:
         make_model("scripted", timeout=bad)  # type: ignore[arg-type]
+    assert err.value.param == "timeout" and "--" not in str(err.value)
 
 
 def test_each_backend_has_a_default_deadline_and_takes_another() -> None:
@@ -138,7 +139,7 @@ def test_run_within_returns_raises_and_gives_up() -> None:
 
 
 def test_every_model_command_takes_timeout(tmp_path: Path) -> None:
-    from onsite.cli.app import app
+    from onsite.cli.app import app, usage_message
 
     runner = CliRunner()
     for command in (["run", "x"], ["bench", "exp1"], ["bench", "exp2"], ["bench", "efficiency"]):
@@ -148,7 +149,8 @@ def test_every_model_command_takes_timeout(tmp_path: Path) -> None:
     replies.write_text("[]", encoding="utf-8")
     result = runner.invoke(app, ["run", "Find the apple", "--planner", "grounded", "--model",
                                  f"scripted:{replies}", "--timeout", "-3"])
-    assert isinstance(result.exception, UsageError) and "--timeout" in str(result.exception)
+    assert isinstance(result.exception, UsageError)
+    assert usage_message(result.exception).startswith("--timeout: a timeout must be a positive")
 
 
 @pytest.mark.slow

@@ -100,4 +100,4 @@ def test_a_corrupt_gguf_on_the_command_line_is_one_line_and_exit_2(
                         "hybrid", "--knowledge", "paper_tables", "--model", f"local:{bad}"],
                        capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert p.returncode == 2, p.stderr[-800:]
-    assert p.stderr.startswith("error: cannot load magic.gguf") and p.stderr.count("\n") == 1
+    assert p.stderr.startswith("error: --model: cannot load magic.gguf") and p.stderr.count("\n") == 1

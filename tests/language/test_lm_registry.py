@@ -20,6 +20,8 @@ from onsite.language import (
     make_model,
     register,
 )
+from onsite.language.openai_backend import LOCAL_KEY
+from onsite.language.registry import unregister
 
 
 def test_the_default_is_the_embedded_local_model() -> None:
@@ -63,10 +65,20 @@ def test_real_openai_needs_a_key_at_setup_not_at_construction() -> None:
 
 
 def test_a_local_server_needs_no_key(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
     monkeypatch.setenv("OPENAI_BASE_URL", "http://127.0.0.1:1/v1")
     model = make_model("openai:anything")
+    assert isinstance(model, OpenAIModel) and model.base_url() == "http://127.0.0.1:1/v1"
     model.setup()
-    model.close()
+    try:  # the client talks to the local server, with the placeholder key a local server takes
+        assert str(model._client.base_url).rstrip("/") == "http://127.0.0.1:1/v1"
+        assert model._client.api_key == LOCAL_KEY
+    finally:
+        model.close()
+    assert model._client is None
+    monkeypatch.delenv("OPENAI_BASE_URL")
+    with pytest.raises(UsageError, match="OPENAI_API_KEY"):  # without the URL, a key is needed
+        make_model("openai:anything").setup()
 
 
 def test_base_url_is_only_for_openai_specs() -> None:
@@ -79,6 +91,7 @@ def test_base_url_is_only_for_openai_specs() -> None:
 def test_an_unknown_spec_lists_the_known_forms(spec: str, hint: str) -> None:
     with pytest.raises(UsageError, match=hint) as err:
         make_model(spec)
+    assert err.value.param == "model"
     for form in ("local", "local:PATH.gguf", "openai:MODEL", "scripted"):
         assert form in str(err.value)
 
@@ -111,9 +124,8 @@ def test_users_can_register_their_own_backend() -> None:
         assert model.complete([{"role": "user", "content": "hi"}]).text == "hi"
         assert "echo:NAME" in known_forms()
     finally:
-        from onsite.language import registry
-
-        registry._BACKENDS.pop("echo")
+        unregister("echo")
+    assert "echo:NAME" not in known_forms()
 
 
 def test_backends_are_listed_in_order() -> None:

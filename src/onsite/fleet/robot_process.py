@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import asyncio
-import importlib
 import logging
 import os
 import signal
@@ -12,8 +11,9 @@ from pathlib import Path
 
 from onsite.core.skills import Skill
 from onsite.errors import UsageError
-from onsite.execution.backend import AnyBackend, BlockingRobotBackend, RobotBackend, as_async
+from onsite.execution.backend import AnyBackend, RobotBackend, as_async
 from onsite.fleet.protocol import RobotInfo
+from onsite.fleet.robot_backends import SIMULATED, make_robot_backend
 from onsite.fleet.robot_server import RobotServer
 from onsite.fleet.session import Bridge, Endpoints, check_name, close_session, open_session_waiting
 from onsite.fleet.world import WorldBackend, expected_durations
@@ -46,7 +46,8 @@ def robot_knowledge(sc: Scenario, robot: str, options: RobotOptions) -> RobotKno
         from onsite.spatial_concepts import learn_robot, read_observations
 
         if options.knowledge is not None:
-            raise UsageError("give --knowledge or --observations, not both")
+            raise UsageError("a robot learns from its observations or reads its knowledge, not"
+                             " both", param="observations")
         return learn_robot(robot, read_observations(options.observations), seed=options.seed)
     from onsite.knowledge_sets import resolve_knowledge
 
@@ -54,19 +55,8 @@ def robot_knowledge(sc: Scenario, robot: str, options: RobotOptions) -> RobotKno
 
 
 def user_backend(spec: str, robot: str) -> AnyBackend:
-    """Import ``module:Class`` and make ``Class(robot)``; a bad spec says what to give."""
-    module_name, _, cls_name = spec.partition(":")
-    if not module_name or not cls_name:
-        raise UsageError(f"bad --backend {spec!r}: give module:Class, e.g. my_robot:MyBackend")
-    try:
-        cls = getattr(importlib.import_module(module_name), cls_name)
-    except (ImportError, AttributeError) as err:
-        raise UsageError(f"--backend {spec}: cannot import it ({err}); check PYTHONPATH") from err
-    backend = cls(robot)
-    if not isinstance(backend, RobotBackend | BlockingRobotBackend):
-        raise UsageError(f"--backend {spec}: not a RobotBackend or BlockingRobotBackend subclass")
-    backend.robot = robot
-    return backend
+    """The backend ``spec`` names (``module:Class``, made as ``Class(robot)``)."""
+    return make_robot_backend(spec, robot)
 
 
 def robot_info(sc: Scenario, robot: str, knowledge: RobotKnowledge, options: RobotOptions,
@@ -77,19 +67,21 @@ def robot_info(sc: Scenario, robot: str, knowledge: RobotKnowledge, options: Rob
     return RobotInfo(robot=robot, site=site.name, spec=site.robots[robot], zone=zone,
                      rooms=[site.rooms[r] for r in zone.rooms], places=knowledge.place_names(),
                      labels={o: list(a) for o, a in site.labels.items()}, expected=expected,
-                     backend=options.backend or "simulated", time_scale=options.time_scale,
+                     backend=options.backend or SIMULATED, time_scale=options.time_scale,
                      pid=os.getpid())
 
 
 def check_options(options: RobotOptions) -> Scenario:
-    check_name(options.robot, "robot id")
-    check_name(options.fleet, "fleet name")
+    """The options checked, and the robot's scenario."""
+    check_name(options.robot, "robot id", param="robot")
+    check_name(options.fleet, "fleet name", param="fleet")
     if options.time_scale <= 0:
-        raise UsageError("--time-scale must be > 0 (1 = real time, 0.01 = 100x faster)")
+        raise UsageError("the time scale must be > 0 (1 = real time, 0.01 = 100x faster)",
+                         param="time_scale")
     sc = load_scenario(options.scenario)
     if options.robot not in sc.robots:
         raise UsageError(f"unknown robot {options.robot!r} in scenario {sc.name}: use one of "
-                         f"{', '.join(sc.robots)}")
+                         f"{', '.join(sc.robots)}", param="robot")
     return sc
 
 
@@ -97,13 +89,13 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
     """Run one robot until ``stop`` is set (or SIGTERM/SIGINT)."""
     sc = check_options(options)
     knowledge = robot_knowledge(sc, options.robot, options)
+    own = None if options.backend in (None, SIMULATED) else user_backend(options.backend, options.robot)
     session = await open_session_waiting(options.endpoints)
     bridge = Bridge(session, asyncio.get_running_loop())
     backend: RobotBackend
-    if options.backend:
-        backend = as_async(user_backend(options.backend, options.robot))
-        bounds = getattr(backend, "expected", None) or getattr(
-            getattr(backend, "inner", None), "expected", None) or {}
+    if own is not None:
+        backend = as_async(own)
+        bounds = getattr(own, "expected", None) or {}
         expected = {s: float(bounds.get(s, DEFAULT_EXPECTED)) for s in Skill}
     else:
         backend = WorldBackend(bridge, options.fleet, options.robot, options.time_scale)

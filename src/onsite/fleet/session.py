@@ -43,10 +43,11 @@ class Endpoints:
     config_file: Path | None = None
 
 
-def check_name(name: str, what: str) -> str:
+def check_name(name: str, what: str, param: str | None = None) -> str:
     """A fleet or robot name is one key chunk: letters, digits, ``_ . -`` (no ``/ * $ ? #``)."""
     if not _NAME.match(name):
-        raise UsageError(f"bad {what} {name!r}: use letters, digits, '_', '.' or '-' only")
+        raise UsageError(f"bad {what} {name!r}: use letters, digits, '_', '.' or '-' only",
+                         param=param)
     return name
 
 
@@ -64,11 +65,11 @@ def zenoh_config(where: Endpoints) -> zenoh.Config:
 
     if where.config_file is not None:
         if not where.config_file.is_file():
-            raise UsageError(f"--zenoh-config {where.config_file}: no such file")
+            raise UsageError(f"Zenoh config {where.config_file}: no such file", param="zenoh_config")
         try:
             conf = zenoh.Config.from_file(str(where.config_file))
         except Exception as err:  # zenoh raises its own error type for a bad file
-            raise UsageError(f"--zenoh-config {where.config_file}: {err}") from err
+            raise UsageError(f"Zenoh config {where.config_file}: {err}", param="zenoh_config") from err
     else:
         conf = zenoh.Config()
         conf.insert_json5("scouting/multicast/enabled", "false")

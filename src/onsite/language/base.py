@@ -12,14 +12,15 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, ClassVar, Self, TypeVar
 
-from onsite.language.response_cache import ResponseCache, cache_key
+from onsite.language.baseline_tables import Spread
+from onsite.language.calibration import Calibrator
 from onsite.language.checks import check_continuations, check_messages, check_params, clean_text
 from onsite.language.deadline import CallTimer, check_timeout
 from onsite.language.entries import Scored, reply_from_entry, scored_from_entry
 from onsite.language.errors import ModelResponseError, ScoringUnsupported
 from onsite.language.outage import Outage
+from onsite.language.response_cache import ResponseCache, cache_key
 from onsite.language.schema import parse_json
-from onsite.language.spreads import Spread, set_key, shipped, spread_from_entry, spread_of
 from onsite.language.transcript import Transcript
 from onsite.language.types import Completion, Message, Reply, Request, Usage
 
@@ -65,7 +66,7 @@ class ChatModel(ABC):
         self._clock = CallTimer()
         self._outage = Outage(cooldown)
         self._ready = False
-        self._spreads: dict[str, dict[str, Spread]] = {}
+        self.calibrator = Calibrator(self)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.name!r})"
@@ -140,44 +141,27 @@ class ChatModel(ABC):
         return self._score_counted(prompt, options, neutral, lookup=True)
 
     def score_spread(self, prompts: list[list[Message]], continuations: Sequence[str]) -> list[Spread]:
-        """Each continuation's mean and spread of score over ``prompts`` (a calibration
-        baseline). Kept per continuation (shipped tables, the response cache), so only the
-        continuations not known yet are scored, after every prompt."""
-        prompts = [check_messages(p) for p in prompts]
-        options = check_continuations(continuations)
-        if not prompts:
-            raise ValueError("a baseline needs at least one prompt")
-        key, missing = self._unknown(prompts, options)
-        known = self._spreads[key]
-        if missing:
-            rows = [self._score_counted(p, missing, None, lookup=False) for p in prompts]
-            for j, option in enumerate(missing):
-                known[option] = spread_of([row[j] for row in rows])
-                self._store(self._spread_key(key, option), {"spread": list(known[option])})
-        return [known[o] for o in options]
+        """Each continuation's calibration baseline over ``prompts`` (see ``Calibrator.spreads``)."""
+        return self.calibrator.spreads(prompts, continuations)
 
     def unknown_spreads(self, prompts: list[list[Message]], continuations: Sequence[str]) -> list[str]:
-        """The continuations whose baseline over ``prompts`` is not known yet (neither shipped,
-        nor computed in this process, nor in the response cache): what ``score_spread`` scores."""
-        return self._unknown([check_messages(p) for p in prompts],
-                             check_continuations(continuations))[1]
+        """The continuations not calibrated over ``prompts`` yet (see ``Calibrator.unknown``)."""
+        return self.calibrator.unknown(prompts, continuations)
 
-    def _unknown(self, prompts: list[list[Message]], options: list[str]) -> tuple[str, list[str]]:
-        """The baseline's key, and the options not known for it yet."""
-        key = set_key(self.cache_identity(), prompts)
-        known = self._spreads.setdefault(key, dict(shipped(key)))
-        return key, [o for o in dict.fromkeys(options) if o not in known and not self._recall(key, o)]
+    def score_fresh(self, prompt: list[Message], continuations: Sequence[str]) -> list[float]:
+        """Scores asked of the backend, never of the response cache (a baseline's own rows);
+        counted and written down like every call."""
+        return self._score_counted(check_messages(prompt), check_continuations(continuations),
+                                   None, lookup=False)
 
-    def _recall(self, key: str, option: str) -> bool:
-        """Whether the response cache held ``option``'s baseline (now kept in memory)."""
-        entry = self._lookup(self._spread_key(key, option), spread_from_entry)
-        if entry is not None:
-            self._spreads[key][option] = entry
-        return entry is not None
+    def cache_get(self, payload: dict[str, Any], decode: Callable[[dict[str, Any]], T | None]
+                  ) -> T | None:
+        """The response cache's entry for ``payload`` (keyed with this model), decoded."""
+        return self._lookup(self._key(lambda: payload), decode)
 
-    def _spread_key(self, key: str, option: str) -> str | None:
-        """The response-cache key of one continuation's baseline."""
-        return self._key(lambda: {"spread": key, "continuation": option})
+    def cache_put(self, payload: dict[str, Any], entry: dict[str, Any]) -> None:
+        """Keep ``entry`` in the response cache under ``payload`` (when caching is on)."""
+        self._store(self._key(lambda: payload), entry)
 
     def _score_counted(self, prompt: list[Message], options: list[str],
                        neutral: list[Message] | None, *, lookup: bool) -> list[float]:

@@ -30,10 +30,10 @@ def check_gguf(path: Path) -> None:
             head = handle.read(len(MAGIC))
     except OSError as err:
         raise UsageError(f"cannot read the GGUF file {path.name}: {err.strerror or err}; check"
-                         " the path in --model local:PATH.gguf") from None
+                         " the path in local:PATH.gguf", param="model") from None
     if head != MAGIC:
         raise UsageError(f"{path.name} is not a GGUF model file (it does not start with"
-                         " 'GGUF'); pass --model local:PATH.gguf to a GGUF file")
+                         " 'GGUF'); give local:PATH.gguf a GGUF file", param="model")
 
 
 def file_digest(path: Path, memo_folder: Path | None = None) -> str:

@@ -10,13 +10,13 @@ from typing import Any
 
 from onsite.errors import UsageError
 from onsite.language.base import ChatModel
-from onsite.language.response_cache import ResponseCache
 from onsite.language.embedded import EMBEDDED_FILE, embedded_path
 from onsite.language.entries import Scored
 from onsite.language.errors import ModelError, ModelTimeout
 from onsite.language.fingerprint import check_gguf, file_digest
 from onsite.language.llama_runtime import chat_formatter, load_llama, stop_when
 from onsite.language.llama_scoring import score_continuations
+from onsite.language.response_cache import ResponseCache
 from onsite.language.types import Message, Reply, Request
 
 # Continuations scored in one decode at most (each in a sequence of its own).
@@ -76,8 +76,8 @@ class LocalModel(ChatModel):
         """The GGUF file this model runs (the embedded one when no path was given)."""
         path = self.path if self.path is not None else embedded_path()
         if not path.is_file():
-            raise UsageError(f"no GGUF file at {path}; pass --model local:PATH.gguf to an existing"
-                             " file")
+            raise UsageError(f"no GGUF file at {path}; give local:PATH.gguf an existing file",
+                             param="model")
         return path
 
     def cache_identity(self) -> str:
@@ -114,8 +114,8 @@ class LocalModel(ChatModel):
                 self._llm.close()
             self._llm = None
             raise UsageError(f"cannot load {path.name} as a GGUF model ({_first_line(err)});"
-                             " check the file, or pass --model local:PATH.gguf to another"
-                             " one") from None
+                             " check the file, or give local:PATH.gguf another one",
+                             param="model") from None
 
     def _close(self) -> None:
         """Free the weights."""
@@ -160,7 +160,7 @@ class LocalModel(ChatModel):
         """ModelTimeout if the call's deadline has passed."""
         if self._clock.passed():
             raise ModelTimeout(f"{self.name}: no answer within {self.timeout:g} s; allow a"
-                               " longer timeout (--timeout) or use a smaller model")
+                               " longer timeout or use a smaller model")
 
     def _tokens(self, text: str, *, special: bool) -> list[int]:
         """Token ids of ``text``; the chat prompt gets the model's BOS if it uses one."""

@@ -12,9 +12,9 @@ from typing import Any
 
 from onsite.errors import UsageError
 from onsite.language.base import ChatModel
-from onsite.language.response_cache import ResponseCache
 from onsite.language.deadline import DeadlinePassed, run_within
 from onsite.language.openai_errors import Failure, classify, not_a_completion
+from onsite.language.response_cache import ResponseCache
 from onsite.language.types import Message, Reply, Request
 
 log = logging.getLogger(__name__)
@@ -81,8 +81,8 @@ class OpenAIModel(ChatModel):
         url = self.base_url()
         key = self._api_key or os.environ.get("OPENAI_API_KEY")
         if not key and url is None:
-            raise UsageError(f"{self.name} needs OPENAI_API_KEY; set it, or pass --base-url for"
-                             " a local OpenAI-compatible server")
+            raise UsageError(f"{self.name} needs OPENAI_API_KEY; set it, or give the base URL of"
+                             " a local OpenAI-compatible server", param="base_url")
         _quiet_http_logs()
         return openai.OpenAI(api_key=key or LOCAL_KEY, base_url=url, timeout=self.timeout,
                              max_retries=0)

@@ -38,11 +38,11 @@ def classify(
         within = f"within {timeout:g} s" if timeout is not None else "in time"
         return Failure("timeout", True, ModelTimeout(
             f"{name}: the model server gave no complete answer {within} ({_tries(attempts)});"
-            " check the server, or allow a longer --timeout"))
+            " check the server, or allow a longer timeout"))
     if isinstance(err, openai.APIConnectionError):
         return Failure("connection failed", True, ModelUnavailable(
             f"{name}: cannot reach the model server ({_tries(attempts)}); check that it is"
-            " running and that --base-url or OPENAI_BASE_URL points at it"))
+            " running and that the base URL (or OPENAI_BASE_URL) points at it"))
     if isinstance(err, openai.APIResponseValidationError):
         return Failure("malformed answer", False, not_a_completion(name))
     if isinstance(err, openai.APIStatusError):
@@ -91,5 +91,5 @@ def _server_message(err: Exception) -> str:
 def not_a_completion(name: str) -> ModelResponseError:
     """The error for an answer that is not a chat completion."""
     return ModelResponseError(
-        f"{name}: the server's answer is not an OpenAI chat completion; check that --base-url"
-        " points at an OpenAI-compatible /v1 endpoint")
+        f"{name}: the server's answer is not an OpenAI chat completion; check that the base"
+        " URL points at an OpenAI-compatible /v1 endpoint")

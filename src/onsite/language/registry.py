@@ -1,26 +1,30 @@
-"""Model specs: backends are registered under a kind and made from one spec string."""
+"""Model specs: backends are registered under a kind and made from one spec string.
+
+Each kind names a lazy ``module:factory``, so listing the backends (``onsite models``, the
+command line's help) imports none of them: no llama.cpp, no OpenAI SDK, no numpy.
+"""
 
 from __future__ import annotations
 
-import difflib
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from onsite.errors import UsageError
-from onsite.language.base import ChatModel
 from onsite.language.deadline import check_timeout
-from onsite.language.local import LocalModel
-from onsite.language.openai_backend import OpenAIModel
-from onsite.language.scripted import ScriptedModel
+from onsite.registry import Registry
+
+if TYPE_CHECKING:
+    from onsite.language.base import ChatModel
 
 DEFAULT_SPEC = "local"
 
 
 @dataclass(frozen=True)
 class ModelOptions:
-    """The options every backend is made with (from ``--base-url``, ``--no-cache``, ...).
+    """The options every backend is made with (a base URL, caching, a transcript, a deadline).
 
     ``timeout`` is the deadline of one call in seconds (None: the backend's default).
     """
@@ -31,7 +35,7 @@ class ModelOptions:
     timeout: float | None = None
 
 
-Factory = Callable[[str, ModelOptions], ChatModel]
+Factory = Callable[[str, ModelOptions], "ChatModel"]
 
 
 @dataclass(frozen=True)
@@ -41,22 +45,45 @@ class Backend:
     kind: str
     forms: tuple[str, ...]
     summary: str
-    factory: Factory
+    target: str
 
 
-_BACKENDS: dict[str, Backend] = {}
+BACKENDS: Registry[Factory] = Registry("model backend")
+_FORMS: dict[str, tuple[str, ...]] = {}
+_GIVEN: dict[str, Factory] = {}  # factories registered as objects, not as module:factory
 
 
-def register(kind: str, factory: Factory, *, forms: tuple[str, ...], summary: str) -> None:
-    """Register a backend so ``make_model("KIND:ARG")`` calls ``factory(ARG, options)``."""
+def register(kind: str, factory: str | Factory, *, forms: tuple[str, ...], summary: str) -> None:
+    """Register a backend so ``make_model("KIND:ARG")`` calls ``factory(ARG, options)``;
+    ``factory`` is the function or, imported only when needed, its ``module:factory``."""
     if not kind.isidentifier():
-        raise ValueError(f"a backend kind must be an identifier, not {kind!r}")
-    _BACKENDS[kind] = Backend(kind, forms, summary, factory)
+        raise UsageError(f"a model backend kind must be an identifier, not {kind!r}")
+    target = factory if isinstance(factory, str) else f"{factory.__module__}:{factory.__qualname__}"
+    BACKENDS.register(kind, target, summary)
+    _FORMS[kind] = forms
+    _GIVEN.pop(kind, None)
+    if not isinstance(factory, str):
+        _GIVEN[kind] = factory
+
+
+def unregister(kind: str) -> None:
+    """Forget a backend (a test's own, say)."""
+    BACKENDS.entries.pop(kind, None)
+    _FORMS.pop(kind, None)
+    _GIVEN.pop(kind, None)
 
 
 def backends() -> list[Backend]:
-    """The registered backends, in registration order."""
-    return list(_BACKENDS.values())
+    """The registered backends, in registration order (nothing is imported)."""
+    return [Backend(e.name, _FORMS[e.name], e.summary, e.target) for e in BACKENDS]
+
+
+def model_forms() -> list[str]:
+    """Every spec form (``local``, ``local:PATH.gguf``, ``openai:MODEL``, ...), for help texts."""
+    return [form for entry in BACKENDS for form in _FORMS[entry.name]]
+
+
+known_forms = model_forms
 
 
 def make_model(
@@ -76,62 +103,27 @@ def make_model(
     try:
         timeout = check_timeout(timeout)
     except ValueError as err:
-        raise UsageError(f"{err}; pass --timeout SECONDS, e.g. --timeout 30") from None
+        raise UsageError(f"{err}, e.g. 30", param="timeout") from None
     kind, _, arg = spec.partition(":")
-    backend = _BACKENDS.get(kind)
-    if backend is None:
-        raise UsageError(_unknown(spec, kind))
+    if kind not in BACKENDS:
+        raise UsageError(f"{BACKENDS.unknown(kind)}; known forms: {', '.join(model_forms())}",
+                         param="model")
     if base_url and kind != "openai":
-        raise UsageError(f"--base-url is for OpenAI-compatible servers; use --model openai:MODEL"
-                         f" instead of {spec!r}")
-    return backend.factory(arg, ModelOptions(base_url, cache, transcript, timeout))
+        raise UsageError(f"a base URL is for OpenAI-compatible servers (openai:MODEL), not for"
+                         f" {spec!r}", param="base_url")
+    return _factory(kind)(arg, ModelOptions(base_url, cache, transcript, timeout))
 
 
-def known_forms() -> list[str]:
-    """Every spec form, for messages and ``onsite models``."""
-    return [form for backend in _BACKENDS.values() for form in backend.forms]
+def _factory(kind: str) -> Factory:
+    """The factory of ``kind``, imported on first use."""
+    return _GIVEN.get(kind) or BACKENDS.load(kind)
 
 
-def _unknown(spec: str, kind: str) -> str:
-    """The message for an unknown spec: the closest kind and all known forms."""
-    close = difflib.get_close_matches(kind, list(_BACKENDS), n=1)
-    hint = f" (did you mean {close[0]!r}?)" if close else ""
-    return f"unknown model {spec!r}{hint}; known forms: {', '.join(known_forms())}"
-
-
-def _make_local(arg: str, options: ModelOptions) -> ChatModel:
-    """``local`` (the embedded model) or ``local:PATH.gguf``."""
-    if not arg:
-        return LocalModel(cache=options.cache, transcript=options.transcript,
-                          timeout=options.timeout)
-    path = Path(arg).expanduser()
-    if path.suffix.lower() != ".gguf":
-        raise UsageError(f"{arg!r} is not a .gguf file; local:PATH needs a GGUF model file")
-    if not path.is_file():
-        raise UsageError(f"no GGUF file at {arg!r}; check the path in --model local:PATH.gguf")
-    return LocalModel(path, cache=options.cache, transcript=options.transcript,
-                      timeout=options.timeout)
-
-
-def _make_openai(arg: str, options: ModelOptions) -> ChatModel:
-    """``openai:MODEL`` on OpenAI, or on the server at ``base_url``/``OPENAI_BASE_URL``."""
-    if not arg:
-        raise UsageError("openai:MODEL needs a model name, e.g. openai:gpt-4o")
-    return OpenAIModel(arg, base_url=options.base_url, cache=options.cache,
-                       transcript=options.transcript, timeout=options.timeout)
-
-
-def _make_scripted(arg: str, options: ModelOptions) -> ChatModel:
-    """``scripted`` (no replies) or ``scripted:FILE.json``; never cached, replies go in order."""
-    if not arg:
-        return ScriptedModel(transcript=options.transcript)
-    return ScriptedModel.from_file(Path(arg).expanduser(), transcript=options.transcript)
-
-
-register("local", _make_local, forms=("local", "local:PATH.gguf"),
+register("local", "onsite.language.factories:make_local", forms=("local", "local:PATH.gguf"),
          summary="a GGUF model run in process by llama.cpp (default: the embedded SmolLM2-135M)")
-register("openai", _make_openai, forms=("openai:MODEL",),
+register("openai", "onsite.language.factories:make_openai", forms=("openai:MODEL",),
          summary="any OpenAI-compatible server: OpenAI (OPENAI_API_KEY), or vLLM, Ollama,"
-         " LM Studio, llama.cpp's server via --base-url / OPENAI_BASE_URL")
-register("scripted", _make_scripted, forms=("scripted", "scripted:FILE.json"),
+         " LM Studio, llama.cpp's server at a base URL / OPENAI_BASE_URL")
+register("scripted", "onsite.language.factories:make_scripted",
+         forms=("scripted", "scripted:FILE.json"),
          summary="a test double with canned replies (a JSON list of strings)")

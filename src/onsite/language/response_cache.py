@@ -60,7 +60,7 @@ class ResponseCache:
         if err.filename and str(err.filename) not in reason:
             reason += f" ({err.filename})"
         log.warning("the response cache is off: %s; set ONSITE_CACHE_DIR to a writable folder,"
-                    " or pass --no-cache", reason)
+                    " or turn the response cache off", reason)
 
     def _path(self, key: str) -> Path | None:
         """Where the entry for ``key`` lives (two-level fan-out keeps folders small)."""

@@ -8,9 +8,9 @@ from pathlib import Path
 
 from onsite.errors import UsageError
 from onsite.language.base import ChatModel
-from onsite.language.response_cache import ResponseCache
 from onsite.language.entries import Scored
 from onsite.language.errors import ModelError
+from onsite.language.response_cache import ResponseCache
 from onsite.language.types import Message, Reply, Request
 
 ReplyFn = Callable[[list[Message]], str]

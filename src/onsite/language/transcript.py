@@ -29,7 +29,7 @@ class Transcript:
             except OSError as err:
                 raise UsageError(
                     f"cannot write the transcript {self.path}: {err.strerror}; choose another"
-                    " --transcript file"
+                    " file", param="transcript"
                 ) from None
 
 

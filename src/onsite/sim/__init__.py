@@ -8,13 +8,13 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from onsite.sim.faults import FAULT_FORMS, Fault, parse_fault, parse_faults
+from onsite.sim.faults import FAULT_FORMS, Fault, fault_forms, parse_fault, parse_faults
 
 if TYPE_CHECKING:
     from onsite.sim.household import SimulatedHousehold, SimulatedRobot
 
-__all__ = ["FAULT_FORMS", "Fault", "SimulatedHousehold", "SimulatedRobot", "parse_fault",
-           "parse_faults"]
+__all__ = ["FAULT_FORMS", "Fault", "SimulatedHousehold", "SimulatedRobot", "fault_forms",
+           "parse_fault", "parse_faults"]
 
 
 def __getattr__(name: str) -> Any:

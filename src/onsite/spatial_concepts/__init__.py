@@ -6,10 +6,9 @@ concepts, regions, place words and object labels; the best particle's estimates 
 """
 
 from onsite.spatial_concepts import synthetic
-from onsite.spatial_concepts.knowledge_cache import learned_knowledge
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.estimates import Estimates
-from onsite.spatial_concepts.particle_filter import SpatialConceptLearner
+from onsite.spatial_concepts.knowledge_cache import learned_knowledge
 from onsite.spatial_concepts.learn_knowledge import (
     Learned,
     SessionAssignment,
@@ -19,6 +18,7 @@ from onsite.spatial_concepts.learn_knowledge import (
     learn_scenario_sessions,
 )
 from onsite.spatial_concepts.observations import Observation, read_observations, write_observations
+from onsite.spatial_concepts.particle_filter import SpatialConceptLearner
 from onsite.spatial_concepts.sessions import generate_sessions
 
 __all__ = [

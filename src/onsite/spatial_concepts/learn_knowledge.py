@@ -13,9 +13,9 @@ from onsite.errors import UsageError
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario
 from onsite.spatial_concepts.config import SpatialConceptConfig
-from onsite.spatial_concepts.particle_filter import SpatialConceptLearner
 from onsite.spatial_concepts.naming import layout, region_places, to_knowledge
 from onsite.spatial_concepts.observations import Observation, check_vocabularies
+from onsite.spatial_concepts.particle_filter import SpatialConceptLearner
 from onsite.spatial_concepts.priors import adapt, feature_base
 from onsite.spatial_concepts.sessions import generate_sessions
 

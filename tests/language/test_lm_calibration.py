@@ -8,7 +8,15 @@ from pathlib import Path
 import pytest
 
 from onsite.language import ScoringUnsupported, ScriptedModel
-from onsite.language.spreads import read_table, set_key, table_name, write_table
+from onsite.language.baseline_tables import (
+    prompts_fingerprint,
+    read_table,
+    set_key,
+    shipped_tables,
+    table_name,
+    write_table,
+)
+from onsite.language.calibration import Calibrator
 from onsite.language.types import Message
 
 PROMPTS: list[list[Message]] = [[{"role": "user", "content": f"request {i}"}] for i in range(4)]
@@ -68,12 +76,32 @@ def test_a_model_that_cannot_score_says_so_and_no_prompts_is_misuse() -> None:
     assert ScriptedModel(scores=Counting()).score_spread(PROMPTS, []) == []
 
 
+def test_the_model_keeps_a_calibrator_and_its_old_methods_ask_it() -> None:
+    fn = Counting()
+    model = ScriptedModel(scores=fn)
+    assert isinstance(model.calibrator, Calibrator) and model.calibrator.model is model
+    assert model.calibrator.unknown(PROMPTS, ["a"]) == model.unknown_spreads(PROMPTS, ["a"]) == ["a"]
+    assert model.calibrator.spreads(PROMPTS, ["a"]) == model.score_spread(PROMPTS, ["a"])
+    assert fn.asked == [["a"]] * 4 and model.unknown_spreads(PROMPTS, ["a", "b"]) == ["b"]
+
+
 def test_a_table_is_written_extended_and_read_for_its_key_only(tmp_path: Path) -> None:
-    key = set_key("scripted", PROMPTS)
-    write_table(tmp_path, key, {"model": "scripted"}, {" cup": (-3.0, 0.5)})
-    path = write_table(tmp_path, key, {"model": "scripted"}, {" mug": (-4.0, 0.25)})
-    assert path.name == table_name(key)
-    assert read_table(path, key) == {" cup": (-3.0, 0.5), " mug": (-4.0, 0.25)}
+    key, name = set_key("scripted", PROMPTS), table_name("scripted", "neutral requests")
+    about = {"model": "scripted", "prompts": prompts_fingerprint(PROMPTS)}
+    write_table(tmp_path, name, key, about, {" cup": (-3.0, 0.5)})
+    path = write_table(tmp_path, name, key, about, {" mug": (-4.0, 0.25)})
+    assert path.name == "scripted.neutral-requests.json"
+    assert read_table(path, key, "scripted", prompts_fingerprint(PROMPTS)) == {
+        " cup": (-3.0, 0.5), " mug": (-4.0, 0.25)}
     assert read_table(path, set_key("other", PROMPTS)) == {}
+    assert read_table(path, key, "other") == {}
+    assert read_table(path, key, prompts_sha256=prompts_fingerprint(PROMPTS[:1])) == {}
     path.write_text("not json", encoding="utf-8")
     assert read_table(path, key) == {}
+
+
+def test_shipped_tables_are_named_by_model_and_prompt_set() -> None:
+    names = sorted(source.name for source in shipped_tables().values())
+    assert names == [f"smollm2-135m-instruct-q4_1.neutral-{s}.json" for s in
+                     ("the-most-helpful-object-is-the", "the-robot-should-bring-the", "you-need-the")]
+    assert table_name("local:SmolLM2-135M-Instruct.Q4_1.gguf", "neutral You need the") == names[2]
