@@ -2,13 +2,20 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 from onsite.errors import UsageError
 from onsite.knowledge import save_knowledge
-from onsite.knowledge_sets import paper_tables, resolve_knowledge
+from onsite.knowledge_sets import (
+    knowledge_set_forms,
+    knowledge_set_names,
+    paper_tables,
+    resolve_knowledge,
+)
 from onsite.scenario import load_scenario
 
 SCENARIO = load_scenario("paper_house")
@@ -47,3 +54,26 @@ def test_knowledge_for_every_robot_is_required(tmp_path: Path) -> None:
     save_knowledge({"robot1": paper_tables()["robot1"]}, tmp_path)
     with pytest.raises(UsageError, match="robot2"):
         resolve_knowledge(str(tmp_path), SCENARIO)
+
+
+def test_set_names_are_listed_and_an_unknown_one_suggests_the_closest() -> None:
+    assert knowledge_set_names() == ["learned", "paper_tables"]
+    assert knowledge_set_forms() == ["learned", "learned:VISITS", "paper_tables"]
+    with pytest.raises(UsageError, match=r"unknown knowledge set 'tables' \(did you mean "
+                                         r"'paper_tables'\?\): use one of learned, paper_tables;"
+                                         " learned:VISITS") as err:
+        resolve_knowledge("tables", SCENARIO)
+    assert err.value.param == "knowledge" and "--" not in str(err.value)
+
+
+def test_paper_tables_take_no_argument() -> None:
+    with pytest.raises(UsageError, match="paper_tables takes nothing after ':'"):
+        resolve_knowledge("paper_tables:3", SCENARIO)
+
+
+def test_listing_sets_imports_neither_the_learner_nor_a_scenario() -> None:
+    code = ("import sys; from onsite.knowledge_sets import knowledge_set_names; knowledge_set_names();"
+            " print(sorted(m for m in ('numpy', 'onsite.scenario', 'onsite.spatial_concepts')"
+            " if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

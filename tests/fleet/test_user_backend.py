@@ -5,7 +5,9 @@ from __future__ import annotations
 import asyncio
 import os
 import subprocess
+import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 from fleetproc import LocalFleet
@@ -13,9 +15,11 @@ from fleetproc import LocalFleet
 from onsite.core.skills import Skill, SkillCall
 from onsite.errors import UsageError
 from onsite.fleet.discovery import query_robots, robot_statuses, wait_for_robots
+from onsite.fleet.protocol import StepEvent, robot_key
 from onsite.fleet.remote import Liveliness, RemoteRobotBackend
+from onsite.fleet.robot_backends import robot_backend_forms
 from onsite.fleet.robot_process import user_backend
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
+from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
 
 HERE = Path(__file__).parent
 
@@ -34,6 +38,32 @@ def serve(fleet: LocalFleet, robot: str, backend: str) -> subprocess.Popen[bytes
     return process
 
 
+class SeenLiveliness(Liveliness):
+    """Liveliness that also sets ``seen`` once a robot's token has arrived."""
+
+    def __init__(self, bridge: Bridge, fleet: str) -> None:
+        self.seen = asyncio.Event()
+        super().__init__(bridge, fleet)
+
+    def _on_change(self, sample: Any) -> None:
+        super()._on_change(sample)
+        if self.live:
+            self.seen.set()
+
+
+def finished_events(bridge: Bridge, fleet: str, robot: str) -> asyncio.Queue[StepEvent]:
+    """The robot's ``finished`` step events, published once it is free again."""
+    queue: asyncio.Queue[StepEvent] = asyncio.Queue()
+
+    def on_event(sample: Any) -> None:
+        event = StepEvent.model_validate_json(text(sample.payload))
+        if event.phase == "finished":
+            queue.put_nowait(event)
+
+    bridge.subscribe(robot_key(fleet, robot, "events"), on_event)
+    return queue
+
+
 async def calls_on(fleet: LocalFleet, robot: str, calls: list[SkillCall],
                    cancel_after: float | None = None) -> tuple[list[str], float, bool]:
     session = None
@@ -48,8 +78,10 @@ async def calls_on(fleet: LocalFleet, robot: str, calls: list[SkillCall],
     try:
         await wait_for_robots(bridge, fleet.name, [robot], timeout=60)
         info = (await query_robots(bridge, fleet.name, [robot]))[robot][0]
-        backend = RemoteRobotBackend(bridge, fleet.name, robot, Liveliness(bridge, fleet.name))
-        await asyncio.sleep(0.3)  # the liveliness subscriber has seen the robot
+        liveliness = SeenLiveliness(bridge, fleet.name)
+        backend = RemoteRobotBackend(bridge, fleet.name, robot, liveliness)
+        finished = finished_events(bridge, fleet.name, robot)
+        await asyncio.wait_for(liveliness.seen.wait(), timeout=30)  # the robot's token arrived
         reasons = []
         for call in calls:
             try:
@@ -58,7 +90,8 @@ async def calls_on(fleet: LocalFleet, robot: str, calls: list[SkillCall],
             except TimeoutError:
                 await backend.cancel()
                 reasons.append("timed out")
-        await asyncio.sleep(0.5)
+        for _ in calls:  # every call has ended on the robot (a cancelled one too)
+            await asyncio.wait_for(finished.get(), timeout=30)
         busy = (await robot_statuses(bridge, fleet.name))[robot].busy
         return reasons, info.expected[Skill.NAVIGATION], busy
     finally:
@@ -88,11 +121,32 @@ def test_a_backend_that_is_not_one_stops_the_process_with_one_line(user_env: Loc
     assert "not a RobotBackend or BlockingRobotBackend" in log and "Traceback" not in log
 
 
-@pytest.mark.parametrize(("spec", "message"), [("toy_robots:Missing", "cannot import"),
-                                               ("toy_robots", "give module:Class")])
+@pytest.mark.parametrize(("spec", "message"), [
+    ("toy_robots:Missing", "cannot import toy_robots:Missing"),
+    ("toy_robots", "unknown robot backend 'toy_robots': use one of simulated, or module:Class"),
+    ("toy_robots:NotARobot", "is not a RobotBackend or BlockingRobotBackend subclass"),
+    ("toy_robots:BrokenRobot", r"BrokenRobot\('robot1'\) failed \(RuntimeError: no arm\)"),
+    ("simulated", "runs against a world process")])
 def test_a_bad_backend_spec_says_what_to_give(monkeypatch: pytest.MonkeyPatch, spec: str,
                                               message: str) -> None:
     monkeypatch.syspath_prepend(str(HERE))
-    with pytest.raises(UsageError, match=message):
+    with pytest.raises(UsageError, match=message) as err:
         user_backend(spec, "robot1")
+    assert err.value.param == "backend" and "\n" not in str(err.value)
     assert user_backend("toy_robots:CountingRobot", "robot7").robot == "robot7"
+
+
+def test_a_backend_is_checked_before_it_is_called(monkeypatch: pytest.MonkeyPatch) -> None:
+    called: list[str] = []
+    monkeypatch.setattr("os.system", lambda command: called.append(command))
+    with pytest.raises(UsageError, match="is not a RobotBackend"):
+        user_backend("os:system", "robot1")
+    assert called == []
+
+
+def test_robot_backends_are_listed_without_importing_them() -> None:
+    code = ("import sys; from onsite.fleet.robot_backends import robot_backend_forms;"
+            " print(robot_backend_forms(), 'onsite.fleet.world' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split("] ")[1].strip() == "False"
+    assert robot_backend_forms() == ["simulated", "module:Class"]

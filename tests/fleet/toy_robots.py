@@ -38,3 +38,13 @@ class NotARobot:
 
     def __init__(self, robot: str) -> None:
         self.robot = robot
+
+
+class BrokenRobot(BlockingRobotBackend):
+    """A backend whose constructor fails (its arm is not connected)."""
+
+    def __init__(self, robot: str) -> None:
+        raise RuntimeError("no arm")
+
+    def execute(self, call: SkillCall) -> Outcome:
+        return Outcome.success()

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -21,7 +23,7 @@ from onsite.language import (
     register,
 )
 from onsite.language.openai_backend import LOCAL_KEY
-from onsite.language.registry import unregister
+from onsite.language.registry import model_forms, unregister
 
 
 def test_the_default_is_the_embedded_local_model() -> None:
@@ -130,3 +132,21 @@ def test_users_can_register_their_own_backend() -> None:
 
 def test_backends_are_listed_in_order() -> None:
     assert [b.kind for b in backends()][:3] == ["local", "openai", "scripted"]
+
+
+def test_listing_backends_imports_no_backend() -> None:
+    code = ("import sys; from onsite.language.registry import backends, model_forms;"
+            " backends(); model_forms();"
+            " print(sorted(m for m in ('llama_cpp', 'openai', 'numpy', 'onsite.language.local',"
+            " 'onsite.language.base') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+    assert model_forms() == ["local", "local:PATH.gguf", "openai:MODEL", "scripted",
+                             "scripted:FILE.json"]
+    assert backends()[0].target == "onsite.language.factories:make_local"
+
+
+def test_a_base_url_for_another_backend_names_its_parameter() -> None:
+    with pytest.raises(UsageError) as err:
+        make_model("scripted", base_url="http://127.0.0.1:1/v1")
+    assert err.value.param == "base_url" and "--" not in str(err.value)

@@ -9,7 +9,7 @@ import pytest
 from helpers import tiny_scenario
 from onsite.core.skills import Skill, SkillCall
 from onsite.errors import UsageError
-from onsite.sim.faults import parse_fault, parse_faults
+from onsite.sim.faults import FAULT_FORMS, fault_forms, parse_fault, parse_faults
 from onsite.sim.household import SimulatedHousehold
 
 
@@ -48,3 +48,13 @@ def test_a_robot_id_with_a_line_break_stays_one_line() -> None:
     with pytest.raises(UsageError) as err:
         parse_fault("r1\nr2:halt-after-pick", ["r1", "r2"])
     assert "\n" not in str(err.value) and "\\n" in str(err.value)
+
+
+def test_fault_forms_come_from_the_registry_and_an_unknown_kind_is_named() -> None:
+    assert fault_forms() == ["ROBOT:halt-after-pick", "ROBOT:halt-at-step:N", "ROBOT:block:ROOM"]
+    assert ", ".join(fault_forms()) == FAULT_FORMS
+    with pytest.raises(UsageError, match=r"bad fault 'r1:hlat-after-pick': unknown fault "
+                                         r"'hlat-after-pick' \(did you mean 'halt-after-pick'\?\)"
+                       ) as err:
+        parse_fault("r1:hlat-after-pick", ["r1", "r2"])
+    assert err.value.param == "fault" and "--" not in str(err.value)

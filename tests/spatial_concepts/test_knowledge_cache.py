@@ -7,7 +7,7 @@ import pytest
 
 from onsite.cache_dirs import cache_dir
 from onsite.scenario import Scenario
-from onsite.spatial_concepts import SpatialConceptConfig, cache, learned_knowledge
+from onsite.spatial_concepts import SpatialConceptConfig, knowledge_cache, learned_knowledge
 
 
 def _files() -> list[Path]:
@@ -22,7 +22,7 @@ def _forbid_learning(monkeypatch: pytest.MonkeyPatch) -> None:
     def fail(*args: object, **kwargs: object) -> None:
         raise AssertionError("learned again instead of using the cache")
 
-    monkeypatch.setattr(cache, "learn_scenario", fail)
+    monkeypatch.setattr(knowledge_cache, "learn_scenario", fail)
 
 
 def test_learned_once_then_read_from_the_cache(
@@ -38,11 +38,11 @@ def test_learned_once_then_read_from_the_cache(
 def test_key_covers_seed_visits_config_and_scenario(house: Scenario) -> None:
     cfg = SpatialConceptConfig()
     keys = {
-        cache.cache_key(house, 0, None, cfg),
-        cache.cache_key(house, 1, None, cfg),
-        cache.cache_key(house, 0, 30, cfg),
-        cache.cache_key(house, 0, None, SpatialConceptConfig(alpha=20.0)),
-        cache.cache_key(_renamed(house, "other"), 0, None, cfg),
+        knowledge_cache.cache_key(house, 0, None, cfg),
+        knowledge_cache.cache_key(house, 1, None, cfg),
+        knowledge_cache.cache_key(house, 0, 30, cfg),
+        knowledge_cache.cache_key(house, 0, None, SpatialConceptConfig(alpha=20.0)),
+        knowledge_cache.cache_key(_renamed(house, "other"), 0, None, cfg),
     }
     assert len(keys) == 5
 
