@@ -95,9 +95,9 @@ def open_session(where: Endpoints) -> zenoh.Session:
         target = ", ".join(where.listen or where.connect) or "the configured endpoints"
         if where.listen:
             raise UsageError(f"cannot listen on {target} ({_reason(err)}): is another fleet's hub "
-                             "there? give another endpoint") from err
+                             "there? give another endpoint", param="listen") from err
         raise UsageError(f"cannot connect to {target} ({_reason(err)}): start the fleet (onsite "
-                         "fleet up) or give the endpoint its hub listens on") from err
+                         "fleet up) or give the endpoint its hub listens on", param="connect") from err
 
 
 def _reason(err: Exception) -> str:
