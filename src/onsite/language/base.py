@@ -35,7 +35,8 @@ class ChatModel(ABC):
     loading weights belongs in ``_setup``, never the constructor. Backend calls are made one
     at a time (a lock: llama.cpp contexts are not thread-safe), each within ``timeout``
     seconds (backends read ``time_left()``); with ``cooldown``, a server found down or hung
-    fails the following calls at once for that many seconds.
+    fails the following calls at once for that many seconds. Calibration baselines are kept
+    by the model's ``calibrator`` (``Calibrator``).
     """
 
     default_timeout: ClassVar[float | None] = None

@@ -9,7 +9,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
 from onsite.errors import UsageError
-from onsite.limits import one_line
 from onsite.registry import Registry
 
 if TYPE_CHECKING:
@@ -97,7 +96,9 @@ def block(spec: str, robot: str, rest: list[str], robots: Robots) -> Fault:
 
 
 def _bad(spec: str, why: str) -> UsageError:
-    """A malformed fault spec, in one line."""
+    """A malformed fault spec, in one line (``limits`` loads pydantic's types: only on error)."""
+    from onsite.limits import one_line
+
     return UsageError(one_line(f"bad fault {spec!r}: {why}"), param="fault")
 
 
