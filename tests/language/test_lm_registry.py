@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -20,6 +22,8 @@ from onsite.language import (
     make_model,
     register,
 )
+from onsite.language.openai_backend import LOCAL_KEY
+from onsite.language.registry import model_forms, unregister
 
 
 def test_the_default_is_the_embedded_local_model() -> None:
@@ -63,10 +67,20 @@ def test_real_openai_needs_a_key_at_setup_not_at_construction() -> None:
 
 
 def test_a_local_server_needs_no_key(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
     monkeypatch.setenv("OPENAI_BASE_URL", "http://127.0.0.1:1/v1")
     model = make_model("openai:anything")
+    assert isinstance(model, OpenAIModel) and model.base_url() == "http://127.0.0.1:1/v1"
     model.setup()
-    model.close()
+    try:  # the client talks to the local server, with the placeholder key a local server takes
+        assert str(model._client.base_url).rstrip("/") == "http://127.0.0.1:1/v1"
+        assert model._client.api_key == LOCAL_KEY
+    finally:
+        model.close()
+    assert model._client is None
+    monkeypatch.delenv("OPENAI_BASE_URL")
+    with pytest.raises(UsageError, match="OPENAI_API_KEY"):  # without the URL, a key is needed
+        make_model("openai:anything").setup()
 
 
 def test_base_url_is_only_for_openai_specs() -> None:
@@ -79,6 +93,7 @@ def test_base_url_is_only_for_openai_specs() -> None:
 def test_an_unknown_spec_lists_the_known_forms(spec: str, hint: str) -> None:
     with pytest.raises(UsageError, match=hint) as err:
         make_model(spec)
+    assert err.value.param == "model"
     for form in ("local", "local:PATH.gguf", "openai:MODEL", "scripted"):
         assert form in str(err.value)
 
@@ -111,10 +126,27 @@ def test_users_can_register_their_own_backend() -> None:
         assert model.complete([{"role": "user", "content": "hi"}]).text == "hi"
         assert "echo:NAME" in known_forms()
     finally:
-        from onsite.language import registry
-
-        registry._BACKENDS.pop("echo")
+        unregister("echo")
+    assert "echo:NAME" not in known_forms()
 
 
 def test_backends_are_listed_in_order() -> None:
     assert [b.kind for b in backends()][:3] == ["local", "openai", "scripted"]
+
+
+def test_listing_backends_imports_no_backend() -> None:
+    code = ("import sys; from onsite.language.registry import backends, model_forms;"
+            " backends(); model_forms();"
+            " print(sorted(m for m in ('llama_cpp', 'openai', 'numpy', 'onsite.language.local',"
+            " 'onsite.language.base') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+    assert model_forms() == ["local", "local:PATH.gguf", "openai:MODEL", "scripted",
+                             "scripted:FILE.json"]
+    assert backends()[0].target == "onsite.language.factories:make_local"
+
+
+def test_a_base_url_for_another_backend_names_its_parameter() -> None:
+    with pytest.raises(UsageError) as err:
+        make_model("scripted", base_url="http://127.0.0.1:1/v1")
+    assert err.value.param == "base_url" and "--" not in str(err.value)

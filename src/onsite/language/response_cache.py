@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from onsite.cache import cache_dir
+from onsite.cache_dirs import cache_dir
 
 log = logging.getLogger(__name__)
 
@@ -60,7 +60,7 @@ class ResponseCache:
         if err.filename and str(err.filename) not in reason:
             reason += f" ({err.filename})"
         log.warning("the response cache is off: %s; set ONSITE_CACHE_DIR to a writable folder,"
-                    " or pass --no-cache", reason)
+                    " or turn the response cache off", reason)
 
     def _path(self, key: str) -> Path | None:
         """Where the entry for ``key`` lives (two-level fan-out keeps folders small)."""
