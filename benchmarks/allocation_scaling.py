@@ -24,10 +24,10 @@ import yaml
 
 from onsite.bench.fleet_oracle import noisy_knowledge
 from onsite.bench.fleet_sites import generate_site
-from onsite.planning.allocate import allocate_grounded
-from onsite.planning.optimize import allocate_optimal
+from onsite.context import PlanningContext, planning_view
+from onsite.planning.allocate.grounded import allocate_grounded
+from onsite.planning.allocate.optimal import allocate_optimal
 from onsite.planning.types import make_subtasks
-from onsite.planning.view import PlanningContext, planning_view
 from onsite.prompts import allocate_messages
 from onsite.scenario import Scenario, load_scenario
 

@@ -1,7 +1,7 @@
 """Build the calibration baselines shipped for the embedded model.
 
 Everyday-request inference contrasts each form's score with its scores for a fixed set of
-neutral requests (``onsite.planning.infer_scoring``). Those baselines depend only on the
+neutral requests (``onsite.planning.decompose.relevance``). Those baselines depend only on the
 model, the phrasing and the form, so they are computed here once, for a vocabulary of
 household objects and every built-in home's labels and aliases, and shipped in
 ``src/onsite/language/baselines/``: a home whose forms are all there needs no calibration at
@@ -24,8 +24,8 @@ from pathlib import Path
 
 from onsite.language import LocalModel
 from onsite.language.spreads import set_key, write_table
-from onsite.planning.infer_scoring import NEUTRAL_REQUESTS, PHRASINGS, neutral_prompts
-from onsite.planning.infer_words import forms_of
+from onsite.planning.decompose.relevance import NEUTRAL_REQUESTS, PHRASINGS, neutral_prompts
+from onsite.planning.decompose.words import forms_of
 from onsite.scenario import builtin_scenarios, load_scenario
 
 HERE = Path(__file__).resolve().parent

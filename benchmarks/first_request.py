@@ -18,12 +18,12 @@ import time
 from pathlib import Path
 from typing import Any
 
+from onsite.context import planning_view
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.language import LocalModel
 from onsite.pipeline import plan
-from onsite.planning.infer_scoring import uncalibrated
-from onsite.planning.planners import GroundedPlanner
-from onsite.planning.view import planning_view
+from onsite.planning.decompose.relevance import uncalibrated
+from onsite.planning.planners.grounded import GroundedPlanner
 from onsite.scenario import Scenario, builtin_scenarios, load_scenario
 from onsite.site import Site
 

@@ -36,7 +36,7 @@ from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
 from onsite.knowledge import save_knowledge
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.scenario import load_scenario
 
 DEMO = "Could you please find an apple and a banana?"

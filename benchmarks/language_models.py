@@ -26,7 +26,7 @@ import onsite.language.fingerprint as fingerprint
 from onsite.knowledge_sets import paper_tables
 from onsite.language import LocalModel, OpenAIModel
 from onsite.pipeline import run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.scenario import load_scenario
 
 HOUSE = (

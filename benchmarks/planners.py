@@ -36,7 +36,7 @@ def measure(planner: str, instruction: str, args: dict[str, Any], out: Any) -> N
     from onsite.knowledge_sets import resolve_knowledge
     from onsite.language import make_model
     from onsite.pipeline import run_simulated
-    from onsite.planning.registry import make_planner
+    from onsite.planning.planners.registry import make_planner
     from onsite.scenario import load_scenario
 
     scenario = load_scenario(SCENARIO)

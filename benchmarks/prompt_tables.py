@@ -13,11 +13,10 @@ import json
 import statistics
 
 from onsite.bench.tasks import generate_tasks
+from onsite.context import planning_view
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.language import LocalModel
-from onsite.planning.decompose import decompose_by_lexicon
-from onsite.planning.lexicon import Lexicon
-from onsite.planning.view import planning_view
+from onsite.planning.decompose.lexicon import Lexicon, decompose_by_lexicon
 from onsite.prompts import allocate_messages
 from onsite.scenario import load_scenario
 

@@ -14,7 +14,7 @@ import pytest
 
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.scenario import load_scenario
 from onsite.sim.faults import parse_fault
 

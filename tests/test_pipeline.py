@@ -9,7 +9,7 @@ import pytest
 from helpers import tiny_knowledge, tiny_scenario
 from onsite.knowledge_sets import paper_tables
 from onsite.pipeline import run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.planning.types import DecompositionStatus
 from onsite.scenario import load_scenario
 from onsite.sim.faults import parse_fault

@@ -16,7 +16,7 @@ from onsite.knowledge_sets import paper_tables
 from onsite.language import ScriptedModel
 from onsite.maps import ZoneMap
 from onsite.pipeline import run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.scenario import load_scenario
 from onsite.sim.faults import parse_fault
 

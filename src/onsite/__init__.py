@@ -22,14 +22,14 @@ from typing import TYPE_CHECKING, Any
 from onsite.errors import OnsiteError, UsageError
 
 if TYPE_CHECKING:
+    from onsite.context import planning_view
     from onsite.core.skills import Outcome, Skill, SkillCall
     from onsite.execution.backend import BlockingRobotBackend, RobotBackend
     from onsite.knowledge import RobotKnowledge
     from onsite.knowledge_sets import resolve_knowledge
     from onsite.language import ChatModel, ScriptedModel, make_model
     from onsite.pipeline import RunResult, run_instruction, run_simulated
-    from onsite.planning.registry import make_planner
-    from onsite.planning.view import planning_view
+    from onsite.planning.planners.registry import make_planner
     from onsite.scenario import Scenario, load_scenario
     from onsite.sim.household import SimulatedHousehold
     from onsite.site import Site
@@ -42,8 +42,8 @@ _LAZY = {
     "resolve_knowledge": "onsite.knowledge_sets", "ChatModel": "onsite.language",
     "ScriptedModel": "onsite.language", "make_model": "onsite.language",
     "RunResult": "onsite.pipeline", "run_instruction": "onsite.pipeline",
-    "run_simulated": "onsite.pipeline", "make_planner": "onsite.planning.registry",
-    "planning_view": "onsite.planning.view", "Scenario": "onsite.scenario",
+    "run_simulated": "onsite.pipeline", "make_planner": "onsite.planning.planners.registry",
+    "planning_view": "onsite.context", "Scenario": "onsite.scenario",
     "load_scenario": "onsite.scenario", "SimulatedHousehold": "onsite.sim.household",
     "Site": "onsite.site", "learn_robot": "onsite.spatial_concepts",
 }

@@ -8,32 +8,47 @@ simulated household, the default of ``onsite run``.
 from __future__ import annotations
 
 import asyncio
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 
 from pydantic import BaseModel, Field
 
+from onsite.context import PlanningContext, planning_view
 from onsite.core.tasks import Sequencer, Subtask, SubtaskResult, SubtaskStatus
 from onsite.execution.backend import AnyBackend
 from onsite.execution.clock import Clock, SimulatedClock
 from onsite.execution.executor import DEFAULT_DEADLINE, Deadline, Executor, Observer
 from onsite.execution.trace import ClockKind, Reallocation, RobotTrace, Trace
 from onsite.knowledge import KnowledgeSet
-from onsite.planning.belief_scout import ScoutSequencer
-from onsite.planning.optimize import annotate
-from onsite.planning.optimize_adapt import Adaptation, adaptive_sequencer
-from onsite.planning.planners import Planner
-from onsite.planning.types import (
+from onsite.planning import (
     Allocation,
     Assignment,
     Decomposition,
     DecompositionStatus,
     PlannerEvent,
+    PlannerProtocol,
+    annotate,
 )
-from onsite.planning.view import PlanningContext, planning_view
 from onsite.scenario import Scenario
 from onsite.sim.faults import Fault
 from onsite.sim.household import SimulatedHousehold
 from onsite.site import Site
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A plan as made: the instruction, its decomposition and the allocation; after a robot
+    halted, the reallocated plan (``halted`` names that robot)."""
+
+    instruction: str
+    planner: str
+    decomposition: Decomposition
+    allocation: Allocation
+    halted: str = ""
+
+
+PlanHook = Callable[[Plan], None]
+"""Told of the plan before the robots start, and of each reallocation."""
 
 
 class RunResult(BaseModel):
@@ -62,7 +77,7 @@ class RunResult(BaseModel):
     events: list[PlannerEvent] = Field(default_factory=list)
 
 
-def allocate(planner: Planner, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
+def allocate(planner: PlannerProtocol, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
     """The planner's allocation, kept to robots that can act, with each subtask's expected cost
     and success probability; none when no robot can act."""
     if not subtasks or not ctx.active():
@@ -72,52 +87,36 @@ def allocate(planner: Planner, subtasks: list[Subtask], ctx: PlanningContext) ->
     return annotate(kept, subtasks, ctx)
 
 
-def plan(instruction: str, ctx: PlanningContext, planner: Planner) -> tuple[Decomposition, Allocation]:
+def plan(instruction: str, ctx: PlanningContext,
+         planner: PlannerProtocol) -> tuple[Decomposition, Allocation]:
     """Decompose and allocate (no execution): what the benchmarks score."""
     decomposition = planner.decompose(instruction, ctx)
     return decomposition, allocate(planner, decomposition.subtasks, ctx)
 
 
-def make_sequencers(ctx: PlanningContext, planner: Planner, decomposition: Decomposition,
-                    allocation: Allocation, adapt: bool = False) -> dict[str, Sequencer]:
-    """One sequencer per robot, loaded with its subtasks in decomposition order; with ``adapt``,
-    grounded sequencers become adaptive ones and scouts look for every subtask's object."""
-    sequencers = {r: planner.sequencer(v, ctx) for r, v in ctx.robots.items()}
-    if adapt:
-        sequencers = {r: adaptive_sequencer(s, ctx.robots[r]) for r, s in sequencers.items()}
-    for st in decomposition.subtasks:
-        if st.id in allocation:
-            sequencers[allocation[st.id].robot].add(st)
-        for seq in sequencers.values():
-            if isinstance(seq, ScoutSequencer):
-                seq.add(st)
-    return sequencers
-
-
-def adapts(planner: Planner, adapt: bool | None) -> bool:
-    """Whether a run re-plans while it executes: as asked, else as the planner prefers."""
-    return bool(getattr(planner, "adaptive", False)) if adapt is None else adapt
-
-
-async def arun_instruction(instruction: str, site: Site, knowledge: KnowledgeSet, planner: Planner,
-                           backends: Mapping[str, AnyBackend], *, clock: Clock | None = None,
-                           deadline: Deadline = DEFAULT_DEADLINE, knowledge_name: str = "",
-                           seed: int = 0, adapt: bool | None = None,
-                           observer: Observer | None = None) -> RunResult:
+async def arun_instruction(instruction: str, site: Site, knowledge: KnowledgeSet,
+                           planner: PlannerProtocol, backends: Mapping[str, AnyBackend], *,
+                           clock: Clock | None = None, deadline: Deadline = DEFAULT_DEADLINE,
+                           knowledge_name: str = "", seed: int = 0, adapt: bool | None = None,
+                           observer: Observer | None = None,
+                           on_plan: PlanHook | None = None) -> RunResult:
     """Plan ``instruction`` and execute it on ``backends`` (one per robot of the site).
 
     ``adapt`` re-plans during execution (hand-over, idle robots taking queued work, Bayesian
-    search, scouts' sightings); None leaves it to the planner (on for ``optimal``).
-    ``observer`` is told of each finished step and each reallocation as it happens.
+    search, scouts' sightings); None leaves it to the planner (on for ``optimal``); a planner
+    whose plans cannot adapt refuses it (``UsageError``, before anything is planned).
+    ``observer`` is told of each finished step and each reallocation as it happens;
+    ``on_plan`` of the plan before the robots start and of each reallocated plan.
     """
+    adaptive = planner.adapts(adapt)
     ctx = planning_view(site, knowledge)
     decomposition, allocation = plan(instruction, ctx, planner)
-    adaptive = adapts(planner, adapt)
-    sequencers = make_sequencers(ctx, planner, decomposition, allocation, adaptive)
     initial = dict(allocation)
+    _tell(on_plan, Plan(instruction, planner.name, decomposition, initial))
+    execution = planner.execution(ctx, decomposition, allocation, adaptive)
     skills = {r: v.skills for r, v in ctx.robots.items()}
     executor = Executor(backends, skills, clock=clock or SimulatedClock(), deadline=deadline,
-                        adapter=Adaptation(ctx) if adaptive else None, observer=observer)
+                        adapter=execution.adapter, observer=observer)
 
     def reallocate(halted: str, left: list[Subtask]) -> dict[str, list[Subtask]]:
         nonlocal ctx
@@ -127,40 +126,49 @@ async def arun_instruction(instruction: str, site: Site, knowledge: KnowledgeSet
         for st in left:
             if st.id not in new:
                 allocation.pop(st.id, None)
+        _tell(on_plan, Plan(instruction, planner.name, decomposition, dict(allocation), halted))
         out: dict[str, list[Subtask]] = {}
         for st in left:
             if st.id in new:
                 out.setdefault(new[st.id].robot, []).append(st)
         return out
 
-    trace = await executor.arun(sequencers, reallocate)
+    trace = await executor.arun(execution.sequencers, reallocate)
     result = _report(instruction, site.name, planner, knowledge_name, seed, decomposition,
-                     allocation, trace, sequencers)
+                     allocation, trace, execution.sequencers)
     return result.model_copy(update={"initial_allocation": initial})
 
 
-def run_instruction(instruction: str, site: Site, knowledge: KnowledgeSet, planner: Planner,
-                    backends: Mapping[str, AnyBackend], *, clock: Clock | None = None,
-                    deadline: Deadline = DEFAULT_DEADLINE, knowledge_name: str = "",
-                    seed: int = 0, adapt: bool | None = None,
-                    observer: Observer | None = None) -> RunResult:
+def _tell(on_plan: PlanHook | None, made: Plan) -> None:
+    if on_plan is not None:
+        on_plan(made)
+
+
+def run_instruction(instruction: str, site: Site, knowledge: KnowledgeSet,
+                    planner: PlannerProtocol, backends: Mapping[str, AnyBackend], *,
+                    clock: Clock | None = None, deadline: Deadline = DEFAULT_DEADLINE,
+                    knowledge_name: str = "", seed: int = 0, adapt: bool | None = None,
+                    observer: Observer | None = None,
+                    on_plan: PlanHook | None = None) -> RunResult:
     """The same as ``arun_instruction``, from synchronous code."""
     return asyncio.run(arun_instruction(instruction, site, knowledge, planner, backends,
                                         clock=clock, deadline=deadline,
                                         knowledge_name=knowledge_name, seed=seed, adapt=adapt,
-                                        observer=observer))
+                                        observer=observer, on_plan=on_plan))
 
 
-def run_simulated(instruction: str, scenario: Scenario, knowledge: KnowledgeSet, planner: Planner,
-                  *, knowledge_name: str = "", seed: int = 0,
-                  faults: list[Fault] | None = None, adapt: bool | None = None) -> RunResult:
+def run_simulated(instruction: str, scenario: Scenario, knowledge: KnowledgeSet,
+                  planner: PlannerProtocol, *, knowledge_name: str = "", seed: int = 0,
+                  faults: list[Fault] | None = None, adapt: bool | None = None,
+                  on_plan: PlanHook | None = None) -> RunResult:
     """Plan ``instruction`` and execute it on the simulated household, in simulated time."""
     world = SimulatedHousehold(scenario, seed=seed, faults=faults)
     return run_instruction(instruction, scenario.site, knowledge, planner, world.backends(),
-                           knowledge_name=knowledge_name, seed=seed, adapt=adapt)
+                           knowledge_name=knowledge_name, seed=seed, adapt=adapt,
+                           on_plan=on_plan)
 
 
-def _report(instruction: str, scenario: str, planner: Planner, knowledge_name: str, seed: int,
+def _report(instruction: str, scenario: str, planner: PlannerProtocol, knowledge_name: str, seed: int,
             decomposition: Decomposition, allocation: Allocation, trace: Trace,
             sequencers: dict[str, Sequencer]) -> RunResult:
     results = final_results(decomposition.subtasks, sequencers, trace)
@@ -178,7 +186,7 @@ def _report(instruction: str, scenario: str, planner: Planner, knowledge_name: s
         halted=[r for r, t in trace.robots.items() if t.halted],
         success=bool(wanted) and len(done) == len(wanted),
         makespan=trace.makespan, clock=trace.clock, llm=planner.llm_usage(),
-        events=[PlannerEvent.model_validate(e) for e in planner.events],
+        events=list(planner.events),
     )
 
 

@@ -3,7 +3,7 @@
 A scenario file holds both. ``Scenario.site`` is the known side (``onsite.site``: rooms, zones,
 robots, object labels); the rest is the truth: each object's room and placement class, simulator
 and observation-generator settings. Only the simulator, the observation generator and the
-benchmark scorer read the truth; planners get ``Scenario.site``, through ``onsite.planning.view``.
+benchmark scorer read the truth; planners get ``Scenario.site``, through ``onsite.context``.
 """
 
 from __future__ import annotations

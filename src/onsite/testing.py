@@ -18,8 +18,8 @@ from onsite.core.skills import Outcome, SkillCall, Status
 from onsite.core.tasks import Subtask
 from onsite.errors import OnsiteError
 from onsite.execution.backend import AnyBackend, as_async
-from onsite.planning.planners import Planner
-from onsite.planning.types import Decomposition
+from onsite.planning.planners.base import PlannerProtocol as Planner
+from onsite.planning.types import Decomposition, DecompositionStatus
 
 SEQUENCER_METHODS = ("add", "next_call", "observe", "unfinished", "drop_unfinished", "results")
 
@@ -103,8 +103,10 @@ def check_planner(planner: Planner, ctx: PlanningContext,
 
 def _sequencer_problems(planner: Planner, ctx: PlanningContext, st: Subtask) -> list[str]:
     found: list[str] = []
+    one = Decomposition(subtasks=[st], status=DecompositionStatus.OK)
     for robot, view in ctx.active().items():
-        seq = planner.sequencer(view, ctx)
+        execution = planner.execution(ctx, one, {}, adapt=False)
+        seq = execution.sequencers[robot]
         missing = [m for m in SEQUENCER_METHODS if not callable(getattr(seq, m, None))]
         if missing:
             return [f"the sequencer of {robot} lacks {', '.join(missing)}"]

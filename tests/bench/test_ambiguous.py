@@ -22,7 +22,7 @@ from onsite.errors import UsageError
 from onsite.knowledge import KnowledgeSet
 from onsite.language import ScriptedModel
 from onsite.language.types import Message
-from onsite.planning.lexicon import Lexicon
+from onsite.planning.decompose.lexicon import Lexicon
 from onsite.scenario import Scenario, load_scenario
 
 

@@ -11,7 +11,7 @@ from onsite.bench.tables import efficiency_rows
 from onsite.bench.tasks import Task, generate_tasks
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.scenario import Scenario
 
 CUP = Task(id="c", type="random", instruction="find the cup", objects=["cup"])

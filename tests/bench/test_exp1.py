@@ -11,7 +11,7 @@ from onsite.bench.plot import plot_exp1
 from onsite.bench.tables import exp1_rows, paper_rows
 from onsite.knowledge import KnowledgeSet
 from onsite.language import Message, ScriptedModel
-from onsite.planning.registry import PLANNERS
+from onsite.planning.planners.registry import PLANNERS
 from onsite.scenario import Scenario
 
 SUMMARY_KEYS = {"by_type", "total", "subtask_accuracy", "decomposition_exact", "llm_calls_per_task",

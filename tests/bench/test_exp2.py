@@ -8,7 +8,7 @@ from onsite.bench.exp2 import EXP2_INSTRUCTION, run_exp2
 from onsite.bench.oracle import truth_knowledge
 from onsite.knowledge import KnowledgeSet
 from onsite.knowledge_sets import resolve_knowledge
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.scenario import Scenario
 from onsite.sim.faults import parse_fault
 

@@ -15,7 +15,7 @@ from onsite.bench.fleet_sites import fleet_scenario, generate_site
 from onsite.cli import run_cli
 from onsite.experience import append_observations, log_path
 from onsite.pipeline import run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.scenario import load_scenario
 from onsite.spatial_concepts.observations import read_observations
 

@@ -13,7 +13,7 @@ from onsite.bench.tasks import Task, generate_tasks
 from onsite.bench.wording import VERBS
 from onsite.errors import UsageError
 from onsite.limits import MAX_TASKS, MAX_TASKS_BYTES
-from onsite.planning.lexicon import Lexicon
+from onsite.planning.decompose.lexicon import Lexicon
 from onsite.scenario import Scenario
 
 

@@ -24,8 +24,8 @@ def help_of(capsys: pytest.CaptureFixture[str], *command: str) -> str:
 
 def test_the_names_in_help_texts_are_the_librarys() -> None:
     from onsite.knowledge_sets import DEFAULT_KNOWLEDGE as library_knowledge
-    from onsite.planning.registry import DEFAULT_PLANNER as library_planner
-    from onsite.planning.registry import PLANNERS
+    from onsite.planning.planners.registry import DEFAULT_PLANNER as library_planner
+    from onsite.planning.planners.registry import PLANNERS
     from onsite.sim.faults import FAULT_FORMS as library_faults
 
     assert list(PLANNER_NAMES) == list(PLANNERS) and library_planner == DEFAULT_PLANNER

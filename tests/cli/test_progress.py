@@ -10,7 +10,7 @@ from rich.console import Console
 from helpers import tiny_knowledge, tiny_scenario
 from onsite.cli.progress import WatchedPlanner, progress_bar, stages
 from onsite.pipeline import run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 
 
 def test_every_stage_is_named_in_order(tmp_path: Path) -> None:

@@ -8,7 +8,7 @@ from typing import Any
 
 from helpers import knowledge_for, tiny_scenario_dict, write_scenario
 from onsite.pipeline import RunResult, run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.scenario import Scenario, load_scenario
 
 PLACES = ["a_hall", "a_kitchen", "a_den"]

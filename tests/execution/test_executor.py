@@ -10,13 +10,13 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from helpers import tiny_knowledge, tiny_scenario
+from onsite.context import planning_view
 from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.execution.backend import BlockingRobotBackend, RobotBackend
 from onsite.execution.clock import WallClock
 from onsite.execution.executor import Executor
-from onsite.planning.sequence import GroundedSequencer, SubtaskStatus
+from onsite.planning.sequence.grounded import GroundedSequencer, SubtaskStatus
 from onsite.planning.types import Subtask, make_subtasks
-from onsite.planning.view import planning_view
 from onsite.sim.faults import parse_fault
 from onsite.sim.household import SimulatedHousehold, SimulatedRobot
 

@@ -14,7 +14,7 @@ from onsite.fleet.coordinator import FleetOptions, arun_fleet, run_fleet
 from onsite.fleet.protocol import StepEvent, robot_key
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
 from onsite.pipeline import RunResult
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 
 DEMO = "Could you please find an apple and a banana?"
 

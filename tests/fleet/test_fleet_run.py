@@ -13,7 +13,7 @@ from onsite.fleet.coordinator import FleetOptions, run_fleet
 from onsite.fleet.session import Endpoints
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import RunResult, run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.scenario import load_scenario
 
 DEMO = "Could you please find an apple and a banana?"

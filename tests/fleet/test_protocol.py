@@ -16,7 +16,7 @@ from onsite.fleet.robot_process import RobotOptions, robot_info
 from onsite.fleet.session import Endpoints, check_endpoint, check_name, zenoh_config
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.scenario import load_scenario
 from onsite.sim.faults import Fault
 

@@ -14,7 +14,7 @@ from onsite.cli.app import app
 from onsite.language import make_model
 from onsite.language.base import ChatModel
 from onsite.language.spreads import set_key, shipped, spread_of
-from onsite.planning.infer_scoring import PHRASINGS, neutral_prompts, uncalibrated
+from onsite.planning.decompose.relevance import PHRASINGS, neutral_prompts, uncalibrated
 from onsite.scenario import builtin_scenarios, load_scenario
 
 pytestmark = pytest.mark.slow

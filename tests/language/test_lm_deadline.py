@@ -21,6 +21,7 @@ from onsite.language import (
 )
 from onsite.language.deadline import DeadlinePassed, check_timeout, run_within
 from onsite.language.outage import NOT_ASKED
+from onsite.planning.events import Fallback, PlannerEvent
 from onsite.planning.llm_io import ask_validated
 
 HI = [{"role": "user", "content": "hi"}]
@@ -92,17 +93,17 @@ def test_an_outage_is_forgotten_after_the_cooldown() -> None:
 def test_a_stage_does_not_repair_after_a_dead_server() -> None:
     url = f"http://127.0.0.1:{free_port()}/v1"
     model = OpenAIModel("fake", base_url=url, retries=0, cooldown=None, cache=False)
-    events: list[dict[str, object]] = []
+    events: list[PlannerEvent] = []
     value = ask_validated(model, HI, ANSWER, lambda data: (data, None), stage="allocate",
                           events=events)
     assert value is None and model.usage.failed_calls == 1
-    assert [e["event"] for e in events] == ["fallback"]
-    assert "cannot reach" in str(events[0]["problem"])
+    assert [e.event for e in events] == ["fallback"]
+    assert isinstance(events[0], Fallback) and "cannot reach" in events[0].problem
 
 
 def test_a_bad_answer_is_still_repaired() -> None:
     model = ScriptedModel(['{"answer": "maybe"}', '{"answer": "yes"}'])
-    events: list[dict[str, object]] = []
+    events: list[PlannerEvent] = []
 
     def validate(data: object) -> tuple[object, str | None]:
         ok = isinstance(data, dict) and data.get("answer") in ("yes", "no")
@@ -110,7 +111,7 @@ def test_a_bad_answer_is_still_repaired() -> None:
 
     assert ask_validated(model, HI, ANSWER, validate, stage="plan", events=events) == {
         "answer": "yes"}
-    assert [e["event"] for e in events] == ["invalid", "repaired"]
+    assert [e.event for e in events] == ["invalid", "repaired"]
 
 
 @pytest.mark.parametrize("bad", [0, -1, float("nan"), float("inf"), True, "5"])

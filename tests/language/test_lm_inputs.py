@@ -85,7 +85,7 @@ def empty_world(tmp_path_factory: pytest.TempPathFactory) -> tuple[Any, Any]:
 def test_no_planner_asks_about_a_scenario_with_no_objects(empty_world: tuple[Any, Any],
                                                           planner: str) -> None:
     from onsite.pipeline import run_simulated
-    from onsite.planning.registry import make_planner
+    from onsite.planning.planners.registry import make_planner
 
     model = ScriptedModel(['{"subtasks": []}'], scores=lambda p, c: [0.0] * len(c))
     result = run_simulated("Get ready for a bath", *empty_world, make_planner(planner, model=model))

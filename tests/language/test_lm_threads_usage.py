@@ -13,7 +13,7 @@ from onsite.cli.render import fallback_lines
 from onsite.knowledge_sets import paper_tables
 from onsite.language import ChatModel, LocalModel, OpenAIModel, Reply, Request, ScriptedModel
 from onsite.pipeline import run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.scenario import load_scenario
 
 HELLO = [{"role": "user", "content": "say hello"}]

@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from helpers import tiny_knowledge, tiny_scenario
+from onsite.context import planning_view
 from onsite.knowledge_sets import paper_tables
-from onsite.planning.allocate import allocate_grounded, allocate_random
+from onsite.planning.allocate.grounded import allocate_grounded, allocate_random
 from onsite.planning.types import make_subtasks
-from onsite.planning.view import planning_view
 from onsite.scenario import load_scenario
 
 

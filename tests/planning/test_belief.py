@@ -7,12 +7,12 @@ from pathlib import Path
 import pytest
 
 from helpers import knowledge_for, tiny_scenario
+from onsite.context import RobotView, planning_view
 from onsite.core.skills import Outcome, Skill, SkillCall
-from onsite.planning.belief import Belief
-from onsite.planning.belief_sequencer import Board, FleetSequencer
-from onsite.planning.cost import CostModel
+from onsite.planning.allocate.cost import CostModel
+from onsite.planning.sequence.belief import Belief
+from onsite.planning.sequence.belief_sequencer import BeliefSequencer, Board
 from onsite.planning.types import make_subtasks
-from onsite.planning.view import RobotView, planning_view
 
 PLACES = ["a_hall", "a_kitchen", "a_den"]
 
@@ -45,7 +45,7 @@ def test_belief_update_changes_the_search_order(tmp_path: Path) -> None:
     assert sure.order()[0] == "a_kitchen" and shaky.order()[0] == "a_den"
 
 
-def _run(seq: FleetSequencer, world: dict[str, str]) -> list[str]:
+def _run(seq: BeliefSequencer, world: dict[str, str]) -> list[str]:
     """Drive a sequencer against a tiny perfect world; the calls made."""
     calls, here, held = [], seq.view.start, []
     for _ in range(60):
@@ -66,7 +66,7 @@ def _run(seq: FleetSequencer, world: dict[str, str]) -> list[str]:
 
 def test_the_sequencer_looks_elsewhere_after_a_miss(tmp_path: Path) -> None:
     view = _view(tmp_path, {"apple": (0.2, {"a_den": 0.6, "a_kitchen": 0.4})})
-    seq = FleetSequencer(view, model=CostModel(miss_rate=0.2))
+    seq = BeliefSequencer(view, model=CostModel(miss_rate=0.2))
     seq.add(make_subtasks(["apple"])[0])
     calls = _run(seq, {"apple": "a_kitchen"})
     assert calls[:4] == ["navigation (a_den)", "object_detection (apple)", "navigation (a_kitchen)",
@@ -78,7 +78,7 @@ def test_capacity_two_collects_both_then_delivers_once(tmp_path: Path) -> None:
     from dataclasses import replace
 
     view = _view(tmp_path, {"apple": (0.2, {"a_den": 1.0}), "cup": (0.2, {"a_den": 1.0})})
-    seq = FleetSequencer(replace(view, capacity=2))
+    seq = BeliefSequencer(replace(view, capacity=2))
     for st in make_subtasks(["apple", "cup"]):
         seq.add(st)
     calls = _run(seq, {"apple": "a_den", "cup": "a_den"})
@@ -90,7 +90,7 @@ def test_capacity_two_collects_both_then_delivers_once(tmp_path: Path) -> None:
 
 def test_a_sighting_on_the_board_is_searched_first(tmp_path: Path) -> None:
     view = _view(tmp_path, {"apple": (0.2, {"a_den": 1.0})})
-    seq = FleetSequencer(view, board=Board(found={"apple": "a_kitchen"}))
+    seq = BeliefSequencer(view, board=Board(found={"apple": "a_kitchen"}))
     seq.add(make_subtasks(["apple"])[0])
     assert str(seq.next_call()) == "navigation (a_kitchen)"
 
@@ -99,7 +99,7 @@ def test_halting_while_carrying_loses_every_carried_object(tmp_path: Path) -> No
     from dataclasses import replace
 
     view = _view(tmp_path, {"apple": (0.2, {"a_den": 1.0}), "cup": (0.2, {"a_den": 1.0})})
-    seq = FleetSequencer(replace(view, capacity=2))
+    seq = BeliefSequencer(replace(view, capacity=2))
     for st in make_subtasks(["apple", "cup", "pear"]):
         seq.add(st)
     for ok in (True,) * 5:  # den, detect, pick apple, detect, pick cup
@@ -113,7 +113,7 @@ def test_halting_while_carrying_loses_every_carried_object(tmp_path: Path) -> No
 
 def test_detection_call_skills(tmp_path: Path) -> None:
     view = _view(tmp_path, {"apple": (0.2, {"a_den": 1.0})})
-    seq = FleetSequencer(view)
+    seq = BeliefSequencer(view)
     seq.add(make_subtasks(["apple"])[0])
     call = seq.next_call()
     assert call == SkillCall(skill=Skill.NAVIGATION, argument="a_den")

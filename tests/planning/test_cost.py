@@ -6,8 +6,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from helpers import knowledge_for, tiny_knowledge, tiny_scenario
-from onsite.planning.cost import CostModel, estimate
-from onsite.planning.view import planning_view
+from onsite.context import planning_view
+from onsite.planning.allocate.cost import CostModel, estimate
 
 
 def test_a_likely_near_place_costs_less_than_a_far_one(tmp_path: Path) -> None:

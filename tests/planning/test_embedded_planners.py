@@ -4,16 +4,16 @@ from __future__ import annotations
 
 import pytest
 
+from onsite.context import planning_view
 from onsite.execution.executor import Executor
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.language import make_model
 from onsite.language.base import ChatModel
 from onsite.pipeline import RunResult, run_simulated
-from onsite.planning.dialogue import DialogueSequencer
-from onsite.planning.registry import make_planner
-from onsite.planning.sequence import GroundedSequencer, SubtaskStatus
+from onsite.planning.planners.registry import make_planner
+from onsite.planning.sequence.dialogue import DialogueSequencer
+from onsite.planning.sequence.grounded import GroundedSequencer, SubtaskStatus
 from onsite.planning.types import make_subtasks
-from onsite.planning.view import planning_view
 from onsite.scenario import load_scenario
 from onsite.sim.household import SimulatedHousehold
 

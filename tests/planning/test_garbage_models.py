@@ -12,7 +12,7 @@ from onsite.knowledge_sets import paper_tables
 from onsite.language import ScriptedModel
 from onsite.language.types import Message
 from onsite.pipeline import RunResult, run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.scenario import load_scenario
 
 SCENARIO = load_scenario("paper_house")

@@ -8,20 +8,21 @@ from pathlib import Path
 import pytest
 
 from helpers import tiny_knowledge, tiny_scenario
+from onsite.context import PlanningContext, planning_view
 from onsite.knowledge_sets import paper_tables
 from onsite.language import ModelError, ScriptedModel
 from onsite.language.types import Message
-from onsite.planning.infer import (
+from onsite.planning.decompose.inference import (
     InferenceSettings,
     abstain_bar,
     candidates_for,
     infer_scored,
     select,
 )
-from onsite.planning.infer_words import asked_for, place_hits, place_support, stem
-from onsite.planning.planners import GroundedPlanner
+from onsite.planning.decompose.words import asked_for, place_hits, place_support, stem
+from onsite.planning.events import Calibrating, PlannerEvent
+from onsite.planning.planners.grounded import GroundedPlanner
 from onsite.planning.types import DecompositionStatus
-from onsite.planning.view import PlanningContext, planning_view
 from onsite.scenario import load_scenario
 
 
@@ -110,10 +111,10 @@ def test_a_category_word_keeps_only_the_labels_it_fits(house: PlanningContext) -
 
 def test_the_relevant_label_wins_over_one_the_model_always_likes(house: PlanningContext) -> None:
     model = ScriptedModel(scores=liking("teeth", {"tooth paste"}, bias="chips bag"))
-    events: list[dict[str, object]] = []
+    events: list[PlannerEvent] = []
     found = infer_scored("I need to clean my teeth before bed.", house, model, events)
     assert found.objects[0][0] == "tooth_paste" and "chips_bag" not in dict(found.objects)
-    assert events[-1]["event"] == "ranked"
+    assert events[-1].event == "ranked"
 
 
 def test_selection_keeps_close_labels_up_to_the_limit() -> None:
@@ -141,11 +142,11 @@ def test_the_bar_is_lower_in_a_home_with_few_labels() -> None:
 
 def test_weak_evidence_infers_nothing_and_says_what_to_add(house: PlanningContext) -> None:
     model = ScriptedModel(scores=liking("never said", set()))
-    events: list[dict[str, object]] = []
+    events: list[PlannerEvent] = []
     found = infer_scored("It's a nice day.", house, model, events)
     assert found.objects == [] and found.note is not None
     assert "not sure which object" in found.note and "name the object" in found.note
-    assert events[-1]["event"] == "weak evidence"
+    assert events[-1].event == "weak evidence"
 
 
 def test_scoring_failure_falls_back_to_few_shot_generation(house: PlanningContext) -> None:
@@ -156,7 +157,7 @@ def test_scoring_failure_falls_back_to_few_shot_generation(house: PlanningContex
     planner = GroundedPlanner(model=ScriptedModel([reply], scores=broken))
     d = planner.decompose("I need to clean my teeth before bed.", house)
     assert [s.object for s in d.subtasks] == ["tooth_paste"]
-    assert any(e["event"] == "scoring failed" for e in planner.events)
+    assert any(e.event == "scoring failed" for e in planner.events)
 
 
 def test_a_model_that_cannot_score_uses_the_same_gate(house: PlanningContext) -> None:
@@ -168,7 +169,7 @@ def test_a_model_that_cannot_score_uses_the_same_gate(house: PlanningContext) ->
 
 
 def test_neutral_requests_are_scored_once_per_model(house: PlanningContext) -> None:
-    from onsite.planning.infer_scoring import NEUTRAL_REQUESTS, PHRASINGS
+    from onsite.planning.decompose.relevance import NEUTRAL_REQUESTS, PHRASINGS
 
     model = ScriptedModel(scores=liking("teeth", {"tooth paste"}))
     infer_scored("I need to clean my teeth before bed.", house, model, [])
@@ -179,10 +180,10 @@ def test_neutral_requests_are_scored_once_per_model(house: PlanningContext) -> N
 
 def test_a_first_request_says_which_forms_it_calibrates(house: PlanningContext) -> None:
     model = ScriptedModel(scores=liking("teeth", {"tooth paste"}))
-    first: list[dict[str, object]] = []
+    first: list[PlannerEvent] = []
     infer_scored("I need to clean my teeth before bed.", house, model, first)
-    calibrating = [e for e in first if e["event"] == "calibrating"]
-    assert len(calibrating) == 1 and "tooth paste" in calibrating[0]["forms"]  # type: ignore[operator]
-    again: list[dict[str, object]] = []
+    calibrating = [e for e in first if isinstance(e, Calibrating)]
+    assert len(calibrating) == 1 and "tooth paste" in calibrating[0].forms
+    again: list[PlannerEvent] = []
     infer_scored("Time to brush my teeth.", house, model, again)
-    assert not any(e["event"] == "calibrating" for e in again)
+    assert not any(e.event == "calibrating" for e in again)

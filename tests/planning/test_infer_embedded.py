@@ -7,11 +7,11 @@ from pathlib import Path
 import pytest
 
 from helpers import tiny_knowledge, tiny_scenario
+from onsite.context import PlanningContext, planning_view
 from onsite.language import make_model
 from onsite.language.base import ChatModel
-from onsite.planning.planners import GroundedPlanner
+from onsite.planning.planners.grounded import GroundedPlanner
 from onsite.planning.types import DecompositionStatus
-from onsite.planning.view import PlanningContext, planning_view
 
 pytestmark = pytest.mark.slow
 

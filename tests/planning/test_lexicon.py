@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from onsite.planning.decompose import decompose_by_lexicon
-from onsite.planning.lexicon import Lexicon, plural
+from onsite.planning.decompose.lexicon import Lexicon, decompose_by_lexicon, plural
 from onsite.planning.types import DecompositionStatus
 from onsite.scenario import load_scenario
 

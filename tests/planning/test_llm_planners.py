@@ -6,13 +6,14 @@ import json
 
 import pytest
 
+from onsite.context import PlanningContext, planning_view
 from onsite.knowledge_sets import paper_tables
 from onsite.language import ScriptedModel
 from onsite.language.types import Message
 from onsite.pipeline import run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.events import Invalid
+from onsite.planning.planners.registry import make_planner
 from onsite.planning.types import make_subtasks
-from onsite.planning.view import PlanningContext, planning_view
 from onsite.scenario import load_scenario
 
 
@@ -41,8 +42,8 @@ def test_invalid_answer_is_repaired_once(ctx: PlanningContext) -> None:
     planner = make_planner("paper", model=model)
     d = planner.decompose("prepare a bath", ctx)
     assert [s.object for s in d.subtasks] == ["towel"]
-    assert [e["event"] for e in planner.events] == ["invalid", "repaired"]
-    assert "rubber duck" in planner.events[0]["problem"]
+    assert [e.event for e in planner.events] == ["invalid", "repaired"]
+    assert isinstance(planner.events[0], Invalid) and "rubber duck" in planner.events[0].problem
     told = model.requests[1].messages[-1]["content"]
     assert "invalid" in told and "rubber duck" in told
 
@@ -51,7 +52,7 @@ def test_second_failure_falls_back_to_the_lexicon(ctx: PlanningContext) -> None:
     planner = make_planner("paper", model=ScriptedModel(["Sure! Here you go.", "[]"]))
     d = planner.decompose("find the apple", ctx)
     assert [s.object for s in d.subtasks] == ["apple"]
-    assert [e["event"] for e in planner.events] == ["invalid", "fallback", "lexicon fallback"]
+    assert [e.event for e in planner.events] == ["invalid", "fallback", "lexicon fallback"]
 
 
 def test_prose_around_json_is_accepted(ctx: PlanningContext) -> None:
@@ -69,7 +70,7 @@ def test_paper_follows_the_model_hybrid_overrides_with_numbers(ctx: PlanningCont
     hybrid = make_planner("hybrid", model=ScriptedModel([wrong]))
     alloc = hybrid.allocate(subtasks, ctx)
     assert alloc["s1"].robot == "robot1" and alloc["s2"].robot == "robot2"
-    override = [e for e in hybrid.events if e["event"] == "override"]
+    override = [e.model_dump() for e in hybrid.events if e.event == "override"]
     assert override == [{"stage": "verify", "event": "override", "subtask": "s1", "object": "apple",
                          "proposed": "robot2", "chosen": "robot1",
                          "scores": {"robot1": 1.0, "robot2": 0.0}}]
@@ -81,7 +82,7 @@ def test_allocation_missing_a_subtask_falls_back_to_grounded(ctx: PlanningContex
     planner = make_planner("paper", model=ScriptedModel([partial, partial]))
     alloc = planner.allocate(make_subtasks(["apple", "cup"]), ctx)
     assert alloc["s2"].robot == "robot2"
-    assert planner.events[-1] == {"stage": "allocate", "event": "grounded fallback"}
+    assert planner.events[-1].model_dump() == {"stage": "allocate", "event": "grounded fallback"}
 
 
 def test_commonsense_scores_places_not_probabilities(ctx: PlanningContext) -> None:

@@ -9,10 +9,11 @@ from typing import Any
 import pytest
 
 from helpers import knowledge_for, tiny_scenario_dict, write_scenario
-from onsite.planning.cost import Estimate
-from onsite.planning.optimize import Settings, allocate_optimal, eligible, greedy, solve
+from onsite.context import planning_view
+from onsite.planning.allocate.cost import Estimate
+from onsite.planning.allocate.optimal import Settings, allocate_optimal, eligible, greedy, solve
+from onsite.planning.events import PlannerEvent
 from onsite.planning.types import make_subtasks
-from onsite.planning.view import planning_view
 from onsite.scenario import load_scenario
 
 
@@ -108,7 +109,7 @@ def test_no_robot_able_to_retrieve_gives_no_allocation(tmp_path: Path,
 
 
 def test_the_cost_check_overrides_a_lopsided_proposal(tmp_path: Path) -> None:
-    from onsite.planning.optimize import check_costs
+    from onsite.planning.allocate.optimal import check_costs
     from onsite.planning.types import Assignment
 
     sc = _shared(tmp_path, [{"id": "r1", "zone": "A", "start": "a_hall"},
@@ -116,11 +117,11 @@ def test_the_cost_check_overrides_a_lopsided_proposal(tmp_path: Path) -> None:
     row = {o: (0.2, {"a_den": 1.0}) for o in ("apple", "sponge", "cup", "pear")}
     ks = {r: knowledge_for(r, ["a_hall", "a_kitchen", "a_den"], row) for r in ("r1", "r2")}
     ctx, subtasks = planning_view(sc.site, ks), make_subtasks(list(row))
-    events: list[dict[str, object]] = []
+    events: list[PlannerEvent] = []
     lopsided = {st.id: Assignment(robot="r1", reason="model") for st in subtasks}
     checked = check_costs(lopsided, subtasks, ctx, events)
     assert sorted(a.robot for a in checked.values()) == ["r1", "r1", "r2", "r2"]
-    assert events and events[0]["event"] == "override: makespan"
+    assert events and events[0].event == "override: makespan"
     even = {st.id: Assignment(robot=("r1", "r2")[i % 2], reason="model")
             for i, st in enumerate(subtasks)}
     assert check_costs(even, subtasks, ctx, []) == even

@@ -5,10 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from helpers import tiny_knowledge, tiny_scenario
+from onsite.context import planning_view
 from onsite.core.skills import Outcome, Skill, SkillCall
-from onsite.planning.sequence import GroundedSequencer, Retries, SubtaskStatus, search_order
+from onsite.planning.search import search_order
+from onsite.planning.sequence.grounded import GroundedSequencer, Retries, SubtaskStatus
 from onsite.planning.types import make_subtasks
-from onsite.planning.view import planning_view
 
 
 def _sequencer(tmp_path: Path, obj: str, robot: str = "r2") -> GroundedSequencer:

@@ -134,10 +134,10 @@ def test_per_robot_speed(tmp_path: Path) -> None:
 
 
 def test_a_scout_cannot_pick(tmp_path: Path) -> None:
+    from onsite.context import planning_view
     from onsite.execution.executor import Executor
-    from onsite.planning.sequence import GroundedSequencer
+    from onsite.planning.sequence.grounded import GroundedSequencer
     from onsite.planning.types import make_subtasks
-    from onsite.planning.view import planning_view
 
     sc = _fleet_scenario(tmp_path)
     ks = {r: knowledge_for(r, ["a_hall", "a_kitchen", "a_den"], {"apple": (0.2, {"a_den": 1.0})})

@@ -8,7 +8,7 @@ from onsite.execution.trace import Reallocation
 from onsite.knowledge import KnowledgeSet
 from onsite.knowledge_sets import paper_tables
 from onsite.pipeline import RunResult, run_simulated
-from onsite.planning.registry import make_planner
+from onsite.planning.planners.registry import make_planner
 from onsite.scenario import Scenario, load_scenario
 from onsite.sim.faults import parse_faults
 from onsite.viz import Replay, build_replay

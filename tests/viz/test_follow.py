@@ -10,8 +10,8 @@ import pytest
 from onsite.execution.trace import Reallocation, Step
 from onsite.knowledge import KnowledgeSet
 from onsite.knowledge_sets import paper_tables
-from onsite.pipeline import RunResult, run_instruction
-from onsite.planning.registry import make_planner
+from onsite.pipeline import Plan, RunResult, run_instruction
+from onsite.planning.planners.registry import make_planner
 from onsite.planning.types import Decomposition
 from onsite.scenario import Scenario
 from onsite.sim.household import SimulatedHousehold
@@ -113,13 +113,21 @@ def test_a_failing_observer_does_not_stop_the_run(house: Scenario, tables: Knowl
 
 
 def test_the_plan_tap_tells_the_first_allocation_once(house: Scenario, tables: KnowledgeSet) -> None:
-    plans: list[tuple[str, str, list[str], dict[str, str]]] = []
-    tap = PlanTap(make_planner("grounded"), lambda i, p, d, a: plans.append(
-        (i, p, [s.object for s in d.subtasks], {s: x.robot for s, x in a.items()})))
+    plans: list[Plan] = []
+    tap = PlanTap(make_planner("grounded"), plans.append)
     run = run_instruction("Could you please find an apple and a banana?", house.site, tables, tap,
                           SimulatedHousehold(house).backends())
-    assert plans == [(run.instruction, "grounded", ["apple", "banana"],
-                      {s: a.robot for s, a in run.initial_allocation.items()})]
+    assert [(p.instruction, p.planner, [s.object for s in p.decomposition.subtasks]) for p in plans] \
+        == [(run.instruction, "grounded", ["apple", "banana"])]
+    assert plans[0].allocation == run.initial_allocation and run.initial_allocation
+
+
+def test_the_plan_tap_tells_a_plan_with_nothing_allocated(house: Scenario, tables: KnowledgeSet) -> None:
+    plans: list[Plan] = []
+    run = run_instruction("Bring me a unicorn.", house.site, tables,
+                          PlanTap(make_planner("grounded"), plans.append),
+                          SimulatedHousehold(house).backends())
+    assert not run.subtasks and [(p.decomposition.subtasks, p.allocation) for p in plans] == [([], {})]
 
 
 def test_without_a_server_the_watch_only_keeps_what_the_robots_reported(house: Scenario,

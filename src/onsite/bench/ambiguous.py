@@ -19,10 +19,10 @@ from pydantic import BaseModel, Field, ValidationError
 
 from onsite.bench.planners import build_planner, task_seed, usage_delta, usage_of
 from onsite.bench.score import correct_robots
+from onsite.context import planning_view
 from onsite.errors import UsageError, first_problem
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import plan
-from onsite.planning.view import planning_view
 from onsite.scenario import Scenario
 
 Progress = Callable[[int, int], None]

@@ -19,7 +19,7 @@ from onsite.bench.tasks import Task, run_grid
 from onsite.knowledge import KnowledgeSet
 from onsite.maps import ZoneMap
 from onsite.pipeline import RunResult, run_simulated
-from onsite.planning.planners import Planner
+from onsite.planning.planners.base import PlannerProtocol as Planner
 from onsite.scenario import Scenario
 from onsite.sim.household import SimulatedHousehold
 

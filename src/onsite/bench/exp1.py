@@ -12,9 +12,9 @@ from onsite.bench.planners import build_planner, task_seed, usage_delta, usage_o
 from onsite.bench.score import TaskScore, task_score
 from onsite.bench.summary import summarize
 from onsite.bench.tasks import Task, generate_tasks, run_grid
+from onsite.context import PlanningContext, planning_view
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import plan
-from onsite.planning.view import PlanningContext, planning_view
 from onsite.scenario import Scenario
 
 Progress = Callable[[int, int], None]

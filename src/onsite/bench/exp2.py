@@ -8,7 +8,7 @@ from pydantic import BaseModel
 
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import RunResult, run_simulated
-from onsite.planning.planners import Planner
+from onsite.planning.planners.base import PlannerProtocol as Planner
 from onsite.scenario import Scenario
 from onsite.sim.faults import Fault
 

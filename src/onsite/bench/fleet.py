@@ -22,7 +22,7 @@ from onsite.bench.planners import build_planner, task_seed
 from onsite.bench.summary import mean_ci
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import run_simulated
-from onsite.planning.planners import Planner
+from onsite.planning.planners.base import PlannerProtocol as Planner
 from onsite.scenario import Scenario
 
 ORACLE = "oracle"

@@ -14,15 +14,15 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from onsite.bench.oracle import truth_knowledge
+from onsite.context import PlanningContext, RobotView
 from onsite.core.skills import Skill
 from onsite.knowledge import KnowledgeSet, ObjectPresence, Place, RobotKnowledge
-from onsite.planning.belief_sequencer import FleetSequencer
-from onsite.planning.cost import CostModel
-from onsite.planning.optimize import Settings
-from onsite.planning.optimize_planner import OptimalPlanner
-from onsite.planning.sequence import GroundedSequencer, Sequencer
+from onsite.planning.allocate.cost import CostModel
+from onsite.planning.allocate.optimal import Settings
+from onsite.planning.planners.optimal import OptimalPlanner
+from onsite.planning.sequence.belief_sequencer import BeliefSequencer
+from onsite.planning.sequence.grounded import GroundedSequencer, Sequencer
 from onsite.planning.types import Allocation, Subtask
-from onsite.planning.view import PlanningContext, RobotView
 from onsite.scenario import Scenario
 
 CERTAIN = CostModel(miss_rate=0.01, seen_prior=1.0)
@@ -50,7 +50,7 @@ class OptimalOracle(OptimalPlanner):
     def sequencer(self, view: RobotView, ctx: PlanningContext) -> Sequencer:
         if not view.can_retrieve:
             return GroundedSequencer(view)
-        return FleetSequencer(replace(view, knowledge=self._truth[view.id]),
+        return BeliefSequencer(replace(view, knowledge=self._truth[view.id]),
                               model=self.settings.model)
 
     def _true(self, ctx: PlanningContext) -> PlanningContext:

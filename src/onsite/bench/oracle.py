@@ -1,23 +1,23 @@
 """Efficiency references that read ground truth: the oracle and the single robot.
 
 ONLY THE BENCHMARK MAY DO THIS. These planners take the scenario itself (true rooms of every
-object), which no real planner may see; ``onsite.planning.view`` is the boundary for those.
+object), which no real planner may see; ``onsite.context`` is the boundary for those.
 They exist to bound what on-site knowledge could achieve in the simulator.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any
 
+from onsite.context import PlanningContext, RobotView
 from onsite.knowledge import KnowledgeSet, ObjectPresence, Place, RobotKnowledge
 from onsite.language import Usage
-from onsite.planning.allocate import allocate_grounded
-from onsite.planning.decompose import decompose_by_lexicon
-from onsite.planning.lexicon import Lexicon
-from onsite.planning.sequence import GroundedSequencer, Sequencer
+from onsite.planning.allocate.grounded import allocate_grounded
+from onsite.planning.decompose.lexicon import Lexicon, decompose_by_lexicon
+from onsite.planning.events import PlannerEvent
+from onsite.planning.planners.base import Planner
+from onsite.planning.sequence.grounded import GroundedSequencer, Sequencer
 from onsite.planning.types import Allocation, Assignment, Decomposition, Subtask
-from onsite.planning.view import PlanningContext, RobotView
 from onsite.scenario import Scenario
 
 NO_LLM = Usage().counts()
@@ -37,13 +37,13 @@ def truth_knowledge(scenario: Scenario) -> KnowledgeSet:
 
 
 @dataclass
-class OraclePlanner:
+class OraclePlanner(Planner):
     """Knows every object's true room: allocates to a robot that can reach it, goes straight there."""
 
     scenario: Scenario
     seed: int = 0
     name: str = "oracle"
-    events: list[dict[str, Any]] = field(default_factory=list)
+    events: list[PlannerEvent] = field(default_factory=list)
     _truth: KnowledgeSet = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -64,7 +64,7 @@ class OraclePlanner:
 
 
 @dataclass
-class SingleRobotPlanner:
+class SingleRobotPlanner(Planner):
     """One robot does every subtask it can reach (true rooms); the rest stay undone.
 
     The robot is the one that can reach the most targets (ties: scenario order); it searches
@@ -74,7 +74,7 @@ class SingleRobotPlanner:
     scenario: Scenario
     seed: int = 0
     name: str = "single_robot"
-    events: list[dict[str, Any]] = field(default_factory=list)
+    events: list[PlannerEvent] = field(default_factory=list)
 
     def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition:
         return decompose_by_lexicon(instruction, Lexicon(ctx.labels))

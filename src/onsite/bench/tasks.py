@@ -19,7 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from onsite.bench.wording import object_name, sentence
 from onsite.errors import UsageError
 from onsite.limits import MAX_ID_CHARS, MAX_INSTRUCTION_CHARS, MAX_TASK_OBJECTS
-from onsite.planning.lexicon import Lexicon
+from onsite.planning.decompose.lexicon import Lexicon
 from onsite.scenario import Scenario
 
 TYPE_TITLES = {"random": "Random", "hard": "Hard-to-Predict", "commonsense": "Common-Sense",

@@ -29,7 +29,7 @@ def calibrate_command(
     """Calibrate the scoring model on every label and alias of a home, ahead of its first
     everyday request (kept in the response cache; forms shipped with onsite cost nothing)."""
     from onsite.errors import UsageError
-    from onsite.planning.infer_scoring import all_forms, calibrate, uncalibrated
+    from onsite.planning.decompose.relevance import all_forms, calibrate, uncalibrated
     from onsite.scenario import load_scenario
 
     labels = load_scenario(scenario).site.labels

@@ -25,7 +25,7 @@ if TYPE_CHECKING:
     from onsite.fleet.coordinator import Watch
     from onsite.fleet.discovery import RobotRow
     from onsite.pipeline import RunResult
-    from onsite.planning.planners import Planner
+    from onsite.planning.planners.base import PlannerProtocol as Planner
 
 fleet_app = typer.Typer(help="Start, stop and list a fleet of robot processes.", no_args_is_help=True)
 app.add_typer(fleet_app, name="fleet")

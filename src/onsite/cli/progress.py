@@ -12,13 +12,12 @@ from typing import TYPE_CHECKING
 
 from rich.console import Console
 
-from onsite.planning.wrapper import PlannerWrapper
+from onsite.planning.planners.wrapper import PlannerWrapper
 
 if TYPE_CHECKING:
-    from onsite.planning.planners import Planner
-    from onsite.planning.sequence import Sequencer
-    from onsite.planning.types import Allocation, Decomposition, Subtask
-    from onsite.planning.view import PlanningContext, RobotView
+    from onsite.context import PlanningContext
+    from onsite.planning import Allocation, Decomposition, Execution, PlannerProtocol
+    from onsite.planning.types import Subtask
 
 Show = Callable[[str], None]
 
@@ -54,7 +53,7 @@ def progress_bar(what: str, console: Console | None = None) -> Iterator[Callable
 class WatchedPlanner(PlannerWrapper):
     """A planner that names each stage it enters (decompose, allocate, execute) before running it."""
 
-    def __init__(self, planner: Planner, show: Show):
+    def __init__(self, planner: PlannerProtocol, show: Show):
         super().__init__(planner)
         self._show = show
 
@@ -66,6 +65,7 @@ class WatchedPlanner(PlannerWrapper):
         self._show(f"{self.name}: allocating {len(subtasks)} subtask(s)")
         return super().allocate(subtasks, ctx)
 
-    def sequencer(self, view: RobotView, ctx: PlanningContext) -> Sequencer:
+    def execution(self, ctx: PlanningContext, decomposition: Decomposition, allocation: Allocation,
+                  adapt: bool) -> Execution:
         self._show(f"{self.name}: executing (robots run their skills; simulated time)")
-        return super().sequencer(view, ctx)
+        return super().execution(ctx, decomposition, allocation, adapt)

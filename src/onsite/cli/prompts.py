@@ -37,11 +37,10 @@ def show(
     transcript: TranscriptOption = None,
 ) -> None:
     """Print the messages of one stage for INSTRUCTION (objects found by the lexicon)."""
+    from onsite.context import planning_view
     from onsite.knowledge_sets import resolve_knowledge
-    from onsite.planning.allocate import allocate_grounded
-    from onsite.planning.decompose import decompose_by_lexicon
-    from onsite.planning.lexicon import Lexicon
-    from onsite.planning.view import planning_view
+    from onsite.planning.allocate.grounded import allocate_grounded
+    from onsite.planning.decompose.lexicon import Lexicon, decompose_by_lexicon
     from onsite.prompts import allocate_messages, commonsense_messages, decompose_messages, plan_messages
     from onsite.scenario import load_scenario
 

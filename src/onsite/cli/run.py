@@ -89,7 +89,7 @@ def run_command(
     from onsite.cli.render import print_run
     from onsite.knowledge_sets import resolve_knowledge
     from onsite.pipeline import run_simulated
-    from onsite.planning.registry import make_planner
+    from onsite.planning.planners.registry import make_planner
     from onsite.scenario import load_scenario
     from onsite.sim.faults import parse_faults
 

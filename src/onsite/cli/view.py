@@ -19,7 +19,7 @@ from onsite.errors import UsageError
 if TYPE_CHECKING:
     from onsite.knowledge import KnowledgeSet
     from onsite.pipeline import RunResult
-    from onsite.planning.planners import Planner
+    from onsite.planning.planners.base import PlannerProtocol as Planner
     from onsite.scenario import Scenario
     from onsite.site import Site
     from onsite.viz.watch import FleetWatch

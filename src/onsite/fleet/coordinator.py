@@ -30,7 +30,7 @@ from onsite.fleet.session import (
 )
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import RunResult, arun_instruction
-from onsite.planning.planners import Planner
+from onsite.planning.planners.base import PlannerProtocol as Planner
 from onsite.site import Site
 
 Watch = Callable[[Site, KnowledgeSet], Observer | None]

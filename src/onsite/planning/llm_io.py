@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import re
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from onsite.language import (
@@ -24,14 +25,32 @@ from onsite.language import (
     ModelUnavailable,
 )
 from onsite.language.types import Message
+from onsite.planning.events import Events, FailureKind, Fallback, Invalid, Repaired, Stage
 
 T = TypeVar("T")
 Validator = Callable[[Any], tuple[T | None, str | None]]
-Events = list[dict[str, Any]]
 
 _JSON = re.compile(r"\{.*\}", re.DOTALL)
-_NOT_REPAIRABLE = tuple(f"{kind.__name__}: " for kind in (ModelTimeout, ModelUnavailable,
-                                                           EmptyChoice))
+_KINDS: tuple[tuple[type[ModelError], FailureKind], ...] = (
+    (ModelTimeout, FailureKind.TIMEOUT), (ModelUnavailable, FailureKind.UNAVAILABLE),
+    (EmptyChoice, FailureKind.EMPTY_CHOICE), (ModelResponseError, FailureKind.BAD_RESPONSE))
+
+
+@dataclass(frozen=True)
+class Problem:
+    """Why one answer could not be used: its kind, and what to tell the user (and the model)."""
+
+    kind: FailureKind
+    text: str
+
+
+def failure_of(err: ModelError) -> FailureKind:
+    """The kind of a model error (a timeout, a server down, ...)."""
+    return next((kind for cls, kind in _KINDS if isinstance(err, cls)), FailureKind.MODEL_ERROR)
+
+
+def _error(err: ModelError) -> Problem:
+    return Problem(failure_of(err), f"{type(err).__name__}: {err}")
 
 
 def extract_json(text: str) -> Any:
@@ -46,42 +65,44 @@ def extract_json(text: str) -> Any:
 
 
 def _attempt(model: ChatModel, messages: list[Message], schema: dict[str, Any],
-             validate: Validator[T], max_tokens: int) -> tuple[T | None, str, str | None]:
+             validate: Validator[T], max_tokens: int) -> tuple[T | None, str, Problem | None]:
     """One call: (value, raw text, problem). A transport error is a problem too; an answer
     off the schema still goes to ``validate``, which may repair it (an alias for a label)."""
     try:
         text = model.complete(messages, schema=schema, max_tokens=max_tokens).text
     except ModelResponseError as err:
         if not err.text:
-            return None, "", f"{type(err).__name__}: {err}"
+            return None, "", _error(err)
         text = err.text
     except ModelError as err:
-        return None, "", f"{type(err).__name__}: {err}"
+        return None, "", _error(err)
     try:
         data = extract_json(text)
     except ValueError as err:
-        return None, text, f"not valid JSON ({err})"
+        return None, text, Problem(FailureKind.NOT_JSON, f"not valid JSON ({err})")
     value, problem = validate(data)
-    return value, text, problem
+    return value, text, None if problem is None else Problem(FailureKind.INVALID, problem)
 
 
 def ask_validated(model: ChatModel, messages: list[Message], schema: dict[str, Any],
-                  validate: Validator[T], *, stage: str, events: Events,
+                  validate: Validator[T], *, stage: Stage, events: Events,
                   max_tokens: int = 200) -> T | None:
     """Ask for JSON; repair once by telling the model what was wrong; None if still wrong."""
     value, text, problem = _attempt(model, messages, schema, validate, max_tokens)
     if problem is None:
         return value
-    if problem.startswith(_NOT_REPAIRABLE):
-        events.append({"stage": stage, "event": "fallback", "problem": problem, "reply": ""})
+    if not problem.kind.repairable:
+        events.append(Fallback(stage=stage, failure=problem.kind, problem=problem.text))
         return None
-    events.append({"stage": stage, "event": "invalid", "problem": problem, "reply": text[:300]})
+    events.append(Invalid(stage=stage, failure=problem.kind, problem=problem.text,
+                          reply=text[:300]))
     repair = [*messages, {"role": "assistant", "content": text or "(no answer)"},
-              {"role": "user", "content": f"That answer is invalid: {problem}. Answer again "
+              {"role": "user", "content": f"That answer is invalid: {problem.text}. Answer again "
                                           f"with JSON only."}]
     value, text, problem = _attempt(model, repair, schema, validate, max_tokens)
     if problem is None:
-        events.append({"stage": stage, "event": "repaired"})
+        events.append(Repaired(stage=stage))
         return value
-    events.append({"stage": stage, "event": "fallback", "problem": problem, "reply": text[:300]})
+    events.append(Fallback(stage=stage, failure=problem.kind, problem=problem.text,
+                           reply=text[:300]))
     return None

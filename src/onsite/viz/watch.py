@@ -8,50 +8,34 @@ import threading
 from collections.abc import Callable
 from types import TracebackType
 
+from onsite.context import PlanningContext
 from onsite.execution.executor import Observer
 from onsite.knowledge import KnowledgeSet
-from onsite.pipeline import RunResult
-from onsite.planning.planners import Planner
-from onsite.planning.sequence import Sequencer
-from onsite.planning.types import Allocation, Decomposition, DecompositionStatus, Subtask
-from onsite.planning.view import PlanningContext, RobotView
-from onsite.planning.wrapper import PlannerWrapper
+from onsite.pipeline import Plan, PlanHook, RunResult
+from onsite.planning import Allocation, Decomposition, Execution, PlannerProtocol, PlannerWrapper
 from onsite.site import Site
 from onsite.viz.follow import LiveRun
 from onsite.viz.live import REFRESH, LiveServer, wait_for_client
 
 log = logging.getLogger(__name__)
 
-Plan = Callable[[str, str, Decomposition, Allocation], None]
-
 
 class PlanTap(PlannerWrapper):
-    """A planner that tells ``on_plan`` the instruction, its decomposition and first allocation."""
+    """A planner that tells ``on_plan`` the plan it made, when its execution is asked for (for a
+    run whose pipeline call cannot take ``on_plan`` itself, such as a fleet run's)."""
 
-    def __init__(self, planner: Planner, on_plan: Plan):
+    def __init__(self, planner: PlannerProtocol, on_plan: PlanHook):
         super().__init__(planner)
-        self._on_plan = on_plan
-        self._instruction = ""
-        self._decomposition = Decomposition(subtasks=[], status=DecompositionStatus.OK)
-        self._told = False
+        self._on_plan, self._instruction = on_plan, ""
 
     def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition:
-        self._instruction, self._decomposition = instruction, self.inner.decompose(instruction, ctx)
-        return self._decomposition
+        self._instruction = instruction
+        return self.inner.decompose(instruction, ctx)
 
-    def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
-        allocation = self.inner.allocate(subtasks, ctx)
-        self._tell(allocation)
-        return allocation
-
-    def sequencer(self, view: RobotView, ctx: PlanningContext) -> Sequencer:
-        self._tell({})  # no allocation was asked for (nothing to do, or no robot can act)
-        return self.inner.sequencer(view, ctx)
-
-    def _tell(self, allocation: Allocation) -> None:
-        if not self._told:
-            self._told = True
-            self._on_plan(self._instruction, self.name, self._decomposition, allocation)
+    def execution(self, ctx: PlanningContext, decomposition: Decomposition, allocation: Allocation,
+                  adapt: bool) -> Execution:
+        self._on_plan(Plan(self._instruction, self.name, decomposition, dict(allocation)))
+        return self.inner.execution(ctx, decomposition, allocation, adapt)
 
 
 class Repeater:
@@ -86,9 +70,10 @@ class FleetWatch:
         self.live: LiveRun | None = None
         self._repeater: Repeater | None = None
 
-    def planner(self, planner: Planner) -> Planner:
-        """The planner to run with: tapped for its plan when the run is followed live."""
-        return planner if self.server is None else PlanTap(planner, self._planned)
+    def planner(self, planner: PlannerProtocol) -> PlannerProtocol:
+        """The planner to run with: tapped for its plan when the run is followed live (where the
+        run can be given ``on_plan=watch.planned`` instead, the planner needs no tap)."""
+        return planner if self.server is None else PlanTap(planner, self.planned)
 
     def __call__(self, site: Site, knowledge: KnowledgeSet) -> Observer | None:
         self.site, self.knowledge = site, knowledge
@@ -117,11 +102,12 @@ class FleetWatch:
                  tb: TracebackType | None) -> None:
         self.close()
 
-    def _planned(self, instruction: str, planner: str, decomposition: Decomposition,
-                 allocation: Allocation) -> None:
-        if self.live is None:
+    def planned(self, plan: Plan) -> None:
+        """The pipeline's ``on_plan``: the first plan goes to the live view (reallocations reach
+        it as the observer's events)."""
+        if self.live is None or plan.halted:
             return
         try:
-            self.live.planned(instruction, planner, decomposition, allocation)
+            self.live.planned(plan.instruction, plan.planner, plan.decomposition, plan.allocation)
         except Exception as err:  # the live view must never stop the run
             log.warning("live view of the plan failed: %s", err)

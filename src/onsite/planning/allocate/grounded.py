@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from onsite.context import PlanningContext, RobotView
 from onsite.planning.types import Allocation, Assignment, Subtask
-from onsite.planning.view import PlanningContext, RobotView
 
 
 def knowledge_score(view: RobotView, obj: str) -> tuple[float, float] | None:

@@ -8,16 +8,16 @@ when every place is exhausted the subtask fails with a reason.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Protocol
 
+from onsite.context import RobotView
 from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.core.tasks import Sequencer, Subtask, SubtaskResult, SubtaskStatus
-from onsite.planning.view import RobotView
+from onsite.planning.search import search_order
 
 __all__ = ["GroundedSequencer", "Job", "Retries", "Sequencer", "SubtaskQueue", "SubtaskResult",
-           "SubtaskStatus", "retries_spent", "search_order"]
+           "SubtaskStatus", "retries_spent"]
 
 
 @dataclass
@@ -106,24 +106,6 @@ def retries_spent(job: _Counts, retries: Retries, skill: Skill) -> bool:
     """Count a failed call; True once it has failed more often than its retries allow."""
     job.failures += 1
     return job.failures > retries.limit(skill)
-
-
-def search_order(view: RobotView, obj: str, here: str) -> list[str]:
-    """The robot's places for ``obj``: most likely first, ties (to 3 decimals) by distance.
-
-    Places the robot has no probability for (an unseen object, or a place absent from its
-    row) come after the known ones, nearest first; then the rooms of its map that never
-    became a learned place (weak knowledge must not leave rooms unsearched).
-    """
-    presence = dict(view.knowledge.ranked_places(obj))
-    learned = set(view.places)
-
-    def key(place: str) -> tuple[float, int, float]:
-        d = view.map.distance(here, place)
-        return (-round(presence.get(place, -1.0), 3), int(place not in learned),
-                d if math.isfinite(d) else 1e9)
-
-    return sorted(dict.fromkeys([*view.places, *view.map.rooms]), key=key)
 
 
 @dataclass

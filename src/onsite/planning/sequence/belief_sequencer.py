@@ -14,12 +14,12 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
+from onsite.context import RobotView
 from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.core.tasks import Subtask, SubtaskResult, SubtaskStatus
-from onsite.planning.belief import Belief
-from onsite.planning.cost import CostModel
-from onsite.planning.sequence import Job, Retries, SubtaskQueue, retries_spent
-from onsite.planning.view import RobotView
+from onsite.planning.allocate.cost import CostModel
+from onsite.planning.sequence.belief import Belief
+from onsite.planning.sequence.grounded import Job, Retries, SubtaskQueue, retries_spent
 
 HandOver = Callable[[str, Subtask, list[str], bool], str | None]
 Sighted = Callable[[str, Subtask, str], None]
@@ -46,7 +46,7 @@ def _retries() -> Retries:
 
 
 @dataclass
-class FleetSequencer(SubtaskQueue):
+class BeliefSequencer(SubtaskQueue):
     """The adaptive sequencer of a robot able to retrieve."""
 
     view: RobotView

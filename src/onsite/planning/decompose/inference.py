@@ -14,9 +14,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from onsite.context import PlanningContext
 from onsite.language import ChatModel
-from onsite.planning.infer_scoring import relevance, uncalibrated
-from onsite.planning.infer_words import (
+from onsite.planning.decompose.relevance import relevance, uncalibrated
+from onsite.planning.decompose.words import (
     asked_for,
     content_stems,
     label_words,
@@ -24,8 +25,7 @@ from onsite.planning.infer_words import (
     place_support,
     stem,
 )
-from onsite.planning.llm_io import Events
-from onsite.planning.view import PlanningContext
+from onsite.planning.events import Calibrating, Events, Ranked, UnknownObject, WeakEvidence
 
 Chosen = list[tuple[str, str]]
 
@@ -127,20 +127,19 @@ def infer_scored(instruction: str, ctx: PlanningContext, model: ChatModel, event
     """Infer with a scoring model (the embedded path)."""
     candidates, note = candidates_for(instruction, ctx)
     if note is not None:
-        events.append({"stage": "decompose", "event": "unknown object", "note": note})
+        events.append(UnknownObject(note=note))
         return Inference([], note)
     new = uncalibrated(ctx.labels, model)
     if new:
-        events.append({"stage": "decompose", "event": "calibrating", "forms": new,
-                       "note": f"calibrating {len(new)} object name(s) new to this model, once"
-                               " (onsite calibrate does it ahead of the first request)"})
+        events.append(Calibrating(forms=new, note=f"calibrating {len(new)} object name(s) new to "
+                                                  "this model, once (onsite calibrate does it "
+                                                  "ahead of the first request)"))
     scored = evidence(instruction, ctx, model, settings)
     ranked = sorted(scored.items(), key=lambda kv: -kv[1][0])
-    events.append({"stage": "decompose", "event": "ranked",
-                   "top": [[lb, round(s, 2)] for lb, (s, _) in ranked[:6]]})
+    events.append(Ranked(top=[(lb, round(s, 2)) for lb, (s, _) in ranked[:6]]))
     chosen = select(scored, candidates, settings)
     if chosen or not candidates:
         return Inference(chosen)
     best = max(candidates, key=lambda lb: scored[lb][0])
-    events.append({"stage": "decompose", "event": "weak evidence", "best": best})
+    events.append(WeakEvidence(best=best))
     return Inference([], weak_note(instruction, best, scored[best][0]))

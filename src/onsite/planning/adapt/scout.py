@@ -9,12 +9,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from onsite.context import RobotView
 from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.core.tasks import Subtask, SubtaskResult
-from onsite.planning.belief import Belief
-from onsite.planning.belief_sequencer import Board, Sighted
-from onsite.planning.cost import CostModel, distance
-from onsite.planning.view import RobotView
+from onsite.planning.allocate.cost import CostModel, distance
+from onsite.planning.sequence.belief import Belief
+from onsite.planning.sequence.belief_sequencer import Board, Sighted
 
 
 @dataclass

@@ -2,20 +2,20 @@
 
 Decomposition is the grounded planner's (a language model, when given, only resolves ambiguous
 instructions); allocation minimises the expected makespan with CP-SAT from every robot's own
-knowledge (``onsite.planning.optimize``); robots search by belief and re-plan as they go.
+knowledge (``onsite.planning.allocate.optimal``); robots search by belief and re-plan as they go.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from onsite.planning.belief_scout import ScoutSequencer
-from onsite.planning.belief_sequencer import FleetSequencer
-from onsite.planning.optimize import Settings, allocate_optimal
-from onsite.planning.planners import GroundedPlanner
-from onsite.planning.sequence import Sequencer
+from onsite.context import PlanningContext, RobotView
+from onsite.planning.adapt.scout import ScoutSequencer
+from onsite.planning.allocate.optimal import Settings, allocate_optimal
+from onsite.planning.planners.grounded import GroundedPlanner
+from onsite.planning.sequence.belief_sequencer import BeliefSequencer
+from onsite.planning.sequence.grounded import Sequencer
 from onsite.planning.types import Allocation, Subtask
-from onsite.planning.view import PlanningContext, RobotView
 
 
 @dataclass
@@ -31,5 +31,13 @@ class OptimalPlanner(GroundedPlanner):
 
     def sequencer(self, view: RobotView, ctx: PlanningContext) -> Sequencer:
         if view.can_retrieve:
-            return FleetSequencer(view, model=self.settings.model)
+            return BeliefSequencer(view, model=self.settings.model)
         return ScoutSequencer(view, model=self.settings.model)
+
+    def adaptive_sequencer(self, view: RobotView, ctx: PlanningContext) -> Sequencer:
+        """Its searching sequencers, adaptive already (the run's adaptation wires them); any
+        other as the base makes it."""
+        fixed = self.sequencer(view, ctx)
+        if isinstance(fixed, BeliefSequencer | ScoutSequencer):
+            return fixed
+        return super().adaptive_sequencer(view, ctx)

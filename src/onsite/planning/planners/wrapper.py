@@ -6,16 +6,16 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from onsite.planning.planners import Planner
-    from onsite.planning.sequence import Sequencer
+    from onsite.context import PlanningContext
+    from onsite.planning.events import PlannerEvent
+    from onsite.planning.planners.base import Execution, PlannerProtocol
     from onsite.planning.types import Allocation, Decomposition, Subtask
-    from onsite.planning.view import PlanningContext, RobotView
 
 
 class PlannerWrapper:
-    """Delegates the ``Planner`` protocol (and any other attribute) to ``inner``."""
+    """Delegates the planner protocol (and any other attribute) to ``inner``."""
 
-    def __init__(self, inner: Planner):
+    def __init__(self, inner: PlannerProtocol):
         self.inner = inner
 
     def __getattr__(self, name: str) -> Any:
@@ -26,7 +26,7 @@ class PlannerWrapper:
         return self.inner.name
 
     @property
-    def events(self) -> list[dict[str, Any]]:
+    def events(self) -> list[PlannerEvent]:
         return self.inner.events
 
     def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition:
@@ -35,8 +35,12 @@ class PlannerWrapper:
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
         return self.inner.allocate(subtasks, ctx)
 
-    def sequencer(self, view: RobotView, ctx: PlanningContext) -> Sequencer:
-        return self.inner.sequencer(view, ctx)
+    def adapts(self, adapt: bool | None) -> bool:
+        return self.inner.adapts(adapt)
+
+    def execution(self, ctx: PlanningContext, decomposition: Decomposition, allocation: Allocation,
+                  adapt: bool) -> Execution:
+        return self.inner.execution(ctx, decomposition, allocation, adapt)
 
     def llm_usage(self) -> dict[str, int]:
         return self.inner.llm_usage()

@@ -14,13 +14,15 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
+from onsite.context import RobotView
 from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.language import ChatModel, ModelError
 from onsite.language.types import Message
-from onsite.planning.llm_io import Events, ask_validated
-from onsite.planning.sequence import Job, Retries, SubtaskQueue, SubtaskResult, SubtaskStatus, search_order
+from onsite.planning.events import Events, GroundedStep, ScoringFailed
+from onsite.planning.llm_io import ask_validated, failure_of
+from onsite.planning.search import search_order
+from onsite.planning.sequence.grounded import Job, Retries, SubtaskQueue, SubtaskResult, SubtaskStatus
 from onsite.planning.types import Subtask
-from onsite.planning.view import RobotView
 from onsite.prompts import Tables, plan_messages
 
 _CALL = re.compile(r"^\s*([a-z_]+)\s*\(\s*([^()]*?)\s*\)\s*$")
@@ -132,7 +134,7 @@ class DialogueSequencer(SubtaskQueue):
             try:
                 return self._score_calls(allowed)
             except ModelError as err:
-                self.events.append({"stage": "plan", "event": "scoring failed", "problem": str(err)})
+                self.events.append(ScoringFailed(stage="plan", failure=failure_of(err), problem=str(err)))
         schema = {"type": "object", "properties": {"call": {"enum": allowed}}, "required": ["call"]}
 
         def validate(data: Any) -> tuple[SkillCall | None, str | None]:
@@ -157,8 +159,7 @@ class DialogueSequencer(SubtaskQueue):
         return options[max(range(len(options)), key=lambda i: scores[i])]
 
     def _fallback(self, call: SkillCall) -> SkillCall:
-        self.events.append({"stage": "plan", "event": "grounded step", "robot": self.robot,
-                            "call": str(call)})
+        self.events.append(GroundedStep(robot=self.robot, call=str(call)))
         return call
 
     def _update(self, p: Progress, call: SkillCall, outcome: Outcome) -> None:

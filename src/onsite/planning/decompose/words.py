@@ -11,8 +11,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from onsite.planning.lexicon import tokens
-from onsite.planning.view import PlanningContext
+from onsite.context import PlanningContext
+from onsite.planning.decompose.lexicon import tokens
 
 FETCH_VERBS = frozenset({"find", "bring", "fetch", "grab", "get", "give", "hand", "pass",
                          "locate", "retrieve", "deliver"})

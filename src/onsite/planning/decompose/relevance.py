@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import statistics
 
+from onsite.context import PlanningContext
 from onsite.language import ChatModel
 from onsite.language.types import Message
-from onsite.planning.infer_words import forms_of, label_forms
-from onsite.planning.view import PlanningContext
+from onsite.planning.decompose.words import forms_of, label_forms
 
 # (question about the request, start of the answer); "{}" is the request.
 PHRASINGS: list[tuple[str, str]] = [

@@ -5,13 +5,14 @@ from __future__ import annotations
 
 from typing import Any
 
+from onsite.context import PlanningContext
 from onsite.language import ChatModel, EmptyChoice, ModelError
 from onsite.language.types import Message
-from onsite.planning.allocate import allocate_grounded, knowledge_score
-from onsite.planning.llm_io import Events, ask_validated
-from onsite.planning.optimize import check_costs
+from onsite.planning.allocate.grounded import allocate_grounded, knowledge_score
+from onsite.planning.allocate.optimal import check_costs
+from onsite.planning.events import Events, GroundedFallback, Override, ScoringFailed
+from onsite.planning.llm_io import ask_validated, failure_of
 from onsite.planning.types import Allocation, Assignment, Subtask
-from onsite.planning.view import PlanningContext
 from onsite.prompts import Tables, allocate_messages, commonsense_messages
 
 CONTRADICTS = 2.0  # override when the best robot's marginal is at least this many times larger
@@ -65,7 +66,7 @@ def allocate_paper(subtasks: list[Subtask], ctx: PlanningContext, model: ChatMod
     """The paper's allocation: the LLM reads every robot's probability list and decides."""
     chosen = ask_allocation(subtasks, ctx, model, allocate_messages(subtasks, ctx, tables), events)
     if chosen is None:
-        events.append({"stage": "allocate", "event": "grounded fallback"})
+        events.append(GroundedFallback())
         return allocate_grounded(subtasks, ctx)
     return {sid: Assignment(robot=r, reason="chosen by the language model from the probability "
                                             "lists") for sid, r in chosen.items()}
@@ -88,9 +89,8 @@ def verify(proposed: Allocation, subtasks: list[Subtask], ctx: PlanningContext,
             continue
         reason = (f"override: the model chose {mine.robot} (marginal {scores[mine.robot]:.3f}) "
                   f"but {best.robot} has marginal {scores[best.robot]:.3f} for {st.object}")
-        events.append({"stage": "verify", "event": "override", "subtask": st.id,
-                       "object": st.object, "proposed": mine.robot, "chosen": best.robot,
-                       "scores": scores})
+        events.append(Override(subtask=st.id, object=st.object, proposed=mine.robot, chosen=best.robot,
+                               scores=scores))
         out[st.id] = Assignment(robot=best.robot, reason=reason, scores=scores)
     return check_costs(out, subtasks, ctx, events)
 
@@ -136,7 +136,7 @@ def allocate_commonsense(subtasks: list[Subtask], ctx: PlanningContext, model: C
         try:
             return allocate_by_places(subtasks, ctx, model)
         except ModelError as err:
-            events.append({"stage": "allocate", "event": "scoring failed", "problem": str(err)})
+            events.append(ScoringFailed(stage="allocate", failure=failure_of(err), problem=str(err)))
     chosen = ask_allocation(subtasks, ctx, model, commonsense_messages(subtasks, ctx), events)
     if chosen is None:
         return None

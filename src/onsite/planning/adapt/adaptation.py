@@ -2,7 +2,7 @@
 
 The executor calls ``attach`` once with the run's sequencers, ``when_idle`` when a robot has
 nothing left, and drains ``take_moves`` after every step to trace each move and wake its
-receiver. Every decision uses the robots' own knowledge through ``onsite.planning.cost``.
+receiver. Every decision uses the robots' own knowledge through ``onsite.planning.allocate.cost``.
 """
 
 from __future__ import annotations
@@ -11,19 +11,17 @@ from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from onsite.core.skills import Skill
+from onsite.context import PlanningContext
 from onsite.core.tasks import Sequencer, Subtask
-from onsite.planning.belief_scout import ScoutSequencer
-from onsite.planning.belief_sequencer import Board, FleetSequencer
-from onsite.planning.cost import CostModel, estimate
-from onsite.planning.sequence import GroundedSequencer
-from onsite.planning.view import PlanningContext, RobotView
+from onsite.planning.adapt.scout import ScoutSequencer
+from onsite.planning.allocate.cost import CostModel, estimate
+from onsite.planning.sequence.belief_sequencer import BeliefSequencer, Board
 
 FAIR_SHARE = 0.5  # of a zone's average chance left, for a last hand-over
 MAX_HANDOVERS_PER_ROBOT = 3
 
 
-def _per_zone(fleet: Mapping[str, FleetSequencer], chances: Mapping[str, float]) -> dict[str, float]:
+def _per_zone(fleet: Mapping[str, BeliefSequencer], chances: Mapping[str, float]) -> dict[str, float]:
     """The chance per zone (robots sharing a zone count once)."""
     out: dict[str, float] = {}
     for r, p in chances.items():
@@ -50,7 +48,7 @@ class Adaptation:
     model: CostModel = field(default_factory=CostModel)
     min_success: float = 0.3
     board: Board = field(default_factory=Board)
-    fleet: dict[str, FleetSequencer] = field(default_factory=dict)
+    fleet: dict[str, BeliefSequencer] = field(default_factory=dict)
     tried: dict[str, set[str]] = field(default_factory=dict)
     halted: set[str] = field(default_factory=set)
     visits: dict[tuple[str, str], Counter[str]] = field(default_factory=dict)
@@ -60,7 +58,7 @@ class Adaptation:
     def attach(self, sequencers: Mapping[str, Sequencer]) -> None:
         """Wire the adaptive sequencers to this run (others are left as they are)."""
         for robot, seq in sequencers.items():
-            if isinstance(seq, FleetSequencer):
+            if isinstance(seq, BeliefSequencer):
                 seq.board, seq.handover = self.board, self.hand_over
                 self.fleet[robot] = seq
             elif isinstance(seq, ScoutSequencer):
@@ -108,7 +106,7 @@ class Adaptation:
                 out.update(seen)
         return out
 
-    def _chance(self, seq: FleetSequencer, obj: str, misses: Counter[str]) -> float:
+    def _chance(self, seq: BeliefSequencer, obj: str, misses: Counter[str]) -> float:
         belief = seq.belief_of(obj)
         for place, n in misses.items():
             for _ in range(n):
@@ -149,7 +147,7 @@ class Adaptation:
                 return True
         return False
 
-    def _open_robots(self, tried: set[str]) -> dict[str, FleetSequencer]:
+    def _open_robots(self, tried: set[str]) -> dict[str, BeliefSequencer]:
         return {r: s for r, s in self.fleet.items() if r not in tried and r not in self.halted}
 
     def _finish(self, robot: str) -> float:
@@ -167,13 +165,3 @@ class Adaptation:
         self._moves.append(Move(st, src, dst, reason))
         return dst
 
-
-def adaptive_sequencer(seq: Sequencer, view: RobotView) -> Sequencer:
-    """The adaptive form of a grounded sequencer: a scout's or a capable robot's (others kept)."""
-    if not isinstance(seq, GroundedSequencer):
-        return seq
-    if view.can_retrieve:
-        return FleetSequencer(view)
-    if {Skill.NAVIGATION, Skill.OBJECT_DETECTION} <= view.skills:
-        return ScoutSequencer(view)
-    return seq

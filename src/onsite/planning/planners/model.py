@@ -4,19 +4,20 @@ and ``hybrid`` (language understanding from the model, allocation checked by the
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
+from onsite.context import PlanningContext, RobotView
 from onsite.language import ChatModel
-from onsite.planning.allocate import allocate_random
-from onsite.planning.decompose import decompose_by_lexicon
-from onsite.planning.dialogue import DialogueSequencer
-from onsite.planning.infer import candidates_for
-from onsite.planning.lexicon import Lexicon
-from onsite.planning.llm_allocate import allocate_commonsense, allocate_paper, verify
-from onsite.planning.llm_decompose import decomposition_of, generate_objects
-from onsite.planning.planners import GroundedPlanner
-from onsite.planning.sequence import Sequencer
+from onsite.planning.allocate.grounded import allocate_random
+from onsite.planning.allocate.model import allocate_commonsense, allocate_paper, verify
+from onsite.planning.decompose.inference import candidates_for
+from onsite.planning.decompose.lexicon import Lexicon, decompose_by_lexicon
+from onsite.planning.decompose.model import decomposition_of, generate_objects
+from onsite.planning.events import LexiconFallback, RandomFallback
+from onsite.planning.planners.grounded import GroundedPlanner
+from onsite.planning.sequence.dialogue import DialogueSequencer
+from onsite.planning.sequence.grounded import Sequencer
 from onsite.planning.types import Allocation, Decomposition, Subtask, make_subtasks
-from onsite.planning.view import PlanningContext, RobotView
 from onsite.prompts import Tables
 
 
@@ -34,6 +35,8 @@ class PaperPlanner(ModelPlanner):
 
     name: str = "paper"
     tables: Tables = "lean"
+    fixed_plans: ClassVar[str] = ("the language model plans each robot's steps in a dialogue, "
+                                  "which a hand-over or a scout's sighting cannot enter")
 
     def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition:
         if not decompose_by_lexicon(instruction, Lexicon(ctx.labels)).subtasks and \
@@ -41,7 +44,7 @@ class PaperPlanner(ModelPlanner):
             return super().decompose(instruction, ctx)  # it asks for a thing no robot knows
         proposal = generate_objects(instruction, ctx, self.model, self.events)
         if proposal is None:
-            self.events.append({"stage": "decompose", "event": "lexicon fallback"})
+            self.events.append(LexiconFallback())
             return super().decompose(instruction, ctx)
         subtasks = make_subtasks([o for o, _ in proposal], inferred=True)
         for st, (_, why) in zip(subtasks, proposal, strict=True):
@@ -66,7 +69,7 @@ class CommonsensePlanner(ModelPlanner):
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
         alloc = allocate_commonsense(subtasks, ctx, self.model, self.events)
         if alloc is None:
-            self.events.append({"stage": "allocate", "event": "random fallback"})
+            self.events.append(RandomFallback())
             return allocate_random(subtasks, ctx, self.seed)
         return alloc
 

@@ -13,9 +13,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from onsite.context import RobotView
 from onsite.core.skills import Skill
-from onsite.planning.sequence import search_order
-from onsite.planning.view import RobotView
+from onsite.planning.search import search_order
 
 NOMINAL_SPEED = 0.5
 

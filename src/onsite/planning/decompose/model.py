@@ -1,16 +1,17 @@
 """Decomposition with a language model: few-shot generation anchored to known labels, and
-inference of the objects of ambiguous instructions (``onsite.planning.infer``)."""
+inference of the objects of ambiguous instructions (``onsite.planning.decompose.inference``)."""
 
 from __future__ import annotations
 
 from typing import Any
 
+from onsite.context import PlanningContext
 from onsite.language import ChatModel, ModelError
-from onsite.planning.infer import Inference, candidates_for, infer_scored
-from onsite.planning.lexicon import Lexicon
-from onsite.planning.llm_io import Events, ask_validated
+from onsite.planning.decompose.inference import Inference, candidates_for, infer_scored
+from onsite.planning.decompose.lexicon import Lexicon
+from onsite.planning.events import Events, NoKnownObjects, ScoringFailed, UnknownObject
+from onsite.planning.llm_io import ask_validated, failure_of
 from onsite.planning.types import Decomposition, DecompositionStatus, Subtask, make_subtasks
-from onsite.planning.view import PlanningContext
 from onsite.prompts import decompose_messages
 
 MAX_OBJECTS = 4
@@ -55,7 +56,7 @@ def generate_objects(instruction: str, ctx: PlanningContext, model: ChatModel,
 
     No known label means nothing to choose from: nothing is asked and nothing proposed."""
     if not ctx.labels:
-        events.append({"stage": "decompose", "event": "no known objects"})
+        events.append(NoKnownObjects())
         return []
     schema = decomposition_schema(sorted(ctx.labels))
     return ask_validated(model, decompose_messages(instruction, ctx), schema,
@@ -67,7 +68,7 @@ def _generated(instruction: str, ctx: PlanningContext, model: ChatModel,
     """The few-shot path (models that cannot score): the same gate, then generation."""
     candidates, note = candidates_for(instruction, ctx)
     if note is not None:
-        events.append({"stage": "decompose", "event": "unknown object", "note": note})
+        events.append(UnknownObject(note=note))
         return Inference([], note)
     generated = generate_objects(instruction, ctx, model, events) or []
     kept = [(o, f"proposed by the model: {r}" if r else "proposed by the model")
@@ -80,13 +81,13 @@ def infer_decomposition(instruction: str, ctx: PlanningContext, model: ChatModel
     """The subtasks of a request that names no known object: scored where the model can
     score, else generated (few-shot); nothing, with the reason, for an unknown thing."""
     if not ctx.labels:
-        events.append({"stage": "decompose", "event": "no known objects"})
+        events.append(NoKnownObjects())
         return decomposition_of([], "no robot knows any object, so none can be inferred")
     if model.can_score:
         try:
             found = infer_scored(instruction, ctx, model, events)
         except ModelError as err:
-            events.append({"stage": "decompose", "event": "scoring failed", "problem": str(err)})
+            events.append(ScoringFailed(stage="decompose", failure=failure_of(err), problem=str(err)))
             found = _generated(instruction, ctx, model, events)
     else:
         found = _generated(instruction, ctx, model, events)

@@ -10,8 +10,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from onsite.planning.cost import CostModel, distance, presence
-from onsite.planning.view import RobotView
+from onsite.context import RobotView
+from onsite.planning.allocate.cost import CostModel, distance, presence
 
 
 @dataclass

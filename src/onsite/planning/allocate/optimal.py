@@ -12,9 +12,10 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, field
 
-from onsite.planning.cost import CostModel, Estimate, estimate, start_offset
+from onsite.context import PlanningContext
+from onsite.planning.allocate.cost import CostModel, Estimate, estimate, start_offset
+from onsite.planning.events import Events, MakespanOverride
 from onsite.planning.types import Allocation, Assignment, Subtask
-from onsite.planning.view import PlanningContext
 
 log = logging.getLogger(__name__)
 SCALE = 10  # CP-SAT works in integers: tenths of a second / of a metre
@@ -165,7 +166,7 @@ def expected_makespan(alloc: Allocation, table: Table, offset: dict[str, float])
 
 
 def check_costs(proposed: Allocation, subtasks: list[Subtask], ctx: PlanningContext,
-                events: list[dict[str, object]], settings: Settings | None = None,
+                events: Events, settings: Settings | None = None,
                 slack: float = 1.15) -> Allocation:
     """The cost check of a proposed allocation: kept unless its expected makespan exceeds the
     optimal one by more than ``slack`` (then the optimal allocation, with an event saying so)."""
@@ -179,8 +180,7 @@ def check_costs(proposed: Allocation, subtasks: list[Subtask], ctx: PlanningCont
     mine, optimum = expected_makespan(proposed, table, offset), expected_makespan(best, table, offset)
     if mine <= slack * optimum or set(best) != set(proposed):
         return proposed
-    events.append({"stage": "verify", "event": "override: makespan", "proposed": round(mine, 1),
-                   "optimal": round(optimum, 1)})
+    events.append(MakespanOverride(proposed=round(mine, 1), optimal=round(optimum, 1)))
     return {sid: a.model_copy(update={"reason": f"override: the proposal's expected makespan "
                                                 f"{mine:.0f} s is over {slack:g}x the optimal "
                                                 f"{optimum:.0f} s; {a.reason}"})

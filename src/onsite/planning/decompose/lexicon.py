@@ -1,8 +1,11 @@
-"""The object lexicon: known labels, their aliases and plural forms, matched in free text."""
+"""The object lexicon (known labels, their aliases and plural forms, matched in free text) and
+decomposition by it: one retrieval subtask per known object the instruction names."""
 
 from __future__ import annotations
 
 import re
+
+from onsite.planning.types import Decomposition, DecompositionStatus, make_subtasks
 
 _WORD = re.compile(r"[a-z0-9]+")
 
@@ -57,3 +60,16 @@ class Lexicon:
     def resolve(self, name: str) -> str | None:
         """The label a single name (label, alias or plural) stands for, if it is known."""
         return self._phrases.get(tuple(tokens(name)))
+
+
+def decompose_by_lexicon(instruction: str, lexicon: Lexicon) -> Decomposition:
+    """Find every known object named in ``instruction``; say so clearly when there is none."""
+    objects = lexicon.find(instruction)
+    if not objects:
+        known = ", ".join(sorted(lexicon.labels))
+        return Decomposition(
+            subtasks=[],
+            status=DecompositionStatus.NO_KNOWN_OBJECTS,
+            notes=[f"the instruction names no known object; known objects: {known}"],
+        )
+    return Decomposition(subtasks=make_subtasks(objects), status=DecompositionStatus.OK)

@@ -1,0 +1,1 @@
+"""Run-time re-planning: hand-over, idle robots taking queued work, and scouts' sightings."""

@@ -1,0 +1,1 @@
+"""The named planners, composed from the stages; their base class, registry and wrapper."""
