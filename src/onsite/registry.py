@@ -70,7 +70,7 @@ class Registry(Generic[T]):
     def load(self, name: str) -> T:
         """Import the target of ``name``; an import that fails is a UsageError naming it."""
         found = self.entry(name)
-        return load_target(found.target, f"{self.what} {name!r}")  # type: ignore[return-value]
+        return load_target(found.target, f"{self.what} {name!r}")  # type: ignore[no-any-return]
 
 
 def load_target(target: str, what: str) -> object:
