@@ -31,7 +31,8 @@ def test_load_imports_the_target() -> None:
 
 
 def test_unknown_name_suggests_the_closest() -> None:
-    with pytest.raises(UsageError, match=r"unknown widget 'alpah' \(did you mean 'alpha'\?\): use one of alpha, beta"):
+    wording = r"unknown widget 'alpah' \(did you mean 'alpha'\?\): use one of alpha, beta"
+    with pytest.raises(UsageError, match=wording):
         make().entry("alpah")
 
 

@@ -12,7 +12,7 @@ import difflib
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from importlib import import_module
-from typing import Generic, TypeVar
+from typing import Generic, TypeVar, cast
 
 from onsite.errors import UsageError
 
@@ -36,8 +36,8 @@ class Registry(Generic[T]):
     what: str
     entries: dict[str, Entry] = field(default_factory=dict)
 
-    def register(self, name: str, target: str, summary: str = "", tags: frozenset[str] | set[str] = frozenset()
-                 ) -> None:
+    def register(self, name: str, target: str, summary: str = "",
+                 tags: frozenset[str] | set[str] = frozenset()) -> None:
         """Add (or replace) ``name``; ``target`` is ``module:attr``."""
         if not name or not name.replace("_", "a").replace("-", "a").isalnum():
             raise UsageError(f"{self.what} name {name!r}: use letters, digits, '_' or '-'")
@@ -70,7 +70,7 @@ class Registry(Generic[T]):
     def load(self, name: str) -> T:
         """Import the target of ``name``; an import that fails is a UsageError naming it."""
         found = self.entry(name)
-        return load_target(found.target, f"{self.what} {name!r}")  # type: ignore[no-any-return]
+        return cast(T, load_target(found.target, f"{self.what} {name!r}"))
 
 
 def load_target(target: str, what: str) -> object:
