@@ -8,7 +8,7 @@ import pytest
 
 from helpers import tiny_knowledge, tiny_scenario
 from onsite.knowledge_sets import paper_tables
-from onsite.pipeline import run_simulated
+from onsite.pipeline import Plan, run_simulated
 from onsite.planning.planners.registry import make_planner
 from onsite.planning.types import DecompositionStatus
 from onsite.scenario import load_scenario
@@ -30,8 +30,12 @@ def test_apple_and_banana_in_parallel() -> None:
 def test_halted_robot_is_reported_with_what_was_left() -> None:
     s = load_scenario("paper_house")
     fault = parse_fault("robot1:halt-after-pick", list(s.robots))
+    plans: list[Plan] = []
     r = run_simulated("find the towel, the coffee and the cup", s, paper_tables(),
-                        make_planner("grounded"), seed=0, faults=[fault])
+                        make_planner("grounded"), seed=0, faults=[fault], on_plan=plans.append)
+    assert [p.halted for p in plans] == ["", "robot1"]
+    assert plans[0].allocation == r.initial_allocation and plans[-1].allocation == r.allocation
+    assert plans[0].instruction == r.instruction and plans[0].decomposition.subtasks == r.subtasks
     assert r.halted == ["robot1"] and not r.success
     assert "towel" in r.undelivered and "cup" in r.delivered
     # coffee was handed over to robot2, which cannot reach 1F: it fails, the run still ends

@@ -11,72 +11,82 @@ The front door (names load on first use, so ``import onsite`` stays fast)::
 
 On your own robots: ``onsite.run_instruction(instruction, site, knowledge, planner, backends)``
 with one ``RobotBackend`` (or ``BlockingRobotBackend``) per robot, and ``onsite.testing`` to
-check them.
+check them. A planner of your own subclasses ``onsite.Planner`` (docs/architecture.md shows one)
+and is registered with ``onsite.register_planner``.
 """
 
 from __future__ import annotations
 
-from importlib import import_module
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from onsite.errors import OnsiteError, UsageError
+from onsite.lazy import lazy
 
 if TYPE_CHECKING:
-    from onsite.context import planning_view
+    from onsite.context import PlanningContext, RobotView, planning_view
     from onsite.core.skills import Outcome, Skill, SkillCall
+    from onsite.core.tasks import Sequencer, Subtask, SubtaskResult, SubtaskStatus
     from onsite.execution.backend import BlockingRobotBackend, RobotBackend
+    from onsite.execution.clock import SimulatedClock, WallClock
     from onsite.knowledge import RobotKnowledge
     from onsite.knowledge_sets import resolve_knowledge
     from onsite.language import ChatModel, ScriptedModel, make_model
-    from onsite.pipeline import RunResult, run_instruction, run_simulated
-    from onsite.planning.planners.registry import make_planner
+    from onsite.pipeline import Plan, RunResult, run_instruction, run_simulated
+    from onsite.planning import (
+        Allocation,
+        Assignment,
+        Decomposition,
+        DecompositionStatus,
+        Execution,
+        FailureKind,
+        GroundedSequencer,
+        Lexicon,
+        Note,
+        Planner,
+        PlannerEvent,
+        PlannerProtocol,
+        decompose_by_lexicon,
+        make_planner,
+        make_subtasks,
+        planner_names,
+        register_planner,
+    )
     from onsite.scenario import Scenario, load_scenario
     from onsite.sim.household import SimulatedHousehold
     from onsite.site import Site
     from onsite.spatial_concepts import learn_robot
 
-_LAZY = {
-    "Outcome": "onsite.core.skills", "Skill": "onsite.core.skills",
-    "SkillCall": "onsite.core.skills", "RobotBackend": "onsite.execution.backend",
-    "BlockingRobotBackend": "onsite.execution.backend", "RobotKnowledge": "onsite.knowledge",
-    "resolve_knowledge": "onsite.knowledge_sets", "ChatModel": "onsite.language",
-    "ScriptedModel": "onsite.language", "make_model": "onsite.language",
-    "RunResult": "onsite.pipeline", "run_instruction": "onsite.pipeline",
-    "run_simulated": "onsite.pipeline", "make_planner": "onsite.planning.planners.registry",
-    "planning_view": "onsite.context", "Scenario": "onsite.scenario",
-    "load_scenario": "onsite.scenario", "SimulatedHousehold": "onsite.sim.household",
-    "Site": "onsite.site", "learn_robot": "onsite.spatial_concepts",
+_MODULES = {
+    "onsite.context": ["PlanningContext", "RobotView", "planning_view"],
+    "onsite.core.skills": ["Outcome", "Skill", "SkillCall"],
+    "onsite.core.tasks": ["Sequencer", "Subtask", "SubtaskResult", "SubtaskStatus"],
+    "onsite.execution.backend": ["BlockingRobotBackend", "RobotBackend"],
+    "onsite.execution.clock": ["SimulatedClock", "WallClock"],
+    "onsite.knowledge": ["RobotKnowledge"],
+    "onsite.knowledge_sets": ["resolve_knowledge"],
+    "onsite.language": ["ChatModel", "ScriptedModel", "make_model"],
+    "onsite.pipeline": ["Plan", "RunResult", "run_instruction", "run_simulated"],
+    "onsite.planning": ["Allocation", "Assignment", "Decomposition", "DecompositionStatus",
+                        "Execution", "FailureKind", "GroundedSequencer", "Lexicon", "Note",
+                        "Planner", "PlannerEvent", "PlannerProtocol", "decompose_by_lexicon",
+                        "make_planner", "make_subtasks", "planner_names", "register_planner"],
+    "onsite.scenario": ["Scenario", "load_scenario"],
+    "onsite.sim.household": ["SimulatedHousehold"],
+    "onsite.site": ["Site"],
+    "onsite.spatial_concepts": ["learn_robot"],
 }
+_LAZY = {name: module for module, names in _MODULES.items() for name in names}
 
 __all__ = [
-    "BlockingRobotBackend",
-    "ChatModel",
-    "OnsiteError",
-    "Outcome",
-    "RobotBackend",
-    "RobotKnowledge",
-    "RunResult",
-    "Scenario",
-    "ScriptedModel",
-    "SimulatedHousehold",
-    "Site",
-    "Skill",
-    "SkillCall",
-    "UsageError",
-    "learn_robot",
-    "load_scenario",
-    "make_model",
-    "make_planner",
-    "planning_view",
-    "resolve_knowledge",
-    "run_instruction",
-    "run_simulated",
+    "Allocation", "Assignment", "BlockingRobotBackend", "ChatModel", "Decomposition",
+    "DecompositionStatus", "Execution", "FailureKind", "GroundedSequencer", "Lexicon", "Note",
+    "OnsiteError", "Outcome", "Plan", "Planner", "PlannerEvent", "PlannerProtocol",
+    "PlanningContext", "RobotBackend", "RobotKnowledge", "RobotView", "RunResult", "Scenario",
+    "ScriptedModel", "Sequencer", "SimulatedClock", "SimulatedHousehold", "Site", "Skill",
+    "SkillCall", "Subtask", "SubtaskResult", "SubtaskStatus", "UsageError", "WallClock",
+    "decompose_by_lexicon", "learn_robot", "load_scenario", "make_model", "make_planner",
+    "make_subtasks", "planner_names", "planning_view", "register_planner", "resolve_knowledge",
+    "run_instruction", "run_simulated",
 ]
 __version__ = "0.1.0"
-
-
-def __getattr__(name: str) -> Any:
-    """Load a front-door name from its module on first use."""
-    if name in _LAZY:
-        return getattr(import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'onsite' has no attribute {name!r}")
+__getattr__, __dir__ = lazy(__name__, _LAZY, globals())

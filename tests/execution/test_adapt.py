@@ -3,11 +3,15 @@ scouts' sightings, and the switch that keeps the paper's planners as they were."
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from helpers import knowledge_for, tiny_scenario_dict, write_scenario
+from onsite.context import PlanningContext, planning_view
+from onsite.core.tasks import Subtask
 from onsite.pipeline import RunResult, run_simulated
+from onsite.planning import Allocation, Assignment, Planner, ScoutSequencer
 from onsite.planning.planners.registry import make_planner
 from onsite.scenario import Scenario, load_scenario
 
@@ -96,3 +100,40 @@ def test_an_object_nobody_has_seen_is_looked_for_zone_after_zone(tmp_path: Path)
     assert result.allocation["s1"].robot == "r1"
     assert [(m.from_robot, m.to) for m in result.reallocations] == [("r1", "r2")]
     assert result.success and result.results[0].robot == "r2"
+
+
+@dataclass
+class AllToFirst(Planner):
+    """A planner of one's own: every subtask to r1, adapting as the base does."""
+
+    name: str = "all_to_first"
+
+    def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
+        return {st.id: Assignment(robot="r1", reason="r1 first") for st in subtasks}
+
+
+def test_a_planner_of_ones_own_adapts_when_asked(tmp_path: Path) -> None:
+    sc = _shared(tmp_path)  # the apple is in a_den, where only r2 expects it
+    rows = {"r1": {"apple": (0.3, {"a_kitchen": 1.0})}, "r2": {"apple": (0.3, {"a_den": 1.0})}}
+    ks = {r: knowledge_for(r, PLACES, rows.get(r, {})) for r in sc.robots}
+    fixed = run_simulated("bring the apple", sc, ks, AllToFirst(), adapt=False)
+    adaptive = run_simulated("bring the apple", sc, ks, AllToFirst(), adapt=True)
+    assert not fixed.reallocations and fixed.results[0].robot == "r1"
+    assert [(m.from_robot, m.to) for m in adaptive.reallocations] == [("r1", "r2")]
+    assert adaptive.success and adaptive.results[0].robot == "r2"
+
+
+def test_a_scout_looks_for_every_subtask_even_one_nobody_took(tmp_path: Path) -> None:
+    sc = _shared(tmp_path, SCOUT)
+    ks = {r: knowledge_for(r, PLACES, {}) for r in sc.robots}
+    ctx = planning_view(sc.site, ks)
+    planner = make_planner("grounded")
+    decomposition = planner.decompose("bring the apple and the sponge", ctx)
+    first = decomposition.subtasks[0]
+    execution = planner.execution(ctx, decomposition, {first.id: Assignment(robot="r1", reason="")},
+                                  adapt=True)
+    assert [st.id for st in execution.sequencers["r1"].unfinished()] == [first.id]
+    assert not execution.sequencers["r2"].unfinished()
+    scout = execution.sequencers["eye"]
+    assert isinstance(scout, ScoutSequencer)
+    assert [st.object for st in scout._wanted] == ["apple", "sponge"]

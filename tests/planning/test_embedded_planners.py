@@ -10,6 +10,7 @@ from onsite.knowledge_sets import resolve_knowledge
 from onsite.language import make_model
 from onsite.language.base import ChatModel
 from onsite.pipeline import RunResult, run_simulated
+from onsite.planning.events import GroundedStep, PlannerEvent
 from onsite.planning.planners.registry import make_planner
 from onsite.planning.sequence.dialogue import DialogueSequencer
 from onsite.planning.sequence.grounded import GroundedSequencer, SubtaskStatus
@@ -55,8 +56,9 @@ def test_hybrid_ambiguous_bath(model: ChatModel) -> None:
 
 def test_paper_dialogue_sequencer_closes_the_loop(model: ChatModel) -> None:
     ctx = planning_view(SCENARIO.site, resolve_knowledge("learned", SCENARIO, seed=0))
-    events: list[dict[str, object]] = []
-    seq = DialogueSequencer(ctx.robots["robot2"], model, events, max_steps=8)
+    events: list[PlannerEvent] = []
+    view = ctx.robots["robot2"]
+    seq = DialogueSequencer(view, model, events, max_steps=8)
     seq.add(make_subtasks(["banana"])[0])
     world = SimulatedHousehold(SCENARIO, seed=0)
     trace = Executor(world.backends(), {r: v.skills for r, v in ctx.robots.items()}).run(
@@ -64,5 +66,16 @@ def test_paper_dialogue_sequencer_closes_the_loop(model: ChatModel) -> None:
     steps = trace.robots["robot2"].steps
     assert 1 <= len(steps) <= 8 and steps[0].skill == "navigation"
     assert all(s.argument == "banana" for s in steps if s.skill in ("object_detection", "pick"))
-    assert seq.results()[0].status in (SubtaskStatus.DELIVERED, SubtaskStatus.FAILED)
+    places = {*view.places, *view.map.rooms}
+    assert all(s.argument in places for s in steps if s.skill == "navigation")
+    assert all(s.argument == view.gather for s in steps if s.skill == "place")
+    # the result is what the robot did: delivered exactly when a place succeeded, else a reason
+    result = seq.results()[0]
+    placed = any(s.skill == "place" and s.outcome == "succeeded" for s in steps)
+    assert (result.status is SubtaskStatus.DELIVERED) == placed
+    assert result.status in (SubtaskStatus.DELIVERED, SubtaskStatus.FAILED)
+    assert placed or result.reason
+    # every step is the model's or, its proposal having failed, the grounded policy's (recorded)
+    grounded = [e for e in events if isinstance(e, GroundedStep)]
+    assert all(e.robot == "robot2" for e in grounded) and len(grounded) <= len(steps)
     assert model.usage.calls >= len(steps)

@@ -33,6 +33,7 @@ if TYPE_CHECKING:
         needs_model,
         planner_names,
         register_planner,
+        unregister_planner,
         uses_model,
     )
     from onsite.planning.planners.wrapper import PlannerWrapper
@@ -60,7 +61,7 @@ _MODULES = {
     "onsite.planning.planners.model": ["CommonsensePlanner", "HybridPlanner", "PaperPlanner"],
     "onsite.planning.planners.optimal": ["OptimalPlanner"],
     "onsite.planning.planners.registry": ["make_planner", "needs_model", "planner_names",
-                                          "register_planner", "uses_model"],
+                                          "register_planner", "unregister_planner", "uses_model"],
     "onsite.planning.planners.wrapper": ["PlannerWrapper"],
     "onsite.planning.sequence.belief_sequencer": ["BeliefSequencer"],
     "onsite.planning.sequence.dialogue": ["DialogueSequencer"],
@@ -77,6 +78,6 @@ __all__ = [
     "OptimalPlanner", "PaperPlanner", "Planner", "PlannerEvent", "PlannerProtocol",
     "PlannerWrapper", "RandomPlanner", "ScoutSequencer", "Settings", "allocate_grounded",
     "allocate_optimal", "allocate_random", "annotate", "decompose_by_lexicon", "make_planner",
-    "make_subtasks", "needs_model", "planner_names", "register_planner", "uses_model",
+    "make_subtasks", "needs_model", "planner_names", "register_planner", "unregister_planner", "uses_model",
 ]
 __getattr__, __dir__ = lazy(__name__, _LAZY, globals())

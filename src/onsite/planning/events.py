@@ -57,7 +57,7 @@ class Fallback(_Event):
     """No usable answer: the stage goes on without the model (see the next fallback event)."""
 
     event: Literal["fallback"] = "fallback"
-    failure: FailureKind
+    failure: FailureKind = FailureKind.MODEL_ERROR  # runs recorded before kinds read as this
     problem: str
     reply: str = ""
 

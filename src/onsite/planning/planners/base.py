@@ -69,7 +69,12 @@ class Planner:
 
     def __init__(self, *, seed: int = 0) -> None:
         self.seed = seed
-        self.events = []
+        self.__post_init__()
+
+    def __post_init__(self) -> None:
+        """Give a planner the base's state (a dataclass planner's ``__init__`` skips the base's)."""
+        self.__dict__.setdefault("seed", 0)
+        self.__dict__.setdefault("events", [])
 
     def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition:
         """One retrieval subtask per known object the instruction names."""

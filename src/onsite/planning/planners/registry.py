@@ -25,15 +25,28 @@ ModelUse = Literal["required", "optional", "none"]
 
 PLANNERS: Registry[PlannerClass] = Registry("planner")
 DEFAULT_PLANNER = "hybrid"
+_GIVEN: dict[str, PlannerClass] = {}  # classes registered as objects, not as module:Class
 
 
-def register_planner(name: str, target: str, model: ModelUse = "optional", summary: str = "") -> None:
-    """Add (or replace) a planner under ``name``; ``target`` is ``module:Class``, a class made with
-    ``seed=`` (and ``model=``, unless ``model`` is "none")."""
+def register_planner(name: str, target: str | PlannerClass, model: ModelUse = "optional",
+                     summary: str = "") -> None:
+    """Add (or replace) a planner under ``name``: ``target`` is the class or, imported only when
+    a planner is made, its ``module:Class``; the class is made with ``seed=`` (and ``model=``,
+    unless ``model`` is "none")."""
     if model not in get_args(ModelUse):
         raise UsageError(f"planner {name!r}: model use {model!r} is not one of "
                          f"{', '.join(get_args(ModelUse))}", param="model")
-    PLANNERS.register(name, target, summary, {f"model:{model}"})
+    where = target if isinstance(target, str) else f"{target.__module__}:{target.__qualname__}"
+    PLANNERS.register(name, where, summary, {f"model:{model}"})
+    _GIVEN.pop(name, None)
+    if not isinstance(target, str):
+        _GIVEN[name] = target
+
+
+def unregister_planner(name: str) -> None:
+    """Forget a planner (a test's own, say)."""
+    PLANNERS.entries.pop(name, None)
+    _GIVEN.pop(name, None)
 
 
 def planner_names() -> list[str]:
@@ -62,7 +75,7 @@ def make_planner(name: str, *, seed: int = 0, model: ChatModel | None = None) ->
     use = model_use(name)
     if use == "required" and model is None:
         raise UsageError(f"planner {name!r} needs a language model", param="model")
-    cls = PLANNERS.load(name)
+    cls = _GIVEN[name] if name in _GIVEN else PLANNERS.load(name)
     if use == "none" or model is None:
         return cls(seed=seed)
     return cls(seed=seed, model=model)
