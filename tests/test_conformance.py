@@ -13,7 +13,7 @@ from onsite.execution.backend import BlockingRobotBackend
 from onsite.knowledge_sets import paper_tables
 from onsite.language import ScriptedModel
 from onsite.planning.planners.grounded import GroundedPlanner
-from onsite.planning.planners.registry import make_planner, planner_names, uses_model
+from onsite.planning.planners.registry import PLANNERS, make_planner, uses_model
 from onsite.planning.types import Allocation, Assignment, Subtask
 from onsite.scenario import load_scenario
 from onsite.sim.household import SimulatedHousehold
@@ -32,7 +32,7 @@ def test_the_simulated_robots_conform() -> None:
     assert [o.status for o in outcomes][:2] == [Status.SUCCEEDED, Status.SUCCEEDED]
 
 
-@pytest.mark.parametrize("name", planner_names())
+@pytest.mark.parametrize("name", list(PLANNERS))
 def test_every_registered_planner_conforms(name: str) -> None:
     model = ScriptedModel(["{}"] * 40, scores=lambda messages, options: [0.0] * len(options))
     planner = make_planner(name, model=model if uses_model(name) else None)

@@ -9,7 +9,7 @@ import numpy as np
 from onsite.errors import UsageError
 from onsite.language.types import USAGE_KEYS
 from onsite.planning.planners.base import PlannerProtocol as Planner
-from onsite.planning.planners.registry import PLANNERS, make_planner, needs_model, planner_names, uses_model
+from onsite.planning.planners.registry import PLANNERS, entry, make_planner, needs_model, uses_model
 
 __all__ = ["build_planner", "needs_model", "parse_planners", "registered_planners", "task_seed",
            "usage_delta", "usage_of", "uses_model"]
@@ -17,7 +17,7 @@ __all__ = ["build_planner", "needs_model", "parse_planners", "registered_planner
 
 def registered_planners() -> list[str]:
     """The registered planners' names."""
-    return planner_names()
+    return list(PLANNERS)
 
 
 def parse_planners(spec: str | None) -> list[str]:
@@ -27,9 +27,9 @@ def parse_planners(spec: str | None) -> list[str]:
     names = [n.strip() for n in spec.split(",") if n.strip()]
     if not names:
         raise UsageError(f"--planners {spec!r} names no planner: give a comma-separated list of "
-                         f"{', '.join(planner_names())}")
+                         f"{', '.join(PLANNERS)}")
     for n in names:
-        PLANNERS.entry(n)
+        entry(n)
     return list(dict.fromkeys(names))
 
 

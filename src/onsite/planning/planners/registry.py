@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Literal, get_args
 
 from onsite.errors import UsageError
-from onsite.registry import Registry
+from onsite.registry import Entry, Registry
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -23,7 +23,9 @@ if TYPE_CHECKING:
 
 ModelUse = Literal["required", "optional", "none"]
 
-PLANNERS: Registry[PlannerClass] = Registry("planner")
+REGISTRY: Registry[PlannerClass] = Registry("planner")
+PLANNERS = REGISTRY.entries
+"""The registered planners by name (read it; register with ``register_planner``)."""
 DEFAULT_PLANNER = "hybrid"
 _GIVEN: dict[str, PlannerClass] = {}  # classes registered as objects, not as module:Class
 
@@ -37,7 +39,7 @@ def register_planner(name: str, target: str | PlannerClass, model: ModelUse = "o
         raise UsageError(f"planner {name!r}: model use {model!r} is not one of "
                          f"{', '.join(get_args(ModelUse))}", param="model")
     where = target if isinstance(target, str) else f"{target.__module__}:{target.__qualname__}"
-    PLANNERS.register(name, where, summary, {f"model:{model}"})
+    REGISTRY.register(name, where, summary, {f"model:{model}"})
     _GIVEN.pop(name, None)
     if not isinstance(target, str):
         _GIVEN[name] = target
@@ -45,18 +47,23 @@ def register_planner(name: str, target: str | PlannerClass, model: ModelUse = "o
 
 def unregister_planner(name: str) -> None:
     """Forget a planner (a test's own, say)."""
-    PLANNERS.entries.pop(name, None)
+    PLANNERS.pop(name, None)
     _GIVEN.pop(name, None)
 
 
 def planner_names() -> list[str]:
     """The registered planners' names, in registration order (nothing is imported)."""
-    return PLANNERS.names()
+    return REGISTRY.names()
+
+
+def entry(name: str) -> Entry:
+    """The entry of a registered planner; an unknown name says which are known."""
+    return REGISTRY.entry(name)
 
 
 def model_use(name: str) -> ModelUse:
     """How the planner uses a language model; an unknown name says which are known."""
-    tags = PLANNERS.entry(name).tags
+    tags = entry(name).tags
     return next((use for use in get_args(ModelUse) if f"model:{use}" in tags), "optional")
 
 
@@ -75,7 +82,7 @@ def make_planner(name: str, *, seed: int = 0, model: ChatModel | None = None) ->
     use = model_use(name)
     if use == "required" and model is None:
         raise UsageError(f"planner {name!r} needs a language model", param="model")
-    cls = _GIVEN[name] if name in _GIVEN else PLANNERS.load(name)
+    cls = _GIVEN[name] if name in _GIVEN else REGISTRY.load(name)
     if use == "none" or model is None:
         return cls(seed=seed)
     return cls(seed=seed, model=model)
