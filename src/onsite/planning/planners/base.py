@@ -10,6 +10,7 @@ overrides ``allocate`` and, as it needs, ``decompose``, ``sequencer`` or ``adapt
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import ClassVar, Protocol
 
@@ -54,7 +55,7 @@ class PlannerProtocol(Protocol):
     def llm_usage(self) -> dict[str, int]: ...
 
 
-class Planner:
+class Planner(ABC):
     """The base of every planner: lexicon decomposition, grounded sequencing, adaptation on demand.
 
     ``adaptive`` is whether a run adapts when not told; ``fixed_plans``, when set, says why this
@@ -80,9 +81,9 @@ class Planner:
         """One retrieval subtask per known object the instruction names."""
         return decompose_by_lexicon(instruction, Lexicon(ctx.labels))
 
+    @abstractmethod
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
         """Each subtask's robot (among ``ctx.active()``), with the reason."""
-        raise NotImplementedError(f"planner {self.name!r} does not allocate")
 
     def sequencer(self, view: RobotView, ctx: PlanningContext) -> Sequencer:
         """A robot's sequencer when the plan is kept as made."""
