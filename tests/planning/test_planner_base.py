@@ -79,7 +79,7 @@ class FirstRobot(Planner):
 
 
 def test_a_planner_of_ones_own_needs_only_allocate() -> None:
-    with pytest.raises(TypeError, match="abstract method 'allocate'"):
+    with pytest.raises(TypeError, match="abstract method allocate"):
         Planner()  # type: ignore[abstract]
     planner = FirstRobot(seed=3)
     assert planner.seed == 3 and planner.events == [] and not planner.adaptive
