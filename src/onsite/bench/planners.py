@@ -8,8 +8,8 @@ import numpy as np
 
 from onsite.errors import UsageError
 from onsite.language.types import USAGE_KEYS
-from onsite.planning.planners import Planner
-from onsite.planning.registry import PLANNERS, entry, make_planner, needs_model, uses_model
+from onsite.planning.planners.base import PlannerProtocol as Planner
+from onsite.planning.planners.registry import PLANNERS, entry, make_planner, needs_model, uses_model
 
 __all__ = ["build_planner", "needs_model", "parse_planners", "registered_planners", "task_seed",
            "usage_delta", "usage_of", "uses_model"]
