@@ -148,6 +148,9 @@ class Scenario(BaseModel):
         return self.site.robots_reaching(room)
 
 
+DEFAULT_SCENARIO = "paper_house"
+
+
 def builtin_scenarios() -> list[str]:
     """Names of the scenarios shipped with onsite."""
     folder = resources.files("onsite") / "scenarios"

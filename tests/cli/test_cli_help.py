@@ -9,8 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from onsite.cli import run_cli
-from onsite.cli.app import DEFAULT_KNOWLEDGE, DEFAULT_PLANNER, FAULT_FORMS, PLANNER_NAMES
+from onsite.cli import names, run_cli
 
 COMMANDS = [["run"], ["learn"], ["models"], ["scenarios"], ["knowledge", "show"], ["knowledge", "plot"],
             ["bench", "exp1"], ["bench", "exp2"], ["bench", "efficiency"], ["bench", "tasks"],
@@ -22,22 +21,38 @@ def help_of(capsys: pytest.CaptureFixture[str], *command: str) -> str:
     return " ".join(capsys.readouterr().out.split())
 
 
-def test_the_names_in_help_texts_are_the_librarys() -> None:
-    from onsite.knowledge_sets import DEFAULT_KNOWLEDGE as library_knowledge
-    from onsite.planning.registry import DEFAULT_PLANNER as library_planner
+def test_help_texts_show_the_librarys_names(capsys: pytest.CaptureFixture[str]) -> None:
     from onsite.planning.registry import PLANNERS
-    from onsite.sim.faults import FAULT_FORMS as library_faults
 
-    assert list(PLANNER_NAMES) == list(PLANNERS) and library_planner == DEFAULT_PLANNER
-    assert library_knowledge == DEFAULT_KNOWLEDGE and library_faults == FAULT_FORMS
+    text = help_of(capsys, "run")
+    assert f"--planner NAME One of: {', '.join(PLANNERS)}. [default: {names.default_planner()}]" in text
+    assert f"(repeatable):{names.fault_forms()}.".replace(" ", "") in text.replace(" ", "")
+    assert f"[default: {names.default_knowledge()}]" in text and "${" not in text
+    assert f"[default: {names.default_scenario()}]" in text
 
 
-def test_the_exp2_defaults_are_the_librarys() -> None:
+def test_the_exp2_defaults_are_the_librarys(capsys: pytest.CaptureFixture[str]) -> None:
     from onsite.bench import exp2
-    from onsite.cli import bench
 
-    assert (bench.EXP2_INSTRUCTION, bench.EXP2_SCENARIO) == (exp2.EXP2_INSTRUCTION, exp2.EXP2_SCENARIO)
-    assert exp2.EXP2_KNOWLEDGE == DEFAULT_KNOWLEDGE
+    text = help_of(capsys, "bench", "exp2")
+    assert f"[default: {exp2.EXP2_SCENARIO}]" in text and f"[default: {exp2.EXP2_INSTRUCTION}]" in text
+    assert names.default_knowledge() == exp2.EXP2_KNOWLEDGE
+
+
+def test_the_command_line_imports_no_registry_until_asked() -> None:
+    code = ("import sys, onsite.cli\n"
+            "heavy = {'onsite.planning.registry', 'onsite.knowledge_sets', 'onsite.scenario'}\n"
+            "print(sorted(heavy & set(sys.modules)))\n")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0 and p.stdout.strip() == "[]", p.stderr
+
+
+def test_version() -> None:
+    from onsite import __version__
+
+    p = subprocess.run([sys.executable, "-m", "onsite", "--version"], capture_output=True, text=True,
+                       timeout=60)
+    assert p.returncode == 0 and p.stdout == f"onsite {__version__}\n"
 
 
 @pytest.mark.parametrize("command", COMMANDS)
@@ -59,7 +74,7 @@ def test_knowledge_show_seed_is_about_knowledge(capsys: pytest.CaptureFixture[st
 
 
 def test_exp2_shows_its_default_planner(capsys: pytest.CaptureFixture[str]) -> None:
-    assert f"--planner NAME One of: {', '.join(PLANNER_NAMES)}. [default: hybrid]" in help_of(
+    assert f"--planner NAME One of: {', '.join(names.planner_names())}. [default: hybrid]" in help_of(
         capsys, "bench", "exp2")
 
 

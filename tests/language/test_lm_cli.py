@@ -8,17 +8,10 @@ import sys
 from pathlib import Path
 
 import pytest
-import typer
 from typer.testing import CliRunner
 
-from onsite.cli.app import app
-from onsite.cli.options import (
-    BaseUrlOption,
-    ModelOption,
-    NoCacheOption,
-    TranscriptOption,
-    model_from_options,
-)
+from onsite.cli.app import OnsiteTyper, app
+from onsite.cli.options import ModelChoice
 from onsite.language import LocalModel, OpenAIModel, ScriptedModel, find_embedded, read_transcript
 
 runner = CliRunner()
@@ -54,23 +47,22 @@ def test_models_json_says_yes_or_no_only(monkeypatch: pytest.MonkeyPatch) -> Non
     assert "10.1.2.3" not in result.output and report["default"] == "local"
 
 
-def test_model_from_options_builds_each_backend(tmp_path: Path) -> None:
-    assert isinstance(model_from_options(None, None, False, None), LocalModel)
-    served = model_from_options("openai:m", "http://127.0.0.1:1/v1", True, None)
+def test_the_model_choice_builds_each_backend(tmp_path: Path) -> None:
+    assert isinstance(ModelChoice().make(), LocalModel)
+    served = ModelChoice("openai:m", "http://127.0.0.1:1/v1", no_cache=True).make()
     assert isinstance(served, OpenAIModel) and served._cache is None
-    scripted = model_from_options("scripted", None, False, tmp_path / "t.jsonl")
+    scripted = ModelChoice("scripted", transcript=tmp_path / "t.jsonl").make()
     assert isinstance(scripted, ScriptedModel)
 
 
-def test_every_command_can_take_the_four_options(tmp_path: Path) -> None:
-    probe = typer.Typer()
+def test_every_command_can_take_the_model_options(tmp_path: Path) -> None:
+    probe = OnsiteTyper()
     seen: dict[str, object] = {}
 
     @probe.command()
-    def ask(model: ModelOption = None, base_url: BaseUrlOption = None,
-            no_cache: NoCacheOption = False, transcript: TranscriptOption = None) -> None:
-        chat = model_from_options(model, base_url, no_cache, transcript)
-        seen["text"] = chat.complete([{"role": "user", "content": "hi"}]).text
+    def ask(model: ModelChoice, other: str = "x") -> None:
+        seen["text"] = model.make().complete([{"role": "user", "content": "hi"}]).text
+        seen["other"] = other
 
     replies = tmp_path / "r.json"
     replies.write_text('["canned"]', encoding="utf-8")
@@ -79,18 +71,20 @@ def test_every_command_can_take_the_four_options(tmp_path: Path) -> None:
                                    "--transcript", str(log)])
     assert result.exit_code == 0, result.output
     assert seen["text"] == "canned" and read_transcript(log)[0]["response"] == "canned"
-    result = runner.invoke(probe, [], env={"ONSITE_MODEL": f"scripted:{replies}"})
-    assert result.exit_code == 0 and seen["text"] == "canned"
+    result = runner.invoke(probe, ["--other", "y"], env={"ONSITE_MODEL": f"scripted:{replies}"})
+    assert result.exit_code == 0 and seen == {"text": "canned", "other": "y"}
+    result = runner.invoke(probe, ["--timeout", "soon"])
+    assert result.exit_code == 2 and "--timeout" in result.output
 
 
 def test_an_unknown_model_is_one_line_and_exit_2() -> None:
     code = ("import typer, sys\n"
             "from onsite.cli import main\n"
             "from onsite.cli.app import app\n"
-            "from onsite.cli.options import ModelOption, model_from_options\n"
+            "from onsite.cli.options import ModelChoice\n"
             "@app.command('probe-model')\n"
-            "def probe(model: ModelOption = None) -> None:\n"
-            "    model_from_options(model, None, False, None)\n"
+            "def probe(model: ModelChoice) -> None:\n"
+            "    model.make()\n"
             "sys.argv = ['onsite', 'probe-model', '--model', 'gpt4']\n"
             "main()\n")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)

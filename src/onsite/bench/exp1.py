@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from pydantic import BaseModel
 
+from onsite.bench.journal import run_kept
 from onsite.bench.planners import build_planner, task_seed, usage_delta, usage_of
 from onsite.bench.score import TaskScore, task_score
 from onsite.bench.summary import summarize
@@ -50,12 +52,30 @@ def plan_task(task: Task, index: int, name: str, seed: int, ctx: PlanningContext
 
 def run_exp1(scenario: Scenario, knowledge: KnowledgeSet, planners: list[str], seeds: list[int],
              *, tasks: list[Task] | None = None, model: Any = None,
-             config: dict[str, Any] | None = None, progress: Progress | None = None) -> Exp1Report:
-    """Every planner on every seed's task set; ``progress(done, total)`` after each plan."""
+             config: dict[str, Any] | None = None, progress: Progress | None = None,
+             journal: Path | None = None) -> Exp1Report:
+    """Every planner on every seed's task set; ``progress(done, total)`` after each plan, and each
+    score appended to ``journal`` (JSONL) as it is made. Stopped with Ctrl-C, the report covers
+    the plans finished and its config says ``"interrupted": true``."""
     ctx = planning_view(scenario.site, knowledge)
     sets = task_sets(scenario, seeds, tasks)
-    scores = run_grid(sets, planners, lambda task, index, name, seed: plan_task(
-        task, index, name, seed, ctx, scenario, model), progress)
+
+    def run(keep: Callable[[TaskScore], None]) -> list[TaskScore]:
+        def one(task: Task, index: int, name: str, seed: int) -> TaskScore:
+            score = plan_task(task, index, name, seed, ctx, scenario, model)
+            keep(score)
+            return score
+
+        return run_grid(sets, planners, one, progress)
+
+    scores, stopped = run_kept(run, lambda done: done, journal)
+    extra = {**(config or {}), "interrupted": True} if stopped else config
+    return exp1_report(scenario, planners, seeds, scores, model=model, config=extra)
+
+
+def exp1_report(scenario: Scenario, planners: list[str], seeds: list[int], scores: list[TaskScore],
+                *, model: Any = None, config: dict[str, Any] | None = None) -> Exp1Report:
+    """The report of these scores (all of a run's, or those finished before it was stopped)."""
     return Exp1Report(config=_config(scenario, planners, seeds, model, config),
                       summary=summarize(scores, planners, seeds), tasks=_by_task(scores))
 

@@ -11,8 +11,8 @@ from onsite.language.types import USAGE_KEYS
 from onsite.planning.planners import Planner
 from onsite.planning.registry import PLANNERS, entry, make_planner, needs_model, uses_model
 
-__all__ = ["build_planner", "needs_model", "parse_planners", "registered_planners", "task_seed",
-           "usage_delta", "usage_of", "uses_model"]
+__all__ = ["build_planner", "model_free_planners", "needs_model", "parse_planners",
+           "registered_planners", "task_seed", "usage_delta", "usage_of", "uses_model"]
 
 
 def registered_planners() -> list[str]:
@@ -20,14 +20,20 @@ def registered_planners() -> list[str]:
     return list(PLANNERS)
 
 
-def parse_planners(spec: str | None) -> list[str]:
-    """A comma-separated planner list (default: every registered planner), checked by name."""
+def model_free_planners() -> list[str]:
+    """The registered planners that work without a language model (quick to compare)."""
+    return [n for n in PLANNERS if not needs_model(n)]
+
+
+def parse_planners(spec: str | None, default: list[str] | None = None) -> list[str]:
+    """A comma-separated planner list (default: ``default``, else every registered planner),
+    checked by name."""
     if spec is None:
-        return registered_planners()
+        return registered_planners() if default is None else list(default)
     names = [n.strip() for n in spec.split(",") if n.strip()]
     if not names:
-        raise UsageError(f"--planners {spec!r} names no planner: give a comma-separated list of "
-                         f"{', '.join(PLANNERS)}")
+        raise UsageError(f"{spec!r} names no planner: give a comma-separated list of "
+                         f"{', '.join(PLANNERS)}", param="planners")
     for n in names:
         entry(n)
     return list(dict.fromkeys(names))
@@ -42,7 +48,7 @@ def build_planner(name: str, seed: int, model: Any = None, *, optional_model: bo
     """Make a registered planner. A model goes to planners that need one, and with
     ``optional_model`` also to those that can use one."""
     if needs_model(name) and model is None:
-        raise UsageError(f"planner {name!r} needs a language model: give --model SPEC")
+        raise UsageError(f"planner {name!r} needs a language model: name one", param="model")
     if model is not None and (needs_model(name) or (optional_model and uses_model(name))):
         return make_planner(name, seed=seed, model=model)
     return make_planner(name, seed=seed)

@@ -13,10 +13,15 @@ from onsite.limits import MAX_TASKS, MAX_TASKS_BYTES, check_shape, one_line, rea
 from onsite.scenario import Scenario
 
 
+def tasks_text(tasks: list[Task]) -> str:
+    """``tasks`` as JSONL text, one JSON object a line."""
+    return "".join(t.model_dump_json() + "\n" for t in tasks)
+
+
 def write_tasks(tasks: list[Task], path: Path) -> None:
     """Write ``tasks`` to ``path``, one JSON object a line."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("".join(t.model_dump_json() + "\n" for t in tasks), encoding="utf-8")
+    path.write_text(tasks_text(tasks), encoding="utf-8")
 
 
 def read_tasks(path: Path, scenario: Scenario | None = None) -> list[Task]:

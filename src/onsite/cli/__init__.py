@@ -9,6 +9,7 @@ import sys
 from onsite.cli import (  # noqa: F401
     bench,
     bench_ambiguous,
+    bench_exp2,
     bench_fleet,
     bench_learning,
     calibrate,

@@ -1,8 +1,8 @@
 """The typer application, the options every command shares, and the entry point's error handling.
 
 This module imports typer and the standard library only, so ``onsite --help`` is fast: command
-modules import the library inside their commands. The names shown in help texts are kept here
-(a test checks them against the library's registries).
+modules import the library inside their commands. The library's names (planners, defaults,
+fault forms) come from ``onsite.cli.names``, read when a command runs or shows its help.
 """
 
 from __future__ import annotations
@@ -11,9 +11,14 @@ import contextlib
 import errno
 import os
 import sys
+from collections.abc import Callable
 from typing import Annotated, Any
 
 import typer
+from typer.core import TyperCommand
+
+from onsite.cli import names
+from onsite.cli.groups import expand_groups
 
 CONVENTIONS = """\
 Conventions, the same in every command: --json prints the result as one JSON object on stdout
@@ -23,8 +28,45 @@ bench efficiency) take a comma-separated list under --planner or --planners; --k
 learned, learned:VISITS, paper_tables or a knowledge file or folder; --seed N is 0 or more.
 Bad input ends with one line on stderr (error: ...) and exit code 2.
 """
+MAX_SEED = 2**32 - 1
 
-app = typer.Typer(
+
+class OnsiteCommand(TyperCommand):
+    """A command whose help names the library's names, read only when the help is shown."""
+
+    def format_help(self, ctx: Any, formatter: Any) -> None:
+        for p in self.params:
+            factory = p.default
+            if names.is_default_factory(factory):
+                p.default = factory()
+            if getattr(p, "help", None):
+                p.help = names.fill_help(p.help)  # type: ignore[attr-defined]
+        super().format_help(ctx, formatter)
+
+
+class OnsiteTyper(typer.Typer):
+    """A typer app whose commands take option groups (``onsite.cli.groups``) and fill in names."""
+
+    def command(self, name: str | None = None, **kwargs: Any) -> Callable[[Any], Any]:
+        kwargs.setdefault("cls", OnsiteCommand)
+        register = super().command(name, **kwargs)
+
+        def decorate(f: Callable[..., Any]) -> Callable[..., Any]:
+            register(expand_groups(f))
+            return f
+
+        return decorate
+
+
+def _version(shown: bool) -> None:
+    if shown:
+        from onsite import __version__
+
+        typer.echo(f"onsite {__version__}")
+        raise typer.Exit()
+
+
+app = OnsiteTyper(
     name="onsite",
     help="Multi-robot task planning with distributed on-site knowledge.",
     epilog=CONVENTIONS,
@@ -33,27 +75,36 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
 )
-knowledge_app = typer.Typer(help="Show and plot the robots' on-site knowledge.", no_args_is_help=True,
-                            rich_markup_mode=None)
-app.add_typer(knowledge_app, name="knowledge")
 
-PLANNER_NAMES = ("grounded", "random", "optimal", "paper", "commonsense", "hybrid")
-DEFAULT_PLANNER = "hybrid"
-DEFAULT_KNOWLEDGE = "learned"
-DEFAULT_SCENARIO = "paper_house"
-FAULT_FORMS = "ROBOT:halt-after-pick, ROBOT:halt-at-step:N, ROBOT:block:ROOM"
-MAX_SEED = 2**32 - 1
 
-ScenarioOpt = Annotated[str, typer.Option("--scenario", metavar="NAME|PATH",
-                                          help="Built-in scenario name or YAML path.")]
+@app.callback()
+def _root(version: Annotated[bool, typer.Option(
+        "--version", is_eager=True, callback=_version, help="Print onsite's version and exit.")]
+        = False) -> None:
+    """Multi-robot task planning with distributed on-site knowledge."""
+
+
+def sub_app(name: str, help: str, **kwargs: Any) -> OnsiteTyper:
+    """A command group under ``onsite NAME``, in the same style as the app."""
+    kwargs.setdefault("no_args_is_help", True)
+    group = OnsiteTyper(help=help, rich_markup_mode=None, **kwargs)
+    app.add_typer(group, name=name)
+    return group
+
+
+knowledge_app = sub_app("knowledge", "Show and plot the robots' on-site knowledge.")
+
+ScenarioOpt = Annotated[str, typer.Option(
+    "--scenario", metavar="NAME|PATH", default_factory=names.default_scenario,
+    help="Built-in scenario name or YAML path.")]
 KnowledgeOpt = Annotated[str, typer.Option(
-    "--knowledge", metavar="SET",
+    "--knowledge", metavar="SET", default_factory=names.default_knowledge,
     help="learned, learned:VISITS (weak knowledge), paper_tables, or a knowledge JSON file or folder.")]
 JsonFlag = Annotated[bool, typer.Option("--json", help="Print the result as one JSON object on stdout.")]
-PlannerOpt = Annotated[str, typer.Option("--planner", metavar="NAME",
-                                         help=f"One of: {', '.join(PLANNER_NAMES)}.")]
+PlannerOpt = Annotated[str, typer.Option("--planner", metavar="NAME", default_factory=names.default_planner,
+                                         help="One of: ${planners}.")]
 FaultOpt = Annotated[list[str] | None, typer.Option("--fault", metavar="ROBOT:KIND",
-                                                    help=f"Inject a fault (repeatable): {FAULT_FORMS}.")]
+                                                    help="Inject a fault (repeatable): ${faults}.")]
 
 
 def seed_option(what: str) -> Any:

@@ -7,26 +7,10 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from onsite import __version__
-from onsite.cli.app import DEFAULT_KNOWLEDGE, JsonFlag, KnowledgeOpt
-from onsite.cli.bench import (
-    OutJsonOpt,
-    SeedOpt,
-    _model_for,
-    _names,
-    _progress,
-    _table,
-    _write_json,
-    bench_app,
-    err_console,
-)
-from onsite.cli.options import (
-    BaseUrlOption,
-    ModelOption,
-    NoCacheOption,
-    TimeoutOption,
-    TranscriptOption,
-)
+from onsite.cli import output
+from onsite.cli.app import JsonFlag, KnowledgeOpt
+from onsite.cli.bench_options import OutJsonOpt, PlannersOpt, PlotOpt, SeedOpt, bench_app, planner_list
+from onsite.cli.options import ModelChoice
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
@@ -74,27 +58,22 @@ def _worlds(parts: dict[str, list[AmbiguousTask]], knowledge: str, seed: int) ->
 
 @bench_app.command("ambiguous")
 def ambiguous_command(
+    model: ModelChoice,
+    knowledge: KnowledgeOpt,
     tasks: Annotated[list[Path] | None, typer.Option(
         "--tasks", metavar="JSONL", help="Request file(s), one part each; default the dev and "
         "held-out sets in benchmarks/tasks/.", dir_okay=False)] = None,
     scenario: Annotated[str | None, typer.Option(
         "--scenario", metavar="NAME", help="Only the requests for this built-in scenario.",
         show_default=False)] = None,
-    planners: Annotated[str, typer.Option("--planners", "--planner", metavar="A,B,...",
-                                          help="Comma-separated planners.")] = "grounded",
-    model: ModelOption = None,
-    base_url: BaseUrlOption = None,
-    no_cache: NoCacheOption = False,
-    transcript: TranscriptOption = None,
-    timeout: TimeoutOption = None,
-    knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
+    planners: PlannersOpt = "grounded",
     seed: SeedOpt = 0,
     as_json: JsonFlag = False,
     out: OutJsonOpt = None,
-    plot: Annotated[Path | None, typer.Option("--plot", metavar="PNG", help="Write the figure (PNG).",
-                                              dir_okay=False)] = None,
+    plot: PlotOpt = None,
 ) -> None:
     """Everyday requests that name no object: acceptable inferred sets, and allocation."""
+    from onsite import __version__
     from onsite.bench.ambiguous import (
         default_task_files,
         plot_ambiguous,
@@ -104,15 +83,15 @@ def ambiguous_command(
     )
     from onsite.cli.render import console
 
-    names = _names(planners)
+    names = planner_list(planners)
     files = list(tasks or default_task_files())
     parts = _load_parts(files, scenario)
     worlds = _worlds(parts, knowledge, seed)
-    lm = _model_for(names, (model, base_url, no_cache, transcript, timeout), always=True)
-    with _progress("ambiguous") as progress:
+    lm = model.make()
+    with output.progress("ambiguous") as progress:
         scores = run_ambiguous(parts, names, worlds, seed=seed, model=lm, progress=progress)
     summary = summarize(scores)
-    config = {"seed": seed, "model": lm.name if lm else None, "scenarios": sorted(worlds),
+    config = {"seed": seed, "model": lm.name, "scenarios": sorted(worlds),
               "knowledge": knowledge, "planners": names, "tasks": [shown_path(f) for f in files],
               "onsite": __version__}
     if not as_json:
@@ -120,9 +99,9 @@ def ambiguous_command(
                       f"knowledge {knowledge}, seed {seed}, scenarios {', '.join(sorted(worlds))}")
         for part, by_planner in summary.items():
             rows = [[p, *(_cell(k, f[k]) for k in COLUMNS)] for p, f in by_planner.items()]
-            console.print(_table((HEADERS, rows), f"part {part}"))
-    _write_json(out, {"config": config, "summary": summary,
-                      "requests": [s.model_dump() for s in scores]}, stdout=as_json)
+            console.print(output.table((HEADERS, rows), f"part {part}"))
+    output.write_json(out, {"config": config, "summary": summary,
+                            "requests": [s.model_dump() for s in scores]}, stdout=as_json)
     if plot is not None:
         plot_ambiguous(summary, plot, f"{config['model']}, knowledge {knowledge}")
-        err_console.print(f"wrote {plot}")
+        output.wrote(plot)

@@ -2,25 +2,14 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from onsite.cli.app import DEFAULT_KNOWLEDGE, JsonFlag, KnowledgeOpt
-from onsite.cli.bench import (
-    OutJsonOpt,
-    PlannersOpt,
-    SeedOpt,
-    _model_for,
-    _names,
-    _progress,
-    _table,
-    _write_json,
-    bench_app,
-    err_console,
-)
-from onsite.cli.options import BaseUrlOption, ModelOption, NoCacheOption, TimeoutOption, TranscriptOption
+from onsite.cli import output
+from onsite.cli.app import JsonFlag, KnowledgeOpt
+from onsite.cli.bench_options import OutJsonOpt, PlannersOpt, PlotOpt, SeedOpt, bench_app, planner_list
+from onsite.cli.options import ModelChoice
 from onsite.errors import UsageError
 
 DEFAULT_SCENARIOS = "shared_floor_home,paper_house,generated:8,generated:16"
@@ -28,6 +17,8 @@ DEFAULT_SCENARIOS = "shared_floor_home,paper_house,generated:8,generated:16"
 
 @bench_app.command("fleet")
 def fleet_command(
+    knowledge: KnowledgeOpt,
+    model: ModelChoice,
     planners: PlannersOpt = "grounded,random,optimal",
     scenarios: Annotated[str, typer.Option(
         "--scenarios", metavar="A,B,...", help="Scenarios: built-in names, files, or generated:N "
@@ -39,17 +30,10 @@ def fleet_command(
     failure_rate: Annotated[float, typer.Option(
         "--failure-rate", metavar="P", help="Every skill fails with probability P in the "
         "simulator.")] = 0.0,
-    knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
     seed: SeedOpt = 0,
-    model: ModelOption = None,
-    base_url: BaseUrlOption = None,
-    no_cache: NoCacheOption = False,
-    transcript: TranscriptOption = None,
-    timeout: TimeoutOption = None,
     as_json: JsonFlag = False,
     out: OutJsonOpt = None,
-    plot: Annotated[Path | None, typer.Option("--plot", metavar="PNG", dir_okay=False,
-                                              help="Write the figure (PNG).")] = None,
+    plot: PlotOpt = None,
 ) -> None:
     """Efficiency where it matters: success, makespan ÷ optimal oracle, travel, planning time."""
     from onsite.bench.fleet import fleet_rows, knowledge_for, run_fleet, summarize_fleet
@@ -58,7 +42,7 @@ def fleet_command(
 
     if min_objects > max_objects:
         raise UsageError(f"--min-objects {min_objects} is above --max-objects {max_objects}")
-    names = _names(planners)
+    names = planner_list(planners)
     specs = [s.strip() for s in scenarios.split(",") if s.strip()]
     if not specs:
         raise UsageError(f"--scenarios {scenarios!r} names no scenario: give names like "
@@ -67,8 +51,8 @@ def fleet_command(
     for spec in specs:
         sc = with_failure_rate(fleet_scenario(spec, seed), failure_rate)
         chosen[spec] = (sc, knowledge_for(sc, spec, knowledge, seed))
-    lm = _model_for(names, (model, base_url, no_cache, transcript, timeout))
-    with _progress("fleet") as progress:
+    lm = model.for_planners(names)
+    with output.progress("fleet") as progress:
         records = run_fleet(chosen, names, tasks, seed, min_objects=min_objects,
                             max_objects=max_objects, model=lm, progress=progress)
     summary = summarize_fleet(records)
@@ -79,11 +63,11 @@ def fleet_command(
         console.print(f"[bold]Fleet[/]: {tasks} tasks of {min_objects}-{max_objects} objects per "
                       f"scenario, seed {seed}, failure rate {failure_rate:g}; means ± 95% CI; "
                       "÷ oracle over tasks both completed.")
-        console.print(_table(fleet_rows(summary), "Executed in the simulator"))
-    _write_json(out, {"config": config, "summary": summary,
-                      "tasks": [r.model_dump() for r in records]}, stdout=as_json)
+        console.print(output.table(fleet_rows(summary), "Executed in the simulator"))
+    output.write_json(out, {"config": config, "summary": summary,
+                            "tasks": [r.model_dump() for r in records]}, stdout=as_json)
     if plot is not None:
         from onsite.bench.fleet_plot import plot_fleet
 
         plot_fleet(summary, plot)
-        err_console.print(f"wrote {plot}")
+        output.wrote(plot)

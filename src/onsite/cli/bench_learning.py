@@ -8,8 +8,9 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
+from onsite.cli import output
 from onsite.cli.app import JsonFlag
-from onsite.cli.bench import OutJsonOpt, _progress, _table, _write_json, bench_app, err_console
+from onsite.cli.bench_options import OutJsonOpt, bench_app
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
@@ -63,7 +64,7 @@ def learning_command(
     words = [w.strip() for w in place_words.split(",") if w.strip()] if place_words else None
     cfg = SpatialConceptConfig.for_logs() if hyper == "logs" else SpatialConceptConfig()
     runs = list(range(seed, seed + seeds))
-    with _progress("learning") as tick:
+    with output.progress("learning") as tick:
         scores, first = evaluate(obs, labels, runs, place_words=words, config=cfg, progress=tick)
     mean = summary(scores)
     data: dict[str, Any] = {"source": source, "seeds": runs, "config": cfg.record(),
@@ -73,8 +74,8 @@ def learning_command(
         from onsite.spatial_concepts.plot import plot_sessions
 
         plot_sessions(obs, first, plot, [t.place for t in labels.sessions])
-        err_console.print(f"wrote {plot}")
-    _write_json(out, data, stdout=as_json)
+        output.wrote(plot)
+    output.write_json(out, data, stdout=as_json)
     if not as_json:
         _print(scores, runs, mean, source)
 
@@ -109,4 +110,4 @@ def _print(scores: list[LearningScore], runs: list[int], mean: dict[str, Any],
     body = [row(str(r), s.model_dump()) for r, s in zip(runs, scores, strict=True)]
     body.append(row("mean", mean))
     title = "Spatial concepts against the truth: " + ", ".join(f"{k} {v}" for k, v in source.items())
-    console.print(_table((HEADERS, body), title))
+    console.print(output.table((HEADERS, body), title))

@@ -8,32 +8,21 @@ import time
 import typer
 
 from onsite.cli.app import JsonFlag, ScenarioOpt, app
-from onsite.cli.options import (
-    BaseUrlOption,
-    ModelOption,
-    TimeoutOption,
-    TranscriptOption,
-    model_from_options,
-)
+from onsite.cli.options import ModelChoice
 
 
 @app.command("calibrate")
-def calibrate_command(
-    scenario: ScenarioOpt = "paper_house",
-    model: ModelOption = None,
-    base_url: BaseUrlOption = None,
-    transcript: TranscriptOption = None,
-    timeout: TimeoutOption = None,
-    as_json: JsonFlag = False,
-) -> None:
+def calibrate_command(scenario: ScenarioOpt, model: ModelChoice, as_json: JsonFlag = False) -> None:
     """Calibrate the scoring model on every label and alias of a home, ahead of its first
     everyday request (kept in the response cache; forms shipped with onsite cost nothing)."""
     from onsite.errors import UsageError
     from onsite.planning.infer_scoring import all_forms, calibrate, uncalibrated
     from onsite.scenario import load_scenario
 
+    if model.no_cache:
+        raise UsageError("calibration is kept in the response cache; leave it on", param="no_cache")
     labels = load_scenario(scenario).site.labels
-    lm = model_from_options(model, base_url, False, transcript, timeout)
+    lm = model.make()
     if not lm.can_score:
         raise UsageError(f"{lm.name} cannot score continuations: calibration is for a local model"
                          " (local or local:PATH.gguf)")

@@ -9,21 +9,16 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from onsite.cli.app import (
-    DEFAULT_KNOWLEDGE,
-    JsonFlag,
-    KnowledgeOpt,
-    ScenarioOpt,
-    app,
-    knowledge_app,
-    seed_option,
-)
+from onsite.cli.app import JsonFlag, KnowledgeOpt, ScenarioOpt, app, knowledge_app, seed_option
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
+    from onsite.knowledge import KnowledgeSet
+    from onsite.scenario import Scenario
     from onsite.spatial_concepts import Learned, Observation
 
 SeedOpt = Annotated[int, seed_option("for the generated sessions and the learner")]
+KnowledgeSeedOpt = Annotated[int, seed_option("the knowledge is learned with (for learned knowledge)")]
 
 
 ROBOT_ID = re.compile(r"\w[\w.-]{0,63}")
@@ -31,7 +26,7 @@ ROBOT_ID = re.compile(r"\w[\w.-]{0,63}")
 
 @app.command("learn")
 def learn_command(
-    scenario: ScenarioOpt = "paper_house",
+    scenario: ScenarioOpt,
     seed: SeedOpt = 0,
     visits: Annotated[
         int | None, typer.Option("--visits", min=1, max=10_000,
@@ -114,20 +109,35 @@ def _read_log(
 
 @knowledge_app.command("plot")
 def knowledge_plot(
-    scenario: ScenarioOpt = "paper_house",
-    seed: Annotated[int, seed_option("the knowledge is learned with (for learned knowledge)")] = 0,
+    scenario: ScenarioOpt,
+    knowledge: KnowledgeOpt,
+    seed: KnowledgeSeedOpt = 0,
     out: Annotated[Path, typer.Option("--out", metavar="PNG", help="PNG file to write.")] = Path(
         "knowledge.png"),
-    knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
 ) -> None:
     """Draw each robot's learned regions on the floor plan and its P(place | object) heatmap."""
     from onsite.cli.render import console
-    from onsite.knowledge_sets import resolve_knowledge
-    from onsite.scenario import load_scenario
     from onsite.spatial_concepts.plot import plot_knowledge
 
     if out.suffix.lower() != ".png" or out.is_dir():
         raise UsageError(f"--out {out}: give a file name ending in .png")
-    sc = load_scenario(scenario)
-    ks = resolve_knowledge(knowledge, sc, seed=seed)
+    sc, ks = _knowledge_of(scenario, knowledge, seed)
     console.print(f"wrote {plot_knowledge(ks, out, sc)}")
+
+
+@knowledge_app.command("show")
+def knowledge_show(scenario: ScenarioOpt, knowledge: KnowledgeOpt, seed: KnowledgeSeedOpt = 0) -> None:
+    """Print each robot's object-presence table, like the paper's probability tables."""
+    from onsite.cli.render import print_knowledge
+
+    for k in _knowledge_of(scenario, knowledge, seed)[1].values():
+        print_knowledge(k)
+
+
+def _knowledge_of(scenario: str, knowledge: str, seed: int) -> tuple[Scenario, KnowledgeSet]:
+    """The scenario and the knowledge set its options name."""
+    from onsite.knowledge_sets import resolve_knowledge
+    from onsite.scenario import load_scenario
+
+    sc = load_scenario(scenario)
+    return sc, resolve_knowledge(knowledge, sc, seed=seed)

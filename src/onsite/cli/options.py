@@ -1,13 +1,15 @@
-"""The options every model-using command takes: --model, --base-url, --no-cache, --transcript,
---timeout."""
+"""The options every model-using command takes (--model, --base-url, --no-cache, --transcript,
+--timeout) as one group, ``ModelChoice``; and the instruction check."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
 
+from onsite.cli.groups import OptionGroup
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
@@ -57,18 +59,28 @@ TimeoutOption = Annotated[
 ]
 
 
-def model_from_options(
-    model: str | None,
-    base_url: str | None,
-    no_cache: bool,
-    transcript: Path | None,
-    timeout: float | None = None,
-) -> ChatModel:
-    """The model the shared options name (not yet set up)."""
-    from onsite.language import make_model
+@dataclass(frozen=True)
+class ModelChoice(OptionGroup):
+    """The language model a command's options name; a command takes it as ``model: ModelChoice``."""
 
-    return make_model(model, base_url=base_url, cache=not no_cache, transcript=transcript,
-                      timeout=timeout)
+    model: ModelOption = None
+    base_url: BaseUrlOption = None
+    no_cache: NoCacheOption = False
+    transcript: TranscriptOption = None
+    timeout: TimeoutOption = None
+
+    def make(self) -> ChatModel:
+        """The model these options name (not yet set up)."""
+        from onsite.language import make_model
+
+        return make_model(self.model, base_url=self.base_url, cache=not self.no_cache,
+                          transcript=self.transcript, timeout=self.timeout)
+
+    def for_planners(self, planners: list[str], always: bool = False) -> ChatModel | None:
+        """The model, made only when one of ``planners`` needs one (or ``always``)."""
+        from onsite.bench.planners import needs_model
+
+        return self.make() if always or any(needs_model(p) for p in planners) else None
 
 
 def instruction_text(text: str) -> str:

@@ -6,35 +6,28 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from onsite.cli.app import DEFAULT_KNOWLEDGE, KnowledgeOpt, ScenarioOpt, app, seed_option
-from onsite.cli.options import BaseUrlOption, ModelOption, NoCacheOption, TranscriptOption
+from onsite.cli.app import KnowledgeOpt, ScenarioOpt, seed_option, sub_app
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
     from onsite.language.types import Message
 
 SeedOpt = Annotated[int, seed_option("the knowledge is learned with (for learned knowledge)")]
-prompts_app = typer.Typer(help="Show the prompts sent to the language model.", no_args_is_help=True,
-                          rich_markup_mode=None)
-app.add_typer(prompts_app, name="prompts")
+prompts_app = sub_app("prompts", "Show the prompts sent to the language model.")
 STAGES = ("decompose", "allocate", "commonsense", "plan")
 
 
 @prompts_app.command("show")
 def show(
     instruction: Annotated[str, typer.Argument(help="The user's instruction.")],
+    scenario: ScenarioOpt,
+    knowledge: KnowledgeOpt,
     stage: Annotated[str, typer.Option("--stage", help="decompose, allocate, commonsense or plan.")] = (
         "allocate"
     ),
     tables: Annotated[str, typer.Option("--tables", help="lean (rows of the objects allocated) "
                                                          "or full (every row, as in the paper).")] = "lean",
-    scenario: ScenarioOpt = "paper_house",
-    knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
     seed: SeedOpt = 0,
-    model: ModelOption = None,
-    base_url: BaseUrlOption = None,
-    no_cache: NoCacheOption = False,
-    transcript: TranscriptOption = None,
 ) -> None:
     """Print the messages of one stage for INSTRUCTION (objects found by the lexicon)."""
     from onsite.knowledge_sets import resolve_knowledge

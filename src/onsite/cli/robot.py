@@ -1,21 +1,24 @@
-"""`onsite robot serve`: one robot as its own process on a fleet (Zenoh is imported lazily)."""
+"""`onsite robot serve`: one robot as its own process on a fleet (Zenoh is imported lazily);
+and the options every fleet command shares: the fleet's name and the Zenoh endpoints."""
 
 from __future__ import annotations
 
 import asyncio
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from onsite.cli.app import DEFAULT_SCENARIO, ScenarioOpt, app, seed_option
-from onsite.fleet.session import DEFAULT_ENDPOINT, Endpoints, check_endpoint
+from onsite.cli.app import ScenarioOpt, seed_option, sub_app
+from onsite.cli.groups import OptionGroup
+from onsite.cli.output import note
+from onsite.fleet.session import DEFAULT_ENDPOINT, Endpoints, check_endpoint, check_name
 
-robot_app = typer.Typer(help="Run one robot as its own process on a fleet.", no_args_is_help=True)
-app.add_typer(robot_app, name="robot")
+robot_app = sub_app("robot", "Run one robot as its own process on a fleet.")
 
-FleetNameOpt = Annotated[str, typer.Option("--fleet", metavar="NAME",
-                                           help="Fleet name: namespaces every key.")]
+FleetNameOpt = Annotated[str, typer.Option(
+    "--fleet-name", metavar="NAME", help="The fleet's name: it namespaces every key.")]
 ConnectOpt = Annotated[list[str] | None, typer.Option(
     "--connect", metavar="ENDPOINT", show_default=False,
     help=f"Zenoh endpoint to connect to (repeatable; default {DEFAULT_ENDPOINT}).")]
@@ -27,6 +30,21 @@ ZenohConfigOpt = Annotated[Path | None, typer.Option(
     help="Your own Zenoh configuration file (TLS, access control, routers).")]
 TimeScaleOpt = Annotated[float, typer.Option(
     "--time-scale", metavar="X", min=1e-9, help="Wall seconds per simulated second (simulated robots).")]
+
+
+@dataclass(frozen=True)
+class FleetName(OptionGroup):
+    """``--fleet-name NAME`` (``--fleet NAME``, its old spelling, still works, hidden)."""
+
+    fleet_name: FleetNameOpt = "default"
+    fleet: Annotated[str | None, typer.Option("--fleet", metavar="NAME", hidden=True)] = None
+
+    @property
+    def name(self) -> str:
+        """The fleet's name, checked."""
+        if self.fleet is not None:
+            note("note: --fleet NAME is now --fleet-name NAME")
+        return check_name(self.fleet or self.fleet_name, "fleet name")
 
 
 def endpoints(connect: list[str] | None, listen: list[str] | None, config: Path | None) -> Endpoints:
@@ -41,7 +59,8 @@ def endpoints(connect: list[str] | None, listen: list[str] | None, config: Path 
 @robot_app.command("serve")
 def serve_command(
     robot: Annotated[str, typer.Option("--robot", metavar="ID", help="This robot's id, as in the scenario.")],
-    scenario: ScenarioOpt = DEFAULT_SCENARIO,
+    scenario: ScenarioOpt,
+    fleet: FleetName,
     knowledge: Annotated[str | None, typer.Option(
         "--knowledge", metavar="SET", show_default=False,
         help="learned (the default), learned:VISITS, paper_tables, or a knowledge JSON file or folder.")]
@@ -53,7 +72,6 @@ def serve_command(
         "--backend", metavar="MODULE:CLASS", show_default=False,
         help="Your robot backend class (default: a simulated body in the world process).")] = None,
     time_scale: TimeScaleOpt = 1.0,
-    fleet: FleetNameOpt = "default",
     connect: ConnectOpt = None,
     listen: ListenOpt = None,
     zenoh_config: ZenohConfigOpt = None,
@@ -63,7 +81,7 @@ def serve_command(
     from onsite.fleet.robot_process import RobotOptions, serve_robot
 
     options = RobotOptions(robot=robot, scenario=scenario,
-                           endpoints=endpoints(connect, listen, zenoh_config), fleet=fleet,
+                           endpoints=endpoints(connect, listen, zenoh_config), fleet=fleet.name,
                            knowledge=knowledge, observations=observations, backend=backend,
                            time_scale=time_scale, seed=seed)
     asyncio.run(serve_robot(options))

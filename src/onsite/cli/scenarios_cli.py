@@ -7,12 +7,22 @@ from typing import Annotated
 
 import typer
 
-from onsite.cli.app import app
-from onsite.cli.run import scenarios_command
+from onsite.cli.app import sub_app
 
-scenarios_app = typer.Typer(help="Built-in scenarios, and generated sites for scale tests.",
-                            invoke_without_command=True, rich_markup_mode=None)
-app.add_typer(scenarios_app, name="scenarios")
+scenarios_app = sub_app("scenarios", "Built-in scenarios, and generated sites for scale tests.",
+                        invoke_without_command=True, no_args_is_help=False)
+
+
+def scenarios_command() -> None:
+    """List the built-in scenarios."""
+    from onsite.cli.render import console
+    from onsite.scenario import builtin_scenarios, load_scenario
+
+    for name in builtin_scenarios():
+        sc = load_scenario(name)
+        robots = ", ".join(f"{r.id}@{r.zone}" for r in sc.robots.values())
+        console.print(f"[bold]{name}[/]: {sc.description} ({len(sc.rooms)} rooms, "
+                      f"{len(sc.objects)} objects; robots {robots})")
 
 
 @scenarios_app.callback()
@@ -42,14 +52,11 @@ def scenarios_generate(
     import yaml
 
     from onsite.bench.fleet_sites import generate_site
-    from onsite.errors import UsageError
+    from onsite.cli.output import write_text
     from onsite.scenario import load_scenario
 
     data = generate_site(rooms, robots, objects, seed)
-    try:
-        out.write_text(yaml.safe_dump(data, sort_keys=False, width=120), encoding="utf-8")
-    except OSError as err:
-        raise UsageError(f"--out {out}: cannot write ({err.strerror or err})") from err
+    write_text(out, yaml.safe_dump(data, sort_keys=False, width=120))
     sc = load_scenario(out)
     typer.echo(f"wrote {out}: {len(sc.rooms)} rooms in {len(sc.zones)} zones, "
                f"{len(sc.robots)} robots, {len(sc.objects)} objects")

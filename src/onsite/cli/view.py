@@ -7,13 +7,13 @@ import contextlib
 import json
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from onsite.cli.app import app
+from onsite.cli.view_options import ExportChoice, LiveChoice, LiveOptions
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
@@ -24,84 +24,26 @@ if TYPE_CHECKING:
     from onsite.site import Site
     from onsite.viz.watch import FleetWatch
 
-RecordOption = Annotated[
-    Path | None,
-    typer.Option("--record", help="Write an MCAP recording of the run (open it in Foxglove).",
-                 dir_okay=False, show_default=False),
-]
-HtmlOption = Annotated[
-    Path | None,
-    typer.Option("--html", help="Write a one-file HTML replay page of the run.", dir_okay=False,
-                 show_default=False),
-]
-ObjectOption = Annotated[
-    str | None,
-    typer.Option("--record-object", help="Object whose presence the knowledge heat layers show;"
-                 " default the first subtask's.", show_default=False),
-]
-
-
-FoxgloveFlag = Annotated[
-    bool, typer.Option("--foxglove", help="Serve the run to Foxglove over its WebSocket protocol on "
-                       "127.0.0.1: a fleet run live as each step ends, any other run played in real time.")
-]
-FoxglovePortOpt = Annotated[
-    int | None, typer.Option("--foxglove-port", min=0, max=65535, metavar="PORT", show_default=False,
-                             help="With --foxglove: the port (default 8765, Foxglove's; 0 picks a free one).")
-]
-FoxgloveWaitOpt = Annotated[
-    float | None, typer.Option("--foxglove-wait", min=0, metavar="SECONDS", show_default=False,
-                               help="With --foxglove: wait up to this long for a client to subscribe before "
-                               "a run plays (default 600) or a fleet's robots start (default 0).")
-]
-DEFAULT_FOXGLOVE_PORT = 8765
-
-
-@dataclass(frozen=True)
-class LiveOptions:
-    """Where to serve the live view, and how long to wait for a client (None: the default)."""
-
-    port: int = DEFAULT_FOXGLOVE_PORT
-    wait: float | None = None
-
-
-def live_options(foxglove: bool, port: int | None, wait: float | None) -> LiveOptions | None:
-    """The live view asked for with --foxglove (None without it); its options need it."""
-    if not foxglove:
-        if port is not None or wait is not None:
-            raise UsageError("--foxglove-port and --foxglove-wait go with --foxglove; add it")
-        return None
-    return LiveOptions(DEFAULT_FOXGLOVE_PORT if port is None else port, wait)
-
-
-def check_object(obj: str | None, site: Site, knowledge: KnowledgeSet | None = None) -> None:
-    """Fail early when --record-object names no object the site or the knowledge has."""
-    known = set(site.labels) | {o for k in (knowledge or {}).values() for o in k.objects}
-    if obj is not None and known and obj not in known:
-        raise UsageError(f"unknown object {obj!r} for --record-object; use one of {', '.join(sorted(known))}")
-
-
-def export_run(run: RunResult, site: Site, knowledge: KnowledgeSet, *, record: Path | None,
-               html: Path | None, obj: str | None) -> None:
+def export_run(run: RunResult, site: Site, knowledge: KnowledgeSet, files: ExportChoice) -> None:
     """Write the recording and/or the replay page a command asked for, and say where."""
-    if record is None and html is None:
+    if not files.wanted:
         return
     from onsite.viz import build_replay, write_page
 
-    check_object(obj, site, knowledge)
-    replay = build_replay(run, site, knowledge, obj)
-    if record is not None:
+    files.check(site, knowledge)
+    replay = build_replay(run, site, knowledge, files.record_object)
+    if files.record is not None:
         from onsite.viz.record import write_mcap
 
-        counts = write_mcap(replay, record)
-        typer.echo(f"wrote {record} ({sum(counts.values())} messages on {len(counts)} channels)",
-                   err=True)
-    if html is not None:
-        write_page(replay, html)
-        typer.echo(f"wrote {html}", err=True)
+        counts = write_mcap(replay, files.record)
+        typer.echo(f"wrote {files.record} ({sum(counts.values())} messages on {len(counts)} "
+                   "channels)", err=True)
+    if files.html is not None:
+        write_page(replay, files.html)
+        typer.echo(f"wrote {files.html}", err=True)
 
 
-def serve_live(run: RunResult, site: Site, knowledge: KnowledgeSet, obj: str | None,
+def serve_live(run: RunResult, site: Site, knowledge: KnowledgeSet, files: ExportChoice,
                live: LiveOptions) -> None:
     """Play the run to Foxglove over a WebSocket on 127.0.0.1, in real time, until Ctrl-C."""
     import time
@@ -110,8 +52,8 @@ def serve_live(run: RunResult, site: Site, knowledge: KnowledgeSet, obj: str | N
     from onsite.viz.live import LiveServer, stream
     from onsite.viz.record import publish_scene
 
-    check_object(obj, site, knowledge)
-    replay = build_replay(run, site, knowledge, obj)
+    files.check(site, knowledge)
+    replay = build_replay(run, site, knowledge, files.record_object)
     wait = 600.0 if live.wait is None else live.wait
     sys.stdout.flush()  # what the command printed, before waiting for a client
     with LiveServer(live.port) as server:
@@ -140,8 +82,7 @@ def _serve_on(refresh: Callable[[], None] | None) -> None:
 
 
 def fleet_run(start: Callable[[Planner, FleetWatch], RunResult], planner: Planner, *,
-              record: Path | None, html: Path | None, obj: str | None, live: LiveOptions | None,
-              seed: int = 0) -> RunResult:
+              files: ExportChoice, live: LiveOptions | None, seed: int = 0) -> RunResult:
     """A fleet run with the outputs asked for: live while it runs, then recording and page."""
     from onsite.viz.live import LiveServer
     from onsite.viz.watch import FleetWatch
@@ -153,11 +94,12 @@ def fleet_run(start: Callable[[Planner, FleetWatch], RunResult], planner: Planne
             typer.echo(f"serving the fleet run on ws://127.0.0.1:{server.port}: in Foxglove, Open "
                        "connection, Foxglove WebSocket" + (f" (the robots start when a client "
                        f"subscribes, at most {wait:g} s)" if wait else ""), err=True)
-        watch = stack.enter_context(FleetWatch(server, obj=obj, seed=seed, client_timeout=wait))
+        watch = stack.enter_context(FleetWatch(server, obj=files.record_object, seed=seed,
+                                               client_timeout=wait))
         result = start(watch.planner(planner), watch)
         watch.finish(result)
         if watch.site is not None:
-            export_run(result, watch.site, watch.knowledge, record=record, html=html, obj=obj)
+            export_run(result, watch.site, watch.knowledge, files)
         if server is not None:
             try:
                 typer.echo("the run ended; still serving its last state (Ctrl-C stops)", err=True)
@@ -205,26 +147,22 @@ def _scenario_for(run: RunResult, override: str | None) -> Scenario:
 def view_command(
     run_json: Annotated[Path, typer.Argument(help="A run saved with: onsite run ... --json > RUN.json",
                                              dir_okay=False)],
-    html: HtmlOption = None,
-    record: RecordOption = None,
-    record_object: ObjectOption = None,
+    files: ExportChoice,
+    live: LiveChoice,
     scenario: Annotated[str | None, typer.Option(
         "--scenario", help="Scenario name or YAML path; default the run's.", show_default=False)] = None,
     knowledge: Annotated[str | None, typer.Option(
         "--knowledge", help="Knowledge set or path; default the run's.", show_default=False)] = None,
-    foxglove: FoxgloveFlag = False,
-    foxglove_port: FoxglovePortOpt = None,
-    foxglove_wait: FoxgloveWaitOpt = None,
 ) -> None:
     """Turn a saved run into a replay page (--html), a Foxglove recording (--record) or a live view."""
-    live = live_options(foxglove, foxglove_port, foxglove_wait)
-    if html is None and record is None and live is None:
+    serve = live.options()
+    if not files.wanted and serve is None:
         raise UsageError("say what to make: --html run.html, --record run.mcap or --foxglove")
     from onsite.knowledge_sets import DEFAULT_KNOWLEDGE, resolve_knowledge
 
     run = read_run(run_json)
     sc = _scenario_for(run, scenario)
     ks = resolve_knowledge(knowledge or run.knowledge or DEFAULT_KNOWLEDGE, sc, seed=run.seed)
-    export_run(run, sc.site, ks, record=record, html=html, obj=record_object)
-    if live is not None:
-        serve_live(run, sc.site, ks, record_object, live)
+    export_run(run, sc.site, ks, files)
+    if serve is not None:
+        serve_live(run, sc.site, ks, files, serve)

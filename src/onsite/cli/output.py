@@ -1,0 +1,119 @@
+"""What the report commands print and write: tables, JSON files, notes, progress with an ETA.
+
+Tables go to stdout; notes, "wrote FILE" lines and progress to stderr, so ``--json`` output
+stays clean. rich is imported on first use, not with the command line.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import typer
+
+from onsite.errors import UsageError
+
+if TYPE_CHECKING:
+    from rich.console import Console
+    from rich.table import Table
+
+    from onsite.bench.tables import Rows
+
+Progress = Callable[[int, int], None]
+
+
+@functools.cache
+def err_console() -> Console:
+    """The console on stderr."""
+    from rich.console import Console
+
+    return Console(stderr=True)
+
+
+def note(text: str) -> None:
+    """One line on stderr (rich markup allowed)."""
+    err_console().print(text)
+
+
+def wrote(path: Path | str) -> None:
+    """Say on stderr that ``path`` was written."""
+    note(f"wrote {path}")
+
+
+def table(rows: Rows, title: str) -> Table:
+    """A rich table of plain rows, the first column left-aligned and the others right."""
+    from rich.table import Table
+
+    headers, body = rows
+    out = Table(title=title, title_justify="left")
+    for i, h in enumerate(headers):
+        out.add_column(h, justify="left" if i == 0 else "right", no_wrap=i == 0)
+    for r in body:
+        out.add_row(*r)
+    return out
+
+
+@contextmanager
+def progress(what: str) -> Iterator[Progress]:
+    """A transient bar with the time left on stderr (on a terminal); yields ``progress(done, total)``."""
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+    from rich.progress import Progress as Bar
+
+    err = err_console()
+    columns = (TextColumn(what), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+               TextColumn("left"), TimeRemainingColumn())
+    with Bar(*columns, console=err, transient=True, disable=not err.is_terminal) as bar:
+        task = bar.add_task(what, total=None)
+        yield lambda done, total: bar.update(task, completed=done, total=total)
+
+
+def cache_note(summary: dict[str, dict[str, Any]]) -> None:
+    """Say when cached answers make the cost figures differ from a fresh run's."""
+    calls = sum(s.get("llm_calls_per_task", 0.0) for s in summary.values())
+    cached = sum(s.get("cached_calls_per_task", 0.0) for s in summary.values())
+    if cached > 0:
+        note(f"[yellow]note:[/] {cached / calls:.0%} of the model calls were answered from the "
+             "response cache; token counts are of uncached calls only (--no-cache asks the model "
+             "again)")
+
+
+def finite(data: Any) -> Any:
+    """``data`` with NaN and infinities as null, so the output is strict JSON."""
+    if isinstance(data, float) and not math.isfinite(data):
+        return None
+    if isinstance(data, dict):
+        return {k: finite(v) for k, v in data.items()}
+    if isinstance(data, list | tuple):
+        return [finite(v) for v in data]
+    return data
+
+
+def write_json(path: Path | None, data: dict[str, Any], stdout: bool = False) -> None:
+    """Write ``data`` to ``path`` (when given) and, with ``stdout``, print it there."""
+    text = json.dumps(finite(data), indent=2, default=str, allow_nan=False) + "\n"
+    if path is not None:
+        write_text(path, text)
+        wrote(path)
+    if stdout:
+        typer.echo(text, nl=False)
+
+
+def write_text(path: Path, text: str) -> None:
+    """Write a file the user named with ``--out``; failing is a usage error saying so."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text, encoding="utf-8")
+    except OSError as err:
+        raise UsageError(f"{path}: cannot write ({err.strerror or err}); give a writable file "
+                         "path", param="out") from err
