@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 
@@ -58,3 +60,35 @@ def test_misuse_is_one_line_and_exit_2(tmp_path: Path) -> None:
         p = onsite("bench", *args)
         lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
         assert p.returncode == 2 and len(lines) == 1 and words in lines[0], (args, p.stderr)
+
+
+def test_exp1_by_default_compares_the_planners_that_need_no_model(tmp_path: Path) -> None:
+    out = tmp_path / "exp1.json"
+    p = onsite("bench", "exp1", "--knowledge", "paper_tables", "--json", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    data = json.loads(p.stdout)
+    assert data["config"]["planners"] == ["grounded", "random", "optimal"]
+    assert data["config"]["model"] is None and "interrupted" not in data["config"]
+    assert json.loads(out.read_text()) == data and not (tmp_path / "exp1.json.part").exists()
+
+
+def test_exp1_stopped_with_ctrl_c_keeps_what_it_finished(tmp_path: Path) -> None:
+    out, part = tmp_path / "exp1.json", tmp_path / "exp1.json.part"
+    proc = subprocess.Popen([sys.executable, "-m", "onsite", "bench", "exp1", "--planners", "grounded",
+                             "--knowledge", "paper_tables", "--repeats", "1000", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (part.exists() and part.read_text().count("\n") >= 5):
+            assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+            time.sleep(0.1)
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, stderr
+    data = json.loads(out.read_text())
+    done = data["summary"]["grounded"]["total"][1]
+    assert data["config"]["interrupted"] is True and 5 <= done < 50_000
+    assert len(data["tasks"]) == done and "interrupted: reported the" in stderr
+    assert "Allocation success" in stdout and not part.exists()

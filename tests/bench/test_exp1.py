@@ -9,6 +9,7 @@ from onsite.bench.exp1 import run_exp1
 from onsite.bench.planners import parse_planners, registered_planners
 from onsite.bench.plot import plot_exp1
 from onsite.bench.tables import exp1_rows, paper_rows
+from onsite.bench.taskio import read_tasks
 from onsite.knowledge import KnowledgeSet
 from onsite.language import Message, ScriptedModel
 from onsite.planning.registry import PLANNERS
@@ -75,3 +76,47 @@ def test_the_paper_is_printed_apart(tmp_path: Path, house: Scenario, tables: Kno
     report = run_exp1(house, tables, ["grounded", "random"], [0, 1])
     png = plot_exp1(report.summary, tmp_path / "exp1.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_task_set_of_its_own_types_gets_its_own_columns_after_the_papers(
+        tmp_path: Path, house: Scenario, tables: KnowledgeSet) -> None:
+    lines = [("k1", "kitchen things", "find the apple", ["apple"]),
+             ("h1", "hard", "find the banana", ["banana"]),
+             ("b1", "bathroom", "find the body sponge", ["body_sponge"]),
+             ("k2", "kitchen things", "find the apple and the banana", ["apple", "banana"]),
+             ("r1", "random", "find the apple", ["apple"])]
+    path = tmp_path / "mine.jsonl"
+    path.write_text("".join(json.dumps({"id": i, "type": t, "instruction": text, "objects": o}) + "\n"
+                            for i, t, text, o in lines))
+    report = run_exp1(house, tables, ["grounded"], [0], tasks=read_tasks(path, house))
+    by_type = report.summary["grounded"]["by_type"]
+    assert list(by_type) == ["random", "hard", "kitchen things", "bathroom"]
+    assert by_type["kitchen things"][1] == 2 and by_type["bathroom"][1] == 1
+    headers, rows = exp1_rows(report.summary)
+    assert headers == ["planner (ours)", "Random", "Hard-to-Predict", "kitchen things", "bathroom", "Total"]
+    assert rows[0][-1] == f"{report.summary['grounded']['total'][0]}/5"
+    assert plot_exp1(report.summary, tmp_path / "mine.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_an_interrupted_run_reports_what_it_finished(
+        tmp_path: Path, house: Scenario, tables: KnowledgeSet) -> None:
+    journal = tmp_path / "exp1.json.part"
+    done = []
+
+    def stop_after_three(finished: int, total: int) -> None:
+        done.append(finished)
+        if finished == 3:
+            raise KeyboardInterrupt
+
+    report = run_exp1(house, tables, ["grounded", "random"], [0], progress=stop_after_three,
+                      journal=journal)
+    assert report.config["interrupted"] is True and done == [1, 2, 3]
+    assert sum(s["total"][1] for s in report.summary.values()) == 3
+    kept = [json.loads(line) for line in journal.read_text().splitlines()]
+    assert [(k["id"], k["planner"]) for k in kept] == [
+        (t["id"], p) for t in report.tasks for p in t["results"]]
+    full = run_exp1(house, tables, ["grounded", "random"], [0])
+    assert "interrupted" not in full.config
+    for part, whole in zip(report.tasks, full.tasks, strict=False):
+        for p, result in part["results"].items():
+            assert result["allocation"] == whole["results"][p]["allocation"]

@@ -89,8 +89,10 @@ def test_missing_and_empty_files(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(("line", "message"), [
-    ('{"id": "x", "type": "bogus", "instruction": "find apple", "objects": ["apple"]}',
-     "type: Input should be 'random', 'hard', 'commonsense' or 'mixed'"),
+    ('{"id": "x", "type": " ", "instruction": "find apple", "objects": ["apple"]}',
+     "type: String should match pattern"),
+    ('{"id": "x", "type": "two\\nlines", "instruction": "find apple", "objects": ["apple"]}',
+     "type: String should match pattern"),
     ('{"id": "x", "type": "random", "instruction": "find apple", "objects": ["apple"], "note": 1}',
      "note: Extra inputs are not permitted"),
     ('{"id": "x", "type": "random", "instruction": "' + "a" * 2001 + '", "objects": ["apple"]}',

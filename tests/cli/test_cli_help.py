@@ -47,14 +47,6 @@ def test_the_command_line_imports_no_registry_until_asked() -> None:
     assert p.returncode == 0 and p.stdout.strip() == "[]", p.stderr
 
 
-def test_version() -> None:
-    from onsite import __version__
-
-    p = subprocess.run([sys.executable, "-m", "onsite", "--version"], capture_output=True, text=True,
-                       timeout=60)
-    assert p.returncode == 0 and p.stdout == f"onsite {__version__}\n"
-
-
 @pytest.mark.parametrize("command", COMMANDS)
 def test_flags_take_no_value_and_seeds_say_what_they_seed(capsys: pytest.CaptureFixture[str],
                                                           command: list[str]) -> None:

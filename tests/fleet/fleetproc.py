@@ -48,10 +48,10 @@ class LocalFleet:
         return proc
 
     def world(self) -> subprocess.Popen[bytes]:
-        return self.start("world", "fleet", "world", "--fleet", self.name, "--listen", self.endpoint)
+        return self.start("world", "fleet", "world", "--fleet-name", self.name, "--listen", self.endpoint)
 
     def robot(self, robot: str, *extra: str) -> subprocess.Popen[bytes]:
-        args = ["robot", "serve", "--robot", robot, "--fleet", self.name, "--connect", self.endpoint,
+        args = ["robot", "serve", "--robot", robot, "--fleet-name", self.name, "--connect", self.endpoint,
                 "--time-scale", str(TIME_SCALE), *extra]
         if "--observations" not in extra and "--knowledge" not in extra:
             args += ["--knowledge", "paper_tables"]

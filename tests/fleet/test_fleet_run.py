@@ -44,7 +44,7 @@ def test_demo_through_the_fleet_delivers_what_the_in_process_run_delivers(fresh_
 
 
 def test_fleet_status_lists_live_robots_with_skills_and_places(fresh_world: LocalFleet) -> None:
-    out = subprocess.run([sys.executable, "-m", "onsite", "fleet", "status", "--fleet", fresh_world.name,
+    out = subprocess.run([sys.executable, "-m", "onsite", "fleet", "status", "--fleet-name", fresh_world.name,
                           "--connect", fresh_world.endpoint, "--json"], capture_output=True, text=True,
                          env=fresh_world.env, timeout=60, check=True)
     rows = {r["robot"]: r for r in json.loads(out.stdout)}

@@ -27,7 +27,7 @@ def test_fleet_up_then_down_stops_every_process_it_started(tmp_path: Path,
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     state_file = tmp_path / "cache" / "fleet" / "updown.json"
     try:
-        up = onsite(env, "fleet", "up", "--fleet", "updown", "--endpoint", endpoint, "--time-scale", "0.01",
+        up = onsite(env, "fleet", "up", "--fleet-name", "updown", "--endpoint", endpoint, "--time-scale", "0.01",
                     "--knowledge", "paper_tables")
         assert up.returncode == 0, up.stderr + up.stdout
         state = FleetState.model_validate_json(state_file.read_text())
@@ -35,7 +35,7 @@ def test_fleet_up_then_down_stops_every_process_it_started(tmp_path: Path,
         monkeypatch.setenv("ONSITE_CACHE_DIR", env["ONSITE_CACHE_DIR"])
         with pytest.raises(UsageError, match="already up"):
             fleet_up("paper_house", ["robot1"], "updown", endpoint, [], [])
-        down = onsite(env, "fleet", "down", "--fleet", "updown")
+        down = onsite(env, "fleet", "down", "--fleet-name", "updown")
         assert down.returncode == 0 and "robot1" in down.stdout
         assert not any(alive(p.pid) for p in state.processes) and not state_file.exists()
         with pytest.raises(UsageError, match="not up"):

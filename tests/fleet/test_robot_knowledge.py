@@ -31,7 +31,7 @@ def test_knowledge_query_answered_from_the_robots_own_observation_log(
         demo_fleet: LocalFleet, tmp_path: Path) -> None:
     log = tmp_path / "robot1.jsonl"
     write_observations(generate_sessions(load_scenario("paper_house"), "robot1", seed=3, visits=4), log)
-    demo_fleet.start("robot1", "robot", "serve", "--robot", "robot1", "--fleet", "learner",
+    demo_fleet.start("robot1", "robot", "serve", "--robot", "robot1", "--fleet-name", "learner",
                      "--connect", demo_fleet.endpoint, "--observations", str(log), "--seed", "5")
     answered, learner, demo = asyncio.run(ask_knowledge(demo_fleet.endpoint, "learner", "robot1"))
     assert answered == learn_robot("robot1", read_observations(log), seed=5)

@@ -29,7 +29,7 @@ def user_env(new_fleet: LocalFleet) -> LocalFleet:
 def serve(fleet: LocalFleet, robot: str, backend: str) -> subprocess.Popen[bytes]:
     """A robot process that listens itself (the hub): no world process needed."""
     process: subprocess.Popen[bytes] = fleet.start(
-        robot, "robot", "serve", "--robot", robot, "--fleet", fleet.name, "--listen",
+        robot, "robot", "serve", "--robot", robot, "--fleet-name", fleet.name, "--listen",
         fleet.endpoint, "--knowledge", "paper_tables", "--backend", backend)
     return process
 

@@ -13,6 +13,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from onsite.bench.paper import PAPER_COUNTERPART, PAPER_EXP1
+from onsite.bench.tables import summary_types
 from onsite.bench.tasks import TASK_TYPES, TYPE_TITLES
 
 # One colour per method, shared by our planner and its counterpart in the paper.
@@ -62,8 +63,7 @@ def _bars(ax: Axes, series: Mapping[str, tuple[list[float], list[float] | None]]
 
 def plot_exp1(summary: dict[str, dict[str, Any]], path: Path, subtitle: str = "") -> Path:
     """Write the figure to ``path`` (PNG): our planners left, the paper's GPT-4 results right."""
-    types = [t for t in TASK_TYPES if any(t in s["by_type"] for s in summary.values())]
-    types = [*types, "total"]
+    types = [*summary_types(summary), "total"]
     ours = {name: _rates(s, types) for name, s in summary.items()}
     paper = {name: ([r[t][0] / r[t][1] for t in [*TASK_TYPES, "total"]], None)
              for name, r in PAPER_EXP1.items()}

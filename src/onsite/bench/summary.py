@@ -10,7 +10,7 @@ import numpy as np
 from scipy import stats
 
 from onsite.bench.score import TaskScore
-from onsite.bench.tasks import TASK_TYPES
+from onsite.bench.tasks import type_order
 
 
 def mean_ci(values: Sequence[float]) -> tuple[float, float | None]:
@@ -26,8 +26,7 @@ def mean_ci(values: Sequence[float]) -> tuple[float, float | None]:
 
 def ordered_types(scores: Sequence[TaskScore]) -> list[str]:
     """The paper's types first, then any other types found in the tasks."""
-    found = list(dict.fromkeys(s.type for s in scores))
-    return [t for t in TASK_TYPES if t in found] + [t for t in found if t not in TASK_TYPES]
+    return type_order(s.type for s in scores)
 
 
 def counts(scores: Sequence[TaskScore]) -> list[int]:

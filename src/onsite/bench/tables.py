@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from onsite.bench.paper import PAPER_EXP1
-from onsite.bench.tasks import TASK_TYPES, TYPE_TITLES
+from onsite.bench.tasks import TASK_TYPES, TYPE_TITLES, type_order
 
 Rows = tuple[list[str], list[list[str]]]
 
@@ -21,7 +21,7 @@ def cell(by: list[int] | tuple[int, int], ci: list[Any] | None, repeats: int) ->
 
 def exp1_rows(summary: dict[str, dict[str, Any]]) -> Rows:
     """Our planners in the paper's layout: success per instruction type and in total."""
-    types = _types(summary)
+    types = summary_types(summary)
     headers = ["planner (ours)", *[TYPE_TITLES.get(t, t) for t in types], "Total"]
     rows = []
     for name, s in summary.items():
@@ -73,9 +73,9 @@ def markdown(rows: Rows) -> str:
     return "\n".join(lines)
 
 
-def _types(summary: dict[str, dict[str, Any]]) -> list[str]:
-    found = list(dict.fromkeys(t for s in summary.values() for t in s["by_type"]))
-    return [t for t in TASK_TYPES if t in found] + [t for t in found if t not in TASK_TYPES]
+def summary_types(summary: dict[str, dict[str, Any]]) -> list[str]:
+    """The type labels of a summary, the paper's four first."""
+    return type_order(t for s in summary.values() for t in s["by_type"])
 
 
 def _pm(v: list[Any]) -> str:

@@ -1,5 +1,8 @@
 """Experiment 1 task sets: the paper's four instruction types, generated per its protocol.
 
+A task set read from a file may use type labels of its own; the paper's four come first in
+every table, in the paper's order, and other labels after them (``type_order``).
+
 Random: single-object instructions, ``per_zone`` objects from each zone (floor), placement
 ignored. Hard-to-Predict / Common-Sense: one hard / one commonsense object from each zone.
 Mixed: one hard and one commonsense object, one from each zone. Seeded: the same seed gives
@@ -10,7 +13,7 @@ placement classes): only the benchmark may.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import Annotated, Literal, TypeVar, get_args
 
 import numpy as np
@@ -28,21 +31,30 @@ PAPER_COUNTS = {"random": 20, "hard": 10, "commonsense": 10, "mixed": 10}
 
 
 TaskType = Literal["random", "hard", "commonsense", "mixed"]
+LABEL = r"^[^\x00-\x1f\x7f]*\S[^\x00-\x1f\x7f]*$"  # printable, not blank
 
 
 class Task(BaseModel):
-    """One benchmark instruction and the objects it asks for (one JSONL line)."""
+    """One benchmark instruction and the objects it asks for (one JSONL line); its type is one
+    of the paper's four or any label of the task set's own."""
 
     model_config = ConfigDict(extra="forbid")
 
     id: str = Field(min_length=1, max_length=MAX_ID_CHARS)
-    type: TaskType
+    type: str = Field(min_length=1, max_length=MAX_ID_CHARS, pattern=LABEL)
     instruction: str = Field(min_length=1, max_length=MAX_INSTRUCTION_CHARS)
     objects: list[Annotated[str, Field(min_length=1, max_length=MAX_ID_CHARS)]] = Field(
         min_length=1, max_length=MAX_TASK_OBJECTS)
 
 
 TASK_TYPES: tuple[str, ...] = get_args(TaskType)
+
+
+def type_order(found: Iterable[str]) -> list[str]:
+    """The type labels found, the paper's four first (in the paper's order), then the others
+    in the order they first appear."""
+    seen = list(dict.fromkeys(found))
+    return [t for t in TASK_TYPES if t in seen] + [t for t in seen if t not in TASK_TYPES]
 
 
 def zone_objects(scenario: Scenario, placement: str | None = None) -> dict[str, list[str]]:

@@ -75,7 +75,7 @@ def spawn(role: str, args: list[str], logs: Path) -> Process:
 
 
 def robot_args(robot: str, scenario: str, fleet: str, endpoint: str, extra: list[str]) -> list[str]:
-    return ["robot", "serve", "--robot", robot, "--scenario", scenario, "--fleet", fleet,
+    return ["robot", "serve", "--robot", robot, "--scenario", scenario, "--fleet-name", fleet,
             "--connect", endpoint, *extra]
 
 
@@ -130,10 +130,10 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
     """Start the world (listening on ``endpoint``) and the robots; stop them all on failure."""
     old = read_state(fleet)
     if old is not None and any(alive(p.pid) for p in old.processes):
-        raise UsageError(f"fleet {fleet} is already up (onsite fleet down --fleet {fleet} first)")
+        raise UsageError(f"fleet {fleet} is already up (onsite fleet down --fleet-name {fleet} first)")
     logs = cache_dir("fleet") / fleet
     logs.mkdir(parents=True, exist_ok=True)
-    procs = [spawn("world", ["fleet", "world", "--scenario", scenario, "--fleet", fleet,
+    procs = [spawn("world", ["fleet", "world", "--scenario", scenario, "--fleet-name", fleet,
                              "--listen", endpoint, *world_args], logs)]
     state = _save(FleetState(fleet=fleet, endpoint=endpoint, scenario=scenario, processes=procs))
     try:
