@@ -27,8 +27,8 @@ def test_fleet_up_then_down_stops_every_process_it_started(tmp_path: Path,
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     state_file = tmp_path / "cache" / "fleet" / "updown.json"
     try:
-        up = onsite(env, "fleet", "up", "--fleet-name", "updown", "--endpoint", endpoint, "--time-scale", "0.01",
-                    "--knowledge", "paper_tables")
+        up = onsite(env, "fleet", "up", "--fleet-name", "updown", "--endpoint", endpoint,
+                    "--time-scale", "0.01", "--knowledge", "paper_tables")
         assert up.returncode == 0, up.stderr + up.stdout
         state = FleetState.model_validate_json(state_file.read_text())
         assert sorted(p.role for p in state.processes) == ["robot1", "robot2", "world"]

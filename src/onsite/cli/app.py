@@ -94,9 +94,15 @@ def sub_app(name: str, help: str, **kwargs: Any) -> OnsiteTyper:
 
 knowledge_app = sub_app("knowledge", "Show and plot the robots' on-site knowledge.")
 
-ScenarioOpt = Annotated[str, typer.Option(
-    "--scenario", metavar="NAME|PATH", default_factory=names.default_scenario,
-    help="Built-in scenario name or YAML path.")]
+
+
+def scenario_option(default: Callable[[], str]) -> Any:
+    """``--scenario NAME|PATH``, by default the scenario ``default()`` names."""
+    return typer.Option("--scenario", metavar="NAME|PATH", default_factory=default,
+                        help="Built-in scenario name or YAML path.")
+
+
+ScenarioOpt = Annotated[str, scenario_option(names.default_scenario)]
 KnowledgeOpt = Annotated[str, typer.Option(
     "--knowledge", metavar="SET", default_factory=names.default_knowledge,
     help="learned, learned:VISITS (weak knowledge), paper_tables, or a knowledge JSON file or folder.")]

@@ -135,7 +135,6 @@ def efficiency_command(
     from onsite.bench.efficiency import run_efficiency, summarize_efficiency
     from onsite.bench.exp1 import task_sets
     from onsite.bench.tables import efficiency_rows
-    from onsite.cli.render import console
 
     chosen = planner_list(planners)
     sc, ks, fixed = sets.load()
@@ -145,13 +144,11 @@ def efficiency_command(
                                  progress=progress)
     summary = summarize_efficiency(records)
     config = {**sets.config(sc, lm, chosen), "planners": chosen, "seeds": sets.seeds}
-    if not as_json:
-        console.print(f"[bold]Efficiency[/] on {sc.name}: knowledge {sets.knowledge}, seeds "
-                      f"{sets.seeds}. Per task: completed and delivered are rates; means ± 95% CI; "
-                      "÷ oracle is the ratio of means over tasks both completed/all tasks.")
-        console.print(output.table(efficiency_rows(summary), "Executed in the simulator"))
-    output.write_json(out, {"config": config, "summary": summary,
-                            "tasks": [r.model_dump() for r in records]}, stdout=as_json)
+    output.report({"config": config, "summary": summary, "tasks": [r.model_dump() for r in records]},
+                  out=out, as_json=as_json, tables=[(efficiency_rows(summary), "Executed in the simulator")],
+                  heading=f"[bold]Efficiency[/] on {sc.name}: knowledge {sets.knowledge}, seeds "
+                  f"{sets.seeds}. Per task: completed and delivered are rates; means ± 95% CI; "
+                  "÷ oracle is the ratio of means over tasks both completed/all tasks.")
 
 
 @bench_app.command("tasks")

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from onsite.cli import names, output
-from onsite.cli.app import FaultOpt, JsonFlag, KnowledgeOpt, PlannerOpt, seed_option
+from onsite.cli.app import FaultOpt, JsonFlag, KnowledgeOpt, PlannerOpt, scenario_option, seed_option
 from onsite.cli.bench_options import OutJsonOpt, bench_app, planner_list
 from onsite.cli.options import ModelChoice, instruction_text
 from onsite.cli.view_options import ExportChoice
@@ -15,9 +15,7 @@ from onsite.cli.view_options import ExportChoice
 if TYPE_CHECKING:
     from onsite.bench.exp2 import Exp2Report
 
-Exp2ScenarioOpt = Annotated[str, typer.Option(
-    "--scenario", metavar="NAME|PATH", default_factory=names.exp2_scenario,
-    help="Built-in scenario name or YAML path.")]
+Exp2ScenarioOpt = Annotated[str, scenario_option(names.exp2_scenario)]
 InstructionOpt = Annotated[str, typer.Option(
     "--instruction", metavar="TEXT", default_factory=names.exp2_instruction,
     help="Override the instruction.")]

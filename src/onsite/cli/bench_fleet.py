@@ -38,7 +38,6 @@ def fleet_command(
     """Efficiency where it matters: success, makespan ÷ optimal oracle, travel, planning time."""
     from onsite.bench.fleet import fleet_rows, knowledge_for, run_fleet, summarize_fleet
     from onsite.bench.fleet_sites import fleet_scenario, with_failure_rate
-    from onsite.cli.render import console
 
     if min_objects > max_objects:
         raise UsageError(f"--min-objects {min_objects} is above --max-objects {max_objects}")
@@ -59,13 +58,11 @@ def fleet_command(
     config = {"scenarios": specs, "planners": names, "tasks": tasks, "seed": seed,
               "objects": [min_objects, max_objects], "failure_rate": failure_rate,
               "knowledge": knowledge, "model": lm.name if lm else None}
-    if not as_json:
-        console.print(f"[bold]Fleet[/]: {tasks} tasks of {min_objects}-{max_objects} objects per "
-                      f"scenario, seed {seed}, failure rate {failure_rate:g}; means ± 95% CI; "
-                      "÷ oracle over tasks both completed.")
-        console.print(output.table(fleet_rows(summary), "Executed in the simulator"))
-    output.write_json(out, {"config": config, "summary": summary,
-                            "tasks": [r.model_dump() for r in records]}, stdout=as_json)
+    output.report({"config": config, "summary": summary, "tasks": [r.model_dump() for r in records]},
+                  out=out, as_json=as_json, tables=[(fleet_rows(summary), "Executed in the simulator")],
+                  heading=f"[bold]Fleet[/]: {tasks} tasks of {min_objects}-{max_objects} objects per "
+                  f"scenario, seed {seed}, failure rate {failure_rate:g}; means ± 95% CI; "
+                  "÷ oracle over tasks both completed.")
     if plot is not None:
         from onsite.bench.fleet_plot import plot_fleet
 

@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import json
 import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from onsite.cli.app import JsonFlag, KnowledgeOpt, ScenarioOpt, app, knowledge_app, seed_option
+from onsite.cli.groups import OptionGroup
+from onsite.cli.output import Progress, note
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
@@ -24,9 +27,39 @@ KnowledgeSeedOpt = Annotated[int, seed_option("the knowledge is learned with (fo
 ROBOT_ID = re.compile(r"\w[\w.-]{0,63}")
 
 
+@dataclass(frozen=True)
+class RobotLog(OptionGroup):
+    """One robot's observation log to learn from, instead of the scenario's generated sessions."""
+
+    observations: Annotated[
+        Path | None, typer.Option("--observations", help="A robot's JSONL log to learn from.")
+    ] = None
+    robot: Annotated[str | None, typer.Option("--robot", help="Robot id of the log.")] = None
+    place_words: Annotated[
+        str | None, typer.Option("--place-words", help="Comma-separated words that name places.")
+    ] = None
+
+    def read(self) -> tuple[str, list[Observation], list[str] | None]:
+        """The robot id, its log (read and checked in full before learning) and the place words."""
+        from onsite.spatial_concepts import read_observations
+
+        assert self.observations is not None
+        if self.robot is None:
+            raise UsageError("--observations needs --robot ID: the robot whose log it is")
+        if not ROBOT_ID.fullmatch(self.robot):
+            raise UsageError(f"--robot {self.robot!r}: use letters, digits, '_', '-' and '.' (at most "
+                             "64, not starting with '.' or '-')")
+        spec = self.place_words
+        words = [w.strip() for w in spec.split(",") if w.strip()] if spec else None
+        if spec is not None and not words:
+            raise UsageError("--place-words is empty; give words like kitchen,bedroom")
+        return self.robot, read_observations(self.observations), words
+
+
 @app.command("learn")
 def learn_command(
     scenario: ScenarioOpt,
+    log: RobotLog,
     seed: SeedOpt = 0,
     visits: Annotated[
         int | None, typer.Option("--visits", min=1, max=10_000,
@@ -36,13 +69,6 @@ def learn_command(
         "--out", metavar="DIR", help="Folder for ROBOT.json files [default: ./knowledge; with --json: none].",
     )] = None,
     as_json: JsonFlag = False,
-    observations: Annotated[
-        Path | None, typer.Option("--observations", help="A robot's JSONL log to learn from.")
-    ] = None,
-    robot: Annotated[str | None, typer.Option("--robot", help="Robot id of the log.")] = None,
-    place_words: Annotated[
-        str | None, typer.Option("--place-words", help="Comma-separated words that name places.")
-    ] = None,
     no_cache: Annotated[bool, typer.Option("--no-cache", help="Learn again, ignore the cache.")]
     = False,
 ) -> None:
@@ -54,57 +80,49 @@ def learn_command(
     from onsite.cli.progress import progress_bar
     from onsite.cli.render import print_knowledge
     from onsite.knowledge import save_knowledge
-    from onsite.scenario import load_scenario
-    from onsite.spatial_concepts import learn, learn_scenario_sessions, learned_knowledge
 
     folder = out if out is not None or as_json else Path("knowledge")
     if folder is not None and folder.exists() and not folder.is_dir():
         raise UsageError(f"--out {folder}: is a file; give a folder for the ROBOT.json files")
-    sessions: dict[str, Learned] = {}
-    if observations is not None:
-        rid, obs, words = _read_log(observations, robot, place_words)
-        with progress_bar("learning sessions") as tick:
-            sessions = {rid: learn(rid, obs, place_words=words, seed=seed, progress=tick)}
-        knowledge = {r: x.knowledge for r, x in sessions.items()}
-    else:
-        if robot is not None or place_words is not None:
-            raise UsageError("--robot and --place-words go with --observations FILE")
-        sc = load_scenario(scenario)
-        with progress_bar("learning sessions") as tick:
-            if as_json:  # the sessions' assignments are not cached: learn them again
-                sessions = learn_scenario_sessions(sc, seed=seed, visits=visits, progress=tick)
-                knowledge = {r: x.knowledge for r, x in sessions.items()}
-            else:
-                knowledge = learned_knowledge(sc, seed=seed, visits=visits,
-                                              use_cache=not no_cache, progress=tick)
+    with progress_bar("learning sessions") as tick:
+        if log.observations is not None:
+            sessions, knowledge = _learn_log(log, seed, tick)
+        else:
+            sessions, knowledge = _learn_scenario(scenario, log, seed, visits, sessions=as_json,
+                                                  use_cache=not no_cache, tick=tick)
     written = save_knowledge(knowledge, folder) if folder is not None else []
     if as_json:
-        data = {r: x.to_data() for r, x in sessions.items()}
-        typer.echo(json.dumps(data, indent=2, allow_nan=False))
+        typer.echo(json.dumps({r: x.to_data() for r, x in sessions.items()}, indent=2, allow_nan=False))
     else:
         for k in knowledge.values():
             print_knowledge(k)
     if written:
-        from rich.console import Console
-
-        Console(stderr=True).print(f"wrote {', '.join(str(p) for p in written)}")
+        note(f"wrote {', '.join(str(p) for p in written)}")
 
 
-def _read_log(
-    path: Path, robot: str | None, place_words: str | None
-) -> tuple[str, list[Observation], list[str] | None]:
-    """The robot id, its log (read and checked in full before learning) and the place words."""
-    from onsite.spatial_concepts import read_observations
+def _learn_log(log: RobotLog, seed: int, tick: Progress) -> tuple[dict[str, Learned], KnowledgeSet]:
+    """One robot's sessions and knowledge, learned from its log."""
+    from onsite.spatial_concepts import learn
 
-    if robot is None:
-        raise UsageError("--observations needs --robot ID: the robot whose log it is")
-    if not ROBOT_ID.fullmatch(robot):
-        raise UsageError(f"--robot {robot!r}: use letters, digits, '_', '-' and '.' (at most 64, "
-                         "not starting with '.' or '-')")
-    words = [w.strip() for w in place_words.split(",") if w.strip()] if place_words else None
-    if place_words is not None and not words:
-        raise UsageError("--place-words is empty; give words like kitchen,bedroom")
-    return robot, read_observations(path), words
+    rid, obs, words = log.read()
+    sessions = {rid: learn(rid, obs, place_words=words, seed=seed, progress=tick)}
+    return sessions, {r: x.knowledge for r, x in sessions.items()}
+
+
+def _learn_scenario(scenario: str, log: RobotLog, seed: int, visits: int | None, *, sessions: bool,
+                    use_cache: bool, tick: Progress) -> tuple[dict[str, Learned], KnowledgeSet]:
+    """Every robot's knowledge from the scenario's generated sessions; with ``sessions`` learned
+    again (the sessions' assignments are not cached), to report them too."""
+    from onsite.scenario import load_scenario
+    from onsite.spatial_concepts import learn_scenario_sessions, learned_knowledge
+
+    if log.robot is not None or log.place_words is not None:
+        raise UsageError("--robot and --place-words go with --observations FILE")
+    sc = load_scenario(scenario)
+    if sessions:
+        learned = learn_scenario_sessions(sc, seed=seed, visits=visits, progress=tick)
+        return learned, {r: x.knowledge for r, x in learned.items()}
+    return {}, learned_knowledge(sc, seed=seed, visits=visits, use_cache=use_cache, progress=tick)
 
 
 @knowledge_app.command("plot")

@@ -78,6 +78,19 @@ def progress(what: str) -> Iterator[Progress]:
         yield lambda done, total: bar.update(task, completed=done, total=total)
 
 
+def report(data: dict[str, Any], *, out: Path | None, as_json: bool, heading: str,
+           tables: list[tuple[Rows, str]]) -> None:
+    """A command's result: the heading and tables on stdout (JSON instead with ``--json``), and
+    the JSON written to ``out``."""
+    if not as_json:
+        from onsite.cli.render import console
+
+        console.print(heading)
+        for rows, title in tables:
+            console.print(table(rows, title))
+    write_json(out, data, stdout=as_json)
+
+
 def cache_note(summary: dict[str, dict[str, Any]]) -> None:
     """Say when cached answers make the cost figures differ from a fresh run's."""
     calls = sum(s.get("llm_calls_per_task", 0.0) for s in summary.values())
