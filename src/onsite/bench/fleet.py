@@ -142,6 +142,24 @@ def knowledge_for(scenario: Scenario, spec: str, knowledge: str, seed: int) -> K
     return resolve_knowledge(knowledge, scenario, seed=seed)
 
 
+def fleet_worlds(specs: str, knowledge: str, seed: int,
+                 failure_rate: float = 0.0) -> dict[str, tuple[Scenario, KnowledgeSet]]:
+    """The comma-separated scenarios (built-in names, files, ``generated:N``), each with every
+    skill failing with ``failure_rate``, and its knowledge."""
+    from onsite.bench.fleet_sites import fleet_scenario, with_failure_rate
+    from onsite.errors import UsageError
+
+    names = [s.strip() for s in specs.split(",") if s.strip()]
+    if not names:
+        raise UsageError(f"{specs!r} names no scenario: give names like shared_floor_home,"
+                         "generated:8", param="scenarios")
+    worlds = {}
+    for spec in names:
+        sc = with_failure_rate(fleet_scenario(spec, seed), failure_rate)
+        worlds[spec] = (sc, knowledge_for(sc, spec, knowledge, seed))
+    return worlds
+
+
 def run_fleet(scenarios: dict[str, tuple[Scenario, KnowledgeSet]], planners: list[str],
               tasks: int, seed: int, *, min_objects: int = 4, max_objects: int = 12,
               model: Any = None,

@@ -15,6 +15,7 @@ from onsite.errors import UsageError
 
 if TYPE_CHECKING:
     from onsite.bench.ambiguous import AmbiguousTask
+    from onsite.bench.tables import Rows
 
 HEADERS = ["planner", "requests", "acceptable set", "precision", "recall", "allocated right",
            "empty", "unknown rejected", "LLM calls", "of them cached", "tokens", "s/request"]
@@ -27,6 +28,12 @@ def _cell(key: str, v: object) -> str:
     if v is None:
         return "-"
     return f"{float(str(v)):.0%}" if key in RATES else str(v)
+
+
+def _tables(summary: dict[str, dict[str, dict[str, Any]]]) -> list[tuple[Rows, str]]:
+    """One table per part: a row per planner."""
+    return [((HEADERS, [[p, *(_cell(k, f[k]) for k in COLUMNS)] for p, f in by_planner.items()]),
+             f"part {part}") for part, by_planner in summary.items()]
 
 
 def _load_parts(files: list[Path], scenario: str | None) -> dict[str, list[AmbiguousTask]]:
@@ -81,8 +88,6 @@ def ambiguous_command(
         shown_path,
         summarize,
     )
-    from onsite.cli.render import console
-
     names = planner_list(planners)
     files = list(tasks or default_task_files())
     parts = _load_parts(files, scenario)
@@ -94,14 +99,10 @@ def ambiguous_command(
     config = {"seed": seed, "model": lm.name, "scenarios": sorted(worlds),
               "knowledge": knowledge, "planners": names, "tasks": [shown_path(f) for f in files],
               "onsite": __version__}
-    if not as_json:
-        console.print(f"[bold]Everyday requests that name no object[/]: model {config['model']}, "
-                      f"knowledge {knowledge}, seed {seed}, scenarios {', '.join(sorted(worlds))}")
-        for part, by_planner in summary.items():
-            rows = [[p, *(_cell(k, f[k]) for k in COLUMNS)] for p, f in by_planner.items()]
-            console.print(output.table((HEADERS, rows), f"part {part}"))
-    output.write_json(out, {"config": config, "summary": summary,
-                            "requests": [s.model_dump() for s in scores]}, stdout=as_json)
+    output.report({"config": config, "summary": summary, "requests": [s.model_dump() for s in scores]},
+                  out=out, as_json=as_json, tables=_tables(summary),
+                  heading=f"[bold]Everyday requests that name no object[/]: model {lm.name}, "
+                  f"knowledge {knowledge}, seed {seed}, scenarios {', '.join(sorted(worlds))}")
     if plot is not None:
         plot_ambiguous(summary, plot, f"{config['model']}, knowledge {knowledge}")
         output.wrote(plot)

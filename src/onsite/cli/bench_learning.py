@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -11,30 +12,57 @@ import typer
 from onsite.cli import output
 from onsite.cli.app import JsonFlag
 from onsite.cli.bench_options import OutJsonOpt, bench_app
+from onsite.cli.groups import OptionGroup
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
     from onsite.bench.learning import LearningScore
+    from onsite.spatial_concepts import SpatialConceptConfig
 
 HEADERS = ["seed", "concept ARI", "region ARI", "places (true)", "concepts", "regions (true)",
            "P(true place | object)"]
 
 
-@bench_app.command("learning")
-def learning_command(
+@dataclass(frozen=True)
+class LearningLog(OptionGroup):
+    """The log to learn from: a file and its truth, or a generated log."""
+
     observations: Annotated[Path | None, typer.Option(
-        "--observations", metavar="JSONL", help="The log to learn from (with --truth).")] = None,
+        "--observations", metavar="JSONL", help="The log to learn from (with --truth).")] = None
     truth: Annotated[Path | None, typer.Option(
         "--truth", metavar="JSON", help='True labels: {"sessions": [{"place", "region"}], '
-        '"objects": {label: place}}.')] = None,
+        '"objects": {label: place}}.')] = None
     log: Annotated[str | None, typer.Option(
         "--log", metavar="NAME", help="A generated log instead: office_floor, building or "
-        "shared_names_home.")] = None,
+        "shared_names_home.")] = None
     features: Annotated[int, typer.Option(
-        "--features", min=0, max=4096, metavar="F", help="With --log: image features per session.")] = 0,
+        "--features", min=0, max=4096, metavar="F", help="With --log: image features per session.")] = 0
     unit: Annotated[float, typer.Option(
-        "--unit", min=1e-3, max=1e3, metavar="U", help="With --log: map units per metre (100: centimetres).")]
-    = 1.0,
+        "--unit", min=1e-3, max=1e3, metavar="U", help="With --log: map units per metre (100: centimetres).")
+    ] = 1.0
+
+    def load(self, seed: int) -> tuple[list[Any], Any, dict[str, Any]]:
+        """The log, its truth and a record of where they came from."""
+        from onsite.bench.learning import read_truth, synthetic_log
+        from onsite.spatial_concepts import read_observations
+
+        if not math.isfinite(self.unit):
+            raise UsageError(f"--unit {self.unit}: give a finite number of map units per metre")
+        if self.log is not None:
+            if self.observations is not None or self.truth is not None:
+                raise UsageError("--log NAME replaces --observations and --truth; give one or the other")
+            obs, labels = synthetic_log(self.log, seed, features=self.features, unit=self.unit)
+            return obs, labels, {"log": self.log, "seed": seed, "features": self.features,
+                                 "unit": self.unit}
+        if self.observations is None or self.truth is None:
+            raise UsageError("give --observations FILE and --truth FILE, or --log NAME")
+        return (read_observations(self.observations), read_truth(self.truth),
+                {"observations": str(self.observations), "truth": str(self.truth)})
+
+
+@bench_app.command("learning")
+def learning_command(
+    inputs: LearningLog,
     seed: Annotated[int, typer.Option("--seed", min=0, max=2**31 - 1, metavar="N",
                                       help="First seed of the learner (and of --log).")] = 0,
     seeds: Annotated[int, typer.Option("--seeds", min=1, max=100, metavar="K",
@@ -52,49 +80,35 @@ def learning_command(
 ) -> None:
     """Learn a log over several seeds; ARI of concepts and regions, places vs the truth."""
     from onsite.bench.learning import evaluate, summary
-    from onsite.spatial_concepts import SpatialConceptConfig
 
-    if not math.isfinite(unit):
-        raise UsageError(f"--unit {unit}: give a finite number of map units per metre")
-    if hyper not in ("logs", "paper"):
-        raise UsageError(f"--config {hyper!r}: use logs or paper")
+    cfg = _hyperparameters(hyper)
     if plot is not None and plot.suffix.lower() != ".png":
         raise UsageError(f"--plot {plot}: give a file name ending in .png")
-    obs, labels, source = _inputs(observations, truth, log, seed, features, unit)
+    obs, labels, source = inputs.load(seed)
     words = [w.strip() for w in place_words.split(",") if w.strip()] if place_words else None
-    cfg = SpatialConceptConfig.for_logs() if hyper == "logs" else SpatialConceptConfig()
     runs = list(range(seed, seed + seeds))
     with output.progress("learning") as tick:
         scores, first = evaluate(obs, labels, runs, place_words=words, config=cfg, progress=tick)
     mean = summary(scores)
-    data: dict[str, Any] = {"source": source, "seeds": runs, "config": cfg.record(),
-                            "sessions": len(obs), "summary": mean,
-                            "runs": [s.model_dump() for s in scores]}
     if plot is not None:
         from onsite.spatial_concepts.plot import plot_sessions
 
         plot_sessions(obs, first, plot, [t.place for t in labels.sessions])
         output.wrote(plot)
-    output.write_json(out, data, stdout=as_json)
+    output.write_json(out, {"source": source, "seeds": runs, "config": cfg.record(),
+                            "sessions": len(obs), "summary": mean,
+                            "runs": [s.model_dump() for s in scores]}, stdout=as_json)
     if not as_json:
         _print(scores, runs, mean, source)
 
 
-def _inputs(observations: Path | None, truth: Path | None, log: str | None, seed: int,
-            features: int, unit: float) -> tuple[list[Any], Any, dict[str, Any]]:
-    """The log, its truth and a record of where they came from."""
-    from onsite.bench.learning import read_truth, synthetic_log
-    from onsite.spatial_concepts import read_observations
+def _hyperparameters(name: str) -> SpatialConceptConfig:
+    """The learner's hyperparameters ``--config`` names."""
+    from onsite.spatial_concepts import SpatialConceptConfig
 
-    if log is not None:
-        if observations is not None or truth is not None:
-            raise UsageError("--log NAME replaces --observations and --truth; give one or the other")
-        obs, labels = synthetic_log(log, seed, features=features, unit=unit)
-        return obs, labels, {"log": log, "seed": seed, "features": features, "unit": unit}
-    if observations is None or truth is None:
-        raise UsageError("give --observations FILE and --truth FILE, or --log NAME")
-    return (read_observations(observations), read_truth(truth),
-            {"observations": str(observations), "truth": str(truth)})
+    if name not in ("logs", "paper"):
+        raise UsageError(f"--config {name!r}: use logs or paper")
+    return SpatialConceptConfig.for_logs() if name == "logs" else SpatialConceptConfig()
 
 
 def _print(scores: list[LearningScore], runs: list[int], mean: dict[str, Any],

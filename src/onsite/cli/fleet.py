@@ -56,10 +56,7 @@ def up_command(
 
     name = fleet.name
     sc = load_scenario(scenario)
-    ids = [r.strip() for r in robots.split(",") if r.strip()] if robots else list(sc.robots)
-    unknown = [r for r in ids if r not in sc.robots]
-    if unknown:
-        raise UsageError(f"--robots: unknown {', '.join(unknown)}; use ids of {', '.join(sc.robots)}")
+    ids = _robot_ids(robots, list(sc.robots))
     resolve_knowledge(knowledge, sc, seed=seed)  # learn once here; each robot reads the cache
     world_args = ["--seed", str(seed), *(a for f in fault or [] for a in ("--fault", f))]
     extra = ["--time-scale", str(time_scale), "--knowledge", knowledge, "--seed", str(seed)]
@@ -70,6 +67,15 @@ def up_command(
     named = "" if name == "default" else f" --fleet-name {name}"
     console.print(f"fleet {name} up on {endpoint}: run `onsite run \"...\" --fleet{connect}{named}`, "
                   f"stop with `onsite fleet down{named}`")
+
+
+def _robot_ids(spec: str | None, known: list[str]) -> list[str]:
+    """The robots ``--robots`` names (default: all), each a robot of the scenario."""
+    ids = [r.strip() for r in spec.split(",") if r.strip()] if spec else known
+    unknown = [r for r in ids if r not in known]
+    if unknown:
+        raise UsageError(f"--robots: unknown {', '.join(unknown)}; use ids of {', '.join(known)}")
+    return ids
 
 
 @fleet_app.command("down")

@@ -11,6 +11,7 @@ from onsite.errors import UsageError
 
 if TYPE_CHECKING:
     from onsite.language.types import Message
+    from onsite.planning.view import PlanningContext
 
 SeedOpt = Annotated[int, seed_option("the knowledge is learned with (for learned knowledge)")]
 prompts_app = sub_app("prompts", "Show the prompts sent to the language model.")
@@ -31,11 +32,7 @@ def show(
 ) -> None:
     """Print the messages of one stage for INSTRUCTION (objects found by the lexicon)."""
     from onsite.knowledge_sets import resolve_knowledge
-    from onsite.planning.allocate import allocate_grounded
-    from onsite.planning.decompose import decompose_by_lexicon
-    from onsite.planning.lexicon import Lexicon
     from onsite.planning.view import planning_view
-    from onsite.prompts import allocate_messages, commonsense_messages, decompose_messages, plan_messages
     from onsite.scenario import load_scenario
 
     if stage not in STAGES:
@@ -44,20 +41,28 @@ def show(
         raise UsageError(f"unknown tables {tables!r}: use lean or full")
     sc = load_scenario(scenario)
     ctx = planning_view(sc.site, resolve_knowledge(knowledge, sc, seed=seed))
-    subtasks = decompose_by_lexicon(instruction, Lexicon(ctx.labels)).subtasks
-    if stage != "decompose" and not subtasks:
-        raise UsageError("the instruction names no known object; use --stage decompose for it")
+    _print(_messages(stage, instruction, ctx, tables))
+
+
+def _messages(stage: str, instruction: str, ctx: PlanningContext, tables: str) -> list[Message]:
+    """The messages the planner's ``stage`` would send for ``instruction``."""
+    from onsite.planning.allocate import allocate_grounded
+    from onsite.planning.decompose import decompose_by_lexicon
+    from onsite.planning.lexicon import Lexicon
+    from onsite.prompts import allocate_messages, commonsense_messages, decompose_messages, plan_messages
+
     if stage == "decompose":
-        messages = decompose_messages(instruction, ctx)
-    elif stage == "allocate":
-        messages = allocate_messages(subtasks, ctx, tables)  # type: ignore[arg-type]
-    elif stage == "commonsense":
-        messages = commonsense_messages(subtasks, ctx)
-    else:
-        first = subtasks[0]
-        view = ctx.robots[allocate_grounded(subtasks, ctx)[first.id].robot]
-        messages = plan_messages(view, first, tables)  # type: ignore[arg-type]
-    _print(messages)
+        return decompose_messages(instruction, ctx)
+    subtasks = decompose_by_lexicon(instruction, Lexicon(ctx.labels)).subtasks
+    if not subtasks:
+        raise UsageError("the instruction names no known object; use --stage decompose for it")
+    if stage == "allocate":
+        return allocate_messages(subtasks, ctx, tables)  # type: ignore[arg-type]
+    if stage == "commonsense":
+        return commonsense_messages(subtasks, ctx)
+    first = subtasks[0]
+    view = ctx.robots[allocate_grounded(subtasks, ctx)[first.id].robot]
+    return plan_messages(view, first, tables)  # type: ignore[arg-type]
 
 
 def _print(messages: list[Message]) -> None:
