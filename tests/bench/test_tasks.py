@@ -90,9 +90,9 @@ def test_missing_and_empty_files(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(("line", "message"), [
     ('{"id": "x", "type": " ", "instruction": "find apple", "objects": ["apple"]}',
-     "type: String should match pattern"),
+     "type: Value error, a type label is printable text"),
     ('{"id": "x", "type": "two\\nlines", "instruction": "find apple", "objects": ["apple"]}',
-     "type: String should match pattern"),
+     "type: Value error, a type label is printable text"),
     ('{"id": "x", "type": "random", "instruction": "find apple", "objects": ["apple"], "note": 1}',
      "note: Extra inputs are not permitted"),
     ('{"id": "x", "type": "random", "instruction": "' + "a" * 2001 + '", "objects": ["apple"]}',

@@ -79,13 +79,16 @@ def test_scenario_files_that_used_to_crash(capsys: pytest.CaptureFixture[str], t
                                           str(tmp_path / "k"))
 
 
-def test_task_files_that_used_to_pass(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+def test_task_files_take_their_own_type_labels_but_no_blank_one(capsys: pytest.CaptureFixture[str],
+                                                                tmp_path: Path) -> None:
     tasks = tmp_path / "tasks.jsonl"
-    tasks.write_text(json.dumps({"id": "a", "type": "bogus", "instruction": "find the apple",
-                                 "objects": ["apple"]}) + "\n")
-    line = one_line_error(capsys, "bench", "exp1", "--planners", "grounded", "--tasks", str(tasks),
-                          "--knowledge", "paper_tables")
-    assert f"{tasks}:1: type" in line and "'random', 'hard', 'commonsense' or 'mixed'" in line
+    task = {"id": "a", "type": "fruit", "instruction": "find the apple", "objects": ["apple"]}
+    tasks.write_text(json.dumps(task) + "\n")
+    args = ("bench", "exp1", "--planners", "grounded", "--tasks", str(tasks), "--knowledge", "paper_tables")
+    code, out, _ = cli(capsys, *args, "--json")
+    assert code == 0 and json.loads(out)["summary"]["grounded"]["by_type"] == {"fruit": [1, 1]}
+    tasks.write_text(json.dumps({**task, "type": "\t"}) + "\n")
+    assert f"{tasks}:1: type: Value error, a type label is printable text" in one_line_error(capsys, *args)
 
 
 def test_a_full_disk_is_one_line_and_a_failure() -> None:

@@ -17,7 +17,7 @@ from collections.abc import Callable, Iterable
 from typing import Annotated, Literal, TypeVar, get_args
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from onsite.bench.wording import object_name, sentence
 from onsite.errors import UsageError
@@ -31,7 +31,6 @@ PAPER_COUNTS = {"random": 20, "hard": 10, "commonsense": 10, "mixed": 10}
 
 
 TaskType = Literal["random", "hard", "commonsense", "mixed"]
-LABEL = r"^[^\x00-\x1f\x7f]*\S[^\x00-\x1f\x7f]*$"  # printable, not blank
 
 
 class Task(BaseModel):
@@ -41,10 +40,18 @@ class Task(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     id: str = Field(min_length=1, max_length=MAX_ID_CHARS)
-    type: str = Field(min_length=1, max_length=MAX_ID_CHARS, pattern=LABEL)
+    type: str = Field(min_length=1, max_length=MAX_ID_CHARS)
     instruction: str = Field(min_length=1, max_length=MAX_INSTRUCTION_CHARS)
     objects: list[Annotated[str, Field(min_length=1, max_length=MAX_ID_CHARS)]] = Field(
         min_length=1, max_length=MAX_TASK_OBJECTS)
+
+    @field_validator("type")
+    @classmethod
+    def _printable(cls, label: str) -> str:
+        """A type label heads a table column: printable text, not blank."""
+        if not label.strip() or not label.isprintable():
+            raise ValueError("a type label is printable text on one line, not blank")
+        return label
 
 
 TASK_TYPES: tuple[str, ...] = get_args(TaskType)
