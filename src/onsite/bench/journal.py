@@ -27,8 +27,11 @@ def run_kept(run: Callable[[Callable[[T], None]], R], partial: Callable[[list[T]
     Returns the report and whether the run was interrupted (remove the journal once the report
     is written)."""
     done: list[T] = []
+    handle = None
     try:
-        handle = journal.open("w", encoding="utf-8") if journal is not None else None
+        if journal is not None:
+            journal.parent.mkdir(parents=True, exist_ok=True)
+            handle = journal.open("w", encoding="utf-8")
     except OSError as err:
         raise UsageError(f"{journal}: cannot write ({err.strerror or err}); give a writable file "
                          "path", param="out") from err

@@ -48,7 +48,8 @@ def build_planner(name: str, seed: int, model: Any = None, *, optional_model: bo
     """Make a registered planner. A model goes to planners that need one, and with
     ``optional_model`` also to those that can use one."""
     if needs_model(name) and model is None:
-        raise UsageError(f"planner {name!r} needs a language model: name one", param="model")
+        raise UsageError(f"planner {name!r} needs a language model: name one (local, openai:MODEL, ...)",
+                         param="model")
     if model is not None and (needs_model(name) or (optional_model and uses_model(name))):
         return make_planner(name, seed=seed, model=model)
     return make_planner(name, seed=seed)

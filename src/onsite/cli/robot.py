@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import asyncio
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Annotated
 
@@ -39,9 +40,9 @@ class FleetName(OptionGroup):
     fleet_name: FleetNameOpt = "default"
     fleet: Annotated[str | None, typer.Option("--fleet", metavar="NAME", hidden=True)] = None
 
-    @property
+    @cached_property
     def name(self) -> str:
-        """The fleet's name, checked."""
+        """The fleet's name, checked (the old spelling noted once)."""
         if self.fleet is not None:
             note("note: --fleet NAME is now --fleet-name NAME")
         return check_name(self.fleet or self.fleet_name, "fleet name")
