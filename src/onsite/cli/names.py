@@ -3,7 +3,8 @@
 One function per name, each importing the library module that owns the name only when called
 (when a command runs, or when its help is shown), so ``onsite --help`` stays fast and the help
 texts cannot drift from the library. Help texts name them as ``${planners}`` and the like
-(see ``help_names``); options take the defaults through ``default_factory``.
+(``HELP_NAMES``, filled in by ``fill_help``); options take the defaults through
+``default_factory``, called when the command runs or shows its help.
 """
 
 from __future__ import annotations
