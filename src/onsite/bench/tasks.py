@@ -1,5 +1,8 @@
 """Experiment 1 task sets: the paper's four instruction types, generated per its protocol.
 
+A task set read from a file may use type labels of its own; the paper's four come first in
+every table, in the paper's order, and other labels after them (``type_order``).
+
 Random: single-object instructions, ``per_zone`` objects from each zone (floor), placement
 ignored. Hard-to-Predict / Common-Sense: one hard / one commonsense object from each zone.
 Mixed: one hard and one commonsense object, one from each zone. Seeded: the same seed gives
@@ -10,11 +13,11 @@ placement classes): only the benchmark may.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import Annotated, Literal, TypeVar, get_args
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from onsite.bench.wording import object_name, sentence
 from onsite.errors import UsageError
@@ -31,18 +34,34 @@ TaskType = Literal["random", "hard", "commonsense", "mixed"]
 
 
 class Task(BaseModel):
-    """One benchmark instruction and the objects it asks for (one JSONL line)."""
+    """One benchmark instruction and the objects it asks for (one JSONL line); its type is one
+    of the paper's four or any label of the task set's own."""
 
     model_config = ConfigDict(extra="forbid")
 
     id: str = Field(min_length=1, max_length=MAX_ID_CHARS)
-    type: TaskType
+    type: str = Field(min_length=1, max_length=MAX_ID_CHARS)
     instruction: str = Field(min_length=1, max_length=MAX_INSTRUCTION_CHARS)
     objects: list[Annotated[str, Field(min_length=1, max_length=MAX_ID_CHARS)]] = Field(
         min_length=1, max_length=MAX_TASK_OBJECTS)
 
+    @field_validator("type")
+    @classmethod
+    def _printable(cls, label: str) -> str:
+        """A type label heads a table column: printable text, not blank."""
+        if not label.strip() or not label.isprintable():
+            raise ValueError("a type label is printable text on one line, not blank")
+        return label
+
 
 TASK_TYPES: tuple[str, ...] = get_args(TaskType)
+
+
+def type_order(found: Iterable[str]) -> list[str]:
+    """The type labels found, the paper's four first (in the paper's order), then the others
+    in the order they first appear."""
+    seen = list(dict.fromkeys(found))
+    return [t for t in TASK_TYPES if t in seen] + [t for t in seen if t not in TASK_TYPES]
 
 
 def zone_objects(scenario: Scenario, placement: str | None = None) -> dict[str, list[str]]:

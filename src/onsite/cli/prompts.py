@@ -6,42 +6,33 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from onsite.cli.app import DEFAULT_KNOWLEDGE, KnowledgeOpt, ScenarioOpt, app, seed_option
-from onsite.cli.options import BaseUrlOption, ModelOption, NoCacheOption, TranscriptOption
+from onsite.cli.app import KnowledgeOpt, ScenarioOpt, seed_option, sub_app
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
+    from onsite.context import PlanningContext
     from onsite.language.types import Message
 
 SeedOpt = Annotated[int, seed_option("the knowledge is learned with (for learned knowledge)")]
-prompts_app = typer.Typer(help="Show the prompts sent to the language model.", no_args_is_help=True,
-                          rich_markup_mode=None)
-app.add_typer(prompts_app, name="prompts")
+prompts_app = sub_app("prompts", "Show the prompts sent to the language model.")
 STAGES = ("decompose", "allocate", "commonsense", "plan")
 
 
 @prompts_app.command("show")
 def show(
     instruction: Annotated[str, typer.Argument(help="The user's instruction.")],
+    scenario: ScenarioOpt,
+    knowledge: KnowledgeOpt,
     stage: Annotated[str, typer.Option("--stage", help="decompose, allocate, commonsense or plan.")] = (
         "allocate"
     ),
     tables: Annotated[str, typer.Option("--tables", help="lean (rows of the objects allocated) "
                                                          "or full (every row, as in the paper).")] = "lean",
-    scenario: ScenarioOpt = "paper_house",
-    knowledge: KnowledgeOpt = DEFAULT_KNOWLEDGE,
     seed: SeedOpt = 0,
-    model: ModelOption = None,
-    base_url: BaseUrlOption = None,
-    no_cache: NoCacheOption = False,
-    transcript: TranscriptOption = None,
 ) -> None:
     """Print the messages of one stage for INSTRUCTION (objects found by the lexicon)."""
     from onsite.context import planning_view
     from onsite.knowledge_sets import resolve_knowledge
-    from onsite.planning.allocate.grounded import allocate_grounded
-    from onsite.planning.decompose.lexicon import Lexicon, decompose_by_lexicon
-    from onsite.prompts import allocate_messages, commonsense_messages, decompose_messages, plan_messages
     from onsite.scenario import load_scenario
 
     if stage not in STAGES:
@@ -50,20 +41,27 @@ def show(
         raise UsageError(f"unknown tables {tables!r}: use lean or full")
     sc = load_scenario(scenario)
     ctx = planning_view(sc.site, resolve_knowledge(knowledge, sc, seed=seed))
-    subtasks = decompose_by_lexicon(instruction, Lexicon(ctx.labels)).subtasks
-    if stage != "decompose" and not subtasks:
-        raise UsageError("the instruction names no known object; use --stage decompose for it")
+    _print(_messages(stage, instruction, ctx, tables))
+
+
+def _messages(stage: str, instruction: str, ctx: PlanningContext, tables: str) -> list[Message]:
+    """The messages the planner's ``stage`` would send for ``instruction``."""
+    from onsite.planning.allocate.grounded import allocate_grounded
+    from onsite.planning.decompose.lexicon import Lexicon, decompose_by_lexicon
+    from onsite.prompts import allocate_messages, commonsense_messages, decompose_messages, plan_messages
+
     if stage == "decompose":
-        messages = decompose_messages(instruction, ctx)
-    elif stage == "allocate":
-        messages = allocate_messages(subtasks, ctx, tables)  # type: ignore[arg-type]
-    elif stage == "commonsense":
-        messages = commonsense_messages(subtasks, ctx)
-    else:
-        first = subtasks[0]
-        view = ctx.robots[allocate_grounded(subtasks, ctx)[first.id].robot]
-        messages = plan_messages(view, first, tables)  # type: ignore[arg-type]
-    _print(messages)
+        return decompose_messages(instruction, ctx)
+    subtasks = decompose_by_lexicon(instruction, Lexicon(ctx.labels)).subtasks
+    if not subtasks:
+        raise UsageError("the instruction names no known object; use --stage decompose for it")
+    if stage == "allocate":
+        return allocate_messages(subtasks, ctx, tables)  # type: ignore[arg-type]
+    if stage == "commonsense":
+        return commonsense_messages(subtasks, ctx)
+    first = subtasks[0]
+    view = ctx.robots[allocate_grounded(subtasks, ctx)[first.id].robot]
+    return plan_messages(view, first, tables)  # type: ignore[arg-type]
 
 
 def _print(messages: list[Message]) -> None:

@@ -72,6 +72,11 @@ def needs_model(name: str) -> bool:
     return model_use(name) == "required"
 
 
+def model_free_planners() -> list[str]:
+    """The registered planners that work without a language model (quick to compare)."""
+    return [n for n in planner_names() if not needs_model(n)]
+
+
 def uses_model(name: str) -> bool:
     """Whether the planner can use a language model at all."""
     return model_use(name) != "none"
