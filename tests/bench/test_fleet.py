@@ -70,7 +70,7 @@ def test_observations_of_a_run_are_appended_per_robot(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(("args", "words"), [
-    (["scenarios", "generate", "--rooms", "0"], "--rooms 0"),
+    (["scenarios", "generate", "--rooms", "0"], "--rooms: 0 rooms"),
     (["scenarios", "generate", "--rooms", "3", "--robots", "8"], "need at least"),
     (["scenarios", "generate", "--objects", "x"], "--objects"),
     (["bench", "fleet", "--failure-rate", "1.5"], "--failure-rate"),

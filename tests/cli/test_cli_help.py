@@ -22,7 +22,7 @@ def help_of(capsys: pytest.CaptureFixture[str], *command: str) -> str:
 
 
 def test_help_texts_show_the_librarys_names(capsys: pytest.CaptureFixture[str]) -> None:
-    from onsite.planning import PLANNERS
+    from onsite.planning.planners.registry import PLANNERS
 
     text = help_of(capsys, "run")
     assert f"--planner NAME One of: {', '.join(PLANNERS)}. [default: {names.default_planner()}]" in text
@@ -41,7 +41,7 @@ def test_the_exp2_defaults_are_the_librarys(capsys: pytest.CaptureFixture[str]) 
 
 def test_the_command_line_imports_no_registry_until_asked() -> None:
     code = ("import sys, onsite.cli\n"
-            "heavy = {'onsite.planning.registry', 'onsite.knowledge_sets', 'onsite.scenario'}\n"
+            "heavy = {'onsite.planning.planners.registry', 'onsite.knowledge_sets', 'onsite.scenario'}\n"
             "print(sorted(heavy & set(sys.modules)))\n")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert p.returncode == 0 and p.stdout.strip() == "[]", p.stderr

@@ -226,7 +226,7 @@ def default_task_files() -> list[Path]:
         found = [root / "benchmarks" / "tasks" / n for n in names]
         if all(p.is_file() for p in found):
             return found
-    raise UsageError("no request files found under benchmarks/tasks/: give --tasks FILE")
+    raise UsageError("no request files found under benchmarks/tasks/: give a tasks file", param="tasks")
 
 
 def shown_path(path: Path) -> str:

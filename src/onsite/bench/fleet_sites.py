@@ -28,10 +28,10 @@ def check_counts(rooms: int, robots: int, objects: int) -> None:
     """Usage errors for counts the generator cannot honour."""
     for what, n in (("rooms", rooms), ("robots", robots), ("objects", objects)):
         if not 1 <= n <= MAX_GENERATED[what]:
-            raise UsageError(f"--{what} {n}: give 1 to {MAX_GENERATED[what]:,}")
+            raise UsageError(f"{n} {what}: give 1 to {MAX_GENERATED[what]:,}", param=what)
     if robots > 1 and rooms < 2 * _zone_count(robots):
-        raise UsageError(f"--rooms {rooms}: {robots} robots need at least "
-                         f"{2 * _zone_count(robots)} rooms (two per zone)")
+        raise UsageError(f"{rooms} rooms: {robots} robots need at least "
+                         f"{2 * _zone_count(robots)} rooms (two per zone)", param="rooms")
 
 
 def _zone_count(robots: int) -> int:
@@ -97,7 +97,7 @@ def fleet_scenario(spec: str, seed: int = 0) -> Scenario:
 def with_failure_rate(scenario: Scenario, rate: float) -> Scenario:
     """The scenario with every skill failing with probability ``rate`` in the simulator."""
     if not 0.0 <= rate <= 1.0:
-        raise UsageError(f"--failure-rate {rate}: give a probability from 0 to 1")
+        raise UsageError(f"failure rate {rate}: give a probability from 0 to 1", param="failure_rate")
     failure = dict.fromkeys(Skill, rate)
     sim = scenario.simulator.model_copy(update={"failure": failure})
     return scenario.model_copy(update={"simulator": sim})

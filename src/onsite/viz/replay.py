@@ -64,7 +64,7 @@ def build_replay(run: RunResult, site: Site, knowledge: KnowledgeSet,
     unknown = [r for r in run.robots if r not in plan.robots]
     if unknown:
         raise UsageError(f"the run has robot(s) {', '.join(unknown)} that scenario {site.name} "
-                         "lacks; give the scenario the run used (--scenario)")
+                         "lacks; give the scenario the run used", param="scenario")
     chosen = obj or default_object(run)
     end = max(run.makespan, 1.0)
     return Replay(
