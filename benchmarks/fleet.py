@@ -97,7 +97,7 @@ async def discover(endpoint: str, fleet: str, n: int) -> float:
 def rss_mb(state: FleetState) -> list[float]:
     out = []
     for p in state.processes:
-        if p.role != "world":
+        if p.role != "world" and not p.role.startswith("router"):
             for line in Path(f"/proc/{p.pid}/status").read_text().splitlines():
                 if line.startswith("VmRSS:"):
                     out.append(int(line.split()[1]) / 1024)

@@ -1,10 +1,12 @@
-"""`onsite fleet up|down|status|world`: a simulated fleet of robot processes on this machine;
+"""`onsite fleet up|down|status|reset|router|world`: a fleet of robot processes on this machine;
 and the options of `onsite run --fleet` (``FleetChoice``)."""
 
 from __future__ import annotations
 
 import asyncio
 import json
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -23,16 +25,22 @@ from onsite.cli.robot import (
     endpoints,
 )
 from onsite.errors import UsageError
-from onsite.fleet.session import DEFAULT_ENDPOINT, check_endpoint, check_name
+from onsite.fleet.session import DEFAULT_ENDPOINT, check_name, split_endpoints
 
 if TYPE_CHECKING:
     from onsite.fleet.coordinator import FleetOptions
     from onsite.fleet.discovery import RobotRow
+    from onsite.fleet.protocol import WorldState
+    from onsite.fleet.session import Bridge
 
 fleet_app = sub_app("fleet", "Start, stop and list a fleet of robot processes.")
 
-EndpointOpt = Annotated[str, typer.Option("--endpoint", metavar="ENDPOINT",
-                                          help="Where the world process listens (the fleet's hub).")]
+EndpointOpt = Annotated[str, typer.Option(
+    "--endpoint", metavar="ENDPOINT[,ENDPOINT]",
+    help="Where the fleet's router listens (E1,E2: one router each, for redundancy).")]
+StartTimeoutOpt = Annotated[float | None, typer.Option(
+    "--start-timeout", metavar="SECONDS", min=0, show_default=False,
+    help="How long to wait for every process to be live (default 60 s + 1 s per robot).")]
 
 
 @fleet_app.command("up")
@@ -47,8 +55,9 @@ def up_command(
     = None,
     seed: Annotated[int, seed_option("of the simulated world and of learning")] = 0,
     fault: FaultOpt = None,
+    start_timeout: StartTimeoutOpt = None,
 ) -> None:
-    """Start the world process and one process per robot; returns when all are live."""
+    """Start the router, the world process and one process per robot; returns when all are live."""
     from onsite.cli.render import console
     from onsite.fleet.launcher import fleet_up
     from onsite.knowledge_sets import resolve_knowledge
@@ -60,12 +69,13 @@ def up_command(
     resolve_knowledge(knowledge, sc, seed=seed)  # learn once here; each robot reads the cache
     world_args = ["--seed", str(seed), *(a for f in fault or [] for a in ("--fault", f))]
     extra = ["--time-scale", str(time_scale), "--knowledge", knowledge, "--seed", str(seed)]
-    state = fleet_up(scenario, ids, name, check_endpoint(endpoint), world_args, extra)
+    where = ",".join(split_endpoints([endpoint]))
+    state = fleet_up(scenario, ids, name, where, world_args, extra, timeout=start_timeout)
     for p in state.processes:
         console.print(f"{p.role}: pid {p.pid}, log {p.log}")
-    connect = "" if endpoint == DEFAULT_ENDPOINT else f" --connect {endpoint}"
+    connect = "" if where == DEFAULT_ENDPOINT else f" --connect {where}"
     named = "" if name == "default" else f" --fleet-name {name}"
-    console.print(f"fleet {name} up on {endpoint}: run `onsite run \"...\" --fleet{connect}{named}`, "
+    console.print(f"fleet {name} up on {where}: run `onsite run \"...\" --fleet{connect}{named}`, "
                   f"stop with `onsite fleet down{named}`")
 
 
@@ -95,7 +105,7 @@ def status_command(
     zenoh_config: ZenohConfigOpt = None,
     as_json: JsonFlag = False,
 ) -> None:
-    """List the live robots with their skills, places and current step."""
+    """List the live robots: incarnation, room, what each holds, its current call, skills, places."""
     from rich.table import Table
 
     from onsite.cli.render import console
@@ -105,24 +115,84 @@ def status_command(
         typer.echo(json.dumps([r.model_dump() for r in rows], indent=2))
         return
     table = Table(title=f"fleet {fleet.name}: {len(rows)} live robot(s)", title_justify="left")
-    for col in ("robot", "backend", "pid", "step", "skills", "places"):
+    cols = ("robot", "incarnation", "room", "holding", "call", "backend", "pid", "skills", "places")
+    for col in cols:
         table.add_column(col)
     for r in rows:
-        table.add_row(r.robot, r.backend, str(r.pid), r.step, ", ".join(r.skills), ", ".join(r.places))
+        table.add_row(r.robot, r.incarnation, r.room, r.holding, r.step, r.backend, str(r.pid),
+                      ", ".join(r.skills), ", ".join(r.places))
     console.print(table)
+
+
+def fleet_endpoints(fleet: str, connect: list[str] | None, config: Path | None) -> list[str] | None:
+    """The endpoints given, else those of the fleet's state file on this machine, else the default."""
+    if connect or config is not None:
+        return connect
+    from onsite.fleet.state_file import read_state
+
+    state = read_state(fleet)
+    return list(state.endpoints) if state is not None else None
 
 
 async def _status(fleet: str, connect: list[str] | None, config: Path | None) -> list[RobotRow]:
     from onsite.fleet.discovery import fleet_status
+
+    async with _bridge(fleet, connect, config) as bridge:
+        return await fleet_status(bridge, fleet)
+
+
+@asynccontextmanager
+async def _bridge(fleet: str, connect: list[str] | None, config: Path | None) -> AsyncIterator[Bridge]:
+    """A bridge on a session to the fleet (its own endpoint when none is given), closed after."""
     from onsite.fleet.session import Bridge, close_session, open_session
 
-    session = open_session(endpoints(connect, None, config))
+    session = open_session(endpoints(fleet_endpoints(fleet, connect, config), None, config))
     bridge = Bridge(session, asyncio.get_running_loop())
     try:
-        return await fleet_status(bridge, fleet)
+        yield bridge
     finally:
         bridge.close()
         close_session(session)
+
+
+@fleet_app.command("reset")
+def reset_command(
+    fleet: FleetName,
+    connect: ConnectOpt = None,
+    zenoh_config: ZenohConfigOpt = None,
+) -> None:
+    """Put a simulated fleet's world back to its start: every object in its room, every body at its start."""
+    from onsite.cli.render import console
+
+    state = asyncio.run(_reset(fleet.name, connect, zenoh_config))
+    console.print(f"fleet {fleet.name}: world reset, {len(state.location)} objects back in their "
+                  f"rooms, {len(state.delivered)} delivered")
+
+
+async def _reset(fleet: str, connect: list[str] | None, config: Path | None) -> WorldState:
+    from onsite.fleet.protocol import WorldState, world_key
+
+    async with _bridge(fleet, connect, config) as bridge:
+        replies = await bridge.get(world_key(fleet, "reset"), timeout=5.0)
+    if not replies:
+        raise UsageError(f"no simulated world answers on fleet {fleet} (a fleet of real robots has "
+                         "no world to reset; check --fleet-name and the endpoint)")
+    return WorldState.model_validate_json(replies[0][1])
+
+
+@fleet_app.command("router")
+def router_command(
+    listen: ListenOpt = None,
+    connect: Annotated[list[str] | None, typer.Option(
+        "--connect", metavar="ENDPOINT", show_default=False,
+        help="Other routers to connect to, forming a mesh (repeatable or E1,E2).")] = None,
+    zenoh_config: ZenohConfigOpt = None,
+) -> None:
+    """Run the fleet's Zenoh router (the hub every process connects to), nothing else."""
+    from onsite.fleet.router import router_endpoints, run_router
+
+    where = router_endpoints(split_endpoints(listen), split_endpoints(connect), zenoh_config)
+    asyncio.run(run_router(where))
 
 
 @fleet_app.command("world")

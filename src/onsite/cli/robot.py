@@ -14,7 +14,7 @@ import typer
 from onsite.cli.app import ScenarioOpt, seed_option, sub_app
 from onsite.cli.groups import OptionGroup
 from onsite.cli.output import note
-from onsite.fleet.session import DEFAULT_ENDPOINT, Endpoints, check_endpoint, check_name
+from onsite.fleet.session import DEFAULT_ENDPOINT, Endpoints, check_name, split_endpoints
 
 robot_app = sub_app("robot", "Run one robot as its own process on a fleet.")
 
@@ -22,7 +22,7 @@ FleetNameOpt = Annotated[str, typer.Option(
     "--fleet-name", metavar="NAME", help="The fleet's name: it namespaces every key.")]
 ConnectOpt = Annotated[list[str] | None, typer.Option(
     "--connect", metavar="ENDPOINT", show_default=False,
-    help=f"Zenoh endpoint to connect to (repeatable; default {DEFAULT_ENDPOINT}).")]
+    help=f"Zenoh endpoint(s) to connect to (repeatable or E1,E2; default {DEFAULT_ENDPOINT}).")]
 ListenOpt = Annotated[list[str] | None, typer.Option(
     "--listen", metavar="ENDPOINT", show_default=False,
     help="Zenoh endpoint to listen on: this process becomes the hub the others connect to.")]
@@ -50,8 +50,7 @@ class FleetName(OptionGroup):
 
 def endpoints(connect: list[str] | None, listen: list[str] | None, config: Path | None) -> Endpoints:
     """The endpoints the options name; with none at all, connect to the default on loopback."""
-    conn = tuple(check_endpoint(e) for e in connect or [])
-    lis = tuple(check_endpoint(e) for e in listen or [])
+    conn, lis = split_endpoints(connect), split_endpoints(listen)
     if not conn and not lis and config is None:
         conn = (DEFAULT_ENDPOINT,)
     return Endpoints(connect=conn, listen=lis, config_file=config)

@@ -109,9 +109,12 @@ def fleet_knowledge(reports: dict[str, tuple[RobotInfo, RobotKnowledge]]) -> Kno
 
 
 class RobotRow(BaseModel):
-    """One live robot as ``onsite fleet status`` lists it."""
+    """One live robot as ``onsite fleet status`` lists it ("-" where the robot does not say)."""
 
     robot: str
+    incarnation: str = "-"
+    room: str = "-"
+    holding: str = "-"
     skills: list[str]
     places: list[str]
     backend: str
@@ -119,16 +122,40 @@ class RobotRow(BaseModel):
     step: str
 
 
+def _said(value: Any) -> str:
+    """A status field as text: lists joined, nothing said as "-"."""
+    if value is None or value == "" or value == []:
+        return "-"
+    if isinstance(value, list | tuple):
+        return ", ".join(str(v) for v in value)
+    return str(value)
+
+
+def _status_fields(status: RobotStatus | None) -> dict[str, str]:
+    """Incarnation, room (or pose) and what it holds, read from any version of RobotStatus."""
+    said = status.model_dump(mode="json") if status is not None else {}
+    room = said.get("room") or said.get("pose")
+    if isinstance(room, dict):  # a pose: its room when it names one
+        room = room.get("room") or ", ".join(f"{k}={v}" for k, v in room.items())
+    return {"incarnation": _said(said.get("incarnation")), "room": _said(room),
+            "holding": _said(said.get("holding"))}
+
+
+def _step(status: RobotStatus | None) -> str:
+    call = getattr(status, "call", None)
+    return "idle" if call is None else str(call)
+
+
 async def fleet_status(bridge: Bridge, fleet: str) -> list[RobotRow]:
-    """Every live robot with its skills, places and current step."""
+    """Every live robot with its incarnation, room, what it holds, current call, skills and places."""
     ids = await live_robots(bridge, fleet)
     infos = await _gather(bridge, robot_key(fleet, "*", "info"), RobotInfo.model_validate_json, 2.0)
     statuses = await robot_statuses(bridge, fleet)
     rows = []
     for r in ids:
         info, status = infos.get(r), statuses.get(r)
-        step = str(status.call) if status is not None and status.call is not None else "idle"
         rows.append(RobotRow(robot=r, skills=[s.value for s in info.skills] if info else [],
                              places=info.places if info else [], backend=info.backend if info else "?",
-                             pid=info.pid if info else 0, step=step))
+                             pid=info.pid if info else 0, step=_step(status),
+                             **_status_fields(status)))
     return rows

@@ -1,6 +1,8 @@
-"""``onsite fleet up|down``: the world and one process per robot on this machine, by their PIDs.
+"""``onsite fleet up|down``: the router(s), the world and one process per robot, by their PIDs.
 
-The state file (``<cache>/fleet/<name>.json``) keeps each process's PID, command and log file,
+The router is its own process (``onsite fleet router``), started first: the world and the robots
+connect to it as clients, so the world can die without cutting the robots off. The state file
+(``<cache>/fleet/<name>.json``, see ``state_file``) keeps each process's PID, command and log,
 so ``down`` stops exactly the processes ``up`` started, never others by name.
 """
 
@@ -16,47 +18,42 @@ import time
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel
-
 from onsite.cache_dirs import cache_dir
 from onsite.errors import UsageError
-from onsite.fleet.discovery import live_robots
-from onsite.fleet.protocol import world_key
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session_waiting
+from onsite.fleet.state_file import (
+    FleetState,
+    Process,
+    StateFileError,
+    load_state,
+    read_state,
+    remove_state,
+    save_state,
+    state_path,
+)
+
+__all__ = ["FleetState", "Process", "alive", "fleet_down", "fleet_up", "start_timeout",
+           "stop_processes", "wait_until_up"]
+
+START_BASE, START_PER_ROBOT = 60.0, 1.0
+"""``fleet up``'s default start timeout: a base plus a share per robot (96 robots: 156 s)."""
+POLL = 0.02
 
 
-class Process(BaseModel):
-    """One started process: its role (``world`` or a robot id), PID, command and log."""
-
-    role: str
-    pid: int
-    argv: list[str]
-    log: str
-
-
-class FleetState(BaseModel):
-    """What ``fleet up`` started, for ``fleet down`` and ``fleet status``."""
-
-    fleet: str
-    endpoint: str
-    scenario: str
-    processes: list[Process]
-
-
-def state_path(fleet: str) -> Path:
-    return cache_dir("fleet") / f"{fleet}.json"
-
-
-def read_state(fleet: str) -> FleetState | None:
-    path = state_path(fleet)
-    return FleetState.model_validate_json(path.read_text()) if path.is_file() else None
+def start_timeout(robots: int) -> float:
+    """Seconds ``fleet up`` waits for ``robots`` robots by default (the start scales with them)."""
+    return START_BASE + START_PER_ROBOT * robots
 
 
 def alive(pid: int) -> bool:
-    """Whether ``pid`` runs (a zombie child counts as ended)."""
+    """Whether ``pid`` runs: a child that exited is reaped, a zombie of another parent counts as ended."""
     with contextlib.suppress(ChildProcessError):
         if os.waitpid(pid, os.WNOHANG)[0] == pid:
             return False
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return fields[0] not in ("Z", "X")
+    except (OSError, IndexError):
+        pass
     try:
         os.kill(pid, 0)
     except (ProcessLookupError, PermissionError):
@@ -79,9 +76,19 @@ def robot_args(robot: str, scenario: str, fleet: str, endpoint: str, extra: list
             "--connect", endpoint, *extra]
 
 
+def router_args(endpoints: list[str], i: int) -> list[str]:
+    """Router ``i`` listens on its endpoint and connects to the routers started before it (a mesh)."""
+    peers = [a for e in endpoints[:i] for a in ("--connect", e)]
+    return ["fleet", "router", "--listen", endpoints[i], *peers]
+
+
 async def wait_until_up(endpoint: str, fleet: str, robots: list[str], procs: list[Process],
-                   timeout: float) -> None:
+                        timeout: float) -> None:
     """Wait until the world and every robot are live; a process that died says why."""
+    from onsite.fleet.discovery import live_robots
+    from onsite.fleet.protocol import world_key
+    from onsite.fleet.session import Bridge, close_session
+
     until = time.monotonic() + timeout
     session = await _connect(endpoint, procs, until)
     bridge = Bridge(session, asyncio.get_running_loop())
@@ -95,7 +102,8 @@ async def wait_until_up(endpoint: str, fleet: str, robots: list[str], procs: lis
             if time.monotonic() > until:
                 where = Path(procs[0].log).parent
                 raise UsageError(f"fleet {fleet} not up after {timeout:g} s (missing: "
-                                 f"{', '.join(missing) or 'world'}); see the logs in {where}")
+                                 f"{', '.join(missing) or 'world'}); see the logs in {where}; "
+                                 "a large fleet may need a longer --start-timeout")
             await asyncio.sleep(0.2)
     finally:
         bridge.close()
@@ -104,14 +112,25 @@ async def wait_until_up(endpoint: str, fleet: str, robots: list[str], procs: lis
 
 async def _connect(endpoint: str, procs: list[Process], until: float) -> Any:
     """A session to the hub, retried while it starts (a process that died says why)."""
+    from onsite.fleet.session import Endpoints, open_session_waiting, split_endpoints
+
     while True:
         _check_alive(procs)
         try:
-            return await open_session_waiting(Endpoints(connect=(endpoint,)), timeout=0.0)
+            return await open_session_waiting(Endpoints(connect=split_endpoints([endpoint])),
+                                              timeout=0.0)
         except UsageError:
             if time.monotonic() > until:
                 raise
             await asyncio.sleep(0.2)
+
+
+async def _wait_for_routers(endpoints: list[str], procs: list[Process], until: float) -> None:
+    """Every router accepts a session (so the world, which does not retry, finds one)."""
+    from onsite.fleet.session import close_session
+
+    for e in endpoints:
+        close_session(await _connect(e, procs, until))
 
 
 def _check_alive(procs: list[Process]) -> None:
@@ -126,44 +145,53 @@ def _tail(log: str, lines: int = 3) -> str:
 
 
 def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_args: list[str],
-             robot_extra: list[str], timeout: float = 60.0) -> FleetState:
-    """Start the world (listening on ``endpoint``) and the robots; stop them all on failure."""
+             robot_extra: list[str], timeout: float | None = None) -> FleetState:
+    """Start the router(s) on ``endpoint`` (``E1,E2``: one each, meshed), the world and the robots.
+
+    Waits ``timeout`` seconds (default ``start_timeout(len(robots))``); stops them all on failure.
+    """
     old = read_state(fleet)
     if old is not None and any(alive(p.pid) for p in old.processes):
         raise UsageError(f"fleet {fleet} is already up (onsite fleet down --fleet-name {fleet} first)")
+    timeout = start_timeout(len(robots)) if timeout is None else timeout
+    until = time.monotonic() + timeout
     logs = cache_dir("fleet") / fleet
     logs.mkdir(parents=True, exist_ok=True)
-    procs = [spawn("world", ["fleet", "world", "--scenario", scenario, "--fleet-name", fleet,
-                             "--listen", endpoint, *world_args], logs)]
-    state = _save(FleetState(fleet=fleet, endpoint=endpoint, scenario=scenario, processes=procs))
+    routers = [e for e in endpoint.split(",") if e]
+    procs = [spawn("router" if i == 0 else f"router{i + 1}", router_args(routers, i), logs)
+             for i in range(len(routers))]
+    state = save_state(FleetState(fleet=fleet, endpoint=endpoint, scenario=scenario, processes=procs))
     try:
+        asyncio.run(_wait_for_routers(routers, procs, until))
+        procs.append(spawn("world", ["fleet", "world", "--scenario", scenario, "--fleet-name", fleet,
+                                     "--connect", endpoint, *world_args], logs))
         for r in robots:
             procs.append(spawn(r, robot_args(r, scenario, fleet, endpoint, robot_extra), logs))
-            state = _save(state.model_copy(update={"processes": list(procs)}))
-        asyncio.run(wait_until_up(endpoint, fleet, robots, procs, timeout))
+        state = save_state(state.model_copy(update={"processes": list(procs)}))
+        asyncio.run(wait_until_up(endpoint, fleet, robots, procs, max(until - time.monotonic(), 0.0)))
     except BaseException:
         stop_processes(procs)
-        state_path(fleet).unlink(missing_ok=True)
+        remove_state(fleet)
         raise
     return state
 
 
-def _save(state: FleetState) -> FleetState:
-    """Write the state file at once, so ``down`` can stop whatever was already started."""
-    state_path(state.fleet).write_text(state.model_dump_json(indent=2))
-    return state
+def _stage(p: Process) -> int:
+    """Stop order: robots, then the world, then the routers (so nobody loses its hub early)."""
+    return 2 if p.role.startswith("router") else 1 if p.role == "world" else 0
 
 
 def stop_processes(procs: list[Process], grace: float = 5.0) -> list[str]:
-    """SIGTERM each live process (robots first), SIGKILL what is left after ``grace``."""
-    ordered = sorted(procs, key=lambda p: p.role == "world")
-    live = [p for p in ordered if alive(p.pid) and _ours(p)]
-    for p in live:
-        with contextlib.suppress(ProcessLookupError):
-            os.kill(p.pid, signal.SIGTERM)
+    """SIGTERM the live processes stage by stage, SIGKILL what is left after ``grace``."""
+    live = sorted((p for p in procs if alive(p.pid) and _ours(p)), key=_stage)
     until = time.monotonic() + grace
-    while any(alive(p.pid) for p in live) and time.monotonic() < until:
-        time.sleep(0.05)
+    for stage in sorted({_stage(p) for p in live}):
+        group = [p for p in live if _stage(p) == stage]
+        for p in group:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(p.pid, signal.SIGTERM)
+        while any(alive(p.pid) for p in group) and time.monotonic() < until:
+            time.sleep(POLL)
     for p in live:
         if alive(p.pid):
             with contextlib.suppress(ProcessLookupError):
@@ -182,9 +210,13 @@ def _ours(p: Process) -> bool:
 
 def fleet_down(fleet: str) -> list[str]:
     """Stop what ``fleet up`` started for ``fleet``; returns the roles stopped."""
-    state = read_state(fleet)
+    try:
+        state = load_state(fleet)
+    except StateFileError as err:
+        remove_state(fleet)
+        raise UsageError(f"{err}: removed it; stop the processes it named by hand") from err
     if state is None:
         raise UsageError(f"fleet {fleet} is not up on this machine (no state file {state_path(fleet)})")
     stopped = stop_processes(state.processes)
-    state_path(fleet).unlink(missing_ok=True)
+    remove_state(fleet)
     return stopped

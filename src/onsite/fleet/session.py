@@ -3,7 +3,8 @@
 Defaults never leave the machine: explicit ``tcp/127.0.0.1:PORT`` endpoints, multicast scouting
 off. A process that listens runs in Zenoh's router mode (the hub the others connect to); one
 that connects runs in client mode. ``--zenoh-config FILE`` starts from the user's own file (TLS,
-access control, routers); explicit ``--connect``/``--listen`` still override its endpoints.
+access control, routers); explicit ``--connect``/``--listen`` still override its endpoints, and
+onsite's liveness settings (the 2 s lease, multicast scouting off) are applied on top of it.
 Zenoh is imported lazily, so importing this module is cheap.
 """
 
@@ -32,6 +33,8 @@ _NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 LEASE_MS = 2000
 """Transport lease: a hung peer (SIGSTOP, cable cut) is dropped, its tokens lost, within it."""
+LIVENESS: dict[str, Any] = {"transport/link/tx/lease": LEASE_MS, "scouting/multicast/enabled": False}
+"""onsite's settings, applied on top of any user's file: liveness you can rely on, no multicast."""
 
 
 @dataclass(frozen=True)
@@ -41,6 +44,8 @@ class Endpoints:
     connect: tuple[str, ...] = ()
     listen: tuple[str, ...] = ()
     config_file: Path | None = None
+    router: bool = False
+    """Router mode even without ``listen`` (a router whose endpoints come from the file)."""
 
 
 def check_name(name: str, what: str, param: str | None = None) -> str:
@@ -59,6 +64,12 @@ def check_endpoint(endpoint: str) -> str:
     return endpoint
 
 
+def split_endpoints(values: list[str] | tuple[str, ...] | None) -> tuple[str, ...]:
+    """Endpoints given repeated or comma-separated (``E1,E2``), each checked, in order."""
+    out = [e.strip() for v in values or () for e in v.split(",") if e.strip()]
+    return tuple(dict.fromkeys(check_endpoint(e) for e in out))
+
+
 def zenoh_config(where: Endpoints) -> zenoh.Config:
     """A Zenoh config: router mode when listening, client mode when only connecting."""
     import zenoh
@@ -70,11 +81,12 @@ def zenoh_config(where: Endpoints) -> zenoh.Config:
             conf = zenoh.Config.from_file(str(where.config_file))
         except Exception as err:  # zenoh raises its own error type for a bad file
             raise UsageError(f"Zenoh config {where.config_file}: {err}", param="zenoh_config") from err
+        _warn_overridden(conf, where.config_file)
     else:
         conf = zenoh.Config()
-        conf.insert_json5("scouting/multicast/enabled", "false")
-        conf.insert_json5("transport/link/tx/lease", str(LEASE_MS))
-    if where.listen:
+    for key, value in LIVENESS.items():
+        conf.insert_json5(key, json.dumps(value))
+    if where.listen or where.router:
         conf.insert_json5("mode", json.dumps("router"))
         conf.insert_json5("listen/endpoints", json.dumps(list(where.listen)))
     elif where.connect or where.config_file is None:
@@ -83,6 +95,22 @@ def zenoh_config(where: Endpoints) -> zenoh.Config:
     if where.connect:
         conf.insert_json5("connect/endpoints", json.dumps(list(where.connect)))
     return conf
+
+
+def _warn_overridden(conf: zenoh.Config, source: Path) -> None:
+    """One warning line naming the settings of the user's file that onsite's replace.
+
+    A setting counts as the file's when it differs from Zenoh's default (Zenoh cannot tell an
+    explicit default from an absent key).
+    """
+    import zenoh
+
+    default = zenoh.Config()
+    changed = [f"{key} {conf.get_json(key)} -> {json.dumps(ours)}" for key, ours in LIVENESS.items()
+               if json.loads(conf.get_json(key)) not in (json.loads(default.get_json(key)), ours)]
+    if changed:
+        log.warning("Zenoh config %s: onsite's liveness settings replace yours: %s", source,
+                    "; ".join(changed))
 
 
 def open_session(where: Endpoints) -> zenoh.Session:

@@ -1,0 +1,92 @@
+"""What ``fleet up`` started, kept in ``<cache>/fleet/<name>.json`` for ``down``, ``status`` and ``reset``.
+
+The file is written atomically (a temporary file, then ``os.replace``), so a crash never leaves
+half a file; one that cannot be read anyway is reported in one line and replaced.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import tempfile
+from pathlib import Path
+
+from pydantic import BaseModel, ValidationError
+
+from onsite.cache_dirs import cache_dir
+from onsite.errors import UsageError
+
+log = logging.getLogger(__name__)
+
+
+class Process(BaseModel):
+    """One started process: its role (``router``, ``world`` or a robot id), PID, command and log."""
+
+    role: str
+    pid: int
+    argv: list[str]
+    log: str
+
+
+class FleetState(BaseModel):
+    """What ``fleet up`` started; ``endpoint`` lists the fleet's routers, comma-separated."""
+
+    fleet: str
+    endpoint: str
+    scenario: str
+    processes: list[Process]
+
+    @property
+    def endpoints(self) -> tuple[str, ...]:
+        """The fleet's router endpoints, in order."""
+        return tuple(e for e in self.endpoint.split(",") if e)
+
+
+class StateFileError(UsageError):
+    """A state file that cannot be read (truncated, edited by hand, another version's)."""
+
+
+def state_path(fleet: str) -> Path:
+    return cache_dir("fleet") / f"{fleet}.json"
+
+
+def load_state(fleet: str) -> FleetState | None:
+    """The fleet's state, None without a file; a file that does not parse raises StateFileError."""
+    path = state_path(fleet)
+    try:
+        return FleetState.model_validate_json(path.read_bytes())
+    except FileNotFoundError:
+        return None
+    except (OSError, ValidationError) as err:
+        reason = str(err).splitlines()[0]
+        raise StateFileError(f"fleet {fleet}: state file {path} is unreadable ({reason})") from err
+
+
+def read_state(fleet: str) -> FleetState | None:
+    """The fleet's state; an unreadable file is reported in one line and treated as absent."""
+    try:
+        return load_state(fleet)
+    except StateFileError as err:
+        log.warning("%s; ignored, the next fleet up replaces it", err)
+        return None
+
+
+def save_state(state: FleetState) -> FleetState:
+    """Write the state file atomically, so a reader never sees half of it."""
+    path = state_path(state.fleet)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as out:
+            out.write(state.model_dump_json(indent=2))
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return state
+
+
+def remove_state(fleet: str) -> None:
+    state_path(fleet).unlink(missing_ok=True)
