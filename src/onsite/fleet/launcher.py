@@ -177,8 +177,8 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
 
 
 def _stage(p: Process) -> int:
-    """Stop order: robots, then the world, then the routers (so nobody loses its hub early)."""
-    return 2 if p.role.startswith("router") else 1 if p.role == "world" else 0
+    """Stop order: the robots and the world, then the routers (so nobody loses its hub early)."""
+    return 1 if p.role.startswith("router") else 0
 
 
 def stop_processes(procs: list[Process], grace: float = 5.0) -> list[str]:
