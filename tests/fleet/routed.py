@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import asyncio
+import json
 import subprocess
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import pytest
 from fleetproc import LocalFleet, free_port, make_fleet
 
 from onsite.fleet.discovery import live_robots
@@ -17,7 +17,7 @@ from onsite.fleet.session import Bridge, Endpoints, close_session, open_session,
 
 
 @dataclass
-class RoutedFleet(LocalFleet):
+class RoutedFleet(LocalFleet):  # type: ignore[misc]  # fleetproc is found at run time only
     """A test fleet behind its own router(s): ``endpoint`` may list several, comma-separated."""
 
     listens: list[str] = field(default_factory=list)
@@ -25,10 +25,14 @@ class RoutedFleet(LocalFleet):
     def router(self, i: int = 0, *extra: str) -> subprocess.Popen[bytes]:
         """Start router ``i`` on its endpoint, meshed with the routers before it."""
         peers = [a for e in self.listens[:i] for a in ("--connect", e)]
-        return self.start(f"router{i}", "fleet", "router", "--listen", self.listens[i], *peers, *extra)
+        proc: subprocess.Popen[bytes] = self.start(f"router{i}", "fleet", "router", "--listen",
+                                                   self.listens[i], *peers, *extra)
+        return proc
 
     def world(self) -> subprocess.Popen[bytes]:
-        return self.start("world", "fleet", "world", "--fleet-name", self.name, "--connect", self.endpoint)
+        proc: subprocess.Popen[bytes] = self.start("world", "fleet", "world", "--fleet-name", self.name,
+                                                   "--connect", self.endpoint)
+        return proc
 
     def wait_router(self, i: int = 0, timeout: float = 60.0) -> None:
         """Wait until router ``i`` accepts sessions."""
@@ -83,6 +87,33 @@ async def watch_live(endpoint: str, fleet: str, until: float) -> list[tuple[floa
         bridge.close()
         close_session(session)
     return seen
+
+
+async def wait_live(endpoint: str, fleet: str, done: Callable[[list[str]], bool],
+                    timeout: float) -> float:
+    """Seconds until the live robots seen through ``endpoint`` satisfy ``done`` (polled every 0.1 s)."""
+    began = time.monotonic()
+    session = open_session(Endpoints(connect=split_endpoints([endpoint])))
+    bridge = Bridge(session, asyncio.get_running_loop())
+    try:
+        while not done(await live_robots(bridge, fleet, timeout=0.3)):
+            if time.monotonic() - began > timeout:
+                raise AssertionError(f"the live robots did not change as expected within {timeout:g} s")
+            await asyncio.sleep(0.1)
+        return time.monotonic() - began
+    finally:
+        bridge.close()
+        close_session(session)
+
+
+def user_config(path: Path, endpoint: str, lease_ms: int, multicast: bool | None = None) -> Path:
+    """A user's Zenoh client file (JSON is JSON5) with its own lease and, maybe, multicast."""
+    conf: dict[str, object] = {"mode": "client", "connect": {"endpoints": [endpoint]},
+                               "transport": {"link": {"tx": {"lease": lease_ms}}}}
+    if multicast is not None:
+        conf["scouting"] = {"multicast": {"enabled": multicast}}
+    path.write_text(json.dumps(conf))
+    return path
 
 
 def fleet_name(tmp: Path) -> str:

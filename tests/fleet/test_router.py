@@ -10,7 +10,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from routed import RoutedFleet, fleet_name, started, watch_live
+from routed import RoutedFleet, fleet_name, started, user_config, wait_live, watch_live
 
 from onsite.fleet.coordinator import FleetOptions, run_fleet
 from onsite.fleet.discovery import live_robots
@@ -64,16 +64,11 @@ def test_a_robot_stays_reachable_when_one_of_two_routers_dies(tmp_path: Path) ->
 def test_a_stopped_robot_on_a_users_zenoh_config_is_dropped_by_onsites_lease(
         tmp_path: Path) -> None:
     for fleet in started(tmp_path, fleet_name(tmp_path), []):
-        config = tmp_path / "robot.json5"
-        config.write_text('{mode: "client", connect: {endpoints: ["%s"]}, '
-                          'transport: {link: {tx: {lease: 20000}}}, '
-                          'scouting: {multicast: {enabled: true}}}' % fleet.endpoint)
+        config = user_config(tmp_path / "robot.json", fleet.endpoint, lease_ms=20000, multicast=True)
         fleet.robot("robot1", "--zenoh-config", str(config))
         fleet.wait(["robot1"])
         os.kill(fleet.pid("robot1"), signal.SIGSTOP)
-        stopped = time.monotonic()
-        seen = asyncio.run(watch_live(fleet.endpoint, fleet.name, stopped + 8.0))
-        gone = next(t - stopped for t, live in seen if not live)
+        gone = asyncio.run(wait_live(fleet.endpoint, fleet.name, lambda live: not live, timeout=15.0))
         print(f"stopped robot on a config with a 20 s lease dropped after {gone:.2f} s")
         assert gone < 6.0  # onsite's 2 s lease, not the file's 20 s
         os.kill(fleet.pid("robot1"), signal.SIGCONT)
