@@ -31,7 +31,7 @@ def test_fleet_up_then_down_stops_every_process_it_started(tmp_path: Path,
                     "--time-scale", "0.01", "--knowledge", "paper_tables")
         assert up.returncode == 0, up.stderr + up.stdout
         state = FleetState.model_validate_json(state_file.read_text())
-        assert sorted(p.role for p in state.processes) == ["robot1", "robot2", "world"]
+        assert sorted(p.role for p in state.processes) == ["robot1", "robot2", "router", "world"]
         monkeypatch.setenv("ONSITE_CACHE_DIR", env["ONSITE_CACHE_DIR"])
         with pytest.raises(UsageError, match="already up"):
             fleet_up("paper_house", ["robot1"], "updown", endpoint, [], [])
