@@ -76,6 +76,18 @@ def test_a_state_file_is_written_whole_and_a_corrupt_one_is_reported_and_replace
     assert not state_path("ops").exists()
 
 
+def test_status_and_run_use_the_fleets_own_endpoint_unless_told(cache: dict[str, str]) -> None:
+    from onsite.cli.fleet import FleetChoice, fleet_endpoints
+
+    save_state(FleetState(fleet="mine", endpoint="tcp/127.0.0.1:1,tcp/127.0.0.1:2",
+                          scenario="paper_house", processes=[]))
+    assert fleet_endpoints("mine", None, None) == ["tcp/127.0.0.1:1", "tcp/127.0.0.1:2"]
+    assert fleet_endpoints("mine", ["tcp/127.0.0.1:3"], None) == ["tcp/127.0.0.1:3"]
+    assert fleet_endpoints("other", None, None) is None  # the default endpoint
+    where = FleetChoice(fleet=True, fleet_name="mine").options().endpoints
+    assert where.connect == ("tcp/127.0.0.1:1", "tcp/127.0.0.1:2")
+
+
 def test_an_exited_process_is_not_alive_even_before_its_parent_reaps_it() -> None:
     child = subprocess.Popen([sys.executable, "-c", "pass"])
     time.sleep(0.5)

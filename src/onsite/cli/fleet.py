@@ -238,8 +238,9 @@ class FleetChoice(OptionGroup):
         """The coordinator's options."""
         from onsite.fleet.coordinator import FleetOptions
 
-        return FleetOptions(endpoints=endpoints(self.connect, None, self.zenoh_config),
-                            fleet=check_name(self.fleet_name, "fleet name"),
+        name = check_name(self.fleet_name, "fleet name")
+        where = fleet_endpoints(name, self.connect, self.zenoh_config)
+        return FleetOptions(endpoints=endpoints(where, None, self.zenoh_config), fleet=name,
                             wait=parse_wanted(self.wait_robots), wait_timeout=self.wait_timeout)
 
 
