@@ -36,6 +36,13 @@ def unavailable() -> str | None:
     return None
 
 
+def free_subnet() -> int:
+    """An X of 10.231.X.0/24 that no interface here uses (another test run may hold one)."""
+    used = ip("-o", "addr").stdout
+    free = [x for x in range(1, 255) if f"10.231.{x}." not in used]
+    return free[secrets.randbelow(len(free))]
+
+
 @dataclass
 class Link:
     """One namespace and its veth pair: ``host`` (root side, the router's address) and ``addr``."""
@@ -51,7 +58,7 @@ class Network:
     """Namespaces made for one test, each linked to the root namespace."""
 
     tag: str = field(default_factory=lambda: secrets.token_hex(2))
-    subnet: int = field(default_factory=lambda: 1 + secrets.randbelow(250))
+    subnet: int = field(default_factory=lambda: free_subnet())
     links: dict[str, Link] = field(default_factory=dict)
 
     def add(self, role: str) -> Link:
