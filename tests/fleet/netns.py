@@ -58,7 +58,7 @@ class Network:
     """Namespaces made for one test, each linked to the root namespace."""
 
     tag: str = field(default_factory=lambda: secrets.token_hex(2))
-    subnet: int = field(default_factory=lambda: free_subnet())
+    subnet: int = field(default_factory=free_subnet)
     links: dict[str, Link] = field(default_factory=dict)
 
     def add(self, role: str) -> Link:

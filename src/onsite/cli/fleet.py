@@ -57,7 +57,7 @@ def up_command(
     fault: FaultOpt = None,
     start_timeout: StartTimeoutOpt = None,
 ) -> None:
-    """Start the router, the world process and one process per robot; returns when all are live."""
+    """Start the router, the world and one process per robot; returns once all are live."""
     from onsite.cli.render import console
     from onsite.fleet.launcher import fleet_up
     from onsite.knowledge_sets import resolve_knowledge
@@ -105,7 +105,7 @@ def status_command(
     zenoh_config: ZenohConfigOpt = None,
     as_json: JsonFlag = False,
 ) -> None:
-    """List the live robots: incarnation, room, what each holds, its current call, skills, places."""
+    """List the live robots: incarnation, room, holding, current call, skills and places."""
     from rich.table import Table
 
     from onsite.cli.render import console
@@ -161,7 +161,7 @@ def reset_command(
     connect: ConnectOpt = None,
     zenoh_config: ZenohConfigOpt = None,
 ) -> None:
-    """Put a simulated fleet's world back to its start: every object in its room, every body at its start."""
+    """Put a simulated fleet's world back to its start (objects in their rooms, robots at start)."""
     from onsite.cli.render import console
 
     state = asyncio.run(_reset(fleet.name, connect, zenoh_config))
@@ -188,7 +188,7 @@ def router_command(
         help="Other routers to connect to, forming a mesh (repeatable or E1,E2).")] = None,
     zenoh_config: ZenohConfigOpt = None,
 ) -> None:
-    """Run the fleet's Zenoh router (the hub every process connects to), nothing else."""
+    """Run the fleet's Zenoh router: the hub every other process connects to."""
     from onsite.fleet.router import router_endpoints, run_router
 
     where = router_endpoints(split_endpoints(listen), split_endpoints(connect), zenoh_config)
