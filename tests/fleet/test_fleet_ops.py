@@ -148,9 +148,9 @@ def test_reset_without_a_world_says_so_in_one_line(cache: dict[str, str]) -> Non
 
 
 def test_status_rows_show_what_a_robot_says_and_a_dash_for_the_rest() -> None:
-    from onsite.fleet.discovery import _status_fields
     from pydantic import Field
 
+    from onsite.fleet.discovery import _status_fields
     from onsite.fleet.protocol import RobotStatus
 
     class Richer(RobotStatus):
