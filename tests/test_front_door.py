@@ -28,7 +28,7 @@ def test_extending_needs_nothing_else() -> None:
 
 def test_an_unknown_name_is_an_attribute_error() -> None:
     with pytest.raises(AttributeError, match="no attribute 'Plannr'"):
-        _ = onsite.Plannr  # type: ignore[attr-defined]
+        _ = onsite.Plannr
 
 
 def _loaded_after(statement: str) -> set[str]:
