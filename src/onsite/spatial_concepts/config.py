@@ -44,6 +44,9 @@ class SpatialConceptConfig(BaseModel):
     )
     feature_floor: float = Field(default=0.005, ge=0, lt=1,
                                  description="feature values below this share are dropped")
+    word_weights: Literal["uniform", "informative"] = Field(
+        default="uniform", description="every word a place name (the paper), or each word "
+        "weighed by its information about the regions (needs sweeps)")
     sweeps: int = Field(default=0, ge=0, le=100,
                         description="Gibbs sweeps over every session after the online pass")
     split_merge: bool = Field(default=False,
@@ -67,7 +70,7 @@ class SpatialConceptConfig(BaseModel):
         """
         base: dict[str, object] = {"alpha": 20.0, "gamma": 0.1, "position_prior": "adaptive",
                                    "feature_prior": "empirical", "sweeps": 3,
-                                   "split_merge": True}
+                                   "split_merge": True, "word_weights": "informative"}
         return cls.model_validate({**base, **changes})
 
     def record(self) -> dict[str, object]:

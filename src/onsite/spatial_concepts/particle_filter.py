@@ -12,6 +12,7 @@ from onsite.errors import UsageError
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.estimates import Estimates, read_estimates
 from onsite.spatial_concepts.history import AssignmentHistory
+from onsite.spatial_concepts.informative import weigh, word_information
 from onsite.spatial_concepts.moves import improve
 from onsite.spatial_concepts.observations import Observation
 from onsite.spatial_concepts.posterior import Posterior, Sessions
@@ -52,6 +53,8 @@ class SpatialConceptLearner:
         self._window: deque[tuple[Encoded, Index, Index]] = deque(maxlen=self.config.lag)
         self._history = AssignmentHistory()
         self._seen: list[Encoded] = []
+        self._raw: list[Encoded] = []
+        self.word_weights = np.ones(len(self.words))
         self._final: tuple[Index, Index] | None = None
         self._feature_prior = _feature_prior(self.config, features, feature_base)
         self.steps = 0
@@ -110,9 +113,26 @@ class SpatialConceptLearner:
         c_all, k_all = self._history.labels(best, ((c, k) for _, c, k in self._window))
         self._state.select(np.array([best], dtype=np.intp))
         for _ in range(self.config.sweeps):
+            self._reweigh(c_all, k_all)
             c_all, k_all = self._moves(c_all, k_all)
             self._sweep(c_all, k_all)
+        self._reweigh(c_all, k_all)
         self._final = self._moves(c_all, k_all)
+
+    def _reweigh(self, c_all: Index, k_all: Index) -> None:
+        """``word_weights="informative"``: weigh every word by what it says of the regions.
+
+        The weights follow the current regions (``informative.word_information``); the
+        sessions' word counts are scaled by them and the particle is rebuilt on its labels.
+        """
+        if self.config.word_weights != "informative":
+            return
+        if not self._raw:
+            self._raw = self._seen
+        self.word_weights = word_information(self._raw, k_all, len(self.words))
+        self._seen = [weigh(e, self.word_weights) for e in self._raw]
+        sizes = (len(self.words), len(self.objects), self.feature_size)
+        self._state = ParticleState.from_labels(c_all, k_all, self._seen, sizes)
 
     def _sweep(self, c_all: Index, k_all: Index) -> None:
         """One Gibbs sweep over every session, in order, updating the labels in place."""
