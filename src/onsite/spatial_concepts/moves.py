@@ -120,6 +120,32 @@ class Search:
             if half is not None:
                 yield half, c[half], np.full(half.size, new_k)
                 yield half, np.full(half.size, new_c), np.full(half.size, new_k)
+        yield from self._word_moves(new_c, new_k)
+
+    def _word_moves(self, new_c: int, new_k: int) -> Iterator[Move]:
+        """Split a concept by a word: the sessions that heard it become a new concept (in
+        their regions or a new one), or join another concept that heard it, in a new region.
+
+        Two places merged into one region and concept differ in their names only, and one
+        name said in two places belongs to one concept with two regions: both are moves of
+        the sessions that heard one word."""
+        heard: dict[int, set[int]] = {}
+        for a, members in self._concepts.items():
+            row, ids, values = self.post.s.words.entries(members)
+            heard[a] = {int(w) for w in np.unique(ids[values > 0])}
+            for w in heard[a]:
+                idx = members[np.unique(row[ids == w])]
+                if idx.size == members.size:
+                    continue
+                yield idx, np.full(idx.size, new_c), np.full(idx.size, new_k)
+                yield idx, np.full(idx.size, new_c), self.k[idx]
+        for a, members in self._concepts.items():
+            row, ids, _ = self.post.s.words.entries(members)
+            for w in heard[a]:
+                idx = members[np.unique(row[ids == w])]
+                for b in heard:
+                    if b != a and w in heard[b]:
+                        yield idx, np.full(idx.size, b), np.full(idx.size, new_k)
 
     def _half(self, members: Index) -> Index | None:
         """One side of a 2-means split of the members' positions (None if too few)."""
