@@ -10,7 +10,9 @@ whose mean over the word tokens is the mutual information I(W; K). A filler said
 everywhere has I_w = 0; a name said in one region of K equal ones has I_w = log K = H(K); a
 name said in two of them log(K / 2). The weight ``I_w / H(K)`` (at most 1) scales the word's
 counts: fillers count for nothing, names fully, and with one region (nothing to tell apart)
-every word keeps its full count, as in the paper. p(k | w) is smoothed with one pseudo
+every word keeps its full count, as in the paper. A word whose weight is at least 1/2 is
+taken as a place name: spread evenly over m of K equal regions it has 1 - log m / log K,
+so a name is said in at most sqrt(K) of them (3 of 9). p(k | w) is smoothed with one pseudo
 occurrence spread like p(k), so a word heard once is not taken for a name on that alone.
 """
 
@@ -24,6 +26,7 @@ import numpy as np
 from onsite.spatial_concepts.state import Array, Encoded, Index
 
 PSEUDO = 1.0  # occurrences of p(k) mixed into p(k | w)
+NAME_SHARE = 0.5  # I_w / H(K) of a place name: said in at most sqrt(K) of K equal regions
 
 
 def word_information(encoded: Sequence[Encoded], regions: Index, vocab: int) -> Array:
@@ -52,3 +55,9 @@ def weights_from_counts(counts: Array, sessions: Array) -> Array:
 def weigh(enc: Encoded, weights: Array) -> Encoded:
     """The session with each word's count scaled by its weight."""
     return replace(enc, word_counts=enc.word_counts * weights[enc.word_ids])
+
+
+def place_names(words: Sequence[str], weights: Array) -> dict[str, float]:
+    """The words taken as place names (weight >= ``NAME_SHARE``), most informative first."""
+    ranked = sorted(zip(words, weights.tolist(), strict=True), key=lambda p: -p[1])
+    return {w: round(v, 4) for w, v in ranked if v >= NAME_SHARE}

@@ -13,6 +13,7 @@ from onsite.errors import UsageError
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario
 from onsite.spatial_concepts.config import SpatialConceptConfig
+from onsite.spatial_concepts.informative import place_names
 from onsite.spatial_concepts.naming import layout, region_places, to_knowledge
 from onsite.spatial_concepts.observations import Observation, check_vocabularies
 from onsite.spatial_concepts.particle_filter import SpatialConceptLearner
@@ -62,7 +63,10 @@ def learn(
     """Learn a robot's knowledge from its sessions, in order, with every session's assignment.
 
     Seeded and reproducible. ``place_words`` are the words that may name a place (default:
-    every word heard); ``config`` defaults to ``SpatialConceptConfig.for_logs()``.
+    the words taken as place names with ``word_weights="informative"``, recorded in the
+    knowledge's ``source.place_names``; else every word heard); ``config`` defaults to
+    ``SpatialConceptConfig.for_logs()``. With informative weights a place lists only place
+    names among its words.
     """
     if not observations:
         raise UsageError(f"robot {robot}: no observations to learn from")
@@ -78,14 +82,19 @@ def learn(
     )
     learner.fit(observations, progress)
     learner.refine()
-    source = {
+    source: dict[str, Any] = {
         "kind": "learned", "config": cfg.record(), "seed": seed,
         "observations": len(observations), "origin": [round(v, 6) for v in origin],
     }
     log.info("robot %s: learned from %d observations", robot, len(observations))
-    names = list(place_words) if place_words else words
+    names, listed = list(place_words or []) or words, None
+    if cfg.word_weights == "informative":
+        informative = place_names(words, learner.word_weights)
+        source["place_names"] = informative
+        names = list(place_words or []) or list(informative) or words
+        listed = list(dict.fromkeys([*informative, *names]))
     knowledge = to_knowledge(robot, learner.estimates(), words=words, objects=objects,
-                             place_words=names, config=cfg, source=source)
+                             place_words=names, config=cfg, source=source, listed=listed)
     return Learned(knowledge=knowledge, sessions=_assignments(learner, words, names, cfg))
 
 

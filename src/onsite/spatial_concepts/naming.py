@@ -29,12 +29,23 @@ def to_knowledge(
     place_words: Sequence[str],
     config: SpatialConceptConfig,
     source: dict[str, Any],
+    listed: Sequence[str] | None = None,
 ) -> RobotKnowledge:
-    """The RobotKnowledge of one robot: named places, their words, P(i | o) and marginals."""
+    """The RobotKnowledge of one robot: named places, their words, P(i | o) and marginals.
+
+    ``listed``: the words a place may list among its top words (default: every word); with
+    them a place lists only words it makes likelier than they are overall, P(w | place) >
+    P(w): its own names, not the names of other places its prior gives a little mass.
+    """
     keep, groups = layout(est, words=words, place_words=place_words, config=config)
     p_wi = est.words_given_region()
+    allowed = set(words if listed is None else listed)
+    rows = np.array([i for i, w in enumerate(words) if w in allowed], dtype=np.intp)
+    mass = est.region_mass()
+    overall = (p_wi @ mass) / mass.sum() if listed is not None else None
     places = [
-        _place(f"place{n}", name, keep[members], est, p_wi, list(words), config.top_words)
+        _place(f"place{n}", name, keep[members], est, p_wi, list(words), config.top_words,
+               rows, overall)
         for n, (name, members) in enumerate(groups, 1)
     ]
     p_io = est.regions_given_object()[:, keep]
@@ -99,13 +110,17 @@ def _group(
 
 
 def _place(
-    pid: str, name: str, members: Index, est: Estimates, p_wi: Array, words: list[str], top: int
+    pid: str, name: str, members: Index, est: Estimates, p_wi: Array, words: list[str], top: int,
+    rows: Index, overall: Array | None,
 ) -> Place:
-    """One place: top words by P(w | place) and the mass-weighted moment-matched Gaussian."""
+    """One place: top words (of ``rows``, above ``overall`` if given) by P(w | place), and
+    the moment-matched Gaussian."""
     weight = est.region_mass()[members]
     weight = weight / weight.sum()
     p_w = p_wi[:, members] @ weight
-    best = np.argsort(-p_w, kind="stable")[:top]
+    if overall is not None:
+        rows = rows[p_w[rows] > overall[rows]] if (p_w[rows] > overall[rows]).any() else rows
+    best = rows[np.argsort(-p_w[rows], kind="stable")[:top]]
     mean = weight @ est.mean[members]
     spread = est.mean[members] - mean
     cov = np.einsum("k,kij->ij", weight, est.covariance[members])
