@@ -70,6 +70,7 @@ def learn(
     """
     if not observations:
         raise UsageError(f"robot {robot}: no observations to learn from")
+    observations = [o.segmented() for o in observations]
     check_vocabularies(observations, f"robot {robot}")
     cfg = adapt(config or SpatialConceptConfig.for_logs(), observations)
     words = _first_seen([*(place_words or []), *(w for o in observations for w in o.words)])

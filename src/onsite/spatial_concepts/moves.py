@@ -10,7 +10,9 @@ change groups of sessions at once and are scored on the same model (``posterior`
 - merge two concepts, or two regions;
 - split a concept by region (the sessions of one of its regions become a new concept);
 - split a region by concept (one concept's sessions in it become a new region);
-- split a region in two by position (2-means), with or without a new concept for one half.
+- split a region in two by position (2-means), with or without a new concept for one half;
+- split a concept by a word (its sessions that heard it), into a new concept or into another
+  concept that heard the word, in a new region.
 
 In each round every move that raises the log posterior is applied, best first, unless it
 touches a concept or region an applied move of the round touched (the posterior is a sum of
@@ -123,12 +125,13 @@ class Search:
         yield from self._word_moves(new_c, new_k)
 
     def _word_moves(self, new_c: int, new_k: int) -> Iterator[Move]:
-        """Split a concept by a word: the sessions that heard it become a new concept (in
-        their regions or a new one), or join another concept that heard it, in a new region.
+        """Split a concept by a word: the sessions that heard it become a new concept in a
+        new region, or join another concept that heard it, in a new region.
 
         Two places merged into one region and concept differ in their names only, and one
         name said in two places belongs to one concept with two regions: both are moves of
-        the sessions that heard one word."""
+        the sessions that heard one word. (A new concept in the same region is no move: two
+        names said in one spot are one place with two words, which such a split would part.)"""
         heard: dict[int, set[int]] = {}
         for a, members in self._concepts.items():
             row, ids, values = self.post.s.words.entries(members)
@@ -138,7 +141,6 @@ class Search:
                 if idx.size == members.size:
                     continue
                 yield idx, np.full(idx.size, new_c), np.full(idx.size, new_k)
-                yield idx, np.full(idx.size, new_c), self.k[idx]
         for a, members in self._concepts.items():
             row, ids, _ = self.post.s.words.entries(members)
             for w in heard[a]:

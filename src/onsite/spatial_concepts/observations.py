@@ -17,27 +17,38 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from onsite.errors import UsageError
 from onsite.knowledge import COORDINATE_LIMIT, Coordinate, Name, parse_json
 from onsite.limits import check_shape, one_line, read_text_file
+from onsite.spatial_concepts.segment import segment
 
-FIELDS = ("x", "y", "words", "objects", "features")
+FIELDS = ("x", "y", "words", "utterance", "objects", "features")
 MAX_FILE_BYTES = 64_000_000
 MAX_SESSIONS = 100_000
 MAX_BAG = 1_000
 MAX_FEATURES = 4_096
 MAX_VOCABULARY = 5_000
+MAX_UTTERANCE = 2_000  # characters
 
 Feature = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
 
 
 class Observation(BaseModel):
-    """One session: position (map units), place words heard, object labels detected, features."""
+    """One session: position (map units), words heard (as words, or the sentence as text),
+    object labels detected, image features."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     x: Coordinate
     y: Coordinate
     words: list[Name] = Field(default_factory=list, max_length=MAX_BAG)
+    utterance: str | None = Field(default=None, max_length=MAX_UTTERANCE)
     objects: list[Name] = Field(default_factory=list, max_length=MAX_BAG)
     features: list[Feature] | None = Field(default=None, max_length=MAX_FEATURES)
+
+    def segmented(self) -> Observation:
+        """The session with its utterance's words (``segment``) added to ``words``."""
+        if self.utterance is None:
+            return self
+        heard = [*self.words, *segment(self.utterance)][:MAX_BAG]
+        return self.model_copy(update={"words": heard, "utterance": None})
 
     def to_json(self) -> str:
         """One JSONL line (no ``features`` key when there are none)."""

@@ -1,0 +1,43 @@
+"""Sentences in, words out: segmenting the utterance a session heard into words.
+
+- Text with spaces is taken as segmented (English, or Japanese a recogniser already
+  segmented, "ここ が げんかん"): its words are the runs of letters and digits, case-folded.
+- Japanese without spaces ("ここが台所です") is segmented with janome, a pure-Python
+  morphological analyser that ships its dictionary (IPADIC). Kanji and katakana names come
+  out whole; a name spelled in hiragana only that the dictionary does not know may be cut.
+- Anything else is one word per run of letters and digits.
+
+Punctuation is dropped. Which of the words name places is learned (``informative``), not
+decided here: no stop-word list.
+"""
+
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+from typing import TYPE_CHECKING
+
+from onsite.knowledge import MAX_NAME
+
+if TYPE_CHECKING:
+    from janome.tokenizer import Tokenizer
+
+WORD = re.compile(r"\w+")
+JAPANESE = re.compile(r"[\u3040-\u30ff\u3400-\u4dbf\u4e00-\u9fff\uff66-\uff9f]")
+
+
+def segment(text: str) -> list[str]:
+    """The words of one utterance, in order."""
+    if JAPANESE.search(text) and not any(c.isspace() for c in text.strip()):
+        words = [w for w in _tokenizer().tokenize(text, wakati=True) if WORD.fullmatch(w)]
+    else:
+        words = WORD.findall(text.casefold())
+    return [w[:MAX_NAME] for w in words]
+
+
+@lru_cache(maxsize=1)
+def _tokenizer() -> Tokenizer:
+    """One janome tokenizer per process (loading its dictionary takes a moment)."""
+    from janome.tokenizer import Tokenizer
+
+    return Tokenizer(wakati=True)
