@@ -25,6 +25,7 @@ from onsite.spatial_concepts.synthetic import (
     building,
     office_floor,
     shared_names_home,
+    teaching_home,
 )
 
 MAX_TRUTH_BYTES = 64_000_000
@@ -84,7 +85,7 @@ def score(learned: Learned, truth: LogTruth) -> LearningScore:
     )
 
 
-SYNTHETIC = ("office_floor", "building", "shared_names_home")
+SYNTHETIC = ("office_floor", "building", "shared_names_home", "teaching_home")
 
 
 def read_truth(path: Path) -> LogTruth:
@@ -101,7 +102,7 @@ def read_truth(path: Path) -> LogTruth:
 def synthetic_log(name: str, seed: int, features: int = 0, unit: float = 1.0) -> Log:
     """One of the realistic generated logs, by name."""
     makers = {"office_floor": office_floor, "building": building,
-              "shared_names_home": shared_names_home}
+              "shared_names_home": shared_names_home, "teaching_home": teaching_home}
     if name not in makers:
         raise UsageError(f"unknown log {name!r}; use one of {', '.join(SYNTHETIC)}")
     return makers[name](seed, features=features, unit=unit)

@@ -27,8 +27,8 @@ def learning_command(
         "--truth", metavar="JSON", help='True labels: {"sessions": [{"place", "region"}], '
         '"objects": {label: place}}.')] = None,
     log: Annotated[str | None, typer.Option(
-        "--log", metavar="NAME", help="A generated log instead: office_floor, building or "
-        "shared_names_home.")] = None,
+        "--log", metavar="NAME", help="A generated log instead: office_floor, building, "
+        "shared_names_home or teaching_home.")] = None,
     features: Annotated[int, typer.Option(
         "--features", min=0, max=4096, metavar="F", help="With --log: image features per session.")] = 0,
     unit: Annotated[float, typer.Option(

@@ -93,17 +93,19 @@ def learn(
         informative = place_names(words, learner.word_weights)
         source["place_names"] = informative
         names = list(place_words or []) or list(informative) or words
-        listed = list(dict.fromkeys([*informative, *names]))
+        listed = list(informative) or names
     knowledge = to_knowledge(robot, learner.estimates(), words=words, objects=objects,
                              place_words=names, config=cfg, source=source, listed=listed)
-    return Learned(knowledge=knowledge, sessions=_assignments(learner, words, names, cfg))
+    sessions = _assignments(learner, words, names, cfg, listed)
+    return Learned(knowledge=knowledge, sessions=sessions)
 
 
 def _assignments(learner: SpatialConceptLearner, words: Sequence[str],
-                 place_words: Sequence[str], cfg: SpatialConceptConfig) -> list[SessionAssignment]:
+                 place_words: Sequence[str], cfg: SpatialConceptConfig,
+                 listed: Sequence[str] | None) -> list[SessionAssignment]:
     """Every session's concept, region and the place that region belongs to."""
     est = learner.estimates()
-    keep, groups = layout(est, words=words, place_words=place_words, config=cfg)
+    keep, groups = layout(est, words=words, place_words=place_words, config=cfg, listed=listed)
     places = region_places(keep, groups, est.mean.shape[0])
     concepts, regions = learner.assignments()
     return [SessionAssignment(concept=int(c), region=int(k), place=places[int(k)])

@@ -37,12 +37,12 @@ def to_knowledge(
     them a place lists only words it makes likelier than they are overall, P(w | place) >
     P(w): its own names, not the names of other places its prior gives a little mass.
     """
-    keep, groups = layout(est, words=words, place_words=place_words, config=config)
+    keep, groups = layout(est, words=words, place_words=place_words, config=config,
+                          listed=listed)
     p_wi = est.words_given_region()
     allowed = set(words if listed is None else listed)
     rows = np.array([i for i, w in enumerate(words) if w in allowed], dtype=np.intp)
-    mass = est.region_mass()
-    overall = (p_wi @ mass) / mass.sum() if listed is not None else None
+    overall = _overall(p_wi, est.region_mass()) if listed is not None else None
     places = [
         _place(f"place{n}", name, keep[members], est, p_wi, list(words), config.top_words,
                rows, overall)
@@ -62,15 +62,41 @@ def to_knowledge(
 
 def layout(
     est: Estimates, *, words: Sequence[str], place_words: Sequence[str],
-    config: SpatialConceptConfig,
+    config: SpatialConceptConfig, listed: Sequence[str] | None = None,
 ) -> tuple[Index, list[tuple[str, list[int]]]]:
-    """The regions kept (mass >= min_region_mass) and the places: (name, positions in keep)."""
+    """The regions kept (mass >= min_region_mass) and the places: (name, positions in keep).
+
+    With ``listed`` (the words taken as place names), a region that makes none of the
+    place-name words likelier than it is overall is named by its likeliest listed word.
+    """
     mass = est.region_mass()
     keep = np.flatnonzero(mass >= config.min_region_mass)
     if keep.size == 0:
         keep = np.array([int(np.argmax(mass))])
-    names = _names(est.words_given_region()[:, keep], list(words), place_words)
-    return keep, _group(names, mass[keep], place_words, config.merge_duplicate_names)
+    p_wi = est.words_given_region()
+    names = _names(p_wi[:, keep], list(words), place_words)
+    order = list(place_words)
+    if listed:
+        names = _own_names(names, p_wi, keep, _overall(p_wi, mass), list(words), listed)
+        order = list(dict.fromkeys([*place_words, *listed]))
+    return keep, _group(names, mass[keep], order, config.merge_duplicate_names)
+
+
+def _overall(p_wi: Array, mass: Array) -> Array:
+    """P(w) over every region: sum_i P(w | i) P(i)."""
+    out: Array = (p_wi @ mass) / mass.sum()
+    return out
+
+
+def _own_names(names: list[str], p_wi: Array, keep: Index, overall: Array, words: list[str],
+               listed: Sequence[str]) -> list[str]:
+    """Each region's name, or its likeliest listed word where the name says nothing of it."""
+    rows = [words.index(w) for w in listed if w in words]
+    out = []
+    for name, i in zip(names, keep, strict=True):
+        w = words.index(name)
+        out.append(name if p_wi[w, i] > overall[w] else words[rows[int(np.argmax(p_wi[rows, i]))]])
+    return out
 
 
 def region_places(keep: Index, groups: list[tuple[str, list[int]]], regions: int) -> list[str | None]:

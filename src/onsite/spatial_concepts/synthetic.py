@@ -4,8 +4,10 @@ Real logs differ from the sessions generated from a scenario: a large floor with
 places, several rooms that share one name, few sessions per place visited in no order,
 filler words of a sentence, CNN place-class probabilities as image features (peaked,
 place-dependent and noisy, similar for places that look alike) and coordinates in any unit.
-``office_floor``, ``shared_names_home`` and ``building`` make such logs; every session's
-true place category (``place``) and place instance (``region``) come with them.
+``office_floor``, ``shared_names_home`` and ``building`` make such logs; ``teaching_home``
+makes one like a person teaching a robot by voice (whole sentences whose fillers are said
+everywhere, two names for each place, one name for two places). Every session's true place
+category (``place``) and place instance (``region``) come with them.
 """
 
 from __future__ import annotations
@@ -19,6 +21,15 @@ from onsite.knowledge import Name
 from onsite.spatial_concepts.observations import MAX_SESSIONS, Observation
 
 FILLERS = ["this", "is", "the", "here", "we", "are", "at", "called", "place"]
+TEMPLATES = ["this is the {}", "here is the {}", "we are at the {}", "this place is called {}",
+             "the name of this place is {}", "{} is here", "you are in the {} now", "{}"]
+# (names, spots): two names for every place; the table is one name for two spots (metres)
+TEACHING = [
+    (("entrance", "hallway"), [(0.5, 0.5)]), (("kitchen", "galley"), [(8.5, 0.8)]),
+    (("bookshelf", "shelves"), [(0.6, 4.0)]), (("sofa", "couch"), [(5.0, 6.8)]),
+    (("television", "tv"), [(8.8, 6.5)]), (("bin", "trash"), [(4.5, 0.6)]),
+    (("table", "table"), [(3.0, 3.0), (7.0, 3.5)]),
+]
 
 
 class SessionTruth(BaseModel):
@@ -76,6 +87,35 @@ def shared_names_home(seed: int = 0, *, sessions: int = 80, features: int = 0,
     spots = [_spot(rng, name, f"{name}{n}", tuple(map(float, box)))  # type: ignore[arg-type]
              for n, (name, box) in enumerate(rooms)]
     return _log(spots, rng, sessions, features, unit)
+
+
+def teaching_home(seed: int = 0, *, sessions: int = 90, features: int = 0,
+                  unit: float = 1.0) -> Log:
+    """A 10 x 8 m room taught by voice: sentences, two names a place, a table in two spots.
+
+    Each session's ``utterance`` is a sentence from ``TEMPLATES`` around one of its place's
+    names (as text, to be segmented), and no objects, like the SIGVerse teaching log of
+    SpCoDataset.
+    """
+    rng = np.random.default_rng([seed, 4])
+    spots = [Spot(names[0], f"{names[0]}{n}", (x - 0.6, y - 0.6, x + 0.6, y + 0.6), names, ())
+             for names, centres in TEACHING for n, (x, y) in enumerate(centres)]
+    obs, truth = _log(spots, rng, sessions, features, unit)
+    said = [Observation(x=o.x, y=o.y, features=o.features, utterance=_sentence(rng, spot))
+            for o, spot in zip(obs, _spots_of(truth, spots), strict=True)]
+    return said, truth
+
+
+def _spots_of(truth: LogTruth, spots: list[Spot]) -> list[Spot]:
+    """The spot of every session, from its true region."""
+    by_region = {s.region: s for s in spots}
+    return [by_region[t.region] for t in truth.sessions]
+
+
+def _sentence(rng: np.random.Generator, spot: Spot) -> str:
+    """One teaching sentence around one of the place's names."""
+    name = str(rng.choice(spot.synonyms))
+    return str(rng.choice(TEMPLATES)).format(name)
 
 
 def _grid_spots(rng: np.random.Generator, count: int, size: tuple[float, float],
