@@ -10,9 +10,10 @@ whose mean over the word tokens is the mutual information I(W; K). A filler said
 everywhere has I_w = 0; a name said in one region of K equal ones has I_w = log K = H(K); a
 name said in two of them log(K / 2). The weight ``I_w / H(K)`` (at most 1) scales the word's
 counts: fillers count for nothing, names fully, and with one region (nothing to tell apart)
-every word keeps its full count, as in the paper. A word whose weight is at least 1/2 is
-taken as a place name: spread evenly over m of K equal regions it has 1 - log m / log K,
-so a name is said in at most sqrt(K) of them (3 of 9). p(k | w) is smoothed with one pseudo
+every word keeps its full count, as in the paper. KL, unlike the entropy of p(k | w), does
+not change when a place is cut into several regions: it measures the share of the map the
+word is said in. Which words name places (for naming and listing, not for learning) is a
+Bayes factor (``local_words``). p(k | w) is smoothed with one pseudo
 occurrence spread like p(k), so a word heard once is not taken for a name on that alone.
 """
 
@@ -22,22 +23,21 @@ from collections.abc import Sequence
 from dataclasses import replace
 
 import numpy as np
+from numpy.typing import NDArray
+from scipy.special import gammaln
 
 from onsite.spatial_concepts.state import Array, Encoded, Index
 
 PSEUDO = 1.0  # occurrences of p(k) mixed into p(k | w)
-NAME_SHARE = 0.5  # I_w / H(K) of a place name: said in at most sqrt(K) of K equal regions
 
 
-def word_information(encoded: Sequence[Encoded], regions: Index, vocab: int) -> Array:
-    """Each word's weight I_w / H(K) in [0, 1] under the sessions' region labels."""
-    if not encoded:
-        return np.ones(vocab)
+def word_regions(encoded: Sequence[Encoded], regions: Index, vocab: int) -> tuple[Array, Array]:
+    """Word-by-region counts (G, K) and the sessions per region (K,) under the labels."""
     _, k = np.unique(regions, return_inverse=True)
-    counts = np.zeros((vocab, int(k.max()) + 1))
+    counts = np.zeros((vocab, int(k.max(initial=0)) + 1))
     for e, region in zip(encoded, k, strict=True):
         counts[e.word_ids, region] += e.word_counts
-    return weights_from_counts(counts, np.bincount(k).astype(float))
+    return counts, np.bincount(k, minlength=counts.shape[1]).astype(float)
 
 
 def weights_from_counts(counts: Array, sessions: Array) -> Array:
@@ -57,7 +57,27 @@ def weigh(enc: Encoded, weights: Array) -> Encoded:
     return replace(enc, word_counts=enc.word_counts * weights[enc.word_ids])
 
 
-def place_names(words: Sequence[str], weights: Array) -> dict[str, float]:
-    """The words taken as place names (weight >= ``NAME_SHARE``), most informative first."""
-    ranked = sorted(zip(words, weights.tolist(), strict=True), key=lambda p: -p[1])
-    return {w: round(v, 4) for w, v in ranked if v >= NAME_SHARE}
+def local_words(counts: Array, sessions: Array) -> NDArray[np.bool_]:
+    """The words taken as place names: local is likelier than filler (Bayes factor > 1).
+
+    A filler is said in each region as often as the region is visited, p(k | w) = p(k); a
+    local word has its own p(k | w) ~ Dir(PSEUDO p(k)), the prior of the weights. Each
+    word's counts are scored under both, the Dirichlet-multinomial against the multinomial.
+    """
+    p_k = sessions / sessions.sum()
+    if p_k.size < 2:
+        return np.ones(counts.shape[0], dtype=bool)
+    prior = PSEUDO * p_k
+    n = counts.sum(axis=1)
+    local = (gammaln(PSEUDO) - gammaln(PSEUDO + n)
+             + (gammaln(counts + prior) - gammaln(prior)).sum(axis=1))
+    filler = (counts * np.log(p_k)).sum(axis=1)
+    out: NDArray[np.bool_] = local > filler
+    return out
+
+
+def place_names(words: Sequence[str], weights: Array, local: NDArray[np.bool_]) -> dict[str, float]:
+    """The words taken as place names with their weights, most informative first."""
+    ranked = sorted(zip(words, weights.tolist(), local.tolist(), strict=True),
+                    key=lambda p: -p[1])
+    return {w: round(v, 4) for w, v, keep in ranked if keep}

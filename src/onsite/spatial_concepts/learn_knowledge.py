@@ -90,7 +90,7 @@ def learn(
     log.info("robot %s: learned from %d observations", robot, len(observations))
     names, listed = list(place_words or []) or words, None
     if cfg.word_weights == "informative":
-        informative = place_names(words, learner.word_weights)
+        informative = place_names(words, learner.word_weights, learner.local_words)
         source["place_names"] = informative
         names = list(place_words or []) or list(informative) or words
         listed = list(informative) or names

@@ -144,8 +144,9 @@ def _place(
     weight = est.region_mass()[members]
     weight = weight / weight.sum()
     p_w = p_wi[:, members] @ weight
-    if overall is not None:
-        rows = rows[p_w[rows] > overall[rows]] if (p_w[rows] > overall[rows]).any() else rows
+    if overall is not None:  # the place's own words, else its name
+        own = rows[p_w[rows] > overall[rows]]
+        rows = own if own.size else np.array([words.index(name)], dtype=np.intp)
     best = rows[np.argsort(-p_w[rows], kind="stable")[:top]]
     mean = weight @ est.mean[members]
     spread = est.mean[members] - mean

@@ -12,7 +12,12 @@ from onsite.errors import UsageError
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.estimates import Estimates, read_estimates
 from onsite.spatial_concepts.history import AssignmentHistory
-from onsite.spatial_concepts.informative import weigh, word_information
+from onsite.spatial_concepts.informative import (
+    local_words,
+    weigh,
+    weights_from_counts,
+    word_regions,
+)
 from onsite.spatial_concepts.moves import improve
 from onsite.spatial_concepts.observations import Observation
 from onsite.spatial_concepts.posterior import Posterior, Sessions
@@ -55,6 +60,7 @@ class SpatialConceptLearner:
         self._seen: list[Encoded] = []
         self._raw: list[Encoded] = []
         self.word_weights = np.ones(len(self.words))
+        self.local_words = np.ones(len(self.words), dtype=bool)
         self._final: tuple[Index, Index] | None = None
         self._feature_prior = _feature_prior(self.config, features, feature_base)
         self.steps = 0
@@ -129,7 +135,9 @@ class SpatialConceptLearner:
             return
         if not self._raw:
             self._raw = self._seen
-        self.word_weights = word_information(self._raw, k_all, len(self.words))
+        counts, sessions = word_regions(self._raw, k_all, len(self.words))
+        self.word_weights = weights_from_counts(counts, sessions)
+        self.local_words = local_words(counts, sessions)
         self._seen = [weigh(e, self.word_weights) for e in self._raw]
         sizes = (len(self.words), len(self.objects), self.feature_size)
         self._state = ParticleState.from_labels(c_all, k_all, self._seen, sizes)
