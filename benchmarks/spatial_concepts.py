@@ -2,7 +2,11 @@
 
 Prints observations per second (30 particles, lag 10) on the paper's house, and the median
 time per step after 150 and after 1,500 observations with their ratio (near 1 when the
-step cost is bounded by the lag). Ends with one JSON line of all figures.
+step cost is bounded by the lag); then the marginal rate of learning both robots with 300
+visits per room over 30 (what ``onsite learn --visits 300`` adds to ``--visits 30``), and
+the same for robot1's sessions said as whole sentences (``utterance``, segmented; about
+three times the words). Each timing is the fastest of ``--repeats``: the machine may be
+shared. Ends with one JSON line of all figures.
 
     python benchmarks/spatial_concepts.py [--seed N] [--window 50]
     python benchmarks/spatial_concepts.py --realistic [--seeds 10] [--first-seed 0] [--out F]
@@ -21,9 +25,11 @@ import json
 import platform
 import time
 
+from collections.abc import Callable
+
 import numpy as np
 
-from onsite.scenario import load_scenario
+from onsite.scenario import Scenario, load_scenario
 from onsite.spatial_concepts import (
     Observation,
     SpatialConceptConfig,
@@ -31,6 +37,7 @@ from onsite.spatial_concepts import (
     generate_sessions,
     learn_scenario,
 )
+from onsite.spatial_concepts.synthetic import TEMPLATES
 
 
 def make_learner(obs: list[Observation], cfg: SpatialConceptConfig, seed: int,
@@ -51,6 +58,42 @@ def step_times(learner: SpatialConceptLearner, obs: list[Observation]) -> list[f
         learner.update(o)
         out.append(time.perf_counter() - start)
     return out
+
+
+def marginal_rate(learn_visits: Callable[[int], int], repeats: int) -> float:
+    """Observations per second that 300 visits per room add over 30 (fastest of repeats)."""
+    times: dict[int, float] = {}
+    sizes: dict[int, int] = {}
+    for _ in range(repeats):
+        for visits in (30, 300):
+            start = time.perf_counter()
+            sizes[visits] = learn_visits(visits)
+            spent = time.perf_counter() - start
+            times[visits] = min(times.get(visits, spent), spent)
+    return (sizes[300] - sizes[30]) / (times[300] - times[30])
+
+
+def learn_house(house: Scenario, seed: int) -> Callable[[int], int]:
+    """Learning both robots of the house with ``visits`` per room; returns the sessions."""
+    def run(visits: int) -> int:
+        learned = learn_scenario(house, seed=seed, visits=visits)
+        return sum(k.source["observations"] for k in learned.values())
+    return run
+
+
+def learn_sentences(house: Scenario, seed: int) -> Callable[[int], int]:
+    """Learning robot1 from its sessions said as sentences; returns the sessions."""
+    rooms = house.zone_of("robot1").rooms
+
+    def run(visits: int) -> int:
+        obs = generate_sessions(house, "robot1", seed=seed, visits=visits)
+        rng = np.random.default_rng(seed)
+        said = [Observation(x=o.x, y=o.y, objects=o.objects, utterance=str(
+            rng.choice(TEMPLATES)).format(" ".join(o.words))).segmented() for o in obs]
+        learner = make_learner(said, SpatialConceptConfig(), seed, rooms)
+        learner.fit(said)
+        return len(said)
+    return run
 
 
 def realistic(seeds: range, out_path: str | None = None) -> None:
@@ -96,6 +139,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=10, help="with --realistic")
     parser.add_argument("--first-seed", type=int, default=0, help="with --realistic")
     parser.add_argument("--out", help="with --realistic: also write the JSON line here")
+    parser.add_argument("--repeats", type=int, default=3, help="timings: the fastest of these")
     args = parser.parse_args()
     if args.realistic:
         realistic(range(args.first_seed, args.first_seed + args.seeds), args.out)
@@ -116,6 +160,8 @@ def main() -> None:
     start = time.perf_counter()
     learn_scenario(house, seed=args.seed)
     whole = time.perf_counter() - start
+    marginal = marginal_rate(learn_house(house, args.seed), args.repeats)
+    sentences = marginal_rate(learn_sentences(house, args.seed), args.repeats)
     figures = {
         "seed": args.seed, "config": cfg.record(), "python": platform.python_version(),
         "obs_per_s_paper_sessions": round(len(paper) / sum(paper_times), 1),
@@ -125,6 +171,9 @@ def main() -> None:
         "ms_per_step_after_1500": round(1000 * late, 3),
         "ratio_1500_over_150": round(late / early, 3),
         "learn_scenario_paper_house_s": round(whole, 3),
+        "marginal_obs_per_s_300_over_30_visits": round(marginal, 1),
+        "marginal_obs_per_s_sentences": round(sentences, 1),
+        "repeats": args.repeats,
     }
     print(f"seed {args.seed}; particles {cfg.particles}, lag {cfg.lag}")
     print(f"observations/s, paper sessions (150, room by room): "
@@ -134,6 +183,8 @@ def main() -> None:
     print(f"median time per step after 1,500 observations: {figures['ms_per_step_after_1500']} ms")
     print(f"ratio: {figures['ratio_1500_over_150']}")
     print(f"learn both robots of paper_house (2 x 150 sessions): {whole:.2f} s")
+    print(f"marginal observations/s, 300 over 30 visits per room: {marginal:.1f}")
+    print(f"the same, robot1's sessions as whole sentences: {sentences:.1f}")
     print(json.dumps(figures))
 
 

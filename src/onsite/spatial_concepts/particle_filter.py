@@ -189,8 +189,9 @@ class SpatialConceptLearner:
         self._state.ensure_free()
         table = log_table(self._state, enc, total, self.config, self._feature_prior)
         flat = table.reshape(table.shape[0], -1)
-        evidence = logsumexp(flat, axis=1)
-        cum = np.cumsum(np.exp(flat - evidence[:, None]), axis=1)
+        top = flat.max(axis=1)
+        cum = np.cumsum(np.exp(flat - top[:, None]), axis=1)
+        evidence = np.log(cum[:, -1]) + top
         u = self._rng.random(flat.shape[0]) * cum[:, -1]
         pick = np.minimum((cum < u[:, None]).sum(axis=1), flat.shape[1] - 1)
         width = table.shape[2]

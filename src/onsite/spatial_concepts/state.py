@@ -31,110 +31,173 @@ class Encoded:
     features: Array
     feature_ids: Index = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
     xx: Array = field(init=False)
+    region_row: Array = field(init=False, repr=False, compare=False)
+    _rows: dict[tuple[int, int], tuple[Index, Array]] = field(
+        init=False, default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "xx", np.outer(self.x, self.x))
+        object.__setattr__(self, "region_row", np.concatenate([[1.0], self.x, self.xx.ravel()]))
+
+    def concept_row(self, vocab: int, objects: int) -> tuple[Index, Array]:
+        """The columns and values this observation adds to its concept's row (``CONCEPT``)."""
+        key = (vocab, objects)
+        if key not in self._rows:
+            f = self.features[self.feature_ids] if self.features.size else np.zeros(0)
+            cols = np.concatenate([np.arange(HEAD, dtype=np.intp), HEAD + self.word_ids,
+                                   HEAD + vocab + self.object_ids,
+                                   HEAD + vocab + objects + self.feature_ids]).astype(np.intp)
+            sums = [1.0, self.word_counts.sum(), self.object_counts.sum(), f.sum()]
+            vals = np.concatenate([sums, self.word_counts, self.object_counts, f])
+            self._rows[key] = (cols, vals)
+        return self._rows[key]
+
+
+HEAD = 4  # concept row: n_c, word total, object total, feature total, then the counts
+REGION = 7  # region row: n_k, sum x (2), sum x x^T (4)
 
 
 @dataclass
 class ParticleState:
-    """Sufficient statistics of every particle (see the spec's list)."""
+    """Sufficient statistics of every particle (see the spec's list), in two padded arrays.
 
-    n_c: Array  # (R, L) observations per concept
+    ``concept`` (R, L, 4 + G + D + F) holds per concept n_c, its word, object and feature
+    totals, then N_cw, N_co and the feature sums; ``region`` (R, K, 7) per region n_k,
+    sum x and sum x x^T. One observation then updates each with one indexed addition; the
+    named statistics are views into them.
+    """
+
+    concept: Array
     n_ck: Array  # (R, L, K) observations per (concept, region)
-    n_k: Array  # (R, K) observations per region
-    sx: Array  # (R, K, 2) sum of positions
-    sxx: Array  # (R, K, 2, 2) sum of outer products
-    words: Array  # (R, L, G) word counts N_cw
-    objects: Array  # (R, L, D) object counts N_co
-    features: Array  # (R, L, F) feature sums
+    region: Array
+    sizes: tuple[int, int, int]  # G, D, F
     log_weights: Array = field(init=False)
 
     def __post_init__(self) -> None:
-        self.log_weights = np.zeros(self.n_c.shape[0])
+        self.log_weights = np.zeros(self.concept.shape[0])
 
     @classmethod
     def empty(cls, particles: int, vocab: int, objects: int, features: int) -> ParticleState:
         """No observations yet; four concept and region slots to start with."""
         r, slots = particles, 4
-        return cls(
-            n_c=np.zeros((r, slots)), n_ck=np.zeros((r, slots, slots)), n_k=np.zeros((r, slots)),
-            sx=np.zeros((r, slots, 2)), sxx=np.zeros((r, slots, 2, 2)),
-            words=np.zeros((r, slots, vocab)), objects=np.zeros((r, slots, objects)),
-            features=np.zeros((r, slots, features)),
-        )
+        return cls(concept=np.zeros((r, slots, HEAD + vocab + objects + features)),
+                   n_ck=np.zeros((r, slots, slots)), region=np.zeros((r, slots, REGION)),
+                   sizes=(vocab, objects, features))
 
     @classmethod
     def from_labels(cls, concepts: Index, regions: Index, encoded: Sequence[Encoded],
                     sizes: tuple[int, int, int]) -> ParticleState:
         """One particle holding every session under dense labels, with a free slot of each."""
         state = cls.empty(1, *sizes)
-        extra_c = int(concepts.max(initial=-1)) + 2 - state.n_c.shape[1]
-        extra_k = int(regions.max(initial=-1)) + 2 - state.n_k.shape[1]
-        for name in ("n_c", "n_ck", "words", "objects", "features"):
-            setattr(state, name, _pad(getattr(state, name), 1, max(extra_c, 0)))
-        state.n_ck = _pad(state.n_ck, 2, max(extra_k, 0))
-        for name in ("n_k", "sx", "sxx"):
-            setattr(state, name, _pad(getattr(state, name), 1, max(extra_k, 0)))
+        extra_c = int(concepts.max(initial=-1)) + 2 - state.concept.shape[1]
+        extra_k = int(regions.max(initial=-1)) + 2 - state.region.shape[1]
+        state._grow(max(extra_c, 0), max(extra_k, 0))
         for t, enc in enumerate(encoded):
             state.add(concepts[t:t + 1], regions[t:t + 1], enc)
         return state
 
     @property
+    def n_c(self) -> Array:
+        """(R, L) observations per concept."""
+        return self.concept[..., 0]
+
+    @property
+    def word_totals(self) -> Array:
+        """(R, L) word counts per concept, N_c."""
+        return self.concept[..., 1]
+
+    @property
+    def object_totals(self) -> Array:
+        """(R, L) object counts per concept."""
+        return self.concept[..., 2]
+
+    @property
+    def feature_totals(self) -> Array:
+        """(R, L) feature sums per concept."""
+        return self.concept[..., 3]
+
+    @property
+    def words(self) -> Array:
+        """(R, L, G) word counts N_cw."""
+        return self.concept[..., HEAD:HEAD + self.sizes[0]]
+
+    @property
+    def objects(self) -> Array:
+        """(R, L, D) object counts N_co."""
+        g, d, _ = self.sizes
+        return self.concept[..., HEAD + g:HEAD + g + d]
+
+    @property
+    def features(self) -> Array:
+        """(R, L, F) feature sums."""
+        g, d, _ = self.sizes
+        return self.concept[..., HEAD + g + d:]
+
+    @property
+    def n_k(self) -> Array:
+        """(R, K) observations per region."""
+        return self.region[..., 0]
+
+    @property
+    def sx(self) -> Array:
+        """(R, K, 2) sum of positions."""
+        return self.region[..., 1:3]
+
+    @property
+    def sxx(self) -> Array:
+        """(R, K, 2, 2) sum of outer products."""
+        r, k, _ = self.region.shape
+        return self.region[..., 3:7].reshape(r, k, 2, 2)
+
+    @property
     def rows(self) -> Index:
         """Particle indices 0..R-1."""
-        return np.arange(self.n_c.shape[0])
+        return np.arange(self.concept.shape[0])
 
     def ensure_free(self) -> None:
         """Grow the concept or region axis when some particle has no free slot left."""
-        if (self.n_c > 0).all(axis=1).any():
-            pad = self.n_c.shape[1]
-            for name in ("n_c", "n_ck", "words", "objects", "features"):
-                setattr(self, name, _pad(getattr(self, name), 1, pad))
-        if (self.n_k > 0).all(axis=1).any():
-            pad = self.n_k.shape[1]
-            self.n_ck = _pad(self.n_ck, 2, pad)
-            for name in ("n_k", "sx", "sxx"):
-                setattr(self, name, _pad(getattr(self, name), 1, pad))
+        full_c = bool((self.n_c > 0).all(axis=1).any())
+        full_k = bool((self.n_k > 0).all(axis=1).any())
+        if full_c or full_k:
+            self._grow(self.concept.shape[1] if full_c else 0,
+                       self.region.shape[1] if full_k else 0)
+
+    def _grow(self, concepts: int, regions: int) -> None:
+        """Append free concept and region slots."""
+        self.concept = _pad(self.concept, 1, concepts)
+        self.n_ck = _pad(_pad(self.n_ck, 1, concepts), 2, regions)
+        self.region = _pad(self.region, 1, regions)
 
     def add(self, c: Index, k: Index, obs: Encoded, sign: float = 1.0) -> None:
         """Add (sign=+1) or remove (sign=-1) one observation assigned to (c[r], k[r])."""
         r = self.rows
-        self.n_c[r, c] += sign
+        cols, vals = obs.concept_row(self.sizes[0], self.sizes[1])
+        self.concept[r[:, None], c[:, None], cols] += sign * vals
         self.n_ck[r, c, k] += sign
-        self.n_k[r, k] += sign
-        self.sx[r, k] += sign * obs.x
-        self.sxx[r, k] += sign * obs.xx
-        if obs.word_ids.size:
-            self.words[r[:, None], c[:, None], obs.word_ids[None, :]] += sign * obs.word_counts
-        if obs.object_ids.size:
-            at = (r[:, None], c[:, None], obs.object_ids[None, :])
-            self.objects[at] += sign * obs.object_counts
-        if obs.features.size:
-            self.features[r, c] += sign * obs.features
+        self.region[r, k] += sign * obs.region_row
         if sign < 0:
             self._clear_emptied(c, k)
 
     def _clear_emptied(self, c: Index, k: Index) -> None:
         """Zero float residue in slots that just emptied, so they are exact priors again."""
         r = self.rows
-        gone_c = self.n_c[r, c] <= 0
+        gone_c = self.concept[r, c, 0] <= 0
         if gone_c.any():
-            self.features[r[gone_c], c[gone_c]] = 0.0
-        gone_k = self.n_k[r, k] <= 0
+            self.concept[r[gone_c], c[gone_c]] = 0.0
+        gone_k = self.region[r, k, 0] <= 0
         if gone_k.any():
-            self.sx[r[gone_k], k[gone_k]] = 0.0
-            self.sxx[r[gone_k], k[gone_k]] = 0.0
+            self.region[r[gone_k], k[gone_k]] = 0.0
 
     def select(self, idx: Index) -> None:
         """Replace the particles by copies of ``idx`` (resampling); weights reset to equal."""
-        for name in ("n_c", "n_ck", "n_k", "sx", "sxx", "words", "objects", "features"):
-            setattr(self, name, getattr(self, name)[idx])
+        self.concept, self.n_ck, self.region = self.concept[idx], self.n_ck[idx], self.region[idx]
         self.log_weights = np.zeros(idx.shape[0])
 
 
 def _pad(a: Array, axis: int, extra: int) -> Array:
     """``a`` with ``extra`` zero slots appended along ``axis``."""
+    if not extra:
+        return a
     width = [(0, 0)] * a.ndim
     width[axis] = (0, extra)
     return np.pad(a, width)

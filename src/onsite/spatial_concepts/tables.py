@@ -13,6 +13,7 @@ from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.state import Array, Encoded, Index, Mask, ParticleState
 
 NEG = -np.inf
+MAX_PRODUCT = 16  # items of a bag of ones whose predictive is one product (no overflow)
 
 
 def log_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConceptConfig,
@@ -24,12 +25,15 @@ def log_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConc
     crp_c, new_c = _crp_concepts(state.n_c, total, cfg.alpha)
     crp_i = _crp_regions(state, new_c, cfg.gamma)
     position = student_t(state, obs.x, cfg)
-    modal = dm_predictive(state.words, obs.word_ids, obs.word_counts, cfg.beta)
-    modal += dm_predictive(state.objects, obs.object_ids, obs.object_counts, cfg.lambda_o)
+    modal = dm_predictive(state.words, obs.word_ids, obs.word_counts, cfg.beta, state.word_totals)
+    if obs.object_ids.size:
+        modal = modal + dm_predictive(state.objects, obs.object_ids, obs.object_counts,
+                                      cfg.lambda_o, state.object_totals)
     if obs.feature_ids.size:
         ids = obs.feature_ids
         prior = cfg.chi if feature_prior is None else feature_prior
-        modal += weighted_predictive(state.features, ids, obs.features[ids], prior)
+        modal = modal + weighted_predictive(state.features, ids, obs.features[ids], prior,
+                                            state.feature_totals)
     out: Array = (crp_c + modal)[:, :, None] + crp_i + position[:, None, :]
     return out
 
@@ -44,9 +48,10 @@ def _crp_concepts(n_c: Array, total: float, alpha: float) -> tuple[Array, Index]
     """log CRP_C over slots: n_c / (N + alpha) if used, alpha / (N + alpha) for the new one."""
     used = n_c > 0
     new = _first_free(used)
-    out = np.where(used, np.log(np.where(used, n_c, 1.0)), NEG)
+    out = np.log(n_c, out=np.full(n_c.shape, NEG), where=used)
     out[np.arange(n_c.shape[0]), new] = np.log(alpha)
-    return out - np.log(total + alpha), new
+    out -= np.log(total + alpha)
+    return out, new
 
 
 def _crp_regions(state: ParticleState, new_c: Index, gamma: float) -> Array:
@@ -57,45 +62,50 @@ def _crp_regions(state: ParticleState, new_c: Index, gamma: float) -> Array:
     rows = np.arange(n_c.shape[0])
     allowed = used_k.copy()
     allowed[rows, new_k] = True
-    counts = np.where(n_ck > 0, n_ck, gamma)
-    out = np.where(allowed[:, None, :], np.log(counts), NEG)
-    out -= np.log(n_c + gamma)[:, :, None]
+    out = np.log(np.where(n_ck > 0, n_ck, gamma))
+    out += np.where(allowed[:, None, :], -np.log(n_c + gamma)[:, :, None], NEG)
     out[rows, new_c, :] = NEG
     out[rows, new_c, new_k] = 0.0
     return out
 
 
 def student_t(state: ParticleState, x: Array, cfg: SpatialConceptConfig) -> Array:
-    """log of the NIW posterior predictive (bivariate Student-t) of x for every region slot."""
-    (v00, v01), (_, v11) = cfg.V0
-    m0x, m0y = cfg.m0
-    k0, n = cfg.kappa0, state.n_k
+    """log of the NIW posterior predictive (bivariate Student-t) of x for every region slot.
+
+    With kappa_N, m_N, S = V_N and df = nu_N - 1 per region, the scale is S f with
+    f = (kappa_N + 1) / (kappa_N df), and log Gamma((df + 2) / 2) - log Gamma(df / 2) =
+    log(df / 2), so the density is -log(2 pi) - log|S| / 2 - log f - (df + 2) / 2 *
+    log(1 + q / (|S| f df)) with q = (x - m)^T adj(S) (x - m). The three entries of S
+    (xx, xy, yy) are computed side by side.
+    """
+    k0 = cfg.kappa0
+    n = state.n_k
     kappa = k0 + n
-    mx = (k0 * m0x + state.sx[..., 0]) / kappa
-    my = (k0 * m0y + state.sx[..., 1]) / kappa
-    sxx = state.sxx
-    a = v00 + sxx[..., 0, 0] + k0 * m0x * m0x - kappa * mx * mx
-    b = v01 + sxx[..., 0, 1] + k0 * m0x * m0y - kappa * mx * my
-    d = v11 + sxx[..., 1, 1] + k0 * m0y * m0y - kappa * my * my
-    df = cfg.nu0 + n - 1.0
-    f = (kappa + 1.0) / (kappa * df)
-    det = np.maximum(a * d - b * b, 1e-12) * f * f
-    dx, dy = x[0] - mx, x[1] - my
-    maha = (d * dx * dx - 2.0 * b * dx * dy + a * dy * dy) * f / det
+    m = (k0 * np.asarray(cfg.m0) + state.sx) / kappa[..., None]
+    m0x, m0y = cfg.m0
+    (v00, v01), (_, v11) = cfg.V0
+    prior = np.array([v00 + k0 * m0x * m0x, v01 + k0 * m0x * m0y, v11 + k0 * m0y * m0y])
+    scatter = prior + state.region[..., SXX] - kappa[..., None] * (m[..., PAIR_A] * m[..., PAIR_B])
+    det = np.maximum(scatter[..., 0] * scatter[..., 2] - scatter[..., 1] ** 2, 1e-12)
+    dev = x - m
+    q = ((dev[..., PAIR_A] * dev[..., PAIR_B]) * scatter[..., ::-1] * ADJ).sum(axis=-1)
+    df = (cfg.nu0 - 1.0) + n
+    ratio = (kappa + 1.0) / kappa  # f * df
     out: Array = (
-        _log_gamma_ratio(df) - np.log(df * np.pi)
-        - 0.5 * np.log(det) - (df + 2.0) / 2.0 * np.log1p(maha / df)
+        -np.log(2.0 * np.pi) - 0.5 * np.log(det) - np.log(ratio / df)
+        - (0.5 * df + 1.0) * np.log1p(q / (det * ratio))
     )
     return out
 
 
-def _log_gamma_ratio(df: Array) -> Array:
-    """log Gamma((df + 2) / 2) - log Gamma(df / 2) = log(df / 2), exactly (d = 2)."""
-    out: Array = np.log(df / 2.0)
-    return out
+SXX = np.array([3, 4, 6])  # sum xx, xy, yy in a region row
+PAIR_A = np.array([0, 0, 1])
+PAIR_B = np.array([0, 1, 1])
+ADJ = np.array([1.0, -2.0, 1.0])  # q = yy dx^2 - 2 xy dx dy + xx dy^2
 
 
-def weighted_predictive(counts: Array, ids: Index, bag: Array, prior: float | Array) -> Array:
+def weighted_predictive(counts: Array, ids: Index, bag: Array, prior: float | Array,
+                        totals: Array | None = None) -> Array:
     """log prod_j p_j ** f_j, p the Dirichlet posterior mean per concept slot: (R, L).
 
     The likelihood of a weighted (fractional) histogram, as the SpCo papers weight features.
@@ -104,7 +114,7 @@ def weighted_predictive(counts: Array, ids: Index, bag: Array, prior: float | Ar
     f * log(x), which makes concepts rich in features absorb new places.
     """
     size, pseudo = _pseudo(counts, ids, prior)
-    totals = counts.sum(axis=2)
+    totals = counts.sum(axis=2) if totals is None else totals
     picked = counts[:, :, ids] + pseudo
     out: Array = (np.log(picked) * bag).sum(axis=2) - bag.sum() * np.log(totals + size)
     return out
@@ -117,16 +127,23 @@ def _pseudo(counts: Array, ids: Index, prior: float | Array) -> tuple[float, Arr
     return counts.shape[2] * prior, np.full(ids.size, prior)
 
 
-def dm_predictive(counts: Array, ids: Index, bag: Array, prior: float | Array) -> Array:
+def dm_predictive(counts: Array, ids: Index, bag: Array, prior: float | Array,
+                  totals: Array | None = None) -> Array:
     """log Dirichlet-multinomial predictive of a bag (ids, counts) per concept slot: (R, L).
 
-    ``prior``: one pseudo-count for every item, or a vector of pseudo-counts per item.
+    ``prior``: one pseudo-count for every item, or a vector of pseudo-counts per item;
+    ``totals``: the counts summed over items, if kept (else summed here).
     """
     if ids.size == 0:
         return np.zeros(counts.shape[:2])
     size, pseudo = _pseudo(counts, ids, prior)
-    totals = counts.sum(axis=2)
+    totals = counts.sum(axis=2) if totals is None else totals
     picked = counts[:, :, ids] + pseudo
+    if ids.size <= MAX_PRODUCT and (bag == 1.0).all():
+        # Gamma(a + 1) / Gamma(a) = a: products of a few terms, logged once
+        rising = (totals[:, :, None] + (size + np.arange(ids.size))).prod(axis=2)
+        unit: Array = np.log(picked.prod(axis=2) / rising)
+        return unit
     out: Array = (
         gammaln(totals + size) - gammaln(totals + size + bag.sum())
         + (gammaln(picked + bag) - gammaln(picked)).sum(axis=2)
