@@ -71,6 +71,7 @@ def learn_command(
         with progress_bar("learning sessions") as tick:
             sessions = {rid: learn(rid, obs, place_words=words, seed=seed, progress=tick)}
         knowledge = {r: x.knowledge for r, x in sessions.items()}
+        _report_place_names(knowledge[rid].source)
     else:
         if robot is not None or place_words is not None:
             raise UsageError("--robot and --place-words go with --observations FILE")
@@ -93,6 +94,17 @@ def learn_command(
         from rich.console import Console
 
         Console(stderr=True).print(f"wrote {', '.join(str(p) for p in written)}")
+
+
+def _report_place_names(source: dict[str, object]) -> None:
+    """Say on stderr which words the learner took as place names (``source.place_names``)."""
+    names = source.get("place_names")
+    if isinstance(names, dict):
+        from rich.console import Console
+
+        said = ", ".join(f"{w} ({v:.2f})" for w, v in names.items()) or "none"
+        Console(stderr=True).print(f"place names (information about the place): {said}",
+                                   highlight=False, markup=False)
 
 
 def _read_log(

@@ -10,9 +10,9 @@ whose mean over the word tokens is the mutual information I(W; K). A filler said
 everywhere has I_w = 0; a name said in one region of K equal ones has I_w = log K = H(K); a
 name said in two of them log(K / 2). The weight ``I_w / H(K)`` (at most 1) scales the word's
 counts: fillers count for nothing, names fully, and with one region (nothing to tell apart)
-every word keeps its full count, as in the paper. KL, unlike the entropy of p(k | w), does
-not change when a place is cut into several regions: it measures the share of the map the
-word is said in. Which words name places (for naming and listing, not for learning) is a
+every word keeps its full count, as in the paper. I_w, unlike the entropy of p(k | w), does
+not change when a place is cut into several regions: it measures the share of the sessions
+whose regions the word is said in (H(K), the same for every word, does change). Which words name places (for naming and listing, not for learning) is a
 Bayes factor (``local_words``). p(k | w) is smoothed with one pseudo
 occurrence spread like p(k), so a word heard once is not taken for a name on that alone.
 """
