@@ -24,7 +24,6 @@ import argparse
 import json
 import platform
 import time
-
 from collections.abc import Callable
 
 import numpy as np

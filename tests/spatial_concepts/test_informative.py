@@ -11,7 +11,6 @@ import pytest
 
 from onsite.bench.learning import evaluate, read_truth, score
 from onsite.spatial_concepts import (
-    Observation,
     SpatialConceptConfig,
     learn,
     read_observations,

@@ -12,9 +12,10 @@ name said in two of them log(K / 2). The weight ``I_w / H(K)`` (at most 1) scale
 counts: fillers count for nothing, names fully, and with one region (nothing to tell apart)
 every word keeps its full count, as in the paper. I_w, unlike the entropy of p(k | w), does
 not change when a place is cut into several regions: it measures the share of the sessions
-whose regions the word is said in (H(K), the same for every word, does change). Which words name places (for naming and listing, not for learning) is a
-Bayes factor (``local_words``). p(k | w) is smoothed with one pseudo
-occurrence spread like p(k), so a word heard once is not taken for a name on that alone.
+whose regions the word is said in (H(K), the same for every word, does change). p(k | w) is
+smoothed with one pseudo occurrence spread like p(k), so a word heard once is not taken for
+a name on that alone. Which words name places (for naming and listing, not for learning) is
+a Bayes factor (``local_words``).
 """
 
 from __future__ import annotations
