@@ -128,3 +128,9 @@ def test_real_teaching_log_reaches_the_goals() -> None:
         fillers = Counter(w for p in learned.knowledge.places for w in p.words)
         assert not {"ここ", "が", "です", "わ", "だ", "よ"} & set(fillers)
     assert np.mean(scores) >= 0.85
+
+
+def test_informative_weights_need_a_sweep() -> None:
+    with pytest.raises(ValueError, match="needs sweeps"):
+        SpatialConceptConfig.for_logs(sweeps=0)
+    assert SpatialConceptConfig.for_logs(sweeps=0, word_weights="uniform").sweeps == 0

@@ -77,6 +77,10 @@ def learning_command(
     _write_json(out, data, stdout=as_json)
     if not as_json:
         _print(scores, runs, mean, source)
+        names = first.knowledge.source.get("place_names")
+        if isinstance(names, dict):
+            err_console.print(f"words taken as place names (seed {runs[0]}): "
+                              f"{', '.join(names) or 'none'}", highlight=False, markup=False)
 
 
 def _inputs(observations: Path | None, truth: Path | None, log: str | None, seed: int,

@@ -59,6 +59,13 @@ class SpatialConceptConfig(BaseModel):
             raise ValueError("V0 must be a symmetric positive definite 2x2 matrix")
         return self
 
+    @model_validator(mode="after")
+    def _weights_need_sweeps(self) -> SpatialConceptConfig:
+        if self.word_weights == "informative" and not self.sweeps:
+            raise ValueError("word_weights 'informative' needs sweeps >= 1: the weights are "
+                             "computed from the regions of the online pass, then swept")
+        return self
+
     @classmethod
     def for_logs(cls, **changes: object) -> SpatialConceptConfig:
         """The defaults for robots' logs of unknown scale: SpCoSLAM 2.0's code values.
@@ -66,7 +73,8 @@ class SpatialConceptConfig(BaseModel):
         alpha = 20 and gamma = 0.1 as in the original code; V0 and kappa0 derived from the
         data (``position_prior="adaptive"``); image features as one unit of counts per session
         under the log's mean histogram; three Gibbs sweeps over every session at the end, each
-        after split and merge moves of whole concepts and regions.
+        after split and merge moves of whole concepts and regions; each word weighed by what
+        it says about the regions (``word_weights="informative"``).
         """
         base: dict[str, object] = {"alpha": 20.0, "gamma": 0.1, "position_prior": "adaptive",
                                    "feature_prior": "empirical", "sweeps": 3,
