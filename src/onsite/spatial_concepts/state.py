@@ -72,9 +72,11 @@ class ParticleState:
     region: Array
     sizes: tuple[int, int, int]  # G, D, F
     log_weights: Array = field(init=False)
+    rows: Index = field(init=False, repr=False)  # particle indices 0..R-1
 
     def __post_init__(self) -> None:
         self.log_weights = np.zeros(self.concept.shape[0])
+        self.rows = np.arange(self.concept.shape[0])
 
     @classmethod
     def empty(cls, particles: int, vocab: int, objects: int, features: int) -> ParticleState:
@@ -149,11 +151,6 @@ class ParticleState:
         r, k, _ = self.region.shape
         return self.region[..., 3:7].reshape(r, k, 2, 2)
 
-    @property
-    def rows(self) -> Index:
-        """Particle indices 0..R-1."""
-        return np.arange(self.concept.shape[0])
-
     def ensure_free(self) -> None:
         """Grow the concept or region axis when some particle has no free slot left."""
         full_c = bool((self.n_c > 0).all(axis=1).any())
@@ -192,6 +189,7 @@ class ParticleState:
         """Replace the particles by copies of ``idx`` (resampling); weights reset to equal."""
         self.concept, self.n_ck, self.region = self.concept[idx], self.n_ck[idx], self.region[idx]
         self.log_weights = np.zeros(idx.shape[0])
+        self.rows = np.arange(idx.shape[0])
 
 
 def _pad(a: Array, axis: int, extra: int) -> Array:

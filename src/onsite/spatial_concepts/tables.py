@@ -22,7 +22,7 @@ def log_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConc
 
     ``feature_prior``: Dirichlet pseudo-counts per feature class (default ``chi`` each).
     """
-    crp_c, new_c = _crp_concepts(state.n_c, total, cfg.alpha)
+    crp_c, new_c = _crp_concepts(state.n_c, total, cfg.alpha, state.rows)
     crp_i = _crp_regions(state, new_c, cfg.gamma)
     position = student_t(state, obs.x, cfg)
     modal = dm_predictive(state.words, obs.word_ids, obs.word_counts, cfg.beta, state.word_totals)
@@ -44,12 +44,12 @@ def _first_free(used: Mask) -> Index:
     return out
 
 
-def _crp_concepts(n_c: Array, total: float, alpha: float) -> tuple[Array, Index]:
+def _crp_concepts(n_c: Array, total: float, alpha: float, rows: Index) -> tuple[Array, Index]:
     """log CRP_C over slots: n_c / (N + alpha) if used, alpha / (N + alpha) for the new one."""
     used = n_c > 0
     new = _first_free(used)
     out = np.log(n_c, out=np.full(n_c.shape, NEG), where=used)
-    out[np.arange(n_c.shape[0]), new] = np.log(alpha)
+    out[rows, new] = np.log(alpha)
     out -= np.log(total + alpha)
     return out, new
 
@@ -59,7 +59,7 @@ def _crp_regions(state: ParticleState, new_c: Index, gamma: float) -> Array:
     n_ck, n_c = state.n_ck, state.n_c
     used_k = state.n_k > 0
     new_k = _first_free(used_k)
-    rows = np.arange(n_c.shape[0])
+    rows = state.rows
     allowed = used_k.copy()
     allowed[rows, new_k] = True
     out = np.log(np.where(n_ck > 0, n_ck, gamma))
@@ -120,11 +120,11 @@ def weighted_predictive(counts: Array, ids: Index, bag: Array, prior: float | Ar
     return out
 
 
-def _pseudo(counts: Array, ids: Index, prior: float | Array) -> tuple[float, Array]:
-    """The prior's total and its pseudo-counts for ``ids``."""
+def _pseudo(counts: Array, ids: Index, prior: float | Array) -> tuple[float, float | Array]:
+    """The prior's total and its pseudo-counts for ``ids`` (one number if all are equal)."""
     if isinstance(prior, np.ndarray):
         return float(prior.sum()), prior[ids]
-    return counts.shape[2] * prior, np.full(ids.size, prior)
+    return counts.shape[2] * prior, prior
 
 
 def dm_predictive(counts: Array, ids: Index, bag: Array, prior: float | Array,
