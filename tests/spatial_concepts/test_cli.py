@@ -200,3 +200,20 @@ def test_bench_learning_scores_a_log_against_its_truth(
     assert _run(monkeypatch, *args) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: the truth has 0 sessions") and err.count("\n") == 1
+
+
+def test_learn_says_which_words_it_took_as_place_names(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from onsite.spatial_concepts import synthetic
+
+    obs, _ = synthetic.teaching_home(1, sessions=60)
+    log = tmp_path / "said.jsonl"
+    write_observations(obs, log)
+    assert '"utterance"' in log.read_text(encoding="utf-8")
+    assert _run(monkeypatch, "learn", "--observations", str(log), "--robot", "hsr",
+                "--out", str(tmp_path / "k")) == 0
+    said = capsys.readouterr().err
+    line = " ".join(said.split())
+    assert "place names" in line and "kitchen" in line and "galley" in line
+    assert not re.search(r"\b(this|is|the|here)\b \(", line)
