@@ -194,8 +194,8 @@ class SpatialConceptLearner:
         evidence = np.log(cum[:, -1]) + top
         u = self._rng.random(flat.shape[0]) * cum[:, -1]
         pick = np.minimum((cum < u[:, None]).sum(axis=1), flat.shape[1] - 1)
-        width = table.shape[2]
-        return pick // width, pick % width, evidence
+        c, k = np.divmod(pick, table.shape[2])
+        return c, k, evidence
 
     def _rejuvenate(self) -> None:
         """Resample the assignments of the lag window, oldest first, excluding the newest."""

@@ -21,10 +21,28 @@ def log_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConc
     """The (R, L, K) log joint predictive of ``obs`` under each particle's statistics.
 
     ``feature_prior``: Dirichlet pseudo-counts per feature class (default ``chi`` each).
+    The terms of a concept (CRP_C, the bags, CRP_I's denominator) and of a region (the
+    Student-t, or -inf for a slot that is neither used nor the new one) are added to the
+    (concept, region) counts once each.
     """
-    crp_c, new_c = _crp_concepts(state.n_c, total, cfg.alpha, state.rows)
-    crp_i = _crp_regions(state, new_c, cfg.gamma)
+    rows, n_c = state.rows, state.n_c
+    concept, new_c = _crp_concepts(n_c, total, cfg.alpha, rows)
+    concept += _bags(state, obs, cfg, feature_prior)
+    used_k = state.n_k > 0
+    new_k = _first_free(used_k)
+    used_k[rows, new_k] = True
     position = student_t(state, obs.x, cfg)
+    out: Array = np.log(np.where(state.n_ck > 0, state.n_ck, cfg.gamma))
+    out += (concept - np.log(n_c + cfg.gamma))[:, :, None]
+    out += np.where(used_k, position, NEG)[:, None, :]
+    out[rows, new_c, :] = NEG  # a new concept takes a new region
+    out[rows, new_c, new_k] = concept[rows, new_c] + position[rows, new_k]
+    return out
+
+
+def _bags(state: ParticleState, obs: Encoded, cfg: SpatialConceptConfig,
+          feature_prior: Array | None) -> Array:
+    """log P_S(S | c) + log P_O(o | c) [+ log P_F(f | c)] per concept slot: (R, L)."""
     modal = dm_predictive(state.words, obs.word_ids, obs.word_counts, cfg.beta, state.word_totals)
     if obs.object_ids.size:
         modal = modal + dm_predictive(state.objects, obs.object_ids, obs.object_counts,
@@ -34,8 +52,7 @@ def log_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConc
         prior = cfg.chi if feature_prior is None else feature_prior
         modal = modal + weighted_predictive(state.features, ids, obs.features[ids], prior,
                                             state.feature_totals)
-    out: Array = (crp_c + modal)[:, :, None] + crp_i + position[:, None, :]
-    return out
+    return modal
 
 
 def _first_free(used: Mask) -> Index:
@@ -52,21 +69,6 @@ def _crp_concepts(n_c: Array, total: float, alpha: float, rows: Index) -> tuple[
     out[rows, new] = np.log(alpha)
     out -= np.log(total + alpha)
     return out, new
-
-
-def _crp_regions(state: ParticleState, new_c: Index, gamma: float) -> Array:
-    """log CRP_I(k | c): n_ck, or gamma for a region c has not used yet or the new region."""
-    n_ck, n_c = state.n_ck, state.n_c
-    used_k = state.n_k > 0
-    new_k = _first_free(used_k)
-    rows = state.rows
-    allowed = used_k.copy()
-    allowed[rows, new_k] = True
-    out = np.log(np.where(n_ck > 0, n_ck, gamma))
-    out += np.where(allowed[:, None, :], -np.log(n_c + gamma)[:, :, None], NEG)
-    out[rows, new_c, :] = NEG
-    out[rows, new_c, new_k] = 0.0
-    return out
 
 
 def student_t(state: ParticleState, x: Array, cfg: SpatialConceptConfig) -> Array:
