@@ -71,7 +71,6 @@ def learn_command(
         with progress_bar("learning sessions") as tick:
             sessions = {rid: learn(rid, obs, place_words=words, seed=seed, progress=tick)}
         knowledge = {r: x.knowledge for r, x in sessions.items()}
-        _report_place_names(knowledge[rid].source)
     else:
         if robot is not None or place_words is not None:
             raise UsageError("--robot and --place-words go with --observations FILE")
@@ -84,6 +83,9 @@ def learn_command(
                 knowledge = learned_knowledge(sc, seed=seed, visits=visits,
                                               use_cache=not no_cache, progress=tick)
     written = save_knowledge(knowledge, folder) if folder is not None else []
+    if observations is not None:  # after the outputs: an error stays the first line
+        for k in knowledge.values():
+            _report_place_names(k.source)
     if as_json:
         data = {r: x.to_data() for r, x in sessions.items()}
         typer.echo(json.dumps(data, indent=2, allow_nan=False))
