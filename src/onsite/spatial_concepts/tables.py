@@ -77,20 +77,21 @@ def student_t(state: ParticleState, x: Array, cfg: SpatialConceptConfig) -> Arra
     With kappa_N, m_N, S = V_N and df = nu_N - 1 per region, the scale is S f with
     f = (kappa_N + 1) / (kappa_N df), and log Gamma((df + 2) / 2) - log Gamma(df / 2) =
     log(df / 2), so the density is -log(2 pi) - log|S| / 2 - log f - (df + 2) / 2 *
-    log(1 + q / (|S| f df)) with q = (x - m)^T adj(S) (x - m). The three entries of S
-    (xx, xy, yy) are computed side by side.
+    log(1 + q / (|S| f df)) with q = (x - m)^T adj(S) (x - m).
     """
-    k0 = cfg.kappa0
-    n = state.n_k
-    kappa = k0 + n
-    m = (k0 * np.asarray(cfg.m0) + state.sx) / kappa[..., None]
-    m0x, m0y = cfg.m0
+    k0, (m0x, m0y) = cfg.kappa0, cfg.m0
     (v00, v01), (_, v11) = cfg.V0
-    prior = np.array([v00 + k0 * m0x * m0x, v01 + k0 * m0x * m0y, v11 + k0 * m0y * m0y])
-    scatter = prior + state.region[..., SXX] - kappa[..., None] * (m[..., PAIR_A] * m[..., PAIR_B])
-    det = np.maximum(scatter[..., 0] * scatter[..., 2] - scatter[..., 1] ** 2, 1e-12)
-    dev = x - m
-    q = ((dev[..., PAIR_A] * dev[..., PAIR_B]) * scatter[..., ::-1] * ADJ).sum(axis=-1)
+    region = state.region  # n, sum x, sum y, sum xx, xy, yx, yy: basic slices are views
+    n = region[..., 0]
+    kappa = k0 + n
+    mx = (k0 * m0x + region[..., 1]) / kappa
+    my = (k0 * m0y + region[..., 2]) / kappa
+    a = (v00 + k0 * m0x * m0x) + region[..., 3] - kappa * mx * mx
+    b = (v01 + k0 * m0x * m0y) + region[..., 4] - kappa * mx * my
+    d = (v11 + k0 * m0y * m0y) + region[..., 6] - kappa * my * my
+    det = np.maximum(a * d - b * b, 1e-12)
+    dx, dy = x[0] - mx, x[1] - my
+    q = d * dx * dx - 2.0 * b * dx * dy + a * dy * dy
     df = (cfg.nu0 - 1.0) + n
     ratio = (kappa + 1.0) / kappa  # f * df
     out: Array = (
@@ -98,12 +99,6 @@ def student_t(state: ParticleState, x: Array, cfg: SpatialConceptConfig) -> Arra
         - (0.5 * df + 1.0) * np.log1p(q / (det * ratio))
     )
     return out
-
-
-SXX = np.array([3, 4, 6])  # sum xx, xy, yy in a region row
-PAIR_A = np.array([0, 0, 1])
-PAIR_B = np.array([0, 1, 1])
-ADJ = np.array([1.0, -2.0, 1.0])  # q = yy dx^2 - 2 xy dx dy + xx dy^2
 
 
 def weighted_predictive(counts: Array, ids: Index, bag: Array, prior: float | Array,
