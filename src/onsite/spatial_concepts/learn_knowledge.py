@@ -88,16 +88,28 @@ def learn(
         "observations": len(observations), "origin": [round(v, 6) for v in origin],
     }
     log.info("robot %s: learned from %d observations", robot, len(observations))
-    names, listed = list(place_words or []) or words, None
-    if cfg.word_weights == "informative":
-        informative = place_names(words, learner.word_weights, learner.local_words)
-        source["place_names"] = informative
-        names = list(place_words or []) or list(informative) or words
-        listed = list(informative) or names
+    names, listed = _place_names(learner, words, place_words, source)
     knowledge = to_knowledge(robot, learner.estimates(), words=words, objects=objects,
                              place_words=names, config=cfg, source=source, listed=listed)
     sessions = _assignments(learner, words, names, cfg, listed)
     return Learned(knowledge=knowledge, sessions=sessions)
+
+
+def _place_names(learner: SpatialConceptLearner, words: list[str],
+                 place_words: Sequence[str] | None,
+                 source: dict[str, Any]) -> tuple[list[str], list[str] | None]:
+    """The words that may name a place and those a place may list (None: every word).
+
+    With informative weights, the words the learner took as place names (also recorded in
+    ``source.place_names``, most informative first) unless ``place_words`` are given.
+    """
+    given = list(place_words or [])
+    if learner.config.word_weights != "informative":
+        return given or words, None
+    informative = place_names(words, learner.word_weights, learner.local_words)
+    source["place_names"] = informative
+    names = given or list(informative) or words
+    return names, list(informative) or names
 
 
 def _assignments(learner: SpatialConceptLearner, words: Sequence[str],
