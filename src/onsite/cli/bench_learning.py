@@ -33,8 +33,8 @@ class LearningLog(OptionGroup):
         "--truth", metavar="JSON", help='True labels: {"sessions": [{"place", "region"}], '
         '"objects": {label: place}}.')] = None
     log: Annotated[str | None, typer.Option(
-        "--log", metavar="NAME", help="A generated log instead: office_floor, building or "
-        "shared_names_home.")] = None
+        "--log", metavar="NAME", help="A generated log instead: office_floor, building, "
+        "shared_names_home or teaching_home.")] = None
     features: Annotated[int, typer.Option(
         "--features", min=0, max=4096, metavar="F", help="With --log: image features per session.")] = 0
     unit: Annotated[float, typer.Option(
@@ -100,6 +100,10 @@ def learning_command(
                             "runs": [s.model_dump() for s in scores]}, stdout=as_json)
     if not as_json:
         _print(scores, runs, mean, source)
+        names = first.knowledge.source.get("place_names")
+        if isinstance(names, dict):
+            output.err_console().print(f"words taken as place names (seed {runs[0]}): "
+                              f"{', '.join(names) or 'none'}", highlight=False, markup=False)
 
 
 def _hyperparameters(name: str) -> SpatialConceptConfig:

@@ -12,7 +12,7 @@ import typer
 
 from onsite.cli.app import JsonFlag, KnowledgeOpt, ScenarioOpt, app, knowledge_app, seed_option
 from onsite.cli.groups import OptionGroup
-from onsite.cli.output import Progress, note
+from onsite.cli.output import Progress, err_console, note
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
@@ -91,6 +91,9 @@ def learn_command(
             sessions, knowledge = _learn_scenario(scenario, log, seed, visits, sessions=as_json,
                                                   use_cache=not no_cache, tick=tick)
     written = save_knowledge(knowledge, folder) if folder is not None else []
+    if log.observations is not None:  # after the outputs: an error stays the first line
+        for k in knowledge.values():
+            _report_place_names(k.source)
     if as_json:
         typer.echo(json.dumps({r: x.to_data() for r, x in sessions.items()}, indent=2, allow_nan=False))
     else:
@@ -98,6 +101,15 @@ def learn_command(
             print_knowledge(k)
     if written:
         note(f"wrote {', '.join(str(p) for p in written)}")
+
+
+def _report_place_names(source: dict[str, object]) -> None:
+    """Say on stderr which words the learner took as place names (``source.place_names``)."""
+    names = source.get("place_names")
+    if isinstance(names, dict):
+        said = ", ".join(f"{w} ({v:.2f})" for w, v in names.items()) or "none"
+        err_console().print(f"place names (information about the place): {said}", highlight=False,
+                            markup=False)
 
 
 def _learn_log(log: RobotLog, seed: int, tick: Progress) -> tuple[dict[str, Learned], KnowledgeSet]:

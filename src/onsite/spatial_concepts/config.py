@@ -44,6 +44,9 @@ class SpatialConceptConfig(BaseModel):
     )
     feature_floor: float = Field(default=0.005, ge=0, lt=1,
                                  description="feature values below this share are dropped")
+    word_weights: Literal["uniform", "informative"] = Field(
+        default="uniform", description="every word a place name (the paper), or each word "
+        "weighed by its information about the regions (needs sweeps)")
     sweeps: int = Field(default=0, ge=0, le=100,
                         description="Gibbs sweeps over every session after the online pass")
     split_merge: bool = Field(default=False,
@@ -56,6 +59,13 @@ class SpatialConceptConfig(BaseModel):
             raise ValueError("V0 must be a symmetric positive definite 2x2 matrix")
         return self
 
+    @model_validator(mode="after")
+    def _weights_need_sweeps(self) -> SpatialConceptConfig:
+        if self.word_weights == "informative" and not self.sweeps:
+            raise ValueError("word_weights 'informative' needs sweeps >= 1: the weights are "
+                             "computed from the regions of the online pass, then swept")
+        return self
+
     @classmethod
     def for_logs(cls, **changes: object) -> SpatialConceptConfig:
         """The defaults for robots' logs of unknown scale: SpCoSLAM 2.0's code values.
@@ -63,11 +73,12 @@ class SpatialConceptConfig(BaseModel):
         alpha = 20 and gamma = 0.1 as in the original code; V0 and kappa0 derived from the
         data (``position_prior="adaptive"``); image features as one unit of counts per session
         under the log's mean histogram; three Gibbs sweeps over every session at the end, each
-        after split and merge moves of whole concepts and regions.
+        after split and merge moves of whole concepts and regions; each word weighed by what
+        it says about the regions (``word_weights="informative"``).
         """
         base: dict[str, object] = {"alpha": 20.0, "gamma": 0.1, "position_prior": "adaptive",
                                    "feature_prior": "empirical", "sweeps": 3,
-                                   "split_merge": True}
+                                   "split_merge": True, "word_weights": "informative"}
         return cls.model_validate({**base, **changes})
 
     def record(self) -> dict[str, object]:

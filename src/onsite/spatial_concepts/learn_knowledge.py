@@ -13,6 +13,7 @@ from onsite.errors import UsageError
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario
 from onsite.spatial_concepts.config import SpatialConceptConfig
+from onsite.spatial_concepts.informative import place_names
 from onsite.spatial_concepts.naming import layout, region_places, to_knowledge
 from onsite.spatial_concepts.observations import Observation, check_vocabularies
 from onsite.spatial_concepts.particle_filter import SpatialConceptLearner
@@ -62,10 +63,14 @@ def learn(
     """Learn a robot's knowledge from its sessions, in order, with every session's assignment.
 
     Seeded and reproducible. ``place_words`` are the words that may name a place (default:
-    every word heard); ``config`` defaults to ``SpatialConceptConfig.for_logs()``.
+    the words taken as place names with ``word_weights="informative"``, recorded in the
+    knowledge's ``source.place_names``; else every word heard); ``config`` defaults to
+    ``SpatialConceptConfig.for_logs()``. With informative weights a place lists only place
+    names among its words.
     """
     if not observations:
         raise UsageError(f"robot {robot}: no observations to learn from")
+    observations = [o.segmented() for o in observations]
     check_vocabularies(observations, f"robot {robot}")
     cfg = adapt(config or SpatialConceptConfig.for_logs(), observations)
     words = _first_seen([*(place_words or []), *(w for o in observations for w in o.words)])
@@ -78,22 +83,41 @@ def learn(
     )
     learner.fit(observations, progress)
     learner.refine()
-    source = {
+    source: dict[str, Any] = {
         "kind": "learned", "config": cfg.record(), "seed": seed,
         "observations": len(observations), "origin": [round(v, 6) for v in origin],
     }
     log.info("robot %s: learned from %d observations", robot, len(observations))
-    names = list(place_words) if place_words else words
+    names, listed = _place_names(learner, words, place_words, source)
     knowledge = to_knowledge(robot, learner.estimates(), words=words, objects=objects,
-                             place_words=names, config=cfg, source=source)
-    return Learned(knowledge=knowledge, sessions=_assignments(learner, words, names, cfg))
+                             place_words=names, config=cfg, source=source, listed=listed)
+    sessions = _assignments(learner, words, names, cfg, listed)
+    return Learned(knowledge=knowledge, sessions=sessions)
+
+
+def _place_names(learner: SpatialConceptLearner, words: list[str],
+                 place_words: Sequence[str] | None,
+                 source: dict[str, Any]) -> tuple[list[str], list[str] | None]:
+    """The words that may name a place and those a place may list (None: every word).
+
+    With informative weights, the words the learner took as place names (also recorded in
+    ``source.place_names``, most informative first) unless ``place_words`` are given.
+    """
+    given = list(place_words or [])
+    if learner.config.word_weights != "informative":
+        return given or words, None
+    informative = place_names(words, learner.word_weights, learner.local_words)
+    source["place_names"] = informative
+    names = given or list(informative) or words
+    return names, list(informative) or names
 
 
 def _assignments(learner: SpatialConceptLearner, words: Sequence[str],
-                 place_words: Sequence[str], cfg: SpatialConceptConfig) -> list[SessionAssignment]:
+                 place_words: Sequence[str], cfg: SpatialConceptConfig,
+                 listed: Sequence[str] | None) -> list[SessionAssignment]:
     """Every session's concept, region and the place that region belongs to."""
     est = learner.estimates()
-    keep, groups = layout(est, words=words, place_words=place_words, config=cfg)
+    keep, groups = layout(est, words=words, place_words=place_words, config=cfg, listed=listed)
     places = region_places(keep, groups, est.mean.shape[0])
     concepts, regions = learner.assignments()
     return [SessionAssignment(concept=int(c), region=int(k), place=places[int(k)])

@@ -12,6 +12,12 @@ from onsite.errors import UsageError
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.estimates import Estimates, read_estimates
 from onsite.spatial_concepts.history import AssignmentHistory
+from onsite.spatial_concepts.informative import (
+    local_words,
+    weigh,
+    weights_from_counts,
+    word_regions,
+)
 from onsite.spatial_concepts.moves import improve
 from onsite.spatial_concepts.observations import Observation
 from onsite.spatial_concepts.posterior import Posterior, Sessions
@@ -52,6 +58,9 @@ class SpatialConceptLearner:
         self._window: deque[tuple[Encoded, Index, Index]] = deque(maxlen=self.config.lag)
         self._history = AssignmentHistory()
         self._seen: list[Encoded] = []
+        self._raw: list[Encoded] = []
+        self.word_weights = np.ones(len(self.words))
+        self.local_words = np.ones(len(self.words), dtype=bool)
         self._final: tuple[Index, Index] | None = None
         self._feature_prior = _feature_prior(self.config, features, feature_base)
         self.steps = 0
@@ -110,9 +119,28 @@ class SpatialConceptLearner:
         c_all, k_all = self._history.labels(best, ((c, k) for _, c, k in self._window))
         self._state.select(np.array([best], dtype=np.intp))
         for _ in range(self.config.sweeps):
+            self._reweigh(c_all, k_all)
             c_all, k_all = self._moves(c_all, k_all)
             self._sweep(c_all, k_all)
+        self._reweigh(c_all, k_all)
         self._final = self._moves(c_all, k_all)
+
+    def _reweigh(self, c_all: Index, k_all: Index) -> None:
+        """``word_weights="informative"``: weigh every word by what it says of the regions.
+
+        The weights follow the current regions (``informative.word_information``); the
+        sessions' word counts are scaled by them and the particle is rebuilt on its labels.
+        """
+        if self.config.word_weights != "informative":
+            return
+        if not self._raw:
+            self._raw = self._seen
+        counts, sessions = word_regions(self._raw, k_all, len(self.words))
+        self.word_weights = weights_from_counts(counts, sessions)
+        self.local_words = local_words(counts, sessions)
+        self._seen = [weigh(e, self.word_weights) for e in self._raw]
+        sizes = (len(self.words), len(self.objects), self.feature_size)
+        self._state = ParticleState.from_labels(c_all, k_all, self._seen, sizes)
 
     def _sweep(self, c_all: Index, k_all: Index) -> None:
         """One Gibbs sweep over every session, in order, updating the labels in place."""
@@ -161,12 +189,13 @@ class SpatialConceptLearner:
         self._state.ensure_free()
         table = log_table(self._state, enc, total, self.config, self._feature_prior)
         flat = table.reshape(table.shape[0], -1)
-        evidence = logsumexp(flat, axis=1)
-        cum = np.cumsum(np.exp(flat - evidence[:, None]), axis=1)
+        top = flat.max(axis=1)
+        cum = np.cumsum(np.exp(flat - top[:, None]), axis=1)
+        evidence = np.log(cum[:, -1]) + top
         u = self._rng.random(flat.shape[0]) * cum[:, -1]
         pick = np.minimum((cum < u[:, None]).sum(axis=1), flat.shape[1] - 1)
-        width = table.shape[2]
-        return pick // width, pick % width, evidence
+        c, k = np.divmod(pick, table.shape[2])
+        return c, k, evidence
 
     def _rejuvenate(self) -> None:
         """Resample the assignments of the lag window, oldest first, excluding the newest."""

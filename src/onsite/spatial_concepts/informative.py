@@ -1,0 +1,84 @@
+"""How much each word says about where it was said: its share of I(word; region).
+
+The paper's model treats every word heard as a place name. In real teaching a sentence
+carries fillers ("here", "this is", particles) that are said in every place; their counts
+outweigh the names. A word's information about the region is, per occurrence,
+
+    I_w = KL(p(k | w) || p(k)) = sum_k p(k | w) log(p(k | w) / p(k)),
+
+whose mean over the word tokens is the mutual information I(W; K). A filler said evenly
+everywhere has I_w = 0; a name said in one region of K equal ones has I_w = log K = H(K); a
+name said in two of them log(K / 2). The weight ``I_w / H(K)`` (at most 1) scales the word's
+counts: fillers count for nothing, names fully, and with one region (nothing to tell apart)
+every word keeps its full count, as in the paper. I_w, unlike the entropy of p(k | w), does
+not change when a place is cut into several regions: it measures the share of the sessions
+whose regions the word is said in (H(K), the same for every word, does change). p(k | w) is
+smoothed with one pseudo occurrence spread like p(k), so a word heard once is not taken for
+a name on that alone. Which words name places (for naming and listing, not for learning) is
+a Bayes factor (``local_words``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import replace
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.special import gammaln
+
+from onsite.spatial_concepts.state import Array, Encoded, Index
+
+PSEUDO = 1.0  # occurrences of p(k) mixed into p(k | w)
+
+
+def word_regions(encoded: Sequence[Encoded], regions: Index, vocab: int) -> tuple[Array, Array]:
+    """Word-by-region counts (G, K) and the sessions per region (K,) under the labels."""
+    _, k = np.unique(regions, return_inverse=True)
+    counts = np.zeros((vocab, int(k.max(initial=0)) + 1))
+    for e, region in zip(encoded, k, strict=True):
+        counts[e.word_ids, region] += e.word_counts
+    return counts, np.bincount(k, minlength=counts.shape[1]).astype(float)
+
+
+def weights_from_counts(counts: Array, sessions: Array) -> Array:
+    """I_w / H(K) from word-by-region counts (G, K) and the sessions per region (K,)."""
+    p_k = sessions / sessions.sum()
+    entropy = float(-(p_k * np.log(p_k)).sum())
+    if entropy <= 0:
+        return np.ones(counts.shape[0])
+    p_kw = (counts + PSEUDO * p_k) / (counts.sum(axis=1, keepdims=True) + PSEUDO)
+    kl = (p_kw * np.log(p_kw / p_k)).sum(axis=1)
+    out: Array = np.clip(kl / entropy, 0.0, 1.0)
+    return out
+
+
+def weigh(enc: Encoded, weights: Array) -> Encoded:
+    """The session with each word's count scaled by its weight."""
+    return replace(enc, word_counts=enc.word_counts * weights[enc.word_ids])
+
+
+def local_words(counts: Array, sessions: Array) -> NDArray[np.bool_]:
+    """The words taken as place names: local is likelier than filler (Bayes factor > 1).
+
+    A filler is said in each region as often as the region is visited, p(k | w) = p(k); a
+    local word has its own p(k | w) ~ Dir(PSEUDO p(k)), the prior of the weights. Each
+    word's counts are scored under both, the Dirichlet-multinomial against the multinomial.
+    """
+    p_k = sessions / sessions.sum()
+    if p_k.size < 2:
+        return np.ones(counts.shape[0], dtype=bool)
+    prior = PSEUDO * p_k
+    n = counts.sum(axis=1)
+    local = (gammaln(PSEUDO) - gammaln(PSEUDO + n)
+             + (gammaln(counts + prior) - gammaln(prior)).sum(axis=1))
+    filler = (counts * np.log(p_k)).sum(axis=1)
+    out: NDArray[np.bool_] = local > filler
+    return out
+
+
+def place_names(words: Sequence[str], weights: Array, local: NDArray[np.bool_]) -> dict[str, float]:
+    """The words taken as place names with their weights, most informative first."""
+    ranked = sorted(zip(words, weights.tolist(), local.tolist(), strict=True),
+                    key=lambda p: -p[1])
+    return {w: round(v, 4) for w, v, keep in ranked if keep}
