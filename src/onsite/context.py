@@ -6,6 +6,7 @@ never a scenario, so no true room or placement class can reach a planner.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from onsite.core.skills import RETRIEVAL_SKILLS, Skill
@@ -26,6 +27,7 @@ class RobotView:
     gather: str
     speed: float | None = None
     capacity: int = 1
+    failure: Mapping[Skill, float] | None = None
 
     @property
     def can_retrieve(self) -> bool:
@@ -66,6 +68,7 @@ def planning_view(site: Site, knowledge: KnowledgeSet) -> PlanningContext:
             gather=site.zones[r.zone].gather,
             speed=r.speed,
             capacity=r.capacity,
+            failure=r.failure,
         )
         for r in site.robots.values()
     }

@@ -163,7 +163,7 @@ def run_simulated(instruction: str, scenario: Scenario, knowledge: KnowledgeSet,
                   on_plan: PlanHook | None = None) -> RunResult:
     """Plan ``instruction`` and execute it on the simulated household, in simulated time."""
     world = SimulatedHousehold(scenario, seed=seed, faults=faults)
-    return run_instruction(instruction, scenario.site, knowledge, planner, world.backends(),
+    return run_instruction(instruction, scenario.reported_site(), knowledge, planner, world.backends(),
                            knowledge_name=knowledge_name, seed=seed, adapt=adapt,
                            on_plan=on_plan)
 

@@ -147,6 +147,14 @@ class Scenario(BaseModel):
     def robots_reaching(self, room: str) -> list[str]:
         return self.site.robots_reaching(room)
 
+    def reported_site(self) -> Site:
+        """The site as the simulated robots report themselves: each robot's skill failure rates
+        are the simulator's unless its spec states its own (the planner's reliabilities)."""
+        robots = {r: spec if spec.failure is not None else spec.model_copy(update={
+            "failure": {k: self.simulator.failure_rate(k) for k in Skill}})
+            for r, spec in self.site.robots.items()}
+        return self.site.model_copy(update={"robots": robots})
+
 
 DEFAULT_SCENARIO = "paper_house"
 

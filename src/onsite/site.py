@@ -14,7 +14,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from onsite.core.skills import Skill
-from onsite.limits import MAX_POLYGON_POINTS, MAX_WORDS, Coordinate, Speed
+from onsite.limits import MAX_POLYGON_POINTS, MAX_WORDS, Coordinate, Probability, Speed
 
 Point = tuple[float, float]
 MAX_CAPACITY = 100
@@ -85,7 +85,8 @@ class RobotSpec(_Strict):
     """A robot: id, the zone it is confined to, its start room and its skills.
 
     ``speed`` (m/s) overrides the simulator's; ``capacity`` is how many objects it holds at
-    once. A robot without ``pick`` can still search: it is a scout.
+    once; ``failure`` is how often each skill fails as the robot reports it (None: unknown, the
+    planner assumes its stated defaults). A robot without ``pick`` can still search: it is a scout.
     """
 
     id: str
@@ -94,6 +95,7 @@ class RobotSpec(_Strict):
     skills: list[Skill] = Field(default_factory=lambda: list(Skill))
     speed: Speed | None = None
     capacity: int = Field(default=1, ge=1, le=MAX_CAPACITY)
+    failure: dict[Skill, Probability] | None = None
 
 
 class Site(BaseModel):

@@ -9,6 +9,7 @@ import pytest
 import yaml
 
 from helpers import cli_one_line_error, knowledge_for, tiny_scenario_dict, write_scenario
+from onsite.bench.calibration import calibration
 from onsite.bench.fleet import fleet_tasks, run_fleet, summarize_fleet
 from onsite.bench.fleet_oracle import noisy_knowledge
 from onsite.bench.fleet_sites import fleet_scenario, generate_site
@@ -41,6 +42,17 @@ def test_the_optimal_planner_is_within_bounds_of_the_oracle() -> None:
     oracle = summary[f"{sc.name}/oracle"]
     assert oracle["success"] == 1.0 and oracle["makespan_vs_oracle"][0] == pytest.approx(1.0)
     assert all(r.planning_seconds >= 0 and r.skill_calls > 0 for r in records)
+
+
+def test_estimates_are_calibrated_on_a_fleet_run() -> None:
+    """P(success) per assignment against delivery: binned calibration error under 0.1."""
+    sc = fleet_scenario("generated:8", seed=1)
+    records = run_fleet({"g": (sc, noisy_knowledge(sc, seed=1))}, ["grounded", "random"],
+                        tasks=4, seed=1)
+    cal = calibration(records)
+    assert set(cal) == {"grounded", "random", "oracle"}
+    assert all(c["assignments"] > 10 and c["ece"] < 0.1 for c in cal.values()), cal
+    assert cal["random"]["predicted_success"] < cal["grounded"]["predicted_success"]
 
 
 def test_tasks_name_only_objects_some_robot_can_fetch() -> None:
@@ -103,3 +115,4 @@ def test_bench_fleet_json(capsys: pytest.CaptureFixture[str]) -> None:
                     "--tasks", "1", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert {t["planner"] for t in data["tasks"]} == {"optimal", "oracle"}
+    assert set(data["calibration"]) == {"optimal", "oracle"}

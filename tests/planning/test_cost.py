@@ -5,8 +5,11 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+import pytest
+
 from helpers import knowledge_for, tiny_knowledge, tiny_scenario
-from onsite.context import planning_view
+from onsite.context import RobotView, planning_view
+from onsite.core.skills import Skill
 from onsite.planning.allocate.cost import CostModel, estimate
 
 
@@ -36,3 +39,49 @@ def test_speed_and_capacity_lower_the_cost(tmp_path: Path) -> None:
     base = estimate(r1, "apple", model)
     assert estimate(replace(r1, speed=2.0), "apple", model).cost < base.cost
     assert estimate(replace(r1, capacity=2), "apple", model).cost < base.cost
+
+
+def _with_sessions(view: RobotView, sessions: int, objects: dict[str, tuple[float, dict[str, float]]],
+                   ) -> RobotView:
+    k = knowledge_for(view.id, ["a_hall", "a_kitchen", "a_den"], objects)
+    return replace(view, knowledge=k.model_copy(update={"source": {"observations": sessions}}))
+
+
+def test_a_certain_object_is_likelier_than_an_uncertain_one(tmp_path: Path) -> None:
+    """Seen in many sessions (marginal 0.3 of 100) vs in about one (0.01 of 100)."""
+    r1 = planning_view(tiny_scenario(tmp_path).site, tiny_knowledge()).robots["r1"]
+    view = _with_sessions(r1, 100, {"apple": (0.3, {"a_kitchen": 1.0}),
+                                    "pear": (0.01, {"a_den": 1.0})})
+    model = CostModel()
+    certain, uncertain = estimate(view, "apple", model), estimate(view, "pear", model)
+    assert certain.success > uncertain.success + 0.04
+    assert uncertain.success > 0.5
+
+
+def test_success_counts_only_the_places_searched(tmp_path: Path) -> None:
+    r1 = planning_view(tiny_scenario(tmp_path).site, tiny_knowledge()).robots["r1"]
+    view = _with_sessions(r1, 100, {"apple": (0.3, {"a_kitchen": 0.6, "a_den": 0.4})})
+    everywhere = estimate(view, "apple", CostModel()).success
+    kitchen_only = estimate(view, "apple", CostModel(), order=["a_kitchen"]).success
+    assert kitchen_only == pytest.approx(0.6 * everywhere, abs=1e-3)
+
+
+def test_success_uses_the_robots_reported_reliability(tmp_path: Path) -> None:
+    r1 = planning_view(tiny_scenario(tmp_path).site, tiny_knowledge()).robots["r1"]
+    view = _with_sessions(r1, 100, {"apple": (0.3, {"a_kitchen": 1.0})})
+    perfect = replace(view, failure=dict.fromkeys(Skill, 0.0))
+    flaky = replace(view, failure=dict.fromkeys(Skill, 0.5))
+    model = CostModel()
+    assert estimate(perfect, "apple", model).success == pytest.approx(1.0, abs=1e-3)
+    # navigation twice (there and back), detection with 2 tries, pick and place with 3
+    assert estimate(flaky, "apple", model).success == pytest.approx(
+        (1 - 0.5 ** 3) ** 4 * (1 - 0.5 ** 2), abs=1e-3)
+    assert estimate(view, "apple", model).success < estimate(perfect, "apple", model).success
+
+
+def test_an_unseen_object_after_many_looks_is_very_unlikely(tmp_path: Path) -> None:
+    r1 = planning_view(tiny_scenario(tmp_path).site, tiny_knowledge()).robots["r1"]
+    few = _with_sessions(r1, 3, {"apple": (0.3, {"a_kitchen": 1.0})})
+    many = _with_sessions(r1, 300, {"apple": (0.3, {"a_kitchen": 1.0})})
+    model = CostModel()
+    assert estimate(many, "pear", model).success < 0.001 < estimate(few, "pear", model).success

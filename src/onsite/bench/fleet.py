@@ -16,10 +16,13 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel
 
+from onsite.bench.calibration import predicted_makespan, predicted_success
 from onsite.bench.efficiency import travel_distance
 from onsite.bench.fleet_oracle import OptimalOracle
 from onsite.bench.planners import build_planner, task_seed
 from onsite.bench.summary import mean_ci
+from onsite.context import planning_view
+from onsite.core.tasks import SubtaskStatus
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import run_simulated
 from onsite.planning.planners.base import PlannerProtocol as Planner
@@ -51,6 +54,9 @@ class FleetRecord(BaseModel):
     skill_calls: int
     planning_seconds: float
     prompt_tokens: int = 0
+    predicted: list[float] = []
+    observed: list[bool] = []
+    predicted_makespan: float = 0.0
 
 
 def fleet_tasks(scenario: Scenario, n: int, seed: int, min_objects: int = 4,
@@ -103,6 +109,8 @@ def run_fleet_task(task: FleetTask, index: int, name: str, seed: int, scenario: 
     planner = _Timed(inner)
     result = run_simulated(task.instruction, scenario, knowledge, planner, seed=ts)
     wanted = set(task.objects)
+    ctx = planning_view(scenario.reported_site(), knowledge)
+    done = {r.subtask for r in result.results if r.status is SubtaskStatus.DELIVERED}
     return FleetRecord(
         scenario=scenario.name, robots=len(scenario.robots), planner=name, task=task.id,
         objects=len(task.objects), success=wanted <= set(result.delivered),
@@ -110,7 +118,10 @@ def run_fleet_task(task: FleetTask, index: int, name: str, seed: int, scenario: 
         travel=travel_distance(result, scenario),
         skill_calls=sum(len(t.steps) for t in result.robots.values()),
         planning_seconds=round(planner.seconds, 4),
-        prompt_tokens=int(result.llm.get("prompt_tokens", 0)))
+        prompt_tokens=int(result.llm.get("prompt_tokens", 0)),
+        predicted=predicted_success(result.subtasks, result.initial_allocation),
+        observed=[st.id in done for st in result.subtasks],
+        predicted_makespan=predicted_makespan(result.initial_allocation, ctx))
 
 
 def summarize_fleet(records: list[FleetRecord]) -> dict[str, dict[str, Any]]:

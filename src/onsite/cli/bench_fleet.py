@@ -55,6 +55,7 @@ def fleet_command(
     plot: PlotOpt = None,
 ) -> None:
     """Efficiency where it matters: success, makespan ÷ optimal oracle, travel, planning time."""
+    from onsite.bench.calibration import calibration, calibration_lines
     from onsite.bench.fleet import fleet_rows, fleet_worlds, run_fleet, summarize_fleet
 
     names = planner_list(planners)
@@ -64,12 +65,20 @@ def fleet_command(
         records = run_fleet(worlds, names, work.tasks, seed, min_objects=work.min_objects,
                             max_objects=work.max_objects, model=lm, progress=progress)
     summary = summarize_fleet(records)
+    cal = calibration(records)
     config = {"scenarios": list(worlds), "planners": names, "tasks": work.tasks, "seed": seed,
               "objects": [work.min_objects, work.max_objects], "failure_rate": work.failure_rate,
               "knowledge": knowledge, "model": lm.name if lm else None}
-    output.report({"config": config, "summary": summary, "tasks": [r.model_dump() for r in records]},
+    output.report({"config": config, "summary": summary, "calibration": cal,
+                   "tasks": [r.model_dump() for r in records]},
                   out=out, as_json=as_json, heading=work.heading(seed),
                   tables=[(fleet_rows(summary), "Executed in the simulator")])
+    if not as_json:
+        from onsite.cli.render import console
+
+        console.print("[bold]Calibration[/] (the planners' estimates against the runs):")
+        for line in calibration_lines(cal):
+            console.print(f"  {line}", markup=False)
     if plot is not None:
         from onsite.bench.fleet_plot import plot_fleet
 

@@ -6,6 +6,11 @@ if the object was not found earlier, so it is weighted by P(not found yet). A fo
 pick, the trip to the gather room and place. An object the robot has never seen gets a low
 probability of being in its zone, spread evenly over its rooms: a low success probability, not
 a zero cost. Capacity k shares one return trip among k objects.
+
+The success probability is the chance the object is in the places the robot will search (how
+sure its knowledge is that the object is in its zone at all, times the presence table summed
+over those places) times the chance its skills succeed within their retries (the failure rates
+the robot reports, else ``CostModel.failure``).
 """
 
 from __future__ import annotations
@@ -30,12 +35,21 @@ class CostModel:
     miss_rate: float = 0.2
     seen_prior: float = 0.95
     unseen_prior: float = 0.1
+    failure: dict[Skill, float] = field(default_factory=lambda: {
+        Skill.NAVIGATION: 0.05, Skill.OBJECT_DETECTION: 0.1, Skill.PICK: 0.1, Skill.PLACE: 0.05})
+    tries: dict[Skill, int] = field(default_factory=lambda: {
+        Skill.NAVIGATION: 3, Skill.OBJECT_DETECTION: 2, Skill.PICK: 3, Skill.PLACE: 3})
 
     def seconds(self, skill: Skill) -> float:
         return self.durations.get(skill, 0.0)
 
     def speed_of(self, view: RobotView) -> float:
         return view.speed or self.speed
+
+    def works(self, view: RobotView, skill: Skill) -> float:
+        """P(the skill succeeds within its tries): the robot's failure rate, else the default."""
+        rates = view.failure if view.failure is not None else self.failure
+        return 1.0 - rates.get(skill, 0.0) ** self.tries.get(skill, 1)
 
 
 @dataclass(frozen=True)
@@ -98,8 +112,37 @@ def estimate(view: RobotView, obj: str, model: CostModel, here: str | None = Non
         cost += found * (finish + back_share * home / speed)
         travel += found * back_share * home
         reach, where = max(reach - found, 0.0), place
-    success = p_zone * detect * sum(p_place.get(p, 0.0) for p in order)
+    p_in = certainty(view, obj, model) if prior is None else prior
+    success = p_in * sum(p_place.get(p, 0.0) for p in order) * reliability(view, model)
     return Estimate(view.id, round(cost, 3), round(min(success, 1.0), 4), round(travel, 3))
+
+
+def certainty(view: RobotView, obj: str, model: CostModel) -> float:
+    """P(object in this robot's zone) from its knowledge.
+
+    Seen: each session that reported it is independent evidence, wrong with ``1 - seen_prior``
+    (sessions = its ``marginal`` times the robot's observation count, when known). Unseen:
+    ``unseen_prior`` updated by every look at its rooms that missed it (``miss_rate`` each).
+    """
+    count = view.knowledge.source.get("observations")
+    sessions = float(count) if isinstance(count, int) and count > 0 else None
+    row = view.knowledge.objects.get(obj)
+    if row is not None:
+        reports = max(row.marginal * sessions, 1.0) if sessions else 1.0
+        return float(1.0 - (1.0 - model.seen_prior) ** reports)
+    if sessions is None:
+        return model.unseen_prior
+    looks = sessions / max(len(view.places), 1)
+    there = model.unseen_prior * float(model.miss_rate ** looks)
+    return there / (there + 1.0 - model.unseen_prior)
+
+
+def reliability(view: RobotView, model: CostModel) -> float:
+    """P(a present object is found, picked and placed): finding it at its place (navigation and
+    detection), then pick, the way back and place, each within its tries."""
+    nav = model.works(view, Skill.NAVIGATION)
+    return (nav * model.works(view, Skill.OBJECT_DETECTION) * model.works(view, Skill.PICK)
+            * nav * model.works(view, Skill.PLACE))
 
 
 def start_offset(view: RobotView, model: CostModel) -> float:
