@@ -136,6 +136,7 @@ def summarize_fleet(records: list[FleetRecord]) -> dict[str, dict[str, Any]]:
         out[f"{key[0]}/{key[1]}"] = {
             "scenario": key[0], "planner": key[1], "robots": rs[0].robots, "tasks": len(rs),
             "success": sum(r.success for r in rs) / len(rs),
+            "completed": sum(r.success for r in rs), "paired": len(ratios),
             "makespan_vs_oracle": list(mean_ci(ratios)) if ratios else None,
             **{m: list(mean_ci([float(getattr(r, m)) for r in rs]))
                for m in ("makespan", "travel", "skill_calls", "planning_seconds", "prompt_tokens")},

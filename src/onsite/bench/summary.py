@@ -24,6 +24,14 @@ def mean_ci(values: Sequence[float]) -> tuple[float, float | None]:
     return float(arr.mean()), float(stats.t.ppf(0.975, len(arr) - 1) * sem)
 
 
+def wilson(successes: int, n: int) -> tuple[float, float]:
+    """The 95% Wilson interval of a success rate (0, 1 for no trials)."""
+    if n <= 0:
+        return 0.0, 1.0
+    ci = stats.binomtest(successes, n).proportion_ci(0.95, method="wilson")
+    return float(ci.low), float(ci.high)
+
+
 def ordered_types(scores: Sequence[TaskScore]) -> list[str]:
     """The paper's types first, then any other types found in the tasks."""
     return type_order(s.type for s in scores)

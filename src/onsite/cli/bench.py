@@ -103,7 +103,8 @@ def exp1_command(
     if plot is not None:
         from onsite.bench.plot import plot_exp1
 
-        plot_exp1(report.summary, plot, f"{sets.knowledge}, {len(sets.seeds)} task set(s)")
+        plot_exp1(report.summary, plot, f"{sets.knowledge}, {len(sets.seeds)} task set(s)",
+                  report.config)
         output.wrote(plot)
     if report.config.get("interrupted"):
         output.note(f"interrupted: reported the {len(report.tasks)} task(s) finished")

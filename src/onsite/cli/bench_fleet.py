@@ -82,5 +82,5 @@ def fleet_command(
     if plot is not None:
         from onsite.bench.fleet_plot import plot_fleet
 
-        plot_fleet(summary, plot)
+        plot_fleet(summary, plot, config)
         output.wrote(plot)
