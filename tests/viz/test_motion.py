@@ -48,11 +48,12 @@ def test_loads_follow_picks_and_places(halted_replay: Replay) -> None:
         changes = halted_replay.carrying[robot]
         picked = [s for s in trace.steps if s.skill == Skill.PICK and s.outcome is Status.SUCCEEDED]
         placed = [s for s in trace.steps if s.skill == Skill.PLACE and s.outcome is Status.SUCCEEDED]
-        assert [c.object for c in changes[1:]].count(None) == len(placed)
-        assert [(c.t, c.object) for c in changes if c.object] == [(s.end, s.argument) for s in picked]
+        assert [c.objects for c in changes[1:]].count([]) == len(placed)
+        assert [(c.t, c.objects) for c in changes if c.objects] == [(s.end, [s.argument])
+                                                                    for s in picked]
     # robot1 halted holding the apple; robot2 delivered the banana
-    assert halted_replay.carrying["robot1"][-1].object == "apple"
-    assert halted_replay.carrying["robot2"][-1].object is None
+    assert halted_replay.carrying["robot1"][-1].objects == ["apple"]
+    assert halted_replay.carrying["robot2"][-1].objects == []
 
 
 def test_every_track_lasts_the_whole_run(replay: Replay) -> None:

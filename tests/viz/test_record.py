@@ -88,7 +88,8 @@ def test_allocation_then_each_reallocation(recorded: list[Recorded], halted_repl
 
 def test_loads_and_knowledge_layers(recorded: list[Recorded], halted_replay: Replay) -> None:
     loads = _on(recorded, "/carrying")
-    expected = [(round(c.t * NS), c.object) for cs in halted_replay.carrying.values() for c in cs[1:]]
+    expected = [(round(c.t * NS), ", ".join(c.objects) or None)
+                for cs in halted_replay.carrying.values() for c in cs[1:]]
     got = [(m.log_time, m.message.entities[0].texts[0].text if m.message.entities else None)
            for m in loads]
     assert sorted(got, key=str) == sorted(expected, key=str)

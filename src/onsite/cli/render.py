@@ -54,7 +54,8 @@ def trace_table(robot: str, trace: RobotTrace) -> Table:
         table.add_column(col, justify=just, no_wrap=col != "outcome")  # type: ignore[arg-type]
     for s in trace.steps:
         outcome = "succeeded" if s.outcome == "succeeded" else f"[red]failed[/]: {s.reason}"
-        table.add_row(str(s.step), s.skill, s.argument, outcome, f"{s.start:.1f}", f"{s.end:.1f}")
+        argument = s.argument + (f" (put down {', '.join(s.placed)})" if s.placed else "")
+        table.add_row(str(s.step), s.skill, argument, outcome, f"{s.start:.1f}", f"{s.end:.1f}")
     return table
 
 
@@ -95,7 +96,8 @@ def allocation_table(r: RunResult) -> Table:
     for col in ("subtask", "object", "robot"):
         alloc.add_column(col, no_wrap=True)
     if costed:
-        alloc.add_column("expected s", justify="right")
+        alloc.add_column("expected s" if r.clock == "simulated" else "expected s (simulated)",
+                         justify="right")
         alloc.add_column("P(success)", justify="right")
     alloc.add_column("reason")
     for st in r.subtasks:

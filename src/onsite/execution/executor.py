@@ -18,7 +18,7 @@ from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.core.tasks import Sequencer, Subtask
 from onsite.execution.backend import AnyBackend, RobotBackend, as_async
 from onsite.execution.clock import Clock, SimulatedClock
-from onsite.execution.trace import Reallocation, RobotTrace, Step, Trace
+from onsite.execution.trace import Reallocation, RobotTrace, Step, Trace, held_after
 
 log = logging.getLogger(__name__)
 
@@ -123,7 +123,7 @@ class Executor:
             start = self.clock.now()
             outcome = await self._execute(robot, backend, call)
             end = self.clock.end_of(start, outcome)
-            steps.append(_step(len(steps) + 1, call, outcome, start, end))
+            steps.append(_step(len(steps) + 1, call, outcome, start, end, held_after(steps)))
             self._observe(robot, steps[-1])
             sequencer.observe(call, outcome)
             state.free_at[robot] = end
@@ -210,9 +210,12 @@ class Executor:
                 self.clock.wake(other, max(state.free_at.get(other, 0.0), when))
 
 
-def _step(n: int, call: SkillCall, outcome: Outcome, start: float, end: float) -> Step:
+def _step(n: int, call: SkillCall, outcome: Outcome, start: float, end: float,
+          held: list[str]) -> Step:
+    """The step record; a successful place lists what it put down (the first object held)."""
+    placed = held[:1] if call.skill is Skill.PLACE and outcome.ok else []
     return Step(step=n, skill=call.skill, argument=call.argument, outcome=outcome.status,
-                reason=outcome.reason, start=round(start, 2), end=round(end, 2))
+                reason=outcome.reason, start=round(start, 2), end=round(end, 2), placed=placed)
 
 
 async def _quietly(awaitable: Awaitable[None]) -> None:

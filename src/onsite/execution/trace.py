@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -21,6 +22,7 @@ class Step(BaseModel):
     reason: str | None = None
     start: float
     end: float
+    placed: list[str] = Field(default_factory=list, exclude_if=lambda v: not v)
 
 
 class Reallocation(BaseModel):
@@ -51,6 +53,31 @@ class RobotTrace(BaseModel):
     @property
     def end(self) -> float:
         return self.steps[-1].end if self.steps else 0.0
+
+
+def held_after(steps: Sequence[Step]) -> list[str]:
+    """What a robot holds after ``steps``: a successful pick adds its object, a successful place
+    puts down what it lists (the first picked, when a step lists nothing)."""
+    held: list[str] = []
+    for s in steps:
+        if s.outcome is not Status.SUCCEEDED:
+            continue
+        if s.skill is Skill.PICK:
+            held.append(s.argument)
+        elif s.skill is Skill.PLACE:
+            for obj in s.placed or held[:1]:
+                if obj in held:
+                    held.remove(obj)
+    return held
+
+
+def loads(trace: RobotTrace) -> list[tuple[float, list[str]]]:
+    """Every change of what the robot holds: (time, objects held from then on), from 0 s."""
+    out: list[tuple[float, list[str]]] = [(0.0, [])]
+    for i, s in enumerate(trace.steps):
+        if s.outcome is Status.SUCCEEDED and s.skill in (Skill.PICK, Skill.PLACE):
+            out.append((s.end, held_after(trace.steps[: i + 1])))
+    return out
 
 
 class Trace(BaseModel):

@@ -73,7 +73,7 @@ def _loads(replay: Replay, origin: float) -> list[ChannelMessage]:
     for robot, changes in replay.carrying.items():
         for c in changes[1:]:
             at = origin + c.t
-            update = (SceneUpdate(entities=[load_entity(robot, c.object, at)]) if c.object else
+            update = (SceneUpdate(entities=[load_entity(robot, c.objects, at)]) if c.objects else
                       SceneUpdate(deletions=[SceneEntityDeletion(timestamp=stamp(at), id=f"carry/{robot}")]))
             out.append(ChannelMessage("/carrying", at, update, robot))
     return out

@@ -14,7 +14,7 @@ from itertools import pairwise
 from pydantic import BaseModel
 
 from onsite.core.skills import Skill, Status
-from onsite.execution.trace import RobotTrace
+from onsite.execution.trace import RobotTrace, loads
 from onsite.maps import ZoneMap
 from onsite.viz.floorplan import FloorPlan, Point
 
@@ -29,10 +29,10 @@ class Keyframe(BaseModel):
 
 
 class Carry(BaseModel):
-    """From time ``t`` on, the robot carries ``object`` (``None``: nothing)."""
+    """From time ``t`` on, the robot carries ``objects`` (empty: nothing)."""
 
     t: float
-    object: str | None
+    objects: list[str]
 
 
 def zone_map(plan: FloorPlan, zone: str) -> ZoneMap:
@@ -99,16 +99,9 @@ def track(plan: FloorPlan, robot: str, trace: RobotTrace, until: float) -> list[
 
 
 def carrying(trace: RobotTrace) -> list[Carry]:
-    """When the robot's load changes: a successful pick takes an object, a place puts it down."""
-    out = [Carry(t=0.0, object=None)]
-    for s in trace.steps:
-        if s.outcome is not Status.SUCCEEDED:
-            continue
-        if s.skill == Skill.PICK:
-            out.append(Carry(t=s.end, object=s.argument))
-        elif s.skill == Skill.PLACE:
-            out.append(Carry(t=s.end, object=None))
-    return out
+    """When the robot's load changes and what it holds from then on (every object of a load:
+    a pick adds one, a place puts down what its step lists)."""
+    return [Carry(t=t, objects=held) for t, held in loads(trace)]
 
 
 def position(frames: list[Keyframe], t: float) -> tuple[float, float]:

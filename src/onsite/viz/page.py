@@ -26,7 +26,7 @@ def _robots(replay: Replay) -> list[dict[str, Any]]:
         out.append({
             "id": robot, "zone": spec.zone, "colour": _hex(ROBOT_COLOURS[i % len(ROBOT_COLOURS)]),
             "frames": [[k.t, k.x, k.y] for k in replay.tracks.get(robot, [])],
-            "carry": [[c.t, c.object] for c in replay.carrying.get(robot, [])],
+            "carry": [[c.t, c.objects] for c in replay.carrying.get(robot, [])],
             "steps": [s.model_dump(mode="json") for s in trace.steps] if trace else [],
             "halted": bool(trace and trace.halted), "halt_reason": trace.halt_reason if trace else None,
         })

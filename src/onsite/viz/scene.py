@@ -104,13 +104,13 @@ def robot_entity(robot: str, index: int, t: float = 0.0) -> SceneEntity:
     )
 
 
-def load_entity(robot: str, obj: str, t: float) -> SceneEntity:
-    """The object a robot carries, drawn on top of it."""
+def load_entity(robot: str, objects: list[str], t: float) -> SceneEntity:
+    """What a robot carries (every object of its load), drawn on top of it."""
     return SceneEntity(
         timestamp=stamp(t), frame_id=robot, id=f"carry/{robot}", frame_locked=True,
         cubes=[CubePrimitive(pose=pose(0, 0, 0.7), size=Vector3(x=0.25, y=0.25, z=0.2),
                              color=colour((0.95, 0.6, 0.1)))],
-        texts=[text(obj, 0.0, 0.0, 1.2, 12.0)],
+        texts=[text(", ".join(objects), 0.0, 0.0, 1.2, 12.0)],
     )
 
 

@@ -5,7 +5,8 @@ place next (a place where it was not detected becomes less probable, so the orde
 search). When its likely places are exhausted it asks, once, for the subtask to move to a robot
 more likely to find it; if none is, it searches its remaining places, then ends not found.
 A robot of capacity k keeps searching for its next subtask while carrying, up to k objects,
-then delivers them all in one trip. Detections go on a ``Board`` every robot reads (a scout's
+then delivers them all in one trip (whenever it is in the gather room it puts down all it
+carries before it searches on). Detections go on a ``Board`` every robot reads (a scout's
 sightings are fetched by the capable robots).
 """
 
@@ -81,8 +82,9 @@ class BeliefSequencer(SubtaskQueue):
     def next_call(self) -> SkillCall | None:
         """Deliver when full (or out of work), else the next step of the current search."""
         full = len(self._carried) >= max(self.view.capacity, 1)
-        if self._carried and (full or (self._job is None and not self._queue)):
-            return self._delivery()
+        if self._carried and (full or self.here == self.view.gather or
+                              (self._job is None and not self._queue)):
+            return self._delivery()  # at the gather room, everything carried is put down
         job = self._current()
         if job is None:
             return self._delivery() if self._carried else None
