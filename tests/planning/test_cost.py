@@ -7,10 +7,11 @@ from pathlib import Path
 
 import pytest
 
-from helpers import knowledge_for, tiny_knowledge, tiny_scenario
+from helpers import knowledge_for, tiny_knowledge, tiny_scenario, tiny_scenario_dict, write_scenario
 from onsite.context import RobotView, planning_view
 from onsite.core.skills import Skill
 from onsite.planning.allocate.cost import CostModel, estimate
+from onsite.scenario import load_scenario
 
 
 def test_a_likely_near_place_costs_less_than_a_far_one(tmp_path: Path) -> None:
@@ -85,3 +86,15 @@ def test_an_unseen_object_after_many_looks_is_very_unlikely(tmp_path: Path) -> N
     many = _with_sessions(r1, 300, {"apple": (0.3, {"a_kitchen": 1.0})})
     model = CostModel()
     assert estimate(many, "pear", model).success < 0.001 < estimate(few, "pear", model).success
+
+
+def test_simulated_robots_report_the_simulators_failure_rates_unless_they_state_their_own(
+        tmp_path: Path) -> None:
+    data = tiny_scenario_dict()
+    data["simulator"] = {"failure": {"pick": 0.3}}
+    data["robots"][1]["failure"] = {"pick": 0.05}
+    sc = load_scenario(write_scenario(tmp_path, data))
+    site = sc.reported_site()
+    assert site.robots["r1"].failure == {s: (0.3 if s is Skill.PICK else 0.0) for s in Skill}
+    assert site.robots["r2"].failure == {Skill.PICK: 0.05}
+    assert sc.site.robots["r1"].failure is None  # the site as written says nothing
