@@ -20,12 +20,12 @@ from onsite.knowledge import KnowledgeSet, ObjectPresence, Place, RobotKnowledge
 from onsite.planning.allocate.cost import CostModel
 from onsite.planning.allocate.optimal import Settings
 from onsite.planning.planners.optimal import OptimalPlanner
-from onsite.planning.sequence.belief_sequencer import BeliefSequencer
+from onsite.planning.sequence.belief_sequencer import BeliefSequencer, search_tries
 from onsite.planning.sequence.grounded import GroundedSequencer, Sequencer
 from onsite.planning.types import Allocation, Subtask
 from onsite.scenario import Scenario
 
-CERTAIN = CostModel(miss_rate=0.01, seen_prior=1.0)
+CERTAIN = CostModel(miss_rate=0.01, seen_prior=1.0, tries=search_tries())
 
 
 @dataclass

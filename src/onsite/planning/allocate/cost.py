@@ -27,7 +27,9 @@ NOMINAL_SPEED = 0.5
 
 @dataclass(frozen=True)
 class CostModel:
-    """Nominal skill durations (s), speed (m/s) and detector figures the planner assumes."""
+    """Nominal skill durations (s), speed (m/s) and detector figures the planner assumes; the
+    skills' default failure rates and how often its sequencer tries each (the grounded
+    sequencer's retries plus one, by default)."""
 
     durations: dict[Skill, float] = field(default_factory=lambda: {
         Skill.NAVIGATION: 2.0, Skill.OBJECT_DETECTION: 3.0, Skill.PICK: 8.0, Skill.PLACE: 5.0})

@@ -11,9 +11,10 @@ from dataclasses import dataclass, field
 
 from onsite.context import PlanningContext, RobotView
 from onsite.planning.adapt.scout import ScoutSequencer
+from onsite.planning.allocate.cost import CostModel
 from onsite.planning.allocate.optimal import Settings, allocate_optimal
 from onsite.planning.planners.grounded import GroundedPlanner
-from onsite.planning.sequence.belief_sequencer import BeliefSequencer
+from onsite.planning.sequence.belief_sequencer import BeliefSequencer, search_tries
 from onsite.planning.sequence.grounded import Sequencer
 from onsite.planning.types import Allocation, Subtask
 
@@ -24,7 +25,7 @@ class OptimalPlanner(GroundedPlanner):
 
     name: str = "optimal"
     adaptive: bool = True
-    settings: Settings = field(default_factory=Settings)
+    settings: Settings = field(default_factory=lambda: Settings(model=CostModel(tries=search_tries())))
 
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
         return allocate_optimal(subtasks, ctx, self.settings)

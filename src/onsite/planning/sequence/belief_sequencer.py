@@ -46,6 +46,17 @@ def _retries() -> Retries:
     return Retries(navigation=4, object_detection=0, pick=4, place=4)
 
 
+LOOKS = 3  # a miss lowers a place's belief; a likely place is looked at again about this often
+
+
+def search_tries() -> dict[Skill, int]:
+    """How often this sequencer tries each skill before it gives up (for the cost model's
+    P(success)): its retries plus one; detection as often as a likely place is looked at."""
+    r = _retries()
+    return {Skill.NAVIGATION: r.navigation + 1, Skill.OBJECT_DETECTION: LOOKS,
+            Skill.PICK: r.pick + 1, Skill.PLACE: r.place + 1}
+
+
 @dataclass
 class BeliefSequencer(SubtaskQueue):
     """The adaptive sequencer of a robot able to retrieve."""
