@@ -27,7 +27,7 @@ def test_the_measured_side_names_its_model() -> None:
     assert model_label({"model": None}) == "no language model"
 
 
-def _row(planner: str, success: float, paired: int, ratio: list[float] | None) -> dict[str, Any]:
+def _row(planner: str, success: float, paired: int, ratio: list[float | None] | None) -> dict[str, Any]:
     return {"scenario": "s", "planner": planner, "tasks": 20, "success": success,
             "completed": round(success * 20), "paired": paired, "makespan_vs_oracle": ratio}
 
@@ -45,5 +45,5 @@ def test_a_ratio_on_few_tasks_is_marked_and_every_bar_has_its_n(
     fig = saved[0]
     texts = [t.get_text() for ax in fig.axes for t in ax.texts]
     assert "n=1/20 few" in texts and texts.count("n=20/20") == 2
-    title = fig._suptitle.get_text() if fig._suptitle else ""
+    title = fig.get_suptitle()
     assert "no language model" in title and "fewer than 5" in title
