@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from onsite.cli.app import JsonFlag, KnowledgeOpt, ScenarioOpt, app, knowledge_app, seed_option
+from onsite.cli.bag_options import BagLog
 from onsite.cli.groups import OptionGroup
 from onsite.cli.output import Progress, err_console, note
 from onsite.errors import UsageError
@@ -39,13 +40,16 @@ class RobotLog(OptionGroup):
         str | None, typer.Option("--place-words", help="Comma-separated words that name places.")
     ] = None
 
-    def read(self) -> tuple[str, list[Observation], list[str] | None]:
-        """The robot id, its log (read and checked in full before learning) and the place words."""
+    def read(self, bag: BagLog) -> tuple[str, list[Observation], list[str] | None]:
+        """The robot id, its log or bag (read and checked in full before learning) and the place
+        words."""
         from onsite.spatial_concepts import read_observations
 
-        assert self.observations is not None
+        given = "--observations" if self.observations is not None else "--bag"
+        if self.observations is not None and bag.bag is not None:
+            raise UsageError("give --observations FILE or --bag PATH, not both")
         if self.robot is None:
-            raise UsageError("--observations needs --robot ID: the robot whose log it is")
+            raise UsageError(f"{given} needs --robot ID: the robot whose log it is")
         if not ROBOT_ID.fullmatch(self.robot):
             raise UsageError(f"--robot {self.robot!r}: use letters, digits, '_', '-' and '.' (at most "
                              "64, not starting with '.' or '-')")
@@ -53,13 +57,15 @@ class RobotLog(OptionGroup):
         words = [w.strip() for w in spec.split(",") if w.strip()] if spec else None
         if spec is not None and not words:
             raise UsageError("--place-words is empty; give words like kitchen,bedroom")
-        return self.robot, read_observations(self.observations), words
+        log = read_observations(self.observations) if self.observations is not None else bag.read()
+        return self.robot, log, words
 
 
 @app.command("learn")
 def learn_command(
     scenario: ScenarioOpt,
     log: RobotLog,
+    bag: BagLog,
     seed: SeedOpt = 0,
     visits: Annotated[
         int | None, typer.Option("--visits", min=1, max=10_000,
@@ -72,7 +78,7 @@ def learn_command(
     no_cache: Annotated[bool, typer.Option("--no-cache", help="Learn again, ignore the cache.")]
     = False,
 ) -> None:
-    """Learn every robot's knowledge (or one robot's from a log), print and save it.
+    """Learn every robot's knowledge (or one robot's from a log or a rosbag), print and save it.
 
     Files are written to --out; without --out, to ./knowledge unless --json is given. The JSON
     also lists every session's concept, region and place ("sessions").
@@ -84,14 +90,16 @@ def learn_command(
     folder = out if out is not None or as_json else Path("knowledge")
     if folder is not None and folder.exists() and not folder.is_dir():
         raise UsageError(f"--out {folder}: is a file; give a folder for the ROBOT.json files")
+    bag.check_unused()
+    own = log.observations is not None or bag.bag is not None
     with progress_bar("learning sessions") as tick:
-        if log.observations is not None:
-            sessions, knowledge = _learn_log(log, seed, tick)
+        if own:
+            sessions, knowledge = _learn_log(log, bag, seed, tick)
         else:
             sessions, knowledge = _learn_scenario(scenario, log, seed, visits, sessions=as_json,
                                                   use_cache=not no_cache, tick=tick)
     written = save_knowledge(knowledge, folder) if folder is not None else []
-    if log.observations is not None:  # after the outputs: an error stays the first line
+    if own:  # after the outputs: an error stays the first line
         for k in knowledge.values():
             _report_place_names(k.source)
     if as_json:
@@ -112,11 +120,12 @@ def _report_place_names(source: dict[str, object]) -> None:
                             markup=False)
 
 
-def _learn_log(log: RobotLog, seed: int, tick: Progress) -> tuple[dict[str, Learned], KnowledgeSet]:
-    """One robot's sessions and knowledge, learned from its log."""
+def _learn_log(log: RobotLog, bag: BagLog, seed: int, tick: Progress
+               ) -> tuple[dict[str, Learned], KnowledgeSet]:
+    """One robot's sessions and knowledge, learned from its log or its bag."""
     from onsite.spatial_concepts import learn
 
-    rid, obs, words = log.read()
+    rid, obs, words = log.read(bag)
     sessions = {rid: learn(rid, obs, place_words=words, seed=seed, progress=tick)}
     return sessions, {r: x.knowledge for r, x in sessions.items()}
 
@@ -129,7 +138,7 @@ def _learn_scenario(scenario: str, log: RobotLog, seed: int, visits: int | None,
     from onsite.spatial_concepts import learn_scenario_sessions, learned_knowledge
 
     if log.robot is not None or log.place_words is not None:
-        raise UsageError("--robot and --place-words go with --observations FILE")
+        raise UsageError("--robot and --place-words go with --observations FILE or --bag PATH")
     sc = load_scenario(scenario)
     if sessions:
         learned = learn_scenario_sessions(sc, seed=seed, visits=visits, progress=tick)
