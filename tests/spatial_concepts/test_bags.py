@@ -8,8 +8,8 @@ import sys
 from pathlib import Path
 
 import pytest
-from bag_writer import _Writer, utterance_log, write_bag
 
+from bag_writer import _Writer, utterance_log, write_bag
 from onsite.cli import main
 from onsite.errors import UsageError
 from onsite.scenario import Scenario
@@ -172,3 +172,19 @@ def test_bag_misuse_exits_2(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     assert _run(monkeypatch, "learn", *args) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0]
+
+
+def test_robot_serve_learns_from_a_bag(house: Scenario, tmp_path: Path) -> None:
+    from onsite.fleet.robot_process import RobotOptions, robot_knowledge
+    from onsite.fleet.session import Endpoints
+    from onsite.spatial_concepts import learn_robot
+
+    sessions = generate_sessions(house, "robot2", visits=5)
+    bag = write_bag(tmp_path / "b", sessions, storage="sqlite3")
+    options = RobotOptions(robot="robot2", scenario="paper_house", endpoints=Endpoints(),
+                           bag=(bag, BagTopics(objects="/detections")))
+    assert robot_knowledge(house, "robot2", options) == learn_robot("robot2", sessions)
+    both = RobotOptions(robot="robot2", scenario="paper_house", endpoints=Endpoints(),
+                        bag=options.bag, observations=tmp_path / "log.jsonl")
+    with pytest.raises(UsageError, match="one of them"):
+        robot_knowledge(house, "robot2", both)

@@ -24,14 +24,16 @@ class BagLog(OptionGroup):
         "--bag", metavar="PATH", show_default=False,
         help="A ROS 1 .bag file or ROS 2 bag folder (sqlite3 or MCAP) to learn from.")] = None
     pose_topic: Annotated[str, typer.Option(
-        "--pose-topic", help="Poses (PoseWithCovarianceStamped, PoseStamped, Odometry).")] = "/amcl_pose"
+        "--pose-topic", metavar="TOPIC",
+        help="Poses (PoseWithCovarianceStamped, PoseStamped, Odometry).")] = "/amcl_pose"
     words_topic: Annotated[str, typer.Option(
-        "--words-topic", help="Utterances (std_msgs/String), one session each.")] = "/speech"
+        "--words-topic", metavar="TOPIC",
+        help="Utterances (std_msgs/String), one session each.")] = "/speech"
     objects_topic: Annotated[str | None, typer.Option(
-        "--objects-topic", show_default=False,
+        "--objects-topic", metavar="TOPIC", show_default=False,
         help="Detections (std_msgs/String JSON or comma-separated labels, vision_msgs).")] = None
     features_topic: Annotated[str | None, typer.Option(
-        "--features-topic", show_default=False,
+        "--features-topic", metavar="TOPIC", show_default=False,
         help="Image features (std_msgs/Float32MultiArray or Float64MultiArray).")] = None
     window: Annotated[float, typer.Option(
         "--window", metavar="SECONDS",
@@ -55,3 +57,7 @@ class BagLog(OptionGroup):
 
         assert self.bag is not None
         return read_bag(self.bag, self.topics())
+
+
+NO_BAG = BagLog()
+"""A command's default when no bag option is given (the group's fields are its options)."""

@@ -12,6 +12,7 @@ from typing import Annotated
 import typer
 
 from onsite.cli.app import ScenarioOpt, seed_option, sub_app
+from onsite.cli.bag_options import NO_BAG, BagLog
 from onsite.cli.groups import OptionGroup
 from onsite.cli.output import note
 from onsite.fleet.session import DEFAULT_ENDPOINT, Endpoints, check_name, split_endpoints
@@ -68,6 +69,7 @@ def serve_command(
     observations: Annotated[Path | None, typer.Option(
         "--observations", metavar="FILE", dir_okay=False, show_default=False,
         help="Learn this robot's knowledge at start from its own observation log (JSONL).")] = None,
+    bag: BagLog = NO_BAG,
     backend: Annotated[str | None, typer.Option(
         "--backend", metavar="MODULE:CLASS", show_default=False,
         help="Your robot backend class (default: a simulated body in the world process).")] = None,
@@ -80,8 +82,10 @@ def serve_command(
     """Serve one robot: liveliness, knowledge and map queries, skill execution, step events."""
     from onsite.fleet.robot_process import RobotOptions, serve_robot
 
+    bag.check_unused()
     options = RobotOptions(robot=robot, scenario=scenario,
                            endpoints=endpoints(connect, listen, zenoh_config), fleet=fleet.name,
                            knowledge=knowledge, observations=observations, backend=backend,
+                           bag=None if bag.bag is None else (bag.bag, bag.topics()),
                            time_scale=time_scale, seed=seed)
     asyncio.run(serve_robot(options))

@@ -8,6 +8,7 @@ import os
 import signal
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from onsite.core.skills import Skill
 from onsite.errors import UsageError
@@ -19,6 +20,9 @@ from onsite.fleet.session import Bridge, Endpoints, check_name, close_session, o
 from onsite.fleet.world import WorldBackend, expected_durations
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario, load_scenario
+
+if TYPE_CHECKING:
+    from onsite.spatial_concepts.bags import BagTopics
 
 log = logging.getLogger(__name__)
 DEFAULT_EXPECTED = 60.0
@@ -35,19 +39,24 @@ class RobotOptions:
     fleet: str = "default"
     knowledge: str | None = None
     observations: Path | None = None
+    bag: tuple[Path, BagTopics] | None = None
     backend: str | None = None
     time_scale: float = 1.0
     seed: int = 0
 
 
 def robot_knowledge(sc: Scenario, robot: str, options: RobotOptions) -> RobotKnowledge:
-    """The robot's own knowledge: learned from its observation log, a file/set, or learned."""
-    if options.observations is not None:
+    """The robot's own knowledge: learned from its observation log or bag, a file/set, or learned."""
+    if options.observations is not None or options.bag is not None:
         from onsite.spatial_concepts import learn_robot, read_observations
+        from onsite.spatial_concepts.bags import read_bag
 
-        if options.knowledge is not None:
-            raise UsageError("a robot learns from its observations or reads its knowledge, not"
-                             " both", param="observations")
+        if options.knowledge is not None or None not in (options.observations, options.bag):
+            raise UsageError("a robot learns from its observations or its bag, or reads its "
+                             "knowledge: one of them", param="observations")
+        if options.bag is not None:
+            return learn_robot(robot, read_bag(*options.bag), seed=options.seed)
+        assert options.observations is not None
         return learn_robot(robot, read_observations(options.observations), seed=options.seed)
     from onsite.knowledge_sets import resolve_knowledge
 

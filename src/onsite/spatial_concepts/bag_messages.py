@@ -45,9 +45,10 @@ def _labels_of_text(msg: Any) -> list[str]:
     except json.JSONDecodeError as err:
         raise ValueError(f"not valid JSON ({err.msg} at column {err.colno})") from None
     labels = [i.get("label") if isinstance(i, dict) else i for i in items]
-    if not all(isinstance(w, str) for w in labels):
+    strings = [w for w in labels if isinstance(w, str)]
+    if not isinstance(items, list) or len(strings) != len(labels):
         raise ValueError('a JSON detection list holds labels or {"label": ...} objects')
-    return [w for w in labels if w.strip()]
+    return [w for w in strings if w.strip()]
 
 
 def _labels_of_detections(msg: Any) -> list[str]:
