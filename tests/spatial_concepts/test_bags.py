@@ -74,11 +74,12 @@ def test_sentences_and_features_from_a_bag(
     assert from_bag == from_log
 
 
-def test_the_readme_command_runs(house: Scenario, tmp_path: Path,
-                                 monkeypatch: pytest.MonkeyPatch,
-                                 capsys: pytest.CaptureFixture[str]) -> None:
-    readme = (Path(__file__).parents[2] / "README.md").read_text()
-    line = next(s.strip() for s in readme.splitlines() if s.strip().startswith("onsite learn --bag"))
+@pytest.mark.parametrize("page", ["README.md", "docs/observations.md"])
+def test_the_documented_command_runs(house: Scenario, tmp_path: Path,
+                                     monkeypatch: pytest.MonkeyPatch,
+                                     capsys: pytest.CaptureFixture[str], page: str) -> None:
+    text = (Path(__file__).parents[2] / page).read_text()
+    line = next(s.strip() for s in text.splitlines() if s.strip().startswith("onsite learn --bag"))
     args = shlex.split(line.split("#")[0])[1:]
     write_bag(tmp_path / "teaching.bag", generate_sessions(house, "robot2", visits=6))
     monkeypatch.chdir(tmp_path)
