@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import shlex
+import sqlite3
 import sys
 from pathlib import Path
 
@@ -189,3 +190,33 @@ def test_robot_serve_learns_from_a_bag(house: Scenario, tmp_path: Path) -> None:
                         bag=options.bag, observations=tmp_path / "log.jsonl")
     with pytest.raises(UsageError, match="one of them"):
         robot_knowledge(house, "robot2", both)
+
+
+def _without_definitions(bag: Path) -> Path:
+    """The ROS 2 bag as ROS 2 Humble records it: no message definitions stored."""
+    (db,) = bag.glob("*.db3")
+    with sqlite3.connect(db) as con:
+        con.execute("DELETE FROM message_definitions")
+    con.close()
+    return bag
+
+
+def test_a_ros2_bag_without_type_definitions(tmp_path: Path) -> None:
+    sessions = generate_sessions_small()
+    bag = _without_definitions(write_bag(tmp_path / "b", sessions, storage="sqlite3"))
+    assert read_bag(bag, BagTopics(objects="/detections")) == utterance_log(sessions)
+    vision = _without_definitions(write_bag(tmp_path / "v", sessions, storage="sqlite3",
+                                            objects="vision"))
+    undefined = _error(vision, BagTopics(objects="/detections"))
+    assert undefined.param == "objects_topic"
+    assert "does not define vision_msgs/Detection2DArray" in str(undefined)
+
+
+def test_vision_msgs_before_version_4_give_the_best_id() -> None:
+    from types import SimpleNamespace as Msg
+
+    from onsite.spatial_concepts.bag_messages import OBJECTS
+
+    old = Msg(detections=[Msg(results=[Msg(id=3, score=0.2), Msg(id=7, score=0.9)]),
+                          Msg(results=[])])
+    assert OBJECTS["vision_msgs/msg/Detection2DArray"](old) == ["7"]

@@ -99,9 +99,10 @@ def reader_for(param: str, topic: str, msgtype: str | None) -> Reader:
     if msgtype in readers:
         return readers[msgtype]
     kinds = ", ".join(t.replace("/msg/", "/") for t in readers)
-    raise UsageError(f"topic {topic} has type {_short(msgtype)}; use one of {kinds}", param=param)
+    raise UsageError(f"topic {topic} has type {short_type(msgtype)}; use one of {kinds}", param=param)
 
 
-def _short(msgtype: str | None) -> str:
-    """A message type as ROS 1 spells it (``std_msgs/String``), or "mixed types"."""
+def short_type(msgtype: str | None) -> str:
+    """A message type as ROS 1 spells it (``std_msgs/String``), or "mixed types" (a topic
+    recorded with several)."""
     return "mixed types" if msgtype is None else msgtype.replace("/msg/", "/")

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 from pydantic import ValidationError
 
 from onsite.errors import UsageError
-from onsite.spatial_concepts.bag_messages import Reader, reader_for
+from onsite.spatial_concepts.bag_messages import Reader, reader_for, short_type
 from onsite.spatial_concepts.observations import (
     MAX_SESSIONS,
     Observation,
@@ -81,9 +81,11 @@ def _opened(path: Path) -> Iterator[AnyReader]:
     from rosbags.highlevel import AnyReader, AnyReaderError
     from rosbags.rosbag1 import ReaderError as Error1
     from rosbags.rosbag2 import ReaderError as Error2
+    from rosbags.typesys import Stores, get_typestore
 
+    humble = get_typestore(Stores.ROS2_HUMBLE)  # for ROS 2 bags without type definitions
     try:
-        with AnyReader([_bag_path(path)]) as reader:
+        with AnyReader([_bag_path(path)], default_typestore=humble) as reader:
             yield reader
     except (AnyReaderError, Error1, Error2, OSError) as err:
         raise UsageError(f"{path}: not a readable ROS 1 .bag file or ROS 2 bag folder with "
@@ -93,28 +95,36 @@ def _opened(path: Path) -> Iterator[AnyReader]:
 def _read_streams(path: Path, topics: BagTopics) -> tuple[dict[str, Stream], int]:
     """Each wanted topic's values in time order, and the bag's start time (ns)."""
     with _opened(path) as reader:
-        infos = reader.topics
         readers: dict[str, list[tuple[str, Reader]]] = {}
         for param, topic in topics.wanted().items():
-            if topic not in infos:
-                listing = ", ".join(f"{n} ({(i.msgtype or '?').replace('/msg/', '/')})"
-                                    for n, i in sorted(infos.items())[:30]) or "none"
-                raise UsageError(f"{path}: no topic {topic}; the bag's topics: {listing}",
-                                 param=param)
-            readers.setdefault(topic, []).append((param, reader_for(param, topic,
-                                                                    infos[topic].msgtype)))
+            readers.setdefault(topic, []).append((param, _topic_reader(reader, param, topic, path)))
         streams: dict[str, Stream] = {p: [] for p in topics.wanted()}
         start = reader.start_time
         connections = [c for c in reader.connections if c.topic in readers]
         for conn, t, raw in reader.messages(connections=connections):
             msg = reader.deserialize(raw, conn.msgtype)
+            where = f"{path}: {conn.topic} at {(t - start) / 1e9:.3f} s"
             for param, read in readers[conn.topic]:
-                streams[param].append((t, _value(read, msg, param, f"{path}: {conn.topic} at "
-                                                                    f"{(t - start) / 1e9:.3f} s")))
+                streams[param].append((t, _value(read, msg, param, where)))
             if len(streams["words_topic"]) > MAX_SESSIONS:
                 raise UsageError(f"{path}: more than {MAX_SESSIONS:,} utterances on "
                                  f"{topics.words}; the limit is {MAX_SESSIONS:,}", param="bag")
         return streams, start
+
+
+def _topic_reader(reader: AnyReader, param: str, topic: str, path: Path) -> Reader:
+    """The reader of ``topic``'s messages: the bag must have the topic, of a known type."""
+    infos = reader.topics
+    if topic not in infos:
+        listing = ", ".join(f"{n} ({short_type(i.msgtype)})"
+                            for n, i in sorted(infos.items())[:30]) or "none"
+        raise UsageError(f"{path}: no topic {topic}; the bag's topics: {listing}", param=param)
+    kind = infos[topic].msgtype
+    read = reader_for(param, topic, kind)
+    if kind not in reader.typestore.types:
+        raise UsageError(f"{path}: the bag does not define {short_type(kind)} (the type of "
+                         f"{topic}); record it with its message definitions", param=param)
+    return read
 
 
 def _value(read: Reader, msg: Any, param: str, where: str) -> Any:
