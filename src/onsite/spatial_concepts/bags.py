@@ -24,8 +24,8 @@ from onsite.spatial_concepts.bag_messages import Reader, reader_for, short_type
 from onsite.spatial_concepts.observations import (
     MAX_SESSIONS,
     Observation,
-    _explain,
     check_vocabularies,
+    explain_problem,
 )
 
 if TYPE_CHECKING:
@@ -167,7 +167,7 @@ class _Sessions:
         try:
             return Observation.model_validate(raw)
         except ValidationError as err:
-            raise UsageError(f"{where}: {_explain(err)}", param="bag") from err
+            raise UsageError(f"{where}: {explain_problem(err)}", param="bag") from err
 
     def _pose(self, t: int, where: str) -> tuple[float, float]:
         """The latest pose at or before ``t``, else the first within the window after it."""

@@ -95,10 +95,10 @@ def _parse(line: str, path: Path, lineno: int) -> Observation:
     try:
         return Observation.model_validate(raw)
     except ValidationError as err:
-        raise UsageError(f"{where}: {_explain(err)}") from err
+        raise UsageError(f"{where}: {explain_problem(err)}") from err
 
 
-def _explain(err: ValidationError) -> str:
+def explain_problem(err: ValidationError) -> str:
     """The first validation problem, phrased with what to do."""
     first = err.errors()[0]
     field = ".".join(str(p) for p in first["loc"])
