@@ -23,7 +23,7 @@ Wanted = int | list[str] | None
 
 async def live_robots(bridge: Bridge, fleet: str, timeout: float = 1.0) -> list[str]:
     """Ids of the robots whose liveliness token is up, sorted."""
-    replies = await bridge.get(robot_key(fleet, "*", "alive"), liveliness=True, timeout=timeout)
+    replies = await bridge.get(robot_key(fleet, "*", "alive/**"), liveliness=True, timeout=timeout)
     return sorted({robot_of(key) for key, _ in replies} - {""})
 
 

@@ -2,7 +2,7 @@
 
 Every key lives under ``onsite/<fleet>/``, so two fleets on one network never see each other:
 
-    onsite/<fleet>/robot/<id>/alive       liveliness token of a robot process
+    onsite/<fleet>/robot/<id>/alive/<inc> liveliness token of one incarnation of a robot process
     onsite/<fleet>/robot/<id>/info        queryable: RobotInfo (skills, places, map, start, gather)
     onsite/<fleet>/robot/<id>/knowledge   queryable: the robot's RobotKnowledge
     onsite/<fleet>/robot/<id>/skills      queryable: list of skill ids
@@ -14,9 +14,15 @@ Every key lives under ``onsite/<fleet>/``, so two fleets on one network never se
     onsite/<fleet>/robot/<id>/execute     queryable: ExecuteRequest -> ExecuteReply
     onsite/<fleet>/robot/<id>/cancel      subscriber: CancelRequest
     onsite/<fleet>/robot/<id>/events      publisher: StepEvent (started, progress, finished)
+    onsite/<fleet>/robot/<id>/fence       subscriber: an incarnation told to stop (a newer one lives)
     onsite/<fleet>/world/alive            liveliness token of the world process
-    onsite/<fleet>/world/act              queryable: ActRequest -> Outcome (simulated seconds)
+    onsite/<fleet>/world/act              queryable: ActRequest -> ActReply (begin, complete, abort)
     onsite/<fleet>/world/state            queryable: WorldState (ground truth, for tests and tools)
+
+Exactly once: every robot process is one *incarnation* (a random epoch in its liveliness key);
+every call carries a unique id (uuid4 hex) and the incarnation it was sent to. A robot runs a
+call id at most once and refuses calls for another incarnation; the world applies each call id
+at most once, and only when the skill completes.
 """
 
 from __future__ import annotations
@@ -39,6 +45,32 @@ def robot_key(fleet: str, robot: str, leaf: str) -> str:
 def world_key(fleet: str, leaf: str) -> str:
     """``onsite/<fleet>/world/<leaf>``."""
     return f"onsite/{fleet}/world/{leaf}"
+
+
+def alive_key(fleet: str, robot: str, incarnation: str = "**") -> str:
+    """The liveliness key of one incarnation of ``robot`` (``**``: any, and the old bare key)."""
+    return robot_key(fleet, robot, f"alive/{incarnation}")
+
+
+def incarnation_of(key: str) -> str:
+    """The incarnation in a liveliness key (``.../alive/<inc>``), or "" for a bare ``alive``."""
+    parts = key.split("/")
+    return parts[5] if len(parts) > 5 and parts[4] == "alive" else ""
+
+
+def new_incarnation() -> str:
+    """A random epoch that sorts by start time: milliseconds since 1970 (hex) + 64 random bits."""
+    import secrets
+    import time
+
+    return f"{int(time.time() * 1000):011x}{secrets.token_hex(8)}"
+
+
+def new_call_id() -> str:
+    """A unique, unguessable call id (a full uuid4 in hex)."""
+    import uuid
+
+    return uuid.uuid4().hex
 
 
 def robot_of(key: str) -> str:
@@ -72,6 +104,7 @@ class RobotInfo(BaseModel):
     backend: str = ""
     time_scale: float = 1.0
     pid: int = 0
+    incarnation: str = ""
 
     @property
     def skills(self) -> list[Skill]:
@@ -79,20 +112,27 @@ class RobotInfo(BaseModel):
 
 
 class RobotStatus(BaseModel):
-    """Idle, or the call in progress with its start (seconds since the robot process started)."""
+    """Idle or the call in progress (its id, start in epoch seconds), where the robot is and what
+    it holds (as its body last told), and which incarnation answers."""
 
     robot: str
+    incarnation: str = ""
     busy: bool = False
     call: SkillCall | None = None
+    call_id: str | None = None
     since: float | None = None
     calls: int = 0
+    room: str | None = None
+    holding: list[str] = Field(default_factory=list)
 
 
 class ExecuteRequest(BaseModel):
-    """Run one skill call; ``id`` ties the reply and the step events to the request."""
+    """Run one skill call: ``id`` (unique) ties the reply and the step events to the request;
+    ``incarnation`` is the robot process it was sent to."""
 
     id: str
     call: SkillCall
+    incarnation: str = ""
 
 
 class ExecuteReply(BaseModel):
@@ -126,17 +166,42 @@ class StepEvent(BaseModel):
     time: float
 
 
+ActPhase = Literal["begin", "complete", "abort"]
+
+
 class ActRequest(BaseModel):
-    """A robot process acting on the simulated world."""
+    """A robot process acting on the simulated world: ``begin`` a call (the outcome and its
+    duration, nothing applied yet), ``complete`` it (its effect applied) or ``abort`` it."""
 
     robot: str
     call: SkillCall
+    id: str = ""
+    incarnation: str = ""
+    phase: ActPhase = "begin"
+
+
+class Body(BaseModel):
+    """A simulated robot's body: where it is and what it holds."""
+
+    room: str
+    held: list[str] = Field(default_factory=list)
+    incarnation: str = ""
+
+
+class ActReply(BaseModel):
+    """The world's answer to an act: the outcome and the body after it."""
+
+    outcome: Outcome
+    body: Body | None = None
 
 
 class WorldState(BaseModel):
-    """The world's ground truth: where each object is (a room or ``carried by R``), delivered."""
+    """The world's ground truth: where each object is (a room or ``carried by R``), delivered,
+    each robot's body, and per robot the calls begun and the calls applied."""
 
     scenario: str
     location: dict[str, str]
     delivered: list[str]
     calls: dict[str, int] = Field(default_factory=dict)
+    applied: dict[str, int] = Field(default_factory=dict)
+    bodies: dict[str, Body] = Field(default_factory=dict)

@@ -1,7 +1,9 @@
 """A remote robot as a ``RobotBackend``: skill calls over Zenoh, a lost robot detected.
 
-The call's reply is awaited together with the robot's liveliness: when the token drops (the
-process was killed, hung past its lease, or closed its session) the call fails at once with
+The call's reply is awaited together with the liveliness of the incarnation it was sent to and
+the robot's heartbeats (its step events, every ``PROGRESS_EVERY`` s while it runs a call): when
+the token drops (the process was killed, hung past its lease, or closed its session) or
+``MISSED`` heartbeats in a row do not come (the process hangs), the call fails at once with
 ``halted=True``. A call past its deadline is cancelled by the executor (``cancel()``).
 """
 
@@ -9,94 +11,165 @@ from __future__ import annotations
 
 import asyncio
 import logging
-import uuid
+from collections.abc import Callable
 from typing import Any
 
 from onsite.core.skills import Outcome, SkillCall
 from onsite.execution.backend import RobotBackend
-from onsite.fleet.protocol import CancelRequest, ExecuteReply, ExecuteRequest, robot_key, robot_of
+from onsite.fleet.protocol import (
+    CancelRequest,
+    ExecuteReply,
+    ExecuteRequest,
+    alive_key,
+    incarnation_of,
+    new_call_id,
+    robot_key,
+    robot_of,
+)
 from onsite.fleet.session import Bridge
+from onsite.fleet.step_events import PROGRESS_EVERY
 
 log = logging.getLogger(__name__)
 LOST_GRACE = 1.0
 """Seconds an unanswered call waits for the robot's liveliness to confirm it is gone."""
+MISSED = 3
+"""Heartbeats (progress events) missed in a row that make a running robot count as hung."""
 LOST = "robot lost: its liveliness token dropped (process killed, hung or disconnected)"
+STALLED = (f"robot stalled: {MISSED} heartbeats missed mid-skill (process hung or cut off)")
+CallLog = Callable[[str, str, str, SkillCall, Outcome | None], None]
+"""Told of each call sent (robot, call id, incarnation, call, None) and of its outcome."""
 
 
 class Liveliness:
-    """Tracks which robots of a fleet are live; wakes whoever waits on a robot that drops."""
+    """Which incarnations of which robots are live, and when each robot was last heard from;
+    wakes whoever waits on an incarnation that drops."""
 
     def __init__(self, bridge: Bridge, fleet: str) -> None:
         import zenoh
 
         self._put = zenoh.SampleKind.PUT
-        self.live: set[str] = set()
-        self.lost_at: dict[str, float] = {}
-        self._waiters: dict[str, list[asyncio.Future[None]]] = {}
+        self.incarnations: dict[str, set[str]] = {}
+        self.heard: dict[str, float] = {}
+        self._waiters: dict[tuple[str, str], list[asyncio.Future[None]]] = {}
         self.bridge = bridge
-        bridge.subscribe(robot_key(fleet, "*", "alive"), self._on_change, liveliness=True)
+        bridge.subscribe(alive_key(fleet, "*"), self._on_change, liveliness=True)
+        bridge.subscribe(robot_key(fleet, "*", "events"), self._on_event)
+
+    @property
+    def live(self) -> set[str]:
+        return {r for r, incs in self.incarnations.items() if incs}
+
+    def current(self, robot: str) -> str:
+        """The newest live incarnation of ``robot`` ("" when none or an unversioned token)."""
+        return max(self.incarnations.get(robot) or {""})
+
+    def _on_event(self, sample: Any) -> None:
+        self.heard[robot_of(str(sample.key_expr))] = asyncio.get_running_loop().time()
 
     def _on_change(self, sample: Any) -> None:
-        robot = robot_of(str(sample.key_expr))
+        key = str(sample.key_expr)
+        robot, inc = robot_of(key), incarnation_of(key)
+        incs = self.incarnations.setdefault(robot, set())
         if sample.kind == self._put:
-            self.live.add(robot)
-            self.lost_at.pop(robot, None)
+            if incs - {inc}:
+                log.warning("ALARM: robot %s has two live incarnations (%s); calls go to the newest,"
+                            " the older fences itself", robot, ", ".join(sorted(incs | {inc})))
+            incs.add(inc)
             return
-        self.live.discard(robot)
-        self.lost_at[robot] = asyncio.get_running_loop().time()
-        log.info("%s lost (liveliness token dropped)", robot)
-        for future in self._waiters.pop(robot, []):
-            if not future.done():
-                future.set_result(None)
+        incs.discard(inc)
+        log.info("%s lost (liveliness token of incarnation %s dropped)", robot, inc or "-")
+        for key_ in [(robot, inc), *([(robot, "")] if not incs else [])]:
+            for future in self._waiters.pop(key_, []):
+                if not future.done():
+                    future.set_result(None)
 
-    def lost(self, robot: str) -> asyncio.Future[None]:
-        """A future that completes when ``robot`` drops (at once if it is not live)."""
+    def lost(self, robot: str, incarnation: str = "") -> asyncio.Future[None]:
+        """A future that completes when that incarnation of ``robot`` drops (at once if it is
+        not live); ``""``: when the robot has no live incarnation left."""
         future: asyncio.Future[None] = asyncio.get_running_loop().create_future()
-        if robot not in self.live:
+        incs = self.incarnations.get(robot) or set()
+        if (incarnation and incarnation not in incs) or not incs:
             future.set_result(None)
         else:
-            self._waiters.setdefault(robot, []).append(future)
+            self._waiters.setdefault((robot, incarnation), []).append(future)
+        return future
+
+    def stalled(self, robot: str) -> asyncio.Future[None]:
+        """A future that completes when ``robot`` has been silent for ``MISSED`` heartbeats."""
+        loop = asyncio.get_running_loop()
+        future: asyncio.Future[None] = loop.create_future()
+        since = loop.time()
+        limit = MISSED * PROGRESS_EVERY
+
+        def check() -> None:
+            if future.done():
+                return
+            now = loop.time()
+            if now - max(since, self.heard.get(robot, since)) >= limit:
+                future.set_result(None)
+            else:
+                loop.call_later(PROGRESS_EVERY / 2, check)
+
+        loop.call_later(limit, check)
         return future
 
 
 class RemoteRobotBackend(RobotBackend):
-    """Executes skill calls on a robot process of the fleet."""
+    """Executes skill calls on a robot process of the fleet, each call id at most once."""
 
     def __init__(self, bridge: Bridge, fleet: str, robot: str, liveliness: Liveliness,
-                 timeout: float = 3600.0) -> None:
+                 timeout: float = 3600.0, call_log: CallLog | None = None) -> None:
         self.bridge, self.fleet, self.robot = bridge, fleet, robot
-        self.liveliness, self.timeout = liveliness, timeout
+        self.liveliness, self.timeout, self.call_log = liveliness, timeout, call_log
         self._current: str | None = None
+        self.last_reply: ExecuteReply | None = None
 
     async def execute(self, call: SkillCall) -> Outcome:
-        request = ExecuteRequest(id=uuid.uuid4().hex[:12], call=call)
+        incarnation = self.liveliness.current(self.robot)
+        request = ExecuteRequest(id=new_call_id(), call=call, incarnation=incarnation)
         self._current = request.id
+        if self.call_log is not None:
+            self.call_log(self.robot, request.id, incarnation, call, None)
+        outcome = await self._send(request)  # _current stays: a timed-out call is cancelled after
+        if self.call_log is not None:
+            self.call_log(self.robot, request.id, incarnation, call, outcome)
+        return outcome
+
+    async def _send(self, request: ExecuteRequest) -> Outcome:
         reply: asyncio.Future[list[tuple[str, str]]] = asyncio.ensure_future(self.bridge.get(
             robot_key(self.fleet, self.robot, "execute"), payload=request.model_dump_json(),
             timeout=self.timeout))
-        lost = self.liveliness.lost(self.robot)
+        lost = self.liveliness.lost(self.robot, request.incarnation)
+        stalled = self.liveliness.stalled(self.robot)
         try:
-            either: list[asyncio.Future[Any]] = [reply, lost]
+            either: list[asyncio.Future[Any]] = [reply, lost, stalled]
             await asyncio.wait(either, return_when=asyncio.FIRST_COMPLETED)
         finally:
             lost.cancel()
+            stalled.cancel()
             answered = reply.done()
             if not answered:
                 reply.cancel()
         if not answered:
-            return Outcome.failure(LOST, halted=True)
+            if not lost.cancelled() and lost.done():
+                return Outcome.failure(LOST, halted=True)
+            await self._cancel(request.id, "heartbeats missed")
+            return Outcome.failure(STALLED, halted=True)
         replies = reply.result()
         if not replies:  # the query ended unanswered: its robot's session ended or it restarted
-            gone = self.liveliness.lost(self.robot)
+            gone = self.liveliness.lost(self.robot, request.incarnation)
             await asyncio.wait([gone], timeout=LOST_GRACE)
             confirmed = gone.done()
             gone.cancel()
             return Outcome.failure(LOST if confirmed else "no answer from the robot", halted=True)
-        return ExecuteReply.model_validate_json(replies[0][1]).outcome
+        self.last_reply = ExecuteReply.model_validate_json(replies[0][1])
+        return self.last_reply.outcome
 
     async def cancel(self) -> None:
         """Ask the robot to abort the call in progress (it may be hung and never hear it)."""
         if self._current is not None:
-            message = CancelRequest(id=self._current)
-            self.bridge.session.put(robot_key(self.fleet, self.robot, "cancel"),
-                                    message.model_dump_json())
+            await self._cancel(self._current, "deadline passed")
+
+    async def _cancel(self, call_id: str, reason: str) -> None:
+        message = CancelRequest(id=call_id, reason=reason)
+        self.bridge.session.put(robot_key(self.fleet, self.robot, "cancel"), message.model_dump_json())

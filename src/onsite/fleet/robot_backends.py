@@ -19,7 +19,7 @@ if TYPE_CHECKING:
 
 SIMULATED = "simulated"
 ROBOT_BACKENDS: Registry[type] = Registry("robot backend")
-ROBOT_BACKENDS.register(SIMULATED, "onsite.fleet.world:WorldBackend",
+ROBOT_BACKENDS.register(SIMULATED, "onsite.fleet.world_backend:WorldBackend",
                         "the simulated household's robot, run against a world process (the default)",
                         {"world"})
 

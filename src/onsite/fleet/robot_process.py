@@ -16,7 +16,9 @@ from onsite.fleet.protocol import RobotInfo
 from onsite.fleet.robot_backends import SIMULATED, make_robot_backend
 from onsite.fleet.robot_server import RobotServer
 from onsite.fleet.session import Bridge, Endpoints, check_name, close_session, open_session_waiting
-from onsite.fleet.world import WorldBackend, expected_durations
+from onsite.fleet.protocol import new_incarnation
+from onsite.fleet.world import expected_durations
+from onsite.fleet.world_backend import WorldBackend
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario, load_scenario
 
@@ -41,7 +43,8 @@ class RobotOptions:
 
 
 def robot_knowledge(sc: Scenario, robot: str, options: RobotOptions) -> RobotKnowledge:
-    """The robot's own knowledge: learned from its observation log, a file/set, or learned."""
+    """The robot's own knowledge, and only its own: learned from its observation log, read from
+    a file or set (which may hold this robot's knowledge alone), or learned from its own visits."""
     if options.observations is not None:
         from onsite.spatial_concepts import learn_robot, read_observations
 
@@ -49,9 +52,9 @@ def robot_knowledge(sc: Scenario, robot: str, options: RobotOptions) -> RobotKno
             raise UsageError("a robot learns from its observations or reads its knowledge, not"
                              " both", param="observations")
         return learn_robot(robot, read_observations(options.observations), seed=options.seed)
-    from onsite.knowledge_sets import resolve_knowledge
+    from onsite.fleet.own_knowledge import own_knowledge
 
-    return resolve_knowledge(options.knowledge or "learned", sc, seed=options.seed)[robot]
+    return own_knowledge(options.knowledge or "learned", sc, robot, seed=options.seed)
 
 
 def user_backend(spec: str, robot: str) -> AnyBackend:
@@ -60,7 +63,7 @@ def user_backend(spec: str, robot: str) -> AnyBackend:
 
 
 def robot_info(sc: Scenario, robot: str, knowledge: RobotKnowledge, options: RobotOptions,
-               expected: dict[Skill, float]) -> RobotInfo:
+               expected: dict[Skill, float], incarnation: str = "") -> RobotInfo:
     """What the robot reports about itself: its part of the site and its skills' durations."""
     site = sc.site
     zone = site.zone_of(robot)
@@ -68,7 +71,7 @@ def robot_info(sc: Scenario, robot: str, knowledge: RobotKnowledge, options: Rob
                      rooms=[site.rooms[r] for r in zone.rooms], places=knowledge.place_names(),
                      labels={o: list(a) for o, a in site.labels.items()}, expected=expected,
                      backend=options.backend or SIMULATED, time_scale=options.time_scale,
-                     pid=os.getpid())
+                     pid=os.getpid(), incarnation=incarnation)
 
 
 def check_options(options: RobotOptions) -> Scenario:
@@ -93,22 +96,34 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
     session = await open_session_waiting(options.endpoints)
     bridge = Bridge(session, asyncio.get_running_loop())
     backend: RobotBackend
+    incarnation = new_incarnation()
     if own is not None:
         backend = as_async(own)
         bounds = getattr(own, "expected", None) or {}
         expected = {s: float(bounds.get(s, DEFAULT_EXPECTED)) for s in Skill}
     else:
-        backend = WorldBackend(bridge, options.fleet, options.robot, options.time_scale)
+        backend = WorldBackend(bridge, options.fleet, options.robot, options.time_scale,
+                               incarnation=incarnation)
         expected = {s: v * options.time_scale for s, v in expected_durations(sc, options.robot).items()}
-    server = RobotServer(bridge, options.fleet, robot_info(sc, options.robot, knowledge, options,
-                                                           expected), knowledge, backend)
+    info = robot_info(sc, options.robot, knowledge, options, expected, incarnation)
+    server = RobotServer(bridge, options.fleet, info, knowledge, backend)
     stop = stop or stop_on_signals()
     try:
         await server.start()
-        await stop.wait()
+        await _first(stop, server.fenced)
     finally:
         await server.stop()
         close_session(session)
+
+
+async def _first(*events: asyncio.Event) -> None:
+    """Wait until any of ``events`` is set."""
+    waits = [asyncio.ensure_future(e.wait()) for e in events]
+    try:
+        await asyncio.wait(waits, return_when=asyncio.FIRST_COMPLETED)
+    finally:
+        for w in waits:
+            w.cancel()
 
 
 def stop_on_signals() -> asyncio.Event:

@@ -2,6 +2,9 @@
 
 The robot's knowledge never leaves it except through its answers. One call runs at a time;
 progress and the final outcome go out as step events, the outcome also as the query's reply.
+Exactly once: a call id runs at most once (asked again, its recorded reply is the answer), a
+call for another incarnation is refused, and an incarnation that sees a newer one of its robot
+live fences itself (refuses every call and leaves the fleet).
 """
 
 from __future__ import annotations
@@ -9,28 +12,30 @@ from __future__ import annotations
 import asyncio
 import logging
 import time
+from collections import OrderedDict
 from typing import Any
 
-from onsite.core.skills import Outcome
+from onsite.core.skills import Outcome, SkillCall
 from onsite.errors import UsageError
 from onsite.execution.backend import RobotBackend
 from onsite.fleet.protocol import (
     CancelRequest,
     ExecuteReply,
     ExecuteRequest,
-    Phase,
     RobotInfo,
     RobotMap,
     RobotStatus,
-    StepEvent,
+    alive_key,
+    incarnation_of,
     robot_key,
 )
 from onsite.fleet.session import Bridge, text
+from onsite.fleet.step_events import StepPublisher
 from onsite.knowledge import RobotKnowledge
 
 log = logging.getLogger(__name__)
-PROGRESS_EVERY = 0.5
-"""Seconds between progress events of a running call."""
+KEEP_REPLIES = 1000
+"""Replies remembered by call id (a call asked again within them is answered, not re-run)."""
 
 
 class RobotServer:
@@ -40,50 +45,91 @@ class RobotServer:
                  backend: RobotBackend):
         self.bridge, self.fleet, self.info = bridge, fleet, info
         self.knowledge, self.backend = knowledge, backend
-        self.status = RobotStatus(robot=info.robot)
-        self._running: tuple[str, asyncio.Task[Outcome]] | None = None
+        self.incarnation = info.incarnation
+        self.calls = 0
+        self.fenced = asyncio.Event()
+        self._running: tuple[ExecuteRequest, float, asyncio.Task[ExecuteReply]] | None = None
+        self._replies: OrderedDict[str, ExecuteReply] = OrderedDict()
         self._cancelled: dict[str, str] = {}
         self._token: Any = None
-        self._events: Any = None
+        self._events = StepPublisher(bridge, robot_key(fleet, info.robot, "events"), info)
         self._cancels: set[asyncio.Task[None]] = set()
+        self._static = self._static_answers()
 
     def key(self, leaf: str) -> str:
         return robot_key(self.fleet, self.info.robot, leaf)
 
     async def start(self) -> None:
         """Refuse a duplicate id, connect the backend, then declare everything and go live."""
-        if await self.bridge.get(self.key("alive"), liveliness=True, timeout=1.0):
+        if await self.bridge.get(alive_key(self.fleet, self.info.robot), liveliness=True, timeout=1.0):
             raise UsageError(f"robot {self.info.robot} is already live on fleet {self.fleet}: stop "
                              "that process or give another --robot id")
         await self.backend.setup()
-        self._events = self.bridge.session.declare_publisher(self.key("events"))
+        self._events.declare()
         self.bridge.queryable(self.key("*"), self._answer)
         self.bridge.subscribe(self.key("cancel"), self._on_cancel)
-        self._token = self.bridge.session.liveliness().declare_token(self.key("alive"))
-        log.info("robot %s live on fleet %s", self.info.robot, self.fleet)
+        self.bridge.subscribe(alive_key(self.fleet, self.info.robot, "*"), self._on_incarnation,
+                              liveliness=True)
+        self._token = self.bridge.session.liveliness().declare_token(
+            alive_key(self.fleet, self.info.robot, self.incarnation))
+        log.info("robot %s live on fleet %s (incarnation %s)", self.info.robot, self.fleet,
+                 self.incarnation)
 
     async def stop(self) -> None:
         """Leave the fleet: token first (the coordinator sees it at once), then the backend."""
         if self._token is not None:
             self._token.undeclare()
+            self._token = None
         if self._running is not None:
-            self._running[1].cancel()
+            self._running[2].cancel()
         self.bridge.close()
         await self.backend.close()
 
-    def answers(self) -> dict[str, str]:
-        """The JSON answer of every queryable leaf but ``execute``."""
+    def _on_incarnation(self, sample: Any) -> None:
+        """Two live incarnations of one robot are an alarm: the older fences itself."""
+        import zenoh
+
+        other = incarnation_of(str(sample.key_expr))
+        if not other or other == self.incarnation or sample.kind != zenoh.SampleKind.PUT:
+            return
+        log.warning("ALARM: robot %s has two live incarnations (%s here, %s there)",
+                    self.info.robot, self.incarnation, other)
+        if other > self.incarnation and not self.fenced.is_set():
+            log.warning("%s: incarnation %s fenced: a newer one (%s) is live; leaving the fleet",
+                        self.info.robot, self.incarnation, other)
+            self.fenced.set()
+            if self._token is not None:
+                self._token.undeclare()
+                self._token = None
+
+    def status(self) -> RobotStatus:
+        """What the robot is doing now, where it is and what it holds (as its body told)."""
+        body = getattr(self.backend, "body", None)
+        running = self._running
+        return RobotStatus(
+            robot=self.info.robot, incarnation=self.incarnation, busy=running is not None,
+            call=running[0].call if running else None, call_id=running[0].id if running else None,
+            since=running[1] if running else None, calls=self.calls,
+            room=getattr(body, "room", None), holding=list(getattr(body, "held", None) or []))
+
+    def _static_answers(self) -> dict[str, str]:
+        """The JSON answer of every queryable leaf that never changes."""
+        import json
+
         i = self.info
         return {
             "info": i.model_dump_json(),
             "knowledge": self.knowledge.model_dump_json(),
-            "skills": _json([s.value for s in i.skills]),
-            "places": _json(i.places),
+            "skills": json.dumps([s.value for s in i.skills]),
+            "places": json.dumps(i.places),
             "map": RobotMap(zone=i.zone, rooms=i.rooms).model_dump_json(),
-            "start": _json(i.spec.start),
-            "gather": _json(i.zone.gather),
-            "status": self.status.model_dump_json(),
+            "start": json.dumps(i.spec.start),
+            "gather": json.dumps(i.zone.gather),
         }
+
+    def answers(self) -> dict[str, str]:
+        """The JSON answer of every queryable leaf but ``execute``."""
+        return {**self._static, "status": self.status().model_dump_json()}
 
     async def _answer(self, query: Any) -> None:
         leaf = str(query.key_expr).rsplit("/", 1)[-1]
@@ -91,59 +137,74 @@ class RobotServer:
             reply = await self._execute(ExecuteRequest.model_validate_json(text(query.payload)))
             query.reply(self.key(leaf), reply.model_dump_json())
             return
-        answer = self.answers().get(leaf)
+        answer = (self.status().model_dump_json() if leaf == "status"
+                  else self._static.get(leaf))
         if answer is not None:
             query.reply(self.key(leaf), answer)
 
     async def _execute(self, request: ExecuteRequest) -> ExecuteReply:
+        """Run a call once: a repeated id gets its reply, a foreign incarnation is refused."""
+        if request.id in self._replies:
+            return self._replies[request.id]
+        if self._running is not None and self._running[0].id == request.id:
+            return await asyncio.shield(self._running[2])
+        refusal = self._refusal(request)
+        if refusal is not None:
+            now = time.time()
+            return ExecuteReply(id=request.id, outcome=refusal, started=now, ended=now)
         started = time.time()
-        if self._running is not None:
-            busy = Outcome.failure(f"busy: {self.info.robot} is executing call {self._running[0]}")
-            return ExecuteReply(id=request.id, outcome=busy, started=started, ended=time.time())
-        task = asyncio.create_task(self.backend.execute(request.call))
-        self._running = (request.id, task)
-        self.status = RobotStatus(robot=self.info.robot, busy=True, call=request.call, since=started,
-                                  calls=self.status.calls + 1)
-        self._publish(request, "started")
-        ticker = asyncio.create_task(self._progress(request, started))
+        task = asyncio.create_task(self._run(request, started))
+        self._running = (request, started, task)
+        self.calls += 1
         try:
-            outcome = await task
+            reply = await asyncio.shield(task)
+        finally:
+            self._running = None
+        self._replies[request.id] = reply
+        while len(self._replies) > KEEP_REPLIES:
+            self._replies.popitem(last=False)
+        return reply
+
+    def _refusal(self, request: ExecuteRequest) -> Outcome | None:
+        """Why this robot will not run the request (None: it will)."""
+        if self.fenced.is_set():
+            return Outcome.failure(f"fenced: incarnation {self.incarnation} of {self.info.robot} "
+                                   "was replaced by a newer one", halted=True)
+        if request.incarnation and request.incarnation != self.incarnation:
+            return Outcome.failure(f"refused: call for incarnation {request.incarnation}, this is "
+                                   f"{self.incarnation} (the robot restarted)", halted=True)
+        if self._running is not None:
+            return Outcome.failure(f"busy: {self.info.robot} is executing call {self._running[0].id}")
+        return None
+
+    async def _run(self, request: ExecuteRequest, started: float) -> ExecuteReply:
+        self._events.publish(request.id, request.call, "started")
+        ticker = asyncio.create_task(self._events.tick(request.id, request.call, started))
+        try:
+            outcome = await self._backend_call(request.id, request.call)
         except asyncio.CancelledError:
-            outcome = Outcome.failure(f"cancelled: {self._cancelled.pop(request.id, 'robot stopping')}")
+            outcome = Outcome.failure(f"cancelled: {self._cancelled.get(request.id, 'robot stopping')}")
         except Exception as err:  # a backend's bug fails the call, not the robot process
             log.warning("%s: backend failed on %s: %s", self.info.robot, request.call, err)
             outcome = Outcome.failure(f"backend error: {err}")
         finally:
             ticker.cancel()
-            self._running = None
-            self.status = RobotStatus(robot=self.info.robot, calls=self.status.calls)
-        self._publish(request, "finished", outcome=outcome)
+            self._cancelled.pop(request.id, None)
+        self._events.publish(request.id, request.call, "finished", outcome=outcome)
         return ExecuteReply(id=request.id, outcome=outcome, started=started, ended=time.time())
 
-    async def _progress(self, request: ExecuteRequest, started: float) -> None:
-        expected = max(self.info.expected.get(request.call.skill, 0.0), 1e-3)
-        while True:
-            await asyncio.sleep(PROGRESS_EVERY)
-            self._publish(request, "progress", progress=min(0.99, (time.time() - started) / expected))
-
-    def _publish(self, request: ExecuteRequest, phase: Phase, progress: float = 0.0,
-                 outcome: Outcome | None = None) -> None:
-        event = StepEvent(robot=self.info.robot, id=request.id, call=request.call, phase=phase,
-                          progress=1.0 if phase == "finished" else progress, outcome=outcome,
-                          time=time.time())
-        if self._events is not None:
-            self._events.put(event.model_dump_json())
+    async def _backend_call(self, call_id: str, call: SkillCall) -> Outcome:
+        """The backend's call; one that takes call ids (the simulated body) is given it."""
+        with_id = getattr(self.backend, "execute_call", None)
+        if with_id is not None:
+            outcome: Outcome = await with_id(call_id, call)
+            return outcome
+        return await self.backend.execute(call)
 
     def _on_cancel(self, sample: Any) -> None:
         request = CancelRequest.model_validate_json(text(sample.payload))
-        if self._running is not None and self._running[0] == request.id:
+        if self._running is not None and self._running[0].id == request.id:
             self._cancelled[request.id] = request.reason
-            self._running[1].cancel()
+            self._running[2].cancel()
             self._cancels.add(task := asyncio.create_task(self.backend.cancel()))
             task.add_done_callback(self._cancels.discard)
-
-
-def _json(value: Any) -> str:
-    import json
-
-    return json.dumps(value)

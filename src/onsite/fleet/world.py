@@ -1,22 +1,24 @@
 """The simulated world as a process: the ground truth every simulated robot process acts on.
 
 One world holds where each object is, so two robots sharing a room cannot both pick the same
-object. A robot process sends each skill call to ``world/act`` and gets the simulated outcome
-(with its duration in simulated seconds); it then takes ``duration x time scale`` wall seconds
-to report it. Robot bodies (room, hands) live here too, as a simulator holds robot models.
+object. A robot process ``begin``s each skill call at ``world/act`` (the simulated outcome and
+its duration, nothing applied yet), takes ``duration x time scale`` wall seconds, then
+``complete``s it: only then is its effect applied, so a robot killed or cancelled mid-skill
+leaves the world as it was. Each call id is applied at most once; an act from an incarnation
+of a robot other than the one that joined last is refused (fenced). Robot bodies (room, hands)
+live here too, as a simulator holds robot models.
 """
 
 from __future__ import annotations
 
 import asyncio
 import logging
-from collections.abc import Callable
 from typing import Any
 
-from onsite.core.skills import Outcome, Skill, SkillCall
-from onsite.execution.backend import RobotBackend
-from onsite.fleet.protocol import ActRequest, WorldState, world_key
+from onsite.core.skills import Skill
+from onsite.fleet.protocol import ActReply, ActRequest, Body, WorldState, world_key
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
+from onsite.fleet.transactions import Ledger
 from onsite.scenario import Scenario
 from onsite.sim.faults import Fault
 from onsite.sim.household import SimulatedHousehold, SimulatedRobot
@@ -25,7 +27,7 @@ log = logging.getLogger(__name__)
 
 
 class World:
-    """The household's truth and one simulated body per robot; every act is atomic."""
+    """The household's truth and one simulated body per robot; effects apply on completion."""
 
     def __init__(self, scenario: Scenario, seed: int = 0, faults: list[Fault] | None = None):
         self.scenario, self.seed, self.faults = scenario, seed, list(faults or [])
@@ -35,37 +37,54 @@ class World:
         """Put every object back in its room and every robot at its start."""
         self.household = SimulatedHousehold(self.scenario, seed=self.seed, faults=self.faults)
         self.bodies: dict[str, SimulatedRobot] = {}
+        self.incarnations: dict[str, str] = {}
+        self.ledger = Ledger(self.household)
 
-    def join(self, robot: str) -> None:
+    def join(self, robot: str, incarnation: str = "") -> None:
         """A robot process (re)starts: a fresh body at its start room (what it carried stays lost)."""
         self.bodies[robot] = self.household.robot(robot)
+        self.incarnations[robot] = incarnation
+        self.ledger.forget(robot)
 
-    def act(self, request: ActRequest) -> Outcome:
-        """Apply one skill call to the world; unknown robots are refused."""
+    def act(self, request: ActRequest) -> ActReply:
+        """Begin, complete or abort one skill call; unknown robots and fenced incarnations are refused."""
         if request.robot not in self.scenario.robots:
-            return Outcome.failure(f"{request.robot} is not a robot of {self.scenario.name}",
-                                   halted=True)
+            return ActReply(outcome=self.ledger.refuse(
+                f"{request.robot} is not a robot of {self.scenario.name}"))
         body = self.bodies.get(request.robot)
         if body is None:
-            self.join(request.robot)
+            self.join(request.robot, request.incarnation)
             body = self.bodies[request.robot]
-        return body.act(request.call)
+        current = self.incarnations.get(request.robot, "")
+        if request.incarnation and current and request.incarnation != current:
+            return ActReply(outcome=self.ledger.refuse(
+                f"fenced: {request.robot} incarnation {request.incarnation} is not the live one"))
+        outcome = self.ledger.act(body, request)
+        return ActReply(outcome=outcome, body=self.body(request.robot))
+
+    def body(self, robot: str) -> Body | None:
+        b = self.bodies.get(robot)
+        return None if b is None else Body(room=b.room, held=list(b.held),
+                                           incarnation=self.incarnations.get(robot, ""))
 
     def state(self) -> WorldState:
         h = self.household
         return WorldState(scenario=self.scenario.name, location=dict(h.location),
                           delivered=list(h.delivered),
-                          calls={r: b.calls for r, b in self.bodies.items()})
+                          calls={r: b.calls for r, b in self.bodies.items()},
+                          applied=dict(self.ledger.applied),
+                          bodies={r: b for r in self.bodies if (b := self.body(r)) is not None})
 
 
 def serve_world(bridge: Bridge, fleet: str, world: World) -> Any:
     """Declare the world's queryables and its liveliness token; returns the token."""
     async def on_act(query: Any) -> None:
-        outcome = world.act(ActRequest.model_validate_json(text(query.payload)))
-        query.reply(world_key(fleet, "act"), outcome.model_dump_json())
+        reply = world.act(ActRequest.model_validate_json(text(query.payload)))
+        query.reply(world_key(fleet, "act"), reply.model_dump_json())
 
     async def on_join(query: Any) -> None:
-        world.join(text(query.payload))
+        robot, _, incarnation = text(query.payload).partition(" ")
+        world.join(robot, incarnation)
         query.reply(world_key(fleet, "join"), world.state().model_dump_json())
 
     async def on_state(query: Any) -> None:
@@ -87,27 +106,10 @@ async def world_state(bridge: Bridge, fleet: str, timeout: float = 2.0) -> World
     return WorldState.model_validate_json(replies[0][1]) if replies else None
 
 
-class WorldBackend(RobotBackend):
-    """A robot's simulated body in the world process, in real time scaled by ``time_scale``."""
-
-    def __init__(self, bridge: Bridge, fleet: str, robot: str, time_scale: float = 1.0,
-                 sleep: Callable[[float], Any] = asyncio.sleep):
-        self.bridge, self.fleet, self.robot = bridge, fleet, robot
-        self.time_scale, self._sleep = time_scale, sleep
-
-    async def setup(self) -> None:
-        """Join the world (a fresh body at the start room)."""
-        if not await self.bridge.get(world_key(self.fleet, "join"), payload=self.robot):
-            log.warning("%s: no world process answers on fleet %s", self.robot, self.fleet)
-
-    async def execute(self, call: SkillCall) -> Outcome:
-        request = ActRequest(robot=self.robot, call=call)
-        replies = await self.bridge.get(world_key(self.fleet, "act"), payload=request.model_dump_json())
-        if not replies:
-            return Outcome.failure("the simulated world does not answer", halted=True)
-        outcome = Outcome.model_validate_json(replies[0][1])
-        await self._sleep(max(outcome.duration, 0.0) * self.time_scale)
-        return outcome
+async def reset_world(bridge: Bridge, fleet: str, timeout: float = 5.0) -> WorldState | None:
+    """Put the simulated world back to its start; None when no world answers."""
+    replies = await bridge.get(world_key(fleet, "reset"), timeout=timeout)
+    return WorldState.model_validate_json(replies[0][1]) if replies else None
 
 
 def expected_durations(scenario: Scenario, robot: str) -> dict[Skill, float]:
