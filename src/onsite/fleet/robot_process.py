@@ -12,11 +12,10 @@ from pathlib import Path
 from onsite.core.skills import Skill
 from onsite.errors import UsageError
 from onsite.execution.backend import AnyBackend, RobotBackend, as_async
-from onsite.fleet.protocol import RobotInfo
+from onsite.fleet.protocol import RobotInfo, new_incarnation
 from onsite.fleet.robot_backends import SIMULATED, make_robot_backend
 from onsite.fleet.robot_server import RobotServer
 from onsite.fleet.session import Bridge, Endpoints, check_name, close_session, open_session_waiting
-from onsite.fleet.protocol import new_incarnation
 from onsite.fleet.world import expected_durations
 from onsite.fleet.world_backend import WorldBackend
 from onsite.knowledge import RobotKnowledge
