@@ -36,8 +36,25 @@ MISSED = 3
 """Heartbeats (progress events) missed in a row that make a running robot count as hung."""
 LOST = "robot lost: its liveliness token dropped (process killed, hung or disconnected)"
 STALLED = (f"robot stalled: {MISSED} heartbeats missed mid-skill (process hung or cut off)")
+CANCEL_WAIT = 5.0
+"""Seconds an interrupted run waits for a robot to confirm the cancellation of its call."""
+INTERRUPTED = "run interrupted: the call was cancelled"
 CallLog = Callable[[str, str, str, SkillCall, Outcome | None], None]
 """Told of each call sent (robot, call id, incarnation, call, None) and of its outcome."""
+
+
+class Stop:
+    """Set once to end a run: every call in flight is cancelled, no new call is sent."""
+
+    def __init__(self) -> None:
+        self.future: asyncio.Future[None] = asyncio.get_running_loop().create_future()
+
+    def set(self) -> None:
+        if not self.future.done():
+            self.future.set_result(None)
+
+    def is_set(self) -> bool:
+        return self.future.done()
 
 
 class Liveliness:
@@ -118,15 +135,24 @@ class RemoteRobotBackend(RobotBackend):
     """Executes skill calls on a robot process of the fleet, each call id at most once."""
 
     def __init__(self, bridge: Bridge, fleet: str, robot: str, liveliness: Liveliness,
-                 timeout: float = 3600.0, call_log: CallLog | None = None) -> None:
+                 timeout: float = 3600.0, call_log: CallLog | None = None,
+                 stop: Stop | None = None) -> None:
         self.bridge, self.fleet, self.robot = bridge, fleet, robot
         self.liveliness, self.timeout, self.call_log = liveliness, timeout, call_log
+        self.stop = stop or Stop()
         self._current: str | None = None
         self.last_reply: ExecuteReply | None = None
 
     async def execute(self, call: SkillCall) -> Outcome:
+        return await self.execute_as(new_call_id(), call)
+
+    async def execute_as(self, call_id: str, call: SkillCall) -> Outcome:
+        """Send call ``call_id`` to the robot's live incarnation (an id sent before is answered
+        from the robot's, or the world's, record: it never runs twice)."""
+        if self.stop.is_set():
+            return Outcome.failure(INTERRUPTED.split(":")[0], halted=True)
         incarnation = self.liveliness.current(self.robot)
-        request = ExecuteRequest(id=new_call_id(), call=call, incarnation=incarnation)
+        request = ExecuteRequest(id=call_id, call=call, incarnation=incarnation)
         self._current = request.id
         if self.call_log is not None:
             self.call_log(self.robot, request.id, incarnation, call, None)
@@ -142,8 +168,13 @@ class RemoteRobotBackend(RobotBackend):
         lost = self.liveliness.lost(self.robot, request.incarnation)
         stalled = self.liveliness.stalled(self.robot)
         try:
-            either: list[asyncio.Future[Any]] = [reply, lost, stalled]
+            either: list[asyncio.Future[Any]] = [reply, lost, stalled, self.stop.future]
             await asyncio.wait(either, return_when=asyncio.FIRST_COMPLETED)
+            if self.stop.is_set() and not reply.done():
+                await self._cancel(request.id, "run interrupted")
+                pending: list[asyncio.Future[Any]] = [reply, lost]
+                await asyncio.wait(pending, timeout=CANCEL_WAIT,
+                                   return_when=asyncio.FIRST_COMPLETED)
         finally:
             lost.cancel()
             stalled.cancel()
@@ -153,6 +184,9 @@ class RemoteRobotBackend(RobotBackend):
         if not answered:
             if not lost.cancelled() and lost.done():
                 return Outcome.failure(LOST, halted=True)
+            if self.stop.is_set():
+                return Outcome.failure(f"{INTERRUPTED}; the robot did not confirm within "
+                                       f"{CANCEL_WAIT:g} s", halted=True)
             await self._cancel(request.id, "heartbeats missed")
             return Outcome.failure(STALLED, halted=True)
         replies = reply.result()
@@ -163,7 +197,10 @@ class RemoteRobotBackend(RobotBackend):
             gone.cancel()
             return Outcome.failure(LOST if confirmed else "no answer from the robot", halted=True)
         self.last_reply = ExecuteReply.model_validate_json(replies[0][1])
-        return self.last_reply.outcome
+        outcome = self.last_reply.outcome
+        if self.stop.is_set() and not outcome.halted:  # the run ends here for this robot
+            return outcome.model_copy(update={"halted": True, "reason": outcome.reason or INTERRUPTED})
+        return outcome
 
     async def cancel(self) -> None:
         """Ask the robot to abort the call in progress (it may be hung and never hear it)."""
