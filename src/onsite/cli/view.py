@@ -96,7 +96,7 @@ def fleet_run(start: Callable[[Planner, FleetWatch], RunResult], planner: Planne
                        f"subscribes, at most {wait:g} s)" if wait else ""), err=True)
         watch = stack.enter_context(FleetWatch(server, obj=files.record_object, seed=seed,
                                                client_timeout=wait))
-        result = start(watch.planner(planner), watch)
+        result = start(planner, watch)  # the plan reaches the live view through on_plan
         watch.finish(result)
         if watch.site is not None:
             export_run(result, watch.site, watch.knowledge, files)
