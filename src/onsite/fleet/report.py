@@ -75,11 +75,14 @@ def fate_of(obj: str, robot: str, result: RunResult, facts: Facts) -> Fate:
 
 
 def fates(result: RunResult, facts: Facts) -> list[Fate]:
-    """The fate of every undelivered object a halted robot was working on or carrying."""
+    """The fate of every undelivered object a halted robot was working on (also one handed over
+    to another robot since) or carrying."""
     out: dict[str, Fate] = {}
+    undelivered = {r.object for r in result.results if r.status is not SubtaskStatus.DELIVERED}
     for robot in result.halted:
-        objects = [r.object for r in result.results
-                   if r.robot == robot and r.status is not SubtaskStatus.DELIVERED]
+        handed = [m.object for m in result.reallocations if m.from_robot == robot]
+        objects = [o for o in [*(r.object for r in result.results if r.robot == robot), *handed]
+                   if o in undelivered]
         held = carried(result.robots[robot])
         for obj in [*objects, *([held] if held and held not in result.delivered else [])]:
             if obj not in out:

@@ -1,0 +1,54 @@
+"""What the tests ask a live fleet: the world's state, who is live, steps run in process."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+
+from fleetproc import LocalFleet
+
+from onsite.fleet.discovery import live_robots
+from onsite.fleet.protocol import WorldState
+from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
+from onsite.fleet.world import world_state
+from onsite.knowledge_sets import resolve_knowledge
+from onsite.pipeline import RunResult, run_simulated
+from onsite.planning.planners.registry import make_planner
+from onsite.scenario import load_scenario
+
+DEMO = "Could you please find an apple and a banana?"
+
+
+async def _with_bridge(endpoint: str, fn):  # type: ignore[no-untyped-def]
+    session = open_session(Endpoints(connect=(endpoint,)))
+    try:
+        return await fn(Bridge(session, asyncio.get_running_loop()))
+    finally:
+        close_session(session)
+
+
+def state(fleet: LocalFleet) -> WorldState:
+    """The world's ground truth now."""
+    got = asyncio.run(_with_bridge(fleet.endpoint, lambda b: world_state(b, fleet.name)))
+    assert got is not None, "the world did not answer"
+    return got
+
+
+def live(fleet: LocalFleet) -> list[str]:
+    return list(asyncio.run(_with_bridge(fleet.endpoint, lambda b: live_robots(b, fleet.name))))
+
+
+def wait_until(check, timeout: float = 30.0, what: str = "") -> None:  # type: ignore[no-untyped-def]
+    until = time.monotonic() + timeout
+    while not check():
+        assert time.monotonic() < until, f"timed out waiting for {what}"
+        time.sleep(0.1)
+
+
+def in_process() -> RunResult:
+    sc = load_scenario("paper_house")
+    return run_simulated(DEMO, sc, resolve_knowledge("paper_tables", sc), make_planner("grounded"))
+
+
+def steps(result: RunResult) -> int:
+    return sum(len(t.steps) for t in result.robots.values())
