@@ -22,7 +22,7 @@ from onsite.fleet.discovery import Wanted, fleet_knowledge, fleet_site, query_ro
 from onsite.fleet.journal import Journal, RunRecord, journal_path, new_run_id, read_journal, runs_dir
 from onsite.fleet.protocol import RobotInfo
 from onsite.fleet.remote import Liveliness, RemoteRobotBackend, Stop
-from onsite.fleet.replay import ReplayBackend, ReplayPlanner
+from onsite.fleet.replay import ReplayBackend, ReplayPlanner, StopAware
 from onsite.fleet.report import reconcile
 from onsite.fleet.run_control import Interrupts, after_the_run, fresh_world, holdings, interrupted_note
 from onsite.fleet.session import (
@@ -113,7 +113,7 @@ async def arun_fleet(instruction: str, planner: Planner, options: FleetOptions,
         log.info("fleet %s: robots %s; journal %s", options.fleet, ", ".join(ids), journal.path)
         site, knowledge = fleet_site(reports), fleet_knowledge(reports)
         result = await arun_instruction(
-            instruction, site, knowledge, planner, _backends(remotes, record),
+            instruction, site, knowledge, StopAware(planner, stop.is_set), _backends(remotes, record),
             clock=WallClock(), deadline=call_deadlines(infos, options.deadline_factor,
                                                        options.deadline_margin),
             knowledge_name=knowledge_name, seed=seed,

@@ -9,6 +9,7 @@ if it ran: never twice). The first call that differs ends the replay for that ro
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable
 
 from onsite.context import PlanningContext
 from onsite.core.skills import Outcome, SkillCall
@@ -34,6 +35,17 @@ class ReplayPlanner(PlannerWrapper):
             self._allocated = True
             return dict(self.record.allocation)
         return self.inner.allocate(subtasks, ctx)
+
+
+class StopAware(PlannerWrapper):
+    """Allocates nothing once the run is stopping: an interrupted run hands no work over."""
+
+    def __init__(self, planner: PlannerProtocol, stopping: Callable[[], bool]) -> None:
+        super().__init__(planner)
+        self.stopping = stopping
+
+    def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
+        return {} if self.stopping() else self.inner.allocate(subtasks, ctx)
 
 
 class ReplayBackend(RobotBackend):

@@ -1,0 +1,86 @@
+"""Runs that end cleanly and resume, with real processes: SIGINT on the coordinator cancels
+every call in flight and prints the partial result; a coordinator killed mid-run is resumed
+from its journal without running a completed skill again."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+from fleetcheck import DEMO, in_process, state, steps
+from fleetproc import LocalFleet
+
+from onsite.fleet.protocol import StepEvent, robot_key
+from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
+
+
+def coordinator(fleet: LocalFleet, *args: str) -> subprocess.Popen[str]:
+    return subprocess.Popen(
+        [sys.executable, "-m", "onsite", "run", *args, "--planner", "grounded", "--fleet",
+         "--connect", fleet.endpoint, "--fleet-name", fleet.name, "--wait-robots", "robot1,robot2",
+         "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=fleet.env)
+
+
+async def strike_at(fleet: LocalFleet, proc: subprocess.Popen[str], skill: str,
+                    sig: signal.Signals) -> None:
+    """Send ``sig`` to the coordinator when a robot starts its first ``skill``."""
+    session = open_session(Endpoints(connect=(fleet.endpoint,)))
+    bridge, struck = Bridge(session, asyncio.get_running_loop()), asyncio.Event()
+
+    def on_event(sample: Any) -> None:
+        event = StepEvent.model_validate_json(text(sample.payload))
+        if not struck.is_set() and event.phase == "started" and event.call.skill == skill:
+            os.kill(proc.pid, sig)
+            struck.set()
+
+    bridge.subscribe(robot_key(fleet.name, "*", "events"), on_event)
+    try:
+        await asyncio.wait_for(struck.wait(), timeout=90)
+    finally:
+        bridge.close()
+        close_session(session)
+
+
+def slow_fleet(fleet: LocalFleet) -> None:
+    fleet.world()
+    for robot in ("robot1", "robot2"):
+        fleet.robot(robot, "--time-scale", "0.05")
+    fleet.wait(["robot1", "robot2"])
+
+
+def test_sigint_cancels_the_calls_in_flight_and_prints_the_partial_result(
+        new_fleet: LocalFleet, tmp_path: Path) -> None:
+    slow_fleet(new_fleet)
+    proc = coordinator(new_fleet, DEMO, "--journal", str(tmp_path / "run.jsonl"))
+    asyncio.run(strike_at(new_fleet, proc, "pick", signal.SIGINT))
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    result = json.loads(out)
+    assert any(n.startswith("interrupted by SIGINT") for n in result["notes"])
+    assert not result["success"] and result["halted"]
+    world = state(new_fleet)
+    assert not [o for o, where in world.location.items() if where.startswith("carried by")]
+    assert all(not body.held for body in world.bodies.values())
+
+
+def test_a_run_resumed_after_a_coordinator_sigkill_redoes_no_completed_skill(
+        new_fleet: LocalFleet, tmp_path: Path) -> None:
+    slow_fleet(new_fleet)
+    journal = tmp_path / "run.jsonl"
+    proc = coordinator(new_fleet, DEMO, "--journal", str(journal))
+    asyncio.run(strike_at(new_fleet, proc, "pick", signal.SIGKILL))
+    proc.wait(timeout=30)
+    resumed = coordinator(new_fleet, "--resume", str(journal))
+    out, err = resumed.communicate(timeout=120)
+    assert resumed.returncode == 0, err
+    result = json.loads(out)
+    assert result["success"] and result["delivered"] == ["apple", "banana"]
+    world = state(new_fleet)
+    local = steps(in_process())
+    assert sum(world.applied.values()) == sum(world.calls.values()) == local  # none ran twice
