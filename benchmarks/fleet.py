@@ -1,13 +1,15 @@
 """The fleet runtime's costs on loopback: call round trip, discovery, overhead, memory.
 
-    python benchmarks/fleet.py [--sizes 2,4,8,16] [--calls 300] [--makespan 5] [--planner grounded]
+    python benchmarks/fleet.py [--sizes 2,4,8,16] [--calls 300] [--scales 0.2,0.05,0.01,0.002]
+                               [--repeat 3] [--planner grounded]
 
 1. Per skill call round trip over Zenoh (coordinator -> robot process -> world process and
    back, the skill itself taking ~0 s at time scale 1e-6): median and p99.
 2. Time for a fresh coordinator to discover and query N robot processes (liveliness, then
    every robot's info and knowledge), N = 2, 4, 8, 16: median of 5.
-3. The demo's wall makespan / (simulated makespan x time scale), at the time scale where the
-   demo's makespan is ``--makespan`` seconds (the runtime's overhead; 1.0 = none).
+3. The demo's wall makespan / (simulated makespan x time scale) at time scales 0.2, 0.05, 0.01
+   and 0.002 (``--scales``; best of 3, the world reset before each run), and the runtime's
+   overhead per step: (wall - simulated x scale) / the steps of the busiest robot.
 4. Resident memory per robot process (VmRSS), mean and max.
 Ends with one JSON line: figures, seed, scenario, knowledge, planner and configuration.
 """
@@ -137,41 +139,54 @@ def bench_round_trip(calls: int, figures: dict[str, Any]) -> None:
           f"{figures['round_trip_ms_median']} ms, p99 {figures['round_trip_ms_p99']} ms")
 
 
-def bench_overhead(planner: str, knowledge: str, target: float, figures: dict[str, Any]) -> None:
+def bench_overhead(planner: str, knowledge: str, scales: list[float], repeat: int,
+                   figures: dict[str, Any]) -> None:
     sc = load_scenario("paper_house")
     sim = run_simulated(DEMO, sc, resolve_knowledge(knowledge, sc), make_planner(planner))
-    scale = target / sim.makespan
-    state = up("benchdemo", "paper_house", list(sc.robots),
-               ["--time-scale", f"{scale:.6f}", "--knowledge", knowledge])
-    try:
-        options = FleetOptions(endpoints=Endpoints(connect=(state.endpoint,)), fleet=state.fleet, wait=2)
-        started = time.perf_counter()
-        wall = asyncio.run(arun_fleet(DEMO, make_planner(planner), options))
-        total = time.perf_counter() - started
-    finally:
-        fleet_down(state.fleet)
-    same = wall.delivered == sim.delivered
-    figures.update(sim_makespan_s=sim.makespan, time_scale=round(scale, 6), wall_makespan_s=wall.makespan,
-                   overhead_ratio=round(wall.makespan / (sim.makespan * scale), 4),
-                   coordinator_total_s=round(total, 3), same_delivered=same)
-    print(f"demo: simulated makespan {sim.makespan:.1f} s x time scale {scale:.5f} = {target:.2f} s; "
-          f"wall makespan {wall.makespan:.2f} s; ratio {figures['overhead_ratio']:.3f}; "
-          f"coordinator total {total:.2f} s; same objects delivered: {same}")
+    chain = max(len(t.steps) for t in sim.robots.values())
+    figures.update(sim_makespan_s=sim.makespan, steps_busiest_robot=chain)
+    for scale in scales:
+        state = up(f"benchdemo{len(figures)}", "paper_house", list(sc.robots),
+                   ["--time-scale", f"{scale:g}", "--knowledge", knowledge])
+        try:
+            options = FleetOptions(endpoints=Endpoints(connect=(state.endpoint,)), fleet=state.fleet,
+                                   wait=2, fresh=True)
+            runs = [asyncio.run(arun_fleet(DEMO, make_planner(planner), options)) for _ in range(repeat)]
+        finally:
+            fleet_down(state.fleet)
+        best = min(runs, key=lambda r: r.makespan)
+        ideal = sim.makespan * scale
+        ratio = best.makespan / ideal
+        per_step = (best.makespan - ideal) / chain * 1000
+        same = all(r.delivered == sim.delivered for r in runs)
+        figures[f"ratio_{scale:g}"] = round(ratio, 4)
+        figures[f"overhead_ms_per_step_{scale:g}"] = round(per_step, 3)
+        figures[f"same_delivered_{scale:g}"] = same
+        print(f"demo at time scale {scale:g}: simulated {sim.makespan:.1f} s x {scale:g} = {ideal:.3f} s; "
+              f"wall {best.makespan:.3f} s (best of {repeat}); ratio {ratio:.3f}; overhead "
+              f"{per_step:.2f} ms per step ({chain} steps on the busiest robot); same objects "
+              f"delivered: {same}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="2,4,8,16")
     parser.add_argument("--calls", type=int, default=300)
-    parser.add_argument("--makespan", type=float, default=5.0)
+    parser.add_argument("--scales", default="0.2,0.05,0.01,0.002")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--only", choices=["round-trip", "overhead", "sizes"], default=None)
     parser.add_argument("--planner", default="grounded")
     parser.add_argument("--knowledge", default="paper_tables")
     args = parser.parse_args()
     figures: dict[str, Any] = {}
-    bench_round_trip(args.calls, figures)
-    bench_overhead(args.planner, args.knowledge, args.makespan, figures)
-    with tempfile.TemporaryDirectory() as tmp:
-        bench_sizes([int(n) for n in args.sizes.split(",")], Path(tmp), figures)
+    if args.only in (None, "round-trip"):
+        bench_round_trip(args.calls, figures)
+    if args.only in (None, "overhead"):
+        bench_overhead(args.planner, args.knowledge, [float(x) for x in args.scales.split(",")],
+                       args.repeat, figures)
+    if args.only in (None, "sizes"):
+        with tempfile.TemporaryDirectory() as tmp:
+            bench_sizes([int(n) for n in args.sizes.split(",")], Path(tmp), figures)
     config = {"seed": 0, "scenario": "paper_house", "knowledge": args.knowledge, "planner": args.planner,
               "model": None, "instruction": DEMO, "transport": "zenoh tcp loopback, client->router",
               "cpus": os.cpu_count()}

@@ -16,7 +16,8 @@ Every key lives under ``onsite/<fleet>/``, so two fleets on one network never se
     onsite/<fleet>/robot/<id>/events      publisher: StepEvent (started, progress, finished)
     onsite/<fleet>/robot/<id>/fence       subscriber: an incarnation told to stop (a newer one lives)
     onsite/<fleet>/world/alive            liveliness token of the world process
-    onsite/<fleet>/world/act              queryable: ActRequest -> ActReply (begin, complete, abort)
+    onsite/<fleet>/world/act              queryable: ActRequest -> ActReply (begin a call)
+    onsite/<fleet>/world/done             subscriber: ActRequest (complete or abort a begun call)
     onsite/<fleet>/world/state            queryable: WorldState (ground truth, for tests and tools)
 
 Exactly once: every robot process is one *incarnation* (a random epoch in its liveliness key);

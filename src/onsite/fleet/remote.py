@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -70,7 +71,8 @@ class Liveliness:
         self._waiters: dict[tuple[str, str], list[asyncio.Future[None]]] = {}
         self.bridge = bridge
         bridge.subscribe(alive_key(fleet, "*"), self._on_change, liveliness=True)
-        bridge.subscribe(robot_key(fleet, "*", "events"), self._on_event)
+        self._events = bridge.session.declare_subscriber(  # on Zenoh's thread: no loop wakeup
+            robot_key(fleet, "*", "events"), zenoh.handlers.Callback(self._on_event, indirect=False))
 
     @property
     def live(self) -> set[str]:
@@ -81,7 +83,7 @@ class Liveliness:
         return max(self.incarnations.get(robot) or {""})
 
     def _on_event(self, sample: Any) -> None:
-        self.heard[robot_of(str(sample.key_expr))] = asyncio.get_running_loop().time()
+        self.heard[robot_of(str(sample.key_expr))] = time.monotonic()  # the loop's clock
 
     def _on_change(self, sample: Any) -> None:
         key = str(sample.key_expr)
@@ -115,13 +117,13 @@ class Liveliness:
         """A future that completes when ``robot`` has been silent for ``MISSED`` heartbeats."""
         loop = asyncio.get_running_loop()
         future: asyncio.Future[None] = loop.create_future()
-        since = loop.time()
+        since = time.monotonic()
         limit = MISSED * PROGRESS_EVERY
 
         def check() -> None:
             if future.done():
                 return
-            now = loop.time()
+            now = time.monotonic()
             if now - max(since, self.heard.get(robot, since)) >= limit:
                 future.set_result(None)
             else:

@@ -127,6 +127,13 @@ def text(payload: Any) -> str:
     return payload.to_string() if payload is not None else ""
 
 
+def _direct(fn: Callable[[Any], None]) -> Any:
+    """A Zenoh callback run on Zenoh's own thread (no extra thread hop: ours only schedule)."""
+    import zenoh
+
+    return zenoh.handlers.Callback(fn, indirect=False)
+
+
 class Bridge:
     """Runs Zenoh callbacks (Zenoh's threads) on one asyncio loop."""
 
@@ -154,7 +161,7 @@ class Bridge:
             if not self.loop.is_closed():
                 asyncio.run_coroutine_threadsafe(serve(query), self.loop)
 
-        self._keep.append(self.session.declare_queryable(key, on_query))
+        self._keep.append(self.session.declare_queryable(key, _direct(on_query)))
 
     def subscribe(self, key: str, fn: Callable[[Any], None], liveliness: bool = False) -> Any:
         """Call ``fn(sample)`` on the loop for every sample (or liveliness change) on ``key``."""
@@ -162,9 +169,9 @@ class Bridge:
             self.call(fn, sample)
 
         if liveliness:
-            sub = self.session.liveliness().declare_subscriber(key, on_sample, history=True)
+            sub = self.session.liveliness().declare_subscriber(key, _direct(on_sample), history=True)
         else:
-            sub = self.session.declare_subscriber(key, on_sample)
+            sub = self.session.declare_subscriber(key, _direct(on_sample))
         self._keep.append(sub)
         return sub
 
@@ -176,9 +183,9 @@ class Bridge:
         done: asyncio.Future[None] = self.loop.create_future()
         replies: list[tuple[str, str]] = []
 
-        def on_reply(reply: Any) -> None:
+        def on_reply(reply: Any) -> None:  # on Zenoh's thread: a list append needs no loop wakeup
             if reply.ok is not None:
-                self.call(replies.append, (str(reply.ok.key_expr), text(reply.ok.payload)))
+                replies.append((str(reply.ok.key_expr), text(reply.ok.payload)))
             else:
                 self.call(log.debug, "error reply on %s: %s", key, text(reply.err.payload))
 
@@ -189,14 +196,13 @@ class Bridge:
         def on_done() -> None:
             self.call(finish)
 
-        handler = zenoh.handlers.Callback(on_reply, on_done)
+        handler = zenoh.handlers.Callback(on_reply, on_done, indirect=False)
         if liveliness:
             self.session.liveliness().get(key, handler, timeout=timeout)
         else:
             self.session.get(key, handler, payload=payload, timeout=timeout,
                              consolidation=zenoh.ConsolidationMode.NONE)
-        await done
-        await asyncio.sleep(0)  # let the last scheduled appends run before reading
+        await done  # every reply was appended before Zenoh called on_done
         return replies
 
     def close(self) -> None:

@@ -1,9 +1,9 @@
 """The world's ledger of skill calls: begun (outcome known, effect held back), then applied once.
 
 ``begin`` runs the simulated skill to learn its outcome and effect, then puts the world back as
-it was and keeps the effect pending; ``complete`` applies it (refused if an object it moves was
-moved meanwhile); ``abort`` drops it. A call id seen before gets its recorded answer again and
-is never run twice.
+it was and keeps the effect pending, the objects it moves reserved (another robot's call that
+would move one fails at its begin); ``complete`` applies it; ``abort`` drops it. A call id seen
+before gets its recorded answer again and is never run twice.
 """
 
 from __future__ import annotations
@@ -49,6 +49,7 @@ class Ledger:
         self.pending: dict[str, Pending] = {}
         self.done: OrderedDict[str, Outcome] = OrderedDict()
         self.applied: Counter[str] = Counter()
+        self.reserved: dict[str, str] = {}
 
     def refuse(self, reason: str) -> Outcome:
         return Outcome.failure(reason, halted=True)
@@ -56,7 +57,7 @@ class Ledger:
     def forget(self, robot: str) -> None:
         """Drop a robot's begun calls (its process restarted: they can never complete)."""
         for cid in [c for c, p in self.pending.items() if p.robot == robot]:
-            del self.pending[cid]
+            self._release(cid)
 
     def act(self, body: SimulatedRobot, request: ActRequest) -> Outcome:
         """One phase of call ``request.id``; an id without a phase's state is answered, not run."""
@@ -67,7 +68,7 @@ class Ledger:
             if cid in self.pending:
                 return self.pending[cid].outcome
             return self._begin(body, request)
-        pending = self.pending.pop(cid, None)
+        pending = self._release(cid)
         if pending is None:
             return Outcome.failure(f"unknown call {cid}: never begun at this world (it was reset?)")
         outcome = (self._apply(body, pending) if request.phase == "complete"
@@ -86,11 +87,28 @@ class Ledger:
         h.location.update(pending.before)
         del h.delivered[count:]
         _restore(body, before)
+        busy = [o for o in moved if o in self.reserved]
+        if busy:
+            holder = self.pending[self.reserved[busy[0]]].robot
+            return Outcome.failure(f"{busy[0]} is being moved by {holder}", duration=0.0)
         if request.id:
             self.pending[request.id] = pending
+            self.reserved.update({o: request.id for o in moved})
         else:  # an act without an id (an old client): applied at once, as before
             self._apply(body, pending)
         return outcome
+
+    def body_after(self, cid: str) -> BodyState | None:
+        """The body as a begun call leaves it (None: not pending)."""
+        pending = self.pending.get(cid)
+        return None if pending is None else pending.body
+
+    def _release(self, cid: str) -> Pending | None:
+        pending = self.pending.pop(cid, None)
+        if pending is not None:
+            for o in pending.after:
+                self.reserved.pop(o, None)
+        return pending
 
     def _apply(self, body: SimulatedRobot, pending: Pending) -> Outcome:
         h = self.household

@@ -60,7 +60,11 @@ class World:
             return ActReply(outcome=self.ledger.refuse(
                 f"fenced: {request.robot} incarnation {request.incarnation} is not the live one"))
         outcome = self.ledger.act(body, request)
-        return ActReply(outcome=outcome, body=self.body(request.robot))
+        after = self.ledger.body_after(request.id) if request.phase == "begin" else None
+        now = self.body(request.robot)
+        if after is not None and now is not None:  # what the body will be once it completes
+            now = now.model_copy(update={"room": after[0], "held": list(after[1])})
+        return ActReply(outcome=outcome, body=now)
 
     def body(self, robot: str) -> Body | None:
         b = self.bodies.get(robot)
@@ -82,6 +86,9 @@ def serve_world(bridge: Bridge, fleet: str, world: World) -> Any:
         reply = world.act(ActRequest.model_validate_json(text(query.payload)))
         query.reply(world_key(fleet, "act"), reply.model_dump_json())
 
+    def on_done(sample: Any) -> None:  # complete and abort: one-way, in order after the begin
+        world.act(ActRequest.model_validate_json(text(sample.payload)))
+
     async def on_join(query: Any) -> None:
         robot, _, incarnation = text(query.payload).partition(" ")
         world.join(robot, incarnation)
@@ -97,6 +104,7 @@ def serve_world(bridge: Bridge, fleet: str, world: World) -> Any:
     for leaf, handler in (("act", on_act), ("join", on_join), ("state", on_state),
                           ("reset", on_reset)):
         bridge.queryable(world_key(fleet, leaf), handler)
+    bridge.subscribe(world_key(fleet, "done"), on_done)
     return bridge.session.liveliness().declare_token(world_key(fleet, "alive"))
 
 

@@ -1,8 +1,9 @@
 """A robot process's simulated body: each call begun at the world, slept, then completed there.
 
-The effect is applied at the world only when the skill completes; a call cancelled while it
-sleeps is aborted at the world, and one whose completion was already sent is seen through (its
-outcome reported as the world applied it), so the robot never says less than the world did.
+The effect is applied at the world only when the skill completes: the world answers the begin
+(outcome, duration, the body once done, the objects moved reserved for this call), so the
+completion is one message that needs no answer, sent in order after the begin; a call
+cancelled while it sleeps is aborted at the world.
 """
 
 from __future__ import annotations
@@ -54,24 +55,20 @@ class WorldBackend(RobotBackend):
         try:
             await self._sleep(max(begun.outcome.duration, 0.0) * self.time_scale)
         except asyncio.CancelledError:
-            await asyncio.shield(self._act(call_id, call, "abort"))
+            self._done(call_id, call, "abort")
             raise
-        completing = asyncio.ensure_future(self._act(call_id, call, "complete"))
-        try:
-            done = await asyncio.shield(completing)
-        except asyncio.CancelledError:  # too late to abort: report what the world applied
-            done = await completing
-        if done is None:
-            return Outcome.failure(NO_WORLD, halted=True)
-        return done.outcome.model_copy(update={"duration": begun.outcome.duration})
+        self._done(call_id, call, "complete")  # no await since the sleep: it cannot be cancelled
+        self.body = begun.body
+        return begun.outcome
+
+    def _request(self, call_id: str, call: SkillCall, phase: ActPhase) -> str:
+        return ActRequest(robot=self.robot, call=call, id=call_id, incarnation=self.incarnation,
+                          phase=phase).model_dump_json()
+
+    def _done(self, call_id: str, call: SkillCall, phase: ActPhase) -> None:
+        self.bridge.session.put(world_key(self.fleet, "done"), self._request(call_id, call, phase))
 
     async def _act(self, call_id: str, call: SkillCall, phase: ActPhase) -> ActReply | None:
-        request = ActRequest(robot=self.robot, call=call, id=call_id, incarnation=self.incarnation,
-                             phase=phase)
-        replies = await self.bridge.get(world_key(self.fleet, "act"), payload=request.model_dump_json())
-        if not replies:
-            return None
-        reply = ActReply.model_validate_json(replies[0][1])
-        if reply.body is not None:
-            self.body = reply.body
-        return reply
+        replies = await self.bridge.get(world_key(self.fleet, "act"),
+                                        payload=self._request(call_id, call, phase))
+        return ActReply.model_validate_json(replies[0][1]) if replies else None
