@@ -30,6 +30,7 @@ from typing import Any
 import yaml
 
 from onsite.core.skills import Skill, SkillCall
+from onsite.execution.executor import Observer
 from onsite.fleet.coordinator import FleetOptions, arun_fleet
 from onsite.fleet.discovery import query_robots, wait_for_robots
 from onsite.fleet.launcher import FleetState, fleet_down, fleet_up
@@ -37,7 +38,7 @@ from onsite.fleet.remote import Liveliness, RemoteRobotBackend
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
 from onsite.knowledge import save_knowledge
 from onsite.knowledge_sets import resolve_knowledge
-from onsite.pipeline import run_simulated
+from onsite.pipeline import RunResult, run_simulated
 from onsite.planning.planners.registry import make_planner
 from onsite.scenario import load_scenario
 
@@ -139,6 +140,19 @@ def bench_round_trip(calls: int, figures: dict[str, Any]) -> None:
           f"{figures['round_trip_ms_median']} ms, p99 {figures['round_trip_ms_p99']} ms")
 
 
+def timed_run(planner: str, options: FleetOptions) -> tuple[float, RunResult]:
+    """One demo run and its wall makespan to the microsecond (the trace rounds to 10 ms): from
+    the plan made to the last step observed."""
+    marks: list[float] = []
+
+    def watch(site: object, knowledge: object) -> Observer:
+        return lambda robot, event: marks.append(time.perf_counter())
+
+    result = asyncio.run(arun_fleet(DEMO, make_planner(planner), options, watch=watch,
+                                    on_plan=lambda plan: marks.append(time.perf_counter())))
+    return marks[-1] - marks[0], result
+
+
 def bench_overhead(planner: str, knowledge: str, scales: list[float], repeat: int,
                    figures: dict[str, Any]) -> None:
     sc = load_scenario("paper_house")
@@ -151,19 +165,19 @@ def bench_overhead(planner: str, knowledge: str, scales: list[float], repeat: in
         try:
             options = FleetOptions(endpoints=Endpoints(connect=(state.endpoint,)), fleet=state.fleet,
                                    wait=2, fresh=True)
-            runs = [asyncio.run(arun_fleet(DEMO, make_planner(planner), options)) for _ in range(repeat)]
+            runs = [timed_run(planner, options) for _ in range(repeat)]
         finally:
             fleet_down(state.fleet)
-        best = min(runs, key=lambda r: r.makespan)
+        wall = min(w for w, _ in runs)
         ideal = sim.makespan * scale
-        ratio = best.makespan / ideal
-        per_step = (best.makespan - ideal) / chain * 1000
-        same = all(r.delivered == sim.delivered for r in runs)
+        ratio = wall / ideal
+        per_step = (wall - ideal) / chain * 1000
+        same = all(r.delivered == sim.delivered for _, r in runs)
         figures[f"ratio_{scale:g}"] = round(ratio, 4)
         figures[f"overhead_ms_per_step_{scale:g}"] = round(per_step, 3)
         figures[f"same_delivered_{scale:g}"] = same
         print(f"demo at time scale {scale:g}: simulated {sim.makespan:.1f} s x {scale:g} = {ideal:.3f} s; "
-              f"wall {best.makespan:.3f} s (best of {repeat}); ratio {ratio:.3f}; overhead "
+              f"wall {wall:.3f} s (best of {repeat}); ratio {ratio:.3f}; overhead "
               f"{per_step:.2f} ms per step ({chain} steps on the busiest robot); same objects "
               f"delivered: {same}")
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import threading
 from typing import Any
 
 from onsite.core.skills import Skill
@@ -31,6 +32,7 @@ class World:
 
     def __init__(self, scenario: Scenario, seed: int = 0, faults: list[Fault] | None = None):
         self.scenario, self.seed, self.faults = scenario, seed, list(faults or [])
+        self.declared: list[Any] = []
         self.reset()
 
     def reset(self) -> None:
@@ -81,30 +83,58 @@ class World:
 
 
 def serve_world(bridge: Bridge, fleet: str, world: World) -> Any:
-    """Declare the world's queryables and its liveliness token; returns the token."""
-    async def on_act(query: Any) -> None:
-        reply = world.act(ActRequest.model_validate_json(text(query.payload)))
-        query.reply(world_key(fleet, "act"), reply.model_dump_json())
+    """Declare the world's queryables and its liveliness token; returns the token.
+
+    Acts are answered on Zenoh's own thread, under the world's lock (no hop to the event loop:
+    a skill call's begin is the hot path); the rarer queries run on the loop, under it too.
+    """
+    import zenoh
+
+    lock = threading.Lock()
+
+    def on_act(query: Any) -> None:
+        try:
+            with lock:
+                reply = world.act(ActRequest.model_validate_json(text(query.payload)))
+            query.reply(world_key(fleet, "act"), reply.model_dump_json())
+        except Exception as err:  # a bad request is answered with an error, never kills the world
+            log.warning("act failed: %s", err)
+            query.reply_err(str(err))
+        finally:
+            query.drop()
 
     def on_done(sample: Any) -> None:  # complete and abort: one-way, in order after the begin
-        world.act(ActRequest.model_validate_json(text(sample.payload)))
+        try:
+            with lock:
+                world.act(ActRequest.model_validate_json(text(sample.payload)))
+        except Exception as err:
+            log.warning("completing a call failed: %s", err)
 
     async def on_join(query: Any) -> None:
         robot, _, incarnation = text(query.payload).partition(" ")
-        world.join(robot, incarnation)
-        query.reply(world_key(fleet, "join"), world.state().model_dump_json())
+        with lock:
+            world.join(robot, incarnation)
+            state = world.state()
+        query.reply(world_key(fleet, "join"), state.model_dump_json())
 
     async def on_state(query: Any) -> None:
-        query.reply(world_key(fleet, "state"), world.state().model_dump_json())
+        with lock:
+            state = world.state()
+        query.reply(world_key(fleet, "state"), state.model_dump_json())
 
     async def on_reset(query: Any) -> None:
-        world.reset()
-        query.reply(world_key(fleet, "reset"), world.state().model_dump_json())
+        with lock:
+            world.reset()
+            state = world.state()
+        query.reply(world_key(fleet, "reset"), state.model_dump_json())
 
-    for leaf, handler in (("act", on_act), ("join", on_join), ("state", on_state),
-                          ("reset", on_reset)):
+    for leaf, handler in (("join", on_join), ("state", on_state), ("reset", on_reset)):
         bridge.queryable(world_key(fleet, leaf), handler)
-    bridge.subscribe(world_key(fleet, "done"), on_done)
+    world.declared = [
+        bridge.session.declare_queryable(world_key(fleet, "act"),
+                                         zenoh.handlers.Callback(on_act, indirect=False)),
+        bridge.session.declare_subscriber(world_key(fleet, "done"),
+                                          zenoh.handlers.Callback(on_done, indirect=False))]
     return bridge.session.liveliness().declare_token(world_key(fleet, "alive"))
 
 
@@ -145,9 +175,12 @@ async def run_world(scenario: Scenario, endpoints: Endpoints, fleet: str = "defa
     try:
         if await bridge.get(world_key(fleet, "alive"), liveliness=True, timeout=1.0):
             raise UsageError(f"a world process is already live on fleet {fleet}; stop it first")
-        token = serve_world(bridge, fleet, World(scenario, seed=seed, faults=faults))
+        world = World(scenario, seed=seed, faults=faults)
+        token = serve_world(bridge, fleet, world)
         await (stop or stop_on_signals()).wait()
         token.undeclare()
+        for item in world.declared:
+            item.undeclare()
     finally:
         bridge.close()
         close_session(session)

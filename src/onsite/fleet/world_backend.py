@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -47,13 +48,15 @@ class WorldBackend(RobotBackend):
 
     async def execute_call(self, call_id: str, call: SkillCall) -> Outcome:
         """Begin the call at the world, take its duration, complete it (abort it if cancelled)."""
+        started = time.monotonic()
         begun = await self._act(call_id, call, "begin")
         if begun is None:
             return Outcome.failure(NO_WORLD, halted=True)
         if not begun.outcome.ok and begun.outcome.halted:
             return begun.outcome
+        took = time.monotonic() - started  # the skill's time runs from the call, not the answer
         try:
-            await self._sleep(max(begun.outcome.duration, 0.0) * self.time_scale)
+            await self._sleep(max(max(begun.outcome.duration, 0.0) * self.time_scale - took, 0.0))
         except asyncio.CancelledError:
             self._done(call_id, call, "abort")
             raise
