@@ -27,7 +27,7 @@ from onsite.fleet.protocol import (
     robot_key,
     robot_of,
 )
-from onsite.fleet.session import Bridge
+from onsite.fleet.session import Bridge, text
 from onsite.fleet.step_events import PROGRESS_EVERY
 
 log = logging.getLogger(__name__)
@@ -133,6 +133,27 @@ class Liveliness:
         return future
 
 
+def first_reply(bridge: Bridge, querier: Any, payload: str) -> asyncio.Future[str | None]:
+    """The first answer to a query of one robot, as soon as it arrives (not at the query's
+    end); None when the query ends unanswered (its robot's session ended or it restarted)."""
+    import zenoh
+
+    loop = bridge.loop
+    future: asyncio.Future[str | None] = loop.create_future()
+
+    def settle(answer: str | None) -> None:
+        if not future.done():
+            future.set_result(answer)
+
+    def on_reply(reply: Any) -> None:
+        if reply.ok is not None:
+            bridge.call(settle, text(reply.ok.payload))
+
+    querier.get(zenoh.handlers.Callback(on_reply, lambda: bridge.call(settle, None),
+                                        indirect=False), payload=payload)
+    return future
+
+
 class RemoteRobotBackend(RobotBackend):
     """Executes skill calls on a robot process of the fleet, each call id at most once."""
 
@@ -143,6 +164,7 @@ class RemoteRobotBackend(RobotBackend):
         self.liveliness, self.timeout, self.call_log = liveliness, timeout, call_log
         self.stop = stop or Stop()
         self._current: str | None = None
+        self._querier: Any = None
         self.last_reply: ExecuteReply | None = None
 
     async def execute(self, call: SkillCall) -> Outcome:
@@ -164,9 +186,10 @@ class RemoteRobotBackend(RobotBackend):
         return outcome
 
     async def _send(self, request: ExecuteRequest) -> Outcome:
-        reply: asyncio.Future[list[tuple[str, str]]] = asyncio.ensure_future(self.bridge.get(
-            robot_key(self.fleet, self.robot, "execute"), payload=request.model_dump_json(),
-            timeout=self.timeout))
+        key = robot_key(self.fleet, self.robot, "execute")
+        if self._querier is None:
+            self._querier = self.bridge.querier(key, self.timeout)
+        reply = first_reply(self.bridge, self._querier, request.model_dump_json())
         lost = self.liveliness.lost(self.robot, request.incarnation)
         stalled = self.liveliness.stalled(self.robot)
         try:
@@ -191,14 +214,14 @@ class RemoteRobotBackend(RobotBackend):
                                        f"{CANCEL_WAIT:g} s", halted=True)
             await self._cancel(request.id, "heartbeats missed")
             return Outcome.failure(STALLED, halted=True)
-        replies = reply.result()
-        if not replies:  # the query ended unanswered: its robot's session ended or it restarted
+        answer = reply.result()
+        if answer is None:  # the query ended unanswered: its robot's session ended or it restarted
             gone = self.liveliness.lost(self.robot, request.incarnation)
             await asyncio.wait([gone], timeout=LOST_GRACE)
             confirmed = gone.done()
             gone.cancel()
             return Outcome.failure(LOST if confirmed else "no answer from the robot", halted=True)
-        self.last_reply = ExecuteReply.model_validate_json(replies[0][1])
+        self.last_reply = ExecuteReply.model_validate_json(answer)
         outcome = self.last_reply.outcome
         if self.stop.is_set() and not outcome.halted:  # the run ends here for this robot
             return outcome.model_copy(update={"halted": True, "reason": outcome.reason or INTERRUPTED})

@@ -134,26 +134,30 @@ class RobotServer:
     async def _answer(self, query: Any) -> None:
         leaf = str(query.key_expr).rsplit("/", 1)[-1]
         if leaf == "execute":
-            reply = await self._execute(ExecuteRequest.model_validate_json(text(query.payload)))
+            request = ExecuteRequest.model_validate_json(text(query.payload))
+            reply, ran = await self._execute(request)
             query.reply(self.key(leaf), reply.model_dump_json())
+            if ran:  # the event after the reply: the coordinator waits for the reply only
+                self._events.publish(request.id, request.call, "finished", outcome=reply.outcome)
             return
         answer = (self.status().model_dump_json() if leaf == "status"
                   else self._static.get(leaf))
         if answer is not None:
             query.reply(self.key(leaf), answer)
 
-    async def _execute(self, request: ExecuteRequest) -> ExecuteReply:
-        """Run a call once: a repeated id gets its reply, a foreign incarnation is refused."""
+    async def _execute(self, request: ExecuteRequest) -> tuple[ExecuteReply, bool]:
+        """Run a call once (and say whether it ran now): a repeated id gets its reply, a foreign
+        incarnation is refused."""
         if request.id in self._replies:
-            return self._replies[request.id]
+            return self._replies[request.id], False
         if self._running is not None and self._running[0].id == request.id:
-            return await asyncio.shield(self._running[2])
+            return await asyncio.shield(self._running[2]), False
         refusal = self._refusal(request)
         if refusal is not None:
             now = time.time()
-            return ExecuteReply(id=request.id, outcome=refusal, started=now, ended=now)
+            return ExecuteReply(id=request.id, outcome=refusal, started=now, ended=now), False
         started = time.time()
-        task = asyncio.create_task(self._run(request, started))
+        task = asyncio.create_task(self._run(request, started, time.monotonic()))
         self._running = (request, started, task)
         self.calls += 1
         try:
@@ -163,7 +167,7 @@ class RobotServer:
         self._replies[request.id] = reply
         while len(self._replies) > KEEP_REPLIES:
             self._replies.popitem(last=False)
-        return reply
+        return reply, True
 
     def _refusal(self, request: ExecuteRequest) -> Outcome | None:
         """Why this robot will not run the request (None: it will)."""
@@ -177,11 +181,11 @@ class RobotServer:
             return Outcome.failure(f"busy: {self.info.robot} is executing call {self._running[0].id}")
         return None
 
-    async def _run(self, request: ExecuteRequest, started: float) -> ExecuteReply:
+    async def _run(self, request: ExecuteRequest, started: float, since: float) -> ExecuteReply:
         self._events.publish(request.id, request.call, "started")
         ticker = asyncio.create_task(self._events.tick(request.id, request.call, started))
         try:
-            outcome = await self._backend_call(request.id, request.call)
+            outcome = await self._backend_call(request.id, request.call, since)
         except asyncio.CancelledError:
             outcome = Outcome.failure(f"cancelled: {self._cancelled.get(request.id, 'robot stopping')}")
         except Exception as err:  # a backend's bug fails the call, not the robot process
@@ -190,14 +194,14 @@ class RobotServer:
         finally:
             ticker.cancel()
             self._cancelled.pop(request.id, None)
-        self._events.publish(request.id, request.call, "finished", outcome=outcome)
         return ExecuteReply(id=request.id, outcome=outcome, started=started, ended=time.time())
 
-    async def _backend_call(self, call_id: str, call: SkillCall) -> Outcome:
-        """The backend's call; one that takes call ids (the simulated body) is given it."""
+    async def _backend_call(self, call_id: str, call: SkillCall, since: float) -> Outcome:
+        """The backend's call; one that takes call ids (the simulated body) is given it, and
+        when the call arrived (its skill's time runs from then)."""
         with_id = getattr(self.backend, "execute_call", None)
         if with_id is not None:
-            outcome: Outcome = await with_id(call_id, call)
+            outcome: Outcome = await with_id(call_id, call, since)
             return outcome
         return await self.backend.execute(call)
 

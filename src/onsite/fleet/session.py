@@ -175,9 +175,19 @@ class Bridge:
         self._keep.append(sub)
         return sub
 
+    def querier(self, key: str, timeout: float = 5.0) -> Any:
+        """A declared querier for ``key`` (its routes kept: cheaper repeated queries, ``get(via=)``)."""
+        import zenoh
+
+        querier = self.session.declare_querier(key, timeout=timeout,
+                                               consolidation=zenoh.ConsolidationMode.NONE)
+        self._keep.append(querier)
+        return querier
+
     async def get(self, key: str, payload: str | None = None, timeout: float = 5.0,
-                  liveliness: bool = False) -> list[tuple[str, str]]:
-        """Query ``key`` and gather every reply as (key, text); error replies are skipped."""
+                  liveliness: bool = False, via: Any = None) -> list[tuple[str, str]]:
+        """Query ``key`` (or ``via`` a querier of it) and gather every reply as (key, text);
+        error replies are skipped."""
         import zenoh
 
         done: asyncio.Future[None] = self.loop.create_future()
@@ -197,7 +207,9 @@ class Bridge:
             self.call(finish)
 
         handler = zenoh.handlers.Callback(on_reply, on_done, indirect=False)
-        if liveliness:
+        if via is not None:
+            via.get(handler, payload=payload)
+        elif liveliness:
             self.session.liveliness().get(key, handler, timeout=timeout)
         else:
             self.session.get(key, handler, payload=payload, timeout=timeout,

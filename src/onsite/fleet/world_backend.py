@@ -31,6 +31,8 @@ class WorldBackend(RobotBackend):
         self.bridge, self.fleet, self.robot = bridge, fleet, robot
         self.time_scale, self._sleep, self.incarnation = time_scale, sleep, incarnation
         self.body: Body | None = None
+        self._done_pub: Any = None
+        self._act_querier: Any = None
 
     async def setup(self) -> None:
         """Join the world (a fresh body at the start room, this incarnation its only one)."""
@@ -46,9 +48,10 @@ class WorldBackend(RobotBackend):
     async def execute(self, call: SkillCall) -> Outcome:
         return await self.execute_call(new_call_id(), call)
 
-    async def execute_call(self, call_id: str, call: SkillCall) -> Outcome:
-        """Begin the call at the world, take its duration, complete it (abort it if cancelled)."""
-        started = time.monotonic()
+    async def execute_call(self, call_id: str, call: SkillCall, since: float | None = None) -> Outcome:
+        """Begin the call at the world, take its duration from ``since`` (when the call arrived,
+        monotonic; default now), complete it (abort it if cancelled)."""
+        started = time.monotonic() if since is None else since
         begun = await self._act(call_id, call, "begin")
         if begun is None:
             return Outcome.failure(NO_WORLD, halted=True)
@@ -69,9 +72,13 @@ class WorldBackend(RobotBackend):
                           phase=phase).model_dump_json()
 
     def _done(self, call_id: str, call: SkillCall, phase: ActPhase) -> None:
-        self.bridge.session.put(world_key(self.fleet, "done"), self._request(call_id, call, phase))
+        if self._done_pub is None:  # a declared publisher keeps its routes: a cheaper put
+            self._done_pub = self.bridge.session.declare_publisher(world_key(self.fleet, "done"))
+        self._done_pub.put(self._request(call_id, call, phase))
 
     async def _act(self, call_id: str, call: SkillCall, phase: ActPhase) -> ActReply | None:
-        replies = await self.bridge.get(world_key(self.fleet, "act"),
+        if self._act_querier is None:
+            self._act_querier = self.bridge.querier(world_key(self.fleet, "act"))
+        replies = await self.bridge.get(world_key(self.fleet, "act"), via=self._act_querier,
                                         payload=self._request(call_id, call, phase))
         return ActReply.model_validate_json(replies[0][1]) if replies else None
