@@ -89,3 +89,13 @@ def test_a_knowledge_file_with_only_this_robots_part_is_enough(tmp_path: Path) -
     assert own_knowledge(str(tmp_path / "robot1.json"), sc, "robot1") == tables["robot1"]
     with pytest.raises(UsageError, match="no entry for robot robot2"):
         own_knowledge(str(tmp_path / "robot1.json"), sc, "robot2")
+
+
+def test_a_simulated_robot_learns_from_its_own_visits_alone_the_same_knowledge() -> None:
+    from onsite.fleet.own_knowledge import learn_own
+    from onsite.spatial_concepts import learned_knowledge
+
+    sc = load_scenario("paper_house")
+    own = learn_own(sc, "robot2")
+    assert own == learned_knowledge(sc)["robot2"]  # as when the whole scenario is learned
+    assert learn_own(sc, "robot2") == own  # read back from this robot's own cache file
