@@ -7,6 +7,7 @@ import shlex
 import sqlite3
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -30,10 +31,11 @@ def _run(monkeypatch: pytest.MonkeyPatch, *args: str) -> int:
 
 
 def _learned(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], *args: str
-             ) -> object:
+             ) -> dict[str, Any]:
     """What `onsite learn ARGS --robot hsr --json` prints, parsed."""
     assert _run(monkeypatch, "learn", *args, "--robot", "hsr", "--json") == 0
-    return json.loads(capsys.readouterr().out)
+    data: dict[str, Any] = json.loads(capsys.readouterr().out)
+    return data
 
 
 def _bag_name(tmp_path: Path, storage: str) -> Path:
