@@ -21,3 +21,11 @@ def _embedded_model_only_when_slow(request: pytest.FixtureRequest,
     """Tests not marked ``slow`` run as on a machine without the embedded weights."""
     if request.node.get_closest_marker("slow") is None:
         monkeypatch.setenv("ONSITE_EMBEDDED", "off")
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Under pytest-xdist, the tests that start real robot processes (and their timing-based
+    fault checks) run one after another on one worker, beside the CPU-bound ones."""
+    for item in items:
+        if "fleet" in Path(str(item.fspath)).parts or "fleet" in Path(str(item.fspath)).stem:
+            item.add_marker(pytest.mark.xdist_group("fleet"))
