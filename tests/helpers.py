@@ -108,3 +108,17 @@ def cli_one_line_error(capsys: pytest.CaptureFixture[str], *args: str) -> str:
     err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
     assert code == 2 and len(err) == 1 and err[0].startswith("error: "), (args, code, err)
     return err[0]
+
+
+def run_main(monkeypatch: pytest.MonkeyPatch, *args: str) -> int:
+    """Run the ``onsite`` entry point in process with ``args``; its exit code."""
+    import sys
+
+    from onsite.cli import main
+
+    monkeypatch.setattr(sys, "argv", ["onsite", *args])
+    try:
+        main()
+    except SystemExit as exit_:
+        return int(exit_.code or 0)
+    return 0

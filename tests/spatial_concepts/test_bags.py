@@ -5,14 +5,13 @@ from __future__ import annotations
 import json
 import shlex
 import sqlite3
-import sys
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from bag_writer import _Writer, utterance_log, write_bag
-from onsite.cli import main
+from helpers import run_main
 from onsite.errors import UsageError
 from onsite.scenario import Scenario
 from onsite.spatial_concepts import Observation, generate_sessions, synthetic, write_observations
@@ -21,13 +20,7 @@ from onsite.spatial_concepts.bags import BagTopics, read_bag
 ALL = BagTopics(objects="/detections", features="/features")
 
 
-def _run(monkeypatch: pytest.MonkeyPatch, *args: str) -> int:
-    monkeypatch.setattr(sys, "argv", ["onsite", *args])
-    try:
-        main()
-    except SystemExit as exit_:
-        return int(exit_.code or 0)
-    return 0
+_run = run_main
 
 
 def _learned(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], *args: str

@@ -4,23 +4,15 @@ from __future__ import annotations
 
 import json
 import re
-import sys
 from pathlib import Path
 
 import pytest
 
-from onsite.cli import main
+from helpers import run_main
 from onsite.scenario import Scenario
 from onsite.spatial_concepts import generate_sessions, write_observations
 
-
-def _run(monkeypatch: pytest.MonkeyPatch, *args: str) -> int:
-    monkeypatch.setattr(sys, "argv", ["onsite", *args])
-    try:
-        main()
-    except SystemExit as exit_:
-        return int(exit_.code or 0)
-    return 0
+_run = run_main
 
 
 def test_learn_prints_tables_and_writes_files(
