@@ -148,19 +148,11 @@ def test_reset_without_a_world_says_so_in_one_line(cache: dict[str, str]) -> Non
 
 
 def test_status_rows_show_what_a_robot_says_and_a_dash_for_the_rest() -> None:
-    from pydantic import Field
-
     from onsite.fleet.discovery import _status_fields
     from onsite.fleet.protocol import RobotStatus
 
-    class Richer(RobotStatus):
-        incarnation: str = "9f3a"
-        room: str | None = None
-        pose: dict[str, object] | None = None
-        holding: list[str] = Field(default_factory=list)
-
     assert _status_fields(None) == {"incarnation": "-", "room": "-", "holding": "-"}
     assert _status_fields(RobotStatus(robot="robot1")) == {"incarnation": "-", "room": "-", "holding": "-"}
-    said = _status_fields(Richer(robot="robot1", room="kitchen", holding=["apple"]))
-    assert said == {"incarnation": "9f3a", "room": "kitchen", "holding": "apple"}
-    assert _status_fields(Richer(robot="robot1", pose={"room": "dining", "x": 1.0}))["room"] == "dining"
+    said = _status_fields(RobotStatus(robot="robot1", incarnation="9f3a", room="kitchen",
+                                      holding=["apple", "cup"]))
+    assert said == {"incarnation": "9f3a", "room": "kitchen", "holding": "apple, cup"}

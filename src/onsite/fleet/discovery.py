@@ -132,13 +132,11 @@ def _said(value: Any) -> str:
 
 
 def _status_fields(status: RobotStatus | None) -> dict[str, str]:
-    """Incarnation, room (or pose) and what it holds, read from any version of RobotStatus."""
-    said = status.model_dump(mode="json") if status is not None else {}
-    room = said.get("room") or said.get("pose")
-    if isinstance(room, dict):  # a pose: its room when it names one
-        room = room.get("room") or ", ".join(f"{k}={v}" for k, v in room.items())
-    return {"incarnation": _said(said.get("incarnation")), "room": _said(room),
-            "holding": _said(said.get("holding"))}
+    """Incarnation, room and what the robot holds, as its status says ("-" where it says nothing)."""
+    if status is None:
+        return dict.fromkeys(("incarnation", "room", "holding"), "-")
+    return {"incarnation": _said(status.incarnation), "room": _said(status.room),
+            "holding": _said(status.holding)}
 
 
 def _step(status: RobotStatus | None) -> str:
