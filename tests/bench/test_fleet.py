@@ -85,6 +85,7 @@ def test_observations_of_a_run_are_appended_per_robot(tmp_path: Path) -> None:
     (["scenarios", "generate", "--rooms", "0"], "--rooms: 0 rooms"),
     (["scenarios", "generate", "--rooms", "3", "--robots", "8"], "need at least"),
     (["scenarios", "generate", "--objects", "x"], "--objects"),
+    (["scenarios", "generate", "--seed", "-1"], "--seed"),
     (["bench", "fleet", "--failure-rate", "1.5"], "--failure-rate"),
     (["bench", "fleet", "--scenarios", "generated:x"], "generated:N"),
     (["bench", "fleet", "--scenarios", ","], "names no scenario"),

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from onsite.cli.app import sub_app
+from onsite.cli.app import seed_option, sub_app
 
 scenarios_app = sub_app("scenarios", "Built-in scenarios, and generated sites for scale tests.",
                         invoke_without_command=True, no_args_is_help=False)
@@ -46,7 +46,7 @@ def scenarios_generate(
     robots: Annotated[int, typer.Option("--robots", metavar="N", help="Robots (every fourth "
                                         "is a scout).")] = 4,
     objects: Annotated[int, typer.Option("--objects", metavar="M", help="Objects.")] = 50,
-    seed: Annotated[int, typer.Option("--seed", metavar="S", help="Random seed.")] = 0,
+    seed: Annotated[int, seed_option("the generator")] = 0,
 ) -> None:
     """Write a generated site (rooms on a grid, shared zones, robots that differ) as a scenario."""
     import yaml
