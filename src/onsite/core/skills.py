@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import math
 from enum import StrEnum
 
-from pydantic import BaseModel
+from pydantic import BaseModel, ConfigDict, field_validator
 
 
 class Skill(StrEnum):
@@ -26,11 +27,31 @@ class Status(StrEnum):
     FAILED = "failed"
 
 
+class Pose(BaseModel):
+    """A planar pose on a robot's map: position in metres, heading in radians."""
+
+    model_config = ConfigDict(frozen=True)
+
+    x: float
+    y: float
+    yaw: float = 0.0
+    frame: str = "map"
+
+    @field_validator("x", "y", "yaw")
+    @classmethod
+    def _finite(cls, value: float) -> float:
+        if not math.isfinite(value):
+            raise ValueError("must be a finite number")
+        return value
+
+
 class SkillCall(BaseModel):
-    """One skill with its argument (a place name or an object label)."""
+    """One skill with its argument (a place name or an object label), and for navigation the
+    target pose when one is known."""
 
     skill: Skill
     argument: str
+    pose: Pose | None = None
 
     def __str__(self) -> str:
         return f"{self.skill.value} ({self.argument})"
