@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from onsite.core.skills import RETRIEVAL_SKILLS, Skill
+from onsite.core.skills import RETRIEVAL_SKILLS, Pose, Skill, SkillCall
 from onsite.knowledge import KnowledgeSet, RobotKnowledge
 from onsite.maps import ZoneMap
 from onsite.site import Site
@@ -37,6 +37,14 @@ class RobotView:
     @property
     def places(self) -> list[str]:
         return self.knowledge.place_names()
+
+    def pose_of(self, place: str) -> Pose | None:
+        """Where to drive for ``place``: its learned pose, else its room's on the map."""
+        return self.knowledge.pose_of(place) or self.map.pose(place)
+
+    def navigation(self, place: str) -> SkillCall:
+        """The navigation call to ``place``, carrying its target pose when one is known."""
+        return SkillCall(skill=Skill.NAVIGATION, argument=place, pose=self.pose_of(place))
 
 
 @dataclass(frozen=True)

@@ -25,12 +25,14 @@ from pydantic import (
     model_validator,
 )
 
+from onsite.core.skills import Pose
 from onsite.errors import UsageError, first_problem
 from onsite.limits import MAX_COORDINATE, Probability, check_shape, one_line, read_text_file
 
 MAX_FILE_BYTES = 16_000_000
 MAX_ROBOTS, MAX_PLACES, MAX_OBJECTS, MAX_WORDS = 1_000, 500, 10_000, 1_000
 MAX_NAME = 200
+MAX_SPOTS = 1_000  # regions of one place
 COORDINATE_LIMIT = MAX_COORDINATE
 
 
@@ -48,7 +50,13 @@ Coordinate = Annotated[float, Field(ge=-COORDINATE_LIMIT, le=COORDINATE_LIMIT, a
 
 
 class Place(BaseModel):
-    """A region of the robot's map, named by its most likely place word."""
+    """A region of the robot's map, named by its most likely place word.
+
+    ``mean`` and ``covariance`` are the place's Gaussian in the log's map units (one region's,
+    or the moment-matched mixture of the regions one name merged); ``pose`` is where to drive
+    to, in metres on the robot's map: the mean of its heaviest region; ``poses`` are the means
+    of all its regions, heaviest first. A file without ``pose`` takes it from ``mean``.
+    """
 
     id: Name
     name: Name
@@ -57,6 +65,19 @@ class Place(BaseModel):
     covariance: list[Annotated[list[FiniteFloat], Field(min_length=2, max_length=2)]] | None = (
         Field(default=None, min_length=2, max_length=2)
     )
+    pose: Pose | None = None
+    poses: list[Pose] = Field(default_factory=list, max_length=MAX_SPOTS)
+
+    @model_validator(mode="after")
+    def _default_pose(self) -> Place:
+        """An older file's place: its pose is its mean (map units read as metres)."""
+        if self.pose is None and self.poses:
+            self.pose = self.poses[0]
+        if self.pose is None and self.mean is not None:
+            self.pose = Pose(x=self.mean[0], y=self.mean[1])
+        if not self.poses and self.pose is not None:
+            self.poses = [self.pose]
+        return self
 
 
 class ObjectPresence(BaseModel):
@@ -99,6 +120,10 @@ class RobotKnowledge(BaseModel):
     def place_names(self) -> list[str]:
         """Place names in the order of the robot's table columns."""
         return [p.name for p in self.places]
+
+    def pose_of(self, place: str) -> Pose | None:
+        """Where the robot drives to reach ``place`` (None: a place it has no pose for)."""
+        return next((p.pose for p in self.places if p.name == place), None)
 
     def knows(self, obj: str) -> bool:
         """Whether the robot has ever seen ``obj`` (unseen objects are unknown, not uniform)."""

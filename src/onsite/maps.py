@@ -1,4 +1,4 @@
-"""A robot's map of its zone: rooms, their centres and the doors between them.
+"""A robot's map of its zone: rooms, their centres and poses, and the doors between them.
 
 A real robot has this from SLAM. It holds no object locations, so planners may use it for
 travel distances and the simulator uses it for travel times.
@@ -11,15 +11,19 @@ import math
 import numpy as np
 from scipy.sparse.csgraph import csgraph_from_dense, shortest_path
 
+from onsite.core.skills import Pose
 from onsite.site import Site
 
 
 class ZoneMap:
     """Door-graph distances between the rooms of one zone (centre to centre, in metres)."""
 
-    def __init__(self, centres: dict[str, tuple[float, float]], doors: list[tuple[str, str]]):
+    def __init__(self, centres: dict[str, tuple[float, float]], doors: list[tuple[str, str]],
+                 poses: dict[str, Pose] | None = None):
         self.rooms = list(centres)
         self.centres = centres
+        self.poses = poses if poses is not None else {
+            r: Pose(x=x, y=y) for r, (x, y) in centres.items()}
         self._index = {r: i for i, r in enumerate(self.rooms)}
         graph = np.full((len(self.rooms), len(self.rooms)), np.inf)
         for a, b in doors:
@@ -33,7 +37,11 @@ class ZoneMap:
         """The map of the zone ``robot`` is confined to."""
         zone = site.zone_of(robot)
         centres = {r: site.rooms[r].centre for r in zone.rooms}
-        return cls(centres, zone.doors)
+        return cls(centres, zone.doors, {r: site.rooms[r].navigation_pose for r in zone.rooms})
+
+    def pose(self, room: str) -> Pose | None:
+        """Where a robot drives to reach ``room`` (the room's pose, else its centre)."""
+        return self.poses.get(room)
 
     def has(self, room: str) -> bool:
         return room in self._index

@@ -8,12 +8,14 @@ simulator, the observation generator and the benchmark scorer read.
 
 from __future__ import annotations
 
+import math
 from functools import cached_property
+from typing import Annotated
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from onsite.core.skills import Skill
+from onsite.core.skills import Pose, Skill
 from onsite.limits import MAX_POLYGON_POINTS, MAX_WORDS, Coordinate, Probability, Speed
 
 Point = tuple[float, float]
@@ -24,14 +26,24 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+class RoomPose(_Strict):
+    """Where a robot drives to in a room, as a scenario file gives it: x, y (m), yaw (rad)."""
+
+    x: Coordinate
+    y: Coordinate
+    yaw: Annotated[float, Field(ge=-2 * math.pi, le=2 * math.pi, allow_inf_nan=False)] = 0.0
+
+
 class Room(_Strict):
-    """A room: id, shape in metres (rectangle or polygon) and the place words heard there."""
+    """A room: id, shape in metres (rectangle or polygon), the place words heard there, and
+    optionally the pose a robot drives to (else its centre)."""
 
     id: str
     rect: tuple[Coordinate, Coordinate, Coordinate, Coordinate] | None = None
     polygon: list[tuple[Coordinate, Coordinate]] | None = Field(default=None,
                                                                 max_length=MAX_POLYGON_POINTS)
     words: list[str] = Field(default_factory=list, max_length=MAX_WORDS)
+    pose: RoomPose | None = None
 
     @model_validator(mode="after")
     def _one_shape(self) -> Room:
@@ -56,6 +68,14 @@ class Room(_Strict):
         """Centroid of the outline (vertex mean is enough for convex rooms)."""
         v = np.asarray(self.vertices)
         return float(v[:, 0].mean()), float(v[:, 1].mean())
+
+    @property
+    def navigation_pose(self) -> Pose:
+        """Where a robot drives to reach this room: its ``pose``, else its centre (yaw 0)."""
+        if self.pose is not None:
+            return Pose(x=self.pose.x, y=self.pose.y, yaw=self.pose.yaw)
+        x, y = self.centre
+        return Pose(x=x, y=y)
 
     def contains(self, x: float, y: float) -> bool:
         """Point-in-polygon by ray casting."""

@@ -116,4 +116,6 @@ def test_detection_call_skills(tmp_path: Path) -> None:
     seq = BeliefSequencer(view)
     seq.add(make_subtasks(["apple"])[0])
     call = seq.next_call()
-    assert call == SkillCall(skill=Skill.NAVIGATION, argument="a_den")
+    den = view.map.pose("a_den")
+    assert den is not None  # no learned pose here: the room's
+    assert call == SkillCall(skill=Skill.NAVIGATION, argument="a_den", pose=den)

@@ -56,7 +56,9 @@ def test_pick_retried_within_bound(tmp_path: Path) -> None:
     _step(seq, True), _step(seq, True)
     assert _step(seq, False).skill is Skill.PICK
     assert _step(seq, True).skill is Skill.PICK
-    assert seq.next_call() == SkillCall(skill=Skill.NAVIGATION, argument="b_hall")
+    hall = seq.view.pose_of("b_hall")
+    assert hall is not None
+    assert seq.next_call() == SkillCall(skill=Skill.NAVIGATION, argument="b_hall", pose=hall)
 
 
 def test_every_place_exhausted_fails_with_reason(tmp_path: Path) -> None:

@@ -39,6 +39,9 @@ class RobotLog(OptionGroup):
     place_words: Annotated[
         str | None, typer.Option("--place-words", help="Comma-separated words that name places.")
     ] = None
+    unit: Annotated[float, typer.Option(
+        "--unit", min=1e-6, max=1e6, metavar="U",
+        help="The log's map units per metre (100: centimetres): places' poses are in metres.")] = 1.0
 
     def read(self, bag: BagLog) -> tuple[str, list[Observation], list[str] | None]:
         """The robot id, its log or bag (read and checked in full before learning) and the place
@@ -126,7 +129,7 @@ def _learn_log(log: RobotLog, bag: BagLog, seed: int, tick: Progress
     from onsite.spatial_concepts import learn
 
     rid, obs, words = log.read(bag)
-    sessions = {rid: learn(rid, obs, place_words=words, seed=seed, progress=tick)}
+    sessions = {rid: learn(rid, obs, place_words=words, seed=seed, progress=tick, unit=log.unit)}
     return sessions, {r: x.knowledge for r, x in sessions.items()}
 
 
@@ -137,8 +140,9 @@ def _learn_scenario(scenario: str, log: RobotLog, seed: int, visits: int | None,
     from onsite.scenario import load_scenario
     from onsite.spatial_concepts import learn_scenario_sessions, learned_knowledge
 
-    if log.robot is not None or log.place_words is not None:
-        raise UsageError("--robot and --place-words go with --observations FILE or --bag PATH")
+    if log.robot is not None or log.place_words is not None or log.unit != 1.0:
+        raise UsageError("--robot, --place-words and --unit go with --observations FILE or "
+                         "--bag PATH")
     sc = load_scenario(scenario)
     if sessions:
         learned = learn_scenario_sessions(sc, seed=seed, visits=visits, progress=tick)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from onsite.core.skills import Outcome, Skill, SkillCall
+from onsite.core.skills import Outcome, Pose, Skill, SkillCall
 from onsite.execution.backend import RobotBackend
 from onsite.maps import ZoneMap
 from onsite.scenario import Scenario
@@ -45,7 +45,11 @@ class SimulatedHousehold:
 
 
 class SimulatedRobot(RobotBackend):
-    """A simulated mobile manipulator confined to its zone."""
+    """A simulated mobile manipulator confined to its zone.
+
+    ``pose`` is where it stands on its map: its start room's pose, then after each navigation
+    the call's target pose (else the reached room's). Travel times stay room to room.
+    """
 
     def __init__(self, world: SimulatedHousehold, robot: str, rng: np.random.Generator,
                  faults: list[Fault]):
@@ -53,6 +57,7 @@ class SimulatedRobot(RobotBackend):
         spec = world.scenario.robots[robot]
         self.room = spec.start
         self.map = ZoneMap.for_robot(world.scenario.site, robot)
+        self.pose: Pose = world.scenario.rooms[spec.start].navigation_pose
         self.settings = world.scenario.simulator
         self.speed = spec.speed or self.settings.speed
         self.capacity = spec.capacity
@@ -77,7 +82,10 @@ class SimulatedRobot(RobotBackend):
             Skill.PICK: self._pick,
             Skill.PLACE: self._place,
         }[call.skill]
-        return handler(call.argument)
+        outcome = handler(call.argument)
+        if call.skill is Skill.NAVIGATION and outcome.ok:
+            self.pose = call.pose or self.world.scenario.rooms[self.room].navigation_pose
+        return outcome
 
     @property
     def holding(self) -> str | None:

@@ -25,7 +25,7 @@ from onsite.spatial_concepts.learn_knowledge import learn_scenario
 
 log = logging.getLogger(__name__)
 
-FORMAT = 1
+FORMAT = 2  # 2: places carry poses
 
 
 def cache_key(

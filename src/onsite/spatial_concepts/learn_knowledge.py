@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -59,6 +60,7 @@ def learn(
     config: SpatialConceptConfig | None = None,
     seed: int = 0,
     progress: Progress | None = None,
+    unit: float = 1.0,
 ) -> Learned:
     """Learn a robot's knowledge from its sessions, in order, with every session's assignment.
 
@@ -66,10 +68,14 @@ def learn(
     the words taken as place names with ``word_weights="informative"``, recorded in the
     knowledge's ``source.place_names``; else every word heard); ``config`` defaults to
     ``SpatialConceptConfig.for_logs()``. With informative weights a place lists only place
-    names among its words.
+    names among its words. ``unit``: the log's map units per metre (100: centimetres), so that
+    the places' poses are in metres (their means stay in the log's units).
     """
     if not observations:
         raise UsageError(f"robot {robot}: no observations to learn from")
+    if not (math.isfinite(unit) and unit > 0):
+        raise UsageError(f"unit {unit}: give the log's map units per metre, a number > 0 "
+                         "(1: metres, 100: centimetres)", param="unit")
     observations = [o.segmented() for o in observations]
     check_vocabularies(observations, f"robot {robot}")
     cfg = adapt(config or SpatialConceptConfig.for_logs(), observations)
@@ -86,11 +92,13 @@ def learn(
     source: dict[str, Any] = {
         "kind": "learned", "config": cfg.record(), "seed": seed,
         "observations": len(observations), "origin": [round(v, 6) for v in origin],
+        "unit": unit,
     }
     log.info("robot %s: learned from %d observations", robot, len(observations))
     names, listed = _place_names(learner, words, place_words, source)
     knowledge = to_knowledge(robot, learner.estimates(), words=words, objects=objects,
-                             place_words=names, config=cfg, source=source, listed=listed)
+                             place_words=names, config=cfg, source=source, listed=listed,
+                             unit=unit)
     sessions = _assignments(learner, words, names, cfg, listed)
     return Learned(knowledge=knowledge, sessions=sessions)
 

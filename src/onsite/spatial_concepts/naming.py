@@ -3,7 +3,9 @@
 Regions with tiny mass P(i) are dropped; each remaining region is named by its most
 likely place-name word (so ``here`` or ``room`` never names a place). Regions that get the
 same name are merged into one place (or, with ``merge_duplicate_names=False``, renamed
-``name_2``, ...). Places are ordered like the place-name words.
+``name_2``, ...). Places are ordered like the place-name words. A place's navigation target
+(``pose``) is the mean of its heaviest region, in metres; a name merged over two spots keeps
+every spot's mean in ``poses``, heaviest first (the moment-matched mean may lie between them).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from onsite.core.skills import Pose
 from onsite.errors import UsageError
 from onsite.knowledge import ObjectPresence, Place, RobotKnowledge
 from onsite.spatial_concepts.config import SpatialConceptConfig
@@ -30,12 +33,15 @@ def to_knowledge(
     config: SpatialConceptConfig,
     source: dict[str, Any],
     listed: Sequence[str] | None = None,
+    unit: float = 1.0,
 ) -> RobotKnowledge:
     """The RobotKnowledge of one robot: named places, their words, P(i | o) and marginals.
 
     ``listed``: the words a place may list among its top words (default: every word); with
     them a place lists only words it makes likelier than they are overall, P(w | place) >
     P(w): its own names, not the names of other places its prior gives a little mass.
+    ``unit``: map units of the positions per metre (100: centimetres); a place's poses are
+    its regions' means in metres.
     """
     keep, groups = layout(est, words=words, place_words=place_words, config=config,
                           listed=listed)
@@ -45,7 +51,7 @@ def to_knowledge(
     overall = _overall(p_wi, est.region_mass()) if listed is not None else None
     places = [
         _place(f"place{n}", name, keep[members], est, p_wi, list(words), config.top_words,
-               rows, overall)
+               rows, overall, unit)
         for n, (name, members) in enumerate(groups, 1)
     ]
     p_io = est.regions_given_object()[:, keep]
@@ -135,12 +141,18 @@ def _group(
     return list(groups.items())
 
 
+def spots(est: Estimates, members: Index, unit: float = 1.0) -> list[Pose]:
+    """The means of a place's regions (heaviest first) as poses in metres on the map."""
+    return [Pose(x=round(float(est.mean[k, 0]) / unit, 4), y=round(float(est.mean[k, 1]) / unit, 4))
+            for k in members]
+
+
 def _place(
     pid: str, name: str, members: Index, est: Estimates, p_wi: Array, words: list[str], top: int,
-    rows: Index, overall: Array | None,
+    rows: Index, overall: Array | None, unit: float,
 ) -> Place:
-    """One place: top words (of ``rows``, above ``overall`` if given) by P(w | place), and
-    the moment-matched Gaussian."""
+    """One place: top words (of ``rows``, above ``overall`` if given) by P(w | place), the
+    moment-matched Gaussian, and its regions' means as poses (``spots``)."""
     weight = est.region_mass()[members]
     weight = weight / weight.sum()
     p_w = p_wi[:, members] @ weight
@@ -148,6 +160,7 @@ def _place(
         own = rows[p_w[rows] > overall[rows]]
         rows = own if own.size else np.array([words.index(name)], dtype=np.intp)
     best = rows[np.argsort(-p_w[rows], kind="stable")[:top]]
+    poses = spots(est, members, unit)
     mean = weight @ est.mean[members]
     spread = est.mean[members] - mean
     cov = np.einsum("k,kij->ij", weight, est.covariance[members])
@@ -156,4 +169,5 @@ def _place(
         id=pid, name=name, words={words[int(i)]: round(float(p_w[i]), 6) for i in best},
         mean=[round(float(v), 4) for v in mean],
         covariance=[[round(float(v), 5) for v in row] for row in cov],
+        pose=poses[0], poses=poses,
     )

@@ -52,7 +52,7 @@ class ScoutSequencer:
         if target is None:
             return None
         self._target = target
-        return SkillCall(skill=Skill.NAVIGATION, argument=target)
+        return self.view.navigation(target)
 
     def observe(self, call: SkillCall, outcome: Outcome) -> None:
         if call.skill is Skill.NAVIGATION:

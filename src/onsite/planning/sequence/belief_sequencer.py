@@ -100,7 +100,7 @@ class BeliefSequencer(SubtaskQueue):
         if job is None:
             return self._delivery() if self._carried else None
         if job.step is Skill.NAVIGATION:
-            return SkillCall(skill=Skill.NAVIGATION, argument=job.target)
+            return self.view.navigation(job.target)
         return SkillCall(skill=job.step, argument=job.subtask.object)
 
     def observe(self, call: SkillCall, outcome: Outcome) -> None:
@@ -141,7 +141,7 @@ class BeliefSequencer(SubtaskQueue):
 
     def _delivery(self) -> SkillCall:
         if self.here != self.view.gather:
-            return SkillCall(skill=Skill.NAVIGATION, argument=self.view.gather)
+            return self.view.navigation(self.view.gather)
         return SkillCall(skill=Skill.PLACE, argument=self.view.gather)
 
     def _current(self) -> _Search | None:

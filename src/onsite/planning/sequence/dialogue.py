@@ -43,8 +43,9 @@ def grounded_step(view: RobotView, p: Progress) -> SkillCall | None:
     """The knowledge-grounded next call for the progress so far; None if nothing is left."""
     obj = p.subtask.object
     if p.carrying:
-        skill = Skill.PLACE if p.here == view.gather else Skill.NAVIGATION
-        return SkillCall(skill=skill, argument=view.gather)
+        if p.here == view.gather:
+            return SkillCall(skill=Skill.PLACE, argument=view.gather)
+        return view.navigation(view.gather)
     if p.detected:
         return SkillCall(skill=Skill.PICK, argument=obj)
     left = [pl for pl in search_order(view, obj, p.here) if pl not in p.searched]
@@ -52,7 +53,14 @@ def grounded_step(view: RobotView, p: Progress) -> SkillCall | None:
         return None
     if left[0] == p.here:
         return SkillCall(skill=Skill.OBJECT_DETECTION, argument=obj)
-    return SkillCall(skill=Skill.NAVIGATION, argument=left[0])
+    return view.navigation(left[0])
+
+
+def located(view: RobotView, call: SkillCall) -> SkillCall:
+    """A navigation call with its target pose (a proposal names only the place)."""
+    if call.skill is Skill.NAVIGATION and call.pose is None:
+        return view.navigation(call.argument)
+    return call
 
 
 def valid_calls(view: RobotView, p: Progress) -> list[str]:
@@ -105,7 +113,7 @@ class DialogueSequencer(SubtaskQueue):
                 why = "step budget exhausted" if fallback else "not found in any place"
                 self._finish(SubtaskStatus.FAILED, f"{p.subtask.object} {why}")
                 continue
-            return self._propose(p) or self._fallback(fallback)
+            return located(self.view, self._propose(p) or self._fallback(fallback))
         return None
 
     def observe(self, call: SkillCall, outcome: Outcome) -> None:

@@ -136,7 +136,7 @@ class GroundedSequencer(SubtaskQueue):
             return None
         if job.step is Skill.NAVIGATION:
             target = self.view.gather if job.carrying else job.places[0]
-            return SkillCall(skill=Skill.NAVIGATION, argument=target)
+            return self.view.navigation(target)
         if job.step is Skill.PLACE:
             return SkillCall(skill=Skill.PLACE, argument=self.view.gather)
         return SkillCall(skill=job.step, argument=job.subtask.object)
