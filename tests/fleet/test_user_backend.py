@@ -12,14 +12,16 @@ from typing import Any
 import pytest
 from fleetproc import LocalFleet
 
-from onsite.core.skills import Skill, SkillCall
+from onsite.core.skills import Pose, Skill, SkillCall
 from onsite.errors import UsageError
 from onsite.fleet.discovery import query_robots, robot_statuses, wait_for_robots
 from onsite.fleet.protocol import StepEvent, robot_key
 from onsite.fleet.remote import Liveliness, RemoteRobotBackend
 from onsite.fleet.robot_backends import robot_backend_forms
-from onsite.fleet.robot_process import user_backend
+from onsite.fleet.robot_process import RobotOptions, check_own_knowledge, user_backend
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
+from onsite.knowledge import save_knowledge
+from onsite.knowledge_sets import paper_tables
 
 HERE = Path(__file__).parent
 
@@ -30,11 +32,17 @@ def user_env(new_fleet: LocalFleet) -> LocalFleet:
     return new_fleet
 
 
+def own_knowledge(fleet: LocalFleet, robot: str) -> Path:
+    """A knowledge file of ``robot`` alone (a real robot brings its own)."""
+    folder = fleet.logs / f"{robot}-knowledge"
+    return save_knowledge({robot: paper_tables()[robot]}, folder)[0]
+
+
 def serve(fleet: LocalFleet, robot: str, backend: str) -> subprocess.Popen[bytes]:
     """A robot process that listens itself (the hub): no world process needed."""
     process: subprocess.Popen[bytes] = fleet.start(
         robot, "robot", "serve", "--robot", robot, "--fleet-name", fleet.name, "--listen",
-        fleet.endpoint, "--knowledge", "paper_tables", "--backend", backend)
+        fleet.endpoint, "--knowledge", str(own_knowledge(fleet, robot)), "--backend", backend)
     return process
 
 
@@ -106,6 +114,17 @@ def test_a_users_blocking_backend_executes_calls_and_reports_its_durations(user_
     assert reasons == ["ok", "too heavy (call 2)"] and expected == 5.0 and not busy
 
 
+def test_a_navigation_pose_reaches_the_users_backend(user_env: LocalFleet) -> None:
+    """The target pose crosses the fleet protocol to the backend in the robot process."""
+    serve(user_env, "robot1", "toy_robots:PoseEchoRobot")
+    target = Pose(x=9.25, y=-2.5, yaw=1.5)
+    calls = [SkillCall(skill=Skill.NAVIGATION, argument="kitchen", pose=target),
+             SkillCall(skill=Skill.NAVIGATION, argument="dining")]
+    reasons, _, _ = asyncio.run(calls_on(user_env, "robot1", calls))
+    assert [Pose.model_validate_json(r) if r != "no pose" else None for r in reasons] == [
+        target, None]
+
+
 def test_a_call_past_its_deadline_is_cancelled_on_the_robot(user_env: LocalFleet) -> None:
     serve(user_env, "robot1", "toy_robots:StuckRobot")
     calls = [SkillCall(skill=Skill.PICK, argument="apple")]
@@ -150,3 +169,33 @@ def test_robot_backends_are_listed_without_importing_them() -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split("] ")[1].strip() == "False"
     assert robot_backend_forms() == ["simulated", "module:Class"]
+
+
+@pytest.mark.parametrize("knowledge", [None, "learned", "learned:5", "paper_tables"])
+def test_a_real_robot_without_its_own_knowledge_refuses_to_start(
+        capsys: pytest.CaptureFixture[str], knowledge: str | None) -> None:
+    """Any backend but the simulated one: no knowledge made from the scenario's truth."""
+    from helpers import cli_one_line_error
+
+    given = ["--knowledge", knowledge] if knowledge else []
+    line = cli_one_line_error(capsys, "robot", "serve", "--robot", "robot1", "--backend",
+                              "toy_robots:CountingRobot", *given)
+    assert "--knowledge FILE, --observations FILE or --bag PATH" in line
+    options = RobotOptions(robot="robot1", scenario="paper_house", endpoints=Endpoints(),
+                           knowledge=knowledge, backend="toy_robots:CountingRobot")
+    with pytest.raises(UsageError, match="a real robot needs its own knowledge") as err:
+        check_own_knowledge(options)
+    assert err.value.param == "knowledge"
+
+
+def test_the_simulated_robot_learns_from_the_scenario_and_a_real_one_from_its_own(
+        tmp_path: Path) -> None:
+    def options(**given: Any) -> RobotOptions:
+        return RobotOptions(robot="robot1", scenario="paper_house", endpoints=Endpoints(), **given)
+
+    for sim in (None, "simulated"):
+        check_own_knowledge(options(backend=sim))  # learned from the scenario: a simulation choice
+    real = "toy_robots:CountingRobot"
+    log = tmp_path / "robot1.jsonl"
+    check_own_knowledge(options(backend=real, knowledge=str(tmp_path / "robot1.json")))
+    check_own_knowledge(options(backend=real, observations=log))

@@ -22,6 +22,16 @@ class CountingRobot(BlockingRobotBackend):
         return Outcome.success()
 
 
+class PoseEchoRobot(BlockingRobotBackend):
+    """Answers each call with the target pose it received, as JSON in the reason."""
+
+    def __init__(self, robot: str) -> None:
+        self.robot = robot
+
+    def execute(self, call: SkillCall) -> Outcome:
+        return Outcome.failure(call.pose.model_dump_json() if call.pose else "no pose")
+
+
 class StuckRobot(RobotBackend):
     """Never finishes a call until cancelled."""
 

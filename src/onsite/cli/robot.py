@@ -15,6 +15,7 @@ from onsite.cli.app import ScenarioOpt, seed_option, sub_app
 from onsite.cli.bag_options import NO_BAG, BagLog
 from onsite.cli.groups import OptionGroup
 from onsite.cli.output import note
+from onsite.errors import UsageError
 from onsite.fleet.session import DEFAULT_ENDPOINT, Endpoints, check_name, split_endpoints
 
 robot_app = sub_app("robot", "Run one robot as its own process on a fleet.")
@@ -64,7 +65,9 @@ def serve_command(
     fleet: FleetName,
     knowledge: Annotated[str | None, typer.Option(
         "--knowledge", metavar="SET", show_default=False,
-        help="learned (the default), learned:VISITS, paper_tables, or a knowledge JSON file or folder.")]
+        help="A knowledge JSON file or folder; or, for the simulated robot only, learned (its "
+             "default: learned from the scenario's simulated visits, i.e. its truth), "
+             "learned:VISITS or paper_tables.")]
     = None,
     observations: Annotated[Path | None, typer.Option(
         "--observations", metavar="FILE", dir_okay=False, show_default=False,
@@ -72,7 +75,9 @@ def serve_command(
     bag: BagLog = NO_BAG,
     backend: Annotated[str | None, typer.Option(
         "--backend", metavar="MODULE:CLASS", show_default=False,
-        help="Your robot backend class (default: a simulated body in the world process).")] = None,
+        help="Your robot backend class (default: a simulated body in the world process). Any "
+             "backend but the simulated one needs --knowledge FILE, --observations or --bag.")]
+    = None,
     time_scale: TimeScaleOpt = 1.0,
     connect: ConnectOpt = None,
     listen: ListenOpt = None,
@@ -80,7 +85,7 @@ def serve_command(
     seed: Annotated[int, seed_option("for learning this robot's knowledge")] = 0,
 ) -> None:
     """Serve one robot: liveliness, knowledge and map queries, skill execution, step events."""
-    from onsite.fleet.robot_process import RobotOptions, serve_robot
+    from onsite.fleet.robot_process import RobotOptions, check_own_knowledge, serve_robot
 
     bag.check_unused()
     options = RobotOptions(robot=robot, scenario=scenario,
@@ -88,4 +93,10 @@ def serve_command(
                            knowledge=knowledge, observations=observations, backend=backend,
                            bag=None if bag.bag is None else (bag.bag, bag.topics()),
                            time_scale=time_scale, seed=seed)
+    try:
+        check_own_knowledge(options)
+    except UsageError as err:
+        raise UsageError(f"--backend {backend}: give this robot its own knowledge with "
+                         "--knowledge FILE, --observations FILE or --bag PATH (learned and "
+                         "paper_tables are made from the scenario: simulated robots only)") from err
     asyncio.run(serve_robot(options))

@@ -28,6 +28,9 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 DEFAULT_EXPECTED = 60.0
 """Expected wall seconds of a skill on a user's backend that does not say (``expected``)."""
+SIMULATED_KNOWLEDGE = ("learned", "paper_tables")
+"""Knowledge sets made from the scenario (its simulated visits, the paper's tables): for the
+simulated robot only; a real robot brings its own."""
 
 
 @dataclass(frozen=True)
@@ -89,11 +92,25 @@ def check_options(options: RobotOptions) -> Scenario:
     if options.time_scale <= 0:
         raise UsageError("the time scale must be > 0 (1 = real time, 0.01 = 100x faster)",
                          param="time_scale")
+    check_own_knowledge(options)
     sc = load_scenario(options.scenario)
     if options.robot not in sc.robots:
         raise UsageError(f"unknown robot {options.robot!r} in scenario {sc.name}: use one of "
                          f"{', '.join(sc.robots)}", param="robot")
     return sc
+
+
+def check_own_knowledge(options: RobotOptions) -> None:
+    """A robot on any backend but the simulated one brings its own knowledge: a file, its
+    observations or its bag; learning from the scenario (its truth) is a simulation choice."""
+    if options.backend in (None, SIMULATED) or options.observations or options.bag:
+        return
+    spec = options.knowledge
+    if spec is None or spec.partition(":")[0] in SIMULATED_KNOWLEDGE:
+        given = "no knowledge" if spec is None else f"knowledge {spec!r}"
+        raise UsageError(f"backend {options.backend} with {given}: a real robot needs its own "
+                         "knowledge (a knowledge file, its observations or its bag), not one "
+                         "made from the scenario", param="knowledge")
 
 
 async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) -> None:
