@@ -1,7 +1,8 @@
 """Every code example of the README and docs/ runs, so none can rot.
 
-Examples are the ```python blocks, the ```bash blocks and the console sessions (```console, or
-```text whose lines start with ``$ onsite``). The blocks of one page run in order in one
+Examples are the ```python blocks, the ```bash blocks, the console sessions (```console, or
+```text whose lines start with ``$ onsite``) and the scenario files (```yaml with zones, robots
+and objects, loaded as a scenario). The blocks of one page run in order in one
 folder (a later block may read what an earlier one wrote), each in its own process. A block
 marked ``<!-- not-run: reason -->`` on the line before it is not run (it needs a fleet, a
 server or a key); ``<!-- slow: reason -->`` runs only with the slow tests (the embedded model).
@@ -19,6 +20,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+import yaml
+
+from onsite.scenario import load_scenario
 
 ROOT = Path(__file__).parents[1]
 PAGES = ["README.md", *sorted(f"docs/{p.name}" for p in (ROOT / "docs").glob("*.md"))]
@@ -44,9 +48,15 @@ class Example:
 
 
 def _kind(lang: str, code: str) -> str | None:
-    """python, bash or console for an example; None for data (json, yaml) or plain output."""
+    """python, bash, console or scenario for an example; None for other data or plain output."""
     if lang in ("python", "bash"):
         return lang
+    if lang == "yaml":
+        try:
+            data = yaml.safe_load(code)
+        except yaml.YAMLError:
+            return None  # a fragment with "..." in it
+        return "scenario" if isinstance(data, dict) and {"zones", "robots", "objects"} <= set(data) else None
     if lang in ("console", "text") and re.search(r"^\$ onsite\b", code, re.MULTILINE):
         return "console"
     return None
@@ -100,6 +110,10 @@ def run_example(ex: Example, folder: Path) -> None:
         script = folder / f"example_{ex.line}.py"
         script.write_text(ex.code, encoding="utf-8")
         _check(ex, _run([sys.executable, script.name], folder))
+    elif ex.kind == "scenario":
+        path = folder / f"scenario_{ex.line}.yaml"
+        path.write_text(ex.code, encoding="utf-8")
+        load_scenario(path)
     elif ex.kind == "bash":
         _check(ex, _run(["bash", "-c", SHELL + ex.code], folder))
     else:
@@ -127,7 +141,8 @@ def _run_page(page: str, tmp_path: Path, slow: bool) -> int:
 
 def test_the_pages_have_examples_and_every_mark_says_why() -> None:
     found = [ex for page in PAGES for ex in examples(page)]
-    assert len(found) >= 20 and {ex.kind for ex in found} == {"python", "bash", "console"}
+    assert len(found) >= 20
+    assert {ex.kind for ex in found} == {"python", "bash", "console", "scenario"}
     for ex in found:
         assert not ex.mark or ex.reason, f"{ex}: say why after '{ex.mark}:'"
 
