@@ -132,3 +132,21 @@ def test_the_simulated_robot_stands_at_the_pose_it_drove_to(tmp_path: Path) -> N
     assert robot.pose == sc.rooms["a_den"].navigation_pose
     assert not robot.act(SkillCall(skill=Skill.NAVIGATION, argument="nowhere", pose=target)).ok
     assert robot.pose == sc.rooms["a_den"].navigation_pose  # a failed drive stays put
+
+
+def test_learn_unit_on_the_command_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from helpers import cli_one_line_error
+
+    from onsite.cli import run_cli
+    from onsite.spatial_concepts import write_observations
+
+    sc = load_scenario("paper_house")
+    log = tmp_path / "cm.jsonl"
+    write_observations([o.model_copy(update={"x": o.x * 100, "y": o.y * 100})
+                        for o in generate_sessions(sc, "robot1", seed=0, visits=4)], log)
+    assert run_cli(["learn", "--observations", str(log), "--robot", "hsr", "--unit", "100",
+                    "--json"]) == 0
+    places = json.loads(capsys.readouterr().out)["hsr"]["places"]
+    assert all(0 <= p["pose"]["x"] <= 11 and 0 <= p["pose"]["y"] <= 9 for p in places), places
+    line = cli_one_line_error(capsys, "learn", "--unit", "100")
+    assert "--unit go with --observations FILE or --bag PATH" in line
