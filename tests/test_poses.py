@@ -136,7 +136,6 @@ def test_the_simulated_robot_stands_at_the_pose_it_drove_to(tmp_path: Path) -> N
 
 def test_learn_unit_on_the_command_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from helpers import cli_one_line_error
-
     from onsite.cli import run_cli
     from onsite.spatial_concepts import write_observations
 
