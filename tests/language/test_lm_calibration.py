@@ -105,3 +105,26 @@ def test_shipped_tables_are_named_by_model_and_prompt_set() -> None:
     assert names == [f"smollm2-135m-instruct-q4_1.neutral-{s}.json" for s in
                      ("the-most-helpful-object-is-the", "the-robot-should-bring-the", "you-need-the")]
     assert table_name("local:SmolLM2-135M-Instruct.Q4_1.gguf", "neutral You need the") == names[2]
+
+
+def test_calibration_logs_its_progress_where_the_command_line_shows_warnings(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    import io
+    import logging
+
+    from onsite.language import calibration
+
+    monkeypatch.setattr(calibration, "PROGRESS_EVERY", 0.0)
+    stream = io.StringIO()
+    handler = logging.StreamHandler(stream)
+    root = logging.getLogger()
+    monkeypatch.setattr(root, "level", logging.WARNING)
+    root.addHandler(handler)
+    try:
+        ScriptedModel(scores=Counting()).score_spread(PROMPTS, ["ab", "abc"])
+    finally:
+        root.removeHandler(handler)
+    lines = stream.getvalue().splitlines()
+    assert lines[0].startswith("calibrating 2 new continuation(s) over 4 prompts")
+    assert any(line.startswith("calibrating: 1 of 4 prompts") for line in lines)
+    assert lines[-1].startswith("calibrated 2 continuation(s) in")

@@ -19,6 +19,7 @@ from onsite.planning.decompose.inference import (
     infer_scored,
     select,
 )
+from onsite.planning.decompose.selection import seen_together, support_in
 from onsite.planning.decompose.words import asked_for, place_hits, place_support, stem
 from onsite.planning.events import Calibrating, PlannerEvent
 from onsite.planning.planners.grounded import GroundedPlanner
@@ -117,12 +118,58 @@ def test_the_relevant_label_wins_over_one_the_model_always_likes(house: Planning
     assert events[-1].event == "ranked"
 
 
-def test_selection_keeps_close_labels_up_to_the_limit() -> None:
-    scored = {"a": (3.0, ["x"]), "b": (2.8, ["y"]), "c": (2.7, []), "d": (1.0, [])}
-    settings = InferenceSettings(max_objects=2, margin=0.5, floor=1.5, abstain_below=0.5)
+def test_selection_keeps_labels_that_reach_the_best_up_to_the_limit() -> None:
+    scored = {"a": (3.0, ["x"]), "b": (3.0, ["y"]), "c": (2.9, []), "d": (1.0, [])}
+    settings = InferenceSettings(max_objects=2, join_share=1.0, floor=1.5, abstain_below=0.5)
     assert [o for o, _ in select(scored, list(scored), settings)] == ["a", "b"]
     assert [o for o, _ in select(scored, ["d"], settings)] == ["d"]
     assert select(scored, [], settings) == []
+
+
+def test_support_from_the_best_label_lets_another_join() -> None:
+    scored = {"a": (3.0, ["x"]), "b": (2.0, ["y"]), "c": (2.5, []), "d": (0.5, [])}
+    settings = InferenceSettings(max_objects=3, join_share=1.0, floor=1.0, abstain_below=0.5)
+
+    def support(best: str, label: str) -> tuple[float, list[str]]:
+        return {"b": (1.2, ["seen with a"]), "d": (2.0, ["a 'doll' like a"])}.get(label, (0.0, []))
+
+    chosen = dict(select(scored, list(scored), settings, support))
+    assert list(chosen) == ["a", "b"]
+    assert "seen with a" in chosen["b"] and "joins a at 3.00" in chosen["b"]
+    assert "rank 1 of 4" in chosen["a"]
+
+
+def test_the_join_bar_is_never_under_the_floor() -> None:
+    scored = {"a": (0.6, []), "b": (0.6, []), "c": (0.0, [])}
+    settings = InferenceSettings(max_objects=3, join_share=1.0, floor=1.0, abstain_below=0.5)
+    assert [o for o, _ in select(scored, list(scored), settings)] == ["a"]
+
+
+def test_labels_seen_together_or_sharing_a_name_word_support_each_other(
+        house: PlanningContext) -> None:
+    overlap, where = seen_together(house, "plate", "pudding_box")
+    assert overlap > 0.8 and where.startswith("living_room")
+    assert seen_together(house, "plate", "car_toy")[0] < 0.1
+    support = support_in(house, InferenceSettings(cooccurrence_weight=0.5, shared_word_weight=1.5))
+    value, why = support("pig_doll", "sheep_doll")
+    assert value >= 1.5 and any("'doll' like pig_doll" in w for w in why)
+    assert support("apple", "car_toy") == (0.0, [])
+
+
+def test_a_request_for_a_kind_of_thing_infers_several_with_their_evidence(
+        house: PlanningContext) -> None:
+    model = ScriptedModel(scores=liking("stuffed", {"pig doll", "sheep doll", "penguin doll"}))
+    events: list[PlannerEvent] = []
+    found = infer_scored("The baby wants a stuffed animal.", house, model, events)
+    assert sorted(o for o, _ in found.objects) == ["penguin_doll", "pig_doll", "sheep_doll"]
+    assert all("relevance z" in why for _, why in found.objects)
+    assert sum("like " in why for _, why in found.objects) == 2
+
+
+def test_one_relevant_label_stays_alone(house: PlanningContext) -> None:
+    model = ScriptedModel(scores=liking("teeth", {"tooth paste"}))
+    found = infer_scored("I need to clean my teeth before bed.", house, model, [])
+    assert [o for o, _ in found.objects] == ["tooth_paste"]
 
 
 def test_a_weak_best_label_is_not_inferred() -> None:

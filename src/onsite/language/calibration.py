@@ -4,11 +4,15 @@ A baseline depends only on the model, the prompts and the continuation, never on
 continuations scored beside it, so it is kept per continuation: in memory, in the response
 cache (one entry per continuation) and in the tables shipped for the embedded model
 (``baseline_tables``). A continuation already known costs nothing; a new one costs only its
-own scoring.
+own scoring. Scoring new continuations takes a while (every prompt is evaluated), so it logs
+its progress (``onsite.language.calibration``, at INFO, on by default: the command line shows it
+on stderr, on a terminal or not).
 """
 
 from __future__ import annotations
 
+import logging
+import time
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -25,6 +29,11 @@ from onsite.language.types import Message
 
 if TYPE_CHECKING:
     from onsite.language.base import ChatModel
+
+log = logging.getLogger(__name__)
+if log.level == logging.NOTSET:
+    log.setLevel(logging.INFO)
+PROGRESS_EVERY = 10.0
 
 
 class Calibrator:
@@ -44,11 +53,28 @@ class Calibrator:
         key, missing = self._missing(prompts, options)
         known = self._known[key]
         if missing:
-            rows = [self.model.score_fresh(p, missing) for p in prompts]
+            rows = self._score_all(prompts, missing)
             for j, option in enumerate(missing):
                 known[option] = spread_of([row[j] for row in rows])
                 self.model.cache_put(_entry(key, option), {"spread": list(known[option])})
         return [known[o] for o in options]
+
+    def _score_all(self, prompts: list[list[Message]], missing: list[str]) -> list[list[float]]:
+        """Every prompt's scores of the missing continuations, with progress in the log."""
+        log.info("calibrating %d new continuation(s) over %d prompts (once; kept in the "
+                 "response cache)", len(missing), len(prompts))
+        started = last = time.monotonic()
+        rows = []
+        for done, prompt in enumerate(prompts, start=1):
+            rows.append(self.model.score_fresh(prompt, missing))
+            now = time.monotonic()
+            if now - last >= PROGRESS_EVERY and done < len(prompts):
+                last = now
+                left = (now - started) / done * (len(prompts) - done)
+                log.info("calibrating: %d of %d prompts, %.0f s, about %.0f s left", done,
+                         len(prompts), now - started, left)
+        log.info("calibrated %d continuation(s) in %.1f s", len(missing), time.monotonic() - started)
+        return rows
 
     def unknown(self, prompts: list[list[Message]], continuations: Sequence[str]) -> list[str]:
         """The continuations whose baseline over ``prompts`` is not known yet (neither shipped,

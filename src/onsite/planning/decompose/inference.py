@@ -3,20 +3,28 @@
 Evidence per known label: the model's calibrated relevance (closed-set scoring, several
 phrasings, contrasted with a neutral request), the robots' own place words (a request about
 a bath points at the place whose words include "bath", and at the objects seen there), and
-the label's own words ("toy" in car_toy). The best label is kept, and the others that score
-close to it; when even the best scores weakly, nothing is inferred and the note says what to
-add. A request that asks for a particular thing no robot knows ("find a unicorn") infers
+the label's own words ("toy" in car_toy). The best label is kept, and the others whose
+evidence, with their support from it (seen together, a shared name word), reaches it
+(``selection``); when even the best scores weakly, nothing is inferred and the note says what
+to add. A request that asks for a particular thing no robot knows ("find a unicorn") infers
 nothing and says so; the thresholds were chosen on the development requests.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from onsite.context import PlanningContext
 from onsite.language import ChatModel
 from onsite.planning.decompose.relevance import relevance, uncalibrated
+from onsite.planning.decompose.selection import (
+    DEFAULT_SETTINGS,
+    Chosen,
+    InferenceSettings,
+    abstain_bar,
+    select,
+    support_in,
+)
 from onsite.planning.decompose.words import (
     asked_for,
     content_stems,
@@ -26,28 +34,6 @@ from onsite.planning.decompose.words import (
     stem,
 )
 from onsite.planning.events import Calibrating, Events, Ranked, UnknownObject, WeakEvidence
-
-Chosen = list[tuple[str, str]]
-
-
-@dataclass(frozen=True)
-class InferenceSettings:
-    """How evidence is weighed and how many labels are kept (chosen on the development set:
-    a second object within ``margin`` of the best cost more precision than it added; a best
-    label scoring under ``abstain_below`` was more often wrong than right; in a home with few
-    labels, where a standard score over n labels is at most sqrt(n - 1), the bar is at most
-    ``abstain_share`` of that)."""
-
-    max_objects: int = 1
-    margin: float = 0.1
-    floor: float = 1.0
-    abstain_below: float = 1.4
-    abstain_share: float = 1 / 3
-    place_weight: float = 1.0
-    word_weight: float = 0.5
-
-
-DEFAULT_SETTINGS = InferenceSettings()
 
 
 @dataclass(frozen=True)
@@ -103,25 +89,6 @@ def weak_note(instruction: str, label: str, score: float) -> str:
             f"scores only {score:.2f}): name the object or say what it is for")
 
 
-def abstain_bar(labels: int, settings: InferenceSettings) -> float:
-    """The score the best label must reach to be inferred, among ``labels`` known labels."""
-    return min(settings.abstain_below, settings.abstain_share * math.sqrt(max(labels - 1, 0)))
-
-
-def select(scored: dict[str, tuple[float, list[str]]], candidates: list[str],
-           settings: InferenceSettings) -> Chosen:
-    """The best candidate, and those within ``margin`` of it and above ``floor``; none when
-    the best scores under ``abstain_below``."""
-    ranked = sorted((lb for lb in candidates if lb in scored), key=lambda lb: -scored[lb][0])
-    if not ranked or scored[ranked[0]][0] < abstain_bar(len(scored), settings):
-        return []
-    top = scored[ranked[0]][0]
-    keep = [lb for lb in ranked if scored[lb][0] >= max(top - settings.margin, settings.floor)]
-    keep = (keep or ranked[:1])[: settings.max_objects]
-    return [(lb, f"{'; '.join(scored[lb][1])} (score {scored[lb][0]:.2f}, rank "
-                 f"{ranked.index(lb) + 1} of {len(ranked)})") for lb in keep]
-
-
 def infer_scored(instruction: str, ctx: PlanningContext, model: ChatModel, events: Events,
                  settings: InferenceSettings = DEFAULT_SETTINGS) -> Inference:
     """Infer with a scoring model (the embedded path)."""
@@ -137,9 +104,13 @@ def infer_scored(instruction: str, ctx: PlanningContext, model: ChatModel, event
     scored = evidence(instruction, ctx, model, settings)
     ranked = sorted(scored.items(), key=lambda kv: -kv[1][0])
     events.append(Ranked(top=[(lb, round(s, 2)) for lb, (s, _) in ranked[:6]]))
-    chosen = select(scored, candidates, settings)
+    chosen = select(scored, candidates, settings, support_in(ctx, settings))
     if chosen or not candidates:
         return Inference(chosen)
     best = max(candidates, key=lambda lb: scored[lb][0])
     events.append(WeakEvidence(best=best))
     return Inference([], weak_note(instruction, best, scored[best][0]))
+
+
+__all__ = ["DEFAULT_SETTINGS", "Chosen", "Inference", "InferenceSettings", "abstain_bar",
+           "candidates_for", "evidence", "infer_scored", "select", "unknown_note", "weak_note"]
