@@ -42,3 +42,16 @@ def test_an_unknown_thing_is_refused_without_asking_the_model(model: ChatModel,
     d = GroundedPlanner(model=model).decompose("Find a unicorn.", tiny)
     assert d.status is DecompositionStatus.NO_KNOWN_OBJECTS and "unicorn" in d.notes[0]
     assert model.usage.calls == before
+
+
+def test_a_request_for_several_things_infers_several(model: ChatModel) -> None:
+    from onsite.knowledge_sets import resolve_knowledge
+    from onsite.scenario import load_scenario
+
+    scenario = load_scenario("paper_house")
+    house = planning_view(scenario.site, resolve_knowledge("learned", scenario, seed=0))
+    d = GroundedPlanner(model=model).decompose("The baby wants a stuffed animal.", house)
+    objects = [s.object for s in d.subtasks]
+    assert len(objects) > 1 and set(objects) <= {"penguin_doll", "sheep_doll", "pig_doll"}
+    assert all(s.inferred and "relevance z" in (s.reason or "") for s in d.subtasks)
+    assert any("like " in (s.reason or "") for s in d.subtasks[1:])
