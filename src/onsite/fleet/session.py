@@ -88,7 +88,8 @@ def zenoh_config(where: Endpoints) -> zenoh.Config:
         conf.insert_json5(key, json.dumps(value))
     if where.listen or where.router:
         conf.insert_json5("mode", json.dumps("router"))
-        conf.insert_json5("listen/endpoints", json.dumps(list(where.listen)))
+        if where.listen or where.config_file is None:  # else: the file's own endpoints
+            conf.insert_json5("listen/endpoints", json.dumps(list(where.listen)))
     elif where.connect or where.config_file is None:
         conf.insert_json5("mode", json.dumps("client"))
         conf.insert_json5("listen/endpoints", "[]")

@@ -1,0 +1,84 @@
+"""The router's access-control rules for a secure fleet: each certificate name, its own keys.
+
+Zenoh enforces them at the router, on the common name of each client's certificate
+(mutual TLS); anything no rule allows is dropped (``default_permission: deny``):
+
+- robot ``ID`` (``robot-ID``) may declare queryables and liveliness tokens, subscribe, publish
+  and reply under ``onsite/<fleet>/robot/ID/**`` only, and act on the simulated world;
+- the coordinator may query every robot, cancel their calls, and ask the world's state or
+  reset it; it hears everything under ``onsite/<fleet>/**``;
+- the world may serve ``onsite/<fleet>/world/**`` only; routers of the fleet pass everything.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from onsite.fleet.keys import robot_name
+
+ALL = ["put", "delete", "declare_subscriber", "query", "reply", "declare_queryable",
+       "liveliness_token", "declare_liveliness_subscriber", "liveliness_query"]
+"""Every message kind Zenoh's ACL knows."""
+SERVE = ["declare_queryable", "reply", "liveliness_token", "declare_subscriber",
+         "declare_liveliness_subscriber", "liveliness_query", "put", "delete"]
+"""What a process serving its own keys sends (all but querying)."""
+WATCH = ["declare_subscriber", "declare_liveliness_subscriber", "liveliness_query"]
+
+
+def _rule(rule_id: str, flow: str, messages: list[str], keys: list[str]) -> dict[str, Any]:
+    return {"id": rule_id, "permission": "allow", "flows": [flow], "messages": messages,
+            "key_exprs": keys}
+
+
+def robot_rules(fleet: str, robot: str) -> list[dict[str, Any]]:
+    """Robot ``robot``: its own keys, the world's acts; queries of any robot may reach it
+    (Zenoh routes them to its own queryables only, which are under its keys)."""
+    own, world = f"onsite/{fleet}/robot/{robot}/**", f"onsite/{fleet}/world"
+    acts, me = [f"{world}/act", f"{world}/join"], robot_name(robot)
+    return [_rule(f"{me}-serves", "ingress", SERVE, [own]),
+            _rule(f"{me}-acts", "ingress", ["query"], acts),
+            _rule(f"{me}-completes", "ingress", ["put"], [f"{world}/done"]),
+            _rule(f"{me}-hears", "egress", ALL, [own]),
+            _rule(f"{me}-is-asked", "egress", ["query"], [f"onsite/{fleet}/robot/**"]),
+            _rule(f"{me}-world-answers", "egress", ["reply", "declare_queryable",
+                                                       "declare_subscriber"],
+                  [*acts, f"{world}/done"])]
+
+
+def coordinator_rules(fleet: str) -> list[dict[str, Any]]:
+    """The coordinator (the fleet's owner): calls and cancels robots, asks or resets the world."""
+    robots, world = f"onsite/{fleet}/robot/*", f"onsite/{fleet}/world"
+    return [_rule("coordinator-calls", "ingress", ["query"], [f"{robots}/*", f"{world}/state",
+                                                            f"{world}/reset"]),
+            _rule("coordinator-cancels", "ingress", ["put"], [f"{robots}/cancel", f"{robots}/fence"]),
+            _rule("coordinator-watches", "ingress", WATCH, [f"onsite/{fleet}/**"]),
+            _rule("coordinator-hears", "egress", ALL, [f"onsite/{fleet}/**"])]
+
+
+def world_rules(fleet: str) -> list[dict[str, Any]]:
+    """The simulated world: serves its own keys only."""
+    world = f"onsite/{fleet}/world/**"
+    return [_rule("world-serves", "ingress", SERVE, [world]),
+            _rule("world-hears", "egress", ALL, [world])]
+
+
+def router_rules(fleet: str) -> list[dict[str, Any]]:
+    """Another router of the fleet (a mesh): it filtered its own clients already."""
+    every = [f"onsite/{fleet}/**"]
+    return [_rule("router-in", "ingress", ALL, every), _rule("router-out", "egress", ALL, every)]
+
+
+def access_control(fleet: str, robots: list[str]) -> dict[str, Any]:
+    """Zenoh's ``access_control`` section: one subject per certificate name, deny by default."""
+    grants: dict[str, list[dict[str, Any]]] = {
+        "coordinator": coordinator_rules(fleet), "world": world_rules(fleet),
+        "router": router_rules(fleet)}
+    grants.update({robot_name(r): robot_rules(fleet, r) for r in robots})
+    return {
+        "enabled": True,
+        "default_permission": "deny",
+        "rules": [rule for rules in grants.values() for rule in rules],
+        "subjects": [{"id": name, "cert_common_names": [name]} for name in grants],
+        "policies": [{"id": f"{name}-policy", "subjects": [name], "rules": [r["id"] for r in rules]}
+                     for name, rules in grants.items()],
+    }
