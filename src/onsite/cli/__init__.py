@@ -14,6 +14,7 @@ from onsite.cli import (  # noqa: F401
     bench_learning,
     calibrate,
     fleet,
+    fleet_keys,
     learn,
     models,
     prompts,

@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     from onsite.fleet.coordinator import FleetOptions
     from onsite.fleet.discovery import RobotRow
     from onsite.fleet.protocol import WorldState
-    from onsite.fleet.session import Bridge
+    from onsite.fleet.session import Bridge, Endpoints
 
 fleet_app = sub_app("fleet", "Start, stop and list a fleet of robot processes.")
 
@@ -56,8 +56,15 @@ def up_command(
     seed: Annotated[int, seed_option("of the simulated world and of learning")] = 0,
     fault: FaultOpt = None,
     start_timeout: StartTimeoutOpt = None,
+    secure: Annotated[bool, typer.Option(
+        "--secure", help="Mutual TLS and the router's access control, with the fleet's keys "
+        "(made when absent; see onsite fleet keys).")] = False,
+    keys: Annotated[Path | None, typer.Option(
+        "--keys", metavar="DIR", file_okay=False, show_default=False,
+        help="With --secure: the keys folder (default: the fleet's own in the cache).")] = None,
 ) -> None:
     """Start the router, the world and one process per robot; returns once all are live."""
+    from onsite.cli.fleet_keys import default_keys, make_keys, secure_endpoint
     from onsite.cli.render import console
     from onsite.fleet.launcher import fleet_up
     from onsite.knowledge_sets import resolve_knowledge
@@ -65,23 +72,34 @@ def up_command(
 
     name = fleet.name
     sc = load_scenario(scenario)
-    ids = _robot_ids(robots, list(sc.robots))
+    ids = robot_ids(robots, list(sc.robots))
     resolve_knowledge(knowledge, sc, seed=seed)  # learn once here; each robot reads the cache
     world_args = ["--seed", str(seed), *(a for f in fault or [] for a in ("--fault", f))]
     extra = ["--time-scale", str(time_scale), "--knowledge", knowledge, "--seed", str(seed)]
-    where = ",".join(split_endpoints([endpoint]))
-    state = fleet_up(scenario, ids, name, where, world_args, extra, timeout=start_timeout)
+    if keys is not None and not secure:
+        raise UsageError("--keys is for a secure fleet: add --secure", param="keys")
+    where = secure_endpoint(endpoint) if secure else ",".join(split_endpoints([endpoint]))
+    folder = (keys or default_keys(name)) if secure else None
+    if folder is not None:
+        make_keys(folder, name, list(sc.robots), where)
+    state = fleet_up(scenario, ids, name, where, world_args, extra, timeout=start_timeout, keys=folder)
     for p in state.processes:
         console.print(f"{p.role}: pid {p.pid}, log {p.log}")
-    connect = "" if where == DEFAULT_ENDPOINT else f" --connect {where}"
+    connect = "" if where == DEFAULT_ENDPOINT or secure else f" --connect {where}"
     named = "" if name == "default" else f" --fleet-name {name}"
     console.print(f"fleet {name} up on {where}: run `onsite run \"...\" --fleet{connect}{named}`, "
                   f"stop with `onsite fleet down{named}`")
 
 
-def _robot_ids(spec: str | None, known: list[str]) -> list[str]:
-    """The robots ``--robots`` names (default: all), each a robot of the scenario."""
-    ids = [r.strip() for r in spec.split(",") if r.strip()] if spec else known
+def robot_ids(spec: str | None, known: list[str] | None) -> list[str]:
+    """The robots ``--robots`` names (default: all known), each a robot of the scenario
+    (``known`` None: any well-formed ids)."""
+    ids = [check_name(r.strip(), "robot id", param="robots") for r in spec.split(",") if r.strip()
+           ] if spec else list(known or [])
+    if not ids:
+        raise UsageError("--robots: give robot ids, e.g. robot1,robot2 (or --scenario)")
+    if known is None:
+        return ids
     unknown = [r for r in ids if r not in known]
     if unknown:
         raise UsageError(f"--robots: unknown {', '.join(unknown)}; use ids of {', '.join(known)}")
@@ -134,6 +152,26 @@ def fleet_endpoints(fleet: str, connect: list[str] | None, config: Path | None) 
     return list(state.endpoints) if state is not None else None
 
 
+def fleet_config(fleet: str, connect: list[str] | None, config: Path | None) -> Path | None:
+    """The Zenoh config given, else (nothing given) the coordinator's of a secure fleet started
+    on this machine (its state file names its keys)."""
+    if connect or config is not None:
+        return config
+    from onsite.fleet.launcher import coordinator_config
+    from onsite.fleet.state_file import read_state
+
+    state = read_state(fleet)
+    return coordinator_config(Path(state.keys)) if state is not None and state.keys else None
+
+
+def fleet_where(fleet: str, connect: list[str] | None, config: Path | None) -> Endpoints:
+    """Where the fleet is: the options given, else what its state file on this machine says."""
+    secure = fleet_config(fleet, connect, config)
+    if secure is not None and config is None:
+        return endpoints(None, None, secure)  # the secure config names the routers
+    return endpoints(fleet_endpoints(fleet, connect, config), None, config)
+
+
 async def _status(fleet: str, connect: list[str] | None, config: Path | None) -> list[RobotRow]:
     from onsite.fleet.discovery import fleet_status
 
@@ -146,7 +184,7 @@ async def _bridge(fleet: str, connect: list[str] | None, config: Path | None) ->
     """A bridge on a session to the fleet (its own endpoint when none is given), closed after."""
     from onsite.fleet.session import Bridge, close_session, open_session
 
-    session = open_session(endpoints(fleet_endpoints(fleet, connect, config), None, config))
+    session = open_session(fleet_where(fleet, connect, config))
     bridge = Bridge(session, asyncio.get_running_loop())
     try:
         yield bridge
@@ -239,8 +277,7 @@ class FleetChoice(OptionGroup):
         from onsite.fleet.coordinator import FleetOptions
 
         name = check_name(self.fleet_name, "fleet name")
-        where = fleet_endpoints(name, self.connect, self.zenoh_config)
-        return FleetOptions(endpoints=endpoints(where, None, self.zenoh_config), fleet=name,
+        return FleetOptions(endpoints=fleet_where(name, self.connect, self.zenoh_config), fleet=name,
                             wait=parse_wanted(self.wait_robots), wait_timeout=self.wait_timeout)
 
 

@@ -20,6 +20,7 @@ from typing import Any
 
 from onsite.cache_dirs import cache_dir
 from onsite.errors import UsageError
+from onsite.fleet.secure import config_path, robot_config
 from onsite.fleet.state_file import (
     FleetState,
     Process,
@@ -71,26 +72,40 @@ def spawn(role: str, args: list[str], logs: Path) -> Process:
     return Process(role=role, pid=proc.pid, argv=argv, log=str(log))
 
 
-def robot_args(robot: str, scenario: str, fleet: str, endpoint: str, extra: list[str]) -> list[str]:
+def _reach(endpoint: str, config: Path | None) -> list[str]:
+    """How a client reaches the fleet: its secure config (which names the routers), or the endpoint."""
+    return ["--zenoh-config", str(config)] if config is not None else ["--connect", endpoint]
+
+
+def robot_args(robot: str, scenario: str, fleet: str, endpoint: str, extra: list[str],
+               keys: Path | None = None) -> list[str]:
+    config = robot_config(keys, robot) if keys is not None else None
     return ["robot", "serve", "--robot", robot, "--scenario", scenario, "--fleet-name", fleet,
-            "--connect", endpoint, *extra]
+            *_reach(endpoint, config), *extra]
 
 
-def router_args(endpoints: list[str], i: int) -> list[str]:
-    """Router ``i`` listens on its endpoint and connects to the routers started before it (a mesh)."""
+def router_args(endpoints: list[str], i: int, keys: Path | None = None) -> list[str]:
+    """Router ``i`` listens on its endpoint and connects to the routers started before it (a mesh);
+    a secure fleet's router uses its config (mutual TLS, the ACL)."""
     peers = [a for e in endpoints[:i] for a in ("--connect", e)]
-    return ["fleet", "router", "--listen", endpoints[i], *peers]
+    secure = ["--zenoh-config", str(config_path(keys, "router"))] if keys is not None else []
+    return ["fleet", "router", "--listen", endpoints[i], *peers, *secure]
+
+
+def coordinator_config(keys: Path | None) -> Path | None:
+    """The coordinator's Zenoh config of a secure fleet's keys folder (None: not secure)."""
+    return None if keys is None else config_path(keys, "coordinator")
 
 
 async def wait_until_up(endpoint: str, fleet: str, robots: list[str], procs: list[Process],
-                        timeout: float) -> None:
+                        timeout: float, config: Path | None = None) -> None:
     """Wait until the world and every robot are live; a process that died says why."""
     from onsite.fleet.discovery import live_robots
     from onsite.fleet.protocol import world_key
     from onsite.fleet.session import Bridge, close_session
 
     until = time.monotonic() + timeout
-    session = await _connect(endpoint, procs, until)
+    session = await _connect(endpoint, procs, until, config)
     bridge = Bridge(session, asyncio.get_running_loop())
     try:
         while True:
@@ -110,27 +125,30 @@ async def wait_until_up(endpoint: str, fleet: str, robots: list[str], procs: lis
         close_session(session)
 
 
-async def _connect(endpoint: str, procs: list[Process], until: float) -> Any:
-    """A session to the hub, retried while it starts (a process that died says why)."""
+async def _connect(endpoint: str, procs: list[Process], until: float,
+                   config: Path | None = None) -> Any:
+    """A session to the hub (with ``config``: as a secure fleet's coordinator), retried while it
+    starts (a process that died says why)."""
     from onsite.fleet.session import Endpoints, open_session_waiting, split_endpoints
 
+    where = Endpoints(connect=split_endpoints([endpoint]), config_file=config)
     while True:
         _check_alive(procs)
         try:
-            return await open_session_waiting(Endpoints(connect=split_endpoints([endpoint])),
-                                              timeout=0.0)
+            return await open_session_waiting(where, timeout=0.0)
         except UsageError:
             if time.monotonic() > until:
                 raise
             await asyncio.sleep(0.2)
 
 
-async def _wait_for_routers(endpoints: list[str], procs: list[Process], until: float) -> None:
+async def _wait_for_routers(endpoints: list[str], procs: list[Process], until: float,
+                            config: Path | None = None) -> None:
     """Every router accepts a session (so the world, which does not retry, finds one)."""
     from onsite.fleet.session import close_session
 
     for e in endpoints:
-        close_session(await _connect(e, procs, until))
+        close_session(await _connect(e, procs, until, config))
 
 
 def _check_alive(procs: list[Process]) -> None:
@@ -145,10 +163,13 @@ def _tail(log: str, lines: int = 3) -> str:
 
 
 def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_args: list[str],
-             robot_extra: list[str], timeout: float | None = None) -> FleetState:
+             robot_extra: list[str], timeout: float | None = None,
+             keys: Path | None = None) -> FleetState:
     """Start the router(s) on ``endpoint`` (``E1,E2``: one each, meshed), the world and the robots.
 
-    Waits ``timeout`` seconds (default ``start_timeout(len(robots))``); stops them all on failure.
+    With ``keys`` (a folder ``secure.make_fleet_keys`` wrote for these robots and endpoints), a
+    secure fleet: mutual TLS and the router's ACL. Waits ``timeout`` seconds (default
+    ``start_timeout(len(robots))``); stops them all on failure.
     """
     old = read_state(fleet)
     if old is not None and any(alive(p.pid) for p in old.processes):
@@ -158,17 +179,21 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
     logs = cache_dir("fleet") / fleet
     logs.mkdir(parents=True, exist_ok=True)
     routers = [e for e in endpoint.split(",") if e]
-    procs = [spawn("router" if i == 0 else f"router{i + 1}", router_args(routers, i), logs)
+    procs = [spawn("router" if i == 0 else f"router{i + 1}", router_args(routers, i, keys), logs)
              for i in range(len(routers))]
-    state = save_state(FleetState(fleet=fleet, endpoint=endpoint, scenario=scenario, processes=procs))
+    state = save_state(FleetState(fleet=fleet, endpoint=endpoint, scenario=scenario, processes=procs,
+                                  keys=str(keys or "")))
+    coordinator = coordinator_config(keys)
     try:
-        asyncio.run(_wait_for_routers(routers, procs, until))
+        asyncio.run(_wait_for_routers(routers, procs, until, coordinator))
+        world = _reach(endpoint, None if keys is None else config_path(keys, "world"))
         procs.append(spawn("world", ["fleet", "world", "--scenario", scenario, "--fleet-name", fleet,
-                                     "--connect", endpoint, *world_args], logs))
+                                     *world, *world_args], logs))
         for r in robots:
-            procs.append(spawn(r, robot_args(r, scenario, fleet, endpoint, robot_extra), logs))
+            procs.append(spawn(r, robot_args(r, scenario, fleet, endpoint, robot_extra, keys), logs))
         state = save_state(state.model_copy(update={"processes": list(procs)}))
-        asyncio.run(wait_until_up(endpoint, fleet, robots, procs, max(until - time.monotonic(), 0.0)))
+        asyncio.run(wait_until_up(endpoint, fleet, robots, procs, max(until - time.monotonic(), 0.0),
+                                  coordinator))
     except BaseException:
         stop_processes(procs)
         remove_state(fleet)

@@ -36,6 +36,8 @@ class FleetState(BaseModel):
     endpoint: str
     scenario: str
     processes: list[Process]
+    keys: str = ""
+    """A secure fleet's keys folder (its certificates and Zenoh configs); "" when not secure."""
 
     @property
     def endpoints(self) -> tuple[str, ...]:
