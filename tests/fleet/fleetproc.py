@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import os
+import secrets
 import signal
 import socket
 import subprocess
@@ -14,6 +15,7 @@ from pathlib import Path
 
 from onsite.fleet.launcher import Process as Started
 from onsite.fleet.launcher import wait_until_up
+from onsite.fleet.owner import OWNER_ENV
 from onsite.fleet.protocol import world_key
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
 
@@ -64,8 +66,8 @@ class LocalFleet:
         asyncio.run(wait_until_up(self.endpoint, self.name, robots, started, timeout))
 
     def reset_world(self) -> None:
-        """Put every object back in its room (the world process's ``reset`` query)."""
-        asyncio.run(_ask(self.endpoint, world_key(self.name, "reset")))
+        """Put every object back in its room (the world process's ``reset`` query, as the owner)."""
+        asyncio.run(_ask(self.endpoint, world_key(self.name, "reset"), self.env[OWNER_ENV]))
 
     def pid(self, role: str) -> int:
         """The PID of the last live process started as ``role``."""
@@ -83,10 +85,10 @@ class LocalFleet:
                 proc.wait(timeout=10)
 
 
-async def _ask(endpoint: str, key: str) -> list[tuple[str, str]]:
+async def _ask(endpoint: str, key: str, payload: str | None = None) -> list[tuple[str, str]]:
     session = open_session(Endpoints(connect=(endpoint,)))
     try:
-        return await Bridge(session, asyncio.get_running_loop()).get(key)
+        return await Bridge(session, asyncio.get_running_loop()).get(key, payload=payload)
     finally:
         close_session(session)
 
@@ -94,5 +96,5 @@ async def _ask(endpoint: str, key: str) -> list[tuple[str, str]]:
 def make_fleet(tmp: Path, name: str) -> LocalFleet:
     logs = tmp / "logs"
     logs.mkdir(parents=True, exist_ok=True)
-    env = {**os.environ, "ONSITE_CACHE_DIR": str(tmp / "cache")}
+    env = {**os.environ, "ONSITE_CACHE_DIR": str(tmp / "cache"), OWNER_ENV: secrets.token_hex(16)}
     return LocalFleet(name=name, endpoint=f"tcp/127.0.0.1:{free_port()}", logs=logs, env=env)

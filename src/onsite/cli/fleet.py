@@ -208,14 +208,14 @@ def reset_command(
 
 
 async def _reset(fleet: str, connect: list[str] | None, config: Path | None) -> WorldState:
-    from onsite.fleet.protocol import WorldState, world_key
+    from onsite.fleet.owner import reset_world
 
     async with _bridge(fleet, connect, config) as bridge:
-        replies = await bridge.get(world_key(fleet, "reset"), timeout=5.0)
-    if not replies:
+        state = await reset_world(bridge, fleet)
+    if state is None:
         raise UsageError(f"no simulated world answers on fleet {fleet} (a fleet of real robots has "
                          "no world to reset; check --fleet-name and the endpoint)")
-    return WorldState.model_validate_json(replies[0][1])
+    return state
 
 
 @fleet_app.command("router")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import logging
 import time
 from collections.abc import Callable
 from typing import Any
@@ -10,7 +11,8 @@ from typing import Any
 from pydantic import BaseModel
 
 from onsite.errors import UsageError
-from onsite.fleet.protocol import RobotInfo, RobotStatus, robot_key, robot_of
+from onsite.fleet.protocol import RobotInfo, RobotStatus, incarnation_of, robot_key, robot_of
+from onsite.fleet.responders import checked_answers
 from onsite.fleet.session import Bridge
 from onsite.knowledge import KnowledgeSet, RobotKnowledge
 from onsite.site import Site
@@ -19,12 +21,22 @@ SETTLE = 0.5
 """Seconds between the two answers that must agree when no robot count is given."""
 Wanted = int | list[str] | None
 """How many robots to wait for, or which ids; None: whoever is live (at least one)."""
+log = logging.getLogger(__name__)
 
 
 async def live_robots(bridge: Bridge, fleet: str, timeout: float = 1.0) -> list[str]:
-    """Ids of the robots whose liveliness token is up, sorted."""
+    """Ids of the robots whose liveliness token is up, sorted; two tokens for one id are an alarm."""
     replies = await bridge.get(robot_key(fleet, "*", "alive/**"), liveliness=True, timeout=timeout)
-    return sorted({robot_of(key) for key, _ in replies} - {""})
+    tokens: dict[str, set[str]] = {}
+    for key, _ in replies:
+        tokens.setdefault(robot_of(key), set()).add(incarnation_of(key))
+    tokens.pop("", None)
+    for robot, incs in sorted(tokens.items()):
+        if len(incs) > 1:
+            log.warning("ALARM: robot %s has %d live liveliness tokens (%s): a restart in progress "
+                        "or an impostor; calls go to the newest (a secure fleet rules impostors "
+                        "out: onsite fleet keys)", robot, len(incs), ", ".join(sorted(incs)))
+    return sorted(tokens)
 
 
 def _missing(live: list[str], wanted: Wanted) -> list[str] | int:
@@ -71,15 +83,20 @@ async def query_robots(bridge: Bridge, fleet: str, ids: list[str],
         _gather(bridge, robot_key(fleet, "*", "knowledge"), RobotKnowledge.model_validate_json,
                 timeout))
     silent = [r for r in ids if r not in infos or r not in knowledge]
-    if silent:
+    if len(silent) == len(ids):
         raise UsageError(f"robot(s) {', '.join(silent)} on fleet {fleet} did not answer for their "
                          "info and knowledge; check that they run the same onsite version")
-    return {r: (infos[r], knowledge[r]) for r in ids}
+    if silent:  # a token without a robot behind it (a rogue's, or a robot not ready) blocks nobody
+        log.warning("robot(s) %s on fleet %s did not answer for their info and knowledge: left "
+                    "out of this run", ", ".join(silent), fleet)
+    return {r: (infos[r], knowledge[r]) for r in ids if r not in silent}
 
 
 async def _gather(bridge: Bridge, key: str, parse: Callable[[str], Any],
                   timeout: float) -> dict[str, Any]:
-    return {robot_of(k): parse(v) for k, v in await bridge.get(key, timeout=timeout)}
+    """Every robot's answer on ``key`` (a robot key with ``*``), checked: a malformed answer or
+    two answers for one robot id leave that robot out, with one line."""
+    return checked_answers(await bridge.get(key, timeout=timeout), parse)
 
 
 async def robot_statuses(bridge: Bridge, fleet: str, timeout: float = 2.0) -> dict[str, RobotStatus]:

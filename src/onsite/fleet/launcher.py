@@ -20,6 +20,7 @@ from typing import Any
 
 from onsite.cache_dirs import cache_dir
 from onsite.errors import UsageError
+from onsite.fleet.owner import new_owner_token, remove_owner_token
 from onsite.fleet.secure import config_path, robot_config
 from onsite.fleet.state_file import (
     FleetState,
@@ -179,6 +180,7 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
     logs = cache_dir("fleet") / fleet
     logs.mkdir(parents=True, exist_ok=True)
     routers = [e for e in endpoint.split(",") if e]
+    new_owner_token(fleet)  # the world reads it: only this machine's user may reset it
     procs = [spawn("router" if i == 0 else f"router{i + 1}", router_args(routers, i, keys), logs)
              for i in range(len(routers))]
     state = save_state(FleetState(fleet=fleet, endpoint=endpoint, scenario=scenario, processes=procs,
@@ -244,4 +246,5 @@ def fleet_down(fleet: str) -> list[str]:
         raise UsageError(f"fleet {fleet} is not up on this machine (no state file {state_path(fleet)})")
     stopped = stop_processes(state.processes)
     remove_state(fleet)
+    remove_owner_token(fleet)
     return stopped

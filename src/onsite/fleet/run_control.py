@@ -10,11 +10,12 @@ from collections.abc import Callable
 
 from onsite.errors import UsageError
 from onsite.fleet.discovery import robot_statuses
+from onsite.fleet.owner import reset_world
 from onsite.fleet.protocol import RobotStatus
 from onsite.fleet.remote import Liveliness, Stop
 from onsite.fleet.report import Facts
 from onsite.fleet.session import Bridge
-from onsite.fleet.world import reset_world, world_state
+from onsite.fleet.world import world_state
 from onsite.pipeline import RunResult
 
 log = logging.getLogger(__name__)

@@ -214,9 +214,10 @@ class Bridge:
         return querier
 
     async def get(self, key: str, payload: str | None = None, timeout: float = 5.0,
-                  liveliness: bool = False, via: Any = None) -> list[tuple[str, str]]:
+                  liveliness: bool = False, via: Any = None,
+                  errors: list[str] | None = None) -> list[tuple[str, str]]:
         """Query ``key`` (or ``via`` a querier of it) and gather every reply as (key, text);
-        error replies are skipped."""
+        error replies are skipped (their texts appended to ``errors`` when given)."""
         import zenoh
 
         done: asyncio.Future[None] = self.loop.create_future()
@@ -226,6 +227,8 @@ class Bridge:
             if reply.ok is not None:
                 replies.append((str(reply.ok.key_expr), text(reply.ok.payload)))
             else:
+                if errors is not None:
+                    errors.append(text(reply.err.payload))
                 self.call(log.debug, "error reply on %s: %s", key, text(reply.err.payload))
 
         def finish() -> None:

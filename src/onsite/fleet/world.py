@@ -17,6 +17,7 @@ import threading
 from typing import Any
 
 from onsite.core.skills import Skill
+from onsite.fleet.owner import check_owner, ensure_owner_token
 from onsite.fleet.protocol import ActReply, ActRequest, Body, WorldState, world_key
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
 from onsite.fleet.transactions import Ledger
@@ -122,7 +123,10 @@ def serve_world(bridge: Bridge, fleet: str, world: World) -> Any:
             state = world.state()
         query.reply(world_key(fleet, "state"), state.model_dump_json())
 
+    owner = ensure_owner_token(fleet)
+
     async def on_reset(query: Any) -> None:
+        check_owner(owner, text(query.payload))  # only the fleet's owner resets (else an error reply)
         with lock:
             world.reset()
             state = world.state()
@@ -141,12 +145,6 @@ def serve_world(bridge: Bridge, fleet: str, world: World) -> Any:
 async def world_state(bridge: Bridge, fleet: str, timeout: float = 2.0) -> WorldState | None:
     """The world's ground truth, or None when no world answers."""
     replies = await bridge.get(world_key(fleet, "state"), timeout=timeout)
-    return WorldState.model_validate_json(replies[0][1]) if replies else None
-
-
-async def reset_world(bridge: Bridge, fleet: str, timeout: float = 5.0) -> WorldState | None:
-    """Put the simulated world back to its start; None when no world answers."""
-    replies = await bridge.get(world_key(fleet, "reset"), timeout=timeout)
     return WorldState.model_validate_json(replies[0][1]) if replies else None
 
 
