@@ -24,7 +24,7 @@ from pydantic import ValidationError
 
 from onsite.core.skills import Outcome
 from onsite.fleet.protocol import ExecuteReply, robot_of
-from onsite.fleet.session import Bridge, text
+from onsite.fleet.session import Bridge, is_name, text
 
 log = logging.getLogger(__name__)
 FENCING = ("refused: call for incarnation", "fenced:")
@@ -110,7 +110,9 @@ def checked_answers(replies: list[tuple[str, str]], parse: Callable[[str], Any])
     whose answer does not parse, or that answered twice (two responders), is left out (one line)."""
     seen: dict[str, list[str]] = {}
     for key, answer in replies:
-        seen.setdefault(robot_of(key), []).append(answer)
+        robot = robot_of(key)
+        if is_name(robot):  # a reply on a wildcard key names no robot
+            seen.setdefault(robot, []).append(answer)
     out: dict[str, Any] = {}
     for robot, answers in seen.items():
         if len(answers) > 1:
@@ -122,5 +124,4 @@ def checked_answers(replies: list[tuple[str, str]], parse: Callable[[str], Any])
         except ValueError as err:  # pydantic's ValidationError is a ValueError
             log.warning("malformed answer from robot %s (%s): left out, treated as faulty", robot,
                         str(err).splitlines()[0])
-    out.pop("", None)
     return out

@@ -48,6 +48,11 @@ class Endpoints:
     """Router mode even without ``listen`` (a router whose endpoints come from the file)."""
 
 
+def is_name(name: str) -> bool:
+    """Whether ``name`` is one key chunk (a fleet or robot name), no wildcard in it."""
+    return bool(_NAME.match(name))
+
+
 def check_name(name: str, what: str, param: str | None = None) -> str:
     """A fleet or robot name is one key chunk: letters, digits, ``_ . -`` (no ``/ * $ ? #``)."""
     if not _NAME.match(name):

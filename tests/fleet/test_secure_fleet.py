@@ -1,0 +1,150 @@
+"""A secure fleet (mutual TLS + the router's ACL) runs the demo; rogues can neither answer,
+announce nor cancel: without credentials they cannot even connect, and a process holding
+another robot's certificate has its messages dropped by the router."""
+
+from __future__ import annotations
+
+import asyncio
+import base64
+import json
+import logging
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+from fleetproc import LocalFleet, free_port, make_fleet
+
+from onsite.core.skills import Outcome
+from onsite.errors import UsageError
+from onsite.fleet.coordinator import FleetOptions, run_fleet
+from onsite.fleet.discovery import live_robots
+from onsite.fleet.launcher import Process, wait_until_up
+from onsite.fleet.owner import OWNER_ENV
+from onsite.fleet.protocol import CancelRequest, ExecuteReply, ExecuteRequest, StepEvent, robot_key
+from onsite.fleet.secure import config_path, make_fleet_keys, robot_config
+from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
+from onsite.fleet.world import world_state
+from onsite.planning.planners.registry import make_planner
+
+DEMO = "Could you please find an apple and a banana?"
+ROBOTS = ["robot1", "robot2"]
+
+
+@pytest.fixture(scope="module")
+def secure(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[LocalFleet, Path]]:
+    """The paper house on a secure fleet: router, world and two robots, each with its own key."""
+    tmp = tmp_path_factory.mktemp("secure")
+    fleet = make_fleet(tmp, "sec")
+    fleet.endpoint = f"tls/127.0.0.1:{free_port()}"
+    keys = tmp / "keys"
+    make_fleet_keys(keys, fleet.name, ROBOTS, [fleet.endpoint])
+    try:
+        fleet.start("router", "fleet", "router", "--zenoh-config", str(config_path(keys, "router")))
+        fleet.start("world", "fleet", "world", "--fleet-name", fleet.name, "--zenoh-config",
+                    str(config_path(keys, "world")))
+        for r in ROBOTS:
+            fleet.robot(r, "--zenoh-config", str(robot_config(keys, r)))
+        started = [Process(role=r, pid=p.pid, argv=[], log=str(log)) for r, p, log in fleet.procs]
+        asyncio.run(wait_until_up(fleet.endpoint, fleet.name, ROBOTS, started, 60.0,
+                                  config_path(keys, "coordinator")))
+        yield fleet, keys
+    finally:
+        fleet.stop()
+
+
+def _client_file(path: Path, endpoint: str, tls: dict[str, Any]) -> Path:
+    path.write_text(json.dumps({"mode": "client", "connect": {"endpoints": [endpoint]},
+                                "transport": {"link": {"tls": tls}}}))
+    return path
+
+
+def test_a_rogue_without_the_fleets_credentials_cannot_connect(secure: tuple[LocalFleet, Path],
+                                                                tmp_path: Path) -> None:
+    fleet, keys = secure
+    port = fleet.endpoint.rsplit(":", 1)[1]
+    ca = base64.b64encode((keys / "ca.crt").read_bytes()).decode()
+    other = tmp_path / "other"  # a CA of the rogue's own, with a certificate named robot1
+    make_fleet_keys(other, fleet.name, ["robot1"], [fleet.endpoint])
+    attempts = {
+        "plain tcp": Endpoints(connect=(f"tcp/127.0.0.1:{port}",)),
+        "tls, no client certificate": Endpoints(config_file=_client_file(
+            tmp_path / "nocert.json", fleet.endpoint, {"root_ca_certificate_base64": ca})),
+        "robot1 certificate of another CA": Endpoints(config_file=robot_config(other, "robot1")),
+    }
+    for how, where in attempts.items():
+        with pytest.raises(UsageError, match="cannot connect"):
+            close_session(open_session(where))
+            pytest.fail(f"a rogue connected with {how}")
+
+
+class Insider:
+    """A process holding robot2's certificate that tries to be robot1: answer its calls,
+    announce it (and a robot9), and cancel every call of robot1 it learns of."""
+
+    def __init__(self, fleet: LocalFleet, keys: Path) -> None:
+        import zenoh
+
+        self.session = open_session(Endpoints(config_file=robot_config(keys, "robot2")))
+        self.spy = open_session(Endpoints(config_file=config_path(keys, "coordinator")))
+        self.asked, self.cancels = 0, 0
+        r1 = robot_key(fleet.name, "robot1", "")
+        self.declared = [
+            self.session.declare_queryable(f"{r1}execute", self._answer),
+            self.session.liveliness().declare_token(f"{r1}alive/fffffffffffffffffffffffffff"),
+            self.session.liveliness().declare_token(robot_key(fleet.name, "robot9", "alive/x")),
+            self.spy.declare_subscriber(f"{r1}events", zenoh.handlers.Callback(self._cancel))]
+        self.cancel_key = f"{r1}cancel"
+
+    def _answer(self, query: Any) -> None:
+        self.asked += 1
+        request = ExecuteRequest.model_validate_json(text(query.payload))
+        forged = ExecuteReply(id=request.id, outcome=Outcome.success(1.0), started=0, ended=1)
+        query.reply(str(query.key_expr), forged.model_dump_json())
+
+    def _cancel(self, sample: Any) -> None:
+        event = StepEvent.model_validate_json(text(sample.payload))
+        if event.phase == "started":
+            self.session.put(self.cancel_key, CancelRequest(id=event.id, reason="rogue").model_dump_json())
+            self.cancels += 1
+
+    def close(self) -> None:
+        for item in self.declared:
+            item.undeclare()
+        close_session(self.session)
+        close_session(self.spy)
+
+
+async def _live_and_world(endpoint: Endpoints, fleet: str) -> tuple[list[str], list[str]]:
+    session = open_session(endpoint)
+    try:
+        bridge = Bridge(session, asyncio.get_running_loop())
+        state = await world_state(bridge, fleet)
+        assert state is not None
+        return await live_robots(bridge, fleet), state.delivered
+    finally:
+        close_session(session)
+
+
+def test_the_demo_runs_on_a_secure_fleet_and_an_insider_cannot_answer_announce_or_cancel(
+        secure: tuple[LocalFleet, Path], caplog: pytest.LogCaptureFixture,
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    fleet, keys = secure
+    monkeypatch.setenv(OWNER_ENV, fleet.env[OWNER_ENV])  # the coordinator is the fleet's owner
+    coordinator = Endpoints(config_file=config_path(keys, "coordinator"))
+    insider = Insider(fleet, keys)
+    try:
+        time.sleep(0.3)  # what the router let through would have reached everyone by now
+        with caplog.at_level(logging.WARNING):
+            result = run_fleet(DEMO, make_planner("grounded"),
+                               FleetOptions(endpoints=coordinator, fleet=fleet.name, wait=2, fresh=True))
+        live, delivered = asyncio.run(_live_and_world(coordinator, fleet.name))
+    finally:
+        insider.close()
+    assert result.success and result.delivered == ["apple", "banana"] and not result.halted
+    assert sorted(delivered) == ["apple", "banana"]  # the world agrees: no forged success
+    assert live == ROBOTS  # robot9 and the second robot1 token were dropped by the router
+    assert insider.asked == 0  # no call of robot1 ever reached the insider's queryable
+    assert insider.cancels > 0  # it tried to cancel robot1's calls, and nothing was cancelled
+    assert not [r for r in caplog.records if "ALARM" in r.getMessage()]
