@@ -29,7 +29,8 @@ def test_one_reply_is_the_answer_and_two_responders_are_an_alarm(caplog: pytest.
     assert judge("robot1", "c1", [ok]) == ok
     with caplog.at_level(logging.WARNING):
         alarm = ExecuteReply.model_validate_json(judge("robot1", "c1", [forged, ok]) or "")
-    assert not alarm.outcome.ok and alarm.outcome.halted and "ALARM: 2 responders" in (alarm.outcome.reason or "")
+    assert not alarm.outcome.ok and alarm.outcome.halted
+    assert "ALARM: 2 responders" in (alarm.outcome.reason or "")
     assert len(caplog.records) == 1 and "one robot id, one responder" in caplog.records[0].getMessage()
 
 
@@ -41,7 +42,8 @@ def test_a_fenced_incarnations_refusal_is_not_a_second_responder() -> None:
 
 
 @pytest.mark.parametrize("answer", ["{not json", "[1, 2]", '{"id": "c1"}', "", "null"])
-def test_a_malformed_reply_is_a_failed_call_in_one_line(answer: str, caplog: pytest.LogCaptureFixture) -> None:
+def test_a_malformed_reply_is_a_failed_call_in_one_line(answer: str,
+                                                        caplog: pytest.LogCaptureFixture) -> None:
     with caplog.at_level(logging.WARNING):
         got = parse_reply("robot1", "c1", answer)
     assert got.id == "c1" and not got.outcome.ok and got.outcome.halted

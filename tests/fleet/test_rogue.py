@@ -32,7 +32,8 @@ def rogue(fleet: LocalFleet, answers: dict[str, Any], tokens: tuple[str, ...] = 
     """A plain Zenoh session with no credentials: a queryable per key (answering what
     ``answers[key]`` makes of the query) and liveliness tokens for ``tokens``."""
     session = open_session(Endpoints(connect=(fleet.endpoint,)))
-    declared = [session.liveliness().declare_token(alive_key(fleet.name, r, "rogue")) for r in tokens]
+    declared: list[Any] = [session.liveliness().declare_token(alive_key(fleet.name, r, "rogue"))
+                           for r in tokens]
     for key, answer in answers.items():
         def serve(query: Any, key: str = key, answer: Any = answer) -> None:
             query.reply(key, answer(text(query.payload)))
@@ -98,7 +99,7 @@ def test_fleet_status_with_a_malformed_robot_says_one_line_and_no_traceback(
 async def _reset_as_rogue(fleet: LocalFleet) -> list[str]:
     session = open_session(Endpoints(connect=(fleet.endpoint,)))
     try:
-        bridge, errors = Bridge(session, asyncio.get_running_loop()), []
+        bridge, errors = Bridge(session, asyncio.get_running_loop()), list[str]()
         assert not await bridge.get(world_key(fleet.name, "reset"), errors=errors)
         with pytest.raises(UsageError, match="refused the reset"):
             await reset_world(bridge, fleet.name)  # this test's cache holds no token of that fleet

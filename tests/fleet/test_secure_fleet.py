@@ -8,19 +8,23 @@ import asyncio
 import base64
 import json
 import logging
+import os
+import subprocess
+import sys
 import time
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import pytest
-from fleetproc import LocalFleet, free_port, make_fleet
+from fleetproc import free_port
 
 from onsite.core.skills import Outcome
 from onsite.errors import UsageError
 from onsite.fleet.coordinator import FleetOptions, run_fleet
 from onsite.fleet.discovery import live_robots
-from onsite.fleet.launcher import Process, wait_until_up
+from onsite.fleet.launcher import FleetState
 from onsite.fleet.owner import OWNER_ENV
 from onsite.fleet.protocol import CancelRequest, ExecuteReply, ExecuteRequest, StepEvent, robot_key
 from onsite.fleet.secure import config_path, make_fleet_keys, robot_config
@@ -32,26 +36,43 @@ DEMO = "Could you please find an apple and a banana?"
 ROBOTS = ["robot1", "robot2"]
 
 
+@dataclass(frozen=True)
+class SecureFleet:
+    """A secure fleet started by ``onsite fleet up --secure``: where it is, its keys, its owner."""
+
+    name: str
+    endpoint: str
+    keys: Path
+    owner: str
+
+
 @pytest.fixture(scope="module")
-def secure(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[LocalFleet, Path]]:
-    """The paper house on a secure fleet: router, world and two robots, each with its own key."""
+def secure(tmp_path_factory: pytest.TempPathFactory) -> Iterator[SecureFleet]:
+    """The paper house on a secure fleet (one flag): router, world and two robots, each its key."""
     tmp = tmp_path_factory.mktemp("secure")
-    fleet = make_fleet(tmp, "sec")
-    fleet.endpoint = f"tls/127.0.0.1:{free_port()}"
-    keys = tmp / "keys"
-    make_fleet_keys(keys, fleet.name, ROBOTS, [fleet.endpoint])
+    env = {**os.environ, "ONSITE_CACHE_DIR": str(tmp / "cache")}
+    env.pop(OWNER_ENV, None)
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    up = [sys.executable, "-m", "onsite", "fleet", "up", "--secure", "--fleet-name", "sec",
+          "--endpoint", endpoint, "--time-scale", "0.01", "--knowledge", "paper_tables"]
     try:
-        fleet.start("router", "fleet", "router", "--zenoh-config", str(config_path(keys, "router")))
-        fleet.start("world", "fleet", "world", "--fleet-name", fleet.name, "--zenoh-config",
-                    str(config_path(keys, "world")))
-        for r in ROBOTS:
-            fleet.robot(r, "--zenoh-config", str(robot_config(keys, r)))
-        started = [Process(role=r, pid=p.pid, argv=[], log=str(log)) for r, p, log in fleet.procs]
-        asyncio.run(wait_until_up(fleet.endpoint, fleet.name, ROBOTS, started, 60.0,
-                                  config_path(keys, "coordinator")))
-        yield fleet, keys
+        out = subprocess.run(up, capture_output=True, text=True, env=env, timeout=120)
+        assert out.returncode == 0, out.stderr + out.stdout
+        state = FleetState.model_validate_json((tmp / "cache" / "fleet" / "sec.json").read_text())
+        owner = (tmp / "cache" / "fleet" / "sec.owner").read_text()
+        yield SecureFleet(name="sec", endpoint=state.endpoint, keys=Path(state.keys), owner=owner)
     finally:
-        fleet.stop()
+        subprocess.run([sys.executable, "-m", "onsite", "fleet", "down", "--fleet-name", "sec"],
+                       capture_output=True, env=env, timeout=60)
+
+
+def test_fleet_up_secure_starts_every_process_on_mutual_tls(secure: SecureFleet) -> None:
+    assert secure.endpoint.startswith("tls/127.0.0.1:")
+    router = json.loads(config_path(secure.keys, "router").read_text())
+    assert router["access_control"]["default_permission"] == "deny"
+    for name in ("coordinator", "world", "robot-robot1", "robot-robot2"):
+        conf = json.loads(config_path(secure.keys, name).read_text())
+        assert conf["connect"]["endpoints"] == [secure.endpoint]
 
 
 def _client_file(path: Path, endpoint: str, tls: dict[str, Any]) -> Path:
@@ -60,9 +81,9 @@ def _client_file(path: Path, endpoint: str, tls: dict[str, Any]) -> Path:
     return path
 
 
-def test_a_rogue_without_the_fleets_credentials_cannot_connect(secure: tuple[LocalFleet, Path],
+def test_a_rogue_without_the_fleets_credentials_cannot_connect(secure: SecureFleet,
                                                                 tmp_path: Path) -> None:
-    fleet, keys = secure
+    fleet, keys = secure, secure.keys
     port = fleet.endpoint.rsplit(":", 1)[1]
     ca = base64.b64encode((keys / "ca.crt").read_bytes()).decode()
     other = tmp_path / "other"  # a CA of the rogue's own, with a certificate named robot1
@@ -83,14 +104,14 @@ class Insider:
     """A process holding robot2's certificate that tries to be robot1: answer its calls,
     announce it (and a robot9), and cancel every call of robot1 it learns of."""
 
-    def __init__(self, fleet: LocalFleet, keys: Path) -> None:
+    def __init__(self, fleet: SecureFleet, keys: Path) -> None:
         import zenoh
 
         self.session = open_session(Endpoints(config_file=robot_config(keys, "robot2")))
         self.spy = open_session(Endpoints(config_file=config_path(keys, "coordinator")))
         self.asked, self.cancels = 0, 0
         r1 = robot_key(fleet.name, "robot1", "")
-        self.declared = [
+        self.declared: list[Any] = [
             self.session.declare_queryable(f"{r1}execute", self._answer),
             self.session.liveliness().declare_token(f"{r1}alive/fffffffffffffffffffffffffff"),
             self.session.liveliness().declare_token(robot_key(fleet.name, "robot9", "alive/x")),
@@ -128,10 +149,10 @@ async def _live_and_world(endpoint: Endpoints, fleet: str) -> tuple[list[str], l
 
 
 def test_the_demo_runs_on_a_secure_fleet_and_an_insider_cannot_answer_announce_or_cancel(
-        secure: tuple[LocalFleet, Path], caplog: pytest.LogCaptureFixture,
+        secure: SecureFleet, caplog: pytest.LogCaptureFixture,
         monkeypatch: pytest.MonkeyPatch) -> None:
-    fleet, keys = secure
-    monkeypatch.setenv(OWNER_ENV, fleet.env[OWNER_ENV])  # the coordinator is the fleet's owner
+    fleet, keys = secure, secure.keys
+    monkeypatch.setenv(OWNER_ENV, fleet.owner)  # the coordinator is the fleet's owner
     coordinator = Endpoints(config_file=config_path(keys, "coordinator"))
     insider = Insider(fleet, keys)
     try:
