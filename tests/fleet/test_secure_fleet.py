@@ -26,7 +26,14 @@ from onsite.fleet.coordinator import FleetOptions, run_fleet
 from onsite.fleet.discovery import live_robots
 from onsite.fleet.launcher import FleetState
 from onsite.fleet.owner import OWNER_ENV
-from onsite.fleet.protocol import CancelRequest, ExecuteReply, ExecuteRequest, StepEvent, robot_key
+from onsite.fleet.protocol import (
+    CancelRequest,
+    ExecuteReply,
+    ExecuteRequest,
+    StepEvent,
+    robot_key,
+    world_key,
+)
 from onsite.fleet.secure import config_path, make_fleet_keys, robot_config
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
 from onsite.fleet.world import world_state
@@ -109,7 +116,7 @@ class Insider:
 
         self.session = open_session(Endpoints(config_file=robot_config(keys, "robot2")))
         self.spy = open_session(Endpoints(config_file=config_path(keys, "coordinator")))
-        self.asked, self.cancels = 0, 0
+        self.asked, self.cancels, self.fleet = 0, 0, fleet.name
         r1 = robot_key(fleet.name, "robot1", "")
         self.declared: list[Any] = [
             self.session.declare_queryable(f"{r1}execute", self._answer),
@@ -129,6 +136,11 @@ class Insider:
         if event.phase == "started":
             self.session.put(self.cancel_key, CancelRequest(id=event.id, reason="rogue").model_dump_json())
             self.cancels += 1
+
+    def reset(self) -> int:
+        """Ask the world to reset (as robot2, with no owner's token); how many answered."""
+        key = world_key(self.fleet, "reset")
+        return sum(r.ok is not None for r in self.session.get(key, payload="", timeout=1.0))
 
     def close(self) -> None:
         for item in self.declared:
@@ -160,6 +172,7 @@ def test_the_demo_runs_on_a_secure_fleet_and_an_insider_cannot_answer_announce_o
         with caplog.at_level(logging.WARNING):
             result = run_fleet(DEMO, make_planner("grounded"),
                                FleetOptions(endpoints=coordinator, fleet=fleet.name, wait=2, fresh=True))
+        resets = insider.reset()
         live, delivered = asyncio.run(_live_and_world(coordinator, fleet.name))
     finally:
         insider.close()
@@ -167,5 +180,6 @@ def test_the_demo_runs_on_a_secure_fleet_and_an_insider_cannot_answer_announce_o
     assert sorted(delivered) == ["apple", "banana"]  # the world agrees: no forged success
     assert live == ROBOTS  # robot9 and the second robot1 token were dropped by the router
     assert insider.asked == 0  # no call of robot1 ever reached the insider's queryable
+    assert resets == 0  # the router dropped its reset: the world still has what was delivered
     assert insider.cancels > 0  # it tried to cancel robot1's calls, and nothing was cancelled
     assert not [r for r in caplog.records if "ALARM" in r.getMessage()]

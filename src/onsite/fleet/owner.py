@@ -91,4 +91,10 @@ async def reset_world(bridge: Bridge, fleet: str, timeout: float = 5.0) -> World
     if not replies and refusals:
         raise UsageError(f"fleet {fleet}: the world refused the reset ({refusals[0]}); run it where "
                          f"the fleet was started, or set {OWNER_ENV} to the fleet's token")
-    return WorldState.model_validate_json(replies[0][1]) if replies else None
+    if not replies:
+        return None
+    try:
+        return WorldState.model_validate_json(replies[0][1])
+    except ValueError as err:  # pydantic's ValidationError: a rogue's or another version's answer
+        raise UsageError(f"fleet {fleet}: the world's answer to the reset is malformed "
+                         f"({str(err).splitlines()[0]})") from err
