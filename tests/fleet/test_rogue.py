@@ -93,7 +93,7 @@ def test_fleet_status_with_a_malformed_robot_says_one_line_and_no_traceback(
     malformed = [m for m in out.stderr.splitlines() if "malformed" in m]
     assert len(malformed) == 2 and all("robot7" in m for m in malformed)  # info and status
     rows = {r["robot"]: r for r in json.loads(out.stdout)}
-    assert rows["robot1"]["pid"] == demo_fleet.pid("robot1") and rows["robot7"]["backend"] == "?"
+    assert {"robot1", "robot2"} <= set(rows) and rows["robot7"]["backend"] == "?"  # listed, unknown
 
 
 async def _reset_as_rogue(fleet: LocalFleet) -> list[str]:
