@@ -48,6 +48,11 @@ class Endpoints:
     """Router mode even without ``listen`` (a router whose endpoints come from the file)."""
 
 
+def is_name(name: str) -> bool:
+    """Whether ``name`` is one key chunk (a fleet or robot name), no wildcard in it."""
+    return bool(_NAME.match(name))
+
+
 def check_name(name: str, what: str, param: str | None = None) -> str:
     """A fleet or robot name is one key chunk: letters, digits, ``_ . -`` (no ``/ * $ ? #``)."""
     if not _NAME.match(name):
@@ -88,7 +93,8 @@ def zenoh_config(where: Endpoints) -> zenoh.Config:
         conf.insert_json5(key, json.dumps(value))
     if where.listen or where.router:
         conf.insert_json5("mode", json.dumps("router"))
-        conf.insert_json5("listen/endpoints", json.dumps(list(where.listen)))
+        if where.listen or where.config_file is None:  # else: the file's own endpoints
+            conf.insert_json5("listen/endpoints", json.dumps(list(where.listen)))
     elif where.connect or where.config_file is None:
         conf.insert_json5("mode", json.dumps("client"))
         conf.insert_json5("listen/endpoints", "[]")
@@ -213,9 +219,10 @@ class Bridge:
         return querier
 
     async def get(self, key: str, payload: str | None = None, timeout: float = 5.0,
-                  liveliness: bool = False, via: Any = None) -> list[tuple[str, str]]:
+                  liveliness: bool = False, via: Any = None,
+                  errors: list[str] | None = None) -> list[tuple[str, str]]:
         """Query ``key`` (or ``via`` a querier of it) and gather every reply as (key, text);
-        error replies are skipped."""
+        error replies are skipped (their texts appended to ``errors`` when given)."""
         import zenoh
 
         done: asyncio.Future[None] = self.loop.create_future()
@@ -225,6 +232,8 @@ class Bridge:
             if reply.ok is not None:
                 replies.append((str(reply.ok.key_expr), text(reply.ok.payload)))
             else:
+                if errors is not None:
+                    errors.append(text(reply.err.payload))
                 self.call(log.debug, "error reply on %s: %s", key, text(reply.err.payload))
 
         def finish() -> None:
