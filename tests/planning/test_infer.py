@@ -19,7 +19,7 @@ from onsite.planning.decompose.inference import (
     infer_scored,
     select,
 )
-from onsite.planning.decompose.selection import seen_together, support_in
+from onsite.planning.decompose.selection import Scored, seen_together, support_in
 from onsite.planning.decompose.words import asked_for, place_hits, place_support, stem
 from onsite.planning.events import Calibrating, PlannerEvent
 from onsite.planning.planners.grounded import GroundedPlanner
@@ -140,7 +140,7 @@ def test_support_from_the_best_label_lets_another_join() -> None:
 
 
 def test_the_join_bar_is_never_under_the_floor() -> None:
-    scored = {"a": (0.6, []), "b": (0.6, []), "c": (0.0, [])}
+    scored: Scored = {"a": (0.6, []), "b": (0.6, []), "c": (0.0, [])}
     settings = InferenceSettings(max_objects=3, join_share=1.0, floor=1.0, abstain_below=0.5)
     assert [o for o, _ in select(scored, list(scored), settings)] == ["a"]
 
