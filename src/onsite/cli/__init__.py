@@ -18,6 +18,7 @@ from onsite.cli import (  # noqa: F401
     models,
     prompts,
     robot,
+    ros,
     run,
     scenarios_cli,
     view,

@@ -72,7 +72,12 @@ def serve_command(
     bag: BagLog = NO_BAG,
     backend: Annotated[str | None, typer.Option(
         "--backend", metavar="MODULE:CLASS", show_default=False,
-        help="Your robot backend class (default: a simulated body in the world process).")] = None,
+        help="ros1 (a ROS 1 robot), or your robot backend class (default: a simulated body in"
+             " the world process).")] = None,
+    ros_config: Annotated[Path | None, typer.Option(
+        "--ros-config", metavar="FILE", dir_okay=False, show_default=False,
+        help="The ROS robot's config (YAML): its move_base action, services, place poses.")]
+    = None,
     time_scale: TimeScaleOpt = 1.0,
     connect: ConnectOpt = None,
     listen: ListenOpt = None,
@@ -86,6 +91,7 @@ def serve_command(
     options = RobotOptions(robot=robot, scenario=scenario,
                            endpoints=endpoints(connect, listen, zenoh_config), fleet=fleet.name,
                            knowledge=knowledge, observations=observations, backend=backend,
+                           backend_config=ros_config,
                            bag=None if bag.bag is None else (bag.bag, bag.topics()),
                            time_scale=time_scale, seed=seed)
     asyncio.run(serve_robot(options))

@@ -1,4 +1,5 @@
-"""Robot backends by name: ``simulated`` (against a world process) or a user's ``module:Class``.
+"""Robot backends by name: ``simulated`` (against a world process), ``ros1`` (a ROS 1 robot
+through its ``move_base`` action and services) or a user's ``module:Class``.
 
 Listing the names imports nothing (the command line's help); a user's class is checked to be a
 ``RobotBackend`` or ``BlockingRobotBackend`` subclass before it is called, and any failure to
@@ -7,6 +8,7 @@ import, check or construct it is one UsageError line.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from onsite.errors import UsageError
@@ -22,10 +24,13 @@ ROBOT_BACKENDS: Registry[type] = Registry("robot backend")
 ROBOT_BACKENDS.register(SIMULATED, "onsite.fleet.world_backend:WorldBackend",
                         "the simulated household's robot, run against a world process (the default)",
                         {"world"})
+ROBOT_BACKENDS.register("ros1", "onsite.ros.backend:Ros1Backend",
+                        "a ROS 1 robot: move_base navigation, services for the other skills"
+                        " (needs its ROS config file)", {"config"})
 
 
 def robot_backend_names() -> list[str]:
-    """The registered robot backends (``simulated``); nothing is imported."""
+    """The registered robot backends (``simulated``, ``ros1``); nothing is imported."""
     return ROBOT_BACKENDS.names()
 
 
@@ -53,14 +58,22 @@ def backend_class(spec: str) -> BackendClass:
     return found
 
 
-def make_robot_backend(spec: str, robot: str) -> AnyBackend:
-    """``Class(robot)`` for a user's backend class; its failure is one UsageError line."""
-    if "world" in (ROBOT_BACKENDS.entry(spec).tags if spec in ROBOT_BACKENDS else ()):
+def make_robot_backend(spec: str, robot: str, config: Path | None = None) -> AnyBackend:
+    """``Class(robot)`` for a user's backend class (``Class(robot, config)`` given a config
+    file); its failure is one UsageError line."""
+    tags = ROBOT_BACKENDS.entry(spec).tags if spec in ROBOT_BACKENDS else frozenset()
+    if "world" in tags:
         raise UsageError(f"robot backend {spec!r} runs against a world process; the robot process"
                          " makes it", param="backend")
+    if "config" in tags and config is None:
+        raise UsageError(f"robot backend {spec!r} needs its ROS config file (onsite ros sim-robot"
+                         " --write-config FILE writes one for a simulated robot)",
+                         param="ros_config")
     cls = backend_class(spec)
     try:
-        backend = cls(robot)  # type: ignore[call-arg]  # a user's backend takes its robot id
+        backend = cls(robot) if config is None else cls(robot, config)  # type: ignore[call-arg]
+    except UsageError:
+        raise
     except Exception as err:  # a user's constructor can fail in any way; the user needs one line
         raise UsageError(f"robot backend {spec!r}: {cls.__name__}({robot!r}) failed"
                          f" ({type(err).__name__}: {err})", param="backend") from err

@@ -42,6 +42,7 @@ class RobotOptions:
     observations: Path | None = None
     bag: tuple[Path, BagTopics] | None = None
     backend: str | None = None
+    backend_config: Path | None = None
     time_scale: float = 1.0
     seed: int = 0
 
@@ -65,9 +66,10 @@ def robot_knowledge(sc: Scenario, robot: str, options: RobotOptions) -> RobotKno
     return own_knowledge(options.knowledge or "learned", sc, robot, seed=options.seed)
 
 
-def user_backend(spec: str, robot: str) -> AnyBackend:
-    """The backend ``spec`` names (``module:Class``, made as ``Class(robot)``)."""
-    return make_robot_backend(spec, robot)
+def user_backend(spec: str, robot: str, config: Path | None = None) -> AnyBackend:
+    """The backend ``spec`` names (``ros1`` or ``module:Class``, made as ``Class(robot)``, or
+    ``Class(robot, config)`` given its config file)."""
+    return make_robot_backend(spec, robot, config)
 
 
 def robot_info(sc: Scenario, robot: str, knowledge: RobotKnowledge, options: RobotOptions,
@@ -100,7 +102,10 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
     """Run one robot until ``stop`` is set (or SIGTERM/SIGINT)."""
     sc = check_options(options)
     knowledge = robot_knowledge(sc, options.robot, options)
-    own = None if options.backend in (None, SIMULATED) else user_backend(options.backend, options.robot)
+    if options.backend_config is not None and options.backend in (None, SIMULATED):
+        raise UsageError("a ROS config file is for a ROS robot backend (ros1)", param="ros_config")
+    own = (None if options.backend in (None, SIMULATED)
+           else user_backend(options.backend, options.robot, options.backend_config))
     session = await open_session_waiting(options.endpoints)
     bridge = Bridge(session, asyncio.get_running_loop())
     backend: RobotBackend

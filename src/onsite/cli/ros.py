@@ -1,0 +1,57 @@
+"""`onsite ros sim-robot`: the simulated household's robot behind real ROS 1 interfaces (rospy
+is imported only when the command runs)."""
+
+from __future__ import annotations
+
+import signal
+import threading
+from pathlib import Path
+from typing import Annotated, Literal
+
+import typer
+
+from onsite.cli.app import ScenarioOpt, seed_option, sub_app
+from onsite.cli.output import note
+from onsite.cli.robot import TimeScaleOpt
+
+ros_app = sub_app("ros", "ROS 1 robots: a simulated one to try the ROS path on.")
+
+
+@ros_app.command("sim-robot")
+def sim_robot_command(
+    robot: Annotated[str, typer.Option("--robot", metavar="ID", help="The robot's id, as in the scenario.")],
+    scenario: ScenarioOpt,
+    time_scale: TimeScaleOpt = 1.0,
+    write_config: Annotated[Path | None, typer.Option(
+        "--write-config", metavar="FILE", dir_okay=False, show_default=False,
+        help="Write the matching --ros-config file for `onsite robot serve --backend ros1`.")]
+    = None,
+    detection: Annotated[str, typer.Option(
+        "--detection", metavar="service|topic",
+        help="How the written config detects objects: the detect service or the detections topic.")]
+    = "service",
+    seed: Annotated[int, seed_option("for the simulated skills' failures")] = 0,
+) -> None:
+    """Serve one simulated robot on the ROS master (ROS_MASTER_URI) until SIGINT/SIGTERM."""
+    from onsite.errors import UsageError
+    from onsite.fleet.robot_process import check_options
+    from onsite.fleet.session import Endpoints
+    from onsite.ros.config import dump_ros_config
+    from onsite.ros.sim_config import sim_config
+    from onsite.ros.sim_robot import serve_sim_robot
+
+    if detection not in ("service", "topic"):
+        raise UsageError("use service or topic", param="detection")
+    from onsite.fleet.robot_process import RobotOptions
+
+    sc = check_options(RobotOptions(robot=robot, scenario=scenario, endpoints=Endpoints(),
+                                    time_scale=time_scale))
+    if write_config is not None:
+        kind: Literal["service", "topic"] = "topic" if detection == "topic" else "service"
+        dump_ros_config(sim_config(sc, robot, time_scale, kind), write_config)
+        note(f"wrote {write_config}: onsite robot serve --robot {robot} --backend ros1 "
+             f"--ros-config {write_config}")
+    stop = threading.Event()
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, lambda *_: stop.set())
+    serve_sim_robot(sc, robot, time_scale, seed, stop)

@@ -1,0 +1,144 @@
+"""``onsite ros sim-robot``: the simulated household's robot behind real ROS 1 interfaces.
+
+Under ``/<robot>``: a ``move_base`` action server that drives at the robot's speed (times the
+time scale) publishing ``amcl_pose`` as it goes; ``detect``, ``pick`` and ``place`` services
+(``onsite_msgs/Skill``) and a ``detections`` topic, all backed by ``onsite.sim``'s robot, so
+outcomes, durations and failures are the simulator's.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+from onsite.core.skills import Outcome, Pose, Skill, SkillCall
+from onsite.ros.navigation import pose_of_message
+from onsite.ros.places import room_at, room_pose
+from onsite.ros.runtime import init_node, ros_module
+from onsite.ros.sim_config import namespace
+from onsite.ros.skill_srv import skill_service
+from onsite.scenario import Scenario
+from onsite.sim.household import SimulatedHousehold
+
+log = logging.getLogger(__name__)
+TICK = 0.02
+"""Wall seconds between pose updates (and preemption checks) while driving."""
+
+
+class SimRosRobot:
+    """One simulated robot as a ROS node (constructed idle; ``start()`` connects)."""
+
+    def __init__(self, sc: Scenario, robot: str, time_scale: float = 1.0, seed: int = 0):
+        self.sc, self.robot, self.time_scale = sc, robot, time_scale
+        self.sim = SimulatedHousehold(sc, seed=seed).robot(robot)
+        self.ns = namespace(robot)
+        self.pose = room_pose(sc.rooms[self.sim.room])
+        self.driving = False
+        self._lock = threading.Lock()
+        self._keep: list[Any] = []
+
+    def start(self) -> None:
+        """Start the node and every interface (the master must be running)."""
+        init_node(f"onsite_sim_{self.robot}")
+        rospy, actionlib = ros_module("rospy"), ros_module("actionlib")
+        msgs, geometry, std = (ros_module(m) for m in ("move_base_msgs.msg", "geometry_msgs.msg",
+                                                       "std_msgs.msg"))
+        self._pose_pub = rospy.Publisher(f"{self.ns}/amcl_pose", geometry.PoseWithCovarianceStamped,
+                                         queue_size=1, latch=True)
+        self._labels_pub = rospy.Publisher(f"{self.ns}/detections", std.String, queue_size=1)
+        self._server = actionlib.SimpleActionServer(f"{self.ns}/move_base", msgs.MoveBaseAction,
+                                                    execute_cb=self._drive, auto_start=False)
+        self._server.start()
+        srv = skill_service()
+        for leaf, skill in (("detect", Skill.OBJECT_DETECTION), ("pick", Skill.PICK),
+                            ("place", Skill.PLACE)):
+            self._keep.append(rospy.Service(f"{self.ns}/{leaf}", srv, self._handler(skill)))
+        self._publish_pose()
+        threading.Thread(target=self._publish_detections, daemon=True).start()
+        log.info("simulated ROS robot %s up under %s", self.robot, self.ns)
+
+    def _act(self, call: SkillCall) -> Outcome:
+        with self._lock:
+            return self.sim.act(call)
+
+    def _handler(self, skill: Skill) -> Callable[[Any], Any]:
+        """A service handler: the simulated skill, its duration slept, then its answer."""
+        response = skill_service()._response_class  # noqa: SLF001  (rospy's attribute name)
+
+        def handle(request: Any) -> Any:
+            outcome = self._act(SkillCall(skill=skill, argument=request.argument))
+            time.sleep(max(outcome.duration, 0.0) * self.time_scale)
+            return response(success=outcome.ok, message=outcome.reason or "")
+        return handle
+
+    def _drive(self, goal: Any) -> None:
+        """Drive to the goal's room over the simulated travel time; a preempt stops it there."""
+        target = pose_of_message(goal.target_pose)
+        room = room_at(self.sc.site, list(self.sc.rooms), target.x, target.y)
+        with self._lock:
+            before = (self.sim.room, set(self.sim.detected))
+            outcome = self.sim.act(SkillCall(skill=Skill.NAVIGATION,
+                                             argument=room or f"({target.x:g}, {target.y:g})"))
+        start, wall = self.pose, max(outcome.duration, 0.0) * self.time_scale
+        began, self.driving = time.monotonic(), True
+        try:
+            while (done := (time.monotonic() - began) / wall if wall > 0 else 1.0) < 1.0:
+                if self._server.is_preempt_requested() or ros_module("rospy").is_shutdown():
+                    with self._lock:
+                        self.sim.room, self.sim.detected = before
+                    self._server.set_preempted(text="goal cancelled")
+                    return
+                if outcome.ok:
+                    self._move(start, target, done)
+                time.sleep(TICK)
+        finally:
+            self.driving = False
+        if not outcome.ok:
+            self._server.set_aborted(text=outcome.reason or "navigation failed")
+            return
+        self._move(start, target, 1.0)
+        self._server.set_succeeded()
+
+    def _move(self, start: Pose, target: Pose, done: float) -> None:
+        """Be ``done`` (0..1) of the way from ``start`` to ``target``, and say so on amcl_pose."""
+        self.pose = Pose(x=start.x + (target.x - start.x) * done,
+                         y=start.y + (target.y - start.y) * done, yaw=target.yaw)
+        self._publish_pose()
+
+    def _publish_pose(self) -> None:
+        import math
+
+        msg = ros_module("geometry_msgs.msg").PoseWithCovarianceStamped()
+        msg.header.frame_id, msg.header.stamp = "map", ros_module("rospy").Time.now()
+        msg.pose.pose.position.x, msg.pose.pose.position.y = self.pose.x, self.pose.y
+        msg.pose.pose.orientation.z = math.sin(self.pose.yaw / 2)
+        msg.pose.pose.orientation.w = math.cos(self.pose.yaw / 2)
+        self._pose_pub.publish(msg)
+
+    def _publish_detections(self) -> None:
+        """Publish the objects seen in the robot's room, once per detection time (none while
+        driving); what it publishes counts as detected, so pick can follow."""
+        rospy = ros_module("rospy")
+        period = max(self.sc.simulator.durations.get(Skill.OBJECT_DETECTION, 0.0)
+                     * self.time_scale, TICK)
+        while not rospy.is_shutdown():
+            time.sleep(period)
+            with self._lock:
+                room = self.sim.room
+                seen = [] if self.driving else sorted(
+                    o for o, where in self.sim.world.location.items() if where == room)
+                self.sim.detected.update(seen)
+            self._labels_pub.publish(json.dumps(seen))
+
+
+def serve_sim_robot(sc: Scenario, robot: str, time_scale: float, seed: int,
+                    stop: threading.Event) -> None:
+    """Run the simulated robot until ``stop`` is set, then shut its node down."""
+    node = SimRosRobot(sc, robot, time_scale, seed)
+    node.start()
+    stop.wait()
+    ros_module("rospy").signal_shutdown("onsite ros sim-robot stopping")
