@@ -25,7 +25,10 @@ def _embedded_model_only_when_slow(request: pytest.FixtureRequest,
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """Under pytest-xdist, the tests that start real robot processes (and their timing-based
-    fault checks) run one after another on one worker, beside the CPU-bound ones."""
+    fault checks) run one after another on one worker, beside the CPU-bound ones; so do the
+    ROS tests, which share one roscore."""
     for item in items:
         if "fleet" in Path(str(item.fspath)).parts or "fleet" in Path(str(item.fspath)).stem:
             item.add_marker(pytest.mark.xdist_group("fleet"))
+        elif "ros" in Path(str(item.fspath)).parts:  # a roscore and simulated ROS robots
+            item.add_marker(pytest.mark.xdist_group("ros"))

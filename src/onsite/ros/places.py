@@ -16,7 +16,8 @@ def room_pose(room: Room) -> Pose:
 
 
 def room_at(site: Site, rooms: list[str], x: float, y: float) -> str | None:
-    """The room of ``rooms`` holding (x, y); else the one whose centroid is nearest within 0.5 m."""
+    """The first room of ``rooms`` holding (x, y); else the one whose centroid is nearest within
+    0.5 m (so list the robot's own floor first: floors share coordinates)."""
     for rid in rooms:
         if site.rooms[rid].contains(x, y):
             return rid

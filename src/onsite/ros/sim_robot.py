@@ -38,6 +38,8 @@ class SimRosRobot:
         self.ns = namespace(robot)
         self.pose = room_pose(sc.rooms[self.sim.room])
         self.driving = False
+        zone = sc.zone_of(robot).rooms  # its own floor first: floors share coordinates
+        self._rooms = [*zone, *(r for r in sc.rooms if r not in zone)]
         self._lock = threading.Lock()
         self._keep: list[Any] = []
 
@@ -78,7 +80,7 @@ class SimRosRobot:
     def _drive(self, goal: Any) -> None:
         """Drive to the goal's room over the simulated travel time; a preempt stops it there."""
         target = pose_of_message(goal.target_pose)
-        room = room_at(self.sc.site, list(self.sc.rooms), target.x, target.y)
+        room = room_at(self.sc.site, self._rooms, target.x, target.y)
         with self._lock:
             before = (self.sim.room, set(self.sim.detected))
             outcome = self.sim.act(SkillCall(skill=Skill.NAVIGATION,

@@ -1,0 +1,137 @@
+"""The ros1 backend over real ROS transport against simulated ROS robots on a real roscore."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from rosproc import RosMaster, wait_for_file
+
+from onsite.core.skills import Pose, Skill, SkillCall
+from onsite.ros.backend import Ros1Backend
+from onsite.ros.config import RosConfig, load_ros_config
+from onsite.ros.navigation import GOAL_STATES
+from onsite.scenario import load_scenario
+
+HERE = Path(__file__).parent
+HOUSE = load_scenario("paper_house")
+
+
+def nav(place: str, pose: Pose | None = None) -> SkillCall:
+    return SkillCall(skill=Skill.NAVIGATION, argument=place, pose=pose)
+
+
+def run(backend: Ros1Backend, *calls: SkillCall) -> list[str]:
+    """The reasons of ``calls`` run one after another on a set-up backend ("ok": succeeded)."""
+    async def go() -> list[str]:
+        await backend.setup()
+        return [(await backend.execute(c)).reason or "ok" for c in calls]
+    return asyncio.run(go())
+
+
+def test_a_navigation_goal_succeeds_and_the_pose_follows(sim_configs: dict[str, Path]) -> None:
+    backend = Ros1Backend("robot1", sim_configs["robot1"])
+    assert run(backend, nav("kitchen"), nav("dining")) == ["ok", "ok"]
+    x, y = HOUSE.rooms["dining"].centre
+    time.sleep(0.2)  # the last amcl_pose on its way
+    assert backend.body.room == "dining" and backend.body.pose is not None
+    assert math.dist((backend.body.pose.x, backend.body.pose.y), (x, y)) < 1e-6
+
+
+def test_the_calls_pose_wins_over_the_configs(sim_configs: dict[str, Path]) -> None:
+    x, y = HOUSE.rooms["office_room"].centre
+    backend = Ros1Backend("robot1", sim_configs["robot1"])
+    assert run(backend, nav("the desk", Pose(x=x, y=y)), nav("the desk")) == [
+        "ok", "no pose for place the desk: the robot's knowledge has none and the ROS config's"
+        " places do not name it"]
+
+
+def test_an_aborted_goal_fails_with_the_servers_reason(sim_configs: dict[str, Path]) -> None:
+    x, y = HOUSE.rooms["bathroom"].centre  # upstairs: outside robot1's zone
+    backend = Ros1Backend("robot1", sim_configs["robot1"])
+    [reason] = run(backend, nav("bathroom", Pose(x=x, y=y)))
+    assert reason == "navigation to bathroom ABORTED: unreachable: bathroom is outside this robot's zone"
+
+
+def test_detection_pick_and_place_round_trip(sim_configs: dict[str, Path]) -> None:
+    apple = next(o.id for o in HOUSE.objects.values() if o.room == "kitchen")
+    backend = Ros1Backend("robot1", sim_configs["robot1"])
+
+    def act(skill: Skill, arg: str) -> SkillCall:
+        return SkillCall(skill=skill, argument=arg)
+    reasons = run(backend, nav("kitchen"), act(Skill.PICK, "banana"), act(Skill.OBJECT_DETECTION, apple),
+                  act(Skill.PICK, apple), nav("entrance"), act(Skill.PLACE, "entrance"),
+                  act(Skill.OBJECT_DETECTION, apple), act(Skill.PLACE, "entrance"))
+    assert reasons == ["ok", "object not detected here", "ok", "ok", "ok", "ok", "ok", "nothing to place"]
+    assert backend.body.held == [] and backend.body.room == "entrance"
+
+
+def test_detection_on_a_topic_awaits_the_next_detections(sim_configs: dict[str, Path]) -> None:
+    config = load_ros_config(sim_configs["robot1"])
+    topic = config.detection.model_copy(update={"kind": "topic", "name": "/robot1/detections"})
+    backend = Ros1Backend("robot1", RosConfig(**{**dict(config), "detection": topic}))
+    here = [o.id for o in HOUSE.objects.values() if o.room == "living_room"]
+    reasons = run(backend, nav("living_room"), SkillCall(skill=Skill.OBJECT_DETECTION, argument=here[0]),
+                  SkillCall(skill=Skill.OBJECT_DETECTION, argument="unicorn"))
+    assert reasons == ["ok", "ok", "object not detected"]
+
+
+async def _preempted(backend: Ros1Backend, how: str) -> tuple[str, str]:
+    await backend.setup()
+    assert (await backend.execute(nav("front_of_stairs"))).reason is None
+    call = nav("parent_room")
+    if how == "deadline":
+        with pytest.raises(TimeoutError):
+            await asyncio.wait_for(backend.execute(call), 0.4)
+        await asyncio.sleep(0.5)
+        return "cancelled", GOAL_STATES[backend._client.get_state()]
+    task = asyncio.ensure_future(backend.execute(call))
+    await asyncio.sleep(0.4)
+    await backend.cancel()
+    outcome = await asyncio.wait_for(task, 5)
+    return outcome.reason or "ok", GOAL_STATES[backend._client.get_state()]
+
+
+def test_a_deadline_preempts_the_goal(sim_configs: dict[str, Path]) -> None:
+    backend = Ros1Backend("robot2", sim_configs["robot2"])
+    assert asyncio.run(_preempted(backend, "deadline")) == ("cancelled", "PREEMPTED")
+    assert backend.body.room == "front_of_stairs"
+
+
+def test_a_cancel_preempts_the_goal_and_fails_the_call(sim_configs: dict[str, Path]) -> None:
+    backend = Ros1Backend("robot2", sim_configs["robot2"])
+    assert asyncio.run(_preempted(backend, "cancel")) == (
+        "navigation to parent_room PREEMPTED: goal cancelled", "PREEMPTED")
+
+
+def test_a_dead_master_halts_the_robot_within_the_liveness_period(tmp_path: Path) -> None:
+    ros = RosMaster(tmp_path).up()
+    try:
+        config = tmp_path / "robot2.yaml"
+        wait_for_file(config, ros.sim_robot("robot2", 1.0, config))
+        probe = subprocess.Popen([sys.executable, str(HERE / "goal_probe.py"), str(config)],
+                                 stdout=subprocess.PIPE, text=True, env=ros.env)
+        assert probe.stdout is not None and probe.stdout.readline().strip() == "sent"
+        ros.kill_master()
+        struck = time.monotonic()
+        result = json.loads(probe.stdout.readline())
+        assert time.monotonic() - struck < 3.0
+        probe.wait(timeout=10)
+    finally:
+        ros.stop()
+    assert result["halted"] and "the ROS master at http://127.0.0.1" in result["reason"]
+
+
+def test_a_missing_config_or_ros_config_without_ros_backend_is_one_line() -> None:
+    from onsite.errors import UsageError
+    from onsite.fleet.robot_process import user_backend
+
+    with pytest.raises(UsageError, match="needs its ROS config file") as err:
+        user_backend("ros1", "robot1")
+    assert err.value.param == "ros_config"
