@@ -46,10 +46,12 @@ class RosMaster:
         self.procs.append(proc)
         return proc
 
-    def up(self, timeout: float = 20.0) -> RosMaster:
-        """Start roscore and wait until it answers."""
+    def up(self, timeout: float = 30.0, core: str = "roscore") -> RosMaster:
+        """Start roscore (or ``rosmaster``, the master alone: it starts faster) and wait until
+        it answers."""
         assert ROSCORE is not None
-        self.core = self.start("roscore", ROSCORE, "-p", str(self.port))
+        argv = [ROSCORE] if core == "roscore" else [str(Path(ROSCORE).with_name("rosmaster")), "--core"]
+        self.core = self.start(core, *argv, "-p", str(self.port))
         deadline = time.monotonic() + timeout
         with _env(ros_env(self.port)):
             while not master_alive(0.5):
@@ -72,6 +74,17 @@ class RosMaster:
         """Kill every process with its children (the master's last) and reap them."""
         for proc in reversed(self.procs):
             kill_tree(proc)
+
+
+def end(procs: list[subprocess.Popen[bytes]]) -> None:
+    """SIGTERM ``procs`` (a ROS node leaves the master cleanly), SIGKILL what is left."""
+    for proc in procs:
+        if proc.poll() is None:
+            proc.terminate()
+    for proc in procs:
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            proc.wait(timeout=5)
+        kill_tree(proc)
 
 
 def children(pid: int) -> list[int]:

@@ -111,7 +111,7 @@ def test_a_cancel_preempts_the_goal_and_fails_the_call(sim_configs: dict[str, Pa
 
 
 def test_a_dead_master_halts_the_robot_within_the_liveness_period(tmp_path: Path) -> None:
-    ros = RosMaster(tmp_path).up()
+    ros = RosMaster(tmp_path).up(core="rosmaster")  # roscore's master alone: it starts faster
     try:
         config = tmp_path / "robot2.yaml"
         wait_for_file(config, ros.sim_robot("robot2", 1.0, config))

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import importlib
 import os
-import socket
 import sys
 import threading
 import xmlrpc.client
@@ -60,7 +59,7 @@ def _ask(uri: str, method: str, *args: str, timeout: float = 1.0) -> list[object
     proxy = xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout))
     try:
         code, _, value = getattr(proxy, method)(CALLER, *args)
-    except (OSError, xmlrpc.client.Error, socket.timeout, ValueError):
+    except (TimeoutError, OSError, xmlrpc.client.Error, ValueError):
         return None
     return [value] if code == 1 else None
 
@@ -71,15 +70,15 @@ def master_alive(timeout: float = 1.0) -> bool:
 
 
 def publisher_uri(topic: str, timeout: float = 1.0) -> str | None:
-    """The API address of the node publishing ``topic`` (an action server's ``status``), to
-    check later that it is still alive."""
+    """The API address of a live node publishing ``topic`` (an action server's ``status``), to
+    check later that it is still alive; a killed node's stale registration is passed over."""
     state = _ask(master_uri(), "getSystemState", timeout=timeout)
     if state is None:
         return None
     publishers = dict(state[0][0])  # type: ignore[index]
     for node in publishers.get(topic, []):
         found = _ask(master_uri(), "lookupNode", node, timeout=timeout)
-        if found is not None:
+        if found is not None and node_alive(str(found[0]), timeout):
             return str(found[0])
     return None
 

@@ -69,7 +69,7 @@ class SimRosRobot:
 
     def _handler(self, skill: Skill) -> Callable[[Any], Any]:
         """A service handler: the simulated skill, its duration slept, then its answer."""
-        response = skill_service()._response_class  # noqa: SLF001  (rospy's attribute name)
+        response = skill_service()._response_class
 
         def handle(request: Any) -> Any:
             outcome = self._act(SkillCall(skill=skill, argument=request.argument))

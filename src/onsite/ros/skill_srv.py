@@ -26,7 +26,7 @@ def skill_service() -> type[Any]:
     request = dynamic.generate_dynamic(f"{SKILL_SRV}Request", REQUEST)[f"{SKILL_SRV}Request"]
     response = dynamic.generate_dynamic(f"{SKILL_SRV}Response", RESPONSE)[f"{SKILL_SRV}Response"]
     md5 = hashlib.md5((REQUEST.strip() + RESPONSE.strip()).encode()).hexdigest()
-    request._md5sum = response._md5sum = md5  # noqa: SLF001  (genpy's own attribute names)
+    request._md5sum = response._md5sum = md5
     return type("Skill", (), {"_type": SKILL_SRV, "_md5sum": md5, "_request_class": request,
                               "_response_class": response})
 
