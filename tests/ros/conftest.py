@@ -45,7 +45,7 @@ def sure_house(master: RosMaster) -> Path:
 
     text = (Path(onsite.__file__).parent / "scenarios" / "paper_house.yaml").read_text(encoding="utf-8")
     line = next(x for x in text.splitlines() if x.strip().startswith("failure:"))
-    path = master.logs / "sure_house.yaml"  # one name: every module writes the same text
+    path: Path = master.logs / "sure_house.yaml"  # one name: every module writes the same text
     path.write_text(text.replace(line, "  failure: {}"), encoding="utf-8")
     return path
 

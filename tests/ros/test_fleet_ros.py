@@ -10,7 +10,6 @@ import signal
 import subprocess
 import sys
 from collections.abc import Iterator
-from pathlib import Path
 from subprocess import Popen
 from typing import Any
 
@@ -31,7 +30,8 @@ ROBOTS = ("robot1", "robot2")
 
 
 @pytest.fixture(scope="module")
-def ros_fleet(master: RosMaster, tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[list[Popen[bytes]], LocalFleet]]:
+def ros_fleet(master: RosMaster, tmp_path_factory: pytest.TempPathFactory,
+              ) -> Iterator[tuple[list[Popen[bytes]], LocalFleet]]:
     """On the session's roscore: a simulated ROS robot per robot, and its ``robot serve
     --backend ros1``, shared by the module's tests (each retrieves other objects)."""
     tmp_path = tmp_path_factory.mktemp("ros_fleet")
@@ -82,7 +82,8 @@ def test_the_demo_runs_on_simulated_ros_robots_with_overlapping_steps(
 async def _run_killing_sim_after_pick(fleet: LocalFleet, sim: Popen[bytes]) -> RunResult:
     """An orange fetched; robot1's simulated ROS robot SIGKILLed once robot1 has picked it."""
     session = await open_session_waiting(Endpoints(connect=(fleet.endpoint,)))
-    bridge, struck = Bridge(session, asyncio.get_running_loop()), []
+    bridge = Bridge(session, asyncio.get_running_loop())
+    struck: list[StepEvent] = []
 
     def on_event(sample: Any) -> None:
         event = StepEvent.model_validate_json(text(sample.payload))

@@ -21,7 +21,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from onsite.core.skills import Pose, Skill
 from onsite.errors import UsageError, first_problem
 
-MOVE_BASE = "move_base_msgs/MoveBaseAction"
+MOVE_BASE: Literal["move_base_msgs/MoveBaseAction"] = "move_base_msgs/MoveBaseAction"
 
 
 class _Strict(BaseModel):

@@ -45,7 +45,7 @@ def ros_module(name: str) -> ModuleType:
     try:
         return importlib.import_module(name)
     except ImportError as err:
-        raise UsageError(f"cannot import {name} ({err}): {INSTALL_HINT}", param="backend") from err
+        raise UsageError(f"cannot import {name} ({err}): {INSTALL_HINT}") from err
 
 
 def master_uri() -> str:
@@ -97,7 +97,7 @@ def init_node(name: str) -> ModuleType:
             return rospy
         if not master_alive(2.0):
             raise UsageError(f"no ROS master answers at {master_uri()}: start roscore (or set "
-                             "ROS_MASTER_URI to the robot's master)", param="ros_config")
+                             "ROS_MASTER_URI to the robot's master)")
         rospy.init_node(name, anonymous=True, disable_signals=True, log_level=rospy.WARN)
         _node_name.append(name)
     return rospy
