@@ -34,7 +34,7 @@ def sim_robot_command(
 ) -> None:
     """Serve one simulated robot on the ROS master (ROS_MASTER_URI) until SIGINT/SIGTERM."""
     from onsite.errors import UsageError
-    from onsite.fleet.robot_process import check_options
+    from onsite.fleet.robot_process import RobotOptions, check_options
     from onsite.fleet.session import Endpoints
     from onsite.ros.config import dump_ros_config
     from onsite.ros.sim_config import sim_config
@@ -42,8 +42,6 @@ def sim_robot_command(
 
     if detection not in ("service", "topic"):
         raise UsageError("use service or topic", param="detection")
-    from onsite.fleet.robot_process import RobotOptions
-
     sc = check_options(RobotOptions(robot=robot, scenario=scenario, endpoints=Endpoints(),
                                     time_scale=time_scale))
     if write_config is not None:
