@@ -27,7 +27,6 @@ from pathlib import Path
 from typing import Any
 
 from fleet import DEMO, free_endpoint, timed_run
-
 from onsite.core.skills import Skill, SkillCall
 from onsite.fleet.coordinator import FleetOptions
 from onsite.fleet.discovery import wait_for_robots

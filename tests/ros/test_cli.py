@@ -8,8 +8,8 @@ import sys
 from pathlib import Path
 
 import pytest
-from helpers import cli_one_line_error
 
+from helpers import cli_one_line_error
 from onsite.fleet.robot_backends import robot_backend_names
 from onsite.ros.config import load_ros_config
 from onsite.ros.sim_config import sim_config
