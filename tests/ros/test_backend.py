@@ -19,6 +19,7 @@ from onsite.ros.config import RosConfig, load_ros_config
 from onsite.ros.navigation import GOAL_STATES
 from onsite.scenario import load_scenario
 
+pytestmark = pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning")  # rospy's own
 HERE = Path(__file__).parent
 HOUSE = load_scenario("paper_house")
 

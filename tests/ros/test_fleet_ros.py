@@ -24,6 +24,7 @@ from onsite.fleet.session import Bridge, Endpoints, close_session, open_session_
 from onsite.pipeline import RunResult
 from onsite.planning.planners.registry import make_planner
 
+pytestmark = pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning")  # rospy's own
 DEMO = "Could you please find an apple and a banana?"
 TIME_SCALE = 0.02
 ROBOTS = ("robot1", "robot2")
