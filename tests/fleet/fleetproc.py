@@ -18,6 +18,8 @@ from onsite.fleet.launcher import wait_until_up
 from onsite.fleet.owner import OWNER_ENV
 from onsite.fleet.protocol import world_key
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
+from onsite.knowledge import save_knowledge
+from onsite.knowledge_sets import paper_tables
 
 TIME_SCALE = 0.01
 """Wall seconds per simulated second: the demo's 66 s take under a second."""
@@ -98,3 +100,9 @@ def make_fleet(tmp: Path, name: str) -> LocalFleet:
     logs.mkdir(parents=True, exist_ok=True)
     env = {**os.environ, "ONSITE_CACHE_DIR": str(tmp / "cache"), OWNER_ENV: secrets.token_hex(16)}
     return LocalFleet(name=name, endpoint=f"tcp/127.0.0.1:{free_port()}", logs=logs, env=env)
+
+
+def own_knowledge(fleet: LocalFleet, robot: str) -> Path:
+    """A knowledge file of ``robot`` alone (a real robot brings its own)."""
+    folder = fleet.logs / f"{robot}-knowledge"
+    return save_knowledge({robot: paper_tables()[robot]}, folder)[0]

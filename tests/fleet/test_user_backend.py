@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from fleetproc import LocalFleet
+from fleetproc import LocalFleet, own_knowledge
 
 from onsite.core.skills import Pose, Skill, SkillCall
 from onsite.errors import UsageError
@@ -20,8 +20,6 @@ from onsite.fleet.remote import Liveliness, RemoteRobotBackend
 from onsite.fleet.robot_backends import robot_backend_forms
 from onsite.fleet.robot_process import RobotOptions, check_own_knowledge, user_backend
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
-from onsite.knowledge import save_knowledge
-from onsite.knowledge_sets import paper_tables
 
 HERE = Path(__file__).parent
 
@@ -30,12 +28,6 @@ HERE = Path(__file__).parent
 def user_env(new_fleet: LocalFleet) -> LocalFleet:
     new_fleet.env["PYTHONPATH"] = os.pathsep.join([str(HERE), new_fleet.env.get("PYTHONPATH", "")])
     return new_fleet
-
-
-def own_knowledge(fleet: LocalFleet, robot: str) -> Path:
-    """A knowledge file of ``robot`` alone (a real robot brings its own)."""
-    folder = fleet.logs / f"{robot}-knowledge"
-    return save_knowledge({robot: paper_tables()[robot]}, folder)[0]
 
 
 def serve(fleet: LocalFleet, robot: str, backend: str) -> subprocess.Popen[bytes]:
@@ -142,7 +134,7 @@ def test_a_backend_that_is_not_one_stops_the_process_with_one_line(user_env: Loc
 
 @pytest.mark.parametrize(("spec", "message"), [
     ("toy_robots:Missing", "cannot import toy_robots:Missing"),
-    ("toy_robots", "unknown robot backend 'toy_robots': use one of simulated, or module:Class"),
+    ("toy_robots", "unknown robot backend 'toy_robots': use one of simulated, ros1, or module:Class"),
     ("toy_robots:NotARobot", "is not a RobotBackend or BlockingRobotBackend subclass"),
     ("toy_robots:BrokenRobot", r"BrokenRobot\('robot1'\) failed \(RuntimeError: no arm\)"),
     ("simulated", "runs against a world process")])
@@ -168,7 +160,7 @@ def test_robot_backends_are_listed_without_importing_them() -> None:
             " print(robot_backend_forms(), 'onsite.fleet.world' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split("] ")[1].strip() == "False"
-    assert robot_backend_forms() == ["simulated", "module:Class"]
+    assert robot_backend_forms() == ["simulated", "ros1", "module:Class"]
 
 
 @pytest.mark.parametrize("knowledge", [None, "learned", "learned:5", "paper_tables"])

@@ -19,6 +19,7 @@ from onsite.cli import (  # noqa: F401
     models,
     prompts,
     robot,
+    ros,
     run,
     scenarios_cli,
     view,
