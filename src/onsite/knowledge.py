@@ -27,6 +27,7 @@ from pydantic import (
 
 from onsite.errors import UsageError, first_problem
 from onsite.limits import MAX_COORDINATE, Probability, check_shape, one_line, read_text_file
+from onsite.limits import parse_json as parse_json  # where observation and truth files find it
 
 MAX_FILE_BYTES = 16_000_000
 MAX_ROBOTS, MAX_PLACES, MAX_OBJECTS, MAX_WORDS = 1_000, 500, 10_000, 1_000
@@ -130,23 +131,6 @@ def file_stem(text: str, limit: int = 64) -> str:
         digest = hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
         stem = f"{stem}-{digest}"
     return stem
-
-
-def parse_json(text: str, where: str, line: bool = False) -> Any:
-    """``json.loads`` whose every failure (syntax, depth, huge integers) is one UsageError line.
-
-    ``line``: ``text`` is one line of a file named by ``where`` (report the column).
-    """
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as err:
-        if line:
-            raise UsageError(f"{where}: not valid JSON ({err.msg} at column {err.colno})") from err
-        raise UsageError(f"{where}:{err.lineno}: not valid JSON ({err.msg})") from err
-    except RecursionError as err:
-        raise UsageError(f"{where}: JSON nested too deeply; flatten the structure") from err
-    except ValueError as err:  # e.g. an integer of more than 4300 digits
-        raise UsageError(one_line(f"{where}: not valid JSON ({err})")) from err
 
 
 def load_knowledge_file(path: Path) -> KnowledgeSet:

@@ -8,6 +8,8 @@ reject NaN, infinities and values out of range.
 
 from __future__ import annotations
 
+import json
+import math
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -103,3 +105,34 @@ def check_shape(data: Any, source: str, max_depth: int = MAX_DEPTH, max_nodes: i
             stack.extend((k, depth + 1) for k in value)
         elif isinstance(value, list | tuple):
             stack.extend((v, depth + 1) for v in value)
+
+
+def _finite(text: str) -> float:
+    """A JSON number as a float; one too large for a float (``1e400``) is an error, not infinity."""
+    value = float(text)
+    if not math.isfinite(value):
+        raise ValueError(f"the number {text[:40]} is too large")
+    return value
+
+
+def _no_constant(name: str) -> float:
+    raise ValueError(f"{name}: only finite numbers are allowed")
+
+
+def parse_json(text: str, where: str, line: bool = False, finite: bool = False) -> Any:
+    """``json.loads`` whose every failure (syntax, depth, huge integers) is one UsageError line.
+
+    ``line``: ``text`` is one line of a file named by ``where`` (report the column).
+    ``finite``: ``NaN``, ``Infinity`` and numbers too large for a float are errors too.
+    """
+    hooks: dict[str, Any] = {"parse_float": _finite, "parse_constant": _no_constant} if finite else {}
+    try:
+        return json.loads(text, **hooks)
+    except json.JSONDecodeError as err:
+        if line:
+            raise UsageError(f"{where}: not valid JSON ({err.msg} at column {err.colno})") from err
+        raise UsageError(f"{where}:{err.lineno}: not valid JSON ({err.msg})") from err
+    except RecursionError as err:
+        raise UsageError(f"{where}: JSON nested too deeply; flatten the structure") from err
+    except ValueError as err:  # e.g. an integer of more than 4300 digits, or NaN
+        raise UsageError(one_line(f"{where}: not valid JSON ({err})")) from err

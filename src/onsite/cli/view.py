@@ -4,11 +4,10 @@
 from __future__ import annotations
 
 import contextlib
-import json
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -109,28 +108,6 @@ def fleet_run(start: Callable[[Planner, FleetWatch], RunResult], planner: Planne
     return result
 
 
-def read_run(path: Path) -> RunResult:
-    """A run from ``onsite run --json`` output (or the ``result`` of ``bench exp2 --json``)."""
-    from pydantic import ValidationError
-
-    from onsite.errors import first_problem
-    from onsite.pipeline import RunResult
-
-    try:
-        data: Any = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError as err:
-        raise UsageError(f"{path}: no such file; give the JSON that onsite run --json printed") from err
-    except json.JSONDecodeError as err:
-        raise UsageError(f"{path}:{err.lineno}: not valid JSON ({err.msg})") from err
-    if isinstance(data, dict) and isinstance(data.get("result"), dict):
-        data = data["result"]
-    try:
-        return RunResult.model_validate(data)
-    except ValidationError as err:
-        where, msg = first_problem(err)
-        raise UsageError(f"{path}: not a run ({where}: {msg}); save one with onsite run ... --json") from err
-
-
 def _scenario_for(run: RunResult, override: str | None) -> Scenario:
     from onsite.scenario import load_scenario
 
@@ -159,6 +136,7 @@ def view_command(
     if not files.wanted and serve is None:
         raise UsageError("say what to make: --html run.html, --record run.mcap or --foxglove")
     from onsite.knowledge_sets import DEFAULT_KNOWLEDGE, resolve_knowledge
+    from onsite.viz.runfile import read_run
 
     run = read_run(run_json)
     sc = _scenario_for(run, scenario)

@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -33,6 +34,10 @@ from onsite.viz.scene import (
 )
 
 POSE_PERIOD = 0.5  # seconds between pose samples (besides every keyframe)
+MAX_RUN_SAMPLES = 2_000
+"""Most samples of the regular grid over a whole run (a longer run is sampled more sparsely)."""
+MAX_STEP_SAMPLES = 100
+"""Most samples within one step, however long it takes."""
 
 
 @dataclass(frozen=True)
@@ -46,13 +51,20 @@ class ChannelMessage:
     robot: str | None = None
 
 
+def _grid(start: float, end: float, most: int) -> set[float]:
+    """Multiples of a period (``POSE_PERIOD``, or longer so that at most ``most`` fit) in
+    [start, end]; with the shortest period, the points of every such grid coincide."""
+    period = max(POSE_PERIOD, (end - start) / most)
+    first, last = math.ceil(start / period), math.floor(end / period)
+    return {round(i * period, 3) for i in range(first, min(last, first + most) + 1)}
+
+
 def pose_times(replay: Replay, robot: str) -> list[float]:
-    """When a robot's pose is published: every keyframe, step start and end, and a regular grid."""
-    times = {round(k.t, 3) for k in replay.tracks[robot]}
+    """When a robot's pose is published: every keyframe, step start and end, a regular grid over
+    the run and a finer one within each step, both capped in samples whatever the durations."""
+    times = {round(k.t, 3) for k in replay.tracks[robot]} | _grid(0.0, replay.end, MAX_RUN_SAMPLES)
     for s in replay.run.robots[robot].steps:
-        times |= {round(s.start, 3), round(s.end, 3)}
-    n = int(replay.end / POSE_PERIOD)
-    times |= {round(i * POSE_PERIOD, 3) for i in range(n + 1)}
+        times |= {round(s.start, 3), round(s.end, 3)} | _grid(s.start, s.end, MAX_STEP_SAMPLES)
     return sorted(t for t in times if t <= replay.end)
 
 

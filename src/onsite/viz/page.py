@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import jinja2
 
-from onsite.errors import UsageError
+from onsite.viz.files import write_view
 from onsite.viz.replay import Replay
 from onsite.viz.scene import ROBOT_COLOURS
 
 TEMPLATE = "replay.html.j2"
+MAX_TICKS = 12
+"""Most labelled times on the timeline, however long the run."""
 
 
 def _hex(rgb: tuple[float, float, float]) -> str:
@@ -58,14 +61,30 @@ def _knowledge(replay: Replay) -> list[dict[str, Any]]:
     return out
 
 
+def _nice_steps() -> Iterator[float]:
+    """10, 20, 50, 100, 200, 500, ... seconds."""
+    scale = 1.0
+    while True:
+        yield from (10 * scale, 20 * scale, 50 * scale)
+        scale *= 10
+
+
+def timeline_ticks(end: float, most: int = MAX_TICKS) -> list[float]:
+    """Labelled times of the timeline from 0 to ``end``: a round step (the shortest of 10, 20
+    (over 60 s), 50 (over 200 s), 100, 200, 500, ... s) that gives at most ``most`` of them."""
+    shortest = 50.0 if end > 200 else 20.0 if end > 60 else 10.0
+    step = next(s for s in _nice_steps() if s >= shortest and end / s < most)
+    return [i * step for i in range(int(end // step) + 1)]
+
+
 def page_data(replay: Replay) -> dict[str, Any]:
     """Everything the page's script draws, as plain JSON values."""
     run, plan = replay.run, replay.plan
     return {
         "instruction": run.instruction, "scenario": run.scenario, "planner": run.planner,
         "knowledge_name": run.knowledge, "seed": run.seed, "success": run.success,
-        "makespan": run.makespan, "end": replay.end, "delivered": run.delivered,
-        "undelivered": run.undelivered, "halted": run.halted, "notes": run.notes,
+        "makespan": run.makespan, "end": replay.end, "ticks": timeline_ticks(replay.end),
+        "delivered": run.delivered, "undelivered": run.undelivered, "halted": run.halted, "notes": run.notes,
         "bounds": list(plan.bounds),
         "rooms": [{"id": r.id, "outline": r.outline, "centre": r.centre, "gather": r.gather,
                    "zone": r.zones[0] if r.zones else ""} for r in plan.rooms.values()],
@@ -86,8 +105,4 @@ def render_page(replay: Replay) -> str:
 
 def write_page(replay: Replay, path: Path) -> Path:
     """Write the replay page to ``path``."""
-    if path.is_dir():
-        raise UsageError(f"{path} is a folder; give a file name for the page, e.g. run.html")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(render_page(replay), encoding="utf-8")
-    return path
+    return write_view(path, render_page(replay).encode("utf-8"), "page", "run.html", "html")

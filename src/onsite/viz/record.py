@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 import logging
 from collections.abc import Iterable
@@ -11,8 +12,8 @@ from typing import Any
 import foxglove
 import foxglove.channels as fc
 
-from onsite.errors import UsageError
 from onsite.viz.channels import ChannelMessage, run_messages, scene_messages
+from onsite.viz.files import write_view
 from onsite.viz.replay import Replay
 
 log = logging.getLogger(__name__)
@@ -78,11 +79,10 @@ def publish_scene(replay: Replay, channels: Channels, at: float) -> None:
 
 def write_mcap(replay: Replay, path: Path) -> dict[str, int]:
     """Record a replay to an MCAP file (replacing it); returns messages per topic."""
-    if path.exists() and path.is_dir():
-        raise UsageError(f"{path} is a folder; give a file name for the recording, e.g. run.mcap")
-    path.parent.mkdir(parents=True, exist_ok=True)
+    buffer = io.BytesIO()  # bounded: a replay's messages are (see ``onsite.viz.channels``)
     context = foxglove.Context()
-    with foxglove.open_mcap(path, allow_overwrite=True, context=context):
+    with foxglove.open_mcap(buffer, context=context):
         counts = publish(run_messages(replay), context)
+    write_view(path, buffer.getvalue(), "recording", "run.mcap", "record")
     log.info("recorded %s: %s", path, json.dumps(counts))
     return counts

@@ -13,6 +13,7 @@ from onsite.pipeline import RunResult
 from onsite.site import Room, Site
 from onsite.viz.floorplan import FloorPlan, floor_plan
 from onsite.viz.motion import Carry, Keyframe, carrying, track
+from onsite.viz.runfile import check_viewable
 
 
 class Replay(BaseModel):
@@ -60,6 +61,7 @@ def default_object(run: RunResult) -> str | None:
 def build_replay(run: RunResult, site: Site, knowledge: KnowledgeSet,
                  obj: str | None = None) -> Replay:
     """Lay out the site, move the robots along their traces and attach their knowledge."""
+    check_viewable(run)
     plan = floor_plan(site)
     unknown = [r for r in run.robots if r not in plan.robots]
     if unknown:
