@@ -33,6 +33,8 @@ MAX_POLYGON_POINTS = 1_000
 MAX_COORDINATE = 100_000.0
 MAX_SPEED = 100.0
 MAX_DURATION = 86_400.0
+MAX_TIME_SCALE = 1_000.0
+"""The slowest simulated robots: this many wall seconds per simulated second."""
 MAX_VISITS_PER_ROOM = 10_000
 MAX_WORDS_PER_SESSION = 100
 MAX_TASKS = 10_000

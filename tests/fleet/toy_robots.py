@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import threading
 
 from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.execution.backend import BlockingRobotBackend, RobotBackend
@@ -48,3 +49,57 @@ class BrokenRobot(BlockingRobotBackend):
 
     def execute(self, call: SkillCall) -> Outcome:
         return Outcome.success()
+
+
+class UnreachableRobot(BlockingRobotBackend):
+    """A backend whose robot refuses the connection in setup."""
+
+    def __init__(self, robot: str) -> None:
+        self.robot = robot
+
+    def setup(self) -> None:
+        raise ConnectionError("robot refused the connection")
+
+    def execute(self, call: SkillCall) -> Outcome:
+        return Outcome.success()
+
+
+class HangingSetupRobot(BlockingRobotBackend):
+    """A backend whose setup never returns (its robot never answers)."""
+
+    def __init__(self, robot: str) -> None:
+        self.robot = robot
+
+    def setup(self) -> None:
+        threading.Event().wait()
+
+    def execute(self, call: SkillCall) -> Outcome:
+        return Outcome.success()
+
+
+class EndlessRobot(CountingRobot):
+    """Expects a navigation to take forever."""
+
+    def __init__(self, robot: str) -> None:
+        super().__init__(robot)
+        self.expected = {Skill.NAVIGATION: float("inf")}
+
+
+class WordyRobot(CountingRobot):
+    """Says how long a navigation takes in words."""
+
+    def __init__(self, robot: str) -> None:
+        super().__init__(robot)
+        self.expected = {"navigation": "slow"}  # type: ignore[dict-item]
+
+
+class SecretiveRobot(CountingRobot):
+    """Whose expected durations fail when asked."""
+
+    @property  # type: ignore[override]
+    def expected(self) -> dict[Skill, float]:
+        raise RuntimeError("not calibrated")
+
+    @expected.setter
+    def expected(self, value: dict[Skill, float]) -> None:
+        pass

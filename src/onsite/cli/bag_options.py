@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from onsite.cli.groups import OptionGroup
+from onsite.cli.groups import MAX_SECONDS, OptionGroup, number_option
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
@@ -35,8 +35,8 @@ class BagLog(OptionGroup):
     features_topic: Annotated[str | None, typer.Option(
         "--features-topic", metavar="TOPIC", show_default=False,
         help="Image features (std_msgs/Float32MultiArray or Float64MultiArray).")] = None
-    window: Annotated[float, typer.Option(
-        "--window", metavar="SECONDS",
+    window: Annotated[float, number_option(
+        "--window", low=0, high=MAX_SECONDS, metavar="SECONDS",
         help="Objects and features within this many seconds of an utterance.")] = 2.0
 
     def topics(self) -> BagTopics:

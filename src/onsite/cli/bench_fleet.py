@@ -10,7 +10,7 @@ import typer
 from onsite.cli import output
 from onsite.cli.app import JsonFlag, KnowledgeOpt
 from onsite.cli.bench_options import OutJsonOpt, PlannersOpt, PlotOpt, SeedOpt, bench_app, planner_list
-from onsite.cli.groups import OptionGroup
+from onsite.cli.groups import OptionGroup, number_option
 from onsite.cli.options import ModelChoice
 from onsite.errors import UsageError
 
@@ -25,8 +25,8 @@ class FleetTasks(OptionGroup):
                                        help="Tasks per scenario.")] = 10
     min_objects: Annotated[int, typer.Option("--min-objects", min=1, max=100)] = 4
     max_objects: Annotated[int, typer.Option("--max-objects", min=1, max=100)] = 12
-    failure_rate: Annotated[float, typer.Option(
-        "--failure-rate", metavar="P", help="Every skill fails with probability P in the "
+    failure_rate: Annotated[float, number_option(
+        "--failure-rate", low=0, high=1, metavar="P", help="Every skill fails with probability P in the "
         "simulator.")] = 0.0
 
     def __post_init__(self) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
@@ -12,7 +11,7 @@ import typer
 from onsite.cli import output
 from onsite.cli.app import JsonFlag
 from onsite.cli.bench_options import OutJsonOpt, bench_app
-from onsite.cli.groups import OptionGroup
+from onsite.cli.groups import OptionGroup, number_option
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
@@ -37,8 +36,8 @@ class LearningLog(OptionGroup):
         "shared_names_home or teaching_home.")] = None
     features: Annotated[int, typer.Option(
         "--features", min=0, max=4096, metavar="F", help="With --log: image features per session.")] = 0
-    unit: Annotated[float, typer.Option(
-        "--unit", min=1e-3, max=1e3, metavar="U", help="With --log: map units per metre (100: centimetres).")
+    unit: Annotated[float, number_option(
+        "--unit", low=1e-3, high=1e3, metavar="U", help="With --log: map units per metre (100: centimetres).")
     ] = 1.0
 
     def load(self, seed: int) -> tuple[list[Any], Any, dict[str, Any]]:
@@ -46,8 +45,6 @@ class LearningLog(OptionGroup):
         from onsite.bench.learning import read_truth, synthetic_log
         from onsite.spatial_concepts import read_observations
 
-        if not math.isfinite(self.unit):
-            raise UsageError(f"--unit {self.unit}: give a finite number of map units per metre")
         if self.log is not None:
             if self.observations is not None or self.truth is not None:
                 raise UsageError("--log NAME replaces --observations and --truth; give one or the other")

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from onsite.cli.app import FaultOpt, JsonFlag, KnowledgeOpt, ScenarioOpt, seed_option, sub_app
-from onsite.cli.groups import OptionGroup
+from onsite.cli.groups import MAX_SECONDS, OptionGroup, number_option
 from onsite.cli.robot import (
     ConnectOpt,
     FleetName,
@@ -38,8 +38,8 @@ fleet_app = sub_app("fleet", "Start, stop and list a fleet of robot processes.")
 EndpointOpt = Annotated[str, typer.Option(
     "--endpoint", metavar="ENDPOINT[,ENDPOINT]",
     help="Where the fleet's router listens (E1,E2: one router each, for redundancy).")]
-StartTimeoutOpt = Annotated[float | None, typer.Option(
-    "--start-timeout", metavar="SECONDS", min=0, show_default=False,
+StartTimeoutOpt = Annotated[float | None, number_option(
+    "--start-timeout", low=0, high=MAX_SECONDS, metavar="SECONDS", show_default=False,
     help="How long to wait for every process to be live (default 60 s + 1 s per robot).")]
 
 
@@ -229,8 +229,9 @@ class FleetChoice(OptionGroup):
     wait_robots: Annotated[str | None, typer.Option(
         "--wait-robots", metavar="N|ID,ID,...", show_default=False,
         help="With --fleet: wait for N robots, or for these robot ids.")] = None
-    wait_timeout: Annotated[float, typer.Option(
-        "--wait-timeout", metavar="SECONDS", min=0, help="With --fleet: how long to wait for the robots.")
+    wait_timeout: Annotated[float, number_option(
+        "--wait-timeout", low=0, high=MAX_SECONDS, metavar="SECONDS",
+        help="With --fleet: how long to wait for the robots.")
     ] = 10.0
     zenoh_config: ZenohConfigOpt = None
 

@@ -11,11 +11,34 @@ from __future__ import annotations
 import dataclasses
 import functools
 import inspect
+import math
 from collections.abc import Callable
 from typing import Any, TypeVar, get_type_hints
 
+import typer
+
+from onsite.limits import MAX_DURATION
+
 F = TypeVar("F", bound=Callable[..., Any])
 KEYWORD = inspect.Parameter.KEYWORD_ONLY
+
+
+MAX_SECONDS = MAX_DURATION
+"""The longest wait any option takes (a day): longer is a mistake, and overflows timers."""
+
+
+def number_option(*decls: str, low: float, high: float, above: bool = False, **kwargs: Any) -> Any:
+    """A float option that must be finite and in [low, high] (``above``: greater than ``low``):
+    the one check of every numeric option, so ``nan``, ``inf`` and ``1e12`` fail alike."""
+    def check(value: float | None) -> float | None:
+        if value is None:
+            return None
+        if not (value > low if above else value >= low) or not value <= high or not math.isfinite(value):
+            least = f"> {low:g}" if above else f">= {low:g}"
+            raise typer.BadParameter(f"{value:g}: give a finite number {least} and <= {high:g}")
+        return value
+
+    return typer.Option(*decls, callback=check, **kwargs)
 
 
 class OptionGroup:

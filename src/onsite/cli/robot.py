@@ -13,9 +13,11 @@ import typer
 
 from onsite.cli.app import ScenarioOpt, seed_option, sub_app
 from onsite.cli.bag_options import NO_BAG, BagLog
-from onsite.cli.groups import OptionGroup
+from onsite.cli.groups import OptionGroup, number_option
 from onsite.cli.output import note
+from onsite.fleet.robot_backends import SETUP_TIMEOUT
 from onsite.fleet.session import DEFAULT_ENDPOINT, Endpoints, check_name, split_endpoints
+from onsite.limits import MAX_DURATION, MAX_TIME_SCALE
 
 robot_app = sub_app("robot", "Run one robot as its own process on a fleet.")
 
@@ -30,8 +32,9 @@ ListenOpt = Annotated[list[str] | None, typer.Option(
 ZenohConfigOpt = Annotated[Path | None, typer.Option(
     "--zenoh-config", metavar="FILE", dir_okay=False, show_default=False,
     help="Your own Zenoh configuration file (TLS, access control, routers).")]
-TimeScaleOpt = Annotated[float, typer.Option(
-    "--time-scale", metavar="X", min=1e-9, help="Wall seconds per simulated second (simulated robots).")]
+TimeScaleOpt = Annotated[float, number_option(
+    "--time-scale", low=1e-9, high=MAX_TIME_SCALE, metavar="X",
+    help="Wall seconds per simulated second (simulated robots).")]
 
 
 @dataclass(frozen=True)
@@ -78,6 +81,9 @@ def serve_command(
     listen: ListenOpt = None,
     zenoh_config: ZenohConfigOpt = None,
     seed: Annotated[int, seed_option("for learning this robot's knowledge")] = 0,
+    setup_timeout: Annotated[float, number_option(
+        "--setup-timeout", low=0, above=True, high=MAX_DURATION, metavar="SECONDS",
+        help="How long the backend's setup (connecting to the robot) may take.")] = SETUP_TIMEOUT,
 ) -> None:
     """Serve one robot: liveliness, knowledge and map queries, skill execution, step events."""
     from onsite.fleet.robot_process import RobotOptions, serve_robot
@@ -87,5 +93,5 @@ def serve_command(
                            endpoints=endpoints(connect, listen, zenoh_config), fleet=fleet.name,
                            knowledge=knowledge, observations=observations, backend=backend,
                            bag=None if bag.bag is None else (bag.bag, bag.topics()),
-                           time_scale=time_scale, seed=seed)
+                           time_scale=time_scale, seed=seed, setup_timeout=setup_timeout)
     asyncio.run(serve_robot(options))

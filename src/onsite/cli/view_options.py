@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from onsite.cli.groups import OptionGroup
+from onsite.cli.groups import MAX_SECONDS, OptionGroup, number_option
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
@@ -40,7 +40,8 @@ FoxglovePortOpt = Annotated[
                              help="With --foxglove: the port (default 8765, Foxglove's; 0 picks a free one).")
 ]
 FoxgloveWaitOpt = Annotated[
-    float | None, typer.Option("--foxglove-wait", min=0, metavar="SECONDS", show_default=False,
+    float | None, number_option("--foxglove-wait", low=0, high=MAX_SECONDS, metavar="SECONDS",
+                                show_default=False,
                                help="With --foxglove: wait up to this long for a client to subscribe before "
                                "a run plays (default 600) or a fleet's robots start (default 0).")
 ]

@@ -9,7 +9,10 @@ implements ``execute`` by sending the call to its behaviour engine and awaiting 
 from __future__ import annotations
 
 import asyncio
+import contextlib
+import threading
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 
 from onsite.core.skills import Outcome, SkillCall
 
@@ -56,7 +59,7 @@ class ThreadedBackend(RobotBackend):
         self.inner, self.robot = inner, inner.robot
 
     async def setup(self) -> None:
-        await asyncio.to_thread(self.inner.setup)
+        await in_daemon_thread(self.inner.setup)
 
     async def execute(self, call: SkillCall) -> Outcome:
         return await asyncio.to_thread(self.inner.execute, call)
@@ -66,6 +69,29 @@ class ThreadedBackend(RobotBackend):
 
 
 AnyBackend = RobotBackend | BlockingRobotBackend
+
+
+async def in_daemon_thread(work: Callable[[], None]) -> None:
+    """``work()`` in a daemon thread: one that never returns (a robot that never answers its
+    setup) cannot keep the process alive after the caller gave up on it."""
+    loop = asyncio.get_running_loop()
+    done: asyncio.Future[None] = loop.create_future()
+
+    def settle(err: BaseException | None) -> None:
+        if not done.done():
+            done.set_exception(err) if err is not None else done.set_result(None)
+
+    def run() -> None:
+        err: BaseException | None = None
+        try:
+            work()
+        except BaseException as raised:  # handed to the awaiting task, whatever it is
+            err = raised
+        with contextlib.suppress(RuntimeError):  # the loop closed: nobody waits any more
+            loop.call_soon_threadsafe(settle, err)
+
+    threading.Thread(target=run, name="onsite-backend-setup", daemon=True).start()
+    await done
 
 
 def as_async(backend: AnyBackend) -> RobotBackend:

@@ -9,7 +9,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from onsite.errors import UsageError
+from onsite.core.skills import Skill
+from onsite.errors import UsageError, first_problem
+from onsite.limits import Seconds
 from onsite.registry import Registry, load_target
 
 if TYPE_CHECKING:
@@ -18,6 +20,8 @@ if TYPE_CHECKING:
     BackendClass = type[RobotBackend] | type[BlockingRobotBackend]
 
 SIMULATED = "simulated"
+SETUP_TIMEOUT = 30.0
+"""Seconds a backend's setup (connecting to the robot) may take by default."""
 ROBOT_BACKENDS: Registry[type] = Registry("robot backend")
 ROBOT_BACKENDS.register(SIMULATED, "onsite.fleet.world_backend:WorldBackend",
                         "the simulated household's robot, run against a world process (the default)",
@@ -66,3 +70,20 @@ def make_robot_backend(spec: str, robot: str) -> AnyBackend:
                          f" ({type(err).__name__}: {err})", param="backend") from err
     backend.robot = robot
     return backend
+
+
+def backend_expected(backend: AnyBackend, spec: str, default: float) -> dict[Skill, float]:
+    """The wall seconds each skill is expected to take on a user's backend (its ``expected``,
+    ``default`` for a skill it does not name), each finite and at most a day; else one line."""
+    from pydantic import TypeAdapter, ValidationError
+
+    try:
+        given = getattr(backend, "expected", None) or {}
+        bounds = TypeAdapter(dict[Skill, Seconds]).validate_python(given)
+    except ValidationError as err:
+        where, msg = first_problem(err)
+        raise UsageError(f"robot backend {spec!r}: expected[{where}]: {msg}", param="backend") from err
+    except Exception as err:  # a user's property can fail in any way
+        raise UsageError(f"robot backend {spec!r}: its expected durations failed"
+                         f" ({type(err).__name__}: {err})", param="backend") from err
+    return {s: float(bounds.get(s, default)) for s in Skill}

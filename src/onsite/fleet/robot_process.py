@@ -14,12 +14,13 @@ from onsite.core.skills import Skill
 from onsite.errors import UsageError
 from onsite.execution.backend import AnyBackend, RobotBackend, as_async
 from onsite.fleet.protocol import RobotInfo, new_incarnation
-from onsite.fleet.robot_backends import SIMULATED, make_robot_backend
+from onsite.fleet.robot_backends import SETUP_TIMEOUT, SIMULATED, backend_expected, make_robot_backend
 from onsite.fleet.robot_server import RobotServer
 from onsite.fleet.session import Bridge, Endpoints, check_name, close_session, open_session_waiting
 from onsite.fleet.world import expected_durations
 from onsite.fleet.world_backend import WorldBackend
 from onsite.knowledge import RobotKnowledge
+from onsite.limits import MAX_DURATION, MAX_TIME_SCALE
 from onsite.scenario import Scenario, load_scenario
 
 if TYPE_CHECKING:
@@ -28,6 +29,8 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 DEFAULT_EXPECTED = 60.0
 """Expected wall seconds of a skill on a user's backend that does not say (``expected``)."""
+SLOW_SETUP = 5.0
+"""Seconds after which a setup still running is said in the log."""
 
 
 @dataclass(frozen=True)
@@ -44,6 +47,7 @@ class RobotOptions:
     backend: str | None = None
     time_scale: float = 1.0
     seed: int = 0
+    setup_timeout: float = SETUP_TIMEOUT
 
 
 def robot_knowledge(sc: Scenario, robot: str, options: RobotOptions) -> RobotKnowledge:
@@ -86,9 +90,12 @@ def check_options(options: RobotOptions) -> Scenario:
     """The options checked, and the robot's scenario."""
     check_name(options.robot, "robot id", param="robot")
     check_name(options.fleet, "fleet name", param="fleet")
-    if options.time_scale <= 0:
-        raise UsageError("the time scale must be > 0 (1 = real time, 0.01 = 100x faster)",
-                         param="time_scale")
+    if not 0 < options.time_scale <= MAX_TIME_SCALE:  # NaN fails too
+        raise UsageError(f"the time scale must be a number > 0 and <= {MAX_TIME_SCALE:g} (1 = real "
+                         "time, 0.01 = 100x faster)", param="time_scale")
+    if not 0 < options.setup_timeout <= MAX_DURATION:
+        raise UsageError(f"the setup timeout must be a number of seconds > 0 and <= {MAX_DURATION:g}",
+                         param="setup_timeout")
     sc = load_scenario(options.scenario)
     if options.robot not in sc.robots:
         raise UsageError(f"unknown robot {options.robot!r} in scenario {sc.name}: use one of "
@@ -107,8 +114,7 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
     incarnation = new_incarnation()
     if own is not None:
         backend = as_async(own)
-        bounds = getattr(own, "expected", None) or {}
-        expected = {s: float(bounds.get(s, DEFAULT_EXPECTED)) for s in Skill}
+        expected = backend_expected(own, str(options.backend), DEFAULT_EXPECTED)
     else:
         backend = WorldBackend(bridge, options.fleet, options.robot, options.time_scale,
                                incarnation=incarnation)
@@ -117,11 +123,40 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
     server = RobotServer(bridge, options.fleet, info, knowledge, backend)
     stop = stop or stop_on_signals()
     try:
-        await server.start()
-        await _first(stop, server.fenced)
+        if await start_within(server, stop, options.setup_timeout):
+            await _first(stop, server.fenced)
     finally:
         await server.stop()
         close_session(session)
+
+
+async def start_within(server: RobotServer, stop: asyncio.Event, seconds: float) -> bool:
+    """Start the server (its backend's setup included) within ``seconds``: True once live,
+    False when ``stop`` came first (a signal); a setup past its deadline is one UsageError line,
+    and one that is slow is said while it is waited for."""
+    start = asyncio.ensure_future(server.start())
+    stopped = asyncio.ensure_future(stop.wait())
+    try:
+        waited = 0.0
+        for wait in (min(SLOW_SETUP, seconds), seconds - min(SLOW_SETUP, seconds)):
+            await asyncio.wait({start, stopped}, timeout=wait, return_when=asyncio.FIRST_COMPLETED)
+            waited += wait
+            if start.done() or stop.is_set():
+                break
+            log.warning("robot %s: its backend's setup has not finished after %g s (the deadline "
+                        "is %g s)", server.info.robot, waited, seconds)
+    finally:
+        stopped.cancel()
+    if start.done():
+        start.result()  # its failure, raised
+        return True
+    start.cancel()
+    if stop.is_set():
+        log.warning("robot %s: stopped before its backend's setup finished", server.info.robot)
+        return False
+    raise UsageError(f"robot {server.info.robot}: its backend's setup did not finish within "
+                     f"{seconds:g} s; check that the robot is reachable, or allow it longer",
+                     param="setup_timeout")
 
 
 async def _first(*events: asyncio.Event) -> None:

@@ -16,7 +16,7 @@ from collections import OrderedDict
 from typing import Any
 
 from onsite.core.skills import Outcome, SkillCall
-from onsite.errors import UsageError
+from onsite.errors import OnsiteError, UsageError
 from onsite.execution.backend import RobotBackend
 from onsite.fleet.protocol import (
     CancelRequest,
@@ -52,6 +52,7 @@ class RobotServer:
         self._replies: OrderedDict[str, ExecuteReply] = OrderedDict()
         self._cancelled: dict[str, str] = {}
         self._token: Any = None
+        self._set_up = False
         self._events = StepPublisher(bridge, robot_key(fleet, info.robot, "events"), info)
         self._cancels: set[asyncio.Task[None]] = set()
         self._static = self._static_answers()
@@ -64,7 +65,7 @@ class RobotServer:
         if await self.bridge.get(alive_key(self.fleet, self.info.robot), liveliness=True, timeout=1.0):
             raise UsageError(f"robot {self.info.robot} is already live on fleet {self.fleet}: stop "
                              "that process or give another --robot id")
-        await self.backend.setup()
+        await self._setup_backend()
         self._events.declare()
         self.bridge.queryable(self.key("*"), self._answer)
         self.bridge.subscribe(self.key("cancel"), self._on_cancel)
@@ -75,6 +76,17 @@ class RobotServer:
         log.info("robot %s live on fleet %s (incarnation %s)", self.info.robot, self.fleet,
                  self.incarnation)
 
+    async def _setup_backend(self) -> None:
+        """Connect the backend; its failure, whatever it is, is one OnsiteError line."""
+        try:
+            await self.backend.setup()
+        except OnsiteError:
+            raise
+        except Exception as err:  # a user's setup can fail in any way (a refused connection...)
+            raise OnsiteError(f"robot {self.info.robot}: its backend's setup failed "
+                              f"({type(err).__name__}: {err})") from err
+        self._set_up = True
+
     async def stop(self) -> None:
         """Leave the fleet: token first (the coordinator sees it at once), then the backend."""
         if self._token is not None:
@@ -83,7 +95,8 @@ class RobotServer:
         if self._running is not None:
             self._running[2].cancel()
         self.bridge.close()
-        await self.backend.close()
+        if self._set_up:  # a backend whose setup never finished is not closed (it may hang)
+            await self.backend.close()
 
     def _on_incarnation(self, sample: Any) -> None:
         """Two live incarnations of one robot are an alarm: the older fences itself."""

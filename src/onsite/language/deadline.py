@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 from collections.abc import Callable
 from typing import Any, TypeVar
 
 T = TypeVar("T")
+MAX_TIMEOUT = 86_400.0
+"""The longest timeout of a model call (a day); a longer one overflows the platform's timers."""
 
 
 class DeadlinePassed(Exception):
@@ -21,8 +22,9 @@ def check_timeout(seconds: float | None) -> float | None:
         return None
     if isinstance(seconds, bool) or not isinstance(seconds, int | float):
         raise ValueError(f"a timeout must be a number of seconds, not {seconds!r}")
-    if not math.isfinite(seconds) or seconds <= 0:
-        raise ValueError(f"a timeout must be a positive number of seconds, not {seconds!r}")
+    if not 0 < seconds <= MAX_TIMEOUT:  # NaN and infinities fail too
+        raise ValueError(f"a timeout must be a positive number of seconds up to {MAX_TIMEOUT:g}, "
+                         f"not {seconds!r}")
     return float(seconds)
 
 
