@@ -42,6 +42,7 @@ MAX_TASK_OBJECTS = 100
 MAX_INSTRUCTION_CHARS = 2_000
 MAX_ID_CHARS = 200
 
+Id = Annotated[str, Field(min_length=1, max_length=MAX_ID_CHARS)]
 Coordinate = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
 Probability = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=1.0)]
 Seconds = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=MAX_DURATION)]

@@ -20,7 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from onsite import limits
 from onsite.core.skills import Skill
 from onsite.errors import UsageError, first_problem
-from onsite.limits import Probability, Seconds, Speed
+from onsite.limits import Id, Probability, Seconds, Speed
 from onsite.site import Point, RobotSpec, Room, Site, Zone
 
 __all__ = ["Point", "RobotSpec", "Room", "Scenario", "Site", "Zone", "load_scenario"]
@@ -33,7 +33,7 @@ class _Strict(BaseModel):
 class ZoneSpec(_Strict):
     """A zone as written in a file: rooms are definitions, or ids of rooms defined in another zone."""
 
-    id: str
+    id: Id
     rooms: list[Room | str] = Field(max_length=limits.MAX_ROOMS_PER_ZONE)
     doors: list[tuple[str, str]] = Field(default_factory=list, max_length=limits.MAX_DOORS_PER_ZONE)
     gather: str
@@ -42,7 +42,7 @@ class ZoneSpec(_Strict):
 class ObjectSpec(_Strict):
     """An object: detector label, true room, aliases and (benchmarks only) placement class."""
 
-    id: str
+    id: Id
     room: str
     aliases: list[str] = Field(default_factory=list, max_length=limits.MAX_WORDS)
     placement: Literal["commonsense", "hard"] | None = None

@@ -14,7 +14,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from onsite.core.skills import Skill
-from onsite.limits import MAX_POLYGON_POINTS, MAX_WORDS, Coordinate, Probability, Speed
+from onsite.limits import MAX_POLYGON_POINTS, MAX_WORDS, Coordinate, Id, Probability, Speed
 
 Point = tuple[float, float]
 MAX_CAPACITY = 100
@@ -27,7 +27,7 @@ class _Strict(BaseModel):
 class Room(_Strict):
     """A room: id, shape in metres (rectangle or polygon) and the place words heard there."""
 
-    id: str
+    id: Id
     rect: tuple[Coordinate, Coordinate, Coordinate, Coordinate] | None = None
     polygon: list[tuple[Coordinate, Coordinate]] | None = Field(default=None,
                                                                 max_length=MAX_POLYGON_POINTS)
@@ -75,7 +75,7 @@ class Room(_Strict):
 class Zone(_Strict):
     """An area a robot is confined to: its rooms (in visiting order), doors and gather room."""
 
-    id: str
+    id: Id
     rooms: list[str]
     doors: list[tuple[str, str]] = Field(default_factory=list)
     gather: str
@@ -89,7 +89,7 @@ class RobotSpec(_Strict):
     planner assumes its stated defaults). A robot without ``pick`` can still search: it is a scout.
     """
 
-    id: str
+    id: Id
     zone: str
     start: str
     skills: list[Skill] = Field(default_factory=lambda: list(Skill))

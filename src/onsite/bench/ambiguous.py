@@ -9,7 +9,6 @@ zone (ground truth: only the benchmark reads it, never a planner).
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -22,6 +21,7 @@ from onsite.bench.score import correct_robots
 from onsite.context import planning_view
 from onsite.errors import UsageError, first_problem
 from onsite.knowledge import KnowledgeSet
+from onsite.limits import MAX_TASKS, MAX_TASKS_BYTES, check_shape, one_line, parse_json, read_text_file
 from onsite.pipeline import plan
 from onsite.scenario import Scenario
 
@@ -57,17 +57,19 @@ class RequestScore(BaseModel):
 
 
 def read_ambiguous(path: Path) -> list[AmbiguousTask]:
-    """Read a JSONL file of requests; a bad line is a usage error naming ``file:line``."""
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except (OSError, UnicodeDecodeError) as err:
-        raise UsageError(f"{path}: cannot read the request file ({err}); give a JSONL file") from err
-    tasks, seen = [], set()
+    """Read a JSONL file of requests; a bad line is a usage error naming ``file:line``; the file
+    is bounded like every task file (bytes, requests, nesting)."""
+    lines = read_text_file(path, "request file", MAX_TASKS_BYTES).split("\n")
+    tasks: list[AmbiguousTask] = []
+    seen: set[str] = set()
     for n, line in enumerate(lines, start=1):
         if line.strip():
+            if len(tasks) == MAX_TASKS:
+                raise UsageError(f"{path}:{n}: more than {MAX_TASKS:,} requests, the limit; split the file")
             task = _parse(line, f"{path}:{n}")
             if task.id in seen:
-                raise UsageError(f"{path}:{n}: duplicate id {task.id!r}; give every request its own id")
+                raise UsageError(one_line(f"{path}:{n}: duplicate id {task.id!r}; give every request "
+                                          "its own id"))
             seen.add(task.id)
             tasks.append(task)
     if not tasks:
@@ -77,13 +79,13 @@ def read_ambiguous(path: Path) -> list[AmbiguousTask]:
 
 
 def _parse(line: str, where: str) -> AmbiguousTask:
+    data = parse_json(line, where, line=True)
+    check_shape(data, where)
     try:
-        return AmbiguousTask.model_validate(json.loads(line))
-    except json.JSONDecodeError as err:
-        raise UsageError(f"{where}: not valid JSON ({err.msg})") from err
+        return AmbiguousTask.model_validate(data)
     except ValidationError as err:
         field, msg = first_problem(err, "line")
-        raise UsageError(f"{where}: {field}: {msg}") from err
+        raise UsageError(one_line(f"{where}: {field}: {msg}")) from err
 
 
 def check_tasks(tasks: list[AmbiguousTask], scenarios: dict[str, Scenario], where: str) -> None:

@@ -15,6 +15,7 @@ import typer
 
 from onsite.cli.app import FaultOpt, JsonFlag, KnowledgeOpt, ScenarioOpt, seed_option, sub_app
 from onsite.cli.groups import MAX_SECONDS, OptionGroup, number_option
+from onsite.cli.output import shown
 from onsite.cli.robot import (
     ConnectOpt,
     FleetName,
@@ -119,8 +120,9 @@ def status_command(
     for col in cols:
         table.add_column(col)
     for r in rows:
-        table.add_row(r.robot, r.incarnation, r.room, r.holding, r.step, r.backend, str(r.pid),
-                      ", ".join(r.skills), ", ".join(r.places))
+        cells = (r.robot, r.incarnation, r.room, r.holding, r.step, r.backend, str(r.pid),
+                 ", ".join(r.skills), ", ".join(r.places))
+        table.add_row(*(shown(c) for c in cells))  # what robots answered: escaped
     console.print(table)
 
 

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import typer
 
 from onsite.errors import UsageError
+from onsite.limits import one_line
 
 if TYPE_CHECKING:
     from rich.console import Console
@@ -35,6 +36,15 @@ def err_console() -> Console:
     return Console(stderr=True)
 
 
+def shown(value: object) -> str:
+    """``value`` as text a terminal shows as it is: control characters and escape sequences
+    escaped (``\\x1b``), rich markup taken literally; the one escaping of every name, id,
+    instruction and reason that reaches a terminal."""
+    from rich.markup import escape
+
+    return escape(one_line(str(value)))
+
+
 def note(text: str) -> None:
     """One line on stderr (rich markup allowed)."""
     err_console().print(text)
@@ -42,7 +52,7 @@ def note(text: str) -> None:
 
 def wrote(path: Path | str) -> None:
     """Say on stderr that ``path`` was written."""
-    note(f"wrote {path}")
+    note(f"wrote {shown(path)}")
 
 
 def table(rows: Rows, title: str) -> Table:
@@ -54,7 +64,7 @@ def table(rows: Rows, title: str) -> Table:
     for i, h in enumerate(headers):
         out.add_column(h, justify="left" if i == 0 else "right", no_wrap=i == 0)
     for r in body:
-        out.add_row(*r)
+        out.add_row(*(shown(c) for c in r))
     return out
 
 

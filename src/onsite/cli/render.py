@@ -6,8 +6,9 @@ import sys
 from typing import TYPE_CHECKING, Any
 
 from rich.console import Console
-from rich.markup import escape
 from rich.table import Table
+
+from onsite.cli.output import shown
 
 if TYPE_CHECKING:
     from onsite.execution.trace import RobotTrace
@@ -20,16 +21,16 @@ console = Console(width=None if sys.stdout.isatty() else 120)
 def knowledge_table(k: RobotKnowledge) -> Table:
     """One robot's P(place | object) table; the most likely place of each object in bold."""
     places = k.place_names()
-    table = Table(title=f"{k.robot}: room-wise object presence probabilities", title_justify="left")
+    table = Table(title=f"{shown(k.robot)}: room-wise object presence probabilities", title_justify="left")
     table.add_column("object", no_wrap=True)
     for p in places:
-        table.add_column(p, justify="right")
+        table.add_column(shown(p), justify="right")
     table.add_column("marginal", justify="right", style="dim")
     for obj, row in k.objects.items():
         best = max(row.presence, key=lambda p: row.presence[p])
         cells = [f"[bold]{row.presence.get(p, 0):.3f}[/]" if p == best
                  else f"{row.presence.get(p, 0):.3f}" for p in places]
-        table.add_row(obj, *cells, f"{row.marginal:.3f}")
+        table.add_row(shown(obj), *cells, f"{row.marginal:.3f}")
     return table
 
 
@@ -41,21 +42,21 @@ def vocabulary_lines(k: RobotKnowledge) -> list[str]:
 def print_knowledge(k: RobotKnowledge) -> None:
     console.print(knowledge_table(k))
     for line in vocabulary_lines(k):
-        console.print(f"  {escape(line)}", style="dim")
+        console.print(f"  {shown(line)}", style="dim")
     console.print()
 
 
 def trace_table(robot: str, trace: RobotTrace) -> Table:
     """A robot's executed steps, like the paper's Robot 2 action-sequence table."""
-    title = f"{robot} action sequence" + (" [red](halted)[/]" if trace.halted else "")
+    title = f"{shown(robot)} action sequence" + (" [red](halted)[/]" if trace.halted else "")
     table = Table(title=title, title_justify="left")
     for col, just in [("step", "right"), ("skill", "left"), ("argument", "left"),
                       ("outcome", "left"), ("start s", "right"), ("end s", "right")]:
         table.add_column(col, justify=just, no_wrap=col != "outcome")  # type: ignore[arg-type]
     for s in trace.steps:
-        outcome = "succeeded" if s.outcome == "succeeded" else f"[red]failed[/]: {s.reason}"
+        outcome = "succeeded" if s.outcome == "succeeded" else f"[red]failed[/]: {shown(s.reason)}"
         argument = s.argument + (f" (put down {', '.join(s.placed)})" if s.placed else "")
-        table.add_row(str(s.step), s.skill, argument, outcome, f"{s.start:.1f}", f"{s.end:.1f}")
+        table.add_row(str(s.step), s.skill, shown(argument), outcome, f"{s.start:.1f}", f"{s.end:.1f}")
     return table
 
 
@@ -102,11 +103,11 @@ def allocation_table(r: RunResult) -> Table:
     alloc.add_column("reason")
     for st in r.subtasks:
         a = r.allocation.get(st.id)
-        cells = [st.id, st.object, a.robot if a else "-"]
+        cells = [shown(st.id), shown(st.object), shown(a.robot) if a else "-"]
         if costed:
             cells += [_number(a.expected_cost if a else None, "{:.1f}"),
                       _number(a.success_probability if a else None, "{:.2f}")]
-        alloc.add_row(*cells, a.reason if a else "not allocated")
+        alloc.add_row(*cells, shown(a.reason) if a else "not allocated")
     return alloc
 
 
@@ -116,19 +117,19 @@ def _number(value: float | None, form: str) -> str:
 
 def print_run(r: RunResult) -> None:
     """Subtasks, allocation with reasons, each robot's trace and the result."""
-    console.print(f"[bold]Instruction:[/] {r.instruction}  "
-                  f"[dim](scenario {r.scenario}, planner {r.planner}, knowledge {r.knowledge}, "
-                  f"seed {r.seed})[/]")
+    console.print(f"[bold]Instruction:[/] {shown(r.instruction)}  "
+                  f"[dim](scenario {shown(r.scenario)}, planner {shown(r.planner)}, knowledge "
+                  f"{shown(r.knowledge)}, seed {r.seed})[/]")
     for note in r.notes:
-        console.print(f"[yellow]note:[/] {note}")
+        console.print(f"[yellow]note:[/] {shown(note)}")
     for line in fallback_lines([e.model_dump(exclude_none=True) for e in r.events]):
-        console.print(f"[yellow]fallback:[/] {escape(line)}", soft_wrap=True)
+        console.print(f"[yellow]fallback:[/] {shown(line)}", soft_wrap=True)
     if not r.subtasks:
         console.print("[yellow]No subtasks: nothing to do.[/]")
         return
     for st in r.subtasks:
         if st.inferred:
-            console.print(f"inferred [bold]{st.object}[/]: {escape(st.reason or 'no reason given')}")
+            console.print(f"inferred [bold]{shown(st.object)}[/]: {shown(st.reason or 'no reason given')}")
     console.print(allocation_table(r))
     for robot, trace in r.robots.items():
         if trace.steps:
@@ -139,18 +140,18 @@ def print_run(r: RunResult) -> None:
 def _print_outcome(r: RunResult) -> None:
     for res in r.results:
         if res.status != "delivered":
-            console.print(f"[red]{res.subtask} {res.object}[/] ({res.robot}): {res.status}, "
-                          f"{res.reason}")
+            console.print(f"[red]{shown(res.subtask)} {shown(res.object)}[/] ({shown(res.robot)}): "
+                          f"{res.status}, {shown(res.reason)}")
     for re in r.reallocations:
-        console.print(f"reallocated {re.subtask} ({re.object}) from {re.from_robot} to "
-                      f"{re.to} at {re.time:.1f} s")
+        console.print(f"reallocated {shown(re.subtask)} ({shown(re.object)}) from "
+                      f"{shown(re.from_robot)} to {shown(re.to)} at {re.time:.1f} s")
     for robot, t in r.robots.items():
         if t.halted:
-            console.print(f"[red]{robot} halted[/]: {escape(t.halt_reason or 'no reason given')}")
-    busy = " + ".join(f"{robot} {t.busy:.1f}" for robot, t in r.robots.items() if t.steps)
+            console.print(f"[red]{shown(robot)} halted[/]: {shown(t.halt_reason or 'no reason given')}")
+    busy = " + ".join(f"{shown(robot)} {t.busy:.1f}" for robot, t in r.robots.items() if t.steps)
     verdict = "[green]success[/]" if r.success else "[red]incomplete[/]"
-    console.print(f"Result: {verdict}; delivered {r.delivered or 'nothing'}"
-                  + (f"; undelivered {r.undelivered}" if r.undelivered else "")
-                  + (f"; halted {r.halted}" if r.halted else ""))
+    console.print(f"Result: {verdict}; delivered {shown(r.delivered or 'nothing')}"
+                  + (f"; undelivered {shown(r.undelivered)}" if r.undelivered else "")
+                  + (f"; halted {shown(r.halted)}" if r.halted else ""))
     console.print(f"Makespan {r.makespan:.1f} s ({'wall clock' if r.clock == 'wall' else 'simulated'}; "
                   f"busy time {busy} s)")

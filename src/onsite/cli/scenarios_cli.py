@@ -15,13 +15,14 @@ scenarios_app = sub_app("scenarios", "Built-in scenarios, and generated sites fo
 
 def scenarios_command() -> None:
     """List the built-in scenarios."""
+    from onsite.cli.output import shown
     from onsite.cli.render import console
     from onsite.scenario import builtin_scenarios, load_scenario
 
     for name in builtin_scenarios():
         sc = load_scenario(name)
-        robots = ", ".join(f"{r.id}@{r.zone}" for r in sc.robots.values())
-        console.print(f"[bold]{name}[/]: {sc.description} ({len(sc.rooms)} rooms, "
+        robots = shown(", ".join(f"{r.id}@{r.zone}" for r in sc.robots.values()))
+        console.print(f"[bold]{name}[/]: {shown(sc.description)} ({len(sc.rooms)} rooms, "
                       f"{len(sc.objects)} objects; robots {robots})")
 
 
