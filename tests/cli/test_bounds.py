@@ -12,7 +12,6 @@ from onsite.errors import UsageError
 
 NUMBERS = ["inf", "-inf", "nan", "1e12", "-1"]
 OPTIONS = [
-    (["run", "find the banana"], "--timeout"),
     (["run", "find the banana", "--fleet"], "--wait-timeout"),
     (["run", "find the banana", "--foxglove"], "--foxglove-wait"),
     (["robot", "serve", "--robot", "robot1"], "--time-scale"),
@@ -30,6 +29,14 @@ def test_every_numeric_option_is_finite_and_in_range(capsys: pytest.CaptureFixtu
                                                      command: list[str], flag: str, value: str) -> None:
     line = cli_one_line_error(capsys, *command, f"{flag}={value}")
     assert f"Invalid value for '{flag}'" in line and "give a finite number" in line
+
+
+@pytest.mark.parametrize("value", NUMBERS)
+def test_a_model_timeout_is_finite_positive_and_at_most_a_day(capsys: pytest.CaptureFixture[str],
+                                                              value: str) -> None:
+    line = cli_one_line_error(capsys, "run", "find the banana", "--model", "scripted",
+                              f"--timeout={value}")
+    assert line.startswith("error: --timeout: a timeout must be a positive number of seconds up to 86400")
 
 
 @pytest.mark.parametrize("flag", ["--time-scale", "--setup-timeout"])

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from onsite.cli.groups import MAX_SECONDS, OptionGroup, number_option
+from onsite.cli.groups import OptionGroup
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
@@ -49,11 +49,8 @@ TranscriptOption = Annotated[
 ]
 TimeoutOption = Annotated[
     float | None,
-    number_option(
+    typer.Option(  # checked by the library (make_model), finite and at most a day
         "--timeout",
-        low=0,
-        above=True,
-        high=MAX_SECONDS,
         help="Seconds one model call may take in all (every retry and byte read included);"
         " default 120 for local models, 60 for servers.",
         show_default=False,
