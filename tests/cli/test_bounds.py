@@ -126,3 +126,15 @@ def test_a_bench_table_cell_is_escaped(capsys: pytest.CaptureFixture[str]) -> No
            tables=[((["planner", "n"], [["\x1b[2Jevil", "1"]]), "t")])
     out = capsys.readouterr().out
     assert "\x1b" not in out and r"\x1b[2Jevil" in out
+
+
+def test_a_connection_error_is_not_called_an_output_failure(monkeypatch: pytest.MonkeyPatch,
+                                                           capsys: pytest.CaptureFixture[str]) -> None:
+    from onsite.cli import run_cli
+
+    def refused(name: str) -> None:
+        raise ConnectionRefusedError(111, "Connection refused")
+
+    monkeypatch.setattr("onsite.scenario.load_scenario", refused)
+    assert run_cli(["run", "find the banana"]) == 1
+    assert capsys.readouterr().err.splitlines() == ["error: a connection failed (Connection refused)"]

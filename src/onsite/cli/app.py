@@ -163,6 +163,8 @@ def _click_message(err: Exception, args: list[str]) -> str:
 
 def _output_failed(err: OSError) -> int:
     """An output that cannot be written (a full disk, a closed pipe): one line, exit code 1."""
+    if isinstance(err, ConnectionError) and not isinstance(err, BrokenPipeError):
+        return _fail(f"a connection failed ({err.strerror or err})", 1)  # not an output's failure
     _silence_stdout()
     if err.errno == errno.EPIPE:
         return 1
