@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from helpers import cli_one_line_error, loads_or_one_line, tiny_knowledge, tiny_scenario
@@ -101,6 +101,7 @@ JSON_VALUES = st.recursive(
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(edit_at=st.sampled_from(["makespan", "seed", "robots", "subtasks", "allocation", "success"]),
        value=JSON_VALUES)
+@example(edit_at="robots", value={"\x1e": None})  # a control character in a key: still one line
 def test_any_value_in_a_run_file_loads_or_is_one_line(
         saved: Callable[[Edit | None], Path], edit_at: str, value: Any) -> None:
     path = saved(lambda run: run.__setitem__(edit_at, value))

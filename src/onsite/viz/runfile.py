@@ -13,7 +13,7 @@ from typing import Any
 from pydantic import ValidationError
 
 from onsite.errors import UsageError, first_problem
-from onsite.limits import MAX_ROBOTS, check_shape, parse_json, read_text_file
+from onsite.limits import MAX_ROBOTS, check_shape, one_line, parse_json, read_text_file
 from onsite.pipeline import RunResult
 
 MAX_RUN_BYTES = 20_000_000
@@ -36,7 +36,8 @@ def read_run(path: Path) -> RunResult:
         run = RunResult.model_validate(data)
     except ValidationError as err:
         place, msg = first_problem(err)
-        raise UsageError(f"{path}: not a run ({place}: {msg}); save one with onsite run ... --json") from err
+        raise UsageError(one_line(f"{path}: not a run ({place}: {msg}); save one with onsite run ... "
+                                  "--json")) from err
     check_viewable(run, where)
     return run
 
