@@ -156,19 +156,34 @@ def test_call_outside_the_skill_set_never_reaches_the_backend(tmp_path: Path) ->
     assert {c.skill for c in spies["r2"].calls} == set(Skill)
 
 
+class MeetingBackend(SleepyBackend):
+    """A blocking robot whose first call waits for the other robot's first call to start: it
+    can end only if the executor runs the two robots' calls at once."""
+
+    def __init__(self, inner: SimulatedRobot, meeting: threading.Barrier,
+                 log: list[tuple[str, float, float]]) -> None:
+        super().__init__(inner, 0.001, log)
+        self.meeting, self.met = meeting, False
+
+    def execute(self, call: SkillCall) -> Outcome:
+        if not self.met:
+            self.met = True
+            self.meeting.wait(timeout=30)  # BrokenBarrierError if the calls never overlap
+        return super().execute(call)
+
+
 def test_blocking_backends_overlap_in_wall_time(tmp_path: Path) -> None:
-    """Two blocking robots on the wall clock run at once: their busy intervals overlap."""
+    """Two blocking robots on the wall clock run at once: each one's first call is in progress
+    while the other's starts (a rendezvous, not a timing)."""
     world, seqs, _ = _setup(tmp_path)
     log: list[tuple[str, float, float]] = []
-    backends = {r: SleepyBackend(world.robot(r), 0.002, log) for r in seqs}
+    meeting = threading.Barrier(2)
+    backends = {r: MeetingBackend(world.robot(r), meeting, log) for r in seqs}
     ex = Executor(backends, {r: frozenset(Skill) for r in seqs}, clock=WallClock())
     _two_subtasks(seqs)
     trace = ex.run(seqs)
     assert trace.clock == "wall" and sorted(world.delivered) == ["apple", "sponge"]
-    r1 = [(a, b) for r, a, b in log if r == "r1"]
-    r2 = [(a, b) for r, a, b in log if r == "r2"]
-    assert max(a for a, _ in r1) > min(a for a, _ in r2) and max(a for a, _ in r2) > min(a for a, _ in r1)
-    assert min(b for _, b in r1) > min(a for a, _ in r2)  # r2 started before r1's first call ended
+    assert not meeting.broken and all(b.met for b in backends.values())
     assert all(s.end >= s.start for t in trace.robots.values() for s in t.steps)
 
 

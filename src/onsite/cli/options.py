@@ -49,7 +49,7 @@ TranscriptOption = Annotated[
 ]
 TimeoutOption = Annotated[
     float | None,
-    typer.Option(
+    typer.Option(  # checked by the library (make_model), finite and at most a day
         "--timeout",
         help="Seconds one model call may take in all (every retry and byte read included);"
         " default 120 for local models, 60 for servers.",
