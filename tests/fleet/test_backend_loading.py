@@ -9,8 +9,9 @@ import time
 from pathlib import Path
 
 import pytest
-from fleetproc import LocalFleet
+from fleetproc import LocalFleet, own_knowledge
 
+from onsite.core.skills import Skill
 from onsite.errors import UsageError
 from onsite.fleet.robot_backends import backend_expected
 from onsite.fleet.robot_process import user_backend
@@ -27,8 +28,8 @@ def user_env(new_fleet: LocalFleet) -> LocalFleet:
 def serve(fleet: LocalFleet, backend: str, *extra: str) -> tuple[subprocess.Popen[bytes], Path]:
     """A robot process that is its own hub, serving ``backend``; and its log."""
     proc = fleet.start("robot1", "robot", "serve", "--robot", "robot1", "--fleet-name", fleet.name,
-                       "--listen", fleet.endpoint, "--knowledge", "paper_tables", "--backend",
-                       backend, *extra)
+                       "--listen", fleet.endpoint, "--knowledge",
+                       str(own_knowledge(fleet, "robot1")), "--backend", backend, *extra)
     return proc, fleet.procs[-1][2]
 
 
@@ -48,7 +49,7 @@ def test_expected_durations_that_are_not_finite_seconds_are_refused(
 def test_expected_durations_default_to_the_given_seconds(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.syspath_prepend(str(HERE))
     expected = backend_expected(user_backend("toy_robots:CountingRobot", "robot1"), "x", 60.0)
-    assert expected["navigation"] == 5.0 and expected["pick"] == 60.0
+    assert expected[Skill.NAVIGATION] == 5.0 and expected[Skill.PICK] == 60.0
 
 
 def _errors(log: Path) -> list[str]:

@@ -106,7 +106,7 @@ class WordyRobot(CountingRobot):
 class SecretiveRobot(CountingRobot):
     """Whose expected durations fail when asked."""
 
-    @property  # type: ignore[override]
+    @property
     def expected(self) -> dict[Skill, float]:
         raise RuntimeError("not calibrated")
 
