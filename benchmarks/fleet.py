@@ -140,17 +140,32 @@ def bench_round_trip(calls: int, figures: dict[str, Any]) -> None:
           f"{figures['round_trip_ms_median']} ms, p99 {figures['round_trip_ms_p99']} ms")
 
 
-def timed_run(planner: str, options: FleetOptions) -> tuple[float, RunResult]:
-    """One demo run and its wall makespan to the microsecond (the trace rounds to 10 ms): from
-    the plan made to the last step observed."""
+def fleet_cpu_s(state: FleetState) -> dict[str, float]:
+    """CPU seconds (user + system) used so far by each process of the fleet, by role."""
+    tick = os.sysconf("SC_CLK_TCK")
+    out = {}
+    for p in state.processes:
+        fields = Path(f"/proc/{p.pid}/stat").read_text().rsplit(")", 1)[1].split()
+        out[p.role] = (int(fields[11]) + int(fields[12])) / tick
+    return out
+
+
+def timed_run(planner: str, options: FleetOptions,
+              state: FleetState) -> tuple[float, RunResult, dict[str, float]]:
+    """One demo run, its wall makespan to the microsecond (the trace rounds to 10 ms): from
+    the plan made to the last step observed, and the CPU seconds it took per process (the
+    coordinator is this process; its share includes planning, discovery and the report)."""
     marks: list[float] = []
+    before, coordinator = fleet_cpu_s(state), time.process_time()
 
     def watch(site: object, knowledge: object) -> Observer:
         return lambda robot, event: marks.append(time.perf_counter())
 
     result = asyncio.run(arun_fleet(DEMO, make_planner(planner), options, watch=watch,
                                     on_plan=lambda plan: marks.append(time.perf_counter())))
-    return marks[-1] - marks[0], result
+    cpu = {"coordinator": time.process_time() - coordinator}
+    cpu.update({r: t - before[r] for r, t in fleet_cpu_s(state).items()})
+    return marks[-1] - marks[0], result, cpu
 
 
 def bench_overhead(planner: str, knowledge: str, scales: list[float], repeat: int,
@@ -158,28 +173,36 @@ def bench_overhead(planner: str, knowledge: str, scales: list[float], repeat: in
     sc = load_scenario("paper_house")
     sim = run_simulated(DEMO, sc, resolve_knowledge(knowledge, sc), make_planner(planner))
     chain = max(len(t.steps) for t in sim.robots.values())
-    figures.update(sim_makespan_s=sim.makespan, steps_busiest_robot=chain)
+    steps = sum(len(t.steps) for t in sim.robots.values())
+    figures.update(sim_makespan_s=sim.makespan, steps_busiest_robot=chain, steps_total=steps)
     for scale in scales:
         state = up(f"benchdemo{len(figures)}", "paper_house", list(sc.robots),
                    ["--time-scale", f"{scale:g}", "--knowledge", knowledge])
         try:
             options = FleetOptions(endpoints=Endpoints(connect=(state.endpoint,)), fleet=state.fleet,
                                    wait=2, fresh=True)
-            runs = [timed_run(planner, options) for _ in range(repeat)]
+            runs = [timed_run(planner, options, state) for _ in range(repeat)]
         finally:
             fleet_down(state.fleet)
-        wall = min(w for w, _ in runs)
+        wall = min(w for w, _, _ in runs)
         ideal = sim.makespan * scale
         ratio = wall / ideal
         per_step = (wall - ideal) / chain * 1000
-        same = all(r.delivered == sim.delivered for _, r in runs)
+        same = all(r.delivered == sim.delivered for _, r, _ in runs)
+        cpu = min((c for _, _, c in runs), key=lambda c: sum(c.values()))
+        fleet_cpu = sum(t for role, t in cpu.items() if not role.startswith("router"))
         figures[f"ratio_{scale:g}"] = round(ratio, 4)
         figures[f"overhead_ms_per_step_{scale:g}"] = round(per_step, 3)
+        figures[f"cpu_ms_per_step_{scale:g}"] = round(fleet_cpu / steps * 1000, 3)
+        figures[f"cpu_ms_per_step_router_{scale:g}"] = round(
+            (sum(cpu.values()) - fleet_cpu) / steps * 1000, 3)
         figures[f"same_delivered_{scale:g}"] = same
         print(f"demo at time scale {scale:g}: simulated {sim.makespan:.1f} s x {scale:g} = {ideal:.3f} s; "
-              f"wall {wall:.3f} s (best of {repeat}); ratio {ratio:.3f}; overhead "
-              f"{per_step:.2f} ms per step ({chain} steps on the busiest robot); same objects "
-              f"delivered: {same}")
+              f"wall {wall:.3f} s (best of {repeat}); ratio {ratio:.3f}; {per_step:.2f} ms per step "
+              f"(wall - simulated x scale, / {chain} steps of the busiest robot); CPU "
+              f"{fleet_cpu / steps * 1000:.2f} ms per step (coordinator + robots + world, / {steps} "
+              f"steps; router {(sum(cpu.values()) - fleet_cpu) / steps * 1000:.2f} ms more); same "
+              f"objects delivered: {same}")
 
 
 def main() -> None:
@@ -203,7 +226,8 @@ def main() -> None:
             bench_sizes([int(n) for n in args.sizes.split(",")], Path(tmp), figures)
     config = {"seed": 0, "scenario": "paper_house", "knowledge": args.knowledge, "planner": args.planner,
               "model": None, "instruction": DEMO, "transport": "zenoh tcp loopback, client->router",
-              "cpus": os.cpu_count()}
+              "cpus": os.cpu_count(), "load_average": os.getloadavg(), "repeat": args.repeat,
+              "scales": args.scales}
     print(json.dumps({"config": config, "figures": figures}))
 
 

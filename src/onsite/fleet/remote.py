@@ -27,7 +27,7 @@ from onsite.fleet.protocol import (
     robot_key,
     robot_of,
 )
-from onsite.fleet.session import Bridge, text
+from onsite.fleet.session import Bridge
 from onsite.fleet.step_events import PROGRESS_EVERY
 
 log = logging.getLogger(__name__)
@@ -133,27 +133,6 @@ class Liveliness:
         return future
 
 
-def first_reply(bridge: Bridge, querier: Any, payload: str) -> asyncio.Future[str | None]:
-    """The first answer to a query of one robot, as soon as it arrives (not at the query's
-    end); None when the query ends unanswered (its robot's session ended or it restarted)."""
-    import zenoh
-
-    loop = bridge.loop
-    future: asyncio.Future[str | None] = loop.create_future()
-
-    def settle(answer: str | None) -> None:
-        if not future.done():
-            future.set_result(answer)
-
-    def on_reply(reply: Any) -> None:
-        if reply.ok is not None:
-            bridge.call(settle, text(reply.ok.payload))
-
-    querier.get(zenoh.handlers.Callback(on_reply, lambda: bridge.call(settle, None),
-                                        indirect=False), payload=payload)
-    return future
-
-
 class RemoteRobotBackend(RobotBackend):
     """Executes skill calls on a robot process of the fleet, each call id at most once."""
 
@@ -189,7 +168,7 @@ class RemoteRobotBackend(RobotBackend):
         key = robot_key(self.fleet, self.robot, "execute")
         if self._querier is None:
             self._querier = self.bridge.querier(key, self.timeout)
-        reply = first_reply(self.bridge, self._querier, request.model_dump_json())
+        reply = self.bridge.first_reply(self._querier, request.model_dump_json())
         lost = self.liveliness.lost(self.robot, request.incarnation)
         stalled = self.liveliness.stalled(self.robot)
         try:

@@ -182,7 +182,8 @@ class RobotServer:
         return None
 
     async def _run(self, request: ExecuteRequest, started: float, since: float) -> ExecuteReply:
-        self._events.publish(request.id, request.call, "started")
+        # once the backend's first message is out: the event is off the call's critical path
+        asyncio.get_running_loop().call_soon(self._events.publish, request.id, request.call, "started")
         ticker = asyncio.create_task(self._events.tick(request.id, request.call, started))
         try:
             outcome = await self._backend_call(request.id, request.call, since)

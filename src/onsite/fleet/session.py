@@ -185,9 +185,8 @@ class Bridge:
             finally:
                 query.drop()
 
-        def on_query(query: Any) -> None:
-            if not self.loop.is_closed():
-                asyncio.run_coroutine_threadsafe(serve(query), self.loop)
+        def on_query(query: Any) -> None:  # a task on the loop, no cross-thread future to resolve
+            self.call(self.loop.create_task, serve(query))
 
         self._keep.append(self.session.declare_queryable(key, _direct(on_query)))
 
@@ -211,6 +210,32 @@ class Bridge:
                                                consolidation=zenoh.ConsolidationMode.NONE)
         self._keep.append(querier)
         return querier
+
+    def first_reply(self, querier: Any, payload: str) -> asyncio.Future[str | None]:
+        """The first answer to a query ``via`` a querier of one replier, as soon as it arrives
+        (not at the query's end: once answered, the end wakes nobody); None when the query ends
+        unanswered (its replier's session ended or it restarted)."""
+        import zenoh
+
+        future: asyncio.Future[str | None] = self.loop.create_future()
+        answered = False
+
+        def settle(answer: str | None) -> None:
+            if not future.done():
+                future.set_result(answer)
+
+        def on_reply(reply: Any) -> None:  # on Zenoh's thread
+            nonlocal answered
+            if reply.ok is not None and not answered:
+                answered = True
+                self.call(settle, text(reply.ok.payload))
+
+        def on_done() -> None:
+            if not answered:
+                self.call(settle, None)
+
+        querier.get(zenoh.handlers.Callback(on_reply, on_done, indirect=False), payload=payload)
+        return future
 
     async def get(self, key: str, payload: str | None = None, timeout: float = 5.0,
                   liveliness: bool = False, via: Any = None) -> list[tuple[str, str]]:

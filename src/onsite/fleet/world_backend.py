@@ -21,13 +21,26 @@ from onsite.fleet.session import Bridge
 
 log = logging.getLogger(__name__)
 NO_WORLD = "the simulated world does not answer"
+TIMER_SLACK = 0.001
+"""The event loop's timers wake on whole milliseconds (epoll's timeout): up to 1 ms late."""
+
+
+async def precise_sleep(seconds: float) -> None:
+    """Sleep ``seconds`` to within microseconds: on the loop's timer but for its last
+    millisecond, then blocking for the rest (a skill's time is not overshot by the timer)."""
+    until = time.monotonic() + seconds
+    if seconds > TIMER_SLACK:
+        await asyncio.sleep(seconds - TIMER_SLACK)
+    rest = until - time.monotonic()
+    if rest > 0:
+        time.sleep(rest)
 
 
 class WorldBackend(RobotBackend):
     """A robot's simulated body in the world process, in real time scaled by ``time_scale``."""
 
     def __init__(self, bridge: Bridge, fleet: str, robot: str, time_scale: float = 1.0,
-                 sleep: Callable[[float], Any] = asyncio.sleep, incarnation: str = ""):
+                 sleep: Callable[[float], Any] = precise_sleep, incarnation: str = ""):
         self.bridge, self.fleet, self.robot = bridge, fleet, robot
         self.time_scale, self._sleep, self.incarnation = time_scale, sleep, incarnation
         self.body: Body | None = None
@@ -79,6 +92,5 @@ class WorldBackend(RobotBackend):
     async def _act(self, call_id: str, call: SkillCall, phase: ActPhase) -> ActReply | None:
         if self._act_querier is None:
             self._act_querier = self.bridge.querier(world_key(self.fleet, "act"))
-        replies = await self.bridge.get(world_key(self.fleet, "act"), via=self._act_querier,
-                                        payload=self._request(call_id, call, phase))
-        return ActReply.model_validate_json(replies[0][1]) if replies else None
+        answer = await self.bridge.first_reply(self._act_querier, self._request(call_id, call, phase))
+        return None if answer is None else ActReply.model_validate_json(answer)
