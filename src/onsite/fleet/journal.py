@@ -1,8 +1,11 @@
 """The coordinator's journal of a fleet run (JSONL): the run, its plan, each call and outcome.
 
-Written as the run goes (one line per record, flushed), so a run that crashes leaves what it
-did; ``onsite run --resume RUN`` reads it back: the plan as made, and per robot the calls in
-the order sent with their outcomes (a call sent but unanswered has none).
+Written as the run goes, one line per record; a call is flushed before it is sent, so a run
+that crashes leaves every call it sent. An outcome rides on the next flush (the robot's next
+call, a plan, the end): lost in a crash, its call is sent again under its own id on resume and
+answered from the robot's (or the world's) record, never run twice. ``onsite run --resume RUN``
+reads it back: the plan as made, and per robot the calls in the order sent with their outcomes
+(a call sent but unanswered has none).
 """
 
 from __future__ import annotations
@@ -42,16 +45,18 @@ def journal_path(run: str) -> Path:
 
 
 class Journal:
-    """Appends a run's records to its JSONL file, each flushed at once."""
+    """Appends a run's records to its JSONL file (calls, plans and the end flushed at once)."""
 
     def __init__(self, path: Path) -> None:
         self.path = path
         path.parent.mkdir(parents=True, exist_ok=True)
         self._out: TextIO = path.open("a", encoding="utf-8")
 
-    def write(self, kind: str, **data: Any) -> None:
+    def write(self, kind: str, flush: bool = True, **data: Any) -> None:
+        """One record; ``flush=False`` leaves it for the next flush (one system call fewer)."""
         self._out.write(json.dumps({"kind": kind, "time": round(time.time(), 3), **data}) + "\n")
-        self._out.flush()
+        if flush:
+            self._out.flush()
 
     def plan(self, made: Plan) -> None:
         """The pipeline's ``on_plan``: the plan and every reallocated plan."""
@@ -67,7 +72,8 @@ class Journal:
             self.write("call", robot=robot, id=call_id, incarnation=incarnation,
                        call=call.model_dump(mode="json"))
         else:
-            self.write("outcome", robot=robot, id=call_id, outcome=outcome.model_dump(mode="json"))
+            self.write("outcome", flush=False, robot=robot, id=call_id,
+                       outcome=outcome.model_dump(mode="json"))
 
     def close(self) -> None:
         self._out.close()

@@ -35,6 +35,10 @@ LOST_GRACE = 1.0
 """Seconds an unanswered call waits for the robot's liveliness to confirm it is gone."""
 MISSED = 3
 """Heartbeats (progress events) missed in a row that make a running robot count as hung."""
+TICK = PROGRESS_EVERY / 5
+"""Seconds between checks for silent robots (a stall is seen at most this late)."""
+EVENTS_KEPT = 4096
+"""Step events Zenoh keeps between two ticks (the newest: a robot heard is never lost)."""
 LOST = "robot lost: its liveliness token dropped (process killed, hung or disconnected)"
 STALLED = (f"robot stalled: {MISSED} heartbeats missed mid-skill (process hung or cut off)")
 CANCEL_WAIT = 5.0
@@ -69,10 +73,13 @@ class Liveliness:
         self.incarnations: dict[str, set[str]] = {}
         self.heard: dict[str, float] = {}
         self._waiters: dict[tuple[str, str], list[asyncio.Future[None]]] = {}
+        self._watched: dict[asyncio.Future[None], tuple[str, float]] = {}
+        self._ticker: asyncio.TimerHandle | None = None
         self.bridge = bridge
         bridge.subscribe(alive_key(fleet, "*"), self._on_change, liveliness=True)
-        self._events = bridge.session.declare_subscriber(  # on Zenoh's thread: no loop wakeup
-            robot_key(fleet, "*", "events"), zenoh.handlers.Callback(self._on_event, indirect=False))
+        # kept by Zenoh, read at each tick: an event costs the coordinator no Python at arrival
+        self._events = bridge.session.declare_subscriber(
+            robot_key(fleet, "*", "events"), zenoh.handlers.RingChannel(EVENTS_KEPT))
 
     @property
     def live(self) -> set[str]:
@@ -82,8 +89,10 @@ class Liveliness:
         """The newest live incarnation of ``robot`` ("" when none or an unversioned token)."""
         return max(self.incarnations.get(robot) or {""})
 
-    def _on_event(self, sample: Any) -> None:
-        self.heard[robot_of(str(sample.key_expr))] = time.monotonic()  # the loop's clock
+    def _drain(self, now: float) -> None:
+        """Every robot with an event since the last tick was heard (at most a tick ago)."""
+        while (sample := self._events.try_recv()) is not None:
+            self.heard[robot_of(str(sample.key_expr))] = now
 
     def _on_change(self, sample: Any) -> None:
         key = str(sample.key_expr)
@@ -114,23 +123,28 @@ class Liveliness:
         return future
 
     def stalled(self, robot: str) -> asyncio.Future[None]:
-        """A future that completes when ``robot`` has been silent for ``MISSED`` heartbeats."""
+        """A future that completes when ``robot`` has been silent for ``MISSED`` heartbeats (one
+        ticker checks every call in flight)."""
         loop = asyncio.get_running_loop()
         future: asyncio.Future[None] = loop.create_future()
-        since = time.monotonic()
-        limit = MISSED * PROGRESS_EVERY
-
-        def check() -> None:
-            if future.done():
-                return
-            now = time.monotonic()
-            if now - max(since, self.heard.get(robot, since)) >= limit:
-                future.set_result(None)
-            else:
-                loop.call_later(PROGRESS_EVERY / 2, check)
-
-        loop.call_later(limit, check)
+        self._watched[future] = (robot, time.monotonic())
+        future.add_done_callback(self._unwatch)
+        if self._ticker is None:
+            self._ticker = loop.call_later(TICK, self._tick)
         return future
+
+    def _unwatch(self, future: asyncio.Future[None]) -> None:
+        self._watched.pop(future, None)
+
+    def _tick(self) -> None:
+        self._ticker = None
+        now = time.monotonic()
+        self._drain(now)
+        for future, (robot, since) in list(self._watched.items()):
+            if now - max(since, self.heard.get(robot, since)) >= MISSED * PROGRESS_EVERY:
+                future.set_result(None)
+        if self._watched:
+            self._ticker = asyncio.get_running_loop().call_later(TICK, self._tick)
 
 
 class RemoteRobotBackend(RobotBackend):
@@ -143,7 +157,8 @@ class RemoteRobotBackend(RobotBackend):
         self.liveliness, self.timeout, self.call_log = liveliness, timeout, call_log
         self.stop = stop or Stop()
         self._current: str | None = None
-        self._querier: Any = None
+        # declared before the run: its routes are known by the first call
+        self._querier = bridge.querier(robot_key(fleet, robot, "execute"), timeout)
         self.last_reply: ExecuteReply | None = None
 
     async def execute(self, call: SkillCall) -> Outcome:
@@ -165,9 +180,6 @@ class RemoteRobotBackend(RobotBackend):
         return outcome
 
     async def _send(self, request: ExecuteRequest) -> Outcome:
-        key = robot_key(self.fleet, self.robot, "execute")
-        if self._querier is None:
-            self._querier = self.bridge.querier(key, self.timeout)
         reply = self.bridge.first_reply(self._querier, request.model_dump_json())
         lost = self.liveliness.lost(self.robot, request.incarnation)
         stalled = self.liveliness.stalled(self.robot)

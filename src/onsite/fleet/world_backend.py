@@ -51,6 +51,8 @@ class WorldBackend(RobotBackend):
         """Join the world (a fresh body at the start room, this incarnation its only one)."""
         from onsite.fleet.protocol import WorldState
 
+        self._act_querier = self.bridge.querier(world_key(self.fleet, "act"))
+        self._done_pub = self.bridge.session.declare_publisher(world_key(self.fleet, "done"))
         replies = await self.bridge.get(world_key(self.fleet, "join"),
                                         payload=f"{self.robot} {self.incarnation}")
         if not replies:
