@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from onsite.cli.app import FaultOpt, JsonFlag, KnowledgeOpt, ScenarioOpt, seed_option, sub_app
+from onsite.cli.app import FaultOpt, JsonFlag, ScenarioOpt, seed_option, sub_app
 from onsite.cli.groups import OptionGroup
 from onsite.cli.robot import (
     ConnectOpt,
@@ -38,6 +38,11 @@ fleet_app = sub_app("fleet", "Start, stop and list a fleet of robot processes.")
 EndpointOpt = Annotated[str, typer.Option(
     "--endpoint", metavar="ENDPOINT[,ENDPOINT]",
     help="Where the fleet's router listens (E1,E2: one router each, for redundancy).")]
+FleetKnowledgeOpt = Annotated[list[str] | None, typer.Option(
+    "--knowledge", metavar="SET|ROBOT=FILE", show_default=False,
+    help="learned (the default), learned:VISITS, paper_tables, or a knowledge file or folder: "
+         "each robot is given its own part; ROBOT=FILE (repeatable) gives a robot its own file, "
+         "which must hold its knowledge alone.")]
 StartTimeoutOpt = Annotated[float | None, typer.Option(
     "--start-timeout", metavar="SECONDS", min=0, show_default=False,
     help="How long to wait for every process to be live (default 60 s + 1 s per robot).")]
@@ -47,7 +52,7 @@ StartTimeoutOpt = Annotated[float | None, typer.Option(
 def up_command(
     scenario: ScenarioOpt,
     fleet: FleetName,
-    knowledge: KnowledgeOpt,
+    knowledge: FleetKnowledgeOpt = None,
     endpoint: EndpointOpt = DEFAULT_ENDPOINT,
     time_scale: TimeScaleOpt = 1.0,
     robots: Annotated[str | None, typer.Option("--robots", metavar="ID,ID,...", show_default=False,
@@ -58,19 +63,25 @@ def up_command(
     start_timeout: StartTimeoutOpt = None,
 ) -> None:
     """Start the router, the world and one process per robot; returns once all are live."""
+    from onsite.cli.names import default_knowledge
     from onsite.cli.render import console
-    from onsite.fleet.launcher import fleet_up
+    from onsite.fleet.knowledge_parts import is_set, knowledge_parts
+    from onsite.fleet.launcher import fleet_folder, fleet_up
     from onsite.knowledge_sets import resolve_knowledge
     from onsite.scenario import load_scenario
 
     name = fleet.name
     sc = load_scenario(scenario)
     ids = _robot_ids(robots, list(sc.robots))
-    resolve_knowledge(knowledge, sc, seed=seed)  # learn once here; each robot reads the cache
+    parts = knowledge_parts(knowledge or [], ids, fleet_folder(name) / "knowledge",
+                            default_knowledge())
+    for known in {k for k in parts.values() if is_set(k)}:
+        resolve_knowledge(known, sc, seed=seed)  # checked and learned once here, before any start
     world_args = ["--seed", str(seed), *(a for f in fault or [] for a in ("--fault", f))]
-    extra = ["--time-scale", str(time_scale), "--knowledge", knowledge, "--seed", str(seed)]
+    extra = ["--time-scale", str(time_scale), "--seed", str(seed)]
     where = ",".join(split_endpoints([endpoint]))
-    state = fleet_up(scenario, ids, name, where, world_args, extra, timeout=start_timeout)
+    state = fleet_up(scenario, ids, name, where, world_args, extra, timeout=start_timeout,
+                     own_args={r: ["--knowledge", k] for r, k in parts.items()})
     for p in state.processes:
         console.print(f"{p.role}: pid {p.pid}, log {p.log}")
     connect = "" if where == DEFAULT_ENDPOINT else f" --connect {where}"

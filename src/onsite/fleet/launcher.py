@@ -31,7 +31,7 @@ from onsite.fleet.state_file import (
     state_path,
 )
 
-__all__ = ["FleetState", "Process", "alive", "fleet_down", "fleet_up", "start_timeout",
+__all__ = ["FleetState", "Process", "alive", "fleet_down", "fleet_folder", "fleet_up", "start_timeout",
            "stop_processes", "wait_until_up"]
 
 START_BASE, START_PER_ROBOT = 60.0, 1.0
@@ -144,9 +144,16 @@ def _tail(log: str, lines: int = 3) -> str:
     return " | ".join(text[-lines:]) or f"no output (log {log})"
 
 
+def fleet_folder(fleet: str) -> Path:
+    """The fleet's own folder (its processes' logs, each robot's knowledge file)."""
+    return cache_dir("fleet") / fleet
+
+
 def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_args: list[str],
-             robot_extra: list[str], timeout: float | None = None) -> FleetState:
-    """Start the router(s) on ``endpoint`` (``E1,E2``: one each, meshed), the world and the robots.
+             robot_extra: list[str], timeout: float | None = None,
+             own_args: dict[str, list[str]] | None = None) -> FleetState:
+    """Start the router(s) on ``endpoint`` (``E1,E2``: one each, meshed), the world and the robots
+    (each given ``robot_extra`` and its ``own_args``, e.g. its own knowledge file).
 
     Waits ``timeout`` seconds (default ``start_timeout(len(robots))``); stops them all on failure.
     """
@@ -155,7 +162,7 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
         raise UsageError(f"fleet {fleet} is already up (onsite fleet down --fleet-name {fleet} first)")
     timeout = start_timeout(len(robots)) if timeout is None else timeout
     until = time.monotonic() + timeout
-    logs = cache_dir("fleet") / fleet
+    logs = fleet_folder(fleet)
     logs.mkdir(parents=True, exist_ok=True)
     routers = [e for e in endpoint.split(",") if e]
     procs = [spawn("router" if i == 0 else f"router{i + 1}", router_args(routers, i), logs)
@@ -166,7 +173,8 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
         procs.append(spawn("world", ["fleet", "world", "--scenario", scenario, "--fleet-name", fleet,
                                      "--connect", endpoint, *world_args], logs))
         for r in robots:
-            procs.append(spawn(r, robot_args(r, scenario, fleet, endpoint, robot_extra), logs))
+            extra = [*robot_extra, *(own_args or {}).get(r, [])]
+            procs.append(spawn(r, robot_args(r, scenario, fleet, endpoint, extra), logs))
         state = save_state(state.model_copy(update={"processes": list(procs)}))
         asyncio.run(wait_until_up(endpoint, fleet, robots, procs, max(until - time.monotonic(), 0.0)))
     except BaseException:
