@@ -9,7 +9,7 @@ when every place is exhausted the subtask fails with a reason.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import ClassVar, Protocol
 
 from onsite.context import RobotView
 from onsite.core.skills import Outcome, Skill, SkillCall
@@ -119,6 +119,8 @@ class _Job(Job):
 class GroundedSequencer(SubtaskQueue):
     """The knowledge-grounded sequencer for one robot (no language model)."""
 
+    blocking: ClassVar[bool] = False
+    """Its next call takes microseconds: a real-time run asks it on the event loop."""
     view: RobotView
     retries: Retries = field(default_factory=Retries)
     here: str = ""
