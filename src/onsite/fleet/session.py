@@ -168,6 +168,7 @@ class Bridge:
     def __init__(self, session: zenoh.Session, loop: asyncio.AbstractEventLoop) -> None:
         self.session, self.loop = session, loop
         self._keep: list[Any] = []
+        self._serving: set[asyncio.Task[None]] = set()
 
     def call(self, fn: Callable[..., Any], *args: Any) -> None:
         """Schedule ``fn(*args)`` on the loop from any thread (ignored once the loop closed)."""
@@ -185,8 +186,13 @@ class Bridge:
             finally:
                 query.drop()
 
-        def on_query(query: Any) -> None:  # a task on the loop, no cross-thread future to resolve
-            self.call(self.loop.create_task, serve(query))
+        def start(query: Any) -> None:  # on the loop: a task, kept until it ends
+            task = self.loop.create_task(serve(query))
+            self._serving.add(task)
+            task.add_done_callback(self._serving.discard)
+
+        def on_query(query: Any) -> None:  # no cross-thread future to resolve, unlike
+            self.call(start, query)        # run_coroutine_threadsafe
 
         self._keep.append(self.session.declare_queryable(key, _direct(on_query)))
 
