@@ -4,12 +4,14 @@
                                [--repeat 3] [--planner grounded]
 
 1. Per skill call round trip over Zenoh (coordinator -> robot process -> world process and
-   back, the skill itself taking ~0 s at time scale 1e-6): median and p99.
+   back, the skill itself taking ~0 s at time scale 1e-6): median and p99, and the CPU time
+   each process (coordinator, router, world, robot) spends per call.
 2. Time for a fresh coordinator to discover and query N robot processes (liveliness, then
    every robot's info and knowledge), N = 2, 4, 8, 16: median of 5.
 3. The demo's wall makespan / (simulated makespan x time scale) at time scales 0.2, 0.05, 0.01
-   and 0.002 (``--scales``; best of 3, the world reset before each run), and the runtime's
-   overhead per step: (wall - simulated x scale) / the steps of the busiest robot.
+   and 0.002 (``--scales``; best of 3, the world reset before each run), the runtime's
+   overhead per step: (wall - simulated x scale) / the steps of the busiest robot, and the CPU
+   time per step: coordinator + robots + world (router apart) / every robot's steps.
 4. Resident memory per robot process (VmRSS), mean and max.
 Ends with one JSON line: figures, seed, scenario, knowledge, planner and configuration.
 """
@@ -66,7 +68,9 @@ def many_robots(n: int, folder: Path) -> tuple[Path, Path]:
     return scenario, folder / f"knowledge_{n}"
 
 
-async def round_trips(endpoint: str, fleet: str, calls: int) -> list[float]:
+async def round_trips(endpoint: str, fleet: str, calls: int,
+                      state: FleetState | None = None) -> tuple[list[float], dict[str, float]]:
+    """Each call's round trip, and the CPU seconds the calls took per process (with ``state``)."""
     session = open_session(Endpoints(connect=(endpoint,)))
     bridge = Bridge(session, asyncio.get_running_loop())
     try:
@@ -75,12 +79,16 @@ async def round_trips(endpoint: str, fleet: str, calls: int) -> list[float]:
         await asyncio.sleep(0.3)
         robot = RemoteRobotBackend(bridge, fleet, "robot1", liveliness)
         call = SkillCall(skill=Skill.OBJECT_DETECTION, argument="apple")
+        await robot.execute(call)  # the first call, before the count
+        before, coordinator = (fleet_cpu_s(state) if state else {}), time.process_time()
         out = []
         for _ in range(calls):
             t = time.perf_counter()
             await robot.execute(call)
             out.append(time.perf_counter() - t)
-        return out
+        cpu = {"coordinator": time.process_time() - coordinator}
+        cpu.update({r: t - before[r] for r, t in (fleet_cpu_s(state) if state else {}).items()})
+        return out, cpu
     finally:
         close_session(session)
 
@@ -131,13 +139,17 @@ def bench_sizes(sizes: list[int], folder: Path, figures: dict[str, Any]) -> None
 def bench_round_trip(calls: int, figures: dict[str, Any]) -> None:
     state = up("benchrt", "paper_house", ["robot1"], ["--time-scale", "1e-6", "--knowledge", "paper_tables"])
     try:
-        rt = sorted(asyncio.run(round_trips(state.endpoint, state.fleet, calls)))
+        times, cpu = asyncio.run(round_trips(state.endpoint, state.fleet, calls, state))
     finally:
         fleet_down(state.fleet)
+    rt = sorted(times)
+    per_call = {role: round(t / calls * 1000, 3) for role, t in cpu.items()}
     figures["round_trip_ms_median"] = round(statistics.median(rt) * 1000, 3)
     figures["round_trip_ms_p99"] = round(rt[int(0.99 * (len(rt) - 1))] * 1000, 3)
+    figures["round_trip_cpu_ms_per_call"] = per_call
     print(f"skill call round trip ({calls} calls, via the world process): median "
-          f"{figures['round_trip_ms_median']} ms, p99 {figures['round_trip_ms_p99']} ms")
+          f"{figures['round_trip_ms_median']} ms, p99 {figures['round_trip_ms_p99']} ms; CPU per "
+          f"call {sum(per_call.values()):.2f} ms ({', '.join(f'{r} {t}' for r, t in per_call.items())})")
 
 
 def fleet_cpu_s(state: FleetState) -> dict[str, float]:
@@ -189,7 +201,7 @@ def bench_overhead(planner: str, knowledge: str, scales: list[float], repeat: in
         ratio = wall / ideal
         per_step = (wall - ideal) / chain * 1000
         same = all(r.delivered == sim.delivered for _, r, _ in runs)
-        cpu = min((c for _, _, c in runs), key=lambda c: sum(c.values()))
+        cpu = {role: statistics.mean(c[role] for _, _, c in runs) for role in runs[0][2]}  # 10 ms ticks
         fleet_cpu = sum(t for role, t in cpu.items() if not role.startswith("router"))
         figures[f"ratio_{scale:g}"] = round(ratio, 4)
         figures[f"overhead_ms_per_step_{scale:g}"] = round(per_step, 3)

@@ -141,7 +141,8 @@ class Liveliness:
         now = time.monotonic()
         self._drain(now)
         for future, (robot, since) in list(self._watched.items()):
-            if now - max(since, self.heard.get(robot, since)) >= MISSED * PROGRESS_EVERY:
+            silent = now - max(since, self.heard.get(robot, since)) >= MISSED * PROGRESS_EVERY
+            if silent and not future.done():  # a cancelled one leaves at the loop's next turn
                 future.set_result(None)
         if self._watched:
             self._ticker = asyncio.get_running_loop().call_later(TICK, self._tick)
