@@ -69,7 +69,7 @@ class Liveliness:
     def __init__(self, bridge: Bridge, fleet: str) -> None:
         import zenoh
 
-        self._put = zenoh.SampleKind.PUT
+        self._put, self._closed = zenoh.SampleKind.PUT, zenoh.ZError
         self.incarnations: dict[str, set[str]] = {}
         self.heard: dict[str, float] = {}
         self._waiters: dict[tuple[str, str], list[asyncio.Future[None]]] = {}
@@ -91,8 +91,11 @@ class Liveliness:
 
     def _drain(self, now: float) -> None:
         """Every robot with an event since the last tick was heard (at most a tick ago)."""
-        while (sample := self._events.try_recv()) is not None:
-            self.heard[robot_of(str(sample.key_expr))] = now
+        try:
+            while (sample := self._events.try_recv()) is not None:
+                self.heard[robot_of(str(sample.key_expr))] = now
+        except self._closed:  # the session closed: no more events
+            return
 
     def _on_change(self, sample: Any) -> None:
         key = str(sample.key_expr)
@@ -138,6 +141,8 @@ class Liveliness:
 
     def _tick(self) -> None:
         self._ticker = None
+        if not self._watched:
+            return
         now = time.monotonic()
         self._drain(now)
         for future, (robot, since) in list(self._watched.items()):
