@@ -33,7 +33,7 @@ from onsite.fleet.state_file import (
     state_path,
 )
 
-__all__ = ["FleetState", "Process", "alive", "fleet_down", "fleet_up", "start_timeout",
+__all__ = ["FleetState", "Process", "alive", "fleet_down", "fleet_folder", "fleet_up", "start_timeout",
            "stop_processes", "wait_until_up"]
 
 START_BASE, START_PER_ROBOT = 60.0, 1.0
@@ -163,10 +163,16 @@ def _tail(log: str, lines: int = 3) -> str:
     return " | ".join(text[-lines:]) or f"no output (log {log})"
 
 
+def fleet_folder(fleet: str) -> Path:
+    """The fleet's own folder (its processes' logs, each robot's knowledge file)."""
+    return cache_dir("fleet") / fleet
+
+
 def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_args: list[str],
              robot_extra: list[str], timeout: float | None = None,
-             keys: Path | None = None) -> FleetState:
-    """Start the router(s) on ``endpoint`` (``E1,E2``: one each, meshed), the world and the robots.
+             keys: Path | None = None, own_args: dict[str, list[str]] | None = None) -> FleetState:
+    """Start the router(s) on ``endpoint`` (``E1,E2``: one each, meshed), the world and the robots
+    (each given ``robot_extra`` and its ``own_args``, e.g. its own knowledge file).
 
     With ``keys`` (a folder ``secure.make_fleet_keys`` wrote for these robots and endpoints), a
     secure fleet: mutual TLS and the router's ACL. Waits ``timeout`` seconds (default
@@ -177,7 +183,7 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
         raise UsageError(f"fleet {fleet} is already up (onsite fleet down --fleet-name {fleet} first)")
     timeout = start_timeout(len(robots)) if timeout is None else timeout
     until = time.monotonic() + timeout
-    logs = cache_dir("fleet") / fleet
+    logs = fleet_folder(fleet)
     logs.mkdir(parents=True, exist_ok=True)
     routers = [e for e in endpoint.split(",") if e]
     new_owner_token(fleet)  # the world reads it: only this machine's user may reset it
@@ -192,7 +198,8 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
         procs.append(spawn("world", ["fleet", "world", "--scenario", scenario, "--fleet-name", fleet,
                                      *world, *world_args], logs))
         for r in robots:
-            procs.append(spawn(r, robot_args(r, scenario, fleet, endpoint, robot_extra, keys), logs))
+            extra = [*robot_extra, *(own_args or {}).get(r, [])]
+            procs.append(spawn(r, robot_args(r, scenario, fleet, endpoint, extra, keys), logs))
         state = save_state(state.model_copy(update={"processes": list(procs)}))
         asyncio.run(wait_until_up(endpoint, fleet, robots, procs, max(until - time.monotonic(), 0.0),
                                   coordinator))

@@ -174,6 +174,7 @@ class Bridge:
     def __init__(self, session: zenoh.Session, loop: asyncio.AbstractEventLoop) -> None:
         self.session, self.loop = session, loop
         self._keep: list[Any] = []
+        self._serving: set[asyncio.Task[None]] = set()
 
     def call(self, fn: Callable[..., Any], *args: Any) -> None:
         """Schedule ``fn(*args)`` on the loop from any thread (ignored once the loop closed)."""
@@ -191,9 +192,13 @@ class Bridge:
             finally:
                 query.drop()
 
-        def on_query(query: Any) -> None:
-            if not self.loop.is_closed():
-                asyncio.run_coroutine_threadsafe(serve(query), self.loop)
+        def start(query: Any) -> None:  # on the loop: a task, kept until it ends
+            task = self.loop.create_task(serve(query))
+            self._serving.add(task)
+            task.add_done_callback(self._serving.discard)
+
+        def on_query(query: Any) -> None:  # no cross-thread future to resolve, unlike
+            self.call(start, query)        # run_coroutine_threadsafe
 
         self._keep.append(self.session.declare_queryable(key, _direct(on_query)))
 
@@ -217,6 +222,32 @@ class Bridge:
                                                consolidation=zenoh.ConsolidationMode.NONE)
         self._keep.append(querier)
         return querier
+
+    def first_reply(self, querier: Any, payload: str) -> asyncio.Future[str | None]:
+        """The first answer to a query ``via`` a querier of one replier, as soon as it arrives
+        (not at the query's end: once answered, the end wakes nobody); None when the query ends
+        unanswered (its replier's session ended or it restarted)."""
+        import zenoh
+
+        future: asyncio.Future[str | None] = self.loop.create_future()
+        answered = False
+
+        def settle(answer: str | None) -> None:
+            if not future.done():
+                future.set_result(answer)
+
+        def on_reply(reply: Any) -> None:  # on Zenoh's thread
+            nonlocal answered
+            if reply.ok is not None and not answered:
+                answered = True
+                self.call(settle, text(reply.ok.payload))
+
+        def on_done() -> None:
+            if not answered:
+                self.call(settle, None)
+
+        querier.get(zenoh.handlers.Callback(on_reply, on_done, indirect=False), payload=payload)
+        return future
 
     async def get(self, key: str, payload: str | None = None, timeout: float = 5.0,
                   liveliness: bool = False, via: Any = None,
