@@ -9,7 +9,7 @@ when every place is exhausted the subtask fails with a reason.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import ClassVar, Protocol
+from typing import Any, ClassVar, Protocol
 
 from onsite.context import RobotView
 from onsite.core.skills import Outcome, Skill, SkillCall
@@ -127,6 +127,13 @@ class GroundedSequencer(SubtaskQueue):
     _queue: list[Subtask] = field(default_factory=list)
     _job: _Job | None = None
     _done: list[SubtaskResult] = field(default_factory=list)
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """A subclass with its own ``next_call`` may think for a while (a model, a search): it
+        is asked off the loop unless it says otherwise."""
+        super().__init_subclass__(**kwargs)
+        if "next_call" in cls.__dict__ and "blocking" not in cls.__dict__:
+            cls.blocking = True
 
     def __post_init__(self) -> None:
         self.here = self.here or self.view.start
