@@ -2,11 +2,22 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
 
-from onsite.bench.calibration import calibration, calibration_lines, expected_calibration_error
+from helpers import tiny_knowledge, tiny_scenario
+from onsite.bench.calibration import (
+    REPORTED,
+    calibration,
+    calibration_lines,
+    expected_calibration_error,
+    predicted_makespan,
+)
+from onsite.context import planning_view
+from onsite.planning.allocate.cost import estimate, start_offset
+from onsite.planning.types import Assignment, Subtask
 
 
 def test_a_calibrated_forecast_has_no_error() -> None:
@@ -44,3 +55,15 @@ def test_per_planner_summary_and_line() -> None:
     assert (cal["predicted_makespan"], cal["observed_makespan"]) == (100.0, 120.0)
     line = calibration_lines({"a": cal})[0]
     assert "ECE" in line and "0.167" in line and "100.0 s vs observed 120.0 s" in line
+
+
+def test_predicted_makespan_prices_what_the_robots_report(tmp_path: Path) -> None:
+    """Each robot's start trip plus its subtasks' expected seconds with reported failure rates,
+    not the allocation's nominal ones; the latest robot's."""
+    ctx = planning_view(tiny_scenario(tmp_path).site, tiny_knowledge())
+    r1 = ctx.robots["r1"]
+    subtasks = [Subtask(id="s1", object="apple", description="get apple"), Subtask(id="s2", object="pear", description="get pear")]
+    alloc = {s.id: Assignment(robot="r1", reason="-", expected_cost=1.0) for s in subtasks}
+    want = start_offset(r1, REPORTED) + sum(estimate(r1, s.object, REPORTED).cost for s in subtasks)
+    assert predicted_makespan(subtasks, alloc, ctx) == pytest.approx(want, abs=1e-3)
+    assert predicted_makespan(subtasks, {}, ctx) == 0.0

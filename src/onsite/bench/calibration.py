@@ -1,7 +1,8 @@
 """Are the planners' estimates true? Predicted success and time against what the runs did.
 
 Each assignment of a run predicts P(success) (``Assignment.success_probability``) and expected
-seconds; the run says whether its object was delivered and how long the robots took. The
+seconds (priced with the robot's reported failure rates and retries, ``CostModel(reported=True)``,
+not the planner's nominal ranking cost); the run says whether its object was delivered and how long the robots took. The
 calibration error is the binned expected calibration error (ECE): over equal-width bins of
 predicted P, the mean |predicted - observed| weighted by the bin's share of assignments.
 """
@@ -14,10 +15,11 @@ from typing import Any
 import numpy as np
 
 from onsite.context import PlanningContext
-from onsite.planning.allocate.cost import CostModel, start_offset
+from onsite.planning.allocate.cost import CostModel, estimate, start_offset
 from onsite.planning.types import Allocation, Subtask
 
 BINS = 10
+REPORTED = CostModel(reported=True)  # expected seconds from the robots' reported failure rates
 
 
 def expected_calibration_error(predicted: Sequence[float], observed: Sequence[bool],
@@ -39,17 +41,19 @@ def predicted_success(subtasks: list[Subtask], alloc: Allocation) -> list[float]
     return [(a.success_probability or 0.0) if (a := alloc.get(st.id)) else 0.0 for st in subtasks]
 
 
-def predicted_makespan(alloc: Allocation, ctx: PlanningContext,
-                       model: CostModel | None = None) -> float:
+def predicted_makespan(subtasks: list[Subtask], alloc: Allocation, ctx: PlanningContext,
+                       model: CostModel = REPORTED) -> float:
     """The allocation's expected makespan (s, the run's clock): each robot's trip from its start
-    to its gather room plus its subtasks' expected seconds; the latest robot's."""
-    model = model or CostModel()
+    to its gather room plus its subtasks' expected seconds, priced with what the robot reports
+    (``REPORTED``); the latest robot's."""
     load: dict[str, float] = {}
-    for a in alloc.values():
-        if a.expected_cost is None or a.robot not in ctx.robots:
+    for st in subtasks:
+        a = alloc.get(st.id)
+        if a is None or a.robot not in ctx.robots:
             continue
-        start = load.get(a.robot, start_offset(ctx.robots[a.robot], model))
-        load[a.robot] = start + a.expected_cost
+        view = ctx.robots[a.robot]
+        start = load.get(a.robot, start_offset(view, model))
+        load[a.robot] = start + estimate(view, st.object, model).cost
     return round(max(load.values(), default=0.0), 3)
 
 

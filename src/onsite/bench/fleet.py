@@ -121,7 +121,7 @@ def run_fleet_task(task: FleetTask, index: int, name: str, seed: int, scenario: 
         prompt_tokens=int(result.llm.get("prompt_tokens", 0)),
         predicted=predicted_success(result.subtasks, result.initial_allocation),
         observed=[st.id in done for st in result.subtasks],
-        predicted_makespan=predicted_makespan(result.initial_allocation, ctx))
+        predicted_makespan=predicted_makespan(result.subtasks, result.initial_allocation, ctx))
 
 
 def summarize_fleet(records: list[FleetRecord]) -> dict[str, dict[str, Any]]:

@@ -89,15 +89,14 @@ def _reason(problem: str) -> str:
 
 
 def allocation_table(r: RunResult) -> Table:
-    """Subtasks with their robot and reason; expected cost and success probability when the
-    allocation estimated them (the optimising planner)."""
+    """Subtasks with their robot and reason; expected cost (in the run's clock: fleet runs convert
+    it to wall seconds) and success probability when the allocation estimated them."""
     costed = any(a.expected_cost is not None for a in r.allocation.values())
     alloc = Table(title="Subtasks and allocation", title_justify="left")
     for col in ("subtask", "object", "robot"):
         alloc.add_column(col, no_wrap=True)
     if costed:
-        alloc.add_column("expected s" if r.clock == "simulated" else "expected s (simulated)",
-                         justify="right")
+        alloc.add_column("expected s", justify="right")
         alloc.add_column("P(success)", justify="right")
     alloc.add_column("reason")
     for st in r.subtasks:

@@ -36,6 +36,7 @@ from onsite.fleet.session import (
 )
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import Plan, PlanHook, RunResult, arun_instruction
+from onsite.planning.allocate.cost import in_run_clock
 from onsite.planning.planners.base import PlannerProtocol as Planner
 from onsite.site import Site
 
@@ -120,6 +121,7 @@ async def arun_fleet(instruction: str, planner: Planner, options: FleetOptions,
             observer=watch(site, knowledge) if watch is not None else None,
             on_plan=_hooks(journal.plan, on_plan))
         result = reconcile(result, await after_the_run(bridge, options.fleet, result, liveliness))
+        result = in_wall_seconds(result, infos)
         notes = [*before, *([interrupted_note(interrupts.signal)] if interrupts and stop.is_set()
                             else []), f"journal: {journal.path}"]
         journal.write("end", success=result.success, interrupted=stop.is_set())
@@ -130,6 +132,14 @@ async def arun_fleet(instruction: str, planner: Planner, options: FleetOptions,
         journal.close()
         bridge.close()
         close_session(session)
+
+
+def in_wall_seconds(result: RunResult, infos: Mapping[str, RobotInfo]) -> RunResult:
+    """The run's expected costs in wall seconds: each robot's simulated ones times its time scale."""
+    scale = {r: info.time_scale for r, info in infos.items()}
+    return result.model_copy(update={"allocation": in_run_clock(result.allocation, scale),
+                                     "initial_allocation": in_run_clock(result.initial_allocation,
+                                                                        scale)})
 
 
 def _backends(remotes: dict[str, RemoteRobotBackend],

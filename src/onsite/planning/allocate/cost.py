@@ -11,16 +11,25 @@ The success probability is the chance the object is in the places the robot will
 sure its knowledge is that the object is in its zone at all, times the presence table summed
 over those places) times the chance its skills succeed within their retries (the failure rates
 the robot reports, else ``CostModel.failure``).
+
+Expected seconds come in two pricings. The planners rank robots with the nominal one (a look
+misses with ``miss_rate``, every skill is tried once). ``CostModel(reported=True)`` prices what
+the robot reports: a look misses when detection fails all its tries, and each skill takes its
+expected tries, ``sum_{k<n} f^k`` for failure rate f and n tries (what calibration compares with
+the runs). Robots report their speed (used in both) but not their skill durations, so both use
+``CostModel.durations``.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from onsite.context import RobotView
 from onsite.core.skills import Skill
 from onsite.planning.search import search_order
+from onsite.planning.types import Allocation
 
 NOMINAL_SPEED = 0.5
 
@@ -41,17 +50,44 @@ class CostModel:
         Skill.NAVIGATION: 0.05, Skill.OBJECT_DETECTION: 0.1, Skill.PICK: 0.1, Skill.PLACE: 0.05})
     tries: dict[Skill, int] = field(default_factory=lambda: {
         Skill.NAVIGATION: 3, Skill.OBJECT_DETECTION: 2, Skill.PICK: 3, Skill.PLACE: 3})
+    reported: bool = False
 
     def seconds(self, skill: Skill) -> float:
         return self.durations.get(skill, 0.0)
+
+    def priced(self, view: RobotView, skill: Skill) -> float:
+        """Expected seconds of one call of ``skill``: its duration times its calls."""
+        return self.seconds(skill) * self.calls(view, skill)
+
+    def calls(self, view: RobotView, skill: Skill) -> float:
+        """How many calls one step of ``skill`` takes: its expected tries when pricing what the
+        robot reports, else one."""
+        if not self.reported:
+            return 1.0
+        return expected_tries(self.rate(view, skill), self.tries.get(skill, 1))
+
+    def detects(self, view: RobotView) -> float:
+        """P(a look at the object's place finds it): nominal ``1 - miss_rate``, or from the robot's
+        reported detection failure rate within its tries."""
+        return self.works(view, Skill.OBJECT_DETECTION) if self.reported else 1.0 - self.miss_rate
+
+    def rate(self, view: RobotView, skill: Skill) -> float:
+        """The skill's failure rate: the robot's, else the default."""
+        rates = view.failure if view.failure is not None else self.failure
+        return rates.get(skill, 0.0)
 
     def speed_of(self, view: RobotView) -> float:
         return view.speed or self.speed
 
     def works(self, view: RobotView, skill: Skill) -> float:
         """P(the skill succeeds within its tries): the robot's failure rate, else the default."""
-        rates = view.failure if view.failure is not None else self.failure
-        return 1.0 - rates.get(skill, 0.0) ** self.tries.get(skill, 1)
+        return 1.0 - self.rate(view, skill) ** self.tries.get(skill, 1)
+
+
+def expected_tries(failure: float, tries: int) -> float:
+    """Expected calls of a skill that fails with ``failure`` and is tried up to ``tries`` times:
+    the k-th call happens when the k-1 before it failed, so ``sum_{k<n} f^k``."""
+    return float(sum(failure ** k for k in range(max(tries, 1))))
 
 
 @dataclass(frozen=True)
@@ -99,19 +135,19 @@ def estimate(view: RobotView, obj: str, model: CostModel, here: str | None = Non
     if belief is not None:
         p_place = belief
     order = order or [p for p in search_order(view, obj, here) if p in p_place]
-    speed, detect = model.speed_of(view), 1.0 - model.miss_rate
-    nav, look = model.seconds(Skill.NAVIGATION), model.seconds(Skill.OBJECT_DETECTION)
-    finish = model.seconds(Skill.PICK) + nav + model.seconds(Skill.PLACE)
-    back_share = 1.0 / max(view.capacity, 1)
+    speed, detect = model.speed_of(view), model.detects(view)
+    nav, look = model.priced(view, Skill.NAVIGATION), model.priced(view, Skill.OBJECT_DETECTION)
+    finish = model.priced(view, Skill.PICK) + nav + model.priced(view, Skill.PLACE)
+    back_share, moves = 1.0 / max(view.capacity, 1), model.calls(view, Skill.NAVIGATION)
     cost = travel = 0.0
     reach, where = 1.0, here
     for place in order:
         leg = distance(view, where, place)
-        cost += reach * (nav + leg / speed + look)
+        cost += reach * (nav + leg / speed * moves + look)
         travel += reach * leg
         found = p_zone * p_place.get(place, 0.0) * detect
         home = distance(view, place, view.gather)
-        cost += found * (finish + back_share * home / speed)
+        cost += found * (finish + back_share * home / speed * moves)
         travel += found * back_share * home
         reach, where = max(reach - found, 0.0), place
     p_in = certainty(view, obj, model) if prior is None else prior
@@ -150,3 +186,11 @@ def reliability(view: RobotView, model: CostModel) -> float:
 def start_offset(view: RobotView, model: CostModel) -> float:
     """Seconds from the robot's start to its gather room (estimates assume it starts there)."""
     return distance(view, view.start, view.gather) / model.speed_of(view)
+
+
+def in_run_clock(alloc: Allocation, scale: Mapping[str, float]) -> Allocation:
+    """The allocation with each expected cost in the run's clock: the robot's simulated seconds
+    times its time ``scale`` (wall seconds per simulated second; robots not named keep theirs)."""
+    return {sid: a if a.expected_cost is None or a.robot not in scale else a.model_copy(
+        update={"expected_cost": round(a.expected_cost * scale[a.robot], 3)})
+        for sid, a in alloc.items()}
