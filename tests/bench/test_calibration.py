@@ -62,7 +62,8 @@ def test_predicted_makespan_prices_what_the_robots_report(tmp_path: Path) -> Non
     not the allocation's nominal ones; the latest robot's."""
     ctx = planning_view(tiny_scenario(tmp_path).site, tiny_knowledge())
     r1 = ctx.robots["r1"]
-    subtasks = [Subtask(id="s1", object="apple", description="get apple"), Subtask(id="s2", object="pear", description="get pear")]
+    subtasks = [Subtask(id=f"s{i}", object=o, description=f"get {o}")
+                for i, o in enumerate(["apple", "pear"])]
     alloc = {s.id: Assignment(robot="r1", reason="-", expected_cost=1.0) for s in subtasks}
     want = start_offset(r1, REPORTED) + sum(estimate(r1, s.object, REPORTED).cost for s in subtasks)
     assert predicted_makespan(subtasks, alloc, ctx) == pytest.approx(want, abs=1e-3)

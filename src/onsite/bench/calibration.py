@@ -2,9 +2,10 @@
 
 Each assignment of a run predicts P(success) (``Assignment.success_probability``) and expected
 seconds (priced with the robot's reported failure rates and retries, ``CostModel(reported=True)``,
-not the planner's nominal ranking cost); the run says whether its object was delivered and how long the robots took. The
-calibration error is the binned expected calibration error (ECE): over equal-width bins of
-predicted P, the mean |predicted - observed| weighted by the bin's share of assignments.
+not the planner's nominal ranking cost); the run says whether its object was delivered and how
+long the robots took. The calibration error is the binned expected calibration error (ECE):
+over equal-width bins of predicted P, the mean |predicted - observed| weighted by the bin's
+share of assignments.
 """
 
 from __future__ import annotations

@@ -19,6 +19,7 @@ from pydantic import BaseModel
 from onsite.bench.calibration import predicted_makespan, predicted_success
 from onsite.bench.efficiency import travel_distance
 from onsite.bench.fleet_oracle import OptimalOracle
+from onsite.bench.oracle import truth_knowledge
 from onsite.bench.planners import build_planner, task_seed
 from onsite.bench.summary import mean_ci
 from onsite.context import planning_view
@@ -109,7 +110,8 @@ def run_fleet_task(task: FleetTask, index: int, name: str, seed: int, scenario: 
     planner = _Timed(inner)
     result = run_simulated(task.instruction, scenario, knowledge, planner, seed=ts)
     wanted = set(task.objects)
-    ctx = planning_view(scenario.reported_site(), knowledge)
+    ctx = planning_view(scenario.reported_site(),
+                        truth_knowledge(scenario) if name == ORACLE else knowledge)
     done = {r.subtask for r in result.results if r.status is SubtaskStatus.DELIVERED}
     return FleetRecord(
         scenario=scenario.name, robots=len(scenario.robots), planner=name, task=task.id,
