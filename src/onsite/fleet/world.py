@@ -143,9 +143,21 @@ def serve_world(bridge: Bridge, fleet: str, world: World) -> Any:
 
 
 async def world_state(bridge: Bridge, fleet: str, timeout: float = 2.0) -> WorldState | None:
-    """The world's ground truth, or None when no world answers."""
+    """The world's ground truth, or None when no world answers, two answer (one world, one
+    responder) or its answer does not parse (each said in one line)."""
     replies = await bridge.get(world_key(fleet, "state"), timeout=timeout)
-    return WorldState.model_validate_json(replies[0][1]) if replies else None
+    if len(replies) > 1:
+        log.warning("ALARM: %d responders answered for the world of fleet %s (one world, one "
+                    "responder): its state is not used", len(replies), fleet)
+        return None
+    if not replies:
+        return None
+    try:
+        return WorldState.model_validate_json(replies[0][1])
+    except ValueError as err:  # pydantic's ValidationError is a ValueError
+        log.warning("malformed world state from fleet %s (%s): not used", fleet,
+                    str(err).splitlines()[0])
+        return None
 
 
 def expected_durations(scenario: Scenario, robot: str) -> dict[Skill, float]:
