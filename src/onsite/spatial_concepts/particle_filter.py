@@ -22,7 +22,7 @@ from onsite.spatial_concepts.moves import improve
 from onsite.spatial_concepts.observations import Observation
 from onsite.spatial_concepts.posterior import Posterior, Sessions
 from onsite.spatial_concepts.state import Array, Encoded, Index, ParticleState
-from onsite.spatial_concepts.tables import log_table
+from onsite.spatial_concepts.tables import joint_table
 
 log = logging.getLogger(__name__)
 
@@ -185,17 +185,15 @@ class SpatialConceptLearner:
         return out, ids
 
     def _assign(self, enc: Encoded, total: float) -> tuple[Index, Index, Array]:
-        """Sample (C, i) for every particle from its table; also return logsumexp(table)."""
+        """Sample (C, i) for every particle from its table; also return log(sum(table))."""
         self._state.ensure_free()
-        table = log_table(self._state, enc, total, self.config, self._feature_prior)
-        flat = table.reshape(table.shape[0], -1)
-        top = flat.max(axis=1)
-        cum = np.cumsum(np.exp(flat - top[:, None]), axis=1)
-        evidence = np.log(cum[:, -1]) + top
-        u = self._rng.random(flat.shape[0]) * cum[:, -1]
-        pick = np.minimum((cum < u[:, None]).sum(axis=1), flat.shape[1] - 1)
+        table, scale = joint_table(self._state, enc, total, self.config, self._feature_prior)
+        cum = np.cumsum(table.reshape(table.shape[0], -1), axis=1)
+        mass = cum[:, -1]
+        u = self._rng.random(cum.shape[0]) * mass
+        pick = np.minimum((cum < u[:, None]).sum(axis=1), cum.shape[1] - 1)
         c, k = np.divmod(pick, table.shape[2])
-        return c, k, evidence
+        return c, k, np.log(mass) + scale
 
     def _rejuvenate(self) -> None:
         """Resample the assignments of the lag window, oldest first, excluding the newest."""

@@ -32,12 +32,16 @@ class Encoded:
     feature_ids: Index = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
     xx: Array = field(init=False)
     region_row: Array = field(init=False, repr=False, compare=False)
+    region_step: Array = field(init=False, repr=False, compare=False)
     _rows: dict[tuple[int, int], tuple[Index, Array]] = field(
+        init=False, default_factory=dict, repr=False, compare=False)
+    _factors: dict[tuple[int, int, float, float], tuple[Index, Array] | None] = field(
         init=False, default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "xx", np.outer(self.x, self.x))
         object.__setattr__(self, "region_row", np.concatenate([[1.0], self.x, self.xx.ravel()]))
+        object.__setattr__(self, "region_step", region_step(self.region_row))
 
     def concept_row(self, vocab: int, objects: int) -> tuple[Index, Array]:
         """The columns and values this observation adds to its concept's row (``CONCEPT``)."""
@@ -52,9 +56,53 @@ class Encoded:
             self._rows[key] = (cols, vals)
         return self._rows[key]
 
+    def rising_factors(self, vocab: int, objects: int, beta: float,
+                       lambda_o: float) -> tuple[Index, Array] | None:
+        """The concept-row columns and offsets of the bags' rising factorials (``tables``).
+
+        A word said ``a`` times adds the factors N_cw + beta + j (j < a) over the word total's
+        N_c + G beta + j' (j' < the words' count), and the objects the same: the columns of the
+        numerators, then those of the denominators. (None, None) for fractional counts or more
+        than MAX_FACTORS of them: their predictive takes Gamma functions.
+        """
+        key = (vocab, objects, beta, lambda_o)
+        if key not in self._factors:
+            self._factors[key] = _rising(self, vocab, objects, beta, lambda_o)
+        return self._factors[key]
+
+
+def region_step(row: Array) -> Array:
+    """(2, 1, 1, 7): zeros, then a region row: added to the regions, their statistics
+    without and with one observation (the Student-t's two determinants)."""
+    out: Array = np.zeros((2, 1, 1, REGION))
+    out[1, 0, 0] = row
+    return out
+
+
+def _rising(obs: Encoded, vocab: int, objects: int, beta: float,
+            lambda_o: float) -> tuple[Index, Array] | None:
+    """``Encoded.rising_factors`` of one observation, computed."""
+    counts = np.concatenate([obs.word_counts, obs.object_counts])
+    whole = counts.astype(np.intp)
+    if (whole != counts).any() or (whole < 0).any() or whole.sum() > MAX_FACTORS:
+        return None
+    ids = np.concatenate([HEAD + obs.word_ids, HEAD + vocab + obs.object_ids])
+    prior = np.repeat([beta, lambda_o], [obs.word_ids.size, obs.object_ids.size])
+    item = np.repeat(np.arange(ids.size), whole)
+    start = np.cumsum(whole) - whole
+    j = np.arange(item.size) - start[item]  # the j-th repeat of its item
+    n_words = int(whole[:obs.word_ids.size].sum())
+    total = np.repeat([1, 2], [n_words, item.size - n_words])
+    size = np.repeat([vocab * beta, objects * lambda_o], [n_words, item.size - n_words])
+    rank = np.concatenate([np.arange(n_words), np.arange(item.size - n_words)])
+    cols = np.concatenate([ids[item], total]).astype(np.intp)
+    offsets = np.concatenate([prior[item] + j, size + rank]).astype(float)
+    return cols, offsets
+
 
 HEAD = 4  # concept row: n_c, word total, object total, feature total, then the counts
 REGION = 7  # region row: n_k, sum x (2), sum x x^T (4)
+MAX_FACTORS = 64  # words and objects of a bag scored as rising factorials
 
 
 @dataclass
@@ -153,6 +201,8 @@ class ParticleState:
 
     def ensure_free(self) -> None:
         """Grow the concept or region axis when some particle has no free slot left."""
+        if not (self.n_c[:, -1].any() or self.n_k[:, -1].any()):
+            return  # a full particle uses its last slot too
         full_c = bool((self.n_c > 0).all(axis=1).any())
         full_k = bool((self.n_k > 0).all(axis=1).any())
         if full_c or full_k:

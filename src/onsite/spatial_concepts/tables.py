@@ -10,10 +10,10 @@ import numpy as np
 from scipy.special import gammaln
 
 from onsite.spatial_concepts.config import SpatialConceptConfig
-from onsite.spatial_concepts.state import Array, Encoded, Index, Mask, ParticleState
+from onsite.spatial_concepts.state import Array, Encoded, Index, Mask, ParticleState, region_step
 
 NEG = -np.inf
-MAX_PRODUCT = 16  # items of a bag of ones whose predictive is one product (no overflow)
+MAX_PRODUCT = 16  # factors of a predictive taken as one product (no overflow or underflow)
 
 
 def log_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConceptConfig,
@@ -21,32 +21,69 @@ def log_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConc
     """The (R, L, K) log joint predictive of ``obs`` under each particle's statistics.
 
     ``feature_prior``: Dirichlet pseudo-counts per feature class (default ``chi`` each).
-    The terms of a concept (CRP_C, the bags, CRP_I's denominator) and of a region (the
-    Student-t, or -inf for a slot that is neither used nor the new one) are added to the
-    (concept, region) counts once each.
+    ``log(table) + scale`` of ``joint_table``, -inf where the table is zero.
     """
-    rows, n_c = state.rows, state.n_c
-    concept, new_c = _crp_concepts(n_c, total, cfg.alpha, rows)
-    concept += _bags(state, obs, cfg, feature_prior)
+    table, scale = joint_table(state, obs, total, cfg, feature_prior)
+    out: Array = np.log(table, out=np.full(table.shape, NEG), where=table > 0)
+    return out + scale[:, None, None]
+
+
+def joint_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConceptConfig,
+                feature_prior: Array | None = None) -> tuple[Array, Array]:
+    """The joint predictive T[r] = exp(scale[r]) * table[r], as a (R, L, K) table and (R,) scales.
+
+    T is a product of a concept factor (CRP_C, the bags, CRP_I's denominator), a region
+    factor (the Student-t; zero for a slot that is neither used nor the new one) and the
+    (concept, region) counts n_Ck (gamma for a pair not seen yet): each factor is
+    exponentiated on its own, scaled by its largest value, so the (R, L, K) table takes two
+    multiplications and no logarithm. A new concept takes a new region.
+    """
+    rows = state.rows
+    concept, top_c, new_c = _concept_factor(state, obs, cfg, feature_prior)
     used_k = state.n_k > 0
     new_k = _first_free(used_k)
     used_k[rows, new_k] = True
-    position = student_t(state, obs.x, cfg)
-    out: Array = np.log(np.where(state.n_ck > 0, state.n_ck, cfg.gamma))
-    out += (concept - np.log(n_c + cfg.gamma))[:, :, None]
-    out += np.where(used_k, position, NEG)[:, None, :]
-    out[rows, new_c, :] = NEG  # a new concept takes a new region
-    out[rows, new_c, new_k] = concept[rows, new_c] + position[rows, new_k]
-    return out
+    position = student_t(state, obs.x, cfg, obs.region_step)
+    top_k = position.max(axis=1)
+    region = np.exp(position - top_k[:, None]) * used_k
+    out: Array = np.where(state.n_ck > 0, state.n_ck, cfg.gamma)
+    out *= concept[:, :, None]
+    out *= region[:, None, :]
+    fresh = out[rows, new_c, new_k]  # gamma * alpha / (0 + gamma): CRP_I of a new concept is 1
+    out[rows, new_c, :] = 0.0
+    out[rows, new_c, new_k] = fresh
+    return out, top_c + top_k - np.log(total + cfg.alpha)
+
+
+def _concept_factor(state: ParticleState, obs: Encoded, cfg: SpatialConceptConfig,
+                    feature_prior: Array | None) -> tuple[Array, Array, Index]:
+    """CRP_C * P(bags | c) / (n_c + gamma) per concept slot, scaled by exp(-top); top; new slot.
+
+    CRP_C is n_c / (N + alpha) for a used slot, alpha / (N + alpha) for the new one and zero
+    for the rest (n_c is zero there); 1 / (N + alpha) is left to the scale.
+    """
+    rows, n_c = state.rows, state.n_c
+    new = _first_free(n_c > 0)
+    crp = n_c.copy()
+    crp[rows, new] = cfg.alpha
+    bags = _bags(state, obs, cfg, feature_prior)
+    top = bags.max(axis=1)
+    out: Array = crp / (n_c + cfg.gamma) * np.exp(bags - top[:, None])
+    return out, top, new
 
 
 def _bags(state: ParticleState, obs: Encoded, cfg: SpatialConceptConfig,
           feature_prior: Array | None) -> Array:
     """log P_S(S | c) + log P_O(o | c) [+ log P_F(f | c)] per concept slot: (R, L)."""
-    modal = dm_predictive(state.words, obs.word_ids, obs.word_counts, cfg.beta, state.word_totals)
-    if obs.object_ids.size:
-        modal = modal + dm_predictive(state.objects, obs.object_ids, obs.object_counts,
-                                      cfg.lambda_o, state.object_totals)
+    factors = obs.rising_factors(state.sizes[0], state.sizes[1], cfg.beta, cfg.lambda_o)
+    if factors is not None:
+        modal = rising_predictive(state.concept, *factors)
+    else:
+        modal = dm_predictive(state.words, obs.word_ids, obs.word_counts, cfg.beta,
+                              state.word_totals)
+        if obs.object_ids.size:
+            modal = modal + dm_predictive(state.objects, obs.object_ids, obs.object_counts,
+                                          cfg.lambda_o, state.object_totals)
     if obs.feature_ids.size:
         ids = obs.feature_ids
         prior = cfg.chi if feature_prior is None else feature_prior
@@ -55,49 +92,59 @@ def _bags(state: ParticleState, obs: Encoded, cfg: SpatialConceptConfig,
     return modal
 
 
+def rising_predictive(concept: Array, cols: Index, offsets: Array) -> Array:
+    """log prod_i (a_i + o_i) / (b_i + p_i) per concept slot, ``cols`` = the a's then the b's.
+
+    The Dirichlet-multinomial predictive of whole counts as rising factorials, words and
+    objects together: Gamma(a + n) / Gamma(a) = a (a + 1) ... (a + n - 1) for each item's
+    count a and the totals b (``Encoded.rising_factors``). Each factor is at most 1.
+    """
+    half = cols.size // 2
+    if not half:
+        return np.zeros(concept.shape[:2])
+    picked = concept[:, :, cols]
+    picked += offsets
+    ratio = picked[:, :, :half] / picked[:, :, half:]
+    if half <= MAX_PRODUCT:
+        out: Array = np.log(ratio.prod(axis=2))
+        return out
+    return np.log(ratio).sum(axis=2)
+
+
 def _first_free(used: Mask) -> Index:
     """Each particle's first unused slot (there is always one: see ``ensure_free``)."""
     out: Index = np.argmin(used, axis=1)
     return out
 
 
-def _crp_concepts(n_c: Array, total: float, alpha: float, rows: Index) -> tuple[Array, Index]:
-    """log CRP_C over slots: n_c / (N + alpha) if used, alpha / (N + alpha) for the new one."""
-    used = n_c > 0
-    new = _first_free(used)
-    out = np.log(n_c, out=np.full(n_c.shape, NEG), where=used)
-    out[rows, new] = np.log(alpha)
-    out -= np.log(total + alpha)
-    return out, new
-
-
-def student_t(state: ParticleState, x: Array, cfg: SpatialConceptConfig) -> Array:
+def student_t(state: ParticleState, x: Array, cfg: SpatialConceptConfig,
+              step: Array | None = None) -> Array:
     """log of the NIW posterior predictive (bivariate Student-t) of x for every region slot.
 
-    With kappa_N, m_N, S = V_N and df = nu_N - 1 per region, the scale is S f with
-    f = (kappa_N + 1) / (kappa_N df), and log Gamma((df + 2) / 2) - log Gamma(df / 2) =
-    log(df / 2), so the density is -log(2 pi) - log|S| / 2 - log f - (df + 2) / 2 *
-    log(1 + q / (|S| f df)) with q = (x - m)^T adj(S) (x - m).
+    With kappa_N, V_N and df = nu_N - 1 per region, the density is |V_N|^((df + 1) / 2) /
+    |V_N+1|^((df + 2) / 2) * df kappa_N / (2 pi kappa_N+1), V_N+1 the scatter matrix with x
+    added: |V_N+1| = |V_N| + kappa_N / kappa_N+1 q with q = (x - m_N)^T adj(V_N) (x - m_N), so
+    it is the usual -log(2 pi) - log|V_N| / 2 - log f - (df + 2) / 2 log(1 + q / (|V_N| f df)),
+    f = (kappa_N + 1) / (kappa_N df). Both determinants are taken from the region rows, once
+    without and once with x (``step``: ``Encoded.region_step``, made here if not given), in
+    one pass.
     """
     k0, (m0x, m0y) = cfg.kappa0, cfg.m0
     (v00, v01), (_, v11) = cfg.V0
-    region = state.region  # n, sum x, sum y, sum xx, xy, yx, yy: basic slices are views
-    n = region[..., 0]
-    kappa = k0 + n
-    mx = (k0 * m0x + region[..., 1]) / kappa
-    my = (k0 * m0y + region[..., 2]) / kappa
-    a = (v00 + k0 * m0x * m0x) + region[..., 3] - kappa * mx * mx
-    b = (v01 + k0 * m0x * m0y) + region[..., 4] - kappa * mx * my
-    d = (v11 + k0 * m0y * m0y) + region[..., 6] - kappa * my * my
-    det = np.maximum(a * d - b * b, 1e-12)
-    dx, dy = x[0] - mx, x[1] - my
-    q = d * dx * dx - 2.0 * b * dx * dy + a * dy * dy
-    df = (cfg.nu0 - 1.0) + n
-    ratio = (kappa + 1.0) / kappa  # f * df
-    out: Array = (
-        -np.log(2.0 * np.pi) - 0.5 * np.log(det) - np.log(ratio / df)
-        - (0.5 * df + 1.0) * np.log1p(q / (det * ratio))
-    )
+    step = region_step(np.concatenate([[1.0], x, np.outer(x, x).ravel()])) if step is None else step
+    z = state.region + step  # (2, R, K, 7): n, sum x, sum y, sum xx, xy, yx, yy
+    kappa = z[..., 0] + k0
+    ux, uy = z[..., 1] + k0 * m0x, z[..., 2] + k0 * m0y
+    p00 = z[..., 3] + (v00 + k0 * m0x * m0x)
+    p01 = z[..., 4] + (v01 + k0 * m0x * m0y)
+    p11 = z[..., 6] + (v11 + k0 * m0y * m0y)
+    # |P - u u^T / kappa| = |P| - (u^T adj(P) u) / kappa
+    det = p00 * p11 - p01 * p01 - (p00 * uy * uy + p11 * ux * ux - 2.0 * p01 * ux * uy) / kappa
+    log_det = np.log(np.maximum(det, 1e-12))
+    half_df = 0.5 * (z[0, ..., 0] + (cfg.nu0 - 1.0))
+    log_kappa = np.log(kappa)
+    out: Array = (np.log(half_df / np.pi) + log_kappa[0] - log_kappa[1]
+                  + (half_df + 0.5) * log_det[0] - (half_df + 1.0) * log_det[1])
     return out
 
 
