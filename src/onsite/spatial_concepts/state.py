@@ -32,7 +32,6 @@ class Encoded:
     feature_ids: Index = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
     xx: Array = field(init=False)
     region_row: Array = field(init=False, repr=False, compare=False)
-    region_step: Array = field(init=False, repr=False, compare=False)
     _rows: dict[tuple[int, int], tuple[Index, Array]] = field(
         init=False, default_factory=dict, repr=False, compare=False)
     _factors: dict[tuple[int, int, float, float], tuple[Index, Array] | None] = field(
@@ -41,7 +40,6 @@ class Encoded:
     def __post_init__(self) -> None:
         object.__setattr__(self, "xx", np.outer(self.x, self.x))
         object.__setattr__(self, "region_row", np.concatenate([[1.0], self.x, self.xx.ravel()]))
-        object.__setattr__(self, "region_step", region_step(self.region_row))
 
     def concept_row(self, vocab: int, objects: int) -> tuple[Index, Array]:
         """The columns and values this observation adds to its concept's row (``CONCEPT``)."""
@@ -69,14 +67,6 @@ class Encoded:
         if key not in self._factors:
             self._factors[key] = _rising(self, vocab, objects, beta, lambda_o)
         return self._factors[key]
-
-
-def region_step(row: Array) -> Array:
-    """(2, 1, 1, 7): zeros, then a region row: added to the regions, their statistics
-    without and with one observation (the Student-t's two determinants)."""
-    out: Array = np.zeros((2, 1, 1, REGION))
-    out[1, 0, 0] = row
-    return out
 
 
 def _rising(obs: Encoded, vocab: int, objects: int, beta: float,

@@ -10,7 +10,7 @@ import numpy as np
 from scipy.special import gammaln
 
 from onsite.spatial_concepts.config import SpatialConceptConfig
-from onsite.spatial_concepts.state import Array, Encoded, Index, Mask, ParticleState, region_step
+from onsite.spatial_concepts.state import Array, Encoded, Index, Mask, ParticleState
 
 NEG = -np.inf
 MAX_PRODUCT = 16  # factors of a predictive taken as one product (no overflow or underflow)
@@ -43,7 +43,7 @@ def joint_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialCo
     used_k = state.n_k > 0
     new_k = _first_free(used_k)
     used_k[rows, new_k] = True
-    position = student_t(state, obs.x, cfg, obs.region_step)
+    position = student_t(state, obs.x, cfg)
     top_k = position.max(axis=1)
     region = np.exp(position - top_k[:, None]) * used_k
     out: Array = np.where(state.n_ck > 0, state.n_ck, cfg.gamma)
@@ -117,34 +117,33 @@ def _first_free(used: Mask) -> Index:
     return out
 
 
-def student_t(state: ParticleState, x: Array, cfg: SpatialConceptConfig,
-              step: Array | None = None) -> Array:
+def student_t(state: ParticleState, x: Array, cfg: SpatialConceptConfig) -> Array:
     """log of the NIW posterior predictive (bivariate Student-t) of x for every region slot.
 
-    With kappa_N, V_N and df = nu_N - 1 per region, the density is |V_N|^((df + 1) / 2) /
-    |V_N+1|^((df + 2) / 2) * df kappa_N / (2 pi kappa_N+1), V_N+1 the scatter matrix with x
-    added: |V_N+1| = |V_N| + kappa_N / kappa_N+1 q with q = (x - m_N)^T adj(V_N) (x - m_N), so
-    it is the usual -log(2 pi) - log|V_N| / 2 - log f - (df + 2) / 2 log(1 + q / (|V_N| f df)),
-    f = (kappa_N + 1) / (kappa_N df). Both determinants are taken from the region rows, once
-    without and once with x (``step``: ``Encoded.region_step``, made here if not given), in
-    one pass.
+    With kappa_N, m_N, S = V_N and df = nu_N - 1 per region, the scale is S f with
+    f = (kappa_N + 1) / (kappa_N df), and log Gamma((df + 2) / 2) - log Gamma(df / 2) =
+    log(df / 2), so the density is -log(2 pi) - log|S| / 2 - log f - (df + 2) / 2 *
+    log(1 + q / (|S| f df)) with q = (x - m)^T adj(S) (x - m).
     """
     k0, (m0x, m0y) = cfg.kappa0, cfg.m0
     (v00, v01), (_, v11) = cfg.V0
-    step = region_step(np.concatenate([[1.0], x, np.outer(x, x).ravel()])) if step is None else step
-    z = state.region + step  # (2, R, K, 7): n, sum x, sum y, sum xx, xy, yx, yy
-    kappa = z[..., 0] + k0
-    ux, uy = z[..., 1] + k0 * m0x, z[..., 2] + k0 * m0y
-    p00 = z[..., 3] + (v00 + k0 * m0x * m0x)
-    p01 = z[..., 4] + (v01 + k0 * m0x * m0y)
-    p11 = z[..., 6] + (v11 + k0 * m0y * m0y)
-    # |P - u u^T / kappa| = |P| - (u^T adj(P) u) / kappa
-    det = p00 * p11 - p01 * p01 - (p00 * uy * uy + p11 * ux * ux - 2.0 * p01 * ux * uy) / kappa
-    log_det = np.log(np.maximum(det, 1e-12))
-    half_df = 0.5 * (z[0, ..., 0] + (cfg.nu0 - 1.0))
-    log_kappa = np.log(kappa)
-    out: Array = (np.log(half_df / np.pi) + log_kappa[0] - log_kappa[1]
-                  + (half_df + 0.5) * log_det[0] - (half_df + 1.0) * log_det[1])
+    region = state.region  # n, sum x, sum y, sum xx, xy, yx, yy: basic slices are views
+    n = region[..., 0]
+    kappa = k0 + n
+    mx = (k0 * m0x + region[..., 1]) / kappa
+    my = (k0 * m0y + region[..., 2]) / kappa
+    a = (v00 + k0 * m0x * m0x) + region[..., 3] - kappa * mx * mx
+    b = (v01 + k0 * m0x * m0y) + region[..., 4] - kappa * mx * my
+    d = (v11 + k0 * m0y * m0y) + region[..., 6] - kappa * my * my
+    det = np.maximum(a * d - b * b, 1e-12)
+    dx, dy = x[0] - mx, x[1] - my
+    q = d * dx * dx - 2.0 * b * dx * dy + a * dy * dy
+    df = (cfg.nu0 - 1.0) + n
+    ratio = (kappa + 1.0) / kappa  # f * df
+    out: Array = (
+        -np.log(2.0 * np.pi) - 0.5 * np.log(det) - np.log(ratio / df)
+        - (0.5 * df + 1.0) * np.log1p(q / (det * ratio))
+    )
     return out
 
 
