@@ -23,6 +23,7 @@ from onsite.spatial_concepts.observations import Observation
 from onsite.spatial_concepts.posterior import Posterior, Sessions
 from onsite.spatial_concepts.state import Array, Encoded, Index, ParticleState
 from onsite.spatial_concepts.tables import joint_table
+from onsite.spatial_concepts.vocabularies import Vocabularies, feature_prior
 
 log = logging.getLogger(__name__)
 
@@ -44,17 +45,13 @@ class SpatialConceptLearner:
         feature_base: Sequence[float] | None = None,
     ) -> None:
         self.config = config or SpatialConceptConfig()
-        self.words = list(dict.fromkeys(words))
-        self.objects = list(dict.fromkeys(objects))
-        self.feature_size = features
-        self.origin = np.asarray(origin, dtype=float)
+        self._vocabularies = Vocabularies(words, objects, features,
+                                          np.asarray(origin, dtype=float), self.config)
+        self.words, self.objects = self._vocabularies.words, self._vocabularies.objects
+        self.feature_size, self.origin = features, self._vocabularies.origin
         self.seed = seed
-        self._word_ix = {w: i for i, w in enumerate(self.words)}
-        self._object_ix = {o: i for i, o in enumerate(self.objects)}
         self._rng = np.random.default_rng(seed)
-        self._state = ParticleState.empty(
-            self.config.particles, len(self.words), len(self.objects), features
-        )
+        self._state = ParticleState.empty(self.config.particles, *self._vocabularies.sizes)
         self._window: deque[tuple[Encoded, Index, Index]] = deque(maxlen=self.config.lag)
         self._history = AssignmentHistory()
         self._seen: list[Encoded] = []
@@ -62,7 +59,7 @@ class SpatialConceptLearner:
         self.word_weights = np.ones(len(self.words))
         self.local_words = np.ones(len(self.words), dtype=bool)
         self._final: tuple[Index, Index] | None = None
-        self._feature_prior = _feature_prior(self.config, features, feature_base)
+        self._feature_prior = feature_prior(self.config, features, feature_base)
         self.steps = 0
 
     def fit(self, observations: Iterable[Observation], progress: Progress | None = None) -> None:
@@ -81,8 +78,8 @@ class SpatialConceptLearner:
         if self.config.sweeps:
             self._seen.append(enc)
         self._maybe_resample()
-        c, k, log_evidence = self._assign(enc, float(self.steps))
-        self._state.log_weights += log_evidence
+        c, k, mass, scale = self._assign(enc, float(self.steps))
+        self._state.log_weights += np.log(mass) + scale
         self._state.add(c, k, enc)
         if len(self._window) == self._window.maxlen:
             _, old_c, old_k = self._window.popleft()
@@ -139,7 +136,7 @@ class SpatialConceptLearner:
         self.word_weights = weights_from_counts(counts, sessions)
         self.local_words = local_words(counts, sessions)
         self._seen = [weigh(e, self.word_weights) for e in self._raw]
-        sizes = (len(self.words), len(self.objects), self.feature_size)
+        sizes = self._vocabularies.sizes
         self._state = ParticleState.from_labels(c_all, k_all, self._seen, sizes)
 
     def _sweep(self, c_all: Index, k_all: Index) -> None:
@@ -147,7 +144,7 @@ class SpatialConceptLearner:
         total = float(self.steps - 1)
         for t, enc in enumerate(self._seen):
             self._state.add(c_all[t:t + 1], k_all[t:t + 1], enc, sign=-1.0)
-            c, k, _ = self._assign(enc, total)
+            c, k, *_ = self._assign(enc, total)
             self._state.add(c, k, enc)
             c_all[t], k_all[t] = c[0], k[0]
 
@@ -155,7 +152,7 @@ class SpatialConceptLearner:
         """Split and merge moves (``split_merge``); the particle is rebuilt on the new labels."""
         if not self.config.split_merge:
             return c_all, k_all
-        sizes = (len(self.words), len(self.objects), self.feature_size)
+        sizes = self._vocabularies.sizes
         post = Posterior(Sessions.stack(self._seen, *sizes), self.config, self._feature_prior)
         c_all, k_all = improve(post, c_all, k_all, limit=len(self._seen))
         self._state = ParticleState.from_labels(c_all, k_all, self._seen, sizes)
@@ -163,29 +160,11 @@ class SpatialConceptLearner:
 
     def encode(self, obs: Observation) -> Encoded:
         """Centre the position and turn the bags into (ids, counts) over the vocabularies."""
-        word_ids, word_counts = _bag(obs.words, self._word_ix, "word")
-        object_ids, object_counts = _bag(obs.objects, self._object_ix, "object")
-        features, feature_ids = self._features(obs)
-        x = np.array([obs.x, obs.y]) - self.origin
-        return Encoded(x, word_ids, word_counts, object_ids, object_counts, features, feature_ids)
+        return self._vocabularies.encode(obs)
 
-    def _features(self, obs: Observation) -> tuple[Array, Index]:
-        """The histogram scaled to ``feature_weight`` counts, tails below ``feature_floor`` cut."""
-        f = np.asarray(obs.features or [], dtype=float)
-        if f.size != self.feature_size:
-            raise UsageError(f"observation has {f.size} features; this learner expects "
-                             f"{self.feature_size}")
-        total = f.sum()
-        if f.size == 0 or total <= 0:
-            return np.zeros(f.size), np.zeros(0, dtype=np.intp)
-        share = f / total
-        ids = np.flatnonzero(share >= self.config.feature_floor)
-        out = np.zeros(f.size)
-        out[ids] = share[ids] / share[ids].sum() * self.config.feature_weight
-        return out, ids
-
-    def _assign(self, enc: Encoded, total: float) -> tuple[Index, Index, Array]:
-        """Sample (C, i) for every particle from its table; also return log(sum(table))."""
+    def _assign(self, enc: Encoded, total: float) -> tuple[Index, Index, Array, Array]:
+        """Sample (C, i) for every particle from its table; also return the table's sum and
+        scale: log(sum) + scale is the observation's log predictive (the weight update)."""
         self._state.ensure_free()
         table, scale = joint_table(self._state, enc, total, self.config, self._feature_prior)
         cum = np.cumsum(table.reshape(table.shape[0], -1), axis=1)
@@ -193,7 +172,7 @@ class SpatialConceptLearner:
         u = self._rng.random(cum.shape[0]) * mass
         pick = np.minimum((cum < u[:, None]).sum(axis=1), cum.shape[1] - 1)
         c, k = np.divmod(pick, table.shape[2])
-        return c, k, np.log(mass) + scale
+        return c, k, mass, scale
 
     def _rejuvenate(self) -> None:
         """Resample the assignments of the lag window, oldest first, excluding the newest."""
@@ -201,7 +180,7 @@ class SpatialConceptLearner:
         for j in range(len(self._window) - 1):
             enc, c, k = self._window[j]
             self._state.add(c, k, enc, sign=-1.0)
-            c, k, _ = self._assign(enc, total)
+            c, k, *_ = self._assign(enc, total)
             self._state.add(c, k, enc)
             self._window[j] = (enc, c, k)
 
@@ -224,37 +203,3 @@ class SpatialConceptLearner:
         self._window = deque(((e, c[idx], k[idx]) for e, c, k in self._window),
                              maxlen=self.config.lag)
 
-
-def logsumexp(a: Array, axis: int | None = None) -> Array:
-    """log(sum(exp(a))) along ``axis``, stable; scipy's is slow on small arrays."""
-    top = np.max(a, axis=axis, keepdims=True)
-    out: Array = np.log(np.sum(np.exp(a - top), axis=axis, keepdims=True)) + top
-    return out.squeeze(axis=axis) if axis is not None else out.reshape(())
-
-
-def _feature_prior(
-    cfg: SpatialConceptConfig, size: int, base: Sequence[float] | None
-) -> Array | None:
-    """Dirichlet pseudo-counts per feature class (None: chi for each).
-
-    ``empirical``: one session's weight (``feature_weight``) spread like ``base``, so that a
-    concept's features follow its own sessions after a few of them, not the prior.
-    """
-    if cfg.feature_prior == "uniform" or not size:
-        return None
-    b = np.full(size, 1.0 / size) if base is None else np.asarray(base, dtype=float)
-    if b.size != size or not np.isfinite(b).all() or (b < 0).any() or b.sum() <= 0:
-        raise UsageError(f"feature_base must be {size} non-negative numbers with a positive sum")
-    b = 0.5 * b / b.sum() + 0.5 / size  # keep every class possible
-    out: Array = cfg.feature_weight * b
-    return out
-
-
-def _bag(items: Sequence[str], index: dict[str, int], what: str) -> tuple[Index, Array]:
-    """Unique ids and their counts; an item outside the vocabulary is misuse."""
-    try:
-        ids = [index[w] for w in items]
-    except KeyError as err:
-        raise UsageError(f"{what} {err.args[0]!r} is not in the learner's vocabulary") from err
-    uniq, counts = np.unique(np.asarray(ids, dtype=np.intp), return_counts=True)
-    return uniq, counts.astype(float)

@@ -207,23 +207,26 @@ class ParticleState:
 
     def add(self, c: Index, k: Index, obs: Encoded, sign: float = 1.0) -> None:
         """Add (sign=+1) or remove (sign=-1) one observation assigned to (c[r], k[r])."""
-        r = self.rows
+        _, slots, width = self.concept.shape
+        at_c = self.rows * slots + c  # (particle, concept) and (particle, region) pairs, flat
+        at_k = self.rows * self.region.shape[1] + k
         cols, vals = obs.concept_row(self.sizes[0], self.sizes[1])
-        self.concept[r[:, None], c[:, None], cols] += sign * vals
-        self.n_ck[r, c, k] += sign
-        self.region[r, k] += sign * obs.region_row
+        concept = self.concept.reshape(-1)
+        concept[(at_c * width)[:, None] + cols] += sign * vals
+        self.n_ck.reshape(-1)[at_c * self.n_ck.shape[2] + k] += sign
+        region = self.region.reshape(-1, REGION)
+        region[at_k] += sign * obs.region_row
         if sign < 0:
-            self._clear_emptied(c, k)
+            self._clear_emptied(at_c, at_k)
 
-    def _clear_emptied(self, c: Index, k: Index) -> None:
+    def _clear_emptied(self, at_c: Index, at_k: Index) -> None:
         """Zero float residue in slots that just emptied, so they are exact priors again."""
-        r = self.rows
-        gone_c = self.concept[r, c, 0] <= 0
-        if gone_c.any():
-            self.concept[r[gone_c], c[gone_c]] = 0.0
-        gone_k = self.region[r, k, 0] <= 0
-        if gone_k.any():
-            self.region[r[gone_k], k[gone_k]] = 0.0
+        concept = self.concept.reshape(-1, self.concept.shape[2])
+        region = self.region.reshape(-1, REGION)
+        gone_c, gone_k = concept[at_c, 0] <= 0, region[at_k, 0] <= 0
+        if gone_c.any() or gone_k.any():
+            concept[at_c[gone_c]] = 0.0
+            region[at_k[gone_k]] = 0.0
 
     def select(self, idx: Index) -> None:
         """Replace the particles by copies of ``idx`` (resampling); weights reset to equal."""

@@ -6,14 +6,18 @@ log T = log CRP_C(c) + log CRP_I(k | c) + log t_k(x) + log P_S(S | c) + log P_O(
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.special import gammaln
 
 from onsite.spatial_concepts.config import SpatialConceptConfig
-from onsite.spatial_concepts.state import Array, Encoded, Index, Mask, ParticleState
+from onsite.spatial_concepts.state import Array, Encoded, Index, ParticleState
 
 NEG = -np.inf
 MAX_PRODUCT = 16  # factors of a predictive taken as one product (no overflow or underflow)
+LOG_2PI = math.log(2.0 * math.pi)
+MIN_PRODUCT_PRIOR = 1e-3  # smallest pseudo-count of such a product (each factor > 1e-3 / N)
 
 
 def log_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConceptConfig,
@@ -38,21 +42,20 @@ def joint_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialCo
     exponentiated on its own, scaled by its largest value, so the (R, L, K) table takes two
     multiplications and no logarithm. A new concept takes a new region.
     """
-    rows = state.rows
+    rows, n_k = state.rows, state.n_k
     concept, top_c, new_c = _concept_factor(state, obs, cfg, feature_prior)
-    used_k = state.n_k > 0
-    new_k = _first_free(used_k)
+    new_k = np.argmin(n_k, axis=1)  # the first free slot: counts are whole, free ones 0
+    used_k = n_k > 0
     used_k[rows, new_k] = True
     position = student_t(state, obs.x, cfg)
     top_k = position.max(axis=1)
     region = np.exp(position - top_k[:, None]) * used_k
     out: Array = np.where(state.n_ck > 0, state.n_ck, cfg.gamma)
+    out[rows, new_c, :] = 0.0  # a new concept takes a new region: CRP_I's gamma / (0 + gamma)
+    out[rows, new_c, new_k] = cfg.gamma
     out *= concept[:, :, None]
     out *= region[:, None, :]
-    fresh = out[rows, new_c, new_k]  # gamma * alpha / (0 + gamma): CRP_I of a new concept is 1
-    out[rows, new_c, :] = 0.0
-    out[rows, new_c, new_k] = fresh
-    return out, top_c + top_k - np.log(total + cfg.alpha)
+    return out, top_c + top_k - math.log(total + cfg.alpha)
 
 
 def _concept_factor(state: ParticleState, obs: Encoded, cfg: SpatialConceptConfig,
@@ -63,19 +66,30 @@ def _concept_factor(state: ParticleState, obs: Encoded, cfg: SpatialConceptConfi
     for the rest (n_c is zero there); 1 / (N + alpha) is left to the scale.
     """
     rows, n_c = state.rows, state.n_c
-    new = _first_free(n_c > 0)
+    new = np.argmin(n_c, axis=1)  # the first free slot (``ensure_free``)
     crp = n_c.copy()
     crp[rows, new] = cfg.alpha
-    bags = _bags(state, obs, cfg, feature_prior)
+    crp /= n_c + cfg.gamma
+    bags, log_scale = _bags(state, obs, cfg, feature_prior)
     top = bags.max(axis=1)
-    out: Array = crp / (n_c + cfg.gamma) * np.exp(bags - top[:, None])
-    return out, top, new
+    if log_scale:
+        crp *= np.exp(bags - top[:, None])
+        return crp, top, new
+    crp *= bags / top[:, None]
+    return crp, np.log(top), new
 
 
 def _bags(state: ParticleState, obs: Encoded, cfg: SpatialConceptConfig,
-          feature_prior: Array | None) -> Array:
-    """log P_S(S | c) + log P_O(o | c) [+ log P_F(f | c)] per concept slot: (R, L)."""
+          feature_prior: Array | None) -> tuple[Array, bool]:
+    """P_S(S | c) P_O(o | c) [P_F(f | c)] per concept slot, (R, L); True if as its logarithm.
+
+    A bag of a few whole counts and no features is one product of rising factorials
+    (``rising_predictive``); the rest is summed in log space.
+    """
     factors = obs.rising_factors(state.sizes[0], state.sizes[1], cfg.beta, cfg.lambda_o)
+    if (factors is not None and not obs.feature_ids.size and factors[0].size <= 2 * MAX_PRODUCT
+            and min(cfg.beta, cfg.lambda_o) >= MIN_PRODUCT_PRIOR):
+        return rising_predictive(state.concept, *factors, log=False), False
     if factors is not None:
         modal = rising_predictive(state.concept, *factors)
     else:
@@ -89,31 +103,28 @@ def _bags(state: ParticleState, obs: Encoded, cfg: SpatialConceptConfig,
         prior = cfg.chi if feature_prior is None else feature_prior
         modal = modal + weighted_predictive(state.features, ids, obs.features[ids], prior,
                                             state.feature_totals)
-    return modal
+    return modal, True
 
 
-def rising_predictive(concept: Array, cols: Index, offsets: Array) -> Array:
+def rising_predictive(concept: Array, cols: Index, offsets: Array, log: bool = True) -> Array:
     """log prod_i (a_i + o_i) / (b_i + p_i) per concept slot, ``cols`` = the a's then the b's.
 
     The Dirichlet-multinomial predictive of whole counts as rising factorials, words and
     objects together: Gamma(a + n) / Gamma(a) = a (a + 1) ... (a + n - 1) for each item's
-    count a and the totals b (``Encoded.rising_factors``). Each factor is at most 1.
+    count a and the totals b (``Encoded.rising_factors``). Each factor is at most 1; with
+    ``log=False`` the product itself (for at most MAX_PRODUCT factors: no underflow).
     """
     half = cols.size // 2
     if not half:
-        return np.zeros(concept.shape[:2])
+        return np.zeros(concept.shape[:2]) if log else np.ones(concept.shape[:2])
     picked = concept[:, :, cols]
     picked += offsets
     ratio = picked[:, :, :half] / picked[:, :, half:]
-    if half <= MAX_PRODUCT:
-        out: Array = np.log(ratio.prod(axis=2))
-        return out
-    return np.log(ratio).sum(axis=2)
-
-
-def _first_free(used: Mask) -> Index:
-    """Each particle's first unused slot (there is always one: see ``ensure_free``)."""
-    out: Index = np.argmin(used, axis=1)
+    if not log:
+        product: Array = ratio.prod(axis=2)
+        return product
+    out: Array = (np.log(ratio.prod(axis=2)) if half <= MAX_PRODUCT
+                  else np.log(ratio).sum(axis=2))
     return out
 
 
@@ -130,10 +141,11 @@ def student_t(state: ParticleState, x: Array, cfg: SpatialConceptConfig) -> Arra
     region = state.region  # n, sum x, sum y, sum xx, xy, yx, yy: basic slices are views
     n = region[..., 0]
     kappa = k0 + n
-    mx = (k0 * m0x + region[..., 1]) / kappa
-    my = (k0 * m0y + region[..., 2]) / kappa
-    a = (v00 + k0 * m0x * m0x) + region[..., 3] - kappa * mx * mx
-    b = (v01 + k0 * m0x * m0y) + region[..., 4] - kappa * mx * my
+    mx = _shifted(region[..., 1], k0 * m0x) / kappa
+    my = _shifted(region[..., 2], k0 * m0y) / kappa
+    kmx = kappa * mx
+    a = (v00 + k0 * m0x * m0x) + region[..., 3] - kmx * mx
+    b = (v01 + k0 * m0x * m0y) + region[..., 4] - kmx * my
     d = (v11 + k0 * m0y * m0y) + region[..., 6] - kappa * my * my
     det = np.maximum(a * d - b * b, 1e-12)
     dx, dy = x[0] - mx, x[1] - my
@@ -141,10 +153,15 @@ def student_t(state: ParticleState, x: Array, cfg: SpatialConceptConfig) -> Arra
     df = (cfg.nu0 - 1.0) + n
     ratio = (kappa + 1.0) / kappa  # f * df
     out: Array = (
-        -np.log(2.0 * np.pi) - 0.5 * np.log(det) - np.log(ratio / df)
+        -LOG_2PI - 0.5 * np.log(det) - np.log(ratio / df)
         - (0.5 * df + 1.0) * np.log1p(q / (det * ratio))
     )
     return out
+
+
+def _shifted(a: Array, by: float) -> Array:
+    """``by + a``, without the pass when ``by`` is 0 (the centred frame's m0)."""
+    return by + a if by else a
 
 
 def weighted_predictive(counts: Array, ids: Index, bag: Array, prior: float | Array,
