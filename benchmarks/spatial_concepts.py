@@ -5,8 +5,9 @@ time per step after 150 and after 1,500 observations with their ratio (near 1 wh
 step cost is bounded by the lag); then the marginal rate of learning both robots with 300
 visits per room over 30 (what ``onsite learn --visits 300`` adds to ``--visits 30``), and
 the same for robot1's sessions said as whole sentences (``utterance``, segmented; about
-three times the words). Each timing is the fastest of ``--repeats``: the machine may be
-shared. Ends with one JSON line of all figures.
+three times the words), in CPU time (``time.process_time``) and wall time, with the load
+average. Each timing is the fastest of ``--repeats``: the machine may be shared. Ends with
+one JSON line of all figures.
 
     python benchmarks/spatial_concepts.py [--seed N] [--window 50]
     python benchmarks/spatial_concepts.py --realistic [--seeds 10] [--first-seed 0] [--out F]
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import time
 from collections.abc import Callable
@@ -59,17 +61,21 @@ def step_times(learner: SpatialConceptLearner, obs: list[Observation]) -> list[f
     return out
 
 
-def marginal_rate(learn_visits: Callable[[int], int], repeats: int) -> float:
-    """Observations per second that 300 visits per room add over 30 (fastest of repeats)."""
-    times: dict[int, float] = {}
+def marginal_rate(learn_visits: Callable[[int], int], repeats: int) -> tuple[float, float]:
+    """Observations per second that 300 visits per room add over 30, in CPU time and in wall
+    time (each the fastest of repeats: the machine may be shared)."""
+    clocks = (time.process_time, time.perf_counter)
+    times: dict[tuple[int, int], float] = {}
     sizes: dict[int, int] = {}
     for _ in range(repeats):
         for visits in (30, 300):
-            start = time.perf_counter()
+            start = [clock() for clock in clocks]
             sizes[visits] = learn_visits(visits)
-            spent = time.perf_counter() - start
-            times[visits] = min(times.get(visits, spent), spent)
-    return (sizes[300] - sizes[30]) / (times[300] - times[30])
+            for i, clock in enumerate(clocks):
+                spent = clock() - start[i]
+                times[i, visits] = min(times.get((i, visits), spent), spent)
+    cpu, wall = ((sizes[300] - sizes[30]) / (times[i, 300] - times[i, 30]) for i in range(2))
+    return cpu, wall
 
 
 def learn_house(house: Scenario, seed: int) -> Callable[[int], int]:
@@ -159,8 +165,9 @@ def main() -> None:
     start = time.perf_counter()
     learn_scenario(house, seed=args.seed)
     whole = time.perf_counter() - start
-    marginal = marginal_rate(learn_house(house, args.seed), args.repeats)
-    sentences = marginal_rate(learn_sentences(house, args.seed), args.repeats)
+    load_before = os.getloadavg()[0]
+    marginal, marginal_wall = marginal_rate(learn_house(house, args.seed), args.repeats)
+    sentences, sentences_wall = marginal_rate(learn_sentences(house, args.seed), args.repeats)
     figures = {
         "seed": args.seed, "config": cfg.record(), "python": platform.python_version(),
         "obs_per_s_paper_sessions": round(len(paper) / sum(paper_times), 1),
@@ -172,7 +179,11 @@ def main() -> None:
         "learn_scenario_paper_house_s": round(whole, 3),
         "marginal_obs_per_s_300_over_30_visits": round(marginal, 1),
         "marginal_obs_per_s_sentences": round(sentences, 1),
+        "marginal_wall_obs_per_s_300_over_30_visits": round(marginal_wall, 1),
+        "marginal_wall_obs_per_s_sentences": round(sentences_wall, 1),
         "repeats": args.repeats,
+        "load_1min": [round(load_before, 2), round(os.getloadavg()[0], 2)],
+        "cores": os.cpu_count(),
     }
     print(f"seed {args.seed}; particles {cfg.particles}, lag {cfg.lag}")
     print(f"observations/s, paper sessions (150, room by room): "
@@ -182,8 +193,12 @@ def main() -> None:
     print(f"median time per step after 1,500 observations: {figures['ms_per_step_after_1500']} ms")
     print(f"ratio: {figures['ratio_1500_over_150']}")
     print(f"learn both robots of paper_house (2 x 150 sessions): {whole:.2f} s")
-    print(f"marginal observations/s, 300 over 30 visits per room: {marginal:.1f}")
-    print(f"the same, robot1's sessions as whole sentences: {sentences:.1f}")
+    print(f"marginal observations/s, 300 over 30 visits per room: {marginal:.1f} CPU time, "
+          f"{marginal_wall:.1f} wall")
+    print(f"the same, robot1's sessions as whole sentences: {sentences:.1f} CPU time, "
+          f"{sentences_wall:.1f} wall")
+    print(f"load average (1 min) before / after the marginal rates: {load_before:.2f} / "
+          f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     print(json.dumps(figures))
 
 

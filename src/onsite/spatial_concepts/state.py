@@ -32,7 +32,8 @@ class Encoded:
     feature_ids: Index = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
     xx: Array = field(init=False)
     region_row: Array = field(init=False, repr=False, compare=False)
-    _rows: dict[tuple[int, int], tuple[Index, Array]] = field(
+    region_loss: Array = field(init=False, repr=False, compare=False)  # -region_row
+    _rows: dict[tuple[int, int], tuple[Index, Array, Array]] = field(
         init=False, default_factory=dict, repr=False, compare=False)
     _factors: dict[tuple[int, int, float, float], tuple[Index, Array] | None] = field(
         init=False, default_factory=dict, repr=False, compare=False)
@@ -40,9 +41,11 @@ class Encoded:
     def __post_init__(self) -> None:
         object.__setattr__(self, "xx", np.outer(self.x, self.x))
         object.__setattr__(self, "region_row", np.concatenate([[1.0], self.x, self.xx.ravel()]))
+        object.__setattr__(self, "region_loss", -self.region_row)
 
-    def concept_row(self, vocab: int, objects: int) -> tuple[Index, Array]:
-        """The columns and values this observation adds to its concept's row (``CONCEPT``)."""
+    def concept_row(self, vocab: int, objects: int) -> tuple[Index, Array, Array]:
+        """The columns and values this observation adds to its concept's row (``HEAD``), and
+        the values' negatives (its removal)."""
         key = (vocab, objects)
         if key not in self._rows:
             f = self.features[self.feature_ids] if self.features.size else np.zeros(0)
@@ -51,7 +54,7 @@ class Encoded:
                                    HEAD + vocab + objects + self.feature_ids]).astype(np.intp)
             sums = [1.0, self.word_counts.sum(), self.object_counts.sum(), f.sum()]
             vals = np.concatenate([sums, self.word_counts, self.object_counts, f])
-            self._rows[key] = (cols, vals)
+            self._rows[key] = (cols, vals, -vals)
         return self._rows[key]
 
     def rising_factors(self, vocab: int, objects: int, beta: float,
@@ -71,23 +74,26 @@ class Encoded:
 
 def _rising(obs: Encoded, vocab: int, objects: int, beta: float,
             lambda_o: float) -> tuple[Index, Array] | None:
-    """``Encoded.rising_factors`` of one observation, computed."""
-    counts = np.concatenate([obs.word_counts, obs.object_counts])
-    whole = counts.astype(np.intp)
-    if (whole != counts).any() or (whole < 0).any() or whole.sum() > MAX_FACTORS:
+    """``Encoded.rising_factors`` of one observation, computed (a bag holds a few items)."""
+    counts = [*obs.word_counts.tolist(), *obs.object_counts.tolist()]
+    if sum(counts) > MAX_FACTORS or any(a < 0 or a != int(a) for a in counts):
         return None
-    ids = np.concatenate([HEAD + obs.word_ids, HEAD + vocab + obs.object_ids])
-    prior = np.repeat([beta, lambda_o], [obs.word_ids.size, obs.object_ids.size])
-    item = np.repeat(np.arange(ids.size), whole)
-    start = np.cumsum(whole) - whole
-    j = np.arange(item.size) - start[item]  # the j-th repeat of its item
-    n_words = int(whole[:obs.word_ids.size].sum())
-    total = np.repeat([1, 2], [n_words, item.size - n_words])
-    size = np.repeat([vocab * beta, objects * lambda_o], [n_words, item.size - n_words])
-    rank = np.concatenate([np.arange(n_words), np.arange(item.size - n_words)])
-    cols = np.concatenate([ids[item], total]).astype(np.intp)
-    offsets = np.concatenate([prior[item] + j, size + rank]).astype(float)
-    return cols, offsets
+    cols: list[int] = []
+    offsets: list[float] = []
+    totals: list[int] = []
+    sizes: list[float] = []
+    bags = ((HEAD, obs.word_ids, obs.word_counts, beta, 1, vocab * beta),
+            (HEAD + vocab, obs.object_ids, obs.object_counts, lambda_o, 2, objects * lambda_o))
+    for first, ids, bag, prior, total, size in bags:
+        said = 0  # items of this bag so far: the j' of its total's factors
+        for i, a in zip(ids.tolist(), bag.tolist(), strict=True):
+            for j in range(int(a)):
+                cols.append(first + i)
+                offsets.append(prior + j)
+                totals.append(total)
+                sizes.append(size + said)
+                said += 1
+    return np.array(cols + totals, dtype=np.intp), np.array(offsets + sizes, dtype=float)
 
 
 HEAD = 4  # concept row: n_c, word total, object total, feature total, then the counts
@@ -206,16 +212,16 @@ class ParticleState:
         self.region = _pad(self.region, 1, regions)
 
     def add(self, c: Index, k: Index, obs: Encoded, sign: float = 1.0) -> None:
-        """Add (sign=+1) or remove (sign=-1) one observation assigned to (c[r], k[r])."""
+        """Add (sign > 0) or remove (sign < 0) one observation assigned to (c[r], k[r])."""
         _, slots, width = self.concept.shape
         at_c = self.rows * slots + c  # (particle, concept) and (particle, region) pairs, flat
         at_k = self.rows * self.region.shape[1] + k
-        cols, vals = obs.concept_row(self.sizes[0], self.sizes[1])
-        concept = self.concept.reshape(-1)
-        concept[(at_c * width)[:, None] + cols] += sign * vals
+        cols, gain, loss = obs.concept_row(self.sizes[0], self.sizes[1])
+        concept = self.concept.reshape(-1)  # the arrays are C-contiguous: views
+        concept[(at_c * width)[:, None] + cols] += gain if sign > 0 else loss
         self.n_ck.reshape(-1)[at_c * self.n_ck.shape[2] + k] += sign
         region = self.region.reshape(-1, REGION)
-        region[at_k] += sign * obs.region_row
+        region[at_k] += obs.region_row if sign > 0 else obs.region_loss
         if sign < 0:
             self._clear_emptied(at_c, at_k)
 
@@ -223,10 +229,10 @@ class ParticleState:
         """Zero float residue in slots that just emptied, so they are exact priors again."""
         concept = self.concept.reshape(-1, self.concept.shape[2])
         region = self.region.reshape(-1, REGION)
-        gone_c, gone_k = concept[at_c, 0] <= 0, region[at_k, 0] <= 0
-        if gone_c.any() or gone_k.any():
-            concept[at_c[gone_c]] = 0.0
-            region[at_k[gone_k]] = 0.0
+        n_c, n_k = concept[at_c, 0], region[at_k, 0]
+        if min(n_c.min(), n_k.min()) <= 0:
+            concept[at_c[n_c <= 0]] = 0.0
+            region[at_k[n_k <= 0]] = 0.0
 
     def select(self, idx: Index) -> None:
         """Replace the particles by copies of ``idx`` (resampling); weights reset to equal."""

@@ -8,6 +8,7 @@ histogram the tables weigh.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Sequence
 
 import numpy as np
@@ -83,5 +84,6 @@ def _bag(items: Sequence[str], index: dict[str, int], what: str) -> tuple[Index,
         ids = [index[w] for w in items]
     except KeyError as err:
         raise UsageError(f"{what} {err.args[0]!r} is not in the learner's vocabulary") from err
-    uniq, counts = np.unique(np.asarray(ids, dtype=np.intp), return_counts=True)
-    return uniq, counts.astype(float)
+    counts = Counter(ids)  # a handful of items: cheaper than np.unique
+    uniq = sorted(counts)
+    return np.array(uniq, dtype=np.intp), np.array([counts[i] for i in uniq], dtype=float)
