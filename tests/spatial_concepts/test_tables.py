@@ -8,7 +8,9 @@ from onsite.spatial_concepts import SpatialConceptConfig
 from onsite.spatial_concepts.state import Encoded, ParticleState
 from onsite.spatial_concepts.tables import (
     dm_predictive,
+    joint_table,
     log_table,
+    rising_predictive,
     student_t,
     weighted_predictive,
 )
@@ -80,3 +82,45 @@ def test_a_new_concept_takes_a_new_region() -> None:
     assert np.isfinite(table[0, 0, :2]).all()  # existing concept: its region or a new one
     assert np.isfinite(table[0, 1]).tolist() == [False, True, False, False]
     assert not np.isfinite(table[0, 2:]).any()
+
+
+def test_rising_factorials_are_the_dirichlet_multinomial_predictives() -> None:
+    """Words said twice and objects, scored as one product, equal the two Gamma forms."""
+    cfg = SpatialConceptConfig(beta=0.3, lambda_o=0.2)
+    state = ParticleState.empty(2, vocab=4, objects=3, features=0)
+    rng = np.random.default_rng(0)
+    for _ in range(12):
+        w, o = rng.integers(0, 4, size=3), rng.integers(0, 3, size=2)
+        seen = Encoded(rng.normal(size=2), np.unique(w), np.bincount(w)[np.unique(w)] * 1.0,
+                       np.unique(o), np.bincount(o)[np.unique(o)] * 1.0, np.zeros(0))
+        state.add(rng.integers(0, 3, size=2), np.zeros(2, dtype=np.intp), seen)
+    obs = Encoded(np.zeros(2), np.array([0, 2]), np.array([2.0, 1.0]), np.array([1]),
+                  np.array([3.0]), np.zeros(0))
+    factors = obs.rising_factors(4, 3, cfg.beta, cfg.lambda_o)
+    assert factors is not None
+    got = rising_predictive(state.concept, *factors)
+    want = (dm_predictive(state.words, obs.word_ids, obs.word_counts, cfg.beta)
+            + dm_predictive(state.objects, obs.object_ids, obs.object_counts, cfg.lambda_o))
+    assert np.allclose(got, want)
+    assert np.allclose(rising_predictive(state.concept, *factors, log=False), np.exp(want))
+    halves = Encoded(np.zeros(2), np.array([0]), np.array([0.5]), np.array([1]),
+                     np.ones(1), np.zeros(0))
+    assert halves.rising_factors(4, 3, cfg.beta, cfg.lambda_o) is None  # Gamma functions
+
+
+def test_the_joint_table_is_the_product_of_the_specs_terms() -> None:
+    """log T = log CRP_C + log CRP_I + log t_k + log P_S + log P_O, term by term."""
+    cfg = SpatialConceptConfig()
+    state = _state_with([(0.0, 0.0), (0.1, 0.2), (2.0, 2.0)])  # concept 0, region 0
+    obs = _encoded(0.0, 0.1)
+    table, scale = joint_table(state, obs, total=3.0, cfg=cfg)
+    got = np.log(table[0]) + scale[0]
+    position = student_t(state, obs.x, cfg)[0]
+    bags = (dm_predictive(state.words, obs.word_ids, obs.word_counts, cfg.beta)
+            + dm_predictive(state.objects, obs.object_ids, obs.object_counts, cfg.lambda_o))[0]
+    old = np.log(3 / (3 + cfg.alpha)) + bags[0]
+    assert np.isclose(got[0, 0], old + np.log(3 / (3 + cfg.gamma)) + position[0])
+    assert np.isclose(got[0, 1], old + np.log(cfg.gamma / (3 + cfg.gamma)) + position[1])
+    new = np.log(cfg.alpha / (3 + cfg.alpha)) + bags[1]
+    assert np.isclose(got[1, 1], new + position[1])  # a new concept takes a new region
+    assert (table[0, 1, [0, 2, 3]] == 0).all() and (table[0, 2:] == 0).all()
