@@ -114,7 +114,8 @@ def test_the_joint_table_is_the_product_of_the_specs_terms() -> None:
     state = _state_with([(0.0, 0.0), (0.1, 0.2), (2.0, 2.0)])  # concept 0, region 0
     obs = _encoded(0.0, 0.1)
     table, scale = joint_table(state, obs, total=3.0, cfg=cfg)
-    got = np.log(table[0]) + scale[0]
+    got = log_table(state, obs, total=3.0, cfg=cfg)[0]
+    assert np.allclose(np.exp(got), table[0] * np.exp(scale[0]))
     position = student_t(state, obs.x, cfg)[0]
     bags = (dm_predictive(state.words, obs.word_ids, obs.word_counts, cfg.beta)
             + dm_predictive(state.objects, obs.object_ids, obs.object_counts, cfg.lambda_o))[0]
