@@ -15,8 +15,9 @@ from onsite.spatial_concepts.posterior import (
     prequential_features,
 )
 from onsite.spatial_concepts.priors import adapt, place_scale
-from onsite.spatial_concepts.state import Encoded, ParticleState
+from onsite.spatial_concepts.state import ParticleState
 from onsite.spatial_concepts.tables import dm_predictive, student_t, weighted_predictive
+from onsite.spatial_concepts.vocabularies import Encoded
 
 WORDS = ["kitchen", "bedroom", "here"]
 OBJECTS = ["cup", "pillow"]

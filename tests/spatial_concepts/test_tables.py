@@ -5,7 +5,7 @@ from scipy.special import gammaln
 from scipy.stats import multivariate_t
 
 from onsite.spatial_concepts import SpatialConceptConfig
-from onsite.spatial_concepts.state import Encoded, ParticleState
+from onsite.spatial_concepts.state import ParticleState
 from onsite.spatial_concepts.tables import (
     dm_predictive,
     joint_table,
@@ -14,6 +14,7 @@ from onsite.spatial_concepts.tables import (
     student_t,
     weighted_predictive,
 )
+from onsite.spatial_concepts.vocabularies import Encoded
 
 
 def _encoded(x: float, y: float) -> Encoded:

@@ -21,9 +21,9 @@ from onsite.spatial_concepts.informative import (
 from onsite.spatial_concepts.moves import improve
 from onsite.spatial_concepts.observations import Observation
 from onsite.spatial_concepts.posterior import Posterior, Sessions
-from onsite.spatial_concepts.state import Array, Encoded, Index, ParticleState
+from onsite.spatial_concepts.state import Array, Index, ParticleState
 from onsite.spatial_concepts.tables import joint_table
-from onsite.spatial_concepts.vocabularies import Vocabularies, feature_prior
+from onsite.spatial_concepts.vocabularies import Encoded, Vocabularies, feature_prior
 
 log = logging.getLogger(__name__)
 

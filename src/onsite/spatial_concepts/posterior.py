@@ -25,7 +25,8 @@ import numpy as np
 from scipy.special import gammaln
 
 from onsite.spatial_concepts.config import SpatialConceptConfig
-from onsite.spatial_concepts.state import Array, Encoded, Index
+from onsite.spatial_concepts.state import Array, Index
+from onsite.spatial_concepts.vocabularies import Encoded
 
 
 @dataclass(frozen=True)

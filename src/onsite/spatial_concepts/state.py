@@ -10,95 +10,21 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from onsite.spatial_concepts.vocabularies import Encoded
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]
 Mask = NDArray[np.bool_]
 
 
-@dataclass(frozen=True)
-class Encoded:
-    """One observation against the fixed vocabularies: centred position and sparse bags."""
-
-    x: Array
-    word_ids: Index
-    word_counts: Array
-    object_ids: Index
-    object_counts: Array
-    features: Array
-    feature_ids: Index = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
-    xx: Array = field(init=False)
-    region_row: Array = field(init=False, repr=False, compare=False)
-    region_loss: Array = field(init=False, repr=False, compare=False)  # -region_row
-    _rows: dict[tuple[int, int], tuple[Index, Array, Array]] = field(
-        init=False, default_factory=dict, repr=False, compare=False)
-    _factors: dict[tuple[int, int, float, float], tuple[Index, Array] | None] = field(
-        init=False, default_factory=dict, repr=False, compare=False)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "xx", np.outer(self.x, self.x))
-        object.__setattr__(self, "region_row", np.concatenate([[1.0], self.x, self.xx.ravel()]))
-        object.__setattr__(self, "region_loss", -self.region_row)
-
-    def concept_row(self, vocab: int, objects: int) -> tuple[Index, Array, Array]:
-        """The columns and values this observation adds to its concept's row (``HEAD``), and
-        the values' negatives (its removal)."""
-        key = (vocab, objects)
-        if key not in self._rows:
-            f = self.features[self.feature_ids] if self.features.size else np.zeros(0)
-            cols = np.concatenate([np.arange(HEAD, dtype=np.intp), HEAD + self.word_ids,
-                                   HEAD + vocab + self.object_ids,
-                                   HEAD + vocab + objects + self.feature_ids]).astype(np.intp)
-            sums = [1.0, self.word_counts.sum(), self.object_counts.sum(), f.sum()]
-            vals = np.concatenate([sums, self.word_counts, self.object_counts, f])
-            self._rows[key] = (cols, vals, -vals)
-        return self._rows[key]
-
-    def rising_factors(self, vocab: int, objects: int, beta: float,
-                       lambda_o: float) -> tuple[Index, Array] | None:
-        """The concept-row columns and offsets of the bags' rising factorials (``tables``).
-
-        A word said ``a`` times adds the factors N_cw + beta + j (j < a) over the word total's
-        N_c + G beta + j' (j' < the words' count), and the objects the same: the columns of the
-        numerators, then those of the denominators. (None, None) for fractional counts or more
-        than MAX_FACTORS of them: their predictive takes Gamma functions.
-        """
-        key = (vocab, objects, beta, lambda_o)
-        if key not in self._factors:
-            self._factors[key] = _rising(self, vocab, objects, beta, lambda_o)
-        return self._factors[key]
-
-
-def _rising(obs: Encoded, vocab: int, objects: int, beta: float,
-            lambda_o: float) -> tuple[Index, Array] | None:
-    """``Encoded.rising_factors`` of one observation, computed (a bag holds a few items)."""
-    counts = [*obs.word_counts.tolist(), *obs.object_counts.tolist()]
-    if sum(counts) > MAX_FACTORS or any(a < 0 or a != int(a) for a in counts):
-        return None
-    cols: list[int] = []
-    offsets: list[float] = []
-    totals: list[int] = []
-    sizes: list[float] = []
-    bags = ((HEAD, obs.word_ids, obs.word_counts, beta, 1, vocab * beta),
-            (HEAD + vocab, obs.object_ids, obs.object_counts, lambda_o, 2, objects * lambda_o))
-    for first, ids, bag, prior, total, size in bags:
-        said = 0  # items of this bag so far: the j' of its total's factors
-        for i, a in zip(ids.tolist(), bag.tolist(), strict=True):
-            for j in range(int(a)):
-                cols.append(first + i)
-                offsets.append(prior + j)
-                totals.append(total)
-                sizes.append(size + said)
-                said += 1
-    return np.array(cols + totals, dtype=np.intp), np.array(offsets + sizes, dtype=float)
-
-
 HEAD = 4  # concept row: n_c, word total, object total, feature total, then the counts
 REGION = 7  # region row: n_k, sum x (2), sum x x^T (4)
-MAX_FACTORS = 64  # words and objects of a bag scored as rising factorials
 
 
 @dataclass

@@ -12,7 +12,8 @@ import numpy as np
 from scipy.special import gammaln
 
 from onsite.spatial_concepts.config import SpatialConceptConfig
-from onsite.spatial_concepts.state import Array, Encoded, Index, ParticleState
+from onsite.spatial_concepts.state import Array, Index, ParticleState
+from onsite.spatial_concepts.vocabularies import Encoded
 
 NEG = -np.inf
 MAX_PRODUCT = 16  # factors of a predictive taken as one product (no overflow or underflow)
