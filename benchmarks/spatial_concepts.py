@@ -123,7 +123,7 @@ def realistic(seeds: range, out_path: str | None = None) -> None:
             print(f"{key:34} concept ARI {mean['concept_ari']:.3f} (min "
                   f"{out[key]['min_concept_ari']:.3f})  region ARI {mean['region_ari']:.3f}  "
                   f"places {out[key]['places_each_seed']} of {mean['true_places']:g}  "
-                  f"P(true place|object) {mean['presence_of_true_place']:.3f}")
+                  f"P(true place|object) {_figure(mean['presence_of_true_place'])}")
         worse = [seed for seed, a, b in zip(seeds, rows[0], rows[365], strict=True)
                  if b.places < a.places or b.concept_ari < a.concept_ari]
         out[name]["seeds_where_features_did_worse"] = worse
@@ -134,6 +134,11 @@ def realistic(seeds: range, out_path: str | None = None) -> None:
     if out_path:
         with open(out_path, "w", encoding="utf-8") as f:
             f.write(line + "\n")
+
+
+def _figure(value: float | None) -> str:
+    """Three decimals, or "-" for a figure the log cannot give (no objects: no P(place|object))."""
+    return "-" if value is None else f"{value:.3f}"
 
 
 def main() -> None:
