@@ -10,47 +10,17 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
+if TYPE_CHECKING:
+    from onsite.spatial_concepts.vocabularies import Encoded
+
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]
 Mask = NDArray[np.bool_]
-
-
-@dataclass(frozen=True)
-class Encoded:
-    """One observation against the fixed vocabularies: centred position and sparse bags."""
-
-    x: Array
-    word_ids: Index
-    word_counts: Array
-    object_ids: Index
-    object_counts: Array
-    features: Array
-    feature_ids: Index = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
-    xx: Array = field(init=False)
-    region_row: Array = field(init=False, repr=False, compare=False)
-    _rows: dict[tuple[int, int], tuple[Index, Array]] = field(
-        init=False, default_factory=dict, repr=False, compare=False)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "xx", np.outer(self.x, self.x))
-        object.__setattr__(self, "region_row", np.concatenate([[1.0], self.x, self.xx.ravel()]))
-
-    def concept_row(self, vocab: int, objects: int) -> tuple[Index, Array]:
-        """The columns and values this observation adds to its concept's row (``CONCEPT``)."""
-        key = (vocab, objects)
-        if key not in self._rows:
-            f = self.features[self.feature_ids] if self.features.size else np.zeros(0)
-            cols = np.concatenate([np.arange(HEAD, dtype=np.intp), HEAD + self.word_ids,
-                                   HEAD + vocab + self.object_ids,
-                                   HEAD + vocab + objects + self.feature_ids]).astype(np.intp)
-            sums = [1.0, self.word_counts.sum(), self.object_counts.sum(), f.sum()]
-            vals = np.concatenate([sums, self.word_counts, self.object_counts, f])
-            self._rows[key] = (cols, vals)
-        return self._rows[key]
 
 
 HEAD = 4  # concept row: n_c, word total, object total, feature total, then the counts
@@ -153,6 +123,8 @@ class ParticleState:
 
     def ensure_free(self) -> None:
         """Grow the concept or region axis when some particle has no free slot left."""
+        if not (self.n_c[:, -1].any() or self.n_k[:, -1].any()):
+            return  # a full particle uses its last slot too
         full_c = bool((self.n_c > 0).all(axis=1).any())
         full_k = bool((self.n_k > 0).all(axis=1).any())
         if full_c or full_k:
@@ -166,24 +138,27 @@ class ParticleState:
         self.region = _pad(self.region, 1, regions)
 
     def add(self, c: Index, k: Index, obs: Encoded, sign: float = 1.0) -> None:
-        """Add (sign=+1) or remove (sign=-1) one observation assigned to (c[r], k[r])."""
-        r = self.rows
-        cols, vals = obs.concept_row(self.sizes[0], self.sizes[1])
-        self.concept[r[:, None], c[:, None], cols] += sign * vals
-        self.n_ck[r, c, k] += sign
-        self.region[r, k] += sign * obs.region_row
+        """Add (sign > 0) or remove (sign < 0) one observation assigned to (c[r], k[r])."""
+        _, slots, width = self.concept.shape
+        at_c = self.rows * slots + c  # (particle, concept) and (particle, region) pairs, flat
+        at_k = self.rows * self.region.shape[1] + k
+        cols, gain, loss = obs.concept_row(self.sizes[0], self.sizes[1])
+        concept = self.concept.reshape(-1)  # the arrays are C-contiguous: views
+        concept[(at_c * width)[:, None] + cols] += gain if sign > 0 else loss
+        self.n_ck.reshape(-1)[at_c * self.n_ck.shape[2] + k] += sign
+        region = self.region.reshape(-1, REGION)
+        region[at_k] += obs.region_row if sign > 0 else obs.region_loss
         if sign < 0:
-            self._clear_emptied(c, k)
+            self._clear_emptied(at_c, at_k)
 
-    def _clear_emptied(self, c: Index, k: Index) -> None:
+    def _clear_emptied(self, at_c: Index, at_k: Index) -> None:
         """Zero float residue in slots that just emptied, so they are exact priors again."""
-        r = self.rows
-        gone_c = self.concept[r, c, 0] <= 0
-        if gone_c.any():
-            self.concept[r[gone_c], c[gone_c]] = 0.0
-        gone_k = self.region[r, k, 0] <= 0
-        if gone_k.any():
-            self.region[r[gone_k], k[gone_k]] = 0.0
+        concept = self.concept.reshape(-1, self.concept.shape[2])
+        region = self.region.reshape(-1, REGION)
+        n_c, n_k = concept[at_c, 0], region[at_k, 0]
+        if min(n_c.min(), n_k.min()) <= 0:
+            concept[at_c[n_c <= 0]] = 0.0
+            region[at_k[n_k <= 0]] = 0.0
 
     def select(self, idx: Index) -> None:
         """Replace the particles by copies of ``idx`` (resampling); weights reset to equal."""
