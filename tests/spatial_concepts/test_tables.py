@@ -92,8 +92,8 @@ def test_rising_factorials_are_the_dirichlet_multinomial_predictives() -> None:
     rng = np.random.default_rng(0)
     for _ in range(12):
         w, o = rng.integers(0, 4, size=3), rng.integers(0, 3, size=2)
-        seen = Encoded(rng.normal(size=2), np.unique(w), np.bincount(w)[np.unique(w)] * 1.0,
-                       np.unique(o), np.bincount(o)[np.unique(o)] * 1.0, np.zeros(0))
+        seen = Encoded(rng.normal(size=2), np.unique(w), np.bincount(w)[np.unique(w)].astype(np.float64),
+                       np.unique(o), np.bincount(o)[np.unique(o)].astype(np.float64), np.zeros(0))
         state.add(rng.integers(0, 3, size=2), np.zeros(2, dtype=np.intp), seen)
     obs = Encoded(np.zeros(2), np.array([0, 2]), np.array([2.0, 1.0]), np.array([1]),
                   np.array([3.0]), np.zeros(0))
