@@ -68,7 +68,7 @@ def test_waiting_for_a_robot_that_never_comes_names_it(fresh_world: LocalFleet) 
     from onsite.errors import UsageError
     from onsite.fleet.coordinator import arun_fleet
 
-    opts = options(fresh_world, wait=["robot1", "robot9"], wait_timeout=1.0)
+    opts = options(fresh_world, wait=["robot1", "robot9"], wait_timeout=3.0)  # several looks
     try:
         asyncio.run(arun_fleet(DEMO, make_planner("grounded"), opts))
     except UsageError as err:
