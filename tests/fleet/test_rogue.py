@@ -16,11 +16,19 @@ import pytest
 from fleetcheck import state
 from fleetproc import LocalFleet
 
-from onsite.core.skills import Outcome
+from onsite.core.skills import Outcome, Skill
 from onsite.errors import UsageError
 from onsite.fleet.coordinator import FleetOptions, run_fleet
 from onsite.fleet.owner import NOT_OWNER, reset_world
-from onsite.fleet.protocol import ExecuteReply, ExecuteRequest, alive_key, robot_key, world_key
+from onsite.fleet.protocol import (
+    CancelRequest,
+    ExecuteReply,
+    ExecuteRequest,
+    StepEvent,
+    alive_key,
+    robot_key,
+    world_key,
+)
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
 from onsite.planning.planners.registry import make_planner
 
@@ -115,3 +123,32 @@ def test_only_the_fleets_owner_resets_the_world(fresh_world: LocalFleet) -> None
     assert sorted(state(fresh_world).delivered) == ["apple", "banana"]  # the rogue reset nothing
     fresh_world.reset_world()  # the owner's token
     assert state(fresh_world).delivered == []
+
+
+def test_a_call_cancelled_by_a_rogue_is_an_alarm(fresh_world: LocalFleet,
+                                                 caplog: pytest.LogCaptureFixture) -> None:
+    """An open fleet lets anyone who reads the step events cancel a call: the coordinator, which
+    did not ask, says so in one line and the step's reason names it."""
+    session = open_session(Endpoints(connect=(fresh_world.endpoint,)))
+    cancel_key = robot_key(fresh_world.name, "robot1", "cancel")
+
+    def on_event(sample: Any) -> None:
+        event = StepEvent.model_validate_json(text(sample.payload))
+        if event.phase == "started" and event.call.skill is Skill.PICK:
+            session.put(cancel_key, CancelRequest(id=event.id).model_dump_json())
+
+    subscriber: Any = session.declare_subscriber(robot_key(fresh_world.name, "robot1", "events"),
+                                                 on_event)
+    try:
+        with caplog.at_level(logging.WARNING):
+            result = run_fleet(DEMO, make_planner("grounded"), options(fresh_world, wait=2))
+    finally:
+        subscriber.undeclare()
+        close_session(session)
+    picks = [s for s in result.robots["robot1"].steps if s.skill is Skill.PICK]
+    failed = [s for s in picks if s.outcome == "failed"]
+    assert failed and all(s.reason and s.reason.startswith("ALARM: call")
+                         and "other than this coordinator" in s.reason
+                         for s in failed)
+    alarms = [r.getMessage() for r in caplog.records if "cancelled by a process" in r.getMessage()]
+    assert alarms and all("\n" not in m for m in alarms)

@@ -27,7 +27,7 @@ from onsite.fleet.protocol import (
     robot_key,
     robot_of,
 )
-from onsite.fleet.responders import only_reply, parse_reply
+from onsite.fleet.responders import foreign_cancel, only_reply, parse_reply
 from onsite.fleet.session import Bridge
 from onsite.fleet.step_events import PROGRESS_EVERY
 
@@ -167,6 +167,7 @@ class RemoteRobotBackend(RobotBackend):
         # declared before the run: its routes are known by the first call
         self._querier = bridge.querier(robot_key(fleet, robot, "execute"), timeout)
         self.last_reply: ExecuteReply | None = None
+        self._cancelled: set[str] = set()  # the calls this coordinator asked to cancel
 
     async def execute(self, call: SkillCall) -> Outcome:
         return await self.execute_as(new_call_id(), call)
@@ -221,7 +222,7 @@ class RemoteRobotBackend(RobotBackend):
             gone.cancel()
             return Outcome.failure(LOST if confirmed else "no answer from the robot", halted=True)
         self.last_reply = parse_reply(self.robot, request.id, answer)
-        outcome = self.last_reply.outcome
+        outcome = foreign_cancel(self.robot, request.id, self.last_reply.outcome, self._cancelled)
         if self.stop.is_set() and not outcome.halted:  # the run ends here for this robot
             return outcome.model_copy(update={"halted": True, "reason": outcome.reason or INTERRUPTED})
         return outcome
@@ -233,4 +234,5 @@ class RemoteRobotBackend(RobotBackend):
 
     async def _cancel(self, call_id: str, reason: str) -> None:
         message = CancelRequest(id=call_id, reason=reason)
+        self._cancelled.add(call_id)
         self.bridge.session.put(robot_key(self.fleet, self.robot, "cancel"), message.model_dump_json())

@@ -59,6 +59,18 @@ def parse_reply(robot: str, call_id: str, answer: str) -> ExecuteReply:
     return reply
 
 
+def foreign_cancel(robot: str, call_id: str, outcome: Outcome, asked: set[str]) -> Outcome:
+    """A call cancelled though this coordinator never asked (anyone can send a cancel to an open
+    fleet) is an alarm: one line, and the outcome's reason says so."""
+    reason = outcome.reason or ""
+    if outcome.ok or not reason.startswith("cancelled:") or call_id in asked:
+        return outcome
+    alarm = (f"ALARM: call {call_id} for robot {robot} was cancelled by a process other than this "
+             f"coordinator ({_short(reason)})")
+    log.warning("%s; use a secure fleet (onsite fleet keys) to rule that out", alarm)
+    return outcome.model_copy(update={"reason": alarm})
+
+
 def _fencing(answer: str) -> bool:
     """Whether ``answer`` is a robot refusing a call meant for another incarnation of it."""
     try:

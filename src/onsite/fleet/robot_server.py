@@ -201,7 +201,9 @@ class RobotServer:
         try:
             outcome = await self._backend_call(request.id, request.call, since)
         except asyncio.CancelledError:
-            outcome = Outcome.failure(f"cancelled: {self._cancelled.get(request.id, 'robot stopping')}")
+            asked = self._cancelled.get(request.id)  # else the robot process is stopping
+            outcome = Outcome.failure(f"cancelled: {asked}" if asked is not None
+                                      else "stopped: the robot process is shutting down")
         except Exception as err:  # a backend's bug fails the call, not the robot process
             log.warning("%s: backend failed on %s: %s", self.info.robot, request.call, err)
             outcome = Outcome.failure(f"backend error: {err}")
