@@ -291,8 +291,22 @@ class FleetChoice(OptionGroup):
         from onsite.fleet.coordinator import FleetOptions
 
         name = check_name(self.fleet_name, "fleet name")
+        wait = parse_wanted(self.wait_robots)
         return FleetOptions(endpoints=fleet_where(name, self.connect, self.zenoh_config), fleet=name,
-                            wait=parse_wanted(self.wait_robots), wait_timeout=self.wait_timeout)
+                            wait=wait, wait_timeout=self.wait_timeout,
+                            members=None if isinstance(wait, list) else self.members(name))
+
+    def members(self, fleet: str) -> list[str] | None:
+        """The robots ``fleet up`` started for this fleet on this machine (its state file), when
+        the fleet is found from it (no endpoint or config given); else unknown."""
+        if self.connect or self.zenoh_config is not None:
+            return None
+        from onsite.fleet.state_file import read_state
+
+        state = read_state(fleet)
+        if state is None:
+            return None
+        return [p.role for p in state.processes if p.role != "world" and not p.role.startswith("router")]
 
 
 def parse_wanted(spec: str | None) -> int | list[str] | None:

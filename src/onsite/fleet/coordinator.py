@@ -15,6 +15,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 from onsite.core.skills import SkillCall
+from onsite.errors import UsageError
 from onsite.execution.backend import AnyBackend
 from onsite.execution.clock import WallClock
 from onsite.execution.executor import Observer
@@ -52,7 +53,8 @@ class FleetOptions:
     """Where the fleet is and how long to wait: for robots, and per call (factor x expected +
     margin); ``fresh`` resets the simulated world first; ``journal`` (a JSONL file, default the
     cache's runs folder) records the run; ``resume`` continues a journaled run; ``signals``
-    makes SIGINT/SIGTERM end the run cleanly with its partial result."""
+    makes SIGINT/SIGTERM end the run cleanly with its partial result; ``members`` (the robots
+    ``fleet up`` started, from its state file) leaves any other live robot out, as an alarm."""
 
     endpoints: Endpoints = field(default_factory=lambda: Endpoints(connect=(DEFAULT_ENDPOINT,)))
     fleet: str = DEFAULT_FLEET
@@ -64,6 +66,24 @@ class FleetOptions:
     journal: str | None = None
     resume: str | None = None
     signals: bool = False
+    members: list[str] | None = None
+
+
+def only_members(live: list[str], options: FleetOptions) -> list[str]:
+    """The live robots that belong to the fleet (all, when its members are not known); any other
+    is an impostor or a robot started by hand: left out, in one line."""
+    if options.members is None:
+        return live
+    others = [r for r in live if r not in options.members]
+    if others:
+        log.warning("ALARM: robot(s) %s live on fleet %s are not among the robots fleet up started "
+                    "(%s): left out of this run (name them with --wait-robots to use them)",
+                    ", ".join(others), options.fleet, ", ".join(options.members))
+    ids = [r for r in live if r in options.members]
+    if not ids:
+        raise UsageError(f"none of fleet {options.fleet}'s robots ({', '.join(options.members)}) "
+                         "is live: start them (onsite fleet up) or name others with --wait-robots")
+    return ids
 
 
 def call_deadlines(infos: dict[str, RobotInfo], factor: float,
@@ -103,7 +123,8 @@ async def arun_fleet(instruction: str, planner: Planner, options: FleetOptions,
         journal.write("run", instruction=instruction, planner=planner.name, fleet=options.fleet,
                       seed=seed, resumed=record is not None)
         liveliness = Liveliness(bridge, options.fleet)
-        ids = await wait_for_robots(bridge, options.fleet, options.wait, options.wait_timeout)
+        ids = only_members(await wait_for_robots(bridge, options.fleet, options.wait,
+                                                 options.wait_timeout), options)
         if options.fresh:
             await fresh_world(bridge, options.fleet)
         reports = await query_robots(bridge, options.fleet, ids)
