@@ -28,6 +28,7 @@ ROOT = Path(__file__).parents[1]
 PAGES = ["README.md", *sorted(f"docs/{p.name}" for p in (ROOT / "docs").glob("*.md"))]
 FENCE = re.compile(r"^```(\w*)\n(.*?)^```", re.DOTALL | re.MULTILINE)
 MARK = re.compile(r"<!--\s*(not-run|slow)\s*:?\s*(.*?)\s*-->\s*$")
+COMMAND = re.compile(r"^(?:\$ |(?:[A-Z_]+=\S*\s+)*(?:onsite|python3?|pip|pytest|sudo|export|roscore)\b)")
 TIMEOUT = 240.0
 SHELL = 'set -euo pipefail\nonsite() { "$ONSITE_PYTHON" -m onsite "$@"; }\n'
 
@@ -75,6 +76,24 @@ def examples(page: str) -> list[Example]:
         out.append(Example(page, text[: m.start()].count("\n") + 1, kind, m.group(2),
                            *(mark.groups() if mark else ("", ""))))
     return out
+
+
+def indented_commands(page: str) -> list[int]:
+    """Lines where an indented (unfenced) code block holding a command starts: no test sees it."""
+    text = FENCE.sub(lambda m: "\n" * m.group(0).count("\n"), (ROOT / page).read_text(encoding="utf-8"))
+    lines = text.split("\n")
+    found = []
+    for i, line in enumerate(lines):
+        if not line.startswith("    ") or (i and lines[i - 1].strip()):
+            continue  # not the first line of a block (a block follows a blank line)
+        block = []
+        for later in lines[i:]:
+            if later.strip() and not later.startswith("    "):
+                break
+            block.append(later.strip())
+        if any(COMMAND.match(code) for code in block) and i + 1 not in found:
+            found.append(i + 1)
+    return found
 
 
 def _env() -> dict[str, str]:
@@ -168,6 +187,24 @@ def test_a_console_error_is_checked_as_shown() -> None:
         with pytest.raises(AssertionError):
             check_as_shown(ex, shown, wrong)
     check_as_shown(ex, [], subprocess.CompletedProcess([], 0, "", ""))  # no error shown: exit 0
+
+
+def test_an_indented_command_block_is_found(tmp_path: Path) -> None:
+    page = tmp_path / "page.md"
+    page.write_text("Run it:\n\n    onsite run x\n\nor\n\n    OPENAI_API_KEY=k onsite bench exp1\n"
+                    "\n    # a comment\n    python benchmarks/fleet.py\n\nA tree:\n\n    src/  the code\n"
+                    "\n```bash\n    onsite fenced\n```\n")
+    assert indented_commands(str(page)) == [3, 7, 9]
+
+
+@pytest.mark.parametrize("page", [
+    pytest.param(p, marks=pytest.mark.xfail(strict=True, reason="its blocks are fenced on the ROS branch"))
+    if p == "docs/ros.md" else p for p in PAGES])
+def test_no_command_is_in_an_indented_block(page: str) -> None:
+    lines = indented_commands(page)
+    assert not lines, "".join(
+        f"\n{page}:{n}: a command in an indented code block is never run; fence it (```bash), "
+        "marked <!-- not-run: reason --> or <!-- slow: reason --> if it cannot run here" for n in lines)
 
 
 @pytest.mark.parametrize("page", PAGES)
