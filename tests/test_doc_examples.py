@@ -7,7 +7,7 @@ folder (a later block may read what an earlier one wrote), each in its own proce
 marked ``<!-- not-run: reason -->`` on the line before it is not run (it needs a fleet, a
 server or a key); ``<!-- slow: reason -->`` runs only with the slow tests (the embedded model).
 A console command whose shown output begins with ``error:`` must fail with exit code 2 and
-print that line.
+print that line. A command in an indented (unfenced) code block fails the test: no one runs it.
 """
 
 from __future__ import annotations
@@ -81,18 +81,16 @@ def examples(page: str) -> list[Example]:
 def indented_commands(page: str) -> list[int]:
     """Lines where an indented (unfenced) code block holding a command starts: no test sees it."""
     text = FENCE.sub(lambda m: "\n" * m.group(0).count("\n"), (ROOT / page).read_text(encoding="utf-8"))
-    lines = text.split("\n")
-    found = []
-    for i, line in enumerate(lines):
-        if not line.startswith("    ") or (i and lines[i - 1].strip()):
-            continue  # not the first line of a block (a block follows a blank line)
-        block = []
-        for later in lines[i:]:
-            if later.strip() and not later.startswith("    "):
-                break
-            block.append(later.strip())
-        if any(COMMAND.match(code) for code in block) and i + 1 not in found:
-            found.append(i + 1)
+    found: list[int] = []
+    start, previous = 0, ""
+    for n, line in enumerate(text.split("\n"), 1):
+        if line.startswith("    ") and (start or not previous.strip()):  # a block follows a blank line
+            start = start or n
+            if COMMAND.match(line.strip()) and start not in found:
+                found.append(start)
+        elif line.strip():
+            start = 0
+        previous = line
     return found
 
 
@@ -193,8 +191,8 @@ def test_an_indented_command_block_is_found(tmp_path: Path) -> None:
     page = tmp_path / "page.md"
     page.write_text("Run it:\n\n    onsite run x\n\nor\n\n    OPENAI_API_KEY=k onsite bench exp1\n"
                     "\n    # a comment\n    python benchmarks/fleet.py\n\nA tree:\n\n    src/  the code\n"
-                    "\n```bash\n    onsite fenced\n```\n")
-    assert indented_commands(str(page)) == [3, 7, 9]
+                    "\n```bash\n    onsite fenced\n```\nA paragraph\n    onsite wrapped in it\n")
+    assert indented_commands(str(page)) == [3, 7]  # line 9 is in the block of line 7
 
 
 @pytest.mark.parametrize("page", [
