@@ -91,12 +91,12 @@ async def _preempted(backend: Ros1Backend, how: str) -> tuple[str, str]:
         with pytest.raises(TimeoutError):
             await asyncio.wait_for(backend.execute(call), 0.4)
         await asyncio.sleep(0.5)
-        return "cancelled", GOAL_STATES[backend._client.get_state()]
+        return "cancelled", GOAL_STATES[backend._nav.client.get_state()]
     task = asyncio.ensure_future(backend.execute(call))
     await asyncio.sleep(0.4)
     await backend.cancel()
     outcome = await asyncio.wait_for(task, 5)
-    return outcome.reason or "ok", GOAL_STATES[backend._client.get_state()]
+    return outcome.reason or "ok", GOAL_STATES[backend._nav.client.get_state()]
 
 
 def test_a_deadline_preempts_the_goal(sim_configs: dict[str, Path]) -> None:

@@ -30,6 +30,10 @@ def sim_robot_command(
         "--detection", metavar="service|topic",
         help="How the written config detects objects: the detect service or the detections topic.")]
     = "service",
+    skills: Annotated[str, typer.Option(
+        "--skills", metavar="service|action",
+        help="How the written config picks and places: the services or the action servers.")]
+    = "service",
     seed: Annotated[int, seed_option("for the simulated skills' failures")] = 0,
 ) -> None:
     """Serve one simulated robot on the ROS master (ROS_MASTER_URI) until SIGINT/SIGTERM."""
@@ -42,11 +46,14 @@ def sim_robot_command(
 
     if detection not in ("service", "topic"):
         raise UsageError("use service or topic", param="detection")
+    if skills not in ("service", "action"):
+        raise UsageError("use service or action", param="skills")
     sc = check_options(RobotOptions(robot=robot, scenario=scenario, endpoints=Endpoints(),
                                     time_scale=time_scale))
     if write_config is not None:
         kind: Literal["service", "topic"] = "topic" if detection == "topic" else "service"
-        dump_ros_config(sim_config(sc, robot, time_scale, kind), write_config)
+        how: Literal["service", "action"] = "action" if skills == "action" else "service"
+        dump_ros_config(sim_config(sc, robot, time_scale, kind, how), write_config)
         note(f"wrote {write_config}: onsite robot serve --robot {robot} --backend ros1 "
              f"--ros-config {write_config}")
     stop = threading.Event()

@@ -1,9 +1,10 @@
 """``ros1``: a ROS 1 robot as an onsite robot backend, through its own interfaces.
 
 Navigation sends a ``move_base`` goal at the call's pose (else the config's pose for the place);
-detection, pick and place call the services (or await the detections topic) the config names.
+detection, pick and place call the services or actions (or await the detections topic) the config names.
 While anything runs the master and the serving node are checked every ``liveness_period``: a
-dead master or node halts the robot instead of hanging it. A deadline or cancel (the task is
+dead master or node halts the robot instead of hanging it. Pick and place may instead be action
+goals (``onsite_msgs/SkillAction`` or the robot's own type). A deadline or cancel (the task is
 cancelled, or ``cancel()``) preempts the goal with ``cancel_goal``.
 """
 
@@ -12,21 +13,21 @@ from __future__ import annotations
 import asyncio
 import logging
 import time
-from collections.abc import Awaitable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any
 
 from onsite.core.skills import Outcome, Pose, Skill, SkillCall
 from onsite.errors import UsageError
 from onsite.execution.backend import RobotBackend
-from onsite.ros.config import RosConfig, SkillInterface, load_ros_config
+from onsite.ros.config import ActionInterface, RosConfig, SkillInterface, load_ros_config
 from onsite.ros.detections import DetectionsTopic
-from onsite.ros.navigation import goal_outcome, move_base_goal, pose_of_message
-from onsite.ros.runtime import init_node, master_alive, master_uri, node_alive, publisher_uri, ros_module
+from onsite.ros.goals import GoalClient
+from onsite.ros.navigation import SUCCEEDED, goal_outcome, move_base_goal, pose_of_message
+from onsite.ros.runtime import init_node, master_uri, ros_module
+from onsite.ros.skill_action import action_class
 
 log = logging.getLogger(__name__)
-T = TypeVar("T")
 
 
 @dataclass
@@ -46,25 +47,29 @@ class Ros1Backend(RobotBackend):
         self.config = config if isinstance(config, RosConfig) else load_ros_config(config)
         self.body = RosBody()
         self.expected = dict(self.config.expected)
-        self._client: Any = None
-        self._server_uri: str | None = None
+        self._nav: GoalClient | None = None
+        self._actions: dict[Skill, GoalClient] = {}
         self._detections: DetectionsTopic | None = None
         self._pose_sub: Any = None
 
     async def setup(self) -> None:
-        """Start this process's node, then find the move_base action server and the services."""
+        """Start this process's node, then find the move_base action server, the pick and place
+        action servers and the pose topic."""
         await asyncio.to_thread(init_node, f"onsite_{self.robot}")
-        actionlib, msgs = ros_module("actionlib"), ros_module("move_base_msgs.msg")
-        rospy = ros_module("rospy")
-        nav = self.config.navigation
-        self._client = actionlib.SimpleActionClient(nav.action, msgs.MoveBaseAction)
-        found = await asyncio.to_thread(self._client.wait_for_server,
-                                        rospy.Duration(self.config.connect_timeout))
-        if not found:
+        rospy, nav = ros_module("rospy"), self.config.navigation
+        period, wait = self.config.liveness_period, self.config.connect_timeout
+        self._nav = GoalClient(nav.action, ros_module("move_base_msgs.msg").MoveBaseAction, period)
+        if not await self._nav.connect(wait):
             raise UsageError(f"{self.robot}: no move_base action server {nav.action} within "
-                             f"{self.config.connect_timeout:g} s: is the robot's navigation "
-                             "running?", param="ros_config")
-        self._server_uri = await asyncio.to_thread(publisher_uri, f"{nav.action}/status")
+                             f"{wait:g} s: is the robot's navigation running?", param="ros_config")
+        for skill in (Skill.PICK, Skill.PLACE):
+            spec = self.config.interface(skill)
+            if isinstance(spec, ActionInterface):
+                goals = GoalClient(spec.name, action_class(spec.type), period)
+                if not await goals.connect(wait):
+                    raise UsageError(f"{self.robot}: no {skill.value} action server {spec.name} "
+                                     f"within {wait:g} s", param="ros_config")
+                self._actions[skill] = goals
         geometry = ros_module("geometry_msgs.msg")
         self._pose_sub = rospy.Subscriber(self.config.pose.topic, geometry.PoseWithCovarianceStamped,
                                           self._on_pose, queue_size=1)
@@ -81,17 +86,21 @@ class Ros1Backend(RobotBackend):
         if halted is not None:
             return halted
         if call.skill is Skill.NAVIGATION:
-            return await self._navigate(call)
-        if call.skill is Skill.OBJECT_DETECTION and self._detections is not None:
+            outcome = await self._navigate(call)
+        elif call.skill is Skill.OBJECT_DETECTION and self._detections is not None:
             return await self._detect_on_topic(call)
-        outcome = await self._service(call, self.config.interface(call.skill))
+        elif isinstance(spec := self.config.interface(call.skill), ActionInterface):
+            outcome = await self._action(call, spec)
+        else:
+            outcome = await self._service(call, spec)
         self._note(call, outcome)
         return outcome
 
     async def cancel(self) -> None:
         """Preempt the goal in progress (its deadline passed or the coordinator cancelled it)."""
-        if self._client is not None:
-            self._client.cancel_goal()
+        for goals in (self._nav, *self._actions.values()):
+            if goals is not None:
+                goals.cancel()
 
     async def close(self) -> None:
         """Cancel any goal and stop listening (the node ends with the process)."""
@@ -102,56 +111,38 @@ class Ros1Backend(RobotBackend):
 
     async def _halted(self) -> Outcome | None:
         """A halted outcome when the master or the move_base node does not answer, else None."""
-        period = self.config.liveness_period
-        if not await asyncio.to_thread(master_alive, period):
-            return Outcome.failure(f"robot halted: the ROS master at {master_uri()} does not "
-                                   "answer", halted=True)
-        uri = self._server_uri
-        if uri is not None and not await asyncio.to_thread(node_alive, uri, period):
-            return Outcome.failure(f"robot halted: the node serving "
-                                   f"{self.config.navigation.action} does not answer", halted=True)
-        return None
+        assert self._nav is not None
+        return await self._nav.halted()
 
     async def _navigate(self, call: SkillCall) -> Outcome:
-        """Send the goal, await its end while checking liveness; cancel it when cancelled."""
+        """Send the goal, await its end while checking liveness; a cancel preempts it."""
         pose = call.pose or self.config.places.get(call.argument)
         if pose is None:
             return Outcome.failure(f"no pose for place {call.argument}: the robot's knowledge has "
                                    "none and the ROS config's places do not name it")
-        loop, started = asyncio.get_running_loop(), time.monotonic()
-        done: asyncio.Future[int] = loop.create_future()
-        self._client.send_goal(move_base_goal(pose), done_cb=lambda state, _result:
-                               loop.call_soon_threadsafe(_settle, done, int(state)))
-        try:
-            state = await self._await_live(done, self.config.navigation.timeout)
-        except asyncio.CancelledError:
-            self._client.cancel_goal()
-            raise
+        assert self._nav is not None
+        started = time.monotonic()
+        state = await self._nav.run(move_base_goal(pose), self.config.navigation.timeout)
         if isinstance(state, Outcome):
             return state
-        outcome = goal_outcome(state, self._client.get_goal_status_text(), call.argument,
-                               time.monotonic() - started)
-        self._note(call, outcome)
-        return outcome
+        return goal_outcome(state, self._nav.client.get_goal_status_text(),
+                            f"navigation to {call.argument}", time.monotonic() - started)
 
-    async def _await_live(self, done: Awaitable[T], timeout: float) -> T | Outcome:
-        """``done``'s result, checking liveness every period; a timeout cancels the goal."""
-        task = asyncio.ensure_future(done)
-        deadline = time.monotonic() + timeout
-        try:
-            while True:
-                try:
-                    return await asyncio.wait_for(asyncio.shield(task), self.config.liveness_period)
-                except TimeoutError:
-                    pass
-                halted = await self._halted()
-                if halted is not None:
-                    return halted
-                if time.monotonic() > deadline:
-                    self._client.cancel_goal()
-                    return Outcome.failure(f"timed out after {timeout:g} s (goal cancelled)")
-        finally:
-            task.cancel()
+    async def _action(self, call: SkillCall, spec: ActionInterface) -> Outcome:
+        """Send the skill's goal (its goal field <- the argument), await its end; the result's
+        success and message fields say whether a SUCCEEDED goal worked."""
+        goals, started = self._actions[call.skill], time.monotonic()
+        goal = type(goals.client.action_client.ActionSpec().action_goal.goal)()
+        setattr(goal, spec.goal, call.argument)
+        state = await goals.run(goal, spec.timeout)
+        if isinstance(state, Outcome):
+            return state
+        took, result = time.monotonic() - started, goals.client.get_result()
+        reason = str(getattr(result, spec.message, "") or "") if result is not None else ""
+        if state == SUCCEEDED and spec.success and not bool(getattr(result, spec.success, False)):
+            return Outcome.failure(reason or f"{call.skill.value} failed", duration=took)
+        text = goals.client.get_goal_status_text() or reason
+        return goal_outcome(state, text, f"{call.skill.value} {call.argument}", took)
 
     async def _service(self, call: SkillCall, spec: SkillInterface) -> Outcome:
         """Call the skill's service with the argument; its response's success and message."""
@@ -200,7 +191,3 @@ class Ros1Backend(RobotBackend):
         elif call.skill is Skill.PLACE and self.body.held:
             self.body.held.pop(0)
 
-
-def _settle(future: asyncio.Future[int], state: int) -> None:
-    if not future.done():
-        future.set_result(state)

@@ -4,8 +4,8 @@ YAML, checked strictly (a misspelt key is an error, not a silent default)::
 
     navigation: {action: /move_base, type: move_base_msgs/MoveBaseAction, timeout: 120}
     detection: {kind: service, name: /detect, type: my_msgs/Detect, request: label}
-    pick: {kind: service, name: /pick, type: my_msgs/Grasp}
-    place: {kind: service, name: /place, type: my_msgs/Grasp}
+    pick: {action: {name: /pick, type: my_msgs/GraspAction, goal: object}}
+    place: {service: {name: /place, type: my_msgs/Grasp}}   # or the old flat service form
     pose: {topic: /amcl_pose}
     places: {kitchen: {x: 2.0, y: 3.5, yaw: 0.0}}
 """
@@ -13,10 +13,10 @@ YAML, checked strictly (a misspelt key is an error, not a silent default)::
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from onsite.core.skills import Pose, Skill
 from onsite.errors import UsageError, first_problem
@@ -50,6 +50,49 @@ class SkillInterface(_Strict):
     timeout: float = Field(default=60.0, gt=0, description="seconds to wait for the answer")
 
 
+class ActionInterface(_Strict):
+    """A skill as an action goal (goal field <- the argument); its end is the outcome: SUCCEEDED
+    with the result's success field true succeeds, anything else fails with its reason."""
+
+    name: str
+    type: str = "onsite_msgs/SkillAction"
+    goal: str = Field(default="argument", description="goal field given the argument")
+    success: str = Field(default="success",
+                         description="result field: bool, did it work (empty: SUCCEEDED is)")
+    message: str = Field(default="message", description="result field: the reason it failed")
+    timeout: float = Field(default=60.0, gt=0, description="seconds before the goal is cancelled")
+
+
+class Manipulation(_Strict):
+    """Pick or place: an action or a service (the flat service form of older files still loads)."""
+
+    action: ActionInterface | None = None
+    service: SkillInterface | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _flat_service(cls, data: Any) -> Any:
+        """Read the older flat form (``{kind: service, name: ...}``) as ``{service: {...}}``."""
+        if isinstance(data, dict) and not {"action", "service"} & set(data):
+            return {"service": data}
+        return data
+
+    @model_validator(mode="after")
+    def _one(self) -> Manipulation:
+        if (self.action is None) == (self.service is None):
+            raise ValueError("give exactly one of action or service")
+        if self.service is not None and self.service.kind != "service":
+            raise ValueError("kind must be service (a topic can only report detections)")
+        return self
+
+    @property
+    def interface(self) -> ActionInterface | SkillInterface:
+        """The action or the service."""
+        found = self.action or self.service
+        assert found is not None
+        return found
+
+
 class PoseSource(_Strict):
     """Where the robot's pose is read: a ``geometry_msgs/PoseWithCovarianceStamped`` topic."""
 
@@ -61,8 +104,8 @@ class RosConfig(_Strict):
 
     navigation: Navigation = Navigation()
     detection: SkillInterface
-    pick: SkillInterface
-    place: SkillInterface
+    pick: Manipulation
+    place: Manipulation
     pose: PoseSource = PoseSource()
     places: dict[str, Pose] = Field(default_factory=dict)
     connect_timeout: float = Field(default=10.0, gt=0, description="seconds to find each interface")
@@ -71,10 +114,10 @@ class RosConfig(_Strict):
     expected: dict[Skill, float] = Field(default_factory=dict,
                                          description="wall seconds a skill is expected to take")
 
-    def interface(self, skill: Skill) -> SkillInterface:
+    def interface(self, skill: Skill) -> SkillInterface | ActionInterface:
         """The interface of detection, pick or place."""
-        return {Skill.OBJECT_DETECTION: self.detection, Skill.PICK: self.pick,
-                Skill.PLACE: self.place}[skill]
+        return {Skill.OBJECT_DETECTION: self.detection, Skill.PICK: self.pick.interface,
+                Skill.PLACE: self.place.interface}[skill]
 
 
 def load_ros_config(path: Path) -> RosConfig:
@@ -91,15 +134,10 @@ def load_ros_config(path: Path) -> RosConfig:
     except ValidationError as err:
         where, what = first_problem(err)
         raise UsageError(f"ROS config {path}: {where}: {what}", param="ros_config") from err
-    for skill in (Skill.PICK, Skill.PLACE):
-        if config.interface(skill).kind != "service":
-            raise UsageError(f"ROS config {path}: {skill.value}: kind must be service (a topic"
-                             " can only report detections)",
-                             param="ros_config")
     return config
 
 
 def dump_ros_config(config: RosConfig, path: Path) -> None:
     """Write ``config`` as a ``--ros-config`` YAML file."""
-    data = config.model_dump(mode="json")
+    data = config.model_dump(mode="json", exclude_none=True)
     path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")

@@ -42,10 +42,11 @@ def pose_of_message(msg: Any) -> Pose:
     return Pose(x=pose.position.x, y=pose.position.y, yaw=yaw, frame=frame)
 
 
-def goal_outcome(state: int, text: str, place: str, duration: float) -> Outcome:
-    """The outcome of a finished goal: succeeded, or failed with its state and the server's text."""
+def goal_outcome(state: int, text: str, what: str, duration: float) -> Outcome:
+    """The outcome of a finished goal (``what``: "navigation to kitchen", "pick apple"):
+    succeeded, or failed with its state and the server's text."""
     if state == SUCCEEDED:
         return Outcome.success(duration=duration)
     name = GOAL_STATES.get(state, f"state {state}")
     why = f": {text}" if text else ""
-    return Outcome.failure(f"navigation to {place} {name}{why}", duration=duration)
+    return Outcome.failure(f"{what} {name}{why}", duration=duration)

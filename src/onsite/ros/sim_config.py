@@ -7,11 +7,19 @@ from typing import Literal
 
 from onsite.core.skills import Skill
 from onsite.maps import ZoneMap
-from onsite.ros.config import Navigation, PoseSource, RosConfig, SkillInterface
+from onsite.ros.config import (
+    ActionInterface,
+    Manipulation,
+    Navigation,
+    PoseSource,
+    RosConfig,
+    SkillInterface,
+)
 from onsite.ros.places import place_poses
 from onsite.scenario import Scenario
 
 DetectionKind = Literal["service", "topic"]
+SkillsKind = Literal["service", "action"]
 
 
 def namespace(robot: str) -> str:
@@ -32,7 +40,7 @@ def sim_expected(sc: Scenario, robot: str, time_scale: float) -> dict[Skill, flo
 
 
 def sim_config(sc: Scenario, robot: str, time_scale: float,
-               detection: DetectionKind = "service") -> RosConfig:
+               detection: DetectionKind = "service", skills: SkillsKind = "service") -> RosConfig:
     """The config a ``ros1`` backend needs to drive the simulated robot ``robot``."""
     ns = namespace(robot)
     expected = sim_expected(sc, robot, time_scale)
@@ -40,11 +48,18 @@ def sim_config(sc: Scenario, robot: str, time_scale: float,
     def service(skill: Skill, leaf: str) -> SkillInterface:
         return SkillInterface(name=f"{ns}/{leaf}", timeout=3 * expected[skill] + 5.0)
 
+    def manipulation(skill: Skill, leaf: str) -> Manipulation:
+        if skills == "action":
+            return Manipulation(action=ActionInterface(name=f"{ns}/{leaf}_action",
+                                                       timeout=3 * expected[skill] + 5.0))
+        return Manipulation(service=service(skill, leaf))
+
     detect = (SkillInterface(kind="topic", name=f"{ns}/detections",
                              timeout=3 * expected[Skill.OBJECT_DETECTION] + 2.0)
               if detection == "topic" else service(Skill.OBJECT_DETECTION, "detect"))
     return RosConfig(
         navigation=Navigation(action=f"{ns}/move_base", timeout=3 * expected[Skill.NAVIGATION] + 5.0),
-        detection=detect, pick=service(Skill.PICK, "pick"), place=service(Skill.PLACE, "place"),
+        detection=detect, pick=manipulation(Skill.PICK, "pick"),
+        place=manipulation(Skill.PLACE, "place"),
         pose=PoseSource(topic=f"{ns}/amcl_pose"), places=place_poses(sc.site, robot),
         expected=expected)

@@ -2,7 +2,8 @@
 
 Under ``/<robot>``: a ``move_base`` action server that drives at the robot's speed (times the
 time scale) publishing ``amcl_pose`` as it goes; ``detect``, ``pick`` and ``place`` services
-(``onsite_msgs/Skill``) and a ``detections`` topic, all backed by ``onsite.sim``'s robot, so
+(``onsite_msgs/Skill``), ``pick_action`` and ``place_action`` action servers
+(``onsite_msgs/SkillAction``) and a ``detections`` topic, all backed by ``onsite.sim``'s robot, so
 outcomes, durations and failures are the simulator's.
 """
 
@@ -20,6 +21,7 @@ from onsite.ros.navigation import pose_of_message
 from onsite.ros.places import room_at, room_pose
 from onsite.ros.runtime import init_node, ros_module
 from onsite.ros.sim_config import namespace
+from onsite.ros.skill_action import skill_action
 from onsite.ros.skill_srv import skill_service
 from onsite.scenario import Scenario
 from onsite.sim.household import SimulatedHousehold
@@ -59,6 +61,8 @@ class SimRosRobot:
         for leaf, skill in (("detect", Skill.OBJECT_DETECTION), ("pick", Skill.PICK),
                             ("place", Skill.PLACE)):
             self._keep.append(rospy.Service(f"{self.ns}/{leaf}", srv, self._handler(skill)))
+        for leaf, skill in (("pick", Skill.PICK), ("place", Skill.PLACE)):
+            self._keep.append(self._skill_server(f"{self.ns}/{leaf}_action", skill))
         self._publish_pose()
         threading.Thread(target=self._publish_detections, daemon=True).start()
         log.info("simulated ROS robot %s up under %s", self.robot, self.ns)
@@ -76,6 +80,31 @@ class SimRosRobot:
             time.sleep(max(outcome.duration, 0.0) * self.time_scale)
             return response(success=outcome.ok, message=outcome.reason or "")
         return handle
+
+    def _skill_server(self, name: str, skill: Skill) -> Any:
+        """An ``onsite_msgs/SkillAction`` server: the skill's duration waited (a cancel preempts
+        it, nothing done), then the simulated skill; a failure aborts with its reason."""
+        family = skill_action()
+        server: Any = None
+
+        def execute(goal: Any) -> None:
+            wait = self.sc.simulator.durations.get(skill, 0.0) * self.time_scale
+            began = time.monotonic()
+            while time.monotonic() - began < wait:
+                if server.is_preempt_requested() or ros_module("rospy").is_shutdown():
+                    server.set_preempted(text="goal cancelled")
+                    return
+                time.sleep(TICK)
+            outcome = self._act(SkillCall(skill=skill, argument=goal.argument))
+            result = family["SkillResult"](success=outcome.ok, message=outcome.reason or "")
+            if outcome.ok:
+                server.set_succeeded(result)
+            else:
+                server.set_aborted(result, text=outcome.reason or f"{skill.value} failed")
+        server = ros_module("actionlib").SimpleActionServer(name, family["SkillAction"],
+                                                            execute_cb=execute, auto_start=False)
+        server.start()
+        return server
 
     def _drive(self, goal: Any) -> None:
         """Drive to the goal's room over the simulated travel time; a preempt stops it there."""
