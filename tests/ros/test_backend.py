@@ -15,7 +15,7 @@ from rosproc import RosMaster, wait_for_file
 
 from onsite.core.skills import Pose, Skill, SkillCall
 from onsite.ros.backend import Ros1Backend
-from onsite.ros.config import RosConfig, load_ros_config
+from onsite.ros.config import ActionInterface, Manipulation, RosConfig, load_ros_config
 from onsite.ros.navigation import GOAL_STATES
 from onsite.scenario import load_scenario
 
@@ -136,3 +136,65 @@ def test_a_missing_config_or_ros_config_without_ros_backend_is_one_line() -> Non
     with pytest.raises(UsageError, match="needs its ROS config file") as err:
         user_backend("ros1", "robot1")
     assert err.value.param == "ros_config"
+
+
+def as_actions(config_file: Path) -> RosConfig:
+    """The simulated robot's config with pick and place as its ``SkillAction`` servers."""
+    config = load_ros_config(config_file)
+    ns = config.navigation.action.rsplit("/", 1)[0]
+    return config.model_copy(update={
+        skill: Manipulation(action=ActionInterface(name=f"{ns}/{skill}_action", timeout=30))
+        for skill in ("pick", "place")})
+
+
+def test_pick_and_place_as_actions_succeed_and_an_aborted_pick_says_why(
+        sim_configs: dict[str, Path]) -> None:
+    apple = [o.id for o in HOUSE.objects.values() if o.room == "kitchen"][1]  # the first is moved above
+    backend = Ros1Backend("robot1", as_actions(sim_configs["robot1"]))
+
+    def act(skill: Skill, arg: str) -> SkillCall:
+        return SkillCall(skill=skill, argument=arg)
+    reasons = run(backend, nav("kitchen"), act(Skill.PICK, "banana"), act(Skill.OBJECT_DETECTION, apple),
+                  act(Skill.PICK, apple), nav("entrance"), act(Skill.PLACE, "entrance"),
+                  act(Skill.PLACE, "entrance"))
+    assert reasons == ["ok", "pick banana ABORTED: object not detected here", "ok", "ok", "ok", "ok",
+                       "place entrance ABORTED: nothing to place"]
+    assert backend.body.held == [] and backend.body.room == "entrance"
+
+
+@pytest.mark.parametrize("how", ["cancel", "deadline"])
+def test_a_cancel_or_a_deadline_preempts_a_pick_goal(sim_configs: dict[str, Path], how: str) -> None:
+    backend = Ros1Backend("robot2", as_actions(sim_configs["robot2"]))
+    pick = SkillCall(skill=Skill.PICK, argument="banana")  # 8 s x 0.2: long enough to preempt
+
+    async def go() -> tuple[str, str]:
+        await backend.setup()
+        task = asyncio.ensure_future(backend.execute(pick))
+        await asyncio.sleep(0.4)
+        if how == "cancel":
+            await backend.cancel()
+            reason = (await asyncio.wait_for(task, 5)).reason or "ok"
+        else:
+            task.cancel()
+            with pytest.raises(asyncio.CancelledError):
+                await task
+            await asyncio.sleep(0.3)
+            reason = "cancelled"
+        return reason, GOAL_STATES[backend._actions[Skill.PICK].client.get_state()]
+    expected = "pick banana PREEMPTED: goal cancelled" if how == "cancel" else "cancelled"
+    assert asyncio.run(go()) == (expected, "PREEMPTED")
+
+
+def test_the_skill_action_family_is_built_as_genaction_builds_actionlibs_test_action(
+        master: RosMaster) -> None:
+    from onsite.ros.runtime import ros_module
+    from onsite.ros.skill_action import build_action, skill_action
+
+    shipped = ros_module("actionlib.msg")
+    built = build_action("actionlib/Test", "int32 goal\n", "int32 result\n", "int32 feedback\n")
+    names = ("TestAction", "TestActionGoal", "TestActionResult", "TestActionFeedback", "TestGoal",
+             "TestResult", "TestFeedback")
+    assert [built[f"actionlib/{n}"]._md5sum for n in names] == [getattr(shipped, n)._md5sum for n in names]
+    goal = skill_action()["SkillAction"]().action_goal.goal
+    assert goal.__slots__ == ["argument"] and skill_action()["SkillResult"]().__slots__ == [
+        "success", "message"]

@@ -38,6 +38,7 @@ def test_without_ros_the_command_says_how_to_install_it() -> None:
       "--knowledge", "{knowledge}"], "--ros-config: ROS config {bad}: pick: Field required"),
     (["ros", "sim-robot", "--robot", "robot9"], "--robot: unknown robot 'robot9'"),
     (["ros", "sim-robot", "--robot", "robot1", "--detection", "radar"], "--detection: use service or topic"),
+    (["ros", "sim-robot", "--robot", "robot1", "--skills", "radar"], "--skills: use service or action"),
 ])
 def test_misuse_is_one_line(capsys: pytest.CaptureFixture[str], tmp_path: Path, args: list[str],
                             message: str) -> None:
@@ -71,3 +72,38 @@ def test_the_written_config_reads_back_with_every_room_of_the_zone(tmp_path: Pat
     assert set(sc.zone_of("robot1").rooms) <= set(again.places)
     assert (again.places["kitchen"].x, again.places["kitchen"].y) == sc.rooms["kitchen"].centre
     assert "ros1" in robot_backend_names()
+
+
+def test_the_config_written_with_skills_action_loads(capsys: pytest.CaptureFixture[str],
+                                                     monkeypatch: pytest.MonkeyPatch,
+                                                     tmp_path: Path) -> None:
+    monkeypatch.setenv("ROS_MASTER_URI", "http://127.0.0.1:9")  # written first, then no master
+    from onsite.ros import runtime
+
+    monkeypatch.setattr(runtime, "_node_name", [])
+    path = tmp_path / "robot1.yaml"
+    from onsite.cli import run_cli
+
+    assert run_cli(["ros", "sim-robot", "--robot", "robot1", "--skills", "action",
+                    "--write-config", str(path)]) == 2
+    assert "no ROS master answers" in capsys.readouterr().err
+    config = load_ros_config(path)
+    assert config.pick.action is not None and config.pick.service is None
+    assert (config.pick.action.name, config.pick.action.type) == ("/robot1/pick_action",
+                                                                  "onsite_msgs/SkillAction")
+    assert config.place.interface.name == "/robot1/place_action"
+
+
+def test_an_old_flat_service_entry_still_loads_and_both_forms_are_an_error(tmp_path: Path) -> None:
+    from onsite.errors import UsageError
+
+    path = tmp_path / "r.yaml"
+    path.write_text("detection: {name: /d}\npick: {kind: service, name: /grasp, request: object}\n"
+                    "place: {service: {name: /put}}\n", encoding="utf-8")
+    config = load_ros_config(path)
+    assert config.pick.service is not None and config.pick.service.request == "object"
+    assert config.place.interface.name == "/put"
+    path.write_text("detection: {name: /d}\npick: {service: {name: /g}, action: {name: /g}}\n"
+                    "place: {name: /put}\n", encoding="utf-8")
+    with pytest.raises(UsageError, match="pick: Value error, give exactly one of action or service"):
+        load_ros_config(path)
