@@ -195,9 +195,7 @@ def test_an_indented_command_block_is_found(tmp_path: Path) -> None:
     assert indented_commands(str(page)) == [3, 7]  # line 9 is in the block of line 7
 
 
-@pytest.mark.parametrize("page", [
-    pytest.param(p, marks=pytest.mark.xfail(strict=True, reason="its blocks are fenced on the ROS branch"))
-    if p == "docs/ros.md" else p for p in PAGES])
+@pytest.mark.parametrize("page", PAGES)
 def test_no_command_is_in_an_indented_block(page: str) -> None:
     lines = indented_commands(page)
     assert not lines, "".join(

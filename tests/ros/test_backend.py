@@ -86,17 +86,19 @@ def test_detection_on_a_topic_awaits_the_next_detections(sim_configs: dict[str, 
 async def _preempted(backend: Ros1Backend, how: str) -> tuple[str, str]:
     await backend.setup()
     assert (await backend.execute(nav("front_of_stairs"))).reason is None
+    assert backend._nav is not None  # its move_base client
+    goals = backend._nav.client
     call = nav("parent_room")
     if how == "deadline":
         with pytest.raises(TimeoutError):
             await asyncio.wait_for(backend.execute(call), 0.4)
         await asyncio.sleep(0.5)
-        return "cancelled", GOAL_STATES[backend._nav.client.get_state()]
+        return "cancelled", GOAL_STATES[goals.get_state()]
     task = asyncio.ensure_future(backend.execute(call))
     await asyncio.sleep(0.4)
     await backend.cancel()
     outcome = await asyncio.wait_for(task, 5)
-    return outcome.reason or "ok", GOAL_STATES[backend._nav.client.get_state()]
+    return outcome.reason or "ok", GOAL_STATES[goals.get_state()]
 
 
 def test_a_deadline_preempts_the_goal(sim_configs: dict[str, Path]) -> None:
