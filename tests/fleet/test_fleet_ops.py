@@ -88,16 +88,25 @@ def test_status_and_run_use_the_fleets_own_endpoint_unless_told(cache: dict[str,
     assert where.connect == ("tcp/127.0.0.1:1", "tcp/127.0.0.1:2")
 
 
+def _exited(pid: int, timeout: float = 30.0) -> None:
+    """Wait (polling, not a fixed sleep) until ``pid`` has exited: a zombie, or gone."""
+    until = time.monotonic() + timeout
+    stat = Path(f"/proc/{pid}/stat")
+    while stat.exists() and stat.read_text().rsplit(")", 1)[1].split()[0] != "Z":
+        assert time.monotonic() < until, f"process {pid} did not exit"
+        time.sleep(0.02)
+
+
 def test_an_exited_process_is_not_alive_even_before_its_parent_reaps_it() -> None:
     child = subprocess.Popen([sys.executable, "-c", "pass"])
-    time.sleep(0.5)
+    _exited(child.pid)
     assert not alive(child.pid)  # our own child: reaped
     orphan = subprocess.Popen(["sh", "-c", "sleep 0 & echo $!; exec sleep 30"], stdout=subprocess.PIPE,
                               text=True)
     try:
         assert orphan.stdout is not None
         zombie = int(orphan.stdout.readline())
-        time.sleep(0.5)  # it has exited; its parent (now sleep) never reaps it
+        _exited(zombie)  # it has exited; its parent (now sleep) never reaps it
         assert Path(f"/proc/{zombie}/stat").read_text().rsplit(")", 1)[1].split()[0] == "Z"
         assert not alive(zombie) and alive(orphan.pid)
     finally:
