@@ -42,6 +42,8 @@ def demo_fleet(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LocalFleet]
 
 @pytest.fixture
 def fresh_world(demo_fleet: LocalFleet) -> LocalFleet:
-    """The shared demo fleet with every object back in its room."""
+    """The shared demo fleet with every object back in its room, and its robots live (a test
+    before may have restarted one, or the router: a reconnect takes seconds)."""
+    demo_fleet.wait(["robot1", "robot2"])
     demo_fleet.reset_world()
     return demo_fleet
