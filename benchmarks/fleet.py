@@ -163,12 +163,13 @@ def fleet_cpu_s(state: FleetState) -> dict[str, float]:
 
 
 def timed_run(planner: str, options: FleetOptions,
-              state: FleetState) -> tuple[float, RunResult, dict[str, float]]:
+              state: FleetState | None = None) -> tuple[float, RunResult, dict[str, float]]:
     """One demo run, its wall makespan to the microsecond (the trace rounds to 10 ms): from
     the plan made to the last step observed, and the CPU seconds it took per process (the
-    coordinator is this process; its share includes planning, discovery and the report)."""
+    coordinator is this process; its share includes planning, discovery and the report; the
+    fleet's processes when its ``state`` is given)."""
     marks: list[float] = []
-    before, coordinator = fleet_cpu_s(state), time.process_time()
+    before, coordinator = fleet_cpu_s(state) if state else {}, time.process_time()
 
     def watch(site: object, knowledge: object) -> Observer:
         return lambda robot, event: marks.append(time.perf_counter())
@@ -176,7 +177,8 @@ def timed_run(planner: str, options: FleetOptions,
     result = asyncio.run(arun_fleet(DEMO, make_planner(planner), options, watch=watch,
                                     on_plan=lambda plan: marks.append(time.perf_counter())))
     cpu = {"coordinator": time.process_time() - coordinator}
-    cpu.update({r: t - before[r] for r, t in fleet_cpu_s(state).items()})
+    if state is not None:
+        cpu.update({r: t - before[r] for r, t in fleet_cpu_s(state).items()})
     return marks[-1] - marks[0], result, cpu
 
 

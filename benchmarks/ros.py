@@ -152,7 +152,7 @@ def bench_demo(folder: Path, planner: str, knowledge: str, scales: list[float],
         try:
             options = serve(procs, sims(procs, scale), knowledge)
             asyncio.run(robots_live(options))
-            wall, result = timed_run(planner, options)
+            wall, result, _ = timed_run(planner, options)
         finally:
             procs.end()
         ideal = sim.makespan * scale
