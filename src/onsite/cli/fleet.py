@@ -304,9 +304,7 @@ class FleetChoice(OptionGroup):
         from onsite.fleet.state_file import read_state
 
         state = read_state(fleet)
-        if state is None:
-            return None
-        return [p.role for p in state.processes if p.role != "world" and not p.role.startswith("router")]
+        return None if state is None else state.robots
 
 
 def parse_wanted(spec: str | None) -> int | list[str] | None:

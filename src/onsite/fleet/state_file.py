@@ -44,6 +44,11 @@ class FleetState(BaseModel):
         """The fleet's router endpoints, in order."""
         return tuple(e for e in self.endpoint.split(",") if e)
 
+    @property
+    def robots(self) -> list[str]:
+        """The ids of the robot processes it started (every role but the routers and the world)."""
+        return [p.role for p in self.processes if p.role != "world" and not p.role.startswith("router")]
+
 
 class StateFileError(UsageError):
     """A state file that cannot be read (truncated, edited by hand, another version's)."""
