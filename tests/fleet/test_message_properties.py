@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from onsite.fleet.protocol import ExecuteReply, RobotInfo, RobotStatus, robot_key
-from onsite.fleet.responders import checked_answers, judge, parse_reply
+from onsite.fleet.responders import _fencing, checked_answers, judge, parse_reply
 from onsite.fleet.state_file import StateFileError, load_state, read_state, state_path
 from onsite.fleet.world import world_state
 
@@ -58,17 +58,9 @@ def test_two_real_answers_to_one_call_are_never_a_success(caplog: pytest.LogCapt
     chosen = judge("robot1", "c1", [ok.model_dump_json(), *answers])
     assert chosen is not None
     reply = parse_reply("robot1", "c1", chosen)
-    if not all(_is_fencing(a) for a in answers):  # a fenced incarnation's refusal is no responder
+    if not all(_fencing(a) for a in answers):  # a fenced incarnation's refusal is no responder
         assert not reply.outcome.ok and "ALARM" in (reply.outcome.reason or "")
     _one_line(caplog)
-
-
-def _is_fencing(answer: str) -> bool:
-    try:
-        reason = ExecuteReply.model_validate_json(answer).outcome.reason or ""
-    except ValueError:
-        return False
-    return reason.startswith(("refused: call for incarnation", "fenced:"))
 
 
 @settings(max_examples=100, suppress_health_check=[HealthCheck.function_scoped_fixture])
