@@ -46,18 +46,22 @@ class RosMaster:
         self.procs.append(proc)
         return proc
 
-    def up(self, timeout: float = 30.0, core: str = "roscore") -> RosMaster:
+    def up(self, timeout: float = 30.0, core: str = "roscore", tries: int = 3) -> RosMaster:
         """Start roscore (or ``rosmaster``, the master alone: it starts faster) and wait until
-        it answers."""
+        it answers; on another free port when its port was taken meanwhile (it exits at once)."""
         assert ROSCORE is not None
         argv = [ROSCORE] if core == "roscore" else [str(Path(ROSCORE).with_name("rosmaster")), "--core"]
-        self.core = self.start(core, *argv, "-p", str(self.port))
         deadline = time.monotonic() + timeout
-        with _env(ros_env(self.port)):
-            while not master_alive(0.5):
-                assert self.core.poll() is None and time.monotonic() < deadline, "roscore never came up"
-                time.sleep(0.1)
-        return self
+        for _ in range(tries):
+            self.core = self.start(core, *argv, "-p", str(self.port))
+            with _env(ros_env(self.port)):
+                while self.core.poll() is None and not master_alive(0.5):
+                    assert time.monotonic() < deadline, "roscore never came up"
+                    time.sleep(0.1)
+            if self.core.poll() is None:
+                return self
+            self.port = free_port()
+        raise AssertionError(f"roscore exited {tries} times (see {self.logs / core}.log)")
 
     def sim_robot(self, robot: str, time_scale: float, config: Path, *extra: str) -> subprocess.Popen[bytes]:
         """``onsite ros sim-robot`` for ``robot``, its config written to ``config``."""
