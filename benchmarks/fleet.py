@@ -1,7 +1,7 @@
 """The fleet runtime's costs on loopback: call round trip, discovery, overhead, memory.
 
     python benchmarks/fleet.py [--sizes 2,4,8,16] [--calls 300] [--scales 0.2,0.05,0.01,0.002]
-                               [--repeat 3] [--planner grounded]
+                               [--repeat 3] [--planner grounded] [--links auto|hub|direct]
 
 1. Per skill call round trip over Zenoh (coordinator -> robot process -> world process and
    back, the skill itself taking ~0 s at time scale 1e-6): median and p99, and the CPU time
@@ -13,6 +13,8 @@
    overhead per step: (wall - simulated x scale) / the steps of the busiest robot, and the CPU
    time per step: coordinator + robots + world (router apart) / every robot's steps.
 4. Resident memory per robot process (VmRSS), mean and max.
+Fleets are linked as ``fleet up --links`` would (auto: direct peer links up to 16 robots);
+``--links hub`` measures every message through the router.
 Ends with one JSON line: figures, seed, scenario, knowledge, planner and configuration.
 """
 
@@ -35,9 +37,9 @@ from onsite.core.skills import Skill, SkillCall
 from onsite.execution.executor import Observer
 from onsite.fleet.coordinator import FleetOptions, arun_fleet
 from onsite.fleet.discovery import query_robots, wait_for_robots
-from onsite.fleet.launcher import FleetState, fleet_down, fleet_up
+from onsite.fleet.launcher import FleetState, fleet_down, fleet_links, fleet_up
 from onsite.fleet.remote import Liveliness, RemoteRobotBackend
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
+from onsite.fleet.session import Bridge, Endpoints, Links, close_session, open_session
 from onsite.knowledge import save_knowledge
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import RunResult, run_simulated
@@ -68,10 +70,10 @@ def many_robots(n: int, folder: Path) -> tuple[Path, Path]:
     return scenario, folder / f"knowledge_{n}"
 
 
-async def round_trips(endpoint: str, fleet: str, calls: int,
-                      state: FleetState | None = None) -> tuple[list[float], dict[str, float]]:
+async def round_trips(endpoint: str, fleet: str, calls: int, state: FleetState | None = None,
+                      links: Links = "hub") -> tuple[list[float], dict[str, float]]:
     """Each call's round trip, and the CPU seconds the calls took per process (with ``state``)."""
-    session = open_session(Endpoints(connect=(endpoint,)))
+    session = open_session(Endpoints(connect=(endpoint,), links=links))  # linked as the coordinator
     bridge = Bridge(session, asyncio.get_running_loop())
     try:
         liveliness = Liveliness(bridge, fleet)
@@ -115,8 +117,14 @@ def rss_mb(state: FleetState) -> list[float]:
     return out
 
 
+LINKS = "auto"
+"""``--links``: how the benchmark's fleets link their processes (``fleet up --links``)."""
+
+
 def up(name: str, scenario: str, robots: list[str], extra: list[str]) -> FleetState:
-    return fleet_up(scenario, robots, name, free_endpoint(), ["--seed", "0"], extra, timeout=300)
+    endpoint = free_endpoint()
+    return fleet_up(scenario, robots, name, endpoint, ["--seed", "0"], extra, timeout=300,
+                    links=fleet_links(LINKS, endpoint, False, len(robots)))
 
 
 def bench_sizes(sizes: list[int], folder: Path, figures: dict[str, Any]) -> None:
@@ -139,7 +147,7 @@ def bench_sizes(sizes: list[int], folder: Path, figures: dict[str, Any]) -> None
 def bench_round_trip(calls: int, figures: dict[str, Any]) -> None:
     state = up("benchrt", "paper_house", ["robot1"], ["--time-scale", "1e-6", "--knowledge", "paper_tables"])
     try:
-        times, cpu = asyncio.run(round_trips(state.endpoint, state.fleet, calls, state))
+        times, cpu = asyncio.run(round_trips(state.endpoint, state.fleet, calls, state, state.links))
     finally:
         fleet_down(state.fleet)
     rt = sorted(times)
@@ -193,7 +201,8 @@ def bench_overhead(planner: str, knowledge: str, scales: list[float], repeat: in
         state = up(f"benchdemo{len(figures)}", "paper_house", list(sc.robots),
                    ["--time-scale", f"{scale:g}", "--knowledge", knowledge])
         try:
-            options = FleetOptions(endpoints=Endpoints(connect=(state.endpoint,)), fleet=state.fleet,
+            options = FleetOptions(endpoints=Endpoints(connect=(state.endpoint,), links=state.links),
+                                   fleet=state.fleet,
                                    wait=2, fresh=True)
             runs = [timed_run(planner, options, state) for _ in range(repeat)]
         finally:
@@ -228,8 +237,12 @@ def main() -> None:
     parser.add_argument("--only", choices=["round-trip", "overhead", "sizes"], default=None)
     parser.add_argument("--planner", default="grounded")
     parser.add_argument("--knowledge", default="paper_tables")
+    parser.add_argument("--links", choices=["auto", "hub", "direct"], default="auto",
+                        help="fleet up --links: through the router, or direct peer links")
     args = parser.parse_args()
     figures: dict[str, Any] = {}
+    global LINKS
+    LINKS = args.links
     if args.only in (None, "round-trip"):
         bench_round_trip(args.calls, figures)
     if args.only in (None, "overhead"):
@@ -239,7 +252,8 @@ def main() -> None:
         with tempfile.TemporaryDirectory() as tmp:
             bench_sizes([int(n) for n in args.sizes.split(",")], Path(tmp), figures)
     config = {"seed": 0, "scenario": "paper_house", "knowledge": args.knowledge, "planner": args.planner,
-              "model": None, "instruction": DEMO, "transport": "zenoh tcp loopback, client->router",
+              "model": None, "instruction": DEMO, "transport": "zenoh tcp loopback",
+              "links": f"{args.links} (direct up to 16 robots)" if args.links == "auto" else args.links,
               "cpus": os.cpu_count(), "load_average": os.getloadavg(), "repeat": args.repeat,
               "scales": args.scales}
     print(json.dumps({"config": config, "figures": figures}))

@@ -32,6 +32,9 @@ def test_fleet_up_then_down_stops_every_process_it_started(tmp_path: Path,
         assert up.returncode == 0, up.stderr + up.stdout
         state = FleetState.model_validate_json(state_file.read_text())
         assert sorted(p.role for p in state.processes) == ["robot1", "robot2", "router", "world"]
+        assert state.links == "direct"  # a small plain fleet on loopback: linked to each other
+        linked = [p.argv[p.argv.index("--links") + 1] for p in state.processes if "--links" in p.argv]
+        assert linked == ["direct"] * 3  # the world and both robots; the router is the hub
         monkeypatch.setenv("ONSITE_CACHE_DIR", env["ONSITE_CACHE_DIR"])
         with pytest.raises(UsageError, match="already up"):
             fleet_up("paper_house", ["robot1"], "updown", endpoint, [], [])
@@ -53,3 +56,8 @@ def test_a_robot_command_with_a_bad_option_fails_in_one_line(tmp_path: Path) -> 
     assert out.returncode == 2 and "unknown robot 'robot9'" in out.stderr and "Traceback" not in out.stderr
     out = onsite(env, "robot", "serve", "--robot", "robot1", "--connect", "localhost")
     assert out.returncode == 2 and "PROTOCOL/HOST:PORT" in out.stderr
+    out = onsite(env, "robot", "serve", "--robot", "robot1", "--links", "sideways")
+    assert out.returncode == 2 and "--links: use hub or direct" in out.stderr
+    out = onsite(env, "fleet", "up", "--secure", "--links", "direct", "--fleet-name", "x")
+    assert out.returncode == 2 and "secure fleet links through its router" in out.stderr
+    assert "Traceback" not in out.stderr and not (tmp_path / "cache" / "fleet" / "x").exists()

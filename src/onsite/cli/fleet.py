@@ -20,6 +20,7 @@ from onsite.cli.robot import (
     ConnectOpt,
     FleetName,
     FleetNameOpt,
+    LinksOpt,
     ListenOpt,
     TimeScaleOpt,
     ZenohConfigOpt,
@@ -68,13 +69,18 @@ def up_command(
     keys: Annotated[Path | None, typer.Option(
         "--keys", metavar="DIR", file_okay=False, show_default=False,
         help="With --secure: the keys folder (default: the fleet's own in the cache).")] = None,
+    links: Annotated[str, typer.Option(
+        "--links", metavar="auto|hub|direct",
+        help="Link the fleet's processes through the router (hub) or to each other (direct: one "
+             "hop a message, N^2 links); auto: direct for a plain fleet on loopback of at most "
+             "16 robots.")] = "auto",
 ) -> None:
     """Start the router, the world and one process per robot; returns once all are live."""
     from onsite.cli.fleet_keys import default_keys, make_keys, secure_endpoint
     from onsite.cli.names import default_knowledge
     from onsite.cli.render import console
     from onsite.fleet.knowledge_parts import is_set, knowledge_parts
-    from onsite.fleet.launcher import fleet_folder, fleet_up
+    from onsite.fleet.launcher import fleet_folder, fleet_links, fleet_up
     from onsite.knowledge_sets import resolve_knowledge
     from onsite.scenario import load_scenario
 
@@ -90,11 +96,15 @@ def up_command(
     if keys is not None and not secure:
         raise UsageError("--keys is for a secure fleet: add --secure", param="keys")
     where = secure_endpoint(endpoint) if secure else ",".join(split_endpoints([endpoint]))
+    if links not in ("auto", "hub", "direct"):
+        raise UsageError("use auto, hub or direct", param="links")
+    linked = fleet_links(links, where, secure, len(ids))
     folder = (keys or default_keys(name)) if secure else None
     if folder is not None:
         make_keys(folder, name, list(sc.robots), where)
     state = fleet_up(scenario, ids, name, where, world_args, extra, timeout=start_timeout,
-                     keys=folder, own_args={r: ["--knowledge", k] for r, k in parts.items()})
+                     keys=folder, own_args={r: ["--knowledge", k] for r, k in parts.items()},
+                     links=linked)
     for p in state.processes:
         console.print(f"{p.role}: pid {p.pid}, log {p.log}")
     connect = "" if where == DEFAULT_ENDPOINT or secure else f" --connect {where}"
@@ -177,12 +187,25 @@ def fleet_config(fleet: str, connect: list[str] | None, config: Path | None) -> 
     return coordinator_config(Path(state.keys)) if state is not None and state.keys else None
 
 
-def fleet_where(fleet: str, connect: list[str] | None, config: Path | None) -> Endpoints:
-    """Where the fleet is: the options given, else what its state file on this machine says."""
+def fleet_where(fleet: str, connect: list[str] | None, config: Path | None,
+                linked: bool = False) -> Endpoints:
+    """Where the fleet is: the options given, else what its state file on this machine says
+    (with ``linked``, a run's coordinator, also how its processes are linked)."""
     secure = fleet_config(fleet, connect, config)
     if secure is not None and config is None:
         return endpoints(None, None, secure)  # the secure config names the routers
-    return endpoints(fleet_endpoints(fleet, connect, config), None, config)
+    links = fleet_links_of(fleet, connect, config) if linked else "hub"
+    return endpoints(fleet_endpoints(fleet, connect, config), None, config, links)
+
+
+def fleet_links_of(fleet: str, connect: list[str] | None, config: Path | None) -> str:
+    """How the fleet's state file says its processes are linked, when it is found from it."""
+    if connect or config is not None:
+        return "hub"
+    from onsite.fleet.state_file import read_state
+
+    state = read_state(fleet)
+    return state.links if state is not None else "hub"
 
 
 async def _status(fleet: str, connect: list[str] | None, config: Path | None) -> list[RobotRow]:
@@ -253,6 +276,7 @@ def world_command(
     listen: ListenOpt = None,
     connect: ConnectOpt = None,
     zenoh_config: ZenohConfigOpt = None,
+    links: LinksOpt = "hub",
     seed: Annotated[int, seed_option("of the simulated outcomes")] = 0,
     fault: FaultOpt = None,
 ) -> None:
@@ -265,7 +289,7 @@ def world_command(
     sc = load_scenario(scenario)
     faults = [parse_fault(f, list(sc.robots)) for f in fault or []]
     where = endpoints(connect, listen or ([] if connect or zenoh_config else [DEFAULT_ENDPOINT]),
-                      zenoh_config)
+                      zenoh_config, links)
     asyncio.run(run_world(sc, where, fleet=name, seed=seed, faults=faults))
 
 
@@ -292,7 +316,8 @@ class FleetChoice(OptionGroup):
 
         name = check_name(self.fleet_name, "fleet name")
         wait = parse_wanted(self.wait_robots)
-        return FleetOptions(endpoints=fleet_where(name, self.connect, self.zenoh_config), fleet=name,
+        where = fleet_where(name, self.connect, self.zenoh_config, linked=True)
+        return FleetOptions(endpoints=where, fleet=name,
                             wait=wait, wait_timeout=self.wait_timeout,
                             members=None if isinstance(wait, list) else self.members(name))
 

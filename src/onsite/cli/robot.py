@@ -17,7 +17,7 @@ from onsite.cli.groups import OptionGroup, number_option
 from onsite.cli.output import note
 from onsite.errors import UsageError
 from onsite.fleet.robot_backends import SETUP_TIMEOUT
-from onsite.fleet.session import DEFAULT_ENDPOINT, Endpoints, check_name, split_endpoints
+from onsite.fleet.session import DEFAULT_ENDPOINT, Endpoints, Links, check_name, split_endpoints
 from onsite.limits import MAX_DURATION, MAX_TIME_SCALE
 
 robot_app = sub_app("robot", "Run one robot as its own process on a fleet.")
@@ -33,6 +33,10 @@ ListenOpt = Annotated[list[str] | None, typer.Option(
 ZenohConfigOpt = Annotated[Path | None, typer.Option(
     "--zenoh-config", metavar="FILE", dir_okay=False, show_default=False,
     help="Your own Zenoh configuration file (TLS, access control, routers).")]
+LinksOpt = Annotated[str, typer.Option(
+    "--links", metavar="hub|direct",
+    help="Reach the fleet's other processes through its router (hub), or link to each directly "
+         "(direct: Zenoh's peer mode; every process must reach every other, no --zenoh-config).")]
 TimeScaleOpt = Annotated[float, number_option(
     "--time-scale", low=1e-9, high=MAX_TIME_SCALE, metavar="X",
     help="Wall seconds per simulated second (simulated robots).")]
@@ -53,12 +57,19 @@ class FleetName(OptionGroup):
         return check_name(self.fleet or self.fleet_name, "fleet name")
 
 
-def endpoints(connect: list[str] | None, listen: list[str] | None, config: Path | None) -> Endpoints:
+def endpoints(connect: list[str] | None, listen: list[str] | None, config: Path | None,
+              links: str = "hub") -> Endpoints:
     """The endpoints the options name; with none at all, connect to the default on loopback."""
     conn, lis = split_endpoints(connect), split_endpoints(listen)
     if not conn and not lis and config is None:
         conn = (DEFAULT_ENDPOINT,)
-    return Endpoints(connect=conn, listen=lis, config_file=config)
+    if links not in ("hub", "direct"):
+        raise UsageError("use hub or direct", param="links")
+    if links == "direct" and config is not None:
+        raise UsageError("--links direct is for a plain fleet: a --zenoh-config file sets its own "
+                         "mode", param="links")
+    linked: Links = "direct" if links == "direct" else "hub"
+    return Endpoints(connect=conn, listen=lis, config_file=config, links=linked)
 
 
 @robot_app.command("serve")
@@ -89,6 +100,7 @@ def serve_command(
     connect: ConnectOpt = None,
     listen: ListenOpt = None,
     zenoh_config: ZenohConfigOpt = None,
+    links: LinksOpt = "hub",
     seed: Annotated[int, seed_option("for learning this robot's knowledge")] = 0,
     setup_timeout: Annotated[float, number_option(
         "--setup-timeout", low=0, above=True, high=MAX_DURATION, metavar="SECONDS",
@@ -99,7 +111,7 @@ def serve_command(
 
     bag.check_unused()
     options = RobotOptions(robot=robot, scenario=scenario,
-                           endpoints=endpoints(connect, listen, zenoh_config), fleet=fleet.name,
+                           endpoints=endpoints(connect, listen, zenoh_config, links), fleet=fleet.name,
                            knowledge=knowledge, observations=observations, backend=backend,
                            backend_config=ros_config,
                            bag=None if bag.bag is None else (bag.bag, bag.topics()),

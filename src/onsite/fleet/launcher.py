@@ -22,6 +22,7 @@ from onsite.cache_dirs import cache_dir
 from onsite.errors import UsageError
 from onsite.fleet.owner import new_owner_token, remove_owner_token
 from onsite.fleet.secure import config_path, robot_config
+from onsite.fleet.session import DIRECT_MAX_ROBOTS, Links, on_loopback, split_endpoints
 from onsite.fleet.state_file import (
     FleetState,
     Process,
@@ -130,7 +131,7 @@ async def _connect(endpoint: str, procs: list[Process], until: float,
                    config: Path | None = None) -> Any:
     """A session to the hub (with ``config``: as a secure fleet's coordinator), retried while it
     starts (a process that died says why)."""
-    from onsite.fleet.session import Endpoints, open_session_waiting, split_endpoints
+    from onsite.fleet.session import Endpoints, open_session_waiting
 
     where = Endpoints(connect=split_endpoints([endpoint]), config_file=config)
     while True:
@@ -168,11 +169,26 @@ def fleet_folder(fleet: str) -> Path:
     return cache_dir("fleet") / fleet
 
 
+def fleet_links(choice: str, endpoint: str, secure: bool, robots: int) -> Links:
+    """``--links auto``: direct for a plain fleet on this machine's loopback of at most
+    ``DIRECT_MAX_ROBOTS`` robots (every process reaches every other, the clique stays small);
+    else through the router. A secure fleet always goes through its router (its ACL)."""
+    if choice == "direct" and secure:
+        raise UsageError("a secure fleet links through its router, whose access control must see "
+                         "every message: drop --links direct", param="links")
+    if choice in ("hub", "direct"):
+        return "direct" if choice == "direct" else "hub"
+    small = robots <= DIRECT_MAX_ROBOTS
+    return "direct" if small and not secure and on_loopback(split_endpoints([endpoint])) else "hub"
+
+
 def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_args: list[str],
              robot_extra: list[str], timeout: float | None = None,
-             keys: Path | None = None, own_args: dict[str, list[str]] | None = None) -> FleetState:
+             keys: Path | None = None, own_args: dict[str, list[str]] | None = None,
+             links: Links = "hub") -> FleetState:
     """Start the router(s) on ``endpoint`` (``E1,E2``: one each, meshed), the world and the robots
-    (each given ``robot_extra`` and its ``own_args``, e.g. its own knowledge file).
+    (each given ``robot_extra`` and its ``own_args``, e.g. its own knowledge file), linked
+    through the routers or directly (``links``).
 
     With ``keys`` (a folder ``secure.make_fleet_keys`` wrote for these robots and endpoints), a
     secure fleet: mutual TLS and the router's ACL. Waits ``timeout`` seconds (default
@@ -190,15 +206,16 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
     procs = [spawn("router" if i == 0 else f"router{i + 1}", router_args(routers, i, keys), logs)
              for i in range(len(routers))]
     state = save_state(FleetState(fleet=fleet, endpoint=endpoint, scenario=scenario, processes=procs,
-                                  keys=str(keys or "")))
+                                  keys=str(keys or ""), links=links))
+    linked = ["--links", links] if links != "hub" else []
     coordinator = coordinator_config(keys)
     try:
         asyncio.run(_wait_for_routers(routers, procs, until, coordinator))
         world = _reach(endpoint, None if keys is None else config_path(keys, "world"))
         procs.append(spawn("world", ["fleet", "world", "--scenario", scenario, "--fleet-name", fleet,
-                                     *world, *world_args], logs))
+                                     *world, *linked, *world_args], logs))
         for r in robots:
-            extra = [*robot_extra, *(own_args or {}).get(r, [])]
+            extra = [*robot_extra, *linked, *(own_args or {}).get(r, [])]
             procs.append(spawn(r, robot_args(r, scenario, fleet, endpoint, extra, keys), logs))
         state = save_state(state.model_copy(update={"processes": list(procs)}))
         asyncio.run(wait_until_up(endpoint, fleet, robots, procs, max(until - time.monotonic(), 0.0),

@@ -2,7 +2,10 @@
 
 Defaults never leave the machine: explicit ``tcp/127.0.0.1:PORT`` endpoints, multicast scouting
 off. A process that listens runs in Zenoh's router mode (the hub the others connect to); one
-that connects runs in client mode. ``--zenoh-config FILE`` starts from the user's own file (TLS,
+that connects runs in client mode: every message goes through the hub. A plain fleet whose
+processes all reach each other (one machine) may link them directly instead (``links="direct"``:
+Zenoh's peer mode, a clique the hub introduces by gossip): a call then costs one hop instead of
+two, but the links grow as N squared. ``--zenoh-config FILE`` starts from the user's own file (TLS,
 access control, routers); explicit ``--connect``/``--listen`` still override its endpoints, and
 onsite's liveness settings (the 2 s lease, multicast scouting off) are applied on top of it.
 Zenoh is imported lazily, so importing this module is cheap.
@@ -14,11 +17,12 @@ import asyncio
 import json
 import logging
 import re
+import socket
 import time
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 from onsite.errors import UsageError
 
@@ -36,6 +40,12 @@ LEASE_MS = 2000
 LIVENESS: dict[str, Any] = {"transport/link/tx/lease": LEASE_MS, "scouting/multicast/enabled": False}
 """onsite's settings, applied on top of any user's file: liveness you can rely on, no multicast."""
 
+Links = Literal["hub", "direct"]
+"""How a connecting process reaches the others: through the hub, or linked to each directly."""
+DIRECT_MAX_ROBOTS = 16
+"""The largest fleet ``fleet up`` links directly by default: a clique of N processes holds N^2 / 2
+links (96 robots: 120 MB per robot and a minute of connection storm on 2 cores)."""
+
 
 @dataclass(frozen=True)
 class Endpoints:
@@ -46,6 +56,10 @@ class Endpoints:
     config_file: Path | None = None
     router: bool = False
     """Router mode even without ``listen`` (a router whose endpoints come from the file)."""
+    links: Links = "hub"
+    """``direct``: Zenoh's peer mode, linked to every other process of the fleet (which must all
+    reach each other: Zenoh routes nothing between peers); only without a config file, whose
+    own mode stands (a secure fleet's router must see every message for its access control)."""
 
 
 def is_name(name: str) -> bool:
@@ -95,12 +109,48 @@ def zenoh_config(where: Endpoints) -> zenoh.Config:
         conf.insert_json5("mode", json.dumps("router"))
         if where.listen or where.config_file is None:  # else: the file's own endpoints
             conf.insert_json5("listen/endpoints", json.dumps(list(where.listen)))
+    elif where.links == "direct" and where.config_file is None:
+        conf.insert_json5("mode", json.dumps("peer"))
+        conf.insert_json5("listen/endpoints", json.dumps(facing(where.connect)))
+        conf.insert_json5("scouting/gossip/autoconnect", json.dumps({"peer": ["router", "peer"]}))
     elif where.connect or where.config_file is None:
         conf.insert_json5("mode", json.dumps("client"))
         conf.insert_json5("listen/endpoints", "[]")
     if where.connect:
         conf.insert_json5("connect/endpoints", json.dumps(list(where.connect)))
     return conf
+
+
+def on_loopback(endpoints: tuple[str, ...]) -> bool:
+    """Whether every endpoint is on this machine's loopback (127.0.0.0/8, ::1, localhost)."""
+    import ipaddress
+
+    def local(e: str) -> bool:
+        host = e.partition("/")[2].rpartition(":")[0].strip("[]")
+        try:
+            return host == "localhost" or ipaddress.ip_address(host).is_loopback
+        except ValueError:
+            return False
+    return bool(endpoints) and all(local(e) for e in endpoints)
+
+
+def facing(hubs: tuple[str, ...]) -> list[str]:
+    """A free port on each local address the hubs are reached from (loopback for a hub on
+    loopback): a peer listens only where the fleet's other processes can reach it."""
+    out: list[str] = []
+    for hub in hubs:
+        proto, _, rest = hub.partition("/")
+        host, _, port = rest.rpartition(":")
+        host = host.strip("[]")
+        try:
+            with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET,
+                               socket.SOCK_DGRAM) as probe:
+                probe.connect((host, int(port or 0)))  # UDP: no packet sent, only a route
+                local = probe.getsockname()[0]
+        except (OSError, ValueError):
+            continue  # an unresolvable hub: no direct links toward it
+        out.append(f"{proto}/{f'[{local}]' if ':' in local else local}:0")
+    return list(dict.fromkeys(out))
 
 
 def _warn_overridden(conf: zenoh.Config, source: Path) -> None:

@@ -16,6 +16,7 @@ from pydantic import BaseModel, ValidationError
 
 from onsite.cache_dirs import cache_dir
 from onsite.errors import UsageError
+from onsite.fleet.session import Links
 
 log = logging.getLogger(__name__)
 
@@ -38,6 +39,8 @@ class FleetState(BaseModel):
     processes: list[Process]
     keys: str = ""
     """A secure fleet's keys folder (its certificates and Zenoh configs); "" when not secure."""
+    links: Links = "hub"
+    """How its processes are linked: through the router, or directly (``Endpoints.links``)."""
 
     @property
     def endpoints(self) -> tuple[str, ...]:

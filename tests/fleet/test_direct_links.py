@@ -1,0 +1,90 @@
+"""Direct links: a plain fleet on one machine links its processes to each other (Zenoh's peer
+mode), so a call is one hop, not two through the router; anything else goes through the router."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+from pathlib import Path
+
+import pytest
+from routed import RoutedFleet, fleet_name, routed_fleet
+
+from onsite.errors import UsageError
+from onsite.fleet.coordinator import FleetOptions, run_fleet
+from onsite.fleet.launcher import fleet_links
+from onsite.fleet.session import DIRECT_MAX_ROBOTS, Endpoints, Links, facing, on_loopback, zenoh_config
+from onsite.pipeline import Plan, PlanHook
+from onsite.planning.planners.registry import make_planner
+
+DEMO = "Could you please find an apple and a banana?"
+
+
+def test_auto_links_directly_only_a_small_plain_fleet_on_loopback() -> None:
+    assert fleet_links("auto", "tcp/127.0.0.1:7447", False, 2) == "direct"
+    assert fleet_links("auto", "tcp/127.0.0.1:7447,tcp/[::1]:7448", False, 2) == "direct"
+    assert fleet_links("auto", "tcp/127.0.0.1:7447", False, DIRECT_MAX_ROBOTS + 1) == "hub"
+    assert fleet_links("auto", "tcp/10.0.0.1:7447", False, 2) == "hub"  # other machines: the router
+    assert fleet_links("auto", "tls/127.0.0.1:7447", True, 2) == "hub"  # its ACL sees every message
+    assert fleet_links("direct", "tcp/10.0.0.1:7447", False, 50) == "direct"  # the user's choice
+    with pytest.raises(UsageError, match="secure fleet links through its router"):
+        fleet_links("direct", "tls/127.0.0.1:7447", True, 2)
+
+
+def test_loopback_and_the_address_a_peer_listens_on() -> None:
+    assert on_loopback(("tcp/127.0.0.1:7447", "tcp/localhost:7448", "tcp/[::1]:7449"))
+    assert not on_loopback(("tcp/127.0.0.1:7447", "tcp/192.168.1.4:7447"))
+    assert not on_loopback(())
+    assert facing(("tcp/127.0.0.1:7447", "tcp/127.0.0.1:7448")) == ["tcp/127.0.0.1:0"]
+
+
+def _conf(where: Endpoints) -> dict[str, object]:
+    conf = zenoh_config(where)
+    return {k: json.loads(conf.get_json(k)) for k in ("mode", "listen/endpoints")}
+
+
+def test_a_direct_process_is_a_peer_listening_where_the_router_is_reached(tmp_path: Path) -> None:
+    direct = _conf(Endpoints(connect=("tcp/127.0.0.1:7447",), links="direct"))
+    assert direct == {"mode": "peer", "listen/endpoints": ["tcp/127.0.0.1:0"]}
+    hub = _conf(Endpoints(connect=("tcp/127.0.0.1:7447",)))
+    assert hub == {"mode": "client", "listen/endpoints": []}
+    user = tmp_path / "client.json5"
+    user.write_text(json.dumps({"mode": "client", "connect": {"endpoints": ["tcp/127.0.0.1:7447"]}}))
+    assert _conf(Endpoints(config_file=user, links="direct"))["mode"] == "client"  # the file's own
+
+
+@pytest.mark.parametrize("links", ["direct", "hub"])
+def test_a_directly_linked_fleet_finishes_its_run_when_the_router_dies(tmp_path: Path,
+                                                                     links: Links) -> None:
+    """The router is killed once the plan is made: linked directly, every call still arrives;
+    through the router (the control), the robots are lost with it."""
+    fleet = routed_fleet(tmp_path, fleet_name(tmp_path))
+    extra = ("--links", links)
+    try:
+        fleet.router(0)
+        fleet.wait_router(0)
+        fleet.start("world", "fleet", "world", "--fleet-name", fleet.name, "--connect",
+                    fleet.endpoint, *extra)
+        for r in ("robot1", "robot2"):
+            fleet.robot(r, *extra)
+        fleet.wait(["robot1", "robot2"])
+        result = run_fleet(DEMO, make_planner("grounded"), FleetOptions(
+            endpoints=Endpoints(connect=(fleet.endpoint,), links=links), fleet=fleet.name, wait=2),
+            on_plan=_kill_router_once(fleet))
+    finally:
+        fleet.stop()
+    if links == "direct":
+        assert result.success and sorted(result.delivered) == ["apple", "banana"]
+        assert not result.halted
+    else:
+        assert not result.success and result.halted
+
+
+def _kill_router_once(fleet: RoutedFleet) -> PlanHook:
+    def kill(plan: Plan) -> None:
+        router = [p for r, p, _ in fleet.procs if r == "router0"][0]
+        if router.poll() is None:
+            os.kill(router.pid, signal.SIGKILL)
+            router.wait(timeout=10)
+    return kill
