@@ -83,7 +83,7 @@ def test_a_directly_linked_fleet_finishes_its_run_when_the_router_dies(tmp_path:
 
 def _kill_router_once(fleet: RoutedFleet) -> PlanHook:
     def kill(plan: Plan) -> None:
-        router = [p for r, p, _ in fleet.procs if r == "router0"][0]
+        router = next(p for r, p, _ in fleet.procs if r == "router0")
         if router.poll() is None:
             os.kill(router.pid, signal.SIGKILL)
             router.wait(timeout=10)

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import re
 from types import SimpleNamespace
 from typing import Any
+
+import pytest
 
 from onsite.cli.render import allocation_table, console
 from onsite.fleet.coordinator import in_wall_seconds
@@ -27,9 +30,16 @@ def test_expected_seconds_are_scaled_per_robot_and_shown_as_such() -> None:
             assert a.expected_cost is not None
             scale = infos[a.robot].time_scale
             assert after[sid].expected_cost == round(a.expected_cost * scale, 3)
-            assert after[sid].robot == a.robot and after[sid].reason == a.reason
+            assert after[sid].robot == a.robot and quoted(a.reason)  # optimal quotes its seconds
+            assert quoted(after[sid].reason) == pytest.approx(
+                [x * scale for x in quoted(a.reason)], rel=5e-3, abs=5e-3)  # 3 digits kept
     with console.capture() as shown:
         console.print(allocation_table(wall))
     text = shown.get()
     assert "expected s" in text and "(simulated)" not in text
     assert all(f"{a.expected_cost:.1f}" in text for a in wall.allocation.values())
+
+
+def quoted(reason: str) -> list[float]:
+    """The seconds a reason quotes ("... 58 s at success 0.83")."""
+    return [float(x) for x in re.findall(r"(\d+(?:\.\d+)?) s\b", reason)]

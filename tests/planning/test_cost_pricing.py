@@ -65,7 +65,8 @@ def test_one_sure_place_costs_exactly_its_calls(tmp_path: Path) -> None:
 
 
 def test_expected_seconds_convert_to_the_run_clock() -> None:
-    alloc = {"s1": Assignment(robot="r1", reason="x", expected_cost=58.3),
+    alloc = {"s1": Assignment(robot="r1", reason="expected makespan minimised: 58 s at success "
+                              "0.83; 1.5 s more", expected_cost=58.3),
              "s2": Assignment(robot="r2", reason="y", expected_cost=40.0),
              "s3": Assignment(robot="r1", reason="z"),
              "s4": Assignment(robot="r3", reason="w", expected_cost=10.0)}
@@ -74,4 +75,5 @@ def test_expected_seconds_convert_to_the_run_clock() -> None:
     assert out["s2"].expected_cost == 40.0
     assert out["s3"].expected_cost is None
     assert out["s4"].expected_cost == 10.0  # no time scale known: left as it was
-    assert out["s1"].reason == "x" and alloc["s1"].expected_cost == 58.3
+    assert out["s1"].reason == "expected makespan minimised: 5.8 s at success 0.83; 0.15 s more"
+    assert out["s2"].reason == "y" and alloc["s1"].expected_cost == 58.3

@@ -23,13 +23,14 @@ the runs). Robots report their speed (used in both) but not their skill duration
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from onsite.context import RobotView
 from onsite.core.skills import Skill
 from onsite.planning.search import search_order
-from onsite.planning.types import Allocation
+from onsite.planning.types import Allocation, Assignment
 
 NOMINAL_SPEED = 0.5
 
@@ -188,9 +189,18 @@ def start_offset(view: RobotView, model: CostModel) -> float:
     return distance(view, view.start, view.gather) / model.speed_of(view)
 
 
+_SECONDS = re.compile(r"\b(\d+(?:\.\d+)?) s\b")
+"""Seconds as a planner's reason quotes them ("expected makespan minimised: 58 s ...")."""
+
+
 def in_run_clock(alloc: Allocation, scale: Mapping[str, float]) -> Allocation:
-    """The allocation with each expected cost in the run's clock: the robot's simulated seconds
-    times its time ``scale`` (wall seconds per simulated second; robots not named keep theirs)."""
-    return {sid: a if a.expected_cost is None or a.robot not in scale else a.model_copy(
-        update={"expected_cost": round(a.expected_cost * scale[a.robot], 3)})
-        for sid, a in alloc.items()}
+    """The allocation with each expected cost, and the seconds its reason quotes, in the run's
+    clock: the robot's simulated seconds times its time ``scale`` (wall seconds per simulated
+    second; robots not named keep theirs)."""
+    def clocked(a: Assignment, x: float) -> Assignment:
+        cost = None if a.expected_cost is None else round(a.expected_cost * x, 3)
+        reason = _SECONDS.sub(lambda m: f"{float(m.group(1)) * x:.3g} s", a.reason)
+        return a.model_copy(update={"expected_cost": cost, "reason": reason})
+
+    return {sid: clocked(a, scale[a.robot]) if a.robot in scale and scale[a.robot] != 1.0 else a
+            for sid, a in alloc.items()}
