@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import math
 from itertools import combinations
 from pathlib import Path
 
+import pytest
+
 from helpers import knowledge_for, tiny_scenario_dict, write_scenario
 from onsite.scenario import Scenario, load_scenario
-from onsite.site import Room
 from onsite.viz import floor_plan
-from onsite.viz.floorplan import floors
+from onsite.viz.floorplan import ROBOT_SPREAD, SPOT_MARGIN, floors, spot_offsets
 from onsite.viz.replay import place_rooms
 
 
@@ -59,15 +61,39 @@ def test_place_names_resolve_like_the_robots_do(house: Scenario) -> None:
     assert plan.resolve("robot1", "nowhere") is None
 
 
-def test_robots_sharing_a_room_stand_apart() -> None:
-    arena = load_scenario("robocup_arena")
-    plan = floor_plan(arena.site)
-    a, b = plan.robots["robot1"], plan.robots["robot2"]
-    assert a.start == b.start == "gather" and a.offset != b.offset
-    room = Room(id="g", polygon=plan.rooms["gather"].outline)
-    cx, cy = plan.rooms["gather"].centre
-    assert room.contains(cx + a.offset[0], cy + a.offset[1])
-    assert room.contains(cx + b.offset[0], cy + b.offset[1])
+@pytest.mark.parametrize("name", ["robocup_arena", "shared_floor_home", "paper_house"])
+def test_robots_that_may_share_a_room_have_their_own_spots_inside_it(name: str) -> None:
+    """In every room a robot can enter, its spot is inside the walls (with a margin) and apart
+    from the spot of every other robot that can enter the room."""
+    plan = floor_plan(load_scenario(name).site)
+    for rid, room in plan.rooms.items():
+        x0, y0, x1, y1 = (min(p[0] for p in room.outline), min(p[1] for p in room.outline),
+                          max(p[0] for p in room.outline), max(p[1] for p in room.outline))
+        here = [r for r, spec in plan.robots.items() if rid in plan.zones[spec.zone]]
+        spots = {r: plan.spot(r, rid) for r in here}
+        for r, (x, y) in spots.items():
+            assert x0 + SPOT_MARGIN - 1e-9 <= x <= x1 - SPOT_MARGIN + 1e-9, (r, rid, x)
+            assert y0 + SPOT_MARGIN - 1e-9 <= y <= y1 - SPOT_MARGIN + 1e-9, (r, rid, y)
+        for a, b in combinations(here, 2):
+            assert math.dist(spots[a], spots[b]) >= 0.6, (rid, a, b, spots)
+
+
+def test_a_robot_alone_on_its_floor_stands_in_the_middle(house: Scenario) -> None:
+    plan = floor_plan(house.site)
+    for robot, spec in plan.robots.items():
+        assert plan.spot(robot, spec.start) == plan.rooms[spec.start].centre
+
+
+def test_many_robots_in_a_small_room_stay_inside_and_apart(tmp_path: Path) -> None:
+    offsets = spot_offsets(9)
+    assert len(set(offsets)) == 9 and max(abs(x) for x, _ in offsets) == ROBOT_SPREAD
+    data = tiny_scenario_dict()
+    data["robots"] = [{"id": f"r{i}", "zone": "A", "start": "a_hall"} for i in range(9)]
+    plan = floor_plan(load_scenario(write_scenario(tmp_path, data)).site)
+    spots = [plan.spot(f"r{i}", "a_hall") for i in range(9)]  # a_hall is 2 m x 2 m
+    assert all(SPOT_MARGIN <= x <= 2 - SPOT_MARGIN and SPOT_MARGIN <= y <= 2 - SPOT_MARGIN
+               for x, y in spots)
+    assert min(math.dist(a, b) for a, b in combinations(spots, 2)) >= 0.45
 
 
 def test_polygon_rooms_and_places_known_only_by_their_mean(tmp_path: Path) -> None:

@@ -6,13 +6,16 @@ that share no room (the floors of a house) and overlap in space are put side by 
 
 from __future__ import annotations
 
+import math
+
 from pydantic import BaseModel
 
 from onsite.site import Site
 
 Point = tuple[float, float]
 FLOOR_GAP = 2.0  # metres between floors laid side by side
-ROBOT_SPREAD = 1.0  # metres between robots that share a room
+ROBOT_SPREAD = 1.2  # metres between the spots of robots that may share a room
+SPOT_MARGIN = 0.5  # metres between a robot's spot and its room's walls (its radius and a gap)
 
 
 class PlanRoom(BaseModel):
@@ -37,13 +40,19 @@ class PlanDoor(BaseModel):
 
 
 class PlanRobot(BaseModel):
-    """A robot: its zone, start room, gather room and where it stands within a room."""
+    """A robot: its zone, start room, gather room and where it stands within a room.
+
+    ``offset`` is the robot's spot relative to a room's centre, ``reach`` the largest offset
+    (per axis) of the robots on its floor: a room too small for them all shrinks every offset
+    alike, so robots sharing it stay apart and inside it.
+    """
 
     id: str
     zone: str
     start: str
     gather: str
     offset: Point
+    reach: Point = (0.0, 0.0)
 
 
 class FloorPlan(BaseModel):
@@ -75,6 +84,22 @@ class FloorPlan(BaseModel):
         zone_rooms = self.zones[self.robots[robot].zone]
         matches = [r for r in zone_rooms if place in self.rooms[r].words]
         return matches[0] if len(matches) == 1 else None
+
+    def spot(self, robot: str, room: str) -> Point:
+        """Where ``robot`` stands in ``room``: its own offset from the centre, inside the walls."""
+        spec, plan_room = self.robots[robot], self.rooms[room]
+        x0, y0, x1, y1 = _box(plan_room.outline)
+        cx, cy = plan_room.centre
+        fx = _fit(spec.reach[0], cx - x0 - SPOT_MARGIN, x1 - cx - SPOT_MARGIN)
+        fy = _fit(spec.reach[1], cy - y0 - SPOT_MARGIN, y1 - cy - SPOT_MARGIN)
+        return cx + spec.offset[0] * fx, cy + spec.offset[1] * fy
+
+
+def _fit(reach: float, below: float, above: float) -> float:
+    """The factor that keeps offsets up to ``reach`` within ``below`` and ``above`` of a centre."""
+    if reach <= 0:
+        return 1.0
+    return max(0.0, min(1.0, below / reach, above / reach))
 
 
 def _box(points: list[Point]) -> tuple[float, float, float, float]:
@@ -125,14 +150,26 @@ def _shift(points: list[Point], by: Point) -> list[Point]:
     return [(x + by[0], y + by[1]) for x, y in points]
 
 
+def spot_offsets(n: int) -> list[Point]:
+    """Offsets from a room's centre for ``n`` robots: a grid, ``ROBOT_SPREAD`` apart, centred."""
+    cols = math.ceil(math.sqrt(n)) if n else 1
+    rows = math.ceil(n / cols) if n else 1
+    return [(ROBOT_SPREAD * (i % cols - (cols - 1) / 2), -ROBOT_SPREAD * (i // cols - (rows - 1) / 2))
+            for i in range(n)]
+
+
 def _robots(site: Site) -> dict[str, PlanRobot]:
-    n = len(site.robots)
+    """Each robot with its spot among the robots of its floor (the ones it may share a room with)."""
     out = {}
-    for i, r in enumerate(site.robots.values()):
-        dx = ROBOT_SPREAD * (i - (n - 1) / 2) if n > 1 else 0.0
-        out[r.id] = PlanRobot(id=r.id, zone=r.zone, start=r.start,
-                              gather=site.zones[r.zone].gather, offset=(dx, 0.0))
-    return out
+    for group in floors(site):
+        robots = [r for r in site.robots.values() if r.zone in group]
+        offsets = spot_offsets(len(robots))
+        reach = (max(abs(o[0]) for o in offsets), max(abs(o[1]) for o in offsets)) if offsets \
+            else (0.0, 0.0)
+        for r, offset in zip(robots, offsets, strict=True):
+            out[r.id] = PlanRobot(id=r.id, zone=r.zone, start=r.start,
+                                  gather=site.zones[r.zone].gather, offset=offset, reach=reach)
+    return {r: out[r] for r in site.robots}
 
 
 def floor_plan(site: Site) -> FloorPlan:

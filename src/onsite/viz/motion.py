@@ -1,8 +1,9 @@
 """Where each robot is and what it carries over a run, from its trace and the floor plan.
 
-A successful navigation step moves the robot from room centre to room centre through the
-doors of the shortest door-graph path, at constant speed over the step's [start, end]; any
-other step leaves it where it is.
+A successful navigation step moves the robot from its spot in one room to its spot in the
+next (each robot has its own spot in a room, see ``FloorPlan.spot``) through the doors of the
+shortest door-graph path, at constant speed over the step's [start, end]; any other step, and a
+step that has not ended by the end of the replay, leaves it where it is.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from itertools import pairwise
 from pydantic import BaseModel
 
 from onsite.core.skills import Skill, Status
-from onsite.execution.trace import RobotTrace, loads
+from onsite.execution.trace import RobotTrace, Step, loads
 from onsite.maps import ZoneMap
 from onsite.viz.floorplan import FloorPlan, Point
 
@@ -55,27 +56,35 @@ def room_path(plan: FloorPlan, zone: str, start: str, goal: str, zmap: ZoneMap) 
     return path
 
 
-def waypoints(plan: FloorPlan, zone: str, rooms: list[str]) -> list[tuple[Point, str]]:
-    """Room centres with the doors between them, each with the room it belongs to."""
-    out = [(plan.rooms[rooms[0]].centre, rooms[0])]
+def waypoints(plan: FloorPlan, zone: str, rooms: list[str],
+              robot: str | None = None) -> list[tuple[Point, str]]:
+    """Room centres (``robot``'s spots in them, if given) with the doors between them, each
+    with the room it belongs to."""
+    def at(room: str) -> Point:
+        return plan.spot(robot, room) if robot is not None else plan.rooms[room].centre
+
+    out = [(at(rooms[0]), rooms[0])]
     for a, b in pairwise(rooms):
         with suppress(KeyError):
             out.append((plan.door(zone, a, b), b))
-        out.append((plan.rooms[b].centre, b))
+        out.append((at(b), b))
     return out
 
 
-def _timed(points: list[tuple[Point, str]], start: float, end: float,
-           offset: Point) -> list[Keyframe]:
+def _timed(points: list[tuple[Point, str]], start: float, end: float) -> list[Keyframe]:
     """Keyframes along ``points`` at constant speed from ``start`` to ``end``."""
     legs = [math.dist(p, q) for (p, _), (q, _) in pairwise(points)]
     total = sum(legs) or 1.0
     frames, walked = [], 0.0
     for i, ((x, y), room) in enumerate(points):
         walked += legs[i - 1] if i else 0.0
-        frames.append(Keyframe(t=start + (end - start) * walked / total, x=x + offset[0],
-                               y=y + offset[1], room=room))
+        frames.append(Keyframe(t=start + (end - start) * walked / total, x=x, y=y, room=room))
     return frames
+
+
+def ended(step: Step, until: float) -> bool:
+    """Whether a step has ended by ``until`` (a step still running has no finite end yet)."""
+    return math.isfinite(step.end) and step.end <= until + 1e-9
 
 
 def track(plan: FloorPlan, robot: str, trace: RobotTrace, until: float) -> list[Keyframe]:
@@ -83,14 +92,15 @@ def track(plan: FloorPlan, robot: str, trace: RobotTrace, until: float) -> list[
     spec = plan.robots[robot]
     zmap = zone_map(plan, spec.zone)
     room = spec.start
-    cx, cy = plan.rooms[room].centre
-    frames = [Keyframe(t=0.0, x=cx + spec.offset[0], y=cy + spec.offset[1], room=room)]
+    x, y = plan.spot(robot, room)
+    frames = [Keyframe(t=0.0, x=x, y=y, room=room)]
     for s in trace.steps:
         goal = plan.resolve(robot, s.argument) if s.skill == Skill.NAVIGATION else None
-        if s.outcome is not Status.SUCCEEDED or goal is None or goal == room or not zmap.has(goal):
+        if s.outcome is not Status.SUCCEEDED or goal is None or goal == room or not zmap.has(goal) \
+                or not ended(s, until):
             continue
         rooms = room_path(plan, spec.zone, room, goal, zmap)
-        frames += _timed(waypoints(plan, spec.zone, rooms), s.start, s.end, spec.offset)
+        frames += _timed(waypoints(plan, spec.zone, rooms, robot), s.start, s.end)
         room = goal
     last = frames[-1]
     if until > last.t:
