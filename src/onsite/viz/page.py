@@ -9,17 +9,27 @@ from typing import Any
 
 import jinja2
 
+from onsite.execution.trace import RobotTrace
 from onsite.viz.files import write_view
+from onsite.viz.palette import palette, robot_colour
 from onsite.viz.replay import Replay
-from onsite.viz.scene import ROBOT_COLOURS
 
 TEMPLATE = "replay.html.j2"
 MAX_TICKS = 12
 """Most labelled times on the timeline, however long the run."""
 
 
-def _hex(rgb: tuple[float, float, float]) -> str:
-    return "#" + "".join(f"{round(c * 255):02x}" for c in rgb)
+HALT_PREFIX = "robot halted: "
+
+
+def halt(trace: RobotTrace | None) -> dict[str, Any]:
+    """Whether and when a robot halted (the end of its last step) and why, said briefly."""
+    if trace is None or not trace.halted:
+        return {"halted": False, "halt_time": None, "halt_reason": None, "halt_said": None}
+    reason = trace.halt_reason or ""
+    said = reason[len(HALT_PREFIX):] if reason.lower().startswith(HALT_PREFIX) else reason
+    return {"halted": True, "halt_time": trace.end, "halt_reason": trace.halt_reason,
+            "halt_said": said or "no reason given"}
 
 
 def _robots(replay: Replay) -> list[dict[str, Any]]:
@@ -27,11 +37,11 @@ def _robots(replay: Replay) -> list[dict[str, Any]]:
     for i, (robot, spec) in enumerate(replay.plan.robots.items()):
         trace = replay.run.robots.get(robot)
         out.append({
-            "id": robot, "zone": spec.zone, "colour": _hex(ROBOT_COLOURS[i % len(ROBOT_COLOURS)]),
+            "id": robot, "zone": spec.zone, "colour": robot_colour(i),
             "frames": [[k.t, k.x, k.y] for k in replay.tracks.get(robot, [])],
             "carry": [[c.t, c.objects] for c in replay.carrying.get(robot, [])],
             "steps": [s.model_dump(mode="json") for s in trace.steps] if trace else [],
-            "halted": bool(trace and trace.halted), "halt_reason": trace.halt_reason if trace else None,
+            **halt(trace),
         })
     return out
 
@@ -91,7 +101,7 @@ def page_data(replay: Replay) -> dict[str, Any]:
         "doors": [{"a": d.a, "b": d.b, "at": d.at} for d in plan.doors],
         "robots": _robots(replay), "allocation": _allocation(replay),
         "reallocations": [r.model_dump(mode="json", by_alias=True) for r in run.reallocations],
-        "knowledge": _knowledge(replay), "object": replay.object,
+        "knowledge": _knowledge(replay), "object": replay.object, "colours": palette(),
     }
 
 
