@@ -26,7 +26,7 @@ def shared_run() -> RunResult:
     sc = shared_home()
     return run_simulated(SHARED_REQUEST, sc, resolve_knowledge("learned", sc, seed=0),
                          make_planner("optimal", seed=0), seed=0,
-                         faults=parse_faults(["robot1:halt-after-pick"], sc))
+                         knowledge_name="learned", faults=parse_faults(["robot1:halt-after-pick"], sc))
 
 
 @cache

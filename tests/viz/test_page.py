@@ -3,13 +3,29 @@
 from __future__ import annotations
 
 import json
+import math
 import re
+from itertools import combinations
 from typing import Any
 
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import RunResult
 from onsite.scenario import Scenario
 from onsite.viz import Replay, build_replay, render_page
+from onsite.viz.page import page_data
+from onsite.viz.palette import (
+    BACKGROUND,
+    GATHER_FILL,
+    HALT_COLOUR,
+    HEAT_HIGH,
+    HEAT_LOW,
+    OUTCOME_COLOURS,
+    REALLOCATION_COLOUR,
+    ROBOT_COLOURS,
+    ZONE_FILLS,
+    heat,
+    rgb,
+)
 
 SVG_NS = "http://www.w3.org/2000/svg"
 
@@ -45,3 +61,33 @@ def test_user_text_cannot_break_out_of_the_page(run: RunResult, house: Scenario,
     assert page.count("<script") == 2 and page.count("</script>") == 2
     assert page_json(page)["instruction"] == nasty.instruction
     assert "<title>onsite replay: &lt;/script&gt;" in page
+
+
+def _far(a: str, b: str, at_least: float) -> bool:
+    """Whether two colours are at least ``at_least`` apart (Euclidean, 0-255 channels)."""
+    return math.dist(rgb(a), rgb(b)) >= at_least
+
+
+def test_colours_never_mean_two_things() -> None:
+    """Robots apart from the outcomes and from every grey of the heat scale; heat 0 apart from
+    every room's own fill and from the page."""
+    scale = [heat(i / 20) for i in range(21)]
+    others = [*OUTCOME_COLOURS.values(), *scale, GATHER_FILL, *ZONE_FILLS, HALT_COLOUR,
+              REALLOCATION_COLOUR]
+    for a, b in combinations(ROBOT_COLOURS, 2):
+        assert _far(a, b, 100), (a, b)
+    for robot in ROBOT_COLOURS:
+        assert all(_far(robot, other, 75) for other in others), robot
+    for fill in [*ZONE_FILLS, GATHER_FILL, BACKGROUND]:
+        assert _far(heat(0.0), fill, 25), fill
+    assert heat(0.0) == HEAT_LOW and heat(1.0) == HEAT_HIGH
+
+
+def test_a_halted_robot_comes_with_when_and_why(halted_replay: Replay) -> None:
+    robots = {r["id"]: r for r in page_data(halted_replay)["robots"]}
+    trace = halted_replay.run.robots["robot1"]
+    assert robots["robot1"]["halted"] and robots["robot1"]["halt_time"] == trace.end
+    assert robots["robot1"]["halt_reason"] == trace.halt_reason == "robot halted: emergency stop"
+    assert robots["robot1"]["halt_said"] == "emergency stop"
+    assert not robots["robot2"]["halted"] and robots["robot2"]["halt_time"] is None
+    assert len({r["colour"] for r in robots.values()}) == len(robots)

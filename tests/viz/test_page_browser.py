@@ -5,12 +5,14 @@ from __future__ import annotations
 import shutil
 import tempfile
 from collections.abc import Iterator
+from itertools import combinations
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from onsite.viz import Replay, write_page
+from viz.shared_home import shared_replay, shared_run
 
 CHROMIUM, DRIVER = Path("/usr/bin/chromium"), Path("/usr/bin/chromedriver")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -112,11 +114,11 @@ def test_heat_layer_follows_the_chosen_object(page: Any, halted_replay: Replay) 
     from selenium.webdriver.support.ui import Select
 
     k2 = halted_replay.knowledge["robot2"]
-    assert _count(page, "#heat polygon") == len(k2.places)  # banana: only robot2 has seen it
+    assert _count(page, "#heat .heat") == len(k2.places)  # banana: only robot2 has seen it
     Select(page.find_element("id", "object")).select_by_value("apple")
-    assert _count(page, "#heat polygon") == len(halted_replay.knowledge["robot1"].places)
+    assert _count(page, "#heat .heat") == len(halted_replay.knowledge["robot1"].places)
     Select(page.find_element("id", "object")).select_by_value("")
-    assert _count(page, "#heat polygon") == 0
+    assert _count(page, "#heat .heat") == 0
 
 
 def test_screenshot(page: Any, tmp_path: Path) -> None:
@@ -124,3 +126,86 @@ def test_screenshot(page: Any, tmp_path: Path) -> None:
     shot = tmp_path / "replay.png"
     assert page.save_screenshot(str(shot))
     assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+LABELS = """
+const box = e => { const r = e.getBoundingClientRect(); return [r.left, r.top, r.right, r.bottom]; };
+const labels = [...document.querySelectorAll('#plan text')]
+  .filter(t => t.textContent.trim() && getComputedStyle(t).visibility !== 'hidden')
+  .map(t => ({text: t.textContent, cls: t.getAttribute('class'), room: t.dataset.room, box: box(t)}))
+  .filter(l => l.box[2] > l.box[0] && l.box[3] > l.box[1]);
+return {plan: box(document.getElementById('plan')), labels};
+"""
+
+
+def _labels(driver: Any) -> tuple[list[float], list[dict[str, Any]]]:
+    """The plan's box and every visible text label's box on the screen (px)."""
+    found = driver.execute_script(LABELS)
+    return found["plan"], found["labels"]
+
+
+def _overlap(a: list[float], b: list[float]) -> float:
+    """How far two boxes intersect: the smaller of the widths and heights they share (px)."""
+    return min(min(a[2], b[2]) - max(a[0], b[0]), min(a[3], b[3]) - max(a[1], b[1]))
+
+
+@pytest.fixture(scope="module")
+def shared(browser: Any, tmp_path_factory: pytest.TempPathFactory) -> Any:
+    """The page of a run where robots share rooms and robot1 halts (see viz/shared_home.py)."""
+    path = write_page(shared_replay(), tmp_path_factory.mktemp("shared") / "run.html")
+    browser.get(path.resolve().as_uri())
+    return browser
+
+
+def _moments() -> dict[str, float]:
+    """Times to look at: the start, robot1 just halted, robot2 beside the scout, the end."""
+    run = shared_run()
+    back = next(s for s in run.robots["robot2"].steps if s.argument == "entrance")
+    return {"start": 0.0, "halted": run.robots["robot1"].end + 0.5, "shared": back.end + 1.0,
+            "end": shared_replay().end}
+
+
+@pytest.mark.parametrize("moment", list(_moments()))
+def test_no_two_labels_overlap_and_all_lie_on_the_plan(shared: Any, moment: str,
+                                                       tmp_path: Path) -> None:
+    _set_time(shared, _moments()[moment])
+    assert shared.find_element("id", "plan").screenshot(str(tmp_path / f"{moment}.png"))
+    plan, labels = _labels(shared)
+    assert len(labels) >= len(shared_replay().plan.rooms)
+    for a, b in combinations(labels, 2):
+        assert _overlap(a["box"], b["box"]) <= 1.0, (moment, a, b)
+    for lab in labels:
+        x0, y0, x1, y1 = lab["box"]
+        assert plan[0] - 1 <= x0 and x1 <= plan[2] + 1 and plan[1] - 1 <= y0 and y1 <= plan[3] + 1, \
+            (moment, lab, plan)
+
+
+def test_room_names_stay_inside_their_rooms(shared: Any) -> None:
+    rooms = shared.execute_script(
+        "return Object.fromEntries([...document.querySelectorAll('#plan .room')].map(p => {"
+        "const r = p.getBoundingClientRect(); return [p.dataset.room, [r.left, r.top, r.right, r.bottom]]; }))")
+    names = [lab for lab in _labels(shared)[1] if (lab["cls"] or "").endswith("room-label")]
+    assert len(names) == len(rooms)
+    for lab in names:
+        room = rooms[lab["room"]]
+        x0, y0, x1, y1 = lab["box"]
+        assert room[0] <= x0 and x1 <= room[2] and room[1] <= y0 and y1 <= room[3], (lab, room)
+
+
+def test_every_robots_heat_value_in_a_shared_room_is_shown(shared: Any) -> None:
+    _set_time(shared, 0.0)
+    heat = [lab["text"] for lab in _labels(shared)[1] if (lab["cls"] or "").endswith("heat-label")]
+    assert "robot1 0.83" in heat and "robot2 0.86" in heat  # both robots know the kitchen
+    assert len(heat) == _count(shared, "#heat .heat")
+
+
+def test_a_halted_robot_is_marked_from_the_time_it_halted(shared: Any) -> None:
+    when = shared_run().robots["robot1"].end
+    marked = "return document.querySelector(`#plan .robot[data-robot='robot1']`).classList.contains('halted')"
+    _set_time(shared, when - 0.5)
+    assert not shared.execute_script(marked)
+    assert not any(lab["text"].startswith("halted") for lab in _labels(shared)[1])
+    _set_time(shared, when)
+    assert shared.execute_script(marked)
+    assert "halted: emergency stop" in [lab["text"] for lab in _labels(shared)[1]]
+    assert "robot1\nhalted: emergency stop" in shared.find_element("id", "status").text

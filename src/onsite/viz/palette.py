@@ -7,9 +7,9 @@ zones are pale tints and gather rooms pale yellow.
 
 from __future__ import annotations
 
-ROBOT_COLOURS = ["#1f77b4", "#ff7f0e", "#9467bd", "#17becf", "#e377c2", "#808000"]
+ROBOT_COLOURS = ["#0d47a1", "#ff7f0e", "#7b1fa2", "#00bcd4", "#808000", "#e377c2"]
 OUTCOME_COLOURS = {"succeeded": "#43a047", "failed": "#e53935"}
-HEAT_LOW, HEAT_HIGH = "#e6e6e6", "#4a4a4a"
+HEAT_LOW, HEAT_HIGH = "#d0d0d0", "#474747"
 ZONE_FILLS = ["#cfe0f5", "#d3ecd3", "#f8e2cc", "#e6d8f2"]
 GATHER_FILL = "#fbe38a"
 BACKGROUND = "#fafafa"
