@@ -15,6 +15,8 @@ from onsite.site import Site
 Point = tuple[float, float]
 FLOOR_GAP = 2.0  # metres between floors laid side by side
 ROBOT_SPREAD = 1.2  # metres between the spots of robots that may share a room
+ROBOT_ROW_SPREAD = 0.8  # metres between rows of spots
+SPOT_COLUMNS = 3  # spots in a row
 SPOT_MARGIN = 0.5  # metres between a robot's spot and its room's walls (its radius and a gap)
 
 
@@ -151,11 +153,12 @@ def _shift(points: list[Point], by: Point) -> list[Point]:
 
 
 def spot_offsets(n: int) -> list[Point]:
-    """Offsets from a room's centre for ``n`` robots: a grid, ``ROBOT_SPREAD`` apart, centred."""
-    cols = math.ceil(math.sqrt(n)) if n else 1
-    rows = math.ceil(n / cols) if n else 1
-    return [(ROBOT_SPREAD * (i % cols - (cols - 1) / 2), -ROBOT_SPREAD * (i // cols - (rows - 1) / 2))
-            for i in range(n)]
+    """Offsets from a room's centre for ``n`` robots, centred: rows of up to ``SPOT_COLUMNS``,
+    ``ROBOT_SPREAD`` apart, rows closer (a room's labels are above and below its middle)."""
+    cols = min(n, SPOT_COLUMNS) or 1
+    rows = math.ceil(n / cols) or 1
+    return [(ROBOT_SPREAD * (i % cols - (cols - 1) / 2),
+             -ROBOT_ROW_SPREAD * (i // cols - (rows - 1) / 2)) for i in range(n)]
 
 
 def _robots(site: Site) -> dict[str, PlanRobot]:
