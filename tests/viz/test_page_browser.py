@@ -183,7 +183,8 @@ def test_no_two_labels_overlap_and_all_lie_on_the_plan(shared: Any, moment: str,
 def test_room_names_stay_inside_their_rooms(shared: Any) -> None:
     rooms = shared.execute_script(
         "return Object.fromEntries([...document.querySelectorAll('#plan .room')].map(p => {"
-        "const r = p.getBoundingClientRect(); return [p.dataset.room, [r.left, r.top, r.right, r.bottom]]; }))")
+        "const r = p.getBoundingClientRect();"
+        "return [p.dataset.room, [r.left, r.top, r.right, r.bottom]]; }))")
     names = [lab for lab in _labels(shared)[1] if (lab["cls"] or "").endswith("room-label")]
     assert len(names) == len(rooms)
     for lab in names:
