@@ -41,11 +41,22 @@ def browser() -> Iterator[Any]:
     shutil.rmtree(profile, ignore_errors=True)
 
 
-@pytest.fixture(scope="module")
-def page(browser: Any, halted_replay: Replay, tmp_path_factory: pytest.TempPathFactory) -> Any:
-    path = write_page(halted_replay, tmp_path_factory.mktemp("page") / "run.html")
-    browser.get(path.resolve().as_uri())
+def _open(browser: Any, uri: str) -> Any:
+    """The browser showing ``uri`` (loaded once: a page keeps its state from test to test)."""
+    if browser.current_url != uri:
+        browser.get(uri)
     return browser
+
+
+@pytest.fixture(scope="module")
+def page_uri(halted_replay: Replay, tmp_path_factory: pytest.TempPathFactory) -> str:
+    return write_page(halted_replay, tmp_path_factory.mktemp("page") / "run.html").resolve().as_uri()
+
+
+@pytest.fixture
+def page(browser: Any, page_uri: str) -> Any:
+    """The page of a run on two floors where robot1 halts."""
+    return _open(browser, page_uri)
 
 
 def _count(driver: Any, css: str) -> int:
@@ -150,11 +161,14 @@ def _overlap(a: list[float], b: list[float]) -> float:
 
 
 @pytest.fixture(scope="module")
-def shared(browser: Any, tmp_path_factory: pytest.TempPathFactory) -> Any:
+def shared_uri(tmp_path_factory: pytest.TempPathFactory) -> str:
+    return write_page(shared_replay(), tmp_path_factory.mktemp("shared") / "run.html").resolve().as_uri()
+
+
+@pytest.fixture
+def shared(browser: Any, shared_uri: str) -> Any:
     """The page of a run where robots share rooms and robot1 halts (see viz/shared_home.py)."""
-    path = write_page(shared_replay(), tmp_path_factory.mktemp("shared") / "run.html")
-    browser.get(path.resolve().as_uri())
-    return browser
+    return _open(browser, shared_uri)
 
 
 def _moments() -> dict[str, float]:
@@ -165,19 +179,35 @@ def _moments() -> dict[str, float]:
             "end": shared_replay().end}
 
 
-@pytest.mark.parametrize("moment", list(_moments()))
-def test_no_two_labels_overlap_and_all_lie_on_the_plan(shared: Any, moment: str,
-                                                       tmp_path: Path) -> None:
-    _set_time(shared, _moments()[moment])
-    assert shared.find_element("id", "plan").screenshot(str(tmp_path / f"{moment}.png"))
-    plan, labels = _labels(shared)
-    assert len(labels) >= len(shared_replay().plan.rooms)
+def _labels_apart_and_on_the_plan(driver: Any, rooms: int, moment: str, shot: Path) -> None:
+    """At the page's current time: a screenshot, no two text labels overlapping by more than
+    1 px, every label inside the plan."""
+    assert driver.find_element("id", "plan").screenshot(str(shot))
+    plan, labels = _labels(driver)
+    assert len(labels) >= rooms
     for a, b in combinations(labels, 2):
         assert _overlap(a["box"], b["box"]) <= 1.0, (moment, a, b)
     for lab in labels:
         x0, y0, x1, y1 = lab["box"]
         assert plan[0] - 1 <= x0 and x1 <= plan[2] + 1 and plan[1] - 1 <= y0 and y1 <= plan[3] + 1, \
             (moment, lab, plan)
+
+
+@pytest.mark.parametrize("moment", list(_moments()))
+def test_no_two_labels_overlap_and_all_lie_on_the_plan(shared: Any, moment: str,
+                                                       tmp_path: Path) -> None:
+    _set_time(shared, _moments()[moment])
+    _labels_apart_and_on_the_plan(shared, len(shared_replay().plan.rooms), moment,
+                                  tmp_path / f"{moment}.png")
+
+
+def test_labels_stay_apart_on_two_floors_too(page: Any, halted_replay: Replay, tmp_path: Path) -> None:
+    from selenium.webdriver.support.ui import Select
+
+    Select(page.find_element("id", "object")).select_by_value("apple")
+    for t in (0.0, halted_replay.run.robots["robot1"].end, halted_replay.end):
+        _set_time(page, t)
+        _labels_apart_and_on_the_plan(page, len(halted_replay.plan.rooms), f"t={t}", tmp_path / "shot.png")
 
 
 def test_room_names_stay_inside_their_rooms(shared: Any) -> None:
