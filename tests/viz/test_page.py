@@ -91,3 +91,12 @@ def test_a_halted_robot_comes_with_when_and_why(halted_replay: Replay) -> None:
     assert robots["robot1"]["halt_said"] == "emergency stop"
     assert not robots["robot2"]["halted"] and robots["robot2"]["halt_time"] is None
     assert len({r["colour"] for r in robots.values()}) == len(robots)
+
+
+def test_a_robot_the_run_does_not_list_stands_at_its_start(run: RunResult, house: Scenario,
+                                                           tables: KnowledgeSet) -> None:
+    only = run.model_copy(update={"robots": {"robot1": run.robots["robot1"]}})
+    replay = build_replay(only, house.site, tables)
+    robot2 = next(r for r in page_data(replay)["robots"] if r["id"] == "robot2")
+    assert robot2["frames"] == [[0.0, *replay.plan.spot("robot2", "front_of_stairs")]]
+    assert robot2["steps"] == [] and not robot2["halted"]

@@ -38,7 +38,8 @@ def _robots(replay: Replay) -> list[dict[str, Any]]:
         trace = replay.run.robots.get(robot)
         out.append({
             "id": robot, "zone": spec.zone, "colour": robot_colour(i),
-            "frames": [[k.t, k.x, k.y] for k in replay.tracks.get(robot, [])],
+            "frames": [[k.t, k.x, k.y] for k in replay.tracks.get(robot, [])]
+            or [[0.0, *replay.plan.spot(robot, spec.start)]],  # a robot the run does not list
             "carry": [[c.t, c.objects] for c in replay.carrying.get(robot, [])],
             "steps": [s.model_dump(mode="json") for s in trace.steps] if trace else [],
             **halt(trace),
