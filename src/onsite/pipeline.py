@@ -73,6 +73,9 @@ class RunResult(BaseModel):
     success: bool
     makespan: float
     clock: ClockKind = "simulated"
+    started_at: float | None = Field(default=None, ge=0.0, le=3e9, exclude_if=lambda v: v is None)
+    """When a wall-clock run began (epoch seconds, before 2065: a recording's timestamps hold it
+    plus a view's span); absent for simulated time and older runs."""
     llm: dict[str, int]
     events: list[PlannerEvent] = Field(default_factory=list)
 
@@ -185,7 +188,8 @@ def _report(instruction: str, scenario: str, planner: PlannerProtocol, knowledge
         undelivered=[st.object for st in wanted if st.id not in done],
         halted=[r for r, t in trace.robots.items() if t.halted],
         success=bool(wanted) and len(done) == len(wanted),
-        makespan=trace.makespan, clock=trace.clock, llm=planner.llm_usage(),
+        makespan=trace.makespan, clock=trace.clock, started_at=trace.started_at,
+        llm=planner.llm_usage(),
         events=list(planner.events),
     )
 

@@ -4,7 +4,7 @@ Every robot loop is an asyncio task that asks the clock for its turn before each
 ``SimulatedClock`` runs in virtual time: one robot acts at a time, and when every robot waits
 it jumps to the earliest wake-up (ties by robot order), so runs are exact and deterministic.
 ``WallClock`` runs in real time: robots act concurrently and timestamps are seconds since the
-run started.
+run started (``started_at``, in epoch seconds).
 """
 
 from __future__ import annotations
@@ -30,6 +30,10 @@ class Clock(ABC):
     @abstractmethod
     def now(self) -> float:
         """The current time of the run, in seconds."""
+
+    def started_at(self) -> float | None:
+        """When the run began in epoch seconds (None: the clock is not the wall's)."""
+        return None
 
     @abstractmethod
     async def turn(self, robot: str, at: float | None) -> bool:
@@ -111,16 +115,20 @@ class WallClock(Clock):
 
     def __init__(self) -> None:
         super().__init__()
-        self._t0 = time.monotonic()
+        self._t0, self._epoch = time.monotonic(), time.time()
         self._idle: dict[str, asyncio.Future[bool]] = {}
         self._active: set[str] = set()
 
     def start(self, robots: list[str]) -> None:
         super().start(robots)
-        self._t0, self._idle, self._active = time.monotonic(), {}, set(robots)
+        self._t0, self._epoch = time.monotonic(), time.time()
+        self._idle, self._active = {}, set(robots)
 
     def now(self) -> float:
         return time.monotonic() - self._t0
+
+    def started_at(self) -> float | None:
+        return round(self._epoch, 6)
 
     async def turn(self, robot: str, at: float | None) -> bool:
         if at is not None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import asyncio
 import logging
 from collections.abc import Awaitable, Callable, Mapping, Sequence
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -18,7 +19,7 @@ from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.core.tasks import Sequencer, Subtask
 from onsite.execution.backend import AnyBackend, RobotBackend, as_async
 from onsite.execution.clock import Clock, SimulatedClock
-from onsite.execution.trace import Reallocation, RobotTrace, Step, Trace, held_after
+from onsite.execution.trace import Reallocation, RobotTrace, Step, StepStart, Trace, held_after
 
 log = logging.getLogger(__name__)
 
@@ -52,6 +53,18 @@ DEFAULT_DEADLINE = 120.0
 Observer = Callable[[str, Step | Reallocation], None]
 """Told of each finished step (its robot, the step) and each reallocation (the robot that gave
 the subtask up, the move) as it happens; a failing observer is logged and never stops the run."""
+
+
+class RunObserver(ABC):
+    """An observer that may also hear each step start (``step_started``), not only its end: a
+    live view moves a robot while it drives. Any other ``Observer`` is told ends only."""
+
+    @abstractmethod
+    def __call__(self, robot: str, event: Step | Reallocation) -> None:
+        """A robot finished a step, or gave a subtask up (the ``Observer`` call)."""
+
+    def step_started(self, robot: str, start: StepStart) -> None:  # noqa: B027  (optional hook)
+        """A robot began a skill call (nothing to do by default)."""
 
 
 @dataclass
@@ -95,6 +108,7 @@ class Executor:
         state = _Run(sequencers, reallocate, Trace(robots={r: RobotTrace() for r in sequencers},
                                                    clock=kind))
         self.clock.start(list(sequencers))
+        state.trace.started_at = self.clock.started_at()
         if self.adapter is not None:
             self.adapter.attach(sequencers)
         try:
@@ -121,6 +135,8 @@ class Executor:
                 at = None
                 continue
             start = self.clock.now()
+            self._tell_start(robot, StepStart(step=len(steps) + 1, skill=call.skill,
+                                              argument=call.argument, start=round(start, 2)))
             outcome = await self._execute(robot, backend, call)
             end = self.clock.end_of(start, outcome)
             steps.append(_step(len(steps) + 1, call, outcome, start, end, held_after(steps)))
@@ -186,6 +202,15 @@ class Executor:
             self.observer(robot, event)
         except Exception as err:
             log.warning("run observer failed on %s: %s", robot, err)
+
+    def _tell_start(self, robot: str, start: StepStart) -> None:
+        """Tell a ``RunObserver`` that a step began; its failure is logged, never raised."""
+        if not isinstance(self.observer, RunObserver):
+            return
+        try:
+            self.observer.step_started(robot, start)
+        except Exception as err:
+            log.warning("run observer failed on %s's step start: %s", robot, err)
 
     def _halt(self, robot: str, state: _Run, reason: str | None) -> None:
         trace = state.trace.robots[robot]

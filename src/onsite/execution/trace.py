@@ -25,6 +25,16 @@ class Step(BaseModel):
     placed: list[str] = Field(default_factory=list, exclude_if=lambda v: not v)
 
 
+class StepStart(BaseModel):
+    """A skill call a robot has just begun: its step number, skill, argument (the target) and
+    start time (run seconds, as its ``Step`` will say)."""
+
+    step: int
+    skill: Skill
+    argument: str
+    start: float
+
+
 class Reallocation(BaseModel):
     """A subtask moved from one robot to another during the run."""
 
@@ -86,6 +96,8 @@ class Trace(BaseModel):
     robots: dict[str, RobotTrace]
     reallocations: list[Reallocation] = Field(default_factory=list)
     clock: ClockKind = "simulated"
+    started_at: float | None = None
+    """When the run began in epoch seconds (a wall-clock run; None for simulated time)."""
 
     @property
     def makespan(self) -> float:

@@ -14,14 +14,14 @@ from foxglove.messages import (
     FrameTransform,
     Log,
     LogLevel,
-    Quaternion,
     SceneEntityDeletion,
     SceneUpdate,
     Vector3,
 )
 
 from onsite.core.skills import Status
-from onsite.viz.motion import position
+from onsite.viz.heading import heading, yaw_quaternion
+from onsite.viz.motion import Keyframe, position
 from onsite.viz.replay import Replay
 from onsite.viz.scene import (
     MAP_FRAME,
@@ -68,15 +68,20 @@ def pose_times(replay: Replay, robot: str) -> list[float]:
     return sorted(t for t in times if t <= replay.end)
 
 
-def pose_message(robot: str, x: float, y: float, at: float) -> ChannelMessage:
-    """Where a robot is at time ``at``: the ``map`` to robot transform."""
+def pose_message(robot: str, x: float, y: float, at: float, yaw: float = 0.0) -> ChannelMessage:
+    """Where a robot is at time ``at`` and which way it faces: the ``map`` to robot transform."""
     tf = FrameTransform(timestamp=stamp(at), parent_frame_id=MAP_FRAME, child_frame_id=robot,
-                        translation=Vector3(x=x, y=y, z=0.0), rotation=Quaternion(x=0, y=0, z=0, w=1))
+                        translation=Vector3(x=x, y=y, z=0.0), rotation=yaw_quaternion(yaw))
     return ChannelMessage("/tf", at, tf, robot)
 
 
+def pose_at(robot: str, frames: list[Keyframe], t: float, at: float) -> ChannelMessage:
+    """A robot's pose at run time ``t`` along its keyframes, stamped ``at``."""
+    return pose_message(robot, *position(frames, t), at, heading(frames, t))
+
+
 def _poses(replay: Replay, origin: float) -> list[ChannelMessage]:
-    return [pose_message(robot, *position(frames, t), origin + t)
+    return [pose_at(robot, frames, t, origin + t)
             for robot, frames in replay.tracks.items() for t in pose_times(replay, robot)]
 
 

@@ -12,6 +12,7 @@ from typing import Any
 import foxglove
 import foxglove.channels as fc
 
+from onsite.pipeline import RunResult
 from onsite.viz.channels import ChannelMessage, run_messages, scene_messages
 from onsite.viz.files import write_view
 from onsite.viz.replay import Replay
@@ -77,12 +78,19 @@ def publish_scene(replay: Replay, channels: Channels, at: float) -> None:
         channels.log(m)
 
 
+def recording_origin(run: RunResult) -> float:
+    """The epoch second a recording's run time 0 is: a wall-clock run's real start; 0 (1970-01-01
+    00:00:00 UTC) for simulated time, or a run saved before starts were recorded."""
+    return run.started_at if run.clock == "wall" and run.started_at is not None else 0.0
+
+
 def write_mcap(replay: Replay, path: Path) -> dict[str, int]:
-    """Record a replay to an MCAP file (replacing it); returns messages per topic."""
+    """Record a replay to an MCAP file (replacing it), timed from ``recording_origin``; returns
+    messages per topic."""
     buffer = io.BytesIO()  # bounded: a replay's messages are (see ``onsite.viz.channels``)
     context = foxglove.Context()
     with foxglove.open_mcap(buffer, context=context):
-        counts = publish(run_messages(replay), context)
+        counts = publish(run_messages(replay, recording_origin(replay.run)), context)
     write_view(path, buffer.getvalue(), "recording", "run.mcap", "record")
     log.info("recorded %s: %s", path, json.dumps(counts))
     return counts

@@ -5,6 +5,7 @@ from __future__ import annotations
 from itertools import pairwise
 
 from foxglove.messages import (
+    ArrowPrimitive,
     Color,
     CubePrimitive,
     CylinderPrimitive,
@@ -22,10 +23,22 @@ from foxglove.messages import (
 
 from onsite.viz.floorplan import FloorPlan, PlanRoom, Point
 
+RGB = tuple[float, float, float]
 MAP_FRAME = "map"
-ZONE_COLOURS = [(0.55, 0.70, 0.90), (0.60, 0.85, 0.60), (0.95, 0.75, 0.55), (0.80, 0.65, 0.90)]
-ROBOT_COLOURS = [(0.85, 0.25, 0.20), (0.15, 0.45, 0.85), (0.20, 0.65, 0.30), (0.65, 0.30, 0.75)]
-GATHER_COLOUR = (0.98, 0.85, 0.35)
+# Every colour means one thing: zones are pale fills, the gather room yellow, outcomes green and
+# red, the heat scale runs white -> pink -> deep magenta, and robots take none of those hues.
+ZONE_COLOURS: list[RGB] = [(0.55, 0.70, 0.90), (0.60, 0.85, 0.60), (0.95, 0.75, 0.55),
+                           (0.85, 0.80, 0.65)]
+GATHER_COLOUR: RGB = (0.98, 0.85, 0.35)
+OUTCOME_COLOURS: dict[str, RGB] = {"succeeded": (0.40, 0.73, 0.42), "failed": (0.94, 0.33, 0.31)}
+"""The outcome colours of the page's timeline (#66bb6a, #ef5350): reserved, no robot takes them."""
+HEAT_STOPS: list[tuple[float, RGB]] = [(0.0, (0.96, 0.96, 0.96)), (0.5, (0.92, 0.50, 0.75)),
+                                       (1.0, (0.45, 0.00, 0.45))]
+"""P(place | object) as a colour: near white for 0 (no zone's fill), pink, deep magenta for 1."""
+ROBOT_COLOURS: list[RGB] = [(0.00, 0.40, 0.75), (0.90, 0.55, 0.00), (0.00, 0.60, 0.65),
+                            (0.15, 0.15, 0.15)]
+"""Robot identities: blue, orange, teal, charcoal (apart from the outcome and heat colours)."""
+LOAD_COLOUR: RGB = (0.76, 0.60, 0.42)
 
 
 def stamp(t: float) -> Timestamp:
@@ -34,18 +47,18 @@ def stamp(t: float) -> Timestamp:
     return Timestamp(ns // 1_000_000_000, ns % 1_000_000_000)
 
 
-def colour(rgb: tuple[float, float, float], a: float = 1.0) -> Color:
+def colour(rgb: RGB, a: float = 1.0) -> Color:
     return Color(r=rgb[0], g=rgb[1], b=rgb[2], a=a)
 
 
-def heat(p: float) -> tuple[float, float, float]:
-    """Pale blue for 0 through yellow to red for 1 (a probability as a colour)."""
+def heat(p: float) -> RGB:
+    """A probability as a colour, linear between the ``HEAT_STOPS`` (clamped to [0, 1])."""
     p = min(max(p, 0.0), 1.0)
-    if p < 0.5:
-        u = p / 0.5
-        return 0.75 + 0.25 * u, 0.85 + 0.1 * u, 0.95 - 0.6 * u
-    u = (p - 0.5) / 0.5
-    return 1.0, 0.95 - 0.7 * u, 0.35 - 0.2 * u
+    for (p0, c0), (p1, c1) in pairwise(HEAT_STOPS):
+        if p <= p1:
+            u = (p - p0) / (p1 - p0)
+            return c0[0] + (c1[0] - c0[0]) * u, c0[1] + (c1[1] - c0[1]) * u, c0[2] + (c1[2] - c0[2]) * u
+    return HEAT_STOPS[-1][1]
 
 
 def pose(x: float, y: float, z: float = 0.0) -> Pose:
@@ -93,13 +106,21 @@ def floor_entities(plan: FloorPlan, t: float = 0.0) -> list[SceneEntity]:
     return out
 
 
+def robot_colour(index: int) -> RGB:
+    """The identity colour of the ``index``-th robot of the site."""
+    return ROBOT_COLOURS[index % len(ROBOT_COLOURS)]
+
+
 def robot_entity(robot: str, index: int, t: float = 0.0) -> SceneEntity:
-    """A robot body drawn in its own frame (moved by its transforms)."""
-    rgb = ROBOT_COLOURS[index % len(ROBOT_COLOURS)]
+    """A robot body drawn in its own frame (moved and turned by its transforms), with an arrow
+    along its +x axis showing which way it faces."""
+    rgb = robot_colour(index)
     return SceneEntity(
         timestamp=stamp(t), frame_id=robot, id=f"robot/{robot}", frame_locked=True,
         cylinders=[CylinderPrimitive(pose=pose(0, 0, 0.3), size=Vector3(x=0.5, y=0.5, z=0.6),
                                      bottom_scale=1.0, top_scale=1.0, color=colour(rgb))],
+        arrows=[ArrowPrimitive(pose=pose(0.0, 0.0, 0.62), shaft_length=0.3, shaft_diameter=0.08,
+                               head_length=0.15, head_diameter=0.18, color=colour(rgb))],
         texts=[text(robot, 0.0, 0.0, 0.9)],
     )
 
@@ -109,7 +130,7 @@ def load_entity(robot: str, objects: list[str], t: float) -> SceneEntity:
     return SceneEntity(
         timestamp=stamp(t), frame_id=robot, id=f"carry/{robot}", frame_locked=True,
         cubes=[CubePrimitive(pose=pose(0, 0, 0.7), size=Vector3(x=0.25, y=0.25, z=0.2),
-                             color=colour((0.95, 0.6, 0.1)))],
+                             color=colour(LOAD_COLOUR))],
         texts=[text(", ".join(objects), 0.0, 0.0, 1.2, 12.0)],
     )
 
