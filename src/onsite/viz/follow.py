@@ -3,12 +3,17 @@
 ``LiveRun`` is the executor's observer. Each finished step or reallocation extends the run so
 far; the run so far goes through the same message builder as a recording (``timed_messages``)
 and what is settled and not yet sent goes to the live server. A robot's messages are settled up
-to the end of its last finished step: what it is doing now is known when it ends.
+to the end of its last finished step: how a call went is known when it ends. Meanwhile a step
+that started moves its robot (``move``, called a few times a second): a navigating robot goes
+along its path toward the target over the call's expected duration (``onsite.viz.underway``),
+and snaps to where the call left it when it ends. On ``/tf`` a robot's poses go out in time
+order: a settled pose no later than a pose already shown is not sent again.
 """
 
 from __future__ import annotations
 
 import logging
+import math
 import threading
 import time
 from collections.abc import Callable
@@ -16,7 +21,8 @@ from typing import Any
 
 from foxglove.messages import FrameTransform, Log, SceneUpdate
 
-from onsite.execution.trace import Reallocation, RobotTrace, Step
+from onsite.execution.executor import RunObserver
+from onsite.execution.trace import Reallocation, RobotTrace, Step, StepStart
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import RunResult
 from onsite.planning.types import Allocation, Decomposition, DecompositionStatus
@@ -24,22 +30,27 @@ from onsite.site import Site
 from onsite.viz.channels import (
     ChannelMessage,
     knowledge_messages,
-    pose_message,
+    pose_at,
     scene_messages,
     summary,
     timed_messages,
 )
-from onsite.viz.motion import position
 from onsite.viz.record import Channels
 from onsite.viz.replay import Replay, build_replay, default_object
+from onsite.viz.underway import Pace, Underway, underway
 
 log = logging.getLogger(__name__)
 
 Stream = tuple[str, str | None]  # topic and robot: messages of one stream are sent in time order
+SNAP = 1e-3
+"""Seconds after the last pose shown ahead that a call's true end pose is shown, if not later."""
+MOVE_EVERY = 0.25
+"""Seconds between the poses of a navigating robot on its way (``LiveRun.move``)."""
 
 
-class LiveRun:
-    """Publishes a run on live channels while it runs; call it with each step or reallocation."""
+class LiveRun(RunObserver):
+    """Publishes a run on live channels while it runs; call it with each step or reallocation,
+    tell it each step's start (``step_started``) and call ``move`` a few times a second."""
 
     def __init__(self, channels: Channels, site: Site, knowledge: KnowledgeSet, *,
                  obj: str | None = None, knowledge_name: str = "reported by the robots",
@@ -54,6 +65,9 @@ class LiveRun:
         self.reallocations: list[Reallocation] = []
         self.final: RunResult | None = None
         self.sent: dict[Stream, int] = {}
+        self.underway: dict[str, Underway] = {}
+        self.pace = Pace()
+        self.shown: dict[str, float] = {}  # per robot, the time of the last pose sent ahead
         self.lock = threading.RLock()
         self.replay = build_replay(self.so_far(), site, knowledge, obj)
         self._declare()
@@ -74,15 +88,38 @@ class LiveRun:
         """The executor's observer: a robot finished a step, or a subtask moved."""
         with self.lock:
             if isinstance(event, Step) and robot in self.traces:
+                went = self.underway.pop(robot, None)
+                if went is not None:
+                    self.pace.add(event, went.nominal)
                 self.traces[robot].steps.append(event)
             elif isinstance(event, Reallocation):
                 self.reallocations.append(event)
             self._update()
+            if isinstance(event, Step) and robot in self.traces:
+                self._snap(robot, event.end)
+
+    def step_started(self, robot: str, start: StepStart) -> None:
+        """A robot began a call: from now on ``move`` draws it on its way."""
+        with self.lock:
+            if robot in self.traces and self.final is None:
+                self.underway[robot] = underway(self.replay.plan, self.site, robot,
+                                                self.traces[robot], start, self.pace)
+
+    def move(self) -> None:
+        """Send where each navigating robot is now, along its expected path (what is known of a
+        call before it ends)."""
+        with self.lock:
+            now = self.clock()
+            for robot, going in self.underway.items():
+                if going.frames is not None and now > self.shown.get(robot, -math.inf):
+                    t = max(now - self.origin, going.start.start)
+                    self._ahead(pose_at(robot, going.frames, t, now))
 
     def finish(self, result: RunResult) -> None:
         """The run ended: send what only the result says (halts, the last poses) and its summary."""
         with self.lock:
             self.final = result
+            self.underway.clear()
             self._update("finished", scene=True)
 
     def refresh(self) -> None:
@@ -92,8 +129,11 @@ class LiveRun:
             shown = self.obj is not None or self.decomposition is not None or self.final is not None
             self._log([m for m in scene_messages(self.replay, now)
                        if shown or not m.topic.startswith("/knowledge/")])
-            self._log([pose_message(r, *position(frames, self._settled(r) - self.origin), now)
-                       for r, frames in self.replay.tracks.items()])
+            for r, frames in self.replay.tracks.items():
+                going = self.underway.get(r)
+                if now > self.shown.get(r, -math.inf):  # the settled track: where it stands
+                    ahead = going.frames if going is not None and going.frames is not None else frames
+                    self._ahead(pose_at(r, ahead, max(now - self.origin, 0.0), now))
 
     def so_far(self) -> RunResult:
         """The run as far as it is known (the result itself once it has ended)."""
@@ -123,6 +163,20 @@ class LiveRun:
         if scene:
             self._log(scene_messages(self.replay, self.clock()))
 
+    def _ahead(self, pose: ChannelMessage) -> None:
+        """Send a pose ahead of what is settled (the robot's settled poses up to its time are
+        then not sent)."""
+        assert pose.robot is not None
+        self.shown[pose.robot] = pose.time
+        self.channels.log(pose)
+
+    def _snap(self, robot: str, end: float) -> None:
+        """A call ended but a pose shown ahead is as late as its end: show the true end pose
+        just after it (Foxglove keeps a robot's poses in time order)."""
+        shown = self.shown.get(robot, -math.inf)
+        if shown >= self.origin + end - 1e-9:
+            self._ahead(pose_at(robot, self.replay.tracks[robot], end, shown + SNAP))
+
     def _settled(self, robot: str) -> float:
         """Until when a robot's messages are final (all of them once the run has ended)."""
         if self.final is not None:
@@ -137,9 +191,13 @@ class LiveRun:
         out: list[ChannelMessage] = []
         for key, messages in streams.items():
             ready = [m for m in messages if m.robot is None or m.time <= self._settled(m.robot) + 1e-6]
-            out += ready[self.sent.get(key, 0):]
+            out += [m for m in ready[self.sent.get(key, 0):] if not self._behind(m)]
             self.sent[key] = max(len(ready), self.sent.get(key, 0))
         return sorted(out, key=lambda m: m.time)
+
+    def _behind(self, m: ChannelMessage) -> bool:
+        """A settled pose no later than one shown ahead (sending it would go back in time)."""
+        return m.topic == "/tf" and m.robot is not None and m.time <= self.shown.get(m.robot, -math.inf)
 
     def _declare(self) -> None:
         """Advertise every channel of a run at once, so that a client can subscribe to all."""

@@ -14,7 +14,7 @@ from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import Plan, PlanHook, RunResult
 from onsite.planning import Allocation, Decomposition, Execution, PlannerProtocol, PlannerWrapper
 from onsite.site import Site
-from onsite.viz.follow import LiveRun
+from onsite.viz.follow import MOVE_EVERY, LiveRun
 from onsite.viz.live import REFRESH, LiveServer, wait_for_client
 
 log = logging.getLogger(__name__)
@@ -68,7 +68,7 @@ class FleetWatch:
         self.site: Site | None = None
         self.knowledge: KnowledgeSet = {}
         self.live: LiveRun | None = None
-        self._repeater: Repeater | None = None
+        self._repeaters: list[Repeater] = []
 
     def planner(self, planner: PlannerProtocol) -> PlannerProtocol:
         """The planner to run with: tapped for its plan when the run is followed live (where the
@@ -82,7 +82,7 @@ class FleetWatch:
         self.live = LiveRun(self.server.channels, site, knowledge, obj=self.obj, seed=self.seed)
         if self.client_timeout > 0 and not wait_for_client(self.server, self.client_timeout):
             log.info("no Foxglove client within %.0f s; the robots start anyway", self.client_timeout)
-        self._repeater = Repeater(self.live.refresh)
+        self._repeaters = [Repeater(self.live.refresh), Repeater(self.live.move, MOVE_EVERY)]
         return self.live
 
     def finish(self, result: RunResult) -> None:
@@ -91,9 +91,9 @@ class FleetWatch:
             self.live.finish(result)
 
     def close(self) -> None:
-        if self._repeater is not None:
-            self._repeater.stop()
-            self._repeater = None
+        for repeater in self._repeaters:
+            repeater.stop()
+        self._repeaters = []
 
     def __enter__(self) -> FleetWatch:
         return self
