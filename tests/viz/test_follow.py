@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import foxglove
 import pytest
 
-from onsite.execution.trace import Reallocation, Step
+from onsite.core.skills import Skill
+from onsite.execution.executor import RunObserver
+from onsite.execution.trace import Reallocation, Step, StepStart
 from onsite.knowledge import KnowledgeSet
 from onsite.knowledge_sets import paper_tables
 from onsite.pipeline import Plan, RunResult, run_instruction
@@ -18,8 +21,11 @@ from onsite.sim.household import SimulatedHousehold
 from onsite.viz import build_replay
 from onsite.viz.channels import ChannelMessage, timed_messages
 from onsite.viz.follow import LiveRun
+from onsite.viz.motion import position
 from onsite.viz.record import Channels
 from onsite.viz.watch import FleetWatch, PlanTap
+from viz.conftest import APPLE_AND_BANANA
+from viz.mcap_read import protobuf_decoder
 
 ORIGIN = 1_000.0
 Key = tuple[str, str, float]
@@ -137,3 +143,141 @@ def test_without_a_server_the_watch_only_keeps_what_the_robots_reported(house: S
     assert watch.planner(planner) is planner
     assert watch(house.site, tables) is None
     assert watch.site is house.site and watch.knowledge is tables
+
+
+class Clock:
+    """The live view's clock, set by the test to the run's own time."""
+
+    def __init__(self) -> None:
+        self.t = ORIGIN
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def _follow_moving(run: RunResult, house: Scenario, tables: KnowledgeSet) -> tuple[Tapped, LiveRun,
+                                                                                  dict[str, list[Any]]]:
+    """Follow a run told each step's start and end at its time, moving every 0.25 s between;
+    also returns, per robot, the last pose sent just before each of its steps ended."""
+    channels, clock = Tapped(), Clock()
+    live = LiveRun(channels, house.site, tables, clock=clock)
+    live.planned(run.instruction, run.planner, Decomposition(subtasks=run.subtasks, status=run.status),
+                 run.initial_allocation or run.allocation)
+    timeline: list[tuple[float, int, str, Any]] = [
+        (s.start, 1, r, StepStart(step=s.step, skill=s.skill, argument=s.argument, start=s.start))
+        for r, t in run.robots.items() for s in t.steps]
+    timeline += [(s.end, 0, r, s) for r, t in run.robots.items() for s in t.steps]
+    timeline += [(i * 0.25, 2, "", None) for i in range(int(run.makespan / 0.25) + 1)]
+    before_end: dict[str, list[Any]] = {r: [] for r in run.robots}
+    for at, _, robot, event in sorted(timeline, key=lambda e: (e[0], e[1])):
+        clock.t = ORIGIN + at
+        if isinstance(event, StepStart):
+            live.step_started(robot, event)
+        elif isinstance(event, Step):
+            before_end[robot].append(_last_pose(channels, robot))
+            live(robot, event)
+        else:
+            live.move()
+    live.finish(run)
+    return channels, live, before_end
+
+
+def _last_pose(channels: Tapped, robot: str) -> ChannelMessage | None:
+    return next((m for m in reversed(channels.logged) if m.topic == "/tf" and m.robot == robot), None)
+
+
+def _xy(m: ChannelMessage) -> tuple[float, float]:
+    """Where a logged ``/tf`` message puts its robot (decoded as a client would)."""
+    schema = m.message.get_schema()
+    tf = protobuf_decoder(schema.data, schema.name)(m.message.encode())
+    return tf.translation.x, tf.translation.y
+
+
+def test_a_navigating_robot_moves_live_before_its_step_ends(run: RunResult, house: Scenario,
+                                                            tables: KnowledgeSet) -> None:
+    channels, live, before_end = _follow_moving(run, house, tables)
+    replay = build_replay(run, house.site, tables)
+    moved = 0
+    for robot, trace in run.robots.items():
+        frames = replay.tracks[robot]
+        for s, last in zip(trace.steps, before_end[robot], strict=True):
+            start, end = position(frames, s.start), position(frames, s.end)
+            if s.skill is not Skill.NAVIGATION or math.dist(start, end) < 1.0 or s.end - s.start < 1:
+                continue
+            # before the step said how it went, the robot was on its way, nearer the target
+            assert last is not None and ORIGIN + s.start < last.time < ORIGIN + s.end
+            here = _xy(last)
+            assert math.dist(here, end) < math.dist(start, end) - 0.1, (robot, s.step)
+            moved += 1
+        tfs = [m for m in channels.logged if m.topic == "/tf" and m.robot == robot]
+        assert [m.time for m in tfs] == sorted({m.time for m in tfs})  # in time order, none twice
+        for s in trace.steps:  # once a step has ended, the robot stands where it really is
+            after = [m for m in tfs if m.time >= ORIGIN + s.end]
+            assert _xy(after[0]) == pytest.approx(position(frames, s.end))
+    assert moved >= 2
+    assert live.pace.ratio > 0
+
+
+def test_motion_ahead_leaves_every_other_message_as_recorded(run: RunResult, house: Scenario,
+                                                            tables: KnowledgeSet) -> None:
+    channels, _, _ = _follow_moving(run, house, tables)
+    recording = timed_messages(build_replay(run, house.site, tables), ORIGIN)
+    others = [m for m in channels.logged if m.topic != "/tf"]
+    assert _timed(others) == [k for k in _timed(recording) if k[0] != "/tf"]
+
+
+class Told(RunObserver):
+    """Keeps what the executor tells: each start and each end, in order."""
+
+    def __init__(self) -> None:
+        self.told: list[tuple[str, StepStart | Step | Reallocation]] = []
+
+    def __call__(self, robot: str, event: Step | Reallocation) -> None:
+        self.told.append((robot, event))
+
+    def step_started(self, robot: str, start: StepStart) -> None:
+        self.told.append((robot, start))
+
+
+def test_the_executor_tells_each_step_start_before_its_end(house: Scenario, tables: KnowledgeSet) -> None:
+    observer = Told()
+    run = run_instruction(APPLE_AND_BANANA, house.site, tables, make_planner("grounded"),
+                          SimulatedHousehold(house).backends(), observer=observer)
+    for robot, trace in run.robots.items():
+        mine = [e for r, e in observer.told if r == robot and not isinstance(e, Reallocation)]
+        expected: list[StepStart | Step] = []
+        for s in trace.steps:
+            expected += [StepStart(step=s.step, skill=s.skill, argument=s.argument, start=s.start), s]
+        assert mine == expected
+
+
+def _first_drive(run: RunResult, house: Scenario, tables: KnowledgeSet) -> tuple[str, Step]:
+    """A robot and its first navigation step that really moves it."""
+    replay = build_replay(run, house.site, tables)
+    for robot, trace in run.robots.items():
+        for s in trace.steps:
+            frames = replay.tracks[robot]
+            if s.skill is Skill.NAVIGATION and math.dist(position(frames, s.start),
+                                                         position(frames, s.end)) > 1.0:
+                return robot, s
+    raise AssertionError("no navigation moves a robot")
+
+
+def test_a_call_that_ends_after_its_robot_was_shown_there_snaps_to_its_true_end(
+        run: RunResult, house: Scenario, tables: KnowledgeSet) -> None:
+    robot, s = _first_drive(run, house, tables)
+    channels, clock = Tapped(), Clock()
+    live = LiveRun(channels, house.site, tables, clock=clock)
+    live.planned(run.instruction, run.planner, Decomposition(subtasks=run.subtasks, status=run.status),
+                 run.initial_allocation or run.allocation)
+    for earlier in run.robots[robot].steps[: s.step - 1]:
+        live(robot, earlier)
+    live.step_started(robot, StepStart(step=s.step, skill=s.skill, argument=s.argument, start=s.start))
+    clock.t = ORIGIN + s.end + 0.5  # the answer comes late: the view has shown the robot already
+    live.move()
+    shown = _last_pose(channels, robot)
+    live(robot, s)
+    last = _last_pose(channels, robot)
+    assert shown is not None and last is not None and last.time > shown.time
+    frames = build_replay(run, house.site, tables).tracks[robot]
+    assert _xy(last) == pytest.approx(position(frames, s.end))

@@ -3,16 +3,26 @@
 from __future__ import annotations
 
 import json
+import math
 import struct
 import threading
+from itertools import pairwise
 
 import pytest
 
 from onsite.errors import UsageError
-from onsite.viz import Replay
+from onsite.execution.trace import StepStart
+from onsite.knowledge import KnowledgeSet
+from onsite.pipeline import RunResult
+from onsite.planning.types import Decomposition
+from onsite.scenario import Scenario
+from onsite.viz import Replay, build_replay
 from onsite.viz.channels import run_messages
-from onsite.viz.live import LiveServer, stream
-from viz.ws_client import advertised, connect
+from onsite.viz.follow import LiveRun
+from onsite.viz.live import LiveServer, stream, wait_for_client
+from onsite.viz.motion import position
+from viz.test_follow import ORIGIN, Clock, _first_drive
+from viz.ws_client import Received, Subscribed, advertised, connect
 
 
 class FakeClock:
@@ -61,3 +71,41 @@ def test_a_client_gets_every_message_at_its_time(replay: Replay) -> None:
 def test_a_taken_port_is_a_usage_error() -> None:
     with LiveServer(port=0) as first, pytest.raises(UsageError, match="give another port"):
         LiveServer(port=first.port).open()
+
+
+def test_a_live_client_sees_a_robot_drive_before_its_step_ends(run: RunResult, house: Scenario,
+                                                               tables: KnowledgeSet) -> None:
+    robot, s = _first_drive(run, house, tables)
+    clock = Clock()
+    with LiveServer(port=0) as server:
+        live = LiveRun(server.channels, house.site, tables, clock=clock)
+        ws = connect(server.port, timeout=10)
+        client = Subscribed(ws, advertised(ws, 7 + len(house.site.robots)))
+        assert wait_for_client(server, 10)
+        live.planned(run.instruction, run.planner, Decomposition(subtasks=run.subtasks, status=run.status),
+                     run.initial_allocation or run.allocation)
+        for earlier in run.robots[robot].steps[: s.step - 1]:
+            live(robot, earlier)
+        live.step_started(robot, StepStart(step=s.step, skill=s.skill, argument=s.argument,
+                                           start=s.start))
+        ticks = [s.start + (s.end - s.start) * u for u in (0.3, 0.6, 0.9)]
+        for t in ticks:
+            clock.t = ORIGIN + t
+            live.move()
+        got: list[Received] = []
+        while len(got) < len(ticks):
+            m = client.next()
+            if m is not None and m.topic == "/tf" and m.message.child_frame_id == robot \
+                    and m.log_time > round((ORIGIN + s.start) * 1e9):
+                got.append(m)
+        ws.close()
+    frames = build_replay(run, house.site, tables).tracks[robot]
+    start, end = position(frames, s.start), position(frames, s.end)
+    assert [m.log_time for m in got] == [round((ORIGIN + t) * 1e9) for t in ticks]
+    gaps = [math.dist((m.message.translation.x, m.message.translation.y), end) for m in got]
+    assert math.dist(start, end) > gaps[0] > gaps[1] > gaps[2]  # on its way, before the step ended
+    for a, b in pairwise(got):  # facing the way it goes
+        yaw = 2 * math.atan2(a.message.rotation.z, a.message.rotation.w)
+        way = math.atan2(b.message.translation.y - a.message.translation.y,
+                         b.message.translation.x - a.message.translation.x)
+        assert math.cos(yaw - way) > 0.5

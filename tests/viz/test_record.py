@@ -2,14 +2,28 @@
 
 from __future__ import annotations
 
+import json
+import math
+import time
+from itertools import pairwise
 from pathlib import Path
+from typing import Any
 
 import pytest
 
-from onsite.viz import Replay
+from onsite.execution.clock import WallClock
+from onsite.knowledge import KnowledgeSet
+from onsite.pipeline import RunResult, run_instruction
+from onsite.planning.planners.registry import make_planner
+from onsite.scenario import Scenario
+from onsite.sim.household import SimulatedHousehold
+from onsite.viz import Replay, build_replay
 from onsite.viz.channels import pose_times
 from onsite.viz.motion import position
-from onsite.viz.record import write_mcap
+from onsite.viz.record import recording_origin, write_mcap
+from onsite.viz.scene import OUTCOME_COLOURS, heat
+from test_pinned_runs import PINS
+from viz.conftest import APPLE_AND_BANANA
 from viz.mcap_read import Recorded, read_mcap
 
 NS = 1_000_000_000
@@ -108,3 +122,91 @@ def test_rewriting_a_recording_replaces_it(halted_replay: Replay, tmp_path: Path
     first = write_mcap(halted_replay, path)
     assert write_mcap(halted_replay, path) == first
     assert read_mcap(path)[1] == first
+
+
+def _yaw(q: Any) -> float:
+    assert q.x == 0 and q.y == 0 and q.z ** 2 + q.w ** 2 == pytest.approx(1.0)
+    return 2 * math.atan2(q.z, q.w)
+
+
+def _same_angle(a: float, b: float) -> bool:
+    return abs(math.remainder(a - b, math.tau)) < 1e-6
+
+
+def test_robots_face_their_way_and_keep_it_when_still(recorded: list[Recorded],
+                                                      halted_replay: Replay) -> None:
+    turned = 0
+    for robot, frames in halted_replay.tracks.items():
+        tfs = [(m.log_time / NS, _yaw(m.message.rotation)) for m in _on(recorded, "/tf")
+               if m.message.child_frame_id == robot]
+        moves = [(a.t, b.t, math.atan2(b.y - a.y, b.x - a.x)) for a, b in pairwise(frames)
+                 if (a.x, a.y) != (b.x, b.y)]
+        for t, yaw in tfs:
+            during = [d for t0, t1, d in moves if t0 <= t < t1]
+            before = [d for t0, t1, d in moves if t1 <= t]
+            if during:  # moving (or setting off): along the path
+                assert _same_angle(yaw, during[-1]), (robot, t)
+            elif before:  # still after a move: the heading it arrived with
+                assert _same_angle(yaw, before[-1]), (robot, t)
+            else:  # never moved yet: the map's +x
+                assert yaw == pytest.approx(0.0)
+        turned += len({round(yaw, 3) for _, yaw in tfs})
+    assert turned > 2 * len(halted_replay.tracks)  # they do turn
+
+
+def test_each_robot_body_shows_which_way_it_faces(recorded: list[Recorded]) -> None:
+    (bodies,) = _on(recorded, "/robots")
+    for e in bodies.message.entities:
+        (arrow,) = e.arrows
+        assert e.frame_locked and arrow.pose.orientation.w == 1.0 and arrow.shaft_length > 0
+
+
+def _rgb(c: Any) -> tuple[float, float, float]:
+    return (c.r, c.g, c.b)
+
+
+def test_robot_colours_mean_robots_only(recorded: list[Recorded]) -> None:
+    (bodies,) = _on(recorded, "/robots")
+    robots = [_rgb(e.cylinders[0].color) for e in bodies.message.entities]
+    heat_scale = [heat(i / 20) for i in range(21)]
+    for rgb in robots:
+        assert min(math.dist(rgb, o) for o in OUTCOME_COLOURS.values()) > 0.35
+        assert min(math.dist(rgb, h) for h in heat_scale) > 0.35
+        assert min(math.dist(rgb, other) for other in robots if other is not rgb) > 0.35
+    (plan,) = _on(recorded, "/floor_plan")
+    fills = {_rgb(e.triangles[0].color) for e in plan.message.entities if e.triangles}
+    assert min(math.dist(heat(0.0), f) for f in fills) > 0.3  # no heat looks like a zone's fill
+    cells = [_rgb(e.triangles[0].color) for m in recorded if m.topic.startswith("/knowledge/")
+             for e in m.message.entities if e.triangles]
+    assert cells and all(min(math.dist(c, h) for h in heat_scale) < 0.05 for c in cells)
+
+
+def test_a_simulated_run_is_recorded_from_the_epoch(recorded: list[Recorded],
+                                                    halted_replay: Replay) -> None:
+    assert halted_replay.run.started_at is None
+    assert "started_at" not in halted_replay.run.model_dump(mode="json")
+    assert min(m.log_time for m in recorded) == 0
+
+
+def test_a_wall_clock_run_is_recorded_at_its_real_start(house: Scenario, tables: KnowledgeSet,
+                                                        tmp_path: Path) -> None:
+    before = time.time()
+    run = run_instruction(APPLE_AND_BANANA, house.site, tables, make_planner("grounded"),
+                          SimulatedHousehold(house).backends(), clock=WallClock())
+    assert run.clock == "wall" and run.started_at is not None
+    assert before <= run.started_at <= time.time()
+    again = RunResult.model_validate_json(run.model_dump_json())
+    assert again.started_at == run.started_at  # kept in the run's JSON
+    write_mcap(build_replay(run, house.site, tables), tmp_path / "wall.mcap")
+    messages, _ = read_mcap(tmp_path / "wall.mcap")
+    assert min(m.log_time for m in messages) == round(run.started_at * NS)
+    for robot, trace in run.robots.items():
+        logs = [m.log_time for m in _on(messages, "/log")
+                if m.message.name == robot and " step " in m.message.message]
+        assert logs == [round((run.started_at + s.end) * NS) for s in trace.steps]
+
+
+def test_a_run_saved_before_starts_were_recorded_still_loads() -> None:
+    pins = json.loads((PINS / "runs.json").read_text())
+    old = RunResult.model_validate({**pins["demo_grounded"], "llm": {}, "clock": "wall"})
+    assert old.started_at is None and recording_origin(old) == 0.0

@@ -67,7 +67,8 @@ class LiveRun(RunObserver):
         self.sent: dict[Stream, int] = {}
         self.underway: dict[str, Underway] = {}
         self.pace = Pace()
-        self.shown: dict[str, float] = {}  # per robot, the time of the last pose sent ahead
+        self.shown: dict[str, float] = {}  # per robot, the time of the last pose sent
+        self.ahead: dict[str, float] = {}  # per robot, the time of the last pose sent ahead
         self.lock = threading.RLock()
         self.replay = build_replay(self.so_far(), site, knowledge, obj)
         self._declare()
@@ -87,6 +88,7 @@ class LiveRun(RunObserver):
     def __call__(self, robot: str, event: Step | Reallocation) -> None:
         """The executor's observer: a robot finished a step, or a subtask moved."""
         with self.lock:
+            ahead = self.ahead.get(robot, -math.inf)
             if isinstance(event, Step) and robot in self.traces:
                 went = self.underway.pop(robot, None)
                 if went is not None:
@@ -95,7 +97,7 @@ class LiveRun(RunObserver):
             elif isinstance(event, Reallocation):
                 self.reallocations.append(event)
             self._update()
-            if isinstance(event, Step) and robot in self.traces:
+            if isinstance(event, Step) and ahead >= self.origin + event.end - 1e-9:
                 self._snap(robot, event.end)
 
     def step_started(self, robot: str, start: StepStart) -> None:
@@ -167,15 +169,14 @@ class LiveRun(RunObserver):
         """Send a pose ahead of what is settled (the robot's settled poses up to its time are
         then not sent)."""
         assert pose.robot is not None
-        self.shown[pose.robot] = pose.time
-        self.channels.log(pose)
+        self.ahead[pose.robot] = pose.time
+        self._log([pose])
 
     def _snap(self, robot: str, end: float) -> None:
-        """A call ended but a pose shown ahead is as late as its end: show the true end pose
-        just after it (Foxglove keeps a robot's poses in time order)."""
-        shown = self.shown.get(robot, -math.inf)
-        if shown >= self.origin + end - 1e-9:
-            self._ahead(pose_at(robot, self.replay.tracks[robot], end, shown + SNAP))
+        """A call ended no later than a pose already shown ahead: show its true end pose just
+        after that one (a robot's poses go out in time order)."""
+        at = self.shown[robot] + SNAP
+        self._ahead(pose_at(robot, self.replay.tracks[robot], end, at))
 
     def _settled(self, robot: str) -> float:
         """Until when a robot's messages are final (all of them once the run has ended)."""
@@ -197,7 +198,7 @@ class LiveRun(RunObserver):
 
     def _behind(self, m: ChannelMessage) -> bool:
         """A settled pose no later than one shown ahead (sending it would go back in time)."""
-        return m.topic == "/tf" and m.robot is not None and m.time <= self.shown.get(m.robot, -math.inf)
+        return m.topic == "/tf" and m.robot is not None and m.time <= self.ahead.get(m.robot, -math.inf)
 
     def _declare(self) -> None:
         """Advertise every channel of a run at once, so that a client can subscribe to all."""
@@ -211,3 +212,5 @@ class LiveRun(RunObserver):
     def _log(self, messages: list[ChannelMessage]) -> None:
         for m in messages:
             self.channels.log(m)
+            if m.topic == "/tf" and m.robot is not None:
+                self.shown[m.robot] = max(m.time, self.shown.get(m.robot, -math.inf))

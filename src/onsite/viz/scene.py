@@ -35,9 +35,9 @@ OUTCOME_COLOURS: dict[str, RGB] = {"succeeded": (0.40, 0.73, 0.42), "failed": (0
 HEAT_STOPS: list[tuple[float, RGB]] = [(0.0, (0.96, 0.96, 0.96)), (0.5, (0.92, 0.50, 0.75)),
                                        (1.0, (0.45, 0.00, 0.45))]
 """P(place | object) as a colour: near white for 0 (no zone's fill), pink, deep magenta for 1."""
-ROBOT_COLOURS: list[RGB] = [(0.00, 0.40, 0.75), (0.90, 0.55, 0.00), (0.00, 0.60, 0.65),
+ROBOT_COLOURS: list[RGB] = [(0.00, 0.40, 0.75), (0.90, 0.55, 0.00), (0.45, 0.45, 0.00),
                             (0.15, 0.15, 0.15)]
-"""Robot identities: blue, orange, teal, charcoal (apart from the outcome and heat colours)."""
+"""Robot identities: blue, orange, olive, charcoal (apart from the outcome and heat colours)."""
 LOAD_COLOUR: RGB = (0.76, 0.60, 0.42)
 
 
