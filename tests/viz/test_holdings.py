@@ -1,5 +1,6 @@
 """The replay page, the MCAP recording and the run's JSON agree on what every robot holds at
-every time, for every pinned run and a run with two-object loads."""
+every time, for every pinned run, runs with two-object loads and runs where a robot halts
+under a load (it holds what it carried to the end; another robot takes its subtasks over)."""
 
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import RunResult, run_simulated
 from onsite.planning.planners.registry import make_planner
 from onsite.scenario import load_scenario
+from onsite.sim.faults import parse_faults
 from onsite.viz import build_replay
 from onsite.viz.page import page_data
 from onsite.viz.record import write_mcap
@@ -73,6 +75,13 @@ MULTI = {  # capacity-2 robots: a two-object load; a pick in the gather room bef
 }
 
 
+FAULTED = {  # robot2 (capacity 2) halts: holding two objects, after putting one of two down
+    "halted_holding_two": (MULTI["two_object_loads"], "robot2:halt-at-step:6"),
+    "halted_after_one_place": (MULTI["two_object_loads"], "robot2:halt-at-step:8"),
+    "halted_after_a_pick": (MULTI["pick_at_the_gather_room"], "robot1:halt-after-pick"),
+}
+
+
 def _runs() -> dict[str, tuple[RunResult, str]]:
     pins = json.loads((PINS / "runs.json").read_text())
     out = {n: (RunResult.model_validate({**pins[n], "llm": {}, "events": []}), CASES[n][1])
@@ -82,6 +91,9 @@ def _runs() -> dict[str, tuple[RunResult, str]]:
     for name, text in MULTI.items():
         out[name] = (run_simulated(text, sc, ks, make_planner("optimal", seed=0), seed=0),
                      "shared_floor_home")
+    for name, (text, fault) in FAULTED.items():
+        out[name] = (run_simulated(text, sc, ks, make_planner("optimal", seed=0), seed=0,
+                                   faults=parse_faults([fault], sc)), "shared_floor_home")
     return out
 
 
@@ -102,6 +114,24 @@ def test_page_mcap_and_json_agree_on_holdings(name: str, tmp_path: Path) -> None
         for t in times:
             seen = {k: _at(tl, t) for k, tl in sources.items()}
             assert seen["json"] == seen["page"] == seen["mcap"], (robot, t, seen)
+
+
+@pytest.mark.parametrize("name", list(FAULTED))
+def test_a_halted_robot_holds_its_load_to_the_end_in_every_view(name: str, tmp_path: Path) -> None:
+    run, scenario = RUNS[name]
+    (halted,) = run.halted
+    sc = load_scenario(scenario)
+    replay = build_replay(run, sc.site, resolve_knowledge("learned", sc, seed=run.seed))
+    write_mcap(replay, tmp_path / "run.mcap")
+    held = held_after(run.robots[halted].steps)
+    assert held and set(held) <= set(run.undelivered)  # what it carried was never delivered
+    for timeline in (_from_page(page_data(replay), halted), _from_mcap(tmp_path / "run.mcap", halted)):
+        assert _at(timeline, run.makespan) == sorted(held)
+
+
+def test_one_halted_robot_holds_two_objects() -> None:
+    run, _ = RUNS["halted_holding_two"]
+    assert len(held_after(run.robots["robot2"].steps)) == 2 and run.halted == ["robot2"]
 
 
 def test_some_robot_holds_two_objects_at_once() -> None:
