@@ -128,10 +128,12 @@ def test_the_fleet_run_writes_the_recording_and_page_that_view_makes_of_it(
     assert f"wrote {mcap}" in err and f"wrote {html}" in err
     run = RunResult.model_validate_json(out)
     messages, counts = read_mcap(mcap)
+    assert run.started_at is not None  # the recording starts at the run's real start
+    assert min(m.log_time for m in messages) == round(run.started_at * NS)
     for robot, trace in run.robots.items():  # one log per step at its end, in wall seconds of the run
         logs = [m for m in messages if m.topic == "/log" and m.message.name == robot
                 and " step " in m.message.message]
-        assert [m.log_time for m in logs] == [round(s.end * NS) for s in trace.steps]
+        assert [m.log_time for m in logs] == [round((run.started_at + s.end) * NS) for s in trace.steps]
     (summary,) = [m.message for m in messages if m.topic == "/run"]
     assert summary["success"] and summary["knowledge"] == "reported by the robots"
     # the site and knowledge the robots reported draw what the scenario itself draws
