@@ -281,3 +281,17 @@ def test_a_call_that_ends_after_its_robot_was_shown_there_snaps_to_its_true_end(
     assert shown is not None and last is not None and last.time > shown.time
     frames = build_replay(run, house.site, tables).tracks[robot]
     assert _xy(last) == pytest.approx(position(frames, s.end))
+
+
+def test_an_observer_failing_on_a_start_does_not_stop_the_run(house: Scenario,
+                                                             tables: KnowledgeSet) -> None:
+    class Broken(Told):
+        def step_started(self, robot: str, start: StepStart) -> None:
+            raise RuntimeError("viewer crashed")
+
+    observer = Broken()
+    run = run_instruction(APPLE_AND_BANANA, house.site, tables, make_planner("grounded"),
+                          SimulatedHousehold(house).backends(), observer=observer)
+    assert run.success  # and every end was still told
+    assert len([e for _, e in observer.told if isinstance(e, Step)]) == \
+        sum(len(t.steps) for t in run.robots.values())
