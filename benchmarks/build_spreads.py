@@ -6,8 +6,8 @@ model, the phrasing and the form, so they are computed here once, for a vocabula
 household objects and every built-in home's labels and aliases, and shipped in
 ``src/onsite/language/baselines/``: a home whose forms are all there needs no calibration at
 its first request. A form missing from them is calibrated at first use and kept in the
-response cache. The phrasing the list odds continue (``listing``) also gets the list
-continuations (" tooth paste and", " tooth paste.") of every built-in home's labels.
+response cache. The phrasing the list odds continue (``listing``) also gets each form's list
+continuations (" tooth paste and", " tooth paste.").
 
     python benchmarks/build_spreads.py [--vocabulary FILE] [--out FOLDER] [--threads N]
 
@@ -33,7 +33,7 @@ from onsite.planning.decompose.relevance import (
     PHRASINGS,
     neutral_prompts,
 )
-from onsite.planning.decompose.words import forms_of, list_forms
+from onsite.planning.decompose.words import forms_of, list_continuations
 from onsite.scenario import builtin_scenarios, load_scenario
 
 HERE = Path(__file__).resolve().parent
@@ -49,12 +49,6 @@ def vocabulary(path: Path) -> list[str]:
     return list(dict.fromkeys(w for w in [*words, *homes] if w and not w.startswith("#")))
 
 
-def home_lists() -> list[str]:
-    """The list continuations of every built-in home's labels."""
-    return list(dict.fromkeys(c for name in builtin_scenarios()
-                              for c in list_forms(sorted(load_scenario(name).site.labels))))
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vocabulary", type=Path, default=VOCABULARY)
@@ -68,7 +62,7 @@ def main() -> None:
     for question, answer in PHRASINGS:
         options = [" " + f for f in forms]
         if (question, answer) == LIST_PHRASING:
-            options += home_lists()
+            options += [c for f in forms for c in list_continuations(f)]
         prompts = neutral_prompts((question, answer))
         new += len(model.calibrator.unknown(prompts, options))
         spreads = model.calibrator.spreads(prompts, options)
