@@ -6,8 +6,7 @@ model, the phrasing and the form, so they are computed here once, for a vocabula
 household objects and every built-in home's labels and aliases, and shipped in
 ``src/onsite/language/baselines/``: a home whose forms are all there needs no calibration at
 its first request. A form missing from them is calibrated at first use and kept in the
-response cache. The phrasing the list odds continue (``listing``) also gets each form's list
-continuations (" tooth paste and", " tooth paste.").
+response cache.
 
     python benchmarks/build_spreads.py [--vocabulary FILE] [--out FOLDER] [--threads N]
 
@@ -27,13 +26,8 @@ from pathlib import Path
 
 from onsite.language import LocalModel
 from onsite.language.baseline_tables import prompts_fingerprint, table_name, write_table
-from onsite.planning.decompose.relevance import (
-    LIST_PHRASING,
-    NEUTRAL_REQUESTS,
-    PHRASINGS,
-    neutral_prompts,
-)
-from onsite.planning.decompose.words import forms_of, list_continuations
+from onsite.planning.decompose.relevance import NEUTRAL_REQUESTS, PHRASINGS, neutral_prompts
+from onsite.planning.decompose.words import forms_of
 from onsite.scenario import builtin_scenarios, load_scenario
 
 HERE = Path(__file__).resolve().parent
@@ -59,10 +53,8 @@ def main() -> None:
     model = LocalModel(cache=False, n_threads=args.threads)
     started = time.perf_counter()
     new = 0
+    options = [" " + f for f in forms]
     for question, answer in PHRASINGS:
-        options = [" " + f for f in forms]
-        if (question, answer) == LIST_PHRASING:
-            options += [c for f in forms for c in list_continuations(f)]
         prompts = neutral_prompts((question, answer))
         new += len(model.calibrator.unknown(prompts, options))
         spreads = model.calibrator.spreads(prompts, options)

@@ -19,7 +19,6 @@ from onsite.planning.decompose.inference import (
     infer_scored,
     select,
 )
-from onsite.planning.decompose.listing import list_odds
 from onsite.planning.decompose.selection import Scored, seen_together, support_in
 from onsite.planning.decompose.words import asked_for, place_hits, place_support, stem
 from onsite.planning.events import Calibrating, PlannerEvent
@@ -140,45 +139,6 @@ def test_support_from_the_best_label_lets_another_join() -> None:
     assert "rank 1 of 4" in chosen["a"]
 
 
-def test_high_list_odds_lower_the_join_bar_and_raise_the_limit() -> None:
-    scored: Scored = {"a": (3.0, ["x"]), "b": (2.4, []), "c": (2.2, []), "d": (2.1, []),
-                      "e": (2.0, []), "f": (0.5, [])}
-    settings = InferenceSettings(max_objects=3, join_share=1.0, floor=1.0, abstain_below=0.5,
-                                 list_odds_bar=0.75, list_join_share=0.7, list_max_objects=4)
-    assert [o for o, _ in select(scored, list(scored), settings)] == ["a"]
-    assert [o for o, _ in select(scored, list(scored), settings, odds=0.5)] == ["a"]
-    chosen = dict(select(scored, list(scored), settings, odds=1.2))
-    assert list(chosen) == ["a", "b", "c", "d"]
-    assert "list odds 1.20 (several things)" in chosen["a"] and "joins a at 2.10" in chosen["d"]
-    assert "list odds 0.50" in dict(select(scored, list(scored), settings, odds=0.5))["a"]
-
-
-def listing(trigger: str, wanted: dict[str, float], going_on: str):  # type: ignore[no-untyped-def]
-    """Scores: each wanted form's bonus when the request says ``trigger``, and the answer
-    going on after ``going_on`` (" ... and") then, more than after any neutral request."""
-    def scores(messages: list[Message], options: list[str]) -> list[float]:
-        said = trigger in messages[0]["content"]
-        return [(max((v for w, v in wanted.items() if o.strip().startswith(w)), default=0.0)
-                 + 2.0 * (o == f" {going_on} and") if said else 0.0) + 0.1 * (i % 3)
-                for i, o in enumerate(options)]
-    return scores
-
-
-def test_list_odds_contrast_the_request_with_the_neutral_requests(house: PlanningContext) -> None:
-    model = ScriptedModel(scores=listing("picnic", {"apple": 4.0}, "apple"))
-    assert list_odds("Pack a picnic.", "apple", model) == pytest.approx(2.0)
-    assert list_odds("Pack a lunch.", "apple", model) == pytest.approx(0.0)
-
-
-def test_a_request_that_lists_on_infers_the_labels_close_to_the_best(house: PlanningContext) -> None:
-    wanted = {"apple": 4.0, "banana": 3.0, "orange": 3.0}
-    for going_on, expected in (("apple", ["apple", "banana", "orange"]), ("truck toy", ["apple"])):
-        model = ScriptedModel(scores=listing("picnic", wanted, going_on))
-        found = infer_scored("Pack a picnic for the kids.", house, model, [])
-        assert sorted(o for o, _ in found.objects) == expected
-        assert "list odds" in found.objects[0][1]
-
-
 def test_the_join_bar_is_never_under_the_floor() -> None:
     scored: Scored = {"a": (0.6, []), "b": (0.6, []), "c": (0.0, [])}
     settings = InferenceSettings(max_objects=3, join_share=1.0, floor=1.0, abstain_below=0.5)
@@ -260,10 +220,9 @@ def test_neutral_requests_are_scored_once_per_model(house: PlanningContext) -> N
 
     model = ScriptedModel(scores=liking("teeth", {"tooth paste"}))
     infer_scored("I need to clean my teeth before bed.", house, model, [])
-    # the list odds after the best label: one call, calibrated in the first phrasing's pass
-    assert model.usage.calls == len(PHRASINGS) * (len(NEUTRAL_REQUESTS) + 1) + 1
+    assert model.usage.calls == len(PHRASINGS) * (len(NEUTRAL_REQUESTS) + 1)
     infer_scored("Time to brush my teeth.", house, model, [])
-    assert model.usage.calls == len(PHRASINGS) * (len(NEUTRAL_REQUESTS) + 2) + 2
+    assert model.usage.calls == len(PHRASINGS) * (len(NEUTRAL_REQUESTS) + 2)
 
 
 def test_a_first_request_says_which_forms_it_calibrates(house: PlanningContext) -> None:

@@ -1,14 +1,13 @@
 """Inferring the objects of a request that names none, from what the robots know.
 
 Evidence per known label: the model's calibrated relevance (closed-set scoring, several
-phrasings, contrasted with a neutral request), the robots' own place words (a request about a
-bath points at the place whose words include "bath", and at the objects seen there), and the
-label's own words ("toy" in car_toy). The best label is kept, and the others whose evidence,
-with their support from it (seen together, a shared name word), reaches it, or a share of it
-when the model would go on listing after the best (``listing``, ``selection``); when even the
-best scores weakly, nothing is inferred and the note says what to add. A request that asks for
-a particular thing no robot knows ("find a unicorn") infers nothing and says so; the
-thresholds were chosen on the development requests.
+phrasings, contrasted with a neutral request), the robots' own place words (a request about
+a bath points at the place whose words include "bath", and at the objects seen there), and
+the label's own words ("toy" in car_toy). The best label is kept, and the others whose
+evidence, with their support from it (seen together, a shared name word), reaches it
+(``selection``); when even the best scores weakly, nothing is inferred and the note says what
+to add. A request that asks for a particular thing no robot knows ("find a unicorn") infers
+nothing and says so; the thresholds were chosen on the development requests.
 """
 
 from __future__ import annotations
@@ -17,7 +16,6 @@ from dataclasses import dataclass
 
 from onsite.context import PlanningContext
 from onsite.language import ChatModel
-from onsite.planning.decompose.listing import list_odds
 from onsite.planning.decompose.relevance import relevance, uncalibrated
 from onsite.planning.decompose.selection import (
     DEFAULT_SETTINGS,
@@ -91,15 +89,6 @@ def weak_note(instruction: str, label: str, score: float) -> str:
             f"scores only {score:.2f}): name the object or say what it is for")
 
 
-def odds_of_best(instruction: str, scored: dict[str, tuple[float, list[str]]],
-                 candidates: list[str], model: ChatModel, settings: InferenceSettings) -> float | None:
-    """The list odds after the best candidate (one scoring call), when it is inferred at all."""
-    best = max((lb for lb in candidates if lb in scored), key=lambda lb: scored[lb][0], default=None)
-    if best is None or scored[best][0] < abstain_bar(len(scored), settings):
-        return None
-    return list_odds(instruction, best, model)
-
-
 def infer_scored(instruction: str, ctx: PlanningContext, model: ChatModel, events: Events,
                  settings: InferenceSettings = DEFAULT_SETTINGS) -> Inference:
     """Infer with a scoring model (the embedded path)."""
@@ -115,8 +104,7 @@ def infer_scored(instruction: str, ctx: PlanningContext, model: ChatModel, event
     scored = evidence(instruction, ctx, model, settings)
     ranked = sorted(scored.items(), key=lambda kv: -kv[1][0])
     events.append(Ranked(top=[(lb, round(s, 2)) for lb, (s, _) in ranked[:6]]))
-    chosen = select(scored, candidates, settings, support_in(ctx, settings),
-                    odds_of_best(instruction, scored, candidates, model, settings))
+    chosen = select(scored, candidates, settings, support_in(ctx, settings))
     if chosen or not candidates:
         return Inference(chosen)
     best = max(candidates, key=lambda lb: scored[lb][0])

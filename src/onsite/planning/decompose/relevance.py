@@ -18,7 +18,7 @@ import statistics
 from onsite.context import PlanningContext
 from onsite.language import ChatModel
 from onsite.language.types import Message
-from onsite.planning.decompose.words import forms_of, label_forms, list_forms, spoken
+from onsite.planning.decompose.words import forms_of, label_forms
 
 # (question about the request, start of the answer); "{}" is the request.
 PHRASINGS: list[tuple[str, str]] = [
@@ -40,13 +40,10 @@ NEUTRAL_REQUESTS: list[str] = [
     "It's been a long day.",
 ]
 Scores = dict[str, float]
-# The phrasing whose answer, after the best label, the list odds continue (``listing``).
-LIST_PHRASING = PHRASINGS[0]
 Baseline = dict[str, tuple[float, float]]
 
 
-def qa_prompt(question: str, answer: str, request: str) -> list[Message]:
-    """One phrasing's prompt for one request: the question, and the answer started."""
+def _pair(question: str, answer: str, request: str) -> list[Message]:
     return [{"role": "user", "content": question.format(request)},
             {"role": "assistant", "content": answer}]
 
@@ -55,28 +52,20 @@ def logprobs(request: str, forms: list[str], model: ChatModel,
              phrasing: tuple[str, str]) -> Scores:
     """One phrasing: the log-probability of each form (words) as the answer."""
     question, answer = phrasing
-    scores = model.score(qa_prompt(question, answer, request), [" " + f for f in forms])
+    scores = model.score(_pair(question, answer, request), [" " + f for f in forms])
     return dict(zip(forms, scores, strict=True))
 
 
 def neutral_prompts(phrasing: tuple[str, str]) -> list[list[Message]]:
     """One phrasing's prompts for the neutral requests."""
-    return [qa_prompt(*phrasing, request) for request in NEUTRAL_REQUESTS]
+    return [_pair(*phrasing, request) for request in NEUTRAL_REQUESTS]
 
 
-def baseline(forms: list[str], model: ChatModel, phrasing: tuple[str, str],
-             extra: list[str] | None = None) -> Baseline:
+def baseline(forms: list[str], model: ChatModel, phrasing: tuple[str, str]) -> Baseline:
     """Each form's mean and spread over the neutral requests (kept per form by the model:
-    only forms it has not calibrated yet are scored), with ``extra`` continuations
-    calibrated in the same pass."""
-    spreads = model.score_spread(neutral_prompts(phrasing), [" " + f for f in forms] + (extra or []))
-    return {f: (mean, sd or 1.0) for f, (mean, sd) in zip(forms, spreads, strict=False)}
-
-
-def extra_options(labels: dict[str, list[str]], phrasing: tuple[str, str]) -> list[str]:
-    """The continuations calibrated beside the forms: the list odds' (``listing``), in their
-    phrasing."""
-    return list_forms(sorted(labels)) if phrasing == LIST_PHRASING else []
+    only forms it has not calibrated yet are scored)."""
+    spreads = model.score_spread(neutral_prompts(phrasing), [" " + f for f in forms])
+    return {f: (mean, sd or 1.0) for f, (mean, sd) in zip(forms, spreads, strict=True)}
 
 
 def all_forms(labels: dict[str, list[str]]) -> list[str]:
@@ -87,21 +76,18 @@ def all_forms(labels: dict[str, list[str]]) -> list[str]:
 def uncalibrated(labels: dict[str, list[str]], model: ChatModel,
                  phrasings: list[tuple[str, str]] | None = None) -> list[str]:
     """The forms the model has no baseline for yet, in some phrasing (those a first request
-    would calibrate; a label whose list odds are not calibrated counts as its spoken form)."""
-    named = {" " + f: f for f in all_forms(labels)}
-    named |= {o: spoken(lb) for lb in labels for o in list_forms([lb])}
-    asked = {p: [" " + f for f in all_forms(labels)] + extra_options(labels, p)
-             for p in phrasings or PHRASINGS}
-    missing = {named[o] for p, options in asked.items()
-               for o in model.unknown_spreads(neutral_prompts(p), options)}
-    return sorted(missing)
+    would calibrate)."""
+    forms = all_forms(labels)
+    missing = {o.removeprefix(" ") for p in phrasings or PHRASINGS
+               for o in model.unknown_spreads(neutral_prompts(p), [" " + f for f in forms])}
+    return [f for f in forms if f in missing]
 
 
 def calibrate(labels: dict[str, list[str]], model: ChatModel,
               phrasings: list[tuple[str, str]] | None = None) -> None:
-    """Calibrate every form of the labels (and their list odds) ahead of the first request."""
+    """Calibrate every form of the labels ahead of the first request."""
     for phrasing in phrasings or PHRASINGS:
-        baseline(all_forms(labels), model, phrasing, extra_options(labels, phrasing))
+        baseline(all_forms(labels), model, phrasing)
 
 
 def zscores(values: Scores) -> Scores:
@@ -119,7 +105,7 @@ def relevance(instruction: str, ctx: PlanningContext, model: ChatModel,
     flat = all_forms(ctx.labels)
     total = dict.fromkeys(forms, 0.0)
     for phrasing in chosen:
-        base = baseline(flat, model, phrasing, extra_options(ctx.labels, phrasing))
+        base = baseline(flat, model, phrasing)
         mine = logprobs(instruction, flat, model, phrasing)
         calibrated = {f: (mine[f] - base[f][0]) / base[f][1] for f in flat}
         per_label = {lb: statistics.fmean(calibrated[f] for f in fs) for lb, fs in forms.items()}

@@ -2,12 +2,10 @@
 
 The best label is inferred when its evidence clears the weak-evidence bar. Another label joins
 it when its own evidence plus its support from the best label reaches a share of the best
-label's evidence, up to a maximum count; when the model would go on listing after the best
-label (its calibrated list odds, ``listing``), the share is lower and the count higher.
-Support is what the robots know and the labels say: the two objects were seen together in one
-place (the overlap of their object-presence probabilities in one robot's places) and the two
-labels share a word of their names ("pig_doll", "sheep_doll": "doll"). Every inferred object
-carries its evidence.
+label's evidence, up to a maximum count. Support is what the robots know and the labels say:
+the two objects were seen together in one place (the overlap of their object-presence
+probabilities in one robot's places) and the two labels share a word of their names
+("pig_doll", "sheep_doll": "doll"). Every inferred object carries its evidence.
 """
 
 from __future__ import annotations
@@ -34,8 +32,6 @@ class InferenceSettings:
     reaches ``join_share`` of the best label's evidence (and at least ``floor``), up to
     ``max_objects`` in all; support is ``cooccurrence_weight`` x the overlap of the two objects'
     presence in one robot's places, plus ``shared_word_weight`` when their names share a word.
-    A request whose list odds after the best label reach ``list_odds_bar`` needs several
-    things: then the share is ``list_join_share`` and the count ``list_max_objects``.
     """
 
     max_objects: int = 3
@@ -47,9 +43,6 @@ class InferenceSettings:
     abstain_share: float = 1 / 3
     place_weight: float = 1.0
     word_weight: float = 0.5
-    list_odds_bar: float = 0.75
-    list_join_share: float = 0.7
-    list_max_objects: int = 4
 
 
 DEFAULT_SETTINGS = InferenceSettings()
@@ -66,26 +59,20 @@ def no_support(best: str, label: str) -> tuple[float, list[str]]:
 
 
 def select(scored: Scored, candidates: list[str], settings: InferenceSettings,
-           support: Support = no_support, odds: float | None = None) -> Chosen:
-    """The best candidate, and those whose evidence plus support from it reaches the join bar
-    (lower, and more of them, when the list ``odds`` after the best reach their bar); none
-    when the best scores under the weak-evidence bar."""
+           support: Support = no_support) -> Chosen:
+    """The best candidate, and those whose evidence plus support from it reaches the join bar;
+    none when the best scores under the weak-evidence bar."""
     ranked = sorted((lb for lb in candidates if lb in scored), key=lambda lb: -scored[lb][0])
     if not ranked or scored[ranked[0]][0] < abstain_bar(len(scored), settings):
         return []
     best, top = ranked[0], scored[ranked[0]][0]
-    listed = odds is not None and odds >= settings.list_odds_bar
-    share, most = ((settings.list_join_share, settings.list_max_objects) if listed
-                   else (settings.join_share, settings.max_objects))
-    listing = [] if odds is None else [f"list odds {odds:.2f}{' (several things)' if listed else ''}"]
-    chosen = [(best, f"{'; '.join([*scored[best][1], *listing])} (score {top:.2f}, rank 1 of "
-                     f"{len(ranked)})")]
-    bar = max(share * top, settings.floor)
+    chosen = [(best, f"{'; '.join(scored[best][1])} (score {top:.2f}, rank 1 of {len(ranked)})")]
+    bar = max(settings.join_share * top, settings.floor)
     joined = [(lb, *support(best, lb)) for lb in ranked[1:]]
     joined.sort(key=lambda j: -(scored[j[0]][0] + j[1]))
     for label, extra, why in joined:
         total = scored[label][0] + extra
-        if len(chosen) >= most or total < bar:
+        if len(chosen) >= settings.max_objects or total < bar:
             break
         reasons = "; ".join([*scored[label][1], *why])
         chosen.append((label, f"{reasons} (score {scored[label][0]:.2f}, with support "

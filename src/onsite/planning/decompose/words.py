@@ -99,21 +99,6 @@ def forms_of(labels: dict[str, list[str]]) -> dict[str, list[str]]:
     return out
 
 
-def spoken(label: str) -> str:
-    """A label read as words ("tooth_paste" -> "tooth paste")."""
-    return label.replace("_", " ").strip().lower()
-
-
-def list_continuations(form: str) -> list[str]:
-    """An answer naming ``form`` going on ("... and") and ending there ("...")."""
-    return [f" {form} and", f" {form}."]
-
-
-def list_forms(labels: list[str]) -> list[str]:
-    """The list continuations of these labels, read as words."""
-    return [c for lb in labels for c in list_continuations(spoken(lb))]
-
-
 def label_words(ctx: PlanningContext) -> dict[str, set[str]]:
     """Each label's word stems, from the label and its aliases."""
     return {label: {stem(w) for form in forms for w in tokens(form)}
