@@ -88,3 +88,23 @@ def _kill_router_once(fleet: RoutedFleet) -> PlanHook:
             os.kill(router.pid, signal.SIGKILL)
             router.wait(timeout=10)
     return kill
+
+
+def test_a_robot_through_the_router_joins_a_directly_linked_fleet(tmp_path: Path) -> None:
+    """A robot started by hand (``robot serve``, through the router by default) beside a fleet
+    that ``fleet up`` linked directly: the router carries its messages to the peers."""
+    fleet = routed_fleet(tmp_path, fleet_name(tmp_path))
+    try:
+        fleet.router(0)
+        fleet.wait_router(0)
+        fleet.start("world", "fleet", "world", "--fleet-name", fleet.name, "--connect",
+                    fleet.endpoint, "--links", "direct")
+        fleet.robot("robot1", "--links", "direct")
+        fleet.robot("robot2")  # a client of the router
+        fleet.wait(["robot1", "robot2"])
+        result = run_fleet(DEMO, make_planner("grounded"), FleetOptions(
+            endpoints=Endpoints(connect=(fleet.endpoint,), links="direct"), fleet=fleet.name, wait=2))
+    finally:
+        fleet.stop()
+    assert result.success and sorted(result.delivered) == ["apple", "banana"]
+    assert all(trace.steps for trace in result.robots.values())  # both robots worked
