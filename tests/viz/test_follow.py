@@ -215,7 +215,7 @@ def test_a_navigating_robot_moves_live_before_its_step_ends(run: RunResult, hous
             after = [m for m in tfs if m.time >= ORIGIN + s.end]
             assert _xy(after[0]) == pytest.approx(position(frames, s.end))
     assert moved >= 2
-    assert live.pace.ratio > 0
+    assert all(p.ratio > 0 for p in live.paces.values())
 
 
 def test_motion_ahead_leaves_every_other_message_as_recorded(run: RunResult, house: Scenario,
@@ -295,3 +295,19 @@ def test_an_observer_failing_on_a_start_does_not_stop_the_run(house: Scenario,
     assert run.success  # and every end was still told
     assert len([e for _, e in observer.told if isinstance(e, Step)]) == \
         sum(len(t.steps) for t in run.robots.values())
+
+
+def test_a_fleet_robots_first_drive_is_drawn_at_its_time_scale(house: Scenario,
+                                                                tables: KnowledgeSet) -> None:
+    """Before any call has ended, a navigation is expected to take its nominal seconds times the
+    robot's time scale (what the fleet's robots report), not its nominal seconds."""
+    live = LiveRun(Tapped(), house.site, tables, clock=Clock())
+    live.time_scales({"robot1": 0.1, "robot2": float("nan"), "ghost": 0.5})
+    first = StepStart(step=1, skill=Skill.NAVIGATION, argument="kitchen", start=0.0)
+    for robot in ("robot1", "robot2"):
+        live.step_started(robot, first)
+    one, two = live.underway["robot1"], live.underway["robot2"]
+    assert one.frames is not None and two.frames is not None and one.nominal > 0
+    assert one.frames[-1].t == pytest.approx(one.nominal * 0.1)  # robot1's own scale
+    assert two.frames[-1].t == pytest.approx(two.nominal)  # a bad scale is ignored: nominal pace
+    assert "ghost" not in live.paces

@@ -66,6 +66,10 @@ class RunObserver(ABC):
     def step_started(self, robot: str, start: StepStart) -> None:  # noqa: B027  (optional hook)
         """A robot began a skill call (nothing to do by default)."""
 
+    def time_scales(self, scales: Mapping[str, float]) -> None:  # noqa: B027  (optional hook)
+        """Each robot's wall seconds per simulated second, where the run knows them (a fleet's
+        simulated robots), before it starts (nothing to do by default)."""
+
 
 @dataclass
 class _Run:

@@ -18,7 +18,7 @@ from onsite.core.skills import SkillCall
 from onsite.errors import UsageError
 from onsite.execution.backend import AnyBackend
 from onsite.execution.clock import WallClock
-from onsite.execution.executor import Observer
+from onsite.execution.executor import Observer, RunObserver
 from onsite.fleet.discovery import Wanted, fleet_knowledge, fleet_site, query_robots, wait_for_robots
 from onsite.fleet.journal import Journal, RunRecord, journal_path, new_run_id, read_journal, runs_dir
 from onsite.fleet.protocol import RobotInfo
@@ -134,12 +134,15 @@ async def arun_fleet(instruction: str, planner: Planner, options: FleetOptions,
                                          stop=stop) for r in ids}
         log.info("fleet %s: robots %s; journal %s", options.fleet, ", ".join(ids), journal.path)
         site, knowledge = fleet_site(reports), fleet_knowledge(reports)
+        observer = watch(site, knowledge) if watch is not None else None
+        if isinstance(observer, RunObserver):
+            observer.time_scales({r: info.time_scale for r, info in infos.items()})
         result = await arun_instruction(
             instruction, site, knowledge, StopAware(planner, stop.is_set), _backends(remotes, record),
             clock=WallClock(), deadline=call_deadlines(infos, options.deadline_factor,
                                                        options.deadline_margin),
             knowledge_name=knowledge_name, seed=seed,
-            observer=watch(site, knowledge) if watch is not None else None,
+            observer=observer,
             on_plan=_hooks(journal.plan, on_plan))
         result = reconcile(result, await after_the_run(bridge, options.fleet, result, liveliness))
         result = in_wall_seconds(result, infos)

@@ -16,7 +16,7 @@ import logging
 import math
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from foxglove.messages import FrameTransform, Log, SceneUpdate
@@ -66,7 +66,7 @@ class LiveRun(RunObserver):
         self.final: RunResult | None = None
         self.sent: dict[Stream, int] = {}
         self.underway: dict[str, Underway] = {}
-        self.pace = Pace()
+        self.paces = {r: Pace() for r in site.robots}  # each robot's: its own time scale
         self.shown: dict[str, float] = {}  # per robot, the time of the last pose sent
         self.ahead: dict[str, float] = {}  # per robot, the time of the last pose sent ahead
         self.lock = threading.RLock()
@@ -92,7 +92,7 @@ class LiveRun(RunObserver):
             if isinstance(event, Step) and robot in self.traces:
                 went = self.underway.pop(robot, None)
                 if went is not None:
-                    self.pace.add(event, went.nominal)
+                    self.paces[robot].add(event, went.nominal)
                 self.traces[robot].steps.append(event)
             elif isinstance(event, Reallocation):
                 self.reallocations.append(event)
@@ -105,7 +105,14 @@ class LiveRun(RunObserver):
         with self.lock:
             if robot in self.traces and self.final is None:
                 self.underway[robot] = underway(self.replay.plan, self.site, robot,
-                                                self.traces[robot], start, self.pace)
+                                                self.traces[robot], start, self.paces[robot])
+
+    def time_scales(self, scales: Mapping[str, float]) -> None:
+        """Each robot's wall seconds per simulated second: its pace before any call has ended."""
+        with self.lock:
+            for robot, scale in scales.items():
+                if robot in self.paces and math.isfinite(scale) and scale > 0:
+                    self.paces[robot].prior = scale
 
     def move(self) -> None:
         """Send where each navigating robot is now, along its expected path (what is known of a

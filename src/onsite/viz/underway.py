@@ -3,8 +3,9 @@
 A live view hears that a step started (``StepStart``) long before it hears how it ended. Until
 then a navigating robot is drawn along its path toward the target as if the call will succeed,
 over the call's expected duration: the cost model's nominal seconds (the skill's duration plus,
-for navigation, the door-graph metres at the robot's speed) times the run's pace, learned from
-the calls that already ended (wall seconds per nominal second: a fleet's time scale). When the
+for navigation, the door-graph metres at the robot's speed) times the robot's pace, learned from
+its calls that already ended (wall seconds per nominal second: a fleet's time scale), and until
+then the time scale the robot reported. When the
 call ends the robot snaps to where the call really left it.
 """
 
@@ -40,10 +41,11 @@ def nominal_seconds(plan: FloorPlan, site: Site, robot: str, here: str, start: S
 @dataclass
 class Pace:
     """Run seconds per nominal second over the calls that ended: over the navigations (what it
-    predicts), else over every call, else 1."""
+    predicts), else over every call, else ``prior`` (a fleet robot's time scale; else 1)."""
 
     taken: dict[bool, float] = field(default_factory=lambda: {True: 0.0, False: 0.0})
     nominal: dict[bool, float] = field(default_factory=lambda: {True: 0.0, False: 0.0})
+    prior: float = 1.0
 
     def add(self, step: Step, nominal: float) -> None:
         """Learn from a call that ended (a succeeded one: a failure may end early)."""
@@ -57,7 +59,7 @@ class Pace:
         for kind in (True, False):
             if self.nominal[kind] > 0:
                 return self.taken[kind] / self.nominal[kind]
-        return 1.0
+        return self.prior
 
 
 @dataclass(frozen=True)
