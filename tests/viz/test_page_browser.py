@@ -141,17 +141,24 @@ def test_screenshot(page: Any, tmp_path: Path) -> None:
 
 LABELS = """
 const box = e => { const r = e.getBoundingClientRect(); return [r.left, r.top, r.right, r.bottom]; };
-const labels = [...document.querySelectorAll('#plan text')]
+const labels = [...document.querySelectorAll(`#${arguments[0]} text`)]
   .filter(t => t.textContent.trim() && getComputedStyle(t).visibility !== 'hidden')
   .map(t => ({text: t.textContent, cls: t.getAttribute('class'), room: t.dataset.room, box: box(t)}))
   .filter(l => l.box[2] > l.box[0] && l.box[3] > l.box[1]);
-return {plan: box(document.getElementById('plan')), labels};
+return {plan: box(document.getElementById(arguments[0])), labels};
 """
 
 
-def _labels(driver: Any) -> tuple[list[float], list[dict[str, Any]]]:
-    """The plan's box and every visible text label's box on the screen (px)."""
-    found = driver.execute_script(LABELS)
+BARS = """
+return [...document.querySelectorAll('#timeline .bar')].map(e => {
+  const r = e.getBoundingClientRect(); return [r.left, r.top, r.right, r.bottom]; });
+"""
+
+
+def _labels(driver: Any, svg: str = "plan") -> tuple[list[float], list[dict[str, Any]]]:
+    """The box of the SVG ``svg`` (the plan, the timeline) and of each of its visible text
+    labels, on the screen (px)."""
+    found = driver.execute_script(LABELS, svg)
     return found["plan"], found["labels"]
 
 
@@ -240,3 +247,17 @@ def test_a_halted_robot_is_marked_from_the_time_it_halted(shared: Any) -> None:
     assert shared.execute_script(marked)
     assert "halted: emergency stop" in [lab["text"] for lab in _labels(shared)[1]]
     assert "robot1\nhalted: emergency stop" in shared.find_element("id", "status").text
+
+
+def test_the_timelines_labels_stay_apart(browser: Any, shared_uri: str, page_uri: str) -> None:
+    """Lane names, step names, reallocation marks and the axis: no two overlap, and no mark's
+    label lies on a step (the marks' labels have a band of their own above the lanes)."""
+    for uri in (shared_uri, page_uri):
+        driver = _open(browser, uri)
+        _, labels = _labels(driver, "timeline")
+        assert any(lab["cls"] == "mark-label" for lab in labels)  # the runs reallocate
+        for a, b in combinations(labels, 2):
+            assert _overlap(a["box"], b["box"]) <= 1.0, (a, b)
+        bars = driver.execute_script(BARS)
+        for mark in (lab for lab in labels if lab["cls"] == "mark-label"):
+            assert all(_overlap(mark["box"], bar) <= 1.0 for bar in bars), mark  # not on a step
