@@ -1,4 +1,5 @@
-"""The replay page's colours, each with one meaning: robots, outcomes, heat, rooms.
+"""The viewers' colours, each with one meaning: robots, outcomes, heat, rooms (the page's;
+the recording takes its robots, outcomes and grey heat from here too).
 
 Robots have saturated hues that are neither the outcomes' green and red nor grey; the heat
 scale is grey (no hue), light for 0 to dark for 1, so that heat 0 is never a zone's own tint;
@@ -7,7 +8,7 @@ zones are pale tints and gather rooms pale yellow.
 
 from __future__ import annotations
 
-ROBOT_COLOURS = ["#0d47a1", "#ff7f0e", "#7b1fa2", "#00bcd4", "#808000", "#e377c2"]
+ROBOT_COLOURS = ["#0d47a1", "#ff9800", "#7b1fa2", "#00bcd4", "#808000", "#e040fb"]
 OUTCOME_COLOURS = {"succeeded": "#43a047", "failed": "#e53935"}
 HEAT_LOW, HEAT_HIGH = "#d0d0d0", "#474747"
 ZONE_FILLS = ["#cfe0f5", "#d3ecd3", "#f8e2cc", "#e6d8f2"]

@@ -21,23 +21,31 @@ from foxglove.messages import (
     Vector3,
 )
 
+from onsite.viz import palette
 from onsite.viz.floorplan import FloorPlan, PlanRoom, Point
 
 RGB = tuple[float, float, float]
 MAP_FRAME = "map"
-# Every colour means one thing: zones are pale fills, the gather room yellow, outcomes green and
-# red, the heat scale runs white -> pink -> deep magenta, and robots take none of those hues.
+# Every colour means one thing, and the same as on the replay page (``onsite.viz.palette``): zones
+# are pale fills, the gather room yellow, outcomes green and red, heat a grey from near white (0)
+# to dark (1), and robots take the page's colours, none of those.
 ZONE_COLOURS: list[RGB] = [(0.55, 0.70, 0.90), (0.60, 0.85, 0.60), (0.95, 0.75, 0.55),
                            (0.85, 0.80, 0.65)]
 GATHER_COLOUR: RGB = (0.98, 0.85, 0.35)
-OUTCOME_COLOURS: dict[str, RGB] = {"succeeded": (0.40, 0.73, 0.42), "failed": (0.94, 0.33, 0.31)}
-"""The outcome colours of the page's timeline (#66bb6a, #ef5350): reserved, no robot takes them."""
-HEAT_STOPS: list[tuple[float, RGB]] = [(0.0, (0.96, 0.96, 0.96)), (0.5, (0.92, 0.50, 0.75)),
-                                       (1.0, (0.45, 0.00, 0.45))]
-"""P(place | object) as a colour: near white for 0 (no zone's fill), pink, deep magenta for 1."""
-ROBOT_COLOURS: list[RGB] = [(0.00, 0.40, 0.75), (0.90, 0.55, 0.00), (0.45, 0.45, 0.00),
-                            (0.15, 0.15, 0.15)]
-"""Robot identities: blue, orange, olive, charcoal (apart from the outcome and heat colours)."""
+
+
+def unit(hex_colour: str) -> RGB:
+    """``#rrggbb`` as Foxglove's 0-1 channels."""
+    r, g, b = palette.rgb(hex_colour)
+    return r / 255, g / 255, b / 255
+
+
+OUTCOME_COLOURS: dict[str, RGB] = {k: unit(v) for k, v in palette.OUTCOME_COLOURS.items()}
+"""The outcome colours of the page's timeline: reserved, no robot takes them."""
+HEAT_STOPS: list[tuple[float, RGB]] = [(0.0, (0.96, 0.96, 0.96)), (1.0, (0.28, 0.28, 0.28))]
+"""P(place | object) as a grey, as on the page: near white for 0 (no zone's fill), dark for 1."""
+ROBOT_COLOURS: list[RGB] = [unit(c) for c in palette.ROBOT_COLOURS]
+"""Robot identities, the page's: a robot has one colour in both views."""
 LOAD_COLOUR: RGB = (0.76, 0.60, 0.42)
 
 
