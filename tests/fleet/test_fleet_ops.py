@@ -128,6 +128,8 @@ def test_fleet_up_on_two_routers_then_status_reset_and_a_quick_down(cache: dict[
         rows = json.loads(status.stdout)
         assert [r["robot"] for r in rows] == ["robot1", "robot2"]
         assert all(r["step"] == "idle" and {"incarnation", "room", "holding"} <= set(r) for r in rows)
+        table = onsite(cache, "fleet", "status", "--fleet-name", "ops")
+        assert table.returncode == 0 and "2 live robot(s), linked directly" in table.stdout, table.stderr
         reset = onsite(cache, "fleet", "reset", "--fleet-name", "ops")
         assert reset.returncode == 0 and "world reset" in reset.stdout, reset.stderr
         began = time.monotonic()

@@ -154,7 +154,9 @@ def status_command(
     if as_json:
         typer.echo(json.dumps([r.model_dump() for r in rows], indent=2))
         return
-    table = Table(title=f"fleet {fleet.name}: {len(rows)} live robot(s)", title_justify="left")
+    linked = fleet_links_of(fleet.name, connect, zenoh_config) == "direct"
+    how = ", linked directly" if linked else ""
+    table = Table(title=f"fleet {fleet.name}: {len(rows)} live robot(s){how}", title_justify="left")
     cols = ("robot", "incarnation", "room", "holding", "call", "backend", "pid", "skills", "places")
     for col in cols:
         table.add_column(col)
