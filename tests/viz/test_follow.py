@@ -9,6 +9,7 @@ import foxglove
 import pytest
 
 from onsite.core.skills import Skill
+from onsite.execution.clock import WallClock
 from onsite.execution.executor import RunObserver
 from onsite.execution.trace import Reallocation, Step, StepStart
 from onsite.knowledge import KnowledgeSet
@@ -311,3 +312,24 @@ def test_a_fleet_robots_first_drive_is_drawn_at_its_time_scale(house: Scenario,
     assert one.frames[-1].t == pytest.approx(one.nominal * 0.1)  # robot1's own scale
     assert two.frames[-1].t == pytest.approx(two.nominal)  # a bad scale is ignored: nominal pace
     assert "ghost" not in live.paces
+
+
+def test_a_wall_clock_run_tells_when_its_clock_started_before_any_step(
+        house: Scenario, tables: KnowledgeSet) -> None:
+    class Started(Told):
+        def run_started(self, started_at: float) -> None:
+            self.told.append(("", StepStart(step=0, skill=Skill.NAVIGATION, argument="",
+                                            start=started_at)))
+
+    wall, simulated = Started(), Started()
+    run = run_instruction(APPLE_AND_BANANA, house.site, tables, make_planner("grounded"),
+                          SimulatedHousehold(house).backends(), observer=wall, clock=WallClock())
+    first = wall.told[0][1]
+    assert isinstance(first, StepStart) and first.step == 0 and first.start == run.started_at
+    assert sum(1 for r, _ in wall.told if r == "") == 1
+    run_instruction(APPLE_AND_BANANA, house.site, tables, make_planner("grounded"),
+                    SimulatedHousehold(house).backends(), observer=simulated)
+    assert all(r != "" for r, _ in simulated.told)  # simulated time has no wall-clock start
+    live = LiveRun(Tapped(), house.site, tables, clock=Clock())
+    live.run_started(ORIGIN + 0.25)
+    assert live.origin == ORIGIN + 0.25  # the run's times count from the executor's start

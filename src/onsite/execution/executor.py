@@ -66,6 +66,10 @@ class RunObserver(ABC):
     def step_started(self, robot: str, start: StepStart) -> None:  # noqa: B027  (optional hook)
         """A robot began a skill call (nothing to do by default)."""
 
+    def run_started(self, started_at: float) -> None:  # noqa: B027  (optional hook)
+        """A wall-clock run's clock started, at ``started_at`` epoch seconds: every step's times
+        count from it (nothing to do by default)."""
+
     def time_scales(self, scales: Mapping[str, float]) -> None:  # noqa: B027  (optional hook)
         """Each robot's wall seconds per simulated second, where the run knows them (a fleet's
         simulated robots), before it starts (nothing to do by default)."""
@@ -113,6 +117,8 @@ class Executor:
                                                    clock=kind))
         self.clock.start(list(sequencers))
         state.trace.started_at = self.clock.started_at()
+        if state.trace.started_at is not None:
+            self._tell_started(state.trace.started_at)
         if self.adapter is not None:
             self.adapter.attach(sequencers)
         try:
@@ -206,6 +212,14 @@ class Executor:
             self.observer(robot, event)
         except Exception as err:
             log.warning("run observer failed on %s: %s", robot, err)
+
+    def _tell_started(self, started_at: float) -> None:
+        """Tell a ``RunObserver`` when the run's wall clock started; its failure is logged."""
+        if isinstance(self.observer, RunObserver):
+            try:
+                self.observer.run_started(started_at)
+            except Exception as err:
+                log.warning("run observer failed on the run's start: %s", err)
 
     def _tell_start(self, robot: str, start: StepStart) -> None:
         """Tell a ``RunObserver`` that a step began; its failure is logged, never raised."""

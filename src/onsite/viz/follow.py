@@ -107,6 +107,11 @@ class LiveRun(RunObserver):
                 self.underway[robot] = underway(self.replay.plan, self.site, robot,
                                                 self.traces[robot], start, self.paces[robot])
 
+    def run_started(self, started_at: float) -> None:
+        """The executor's clock started (after the plan): the run's times count from it."""
+        with self.lock:
+            self.origin = max(self.origin, started_at)
+
     def time_scales(self, scales: Mapping[str, float]) -> None:
         """Each robot's wall seconds per simulated second: its pace before any call has ended."""
         with self.lock:
