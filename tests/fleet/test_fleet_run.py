@@ -68,7 +68,9 @@ def test_waiting_for_a_robot_that_never_comes_names_it(fresh_world: LocalFleet) 
     from onsite.errors import UsageError
     from onsite.fleet.coordinator import arun_fleet
 
-    opts = options(fresh_world, wait=["robot1", "robot9"], wait_timeout=3.0)  # several looks
+    # several looks, over the default wait: on 2 cores shared with the embedded model's tests, a
+    # fresh session once saw no robot for 3 s right after the fixture had seen both
+    opts = options(fresh_world, wait=["robot1", "robot9"], wait_timeout=10.0)
     try:
         asyncio.run(arun_fleet(DEMO, make_planner("grounded"), opts))
     except UsageError as err:
