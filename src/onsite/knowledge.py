@@ -211,14 +211,14 @@ def save_knowledge(knowledge: KnowledgeSet, folder: Path) -> list[Path]:
     try:
         folder.mkdir(parents=True, exist_ok=True)
         for robot, k in knowledge.items():
-            paths.append(_write_atomically(folder / f"{file_stem(robot)}.json", k.to_json()))
+            paths.append(write_atomically(folder / f"{file_stem(robot)}.json", k.to_json()))
     except OSError as err:
         raise UsageError(f"{folder}: cannot write knowledge there ({err.strerror or err}); "
                          "give a writable folder") from err
     return paths
 
 
-def _write_atomically(path: Path, text: str) -> Path:
+def write_atomically(path: Path, text: str) -> Path:
     """Write via a temporary file and a rename: never a partial file."""
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:

@@ -20,6 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from onsite.core.skills import Pose, Skill
 from onsite.errors import UsageError, first_problem
+from onsite.knowledge import write_atomically
 
 MOVE_BASE: Literal["move_base_msgs/MoveBaseAction"] = "move_base_msgs/MoveBaseAction"
 
@@ -138,6 +139,7 @@ def load_ros_config(path: Path) -> RosConfig:
 
 
 def dump_ros_config(config: RosConfig, path: Path) -> None:
-    """Write ``config`` as a ``--ros-config`` YAML file."""
+    """Write ``config`` as a ``--ros-config`` YAML file, atomically: a process that waits for the
+    file (a robot started beside the simulated one) never reads it half written."""
     data = config.model_dump(mode="json", exclude_none=True)
-    path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    write_atomically(path, yaml.safe_dump(data, sort_keys=False))
