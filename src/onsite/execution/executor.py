@@ -75,6 +75,14 @@ class RunObserver(ABC):
         simulated robots), before it starts (nothing to do by default)."""
 
 
+def safely(tell: Callable[[], object], on: str) -> None:
+    """Tell an observer something; its failure is logged (``on`` what), never raised into the run."""
+    try:
+        tell()
+    except Exception as err:
+        log.warning("run observer failed on %s: %s", on, err)
+
+
 @dataclass
 class _Run:
     """The state of one run: sequencers, traces and when each robot is next free."""
@@ -205,30 +213,19 @@ class Executor:
                 self.clock.wake(m.to, max(state.free_at.get(m.to, 0.0), when))
 
     def _observe(self, robot: str, event: Step | Reallocation) -> None:
-        """Tell the observer, if any; its failure is logged, never raised into the run."""
-        if self.observer is None:
-            return
-        try:
-            self.observer(robot, event)
-        except Exception as err:
-            log.warning("run observer failed on %s: %s", robot, err)
+        """Tell the observer, if any, that a step ended or a subtask moved."""
+        if (observer := self.observer) is not None:
+            safely(lambda: observer(robot, event), robot)
 
     def _tell_started(self, started_at: float) -> None:
-        """Tell a ``RunObserver`` when the run's wall clock started; its failure is logged."""
-        if isinstance(self.observer, RunObserver):
-            try:
-                self.observer.run_started(started_at)
-            except Exception as err:
-                log.warning("run observer failed on the run's start: %s", err)
+        """Tell a ``RunObserver`` when the run's wall clock started."""
+        if isinstance(observer := self.observer, RunObserver):
+            safely(lambda: observer.run_started(started_at), "the run's start")
 
     def _tell_start(self, robot: str, start: StepStart) -> None:
-        """Tell a ``RunObserver`` that a step began; its failure is logged, never raised."""
-        if not isinstance(self.observer, RunObserver):
-            return
-        try:
-            self.observer.step_started(robot, start)
-        except Exception as err:
-            log.warning("run observer failed on %s's step start: %s", robot, err)
+        """Tell a ``RunObserver`` that a step began."""
+        if isinstance(observer := self.observer, RunObserver):
+            safely(lambda: observer.step_started(robot, start), f"{robot}'s step start")
 
     def _halt(self, robot: str, state: _Run, reason: str | None) -> None:
         trace = state.trace.robots[robot]

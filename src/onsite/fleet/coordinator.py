@@ -18,7 +18,7 @@ from onsite.core.skills import SkillCall
 from onsite.errors import UsageError
 from onsite.execution.backend import AnyBackend
 from onsite.execution.clock import WallClock
-from onsite.execution.executor import Observer, RunObserver
+from onsite.execution.executor import Observer, RunObserver, safely
 from onsite.fleet.discovery import Wanted, fleet_knowledge, fleet_site, query_robots, wait_for_robots
 from onsite.fleet.journal import Journal, RunRecord, journal_path, new_run_id, read_journal, runs_dir
 from onsite.fleet.protocol import RobotInfo
@@ -136,7 +136,8 @@ async def arun_fleet(instruction: str, planner: Planner, options: FleetOptions,
         site, knowledge = fleet_site(reports), fleet_knowledge(reports)
         observer = watch(site, knowledge) if watch is not None else None
         if isinstance(observer, RunObserver):
-            observer.time_scales({r: info.time_scale for r, info in infos.items()})
+            scales = {r: info.time_scale for r, info in infos.items()}
+            safely(lambda: observer.time_scales(scales), "the robots' time scales")
         result = await arun_instruction(
             instruction, site, knowledge, StopAware(planner, stop.is_set), _backends(remotes, record),
             clock=WallClock(), deadline=call_deadlines(infos, options.deadline_factor,
