@@ -44,7 +44,7 @@ Links = Literal["hub", "direct"]
 """How a connecting process reaches the others: through the hub, or linked to each directly."""
 DIRECT_MAX_ROBOTS = 16
 """The largest fleet ``fleet up`` links directly by default: a clique of N processes holds N^2 / 2
-links (96 robots: 120 MB per robot and a minute of connection storm on 2 cores)."""
+links (96 robots linked directly: 120 MB per robot, load average 150 on 2 cores as they started)."""
 
 
 @dataclass(frozen=True)
@@ -121,12 +121,19 @@ def zenoh_config(where: Endpoints) -> zenoh.Config:
     return conf
 
 
+def locator(endpoint: str) -> tuple[str, str, str]:
+    """``PROTOCOL/HOST:PORT`` as its protocol, host (no IPv6 brackets) and port."""
+    proto, _, rest = endpoint.partition("/")
+    host, _, port = rest.rpartition(":")
+    return proto, host.strip("[]"), port
+
+
 def on_loopback(endpoints: tuple[str, ...]) -> bool:
     """Whether every endpoint is on this machine's loopback (127.0.0.0/8, ::1, localhost)."""
     import ipaddress
 
     def local(e: str) -> bool:
-        host = e.partition("/")[2].rpartition(":")[0].strip("[]")
+        host = locator(e)[1]
         try:
             return host == "localhost" or ipaddress.ip_address(host).is_loopback
         except ValueError:
@@ -139,9 +146,7 @@ def facing(hubs: tuple[str, ...]) -> list[str]:
     loopback): a peer listens only where the fleet's other processes can reach it."""
     out: list[str] = []
     for hub in hubs:
-        proto, _, rest = hub.partition("/")
-        host, _, port = rest.rpartition(":")
-        host = host.strip("[]")
+        proto, host, port = locator(hub)
         try:
             with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET,
                                socket.SOCK_DGRAM) as probe:
