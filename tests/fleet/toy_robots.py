@@ -61,30 +61,28 @@ class BrokenRobot(BlockingRobotBackend):
         return Outcome.success()
 
 
-class UnreachableRobot(BlockingRobotBackend):
-    """A backend whose robot refuses the connection in setup."""
+class _Willing(BlockingRobotBackend):
+    """Succeeds at every call; what differs is its setup."""
 
     def __init__(self, robot: str) -> None:
         self.robot = robot
+
+    def execute(self, call: SkillCall) -> Outcome:
+        return Outcome.success()
+
+
+class UnreachableRobot(_Willing):
+    """A backend whose robot refuses the connection in setup."""
 
     def setup(self) -> None:
         raise ConnectionError("robot refused the connection")
 
-    def execute(self, call: SkillCall) -> Outcome:
-        return Outcome.success()
 
-
-class HangingSetupRobot(BlockingRobotBackend):
+class HangingSetupRobot(_Willing):
     """A backend whose setup never returns (its robot never answers)."""
-
-    def __init__(self, robot: str) -> None:
-        self.robot = robot
 
     def setup(self) -> None:
         threading.Event().wait()
-
-    def execute(self, call: SkillCall) -> Outcome:
-        return Outcome.success()
 
 
 class EndlessRobot(CountingRobot):
