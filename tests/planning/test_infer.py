@@ -71,9 +71,43 @@ class NoCalls(ScriptedModel):
     ("I need to find my way around the city.", []),
     ("Could you please bring me the scissors", ["scissors"]),
     ("I'd like you to fetch my keys", ["keys"]),
+    ("Can I have my wallet?", ["wallet"]),
+    ("Could I get a hammer?", ["hammer"]),
+    ("Do we have any batteries?", ["batteries"]),
+    ("Would you mind bringing the laptop?", ["laptop"]),
+    ("Have you seen my glasses?", ["glasses"]),
+    ("Pick up my jacket, please.", ["jacket"]),
+    ("Can you look for my passport?", ["passport"]),
+    ("I'm looking for the broom.", ["broom"]),
+    ("Show me the vase.", ["vase"]),
+    ("I need my phone charger.", ["phone", "charger"]),
+    ("I'd like my reading glasses.", ["reading", "glasses"]),
+    ("Where did I leave my wallet?", ["wallet"]),
+    ("Any idea where the scissors are?", ["scissors"]),
+    ("Bring me a snack.", ["snack"]),
+    ("I want to take a bath.", []),
+    ("Take a look at this.", []),
+    ("I have a cold and a fever.", []),
+    ("I need a drink.", []),
+    ("I want to study for my exam.", []),
+    ("I'm getting ready for school.", []),
 ])
 def test_asked_for_finds_the_named_thing(text: str, named: list[str]) -> None:
     assert asked_for(text) == named
+
+
+@pytest.mark.parametrize("text", ["Bring me a snack.", "Can I have something sweet?",
+                                  "Could you get me some cleaning supplies?"])
+def test_a_kind_of_thing_no_label_names_leaves_every_label(house: PlanningContext,
+                                                           text: str) -> None:
+    assert sorted(candidates_for(text, house)[0]) == sorted(house.labels)
+
+
+@pytest.mark.parametrize("text", ["Can I have my wallet?", "Have you seen my glasses?",
+                                  "Where did I leave my passport?"])
+def test_a_particular_thing_no_robot_knows_is_refused(house: PlanningContext, text: str) -> None:
+    labels, note = candidates_for(text, house)
+    assert labels == [] and note is not None and note.startswith("no robot knows")
 
 
 def test_stem_takes_plural_endings_off() -> None:

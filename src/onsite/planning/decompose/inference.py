@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 from onsite.context import PlanningContext
 from onsite.language import ChatModel
+from onsite.planning.decompose.asking import is_category
 from onsite.planning.decompose.relevance import relevance, uncalibrated
 from onsite.planning.decompose.selection import (
     DEFAULT_SETTINGS,
@@ -52,14 +53,17 @@ def unknown_note(named: list[str], ctx: PlanningContext) -> str:
 
 
 def candidates_for(instruction: str, ctx: PlanningContext) -> tuple[list[str], str | None]:
-    """The labels inference may choose from: all, or those a named category word fits
-    ("bring me a toy"); none, with a note, when the named thing is unknown to every robot."""
+    """The labels inference may choose from: all, or those a named word fits ("bring me a toy");
+    all for a kind of thing no label names ("bring me a snack"); none, with a note, when the
+    named thing is unknown to every robot."""
     named = asked_for(instruction)
     if not named:
         return list(ctx.labels), None
     said = {stem(w) for w in named}
     related = [lb for lb, words in label_words(ctx).items() if words & said]
-    return (related, None) if related else ([], unknown_note(named, ctx))
+    if related:
+        return related, None
+    return (list(ctx.labels), None) if is_category(named) else ([], unknown_note(named, ctx))
 
 
 def evidence(instruction: str, ctx: PlanningContext, model: ChatModel,

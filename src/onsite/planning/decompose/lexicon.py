@@ -16,6 +16,17 @@ def tokens(text: str) -> list[str]:
     return _WORD.findall(text)
 
 
+def stem(word: str) -> str:
+    """A light English stemmer: plural endings off ("dishes" -> "dish", "berries" -> "berry")."""
+    if len(word) > 4 and word.endswith("ies"):
+        return word[:-3] + "y"
+    if len(word) > 4 and word.endswith(("sses", "shes", "ches", "xes")):
+        return word[:-2]
+    if len(word) > 3 and word.endswith("s") and not word.endswith("ss"):
+        return word[:-1]
+    return word
+
+
 def plural(word: str) -> str:
     """English plural of one word, good enough for object names."""
     if word.endswith(("s", "x", "z", "ch", "sh")):

@@ -1,88 +1,28 @@
 """Words of a request against what the robots know: place words, label words, asked-for things.
 
-No language model here: plain word matching with a light stemmer. ``asked_for`` finds the thing
-a request explicitly asks to fetch ("bring me my laptop"); ``place_hits`` finds the places whose
-learned words the request uses ("a bath" -> the bathroom); ``label_words`` splits labels and
-aliases into words ("toy" is a word of car_toy).
+No language model here: plain word matching with a light stemmer. ``asked_for`` (from
+``asking``) finds the thing a request asks for ("bring me my laptop"); ``place_hits`` finds the
+places whose learned words the request uses ("a bath" -> the bathroom); ``label_words`` splits
+labels and aliases into words ("toy" is a word of car_toy).
 """
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
 from onsite.context import PlanningContext
-from onsite.planning.decompose.lexicon import tokens
+from onsite.planning.decompose.asking import GENERIC, SKIP, asked_for
+from onsite.planning.decompose.lexicon import stem, tokens
 
-FETCH_VERBS = frozenset({"find", "bring", "fetch", "grab", "get", "give", "hand", "pass",
-                         "locate", "retrieve", "deliver"})
-_SKIP = frozenset({"me", "us", "him", "her", "them", "my", "the", "a", "an", "some", "our", "your",
-                   "his", "their", "this", "that", "these", "those", "please", "quickly", "over",
-                   "for", "kindly", "one", "of", "back"})
-GENERIC = frozenset({"something", "anything", "everything", "nothing", "stuff", "thing", "things",
-                     "what", "whatever", "ready", "it", "all", "help", "rid", "going", "out", "up",
-                     "together", "dressed", "started", "here", "there", "which", "whichever",
-                     "ever", "more", "few", "lot", "lots", "to", "is", "are", "in", "on", "and",
-                     "so", "because", "from", "with", "at", "by", "now", "too", "as", "if", "or"})
-_ASKING = frozenset({"you", "please", "and", "then", "also", "just", "go", "kindly", "now", "robot"})
-_CLAUSE = re.compile(r"[.?!,;:]")
-_STOP = GENERIC | _SKIP | frozenset({"i", "i'm", "im", "you", "we", "be", "am", "was", "do", "want",
+_STOP = GENERIC | SKIP | frozenset({"i", "i'm", "im", "you", "we", "be", "am", "was", "do", "want",
                                      "need", "like", "would", "could", "can", "let", "make", "very",
                                      "just", "after", "before", "while", "when", "not", "no", "m",
                                      "d", "s", "ll", "t", "ve", "re", "room", "place", "area"})
 
 
-def stem(word: str) -> str:
-    """A light English stemmer: plural endings off ("dishes" -> "dish", "berries" -> "berry")."""
-    if len(word) > 4 and word.endswith("ies"):
-        return word[:-3] + "y"
-    if len(word) > 4 and word.endswith(("sses", "shes", "ches", "xes")):
-        return word[:-2]
-    if len(word) > 3 and word.endswith("s") and not word.endswith("ss"):
-        return word[:-1]
-    return word
-
-
 def content_stems(text: str) -> list[str]:
     """The stems of the words of ``text`` that carry meaning (no function or filler words)."""
     return [stem(w) for w in tokens(text) if w not in _STOP and len(w) > 1]
-
-
-def asked_for(instruction: str) -> list[str]:
-    """The words of the thing a fetch request names ("bring me my laptop" -> ["laptop"]), if any.
-
-    Empty when the request names no particular thing ("get me something to drink", "get ready").
-    """
-    for clause in _CLAUSE.split(instruction):
-        phrase = _named_in(tokens(clause))
-        if phrase:
-            return phrase
-    return []
-
-
-def _named_in(words: list[str]) -> list[str]:
-    """The noun phrase after the first fetch verb (or "where is") of one clause."""
-    for i, w in enumerate(words):
-        where = w == "where" and i + 1 < len(words) and words[i + 1] in {"is", "are"}
-        if not where and (w not in FETCH_VERBS or not _addressed(words, i)):
-            continue
-        j = i + 2 if where else i + 1
-        while j < len(words) and words[j] in _SKIP:
-            j += 1
-        phrase: list[str] = []
-        while j < len(words) and words[j] not in GENERIC | _SKIP | FETCH_VERBS:
-            phrase.append(words[j])
-            j += 1
-        if phrase:
-            return phrase
-    return []
-
-
-def _addressed(words: list[str], i: int) -> bool:
-    """Whether the verb at ``i`` asks the robot ("bring ...", "could you bring", "I'd like you
-    to bring") rather than tells what the user does ("I need to find my way")."""
-    before = words[max(0, i - 2):i]
-    return not before or before[-1] in _ASKING or before == ["you", "to"]
 
 
 def label_forms(ctx: PlanningContext) -> dict[str, list[str]]:
@@ -141,3 +81,7 @@ def place_support(hits: list[PlaceHit], ctx: PlanningContext) -> dict[str, tuple
             if value > out.get(label, (0.0, ""))[0]:
                 out[label] = (value, f"'{h.word}' is a word of {h.place} ({h.robot})")
     return out
+
+
+__all__ = ["asked_for", "content_stems", "forms_of", "label_forms", "label_words", "place_hits",
+           "place_support", "stem"]
