@@ -89,6 +89,8 @@ class NoCalls(ScriptedModel):
     ("Take a look at this.", []),
     ("I have a cold and a fever.", []),
     ("I need a drink.", []),
+    ("My phone is nearly dead, I need the charger.", ["charger"]),
+    ("A lazy evening in front of the telly, get me comfy.", []),
     ("I want to study for my exam.", []),
     ("I'm getting ready for school.", []),
 ])

@@ -24,12 +24,15 @@ GENERIC = frozenset({"something", "anything", "everything", "nothing", "stuff", 
                      "together", "dressed", "started", "here", "there", "which", "whichever",
                      "ever", "more", "few", "lot", "lots", "to", "is", "are", "in", "on", "and",
                      "so", "because", "from", "with", "at", "by", "now", "too", "as", "if", "or"})
+# States one is got into, not things ("get me comfy"): they end a named phrase.
+_STATES = frozenset({"comfy", "cosy", "cozy", "comfortable", "warm", "cool", "dry", "clean",
+                     "settled", "sorted", "organised", "organized", "prepared", "packed", "home",
+                     "set", "better", "well"})
 # Words before a fetch verb that address the robot ("could you bring", "would you mind getting").
 _ASKING = frozenset({"you", "please", "and", "then", "also", "just", "go", "kindly", "now", "robot",
                      "mind"})
 # Determiners of a particular thing: "take my laptop" names one, "take a bath" does not.
 PARTICULAR = frozenset({"my", "the", "our", "your", "his", "her", "their"})
-OWNED = frozenset({"my", "our", "your"})
 # Verbs that name a thing only before a particular determiner, and what may come between.
 _POINTING = frozenset({"take", "carry", "show", "pick", "look", "looking", "search", "searching",
                        "seen"})
@@ -85,7 +88,7 @@ def _cue(words: list[str], i: int) -> int | None:
     if w in _POINTING and (w != "seen" or before[-1:] == ["you"]):
         return _particular(words, i + 1, PARTICULAR)
     if w in _WANTING:
-        return _particular(words, i + 1, OWNED)
+        return _particular(words, i + 1, PARTICULAR)
     return None
 
 
@@ -122,7 +125,7 @@ def _phrase(words: list[str], j: int) -> list[str]:
     while j < len(words) and words[j] in SKIP:
         j += 1
     phrase: list[str] = []
-    while j < len(words) and words[j] not in GENERIC | SKIP | FETCH_VERBS:
+    while j < len(words) and words[j] not in GENERIC | SKIP | FETCH_VERBS | _STATES:
         phrase.append(words[j])
         j += 1
     return phrase

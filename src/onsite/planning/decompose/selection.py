@@ -37,7 +37,7 @@ class InferenceSettings:
     max_objects: int = 3
     join_share: float = 1.0
     floor: float = 1.0
-    cooccurrence_weight: float = 0.5
+    cooccurrence_weight: float = 0.25
     shared_word_weight: float = 1.5
     abstain_below: float = 1.4
     abstain_share: float = 1 / 3
@@ -97,9 +97,16 @@ def seen_together(ctx: PlanningContext, a: str, b: str) -> tuple[float, str]:
     return best, where
 
 
+# Words of a name that say what holds the thing, not what kind of thing it is: two labels that
+# share one ("cracker_box", "pudding_box") are no closer for it.
+CONTAINERS = frozenset({"box", "bag", "bottle", "can", "jar", "pack", "packet", "carton", "tin",
+                        "tube", "base", "case", "kit", "set", "container", "holder"})
+
+
 def name_words(label: str) -> set[str]:
-    """The content words of a label's own name ("pig_doll" -> {"pig", "doll"})."""
-    return set(content_stems(label.replace("_", " ")))
+    """The content words of a label's own name that tell its kind ("pig_doll" -> {"pig",
+    "doll"}; "cracker_box" -> {"cracker"})."""
+    return set(content_stems(label.replace("_", " "))) - CONTAINERS
 
 
 def support_in(ctx: PlanningContext, settings: InferenceSettings) -> Support:
