@@ -104,6 +104,26 @@ def test_run_and_summary_with_a_scripted_model(house: Scenario, tables: Knowledg
     assert figures["unknown_rejected"] == 1.0
     assert figures["acceptable_rate"] == 0.5 and figures["allocation"] == 1.0
     assert figures["llm_calls"] > 0 and figures["seconds"] >= 0
+    spans = figures["intervals"]  # 1 of 2 acceptable: a wide Wilson interval around 0.5
+    assert spans["acceptable_rate"][0] < 0.5 < spans["acceptable_rate"][1] < 1.0
+    assert spans["unknown_rejected"][1] == 1.0 and spans["unknown_rejected"][0] < 0.5
+    assert spans["recall"][0] >= 0.0 and spans["recall"][1] <= 1.0
+
+
+def test_the_plot_has_a_panel_per_part_three_to_a_row(tmp_path: Path) -> None:
+    from PIL import Image
+
+    from onsite.bench.ambiguous_plot import plot_ambiguous
+
+    figures = {"requests": 10, "unknown_requests": 2, "acceptable_rate": 0.8, "precision": 0.9,
+               "recall": 0.5, "allocation": 1.0, "unknown_rejected": 1.0,
+               "intervals": {"acceptable_rate": [0.49, 0.94], "recall": [0.3, 0.7]}}
+    sizes = []
+    for parts in (1, 3, 5):
+        png = plot_ambiguous({f"p{i}": {"grounded": figures} for i in range(parts)},
+                             tmp_path / f"{parts}.png")
+        sizes.append(Image.open(png).size)
+    assert sizes[0][0] < sizes[1][0] == sizes[2][0] and sizes[1][1] < sizes[2][1]
 
 
 def test_the_command_writes_json_and_a_plot_against_a_server(tmp_path: Path) -> None:

@@ -18,6 +18,7 @@ from pydantic import BaseModel, Field, ValidationError
 
 from onsite.bench.planners import build_planner, task_seed, usage_delta, usage_of
 from onsite.bench.score import correct_robots
+from onsite.bench.summary import mean_ci, wilson
 from onsite.context import planning_view
 from onsite.errors import UsageError, first_problem
 from onsite.knowledge import KnowledgeSet
@@ -160,6 +161,21 @@ def summarize(scores: list[RequestScore]) -> dict[str, dict[str, dict[str, Any]]
     return out
 
 
+def _intervals(amb: list[RequestScore], unknown: list[RequestScore]) -> dict[str, list[float]]:
+    """95% intervals: Wilson for the rates (over requests or inferred objects), Student-t for
+    recall (a mean of per-request shares)."""
+    inferred = sum(len(s.inferred) for s in amb)
+    tp = sum(s.true_positives for s in amb)
+    out = {"acceptable_rate": wilson(sum(s.acceptable_set for s in amb), len(amb)),
+           "precision": wilson(tp, inferred),
+           "allocation": wilson(sum(s.allocated_right for s in amb), inferred),
+           "unknown_rejected": wilson(sum(s.acceptable_set for s in unknown), len(unknown))}
+    mean, half = mean_ci([s.true_positives / len(s.acceptable) for s in amb])
+    if half is not None:
+        out["recall"] = (max(0.0, mean - half), min(1.0, mean + half))
+    return {k: [round(lo, 3), round(hi, 3)] for k, (lo, hi) in out.items()}
+
+
 def _figures(scores: list[RequestScore]) -> dict[str, Any]:
     amb = [s for s in scores if s.acceptable]
     unknown = [s for s in scores if not s.acceptable]
@@ -179,46 +195,12 @@ def _figures(scores: list[RequestScore]) -> dict[str, Any]:
         "tokens": round(sum(s.llm.get("prompt_tokens", 0) + s.llm.get("completion_tokens", 0)
                             for s in scores) / n, 1),
         "seconds": round(sum(s.seconds for s in scores) / n, 3),
+        "intervals": _intervals(amb, unknown),
     }
 
 
 def _ratio(num: float, den: int) -> float | None:
     return round(num / den, 3) if den else None
-
-
-PLOTTED = {"acceptable_rate": "acceptable set", "precision": "precision", "recall": "recall",
-           "allocation": "allocated right", "unknown_rejected": "unknown rejected"}
-
-
-def plot_ambiguous(summary: dict[str, dict[str, dict[str, Any]]], path: Path,
-                   subtitle: str = "") -> Path:
-    """Write a PNG: one panel per part, the figures of each planner as grouped bars."""
-    import numpy as np
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(5.5 * max(len(summary), 1), 4.2))
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(1, max(len(summary), 1), sharey=True, squeeze=False)[0]
-    x = np.arange(len(PLOTTED))
-    for ax, (part, by_planner) in zip(axes, summary.items(), strict=False):
-        width = 0.8 / max(len(by_planner), 1)
-        for i, (planner, fig_) in enumerate(by_planner.items()):
-            values = [fig_.get(k) or 0.0 for k in PLOTTED]
-            bars = ax.bar(x + (i - (len(by_planner) - 1) / 2) * width, values, width, label=planner)
-            ax.bar_label(bars, labels=[f"{v:.0%}" for v in values], fontsize=6, rotation=90,
-                         padding=2)
-        ax.set_xticks(x, list(PLOTTED.values()), fontsize=7, rotation=20)
-        ax.set_title(f"{part} ({next(iter(by_planner.values()))['requests']} requests)", fontsize=9)
-        ax.grid(axis="y", alpha=0.3)
-        ax.set_ylim(0, 1.4)
-        ax.legend(fontsize=7, loc="upper left", ncols=max(len(by_planner), 1))
-    fig.suptitle(f"Everyday requests that name no object{': ' + subtitle if subtitle else ''}",
-                 fontsize=10)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
-    return path
 
 
 def default_task_files() -> list[Path]:

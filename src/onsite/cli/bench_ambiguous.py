@@ -83,11 +83,11 @@ def ambiguous_command(
     from onsite import __version__
     from onsite.bench.ambiguous import (
         default_task_files,
-        plot_ambiguous,
         run_ambiguous,
         shown_path,
         summarize,
     )
+    from onsite.bench.ambiguous_plot import plot_ambiguous
     names = planner_list(planners)
     files = list(tasks or default_task_files())
     parts = _load_parts(files, scenario)
