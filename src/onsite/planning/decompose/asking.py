@@ -24,10 +24,14 @@ GENERIC = frozenset({"something", "anything", "everything", "nothing", "stuff", 
                      "together", "dressed", "started", "here", "there", "which", "whichever",
                      "ever", "more", "few", "lot", "lots", "to", "is", "are", "in", "on", "and",
                      "so", "because", "from", "with", "at", "by", "now", "too", "as", "if", "or"})
-# States one is got into, not things ("get me comfy"): they end a named phrase.
+# States one is got into, not things ("get me comfy", "the table set"): a goal, no thing.
 _STATES = frozenset({"comfy", "cosy", "cozy", "comfortable", "warm", "cool", "dry", "clean",
-                     "settled", "sorted", "organised", "organized", "prepared", "packed", "home",
-                     "set", "better", "well"})
+                     "home", "set", "better", "well", "ready", "done", "tidy", "laid"})
+# Words that end a named phrase: the clause goes on about it ("the hammer I used", "where my
+# wallet went", "my glasses anywhere").
+_ENDS = frozenset({"i", "we", "you", "he", "she", "they", "who", "went", "gone", "go", "goes",
+                       "was", "were", "be", "been", "has", "have", "had", "anywhere",
+                       "somewhere", "everywhere"})
 # Words before a fetch verb that address the robot ("could you bring", "would you mind getting").
 _ASKING = frozenset({"you", "please", "and", "then", "also", "just", "go", "kindly", "now", "robot",
                      "mind"})
@@ -121,12 +125,19 @@ def _after_where(words: list[str], j: int) -> int | None:
 
 
 def _phrase(words: list[str], j: int) -> list[str]:
-    """The noun phrase from ``j``: determiners skipped, up to a generic or function word."""
+    """The noun phrase from ``j``: determiners skipped, up to a generic or function word; none
+    when a state follows it ("I'd like the table set", "get the room tidied": a goal)."""
     while j < len(words) and words[j] in SKIP:
         j += 1
     phrase: list[str] = []
-    while j < len(words) and words[j] not in GENERIC | SKIP | FETCH_VERBS | _STATES:
+    ends = GENERIC | SKIP | FETCH_VERBS | _ENDS
+    while j < len(words) and words[j] not in ends and not _state(words[j]):
         phrase.append(words[j])
         j += 1
-    return phrase
+    return [] if j < len(words) and _state(words[j]) else phrase
+
+
+def _state(word: str) -> bool:
+    """A word that says how something should end up ("set", "ready", "tidied", "on")."""
+    return word in _STATES or (len(word) > 4 and word.endswith("ed"))
 
