@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import asyncio
 import json
+import logging
 import subprocess
 import sys
 
+import pytest
 from fleetproc import LocalFleet
 
 from onsite.fleet.coordinator import FleetOptions, run_fleet
@@ -64,16 +66,18 @@ def test_cli_run_on_the_fleet_prints_wall_clock_json(fresh_world: LocalFleet) ->
     assert sorted(r for r, t in result["robots"].items() if t["steps"]) == ["robot1", "robot2"]
 
 
-def test_waiting_for_a_robot_that_never_comes_names_it(fresh_world: LocalFleet) -> None:
+def test_waiting_for_a_robot_that_never_comes_names_it(fresh_world: LocalFleet,
+                                                       caplog: pytest.LogCaptureFixture) -> None:
     from onsite.errors import UsageError
     from onsite.fleet.coordinator import arun_fleet
 
-    # several looks, over the default wait: on 2 cores shared with the embedded model's tests, a
-    # fresh session once saw no robot for 3 s right after the fixture had seen both
+    # the message names whoever answered in any look of the wait: on 2 cores shared with the
+    # embedded model's tests, the last look (1 s to answer) once came back empty
+    caplog.set_level(logging.DEBUG, logger="onsite.fleet.discovery")  # each look, on failure
     opts = options(fresh_world, wait=["robot1", "robot9"], wait_timeout=10.0)
     try:
         asyncio.run(arun_fleet(DEMO, make_planner("grounded"), opts))
     except UsageError as err:
-        assert "robot9" in str(err) and "live: robot1, robot2" in str(err)
+        assert "robot9" in str(err) and "live during the wait: robot1, robot2" in str(err)
     else:
         raise AssertionError("waiting for a missing robot did not fail")

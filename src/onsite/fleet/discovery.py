@@ -50,10 +50,14 @@ def _missing(live: list[str], wanted: Wanted) -> list[str] | int:
 async def wait_for_robots(bridge: Bridge, fleet: str, wanted: Wanted = None,
                           timeout: float = 10.0) -> list[str]:
     """Wait until the wanted robots are live; the message names who is missing on timeout."""
-    until = time.monotonic() + timeout
+    started = time.monotonic()
+    until = started + timeout
     before: list[str] | None = None
+    seen: set[str] = set()
     while True:
         live = await live_robots(bridge, fleet)
+        seen.update(live)
+        log.debug("fleet %s at %.2f s: live %s", fleet, time.monotonic() - started, live or "none")
         missing = _missing(live, wanted)
         if not missing and isinstance(wanted, list):
             return [r for r in live if r in wanted]
@@ -62,16 +66,17 @@ async def wait_for_robots(bridge: Bridge, fleet: str, wanted: Wanted = None,
         if time.monotonic() >= until:
             if not missing:
                 return live
-            raise UsageError(_missing_message(fleet, live, missing, timeout))
+            raise UsageError(_missing_message(fleet, sorted(seen), missing, timeout))
         before = live
         await asyncio.sleep(SETTLE if not missing else 0.2)
 
 
 def _missing_message(fleet: str, live: list[str], missing: list[str] | int, timeout: float) -> str:
+    """Who is missing, and who answered in any look of the wait (one look can miss a robot)."""
     who = (f"robot(s) {', '.join(missing)}" if isinstance(missing, list)
            else f"{missing} more robot(s)")
     seen = ", ".join(live) or "none"
-    return (f"waited {timeout:g} s on fleet {fleet} for {who}; live: {seen}; start them "
+    return (f"waited {timeout:g} s on fleet {fleet} for {who}; live during the wait: {seen}; start them "
             "(onsite fleet up, or onsite robot serve --robot ID) or check --fleet-name and the endpoint")
 
 
