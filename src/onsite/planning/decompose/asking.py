@@ -30,8 +30,8 @@ _STATES = frozenset({"comfy", "cosy", "cozy", "comfortable", "warm", "cool", "dr
 # Words that end a named phrase: the clause goes on about it ("the hammer I used", "where my
 # wallet went", "my glasses anywhere").
 _ENDS = frozenset({"i", "we", "you", "he", "she", "they", "who", "went", "gone", "go", "goes",
-                       "was", "were", "be", "been", "has", "have", "had", "anywhere",
-                       "somewhere", "everywhere"})
+                   "was", "were", "be", "been", "has", "have", "had", "anywhere", "somewhere",
+                   "everywhere"})
 # Words before a fetch verb that address the robot ("could you bring", "would you mind getting").
 _ASKING = frozenset({"you", "please", "and", "then", "also", "just", "go", "kindly", "now", "robot",
                      "mind"})
