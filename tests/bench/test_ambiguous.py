@@ -39,7 +39,7 @@ def write(tmp_path: Path, lines: list[str], name: str = "ambiguous_x.jsonl") -> 
 
 def test_the_request_files_are_valid_and_big_enough(house: Scenario, arena: Scenario) -> None:
     files = default_task_files()
-    assert [part_name(f) for f in files] == ["dev", "heldout", "heldout2", "heldout3"]
+    assert [part_name(f) for f in files] == ["dev", "heldout", "heldout2", "heldout3", "heldout4"]
     parts = [read_ambiguous(f) for f in files]
     homes = {"paper_house": house, "robocup_arena": arena,
              "shared_floor_home": load_scenario("shared_floor_home")}

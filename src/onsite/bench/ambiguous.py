@@ -206,7 +206,7 @@ def _ratio(num: float, den: int) -> float | None:
 def default_task_files() -> list[Path]:
     """The repository's development and held-out request files (from here or the source tree)."""
     names = ("ambiguous_dev.jsonl", "ambiguous_heldout.jsonl", "ambiguous_heldout2.jsonl",
-             "ambiguous_heldout3.jsonl")
+             "ambiguous_heldout3.jsonl", "ambiguous_heldout4.jsonl")
     for root in (Path.cwd(), Path(__file__).resolve().parents[3]):
         found = [root / "benchmarks" / "tasks" / n for n in names]
         if all(p.is_file() for p in found):
