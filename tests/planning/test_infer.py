@@ -12,6 +12,7 @@ from onsite.context import PlanningContext, planning_view
 from onsite.knowledge_sets import paper_tables
 from onsite.language import ModelError, ScriptedModel
 from onsite.language.types import Message
+from onsite.planning.decompose.asking import named_phrases
 from onsite.planning.decompose.inference import (
     InferenceSettings,
     abstain_bar,
@@ -118,6 +119,26 @@ def test_a_kind_of_thing_no_label_names_leaves_every_label(house: PlanningContex
 def test_a_particular_thing_no_robot_knows_is_refused(house: PlanningContext, text: str) -> None:
     labels, note = candidates_for(text, house)
     assert labels == [] and note is not None and note.startswith("no robot knows")
+
+
+@pytest.mark.parametrize(("text", "named"), [
+    ("Bring me an apple and my laptop.", [["apple"], ["laptop"]]),
+    ("Could you find the apples and also the mug?", [["apples"], ["mug"]]),
+    ("Get me a banana or my phone charger, please", [["banana"], ["phone", "charger"]]),
+    ("Bring me the apple for my mother.", [["apple"]]),
+    ("I'm thirsty.", []),
+])
+def test_named_phrases_lists_every_thing_named(text: str, named: list[list[str]]) -> None:
+    assert named_phrases(text) == named
+
+
+def test_a_thing_no_robot_knows_beside_known_ones_is_left_out_with_a_note(
+        house: PlanningContext) -> None:
+    d = GroundedPlanner(model=NoCalls()).decompose("Bring me an apple and my laptop.", house)
+    assert [s.object for s in d.subtasks] == ["apple"] and d.unresolved == ["laptop"]
+    assert d.notes and d.notes[-1].startswith("no robot knows 'laptop': left out")
+    both = GroundedPlanner(model=NoCalls()).decompose("Find both the apples and the mug.", house)
+    assert [s.object for s in both.subtasks] == ["apple", "cup"] and not both.unresolved
 
 
 def test_stem_takes_plural_endings_off() -> None:

@@ -18,7 +18,7 @@ FETCH_VERBS = frozenset({"find", "bring", "fetch", "grab", "get", "give", "hand"
                          "retrieving", "delivering"})
 SKIP = frozenset({"me", "us", "him", "her", "them", "my", "the", "a", "an", "some", "any", "our",
                   "your", "his", "their", "this", "that", "these", "those", "please", "quickly",
-                  "over", "for", "kindly", "one", "of", "back"})
+                  "over", "for", "kindly", "one", "of", "back", "also", "both", "either", "just"})
 GENERIC = frozenset({"something", "anything", "everything", "nothing", "stuff", "thing", "things",
                      "what", "whatever", "ready", "it", "all", "help", "rid", "going", "out", "up",
                      "together", "dressed", "started", "here", "there", "which", "whichever",
@@ -49,7 +49,7 @@ CATEGORIES = frozenset({
     "food", "snack", "drink", "beverage", "refreshment", "treat", "dessert", "sweet", "fruit",
     "vegetable", "veggie", "meal", "breakfast", "lunch", "dinner", "supper", "bite", "grocery",
     "toy", "game", "tool", "clothe", "clothing", "utensil", "supply", "gear", "equipment",
-    "essential", "necessity", "item", "object", "entertainment",
+    "essential", "necessity", "item", "object", "entertainment", "nibble", "munchie",
 })
 
 
@@ -62,10 +62,33 @@ def asked_for(instruction: str) -> list[str]:
         words = tokens(clause)
         for i in range(len(words)):
             start = _cue(words, i)
-            phrase = [] if start is None else _phrase(words, start)
+            phrase = [] if start is None else _phrase(words, start)[0]
             if phrase:
                 return phrase
     return []
+
+
+def named_phrases(instruction: str) -> list[list[str]]:
+    """Every thing a request names, lists included ("bring me an apple and my laptop" ->
+    [["apple"], ["laptop"]]), in order."""
+    out: list[list[str]] = []
+    for clause in _clauses(instruction):
+        words = tokens(clause)
+        i = 0
+        while i < len(words):
+            start = _cue(words, i)
+            if start is None:
+                i += 1
+                continue
+            j = start
+            while True:
+                phrase, j = _phrase(words, j)
+                out.extend([phrase] if phrase else [])
+                if j >= len(words) or words[j] not in {"and", "or"}:
+                    break
+                j += 1
+            i = max(j, i + 1)
+    return out
 
 
 def is_category(named: list[str]) -> bool:
@@ -124,9 +147,9 @@ def _after_where(words: list[str], j: int) -> int | None:
     return j if j < len(words) and words[j] in PARTICULAR else None
 
 
-def _phrase(words: list[str], j: int) -> list[str]:
-    """The noun phrase from ``j``: determiners skipped, up to a generic or function word; none
-    when a state follows it ("I'd like the table set", "get the room tidied": a goal)."""
+def _phrase(words: list[str], j: int) -> tuple[list[str], int]:
+    """The noun phrase from ``j`` and where it ends: determiners skipped, up to a generic or
+    function word; none when a state follows it ("I'd like the table set": a goal)."""
     while j < len(words) and words[j] in SKIP:
         j += 1
     phrase: list[str] = []
@@ -134,7 +157,7 @@ def _phrase(words: list[str], j: int) -> list[str]:
     while j < len(words) and words[j] not in ends and not _state(words[j]):
         phrase.append(words[j])
         j += 1
-    return [] if j < len(words) and _state(words[j]) else phrase
+    return ([] if j < len(words) and _state(words[j]) else phrase), j
 
 
 def _state(word: str) -> bool:

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from onsite.context import PlanningContext
-from onsite.planning.decompose.asking import GENERIC, SKIP, asked_for
+from onsite.planning.decompose.asking import GENERIC, SKIP, asked_for, is_category, named_phrases
 from onsite.planning.decompose.lexicon import stem, tokens
 
 _STOP = GENERIC | SKIP | frozenset({"i", "i'm", "im", "you", "we", "be", "am", "was", "do", "want",
@@ -43,6 +43,14 @@ def label_words(ctx: PlanningContext) -> dict[str, set[str]]:
     """Each label's word stems, from the label and its aliases."""
     return {label: {stem(w) for form in forms for w in tokens(form)}
             for label, forms in label_forms(ctx).items()}
+
+
+def unresolved_things(instruction: str, ctx: PlanningContext) -> list[str]:
+    """The things a request names that no known label's words cover, nor a kind of thing
+    ("bring me an apple and my laptop" -> ["laptop"])."""
+    known: set[str] = set().union(*label_words(ctx).values())
+    return [" ".join(p) for p in named_phrases(instruction)
+            if not {stem(w) for w in p} & known and not is_category(p)]
 
 
 @dataclass(frozen=True)
@@ -84,4 +92,4 @@ def place_support(hits: list[PlaceHit], ctx: PlanningContext) -> dict[str, tuple
 
 
 __all__ = ["asked_for", "content_stems", "forms_of", "label_forms", "label_words", "place_hits",
-           "place_support", "stem"]
+           "place_support", "stem", "unresolved_things"]

@@ -22,6 +22,7 @@ from onsite.language import Usage
 from onsite.planning.adapt.adaptation import Adaptation
 from onsite.planning.adapt.scout import ScoutSequencer
 from onsite.planning.decompose.lexicon import Lexicon, decompose_by_lexicon
+from onsite.planning.decompose.words import unresolved_things
 from onsite.planning.events import PlannerEvent
 from onsite.planning.sequence.belief_sequencer import BeliefSequencer
 from onsite.planning.sequence.grounded import GroundedSequencer
@@ -78,8 +79,16 @@ class Planner(ABC):
         self.__dict__.setdefault("events", [])
 
     def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition:
-        """One retrieval subtask per known object the instruction names."""
-        return decompose_by_lexicon(instruction, Lexicon(ctx.labels))
+        """One retrieval subtask per known object the instruction names; a thing it names that
+        no robot knows is listed as unresolved, with a note, and the rest goes ahead."""
+        found = decompose_by_lexicon(instruction, Lexicon(ctx.labels))
+        missing = unresolved_things(instruction, ctx) if found.subtasks else []
+        if missing:
+            names = ", ".join(f"'{m}'" for m in missing)
+            found.unresolved = missing
+            found.notes.append(f"no robot knows {names}: left out; the known objects are "
+                               f"{', '.join(sorted(ctx.labels))}")
+        return found
 
     @abstractmethod
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
