@@ -10,6 +10,8 @@ so inference may choose among the objects it covers.
 
 from __future__ import annotations
 
+import re
+
 from onsite.planning.decompose.lexicon import stem, tokens
 
 FETCH_VERBS = frozenset({"find", "bring", "fetch", "grab", "get", "give", "hand", "pass",
@@ -58,14 +60,7 @@ def asked_for(instruction: str) -> list[str]:
 
     Empty when the request names no particular thing ("get me something to drink", "get ready").
     """
-    for clause in _clauses(instruction):
-        words = tokens(clause)
-        for i in range(len(words)):
-            start = _cue(words, i)
-            phrase = [] if start is None else _phrase(words, start)[0]
-            if phrase:
-                return phrase
-    return []
+    return next(iter(named_phrases(instruction)), [])
 
 
 def named_phrases(instruction: str) -> list[list[str]]:
@@ -98,9 +93,7 @@ def is_category(named: list[str]) -> bool:
 
 def _clauses(text: str) -> list[str]:
     """The request cut at punctuation (each clause asks on its own)."""
-    for mark in ".?!,;:":
-        text = text.replace(mark, "\n")
-    return text.split("\n")
+    return re.split(r"[.?!,;:]", text)
 
 
 def _cue(words: list[str], i: int) -> int | None:

@@ -16,7 +16,6 @@ from dataclasses import dataclass
 
 from onsite.context import PlanningContext
 from onsite.language import ChatModel
-from onsite.planning.decompose.asking import is_category
 from onsite.planning.decompose.relevance import relevance, uncalibrated
 from onsite.planning.decompose.selection import (
     DEFAULT_SETTINGS,
@@ -30,9 +29,9 @@ from onsite.planning.decompose.words import (
     asked_for,
     content_stems,
     label_words,
+    labels_fitting,
     place_hits,
     place_support,
-    stem,
 )
 from onsite.planning.events import Calibrating, Events, Ranked, UnknownObject, WeakEvidence
 
@@ -59,11 +58,8 @@ def candidates_for(instruction: str, ctx: PlanningContext) -> tuple[list[str], s
     named = asked_for(instruction)
     if not named:
         return list(ctx.labels), None
-    said = {stem(w) for w in named}
-    related = [lb for lb, words in label_words(ctx).items() if words & said]
-    if related:
-        return related, None
-    return (list(ctx.labels), None) if is_category(named) else ([], unknown_note(named, ctx))
+    fitting = labels_fitting(named, ctx)
+    return (fitting, None) if fitting is not None else ([], unknown_note(named, ctx))
 
 
 def evidence(instruction: str, ctx: PlanningContext, model: ChatModel,

@@ -45,12 +45,20 @@ def label_words(ctx: PlanningContext) -> dict[str, set[str]]:
             for label, forms in label_forms(ctx).items()}
 
 
+def labels_fitting(named: list[str], ctx: PlanningContext) -> list[str] | None:
+    """The labels a named phrase fits by their words ("toy" -> the toys); every label for a kind
+    of thing no label names ("snack"); None when no robot knows the thing ("laptop")."""
+    said = {stem(w) for w in named}
+    related = [lb for lb, words in label_words(ctx).items() if words & said]
+    if related:
+        return related
+    return list(ctx.labels) if is_category(named) else None
+
+
 def unresolved_things(instruction: str, ctx: PlanningContext) -> list[str]:
-    """The things a request names that no known label's words cover, nor a kind of thing
-    ("bring me an apple and my laptop" -> ["laptop"])."""
-    known: set[str] = set().union(*label_words(ctx).values())
-    return [" ".join(p) for p in named_phrases(instruction)
-            if not {stem(w) for w in p} & known and not is_category(p)]
+    """The things a request names that no robot knows ("bring me an apple and my laptop" ->
+    ["laptop"])."""
+    return [" ".join(p) for p in named_phrases(instruction) if labels_fitting(p, ctx) is None]
 
 
 @dataclass(frozen=True)
@@ -91,5 +99,5 @@ def place_support(hits: list[PlaceHit], ctx: PlanningContext) -> dict[str, tuple
     return out
 
 
-__all__ = ["asked_for", "content_stems", "forms_of", "label_forms", "label_words", "place_hits",
-           "place_support", "stem", "unresolved_things"]
+__all__ = ["asked_for", "content_stems", "forms_of", "label_forms", "label_words", "labels_fitting",
+           "place_hits", "place_support", "stem", "unresolved_things"]
