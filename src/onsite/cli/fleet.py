@@ -96,8 +96,6 @@ def up_command(
     if keys is not None and not secure:
         raise UsageError("--keys is for a secure fleet: add --secure", param="keys")
     where = secure_endpoint(endpoint) if secure else ",".join(split_endpoints([endpoint]))
-    if links not in ("auto", "hub", "direct"):
-        raise UsageError("use auto, hub or direct", param="links")
     linked = fleet_links(links, where, secure, len(ids))
     folder = (keys or default_keys(name)) if secure else None
     if folder is not None:

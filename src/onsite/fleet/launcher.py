@@ -173,6 +173,8 @@ def fleet_links(choice: str, endpoint: str, secure: bool, robots: int) -> Links:
     """``--links auto``: direct for a plain fleet on this machine's loopback of at most
     ``DIRECT_MAX_ROBOTS`` robots (every process reaches every other, the clique stays small);
     else through the router. A secure fleet always goes through its router (its ACL)."""
+    if choice not in ("auto", "hub", "direct"):
+        raise UsageError("use auto, hub or direct", param="links")
     if choice == "direct" and secure:
         raise UsageError("a secure fleet links through its router, whose access control must see "
                          "every message: drop --links direct", param="links")
