@@ -11,6 +11,7 @@ from onsite.knowledge_sets import paper_tables
 from onsite.pipeline import Plan, run_simulated
 from onsite.planning.planners.registry import make_planner
 from onsite.planning.types import DecompositionStatus
+from onsite.runs import RunHooks
 from onsite.scenario import load_scenario
 from onsite.sim.faults import parse_fault
 
@@ -32,7 +33,7 @@ def test_halted_robot_is_reported_with_what_was_left() -> None:
     fault = parse_fault("robot1:halt-after-pick", list(s.robots))
     plans: list[Plan] = []
     r = run_simulated("find the towel, the coffee and the cup", s, paper_tables(),
-                        make_planner("grounded"), seed=0, faults=[fault], on_plan=plans.append)
+                        make_planner("grounded"), seed=0, faults=[fault], hooks=RunHooks(plan=plans.append))
     assert [p.halted for p in plans] == ["", "robot1"]
     assert plans[0].allocation == r.initial_allocation and plans[-1].allocation == r.allocation
     assert plans[0].instruction == r.instruction and plans[0].decomposition.subtasks == r.subtasks

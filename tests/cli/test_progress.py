@@ -1,4 +1,4 @@
-"""Progress on the terminal: each planner stage is named; nothing is drawn when stderr is not a terminal."""
+"""Progress on the terminal: each stage of a run is named (its stage hook); nothing is drawn when stderr is not a terminal."""
 
 from __future__ import annotations
 
@@ -8,16 +8,16 @@ from pathlib import Path
 from rich.console import Console
 
 from helpers import tiny_knowledge, tiny_scenario
-from onsite.cli.progress import WatchedPlanner, progress_bar, stages
+from onsite.cli.progress import progress_bar, stages
 from onsite.pipeline import run_simulated
 from onsite.planning.planners.registry import make_planner
+from onsite.runs import RunHooks
 
 
 def test_every_stage_is_named_in_order(tmp_path: Path) -> None:
     shown: list[str] = []
-    planner = WatchedPlanner(make_planner("grounded"), shown.append)
     result = run_simulated("find the apple and the sponge", tiny_scenario(tmp_path), tiny_knowledge(),
-                           planner)
+                           make_planner("grounded"), hooks=RunHooks(stage=shown.append))
     assert result.success and result.planner == "grounded"
     assert shown[:2] == ["grounded: decomposing the instruction", "grounded: allocating 2 subtask(s)"]
     assert any("executing" in s for s in shown[2:])

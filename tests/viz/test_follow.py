@@ -17,6 +17,7 @@ from onsite.knowledge_sets import paper_tables
 from onsite.pipeline import Plan, RunResult, run_instruction
 from onsite.planning.planners.registry import make_planner
 from onsite.planning.types import Decomposition
+from onsite.runs import Robots, RunHooks
 from onsite.scenario import Scenario
 from onsite.sim.household import SimulatedHousehold
 from onsite.viz import build_replay
@@ -24,7 +25,7 @@ from onsite.viz.channels import ChannelMessage, timed_messages
 from onsite.viz.follow import LiveRun
 from onsite.viz.motion import position
 from onsite.viz.record import Channels
-from onsite.viz.watch import FleetWatch, PlanTap
+from onsite.viz.watch import FleetWatch
 from viz.conftest import APPLE_AND_BANANA
 from viz.mcap_read import protobuf_decoder
 
@@ -105,7 +106,7 @@ def test_the_executor_tells_the_observer_each_step_in_order(house: Scenario, tab
     world = SimulatedHousehold(house, seed=0)
     run = run_instruction("Could you please find an apple and a banana?", house.site, paper_tables(),
                           make_planner("grounded"), world.backends(),
-                          observer=lambda r, e: told.append((r, e)))
+                          hooks=RunHooks(observer=lambda r, e: told.append((r, e))))
     for robot, trace in run.robots.items():
         assert [e for r, e in told if r == robot and isinstance(e, Step)] == trace.steps
 
@@ -115,34 +116,32 @@ def test_a_failing_observer_does_not_stop_the_run(house: Scenario, tables: Knowl
         raise RuntimeError("viewer crashed")
 
     run = run_instruction("Could you please find an apple and a banana?", house.site, tables,
-                          make_planner("grounded"), SimulatedHousehold(house).backends(), observer=broken)
+                          make_planner("grounded"), SimulatedHousehold(house).backends(), hooks=RunHooks(observer=broken))
     assert run.success
 
 
-def test_the_plan_tap_tells_the_first_allocation_once(house: Scenario, tables: KnowledgeSet) -> None:
+def test_the_plan_hook_tells_the_first_allocation_once(house: Scenario, tables: KnowledgeSet) -> None:
     plans: list[Plan] = []
-    tap = PlanTap(make_planner("grounded"), plans.append)
-    run = run_instruction("Could you please find an apple and a banana?", house.site, tables, tap,
-                          SimulatedHousehold(house).backends())
+    run = run_instruction("Could you please find an apple and a banana?", house.site, tables,
+                          make_planner("grounded"), SimulatedHousehold(house).backends(),
+                          hooks=RunHooks(plan=plans.append))
     assert [(p.instruction, p.planner, [s.object for s in p.decomposition.subtasks]) for p in plans] \
         == [(run.instruction, "grounded", ["apple", "banana"])]
     assert plans[0].allocation == run.initial_allocation and run.initial_allocation
 
 
-def test_the_plan_tap_tells_a_plan_with_nothing_allocated(house: Scenario, tables: KnowledgeSet) -> None:
+def test_the_plan_hook_tells_a_plan_with_nothing_allocated(house: Scenario,
+                                                          tables: KnowledgeSet) -> None:
     plans: list[Plan] = []
-    run = run_instruction("Bring me a unicorn.", house.site, tables,
-                          PlanTap(make_planner("grounded"), plans.append),
-                          SimulatedHousehold(house).backends())
+    run = run_instruction("Bring me a unicorn.", house.site, tables, make_planner("grounded"),
+                          SimulatedHousehold(house).backends(), hooks=RunHooks(plan=plans.append))
     assert not run.subtasks and [(p.decomposition.subtasks, p.allocation) for p in plans] == [([], {})]
 
 
 def test_without_a_server_the_watch_only_keeps_what_the_robots_reported(house: Scenario,
                                                                          tables: KnowledgeSet) -> None:
     watch = FleetWatch()
-    planner = make_planner("grounded")
-    assert watch.planner(planner) is planner
-    assert watch(house.site, tables) is None
+    assert watch(Robots(house.site, tables, {})) is None
     assert watch.site is house.site and watch.knowledge is tables
 
 
@@ -243,7 +242,7 @@ class Told(RunObserver):
 def test_the_executor_tells_each_step_start_before_its_end(house: Scenario, tables: KnowledgeSet) -> None:
     observer = Told()
     run = run_instruction(APPLE_AND_BANANA, house.site, tables, make_planner("grounded"),
-                          SimulatedHousehold(house).backends(), observer=observer)
+                          SimulatedHousehold(house).backends(), hooks=RunHooks(observer=observer))
     for robot, trace in run.robots.items():
         mine = [e for r, e in observer.told if r == robot and not isinstance(e, Reallocation)]
         expected: list[StepStart | Step] = []
@@ -292,7 +291,7 @@ def test_an_observer_failing_on_a_start_does_not_stop_the_run(house: Scenario,
 
     observer = Broken()
     run = run_instruction(APPLE_AND_BANANA, house.site, tables, make_planner("grounded"),
-                          SimulatedHousehold(house).backends(), observer=observer)
+                          SimulatedHousehold(house).backends(), hooks=RunHooks(observer=observer))
     assert run.success  # and every end was still told
     assert len([e for _, e in observer.told if isinstance(e, Step)]) == \
         sum(len(t.steps) for t in run.robots.values())
@@ -323,12 +322,12 @@ def test_a_wall_clock_run_tells_when_its_clock_started_before_any_step(
 
     wall, simulated = Started(), Started()
     run = run_instruction(APPLE_AND_BANANA, house.site, tables, make_planner("grounded"),
-                          SimulatedHousehold(house).backends(), observer=wall, clock=WallClock())
+                          SimulatedHousehold(house).backends(), hooks=RunHooks(observer=wall), clock=WallClock())
     first = wall.told[0][1]
     assert isinstance(first, StepStart) and first.step == 0 and first.start == run.started_at
     assert sum(1 for r, _ in wall.told if r == "") == 1
     run_instruction(APPLE_AND_BANANA, house.site, tables, make_planner("grounded"),
-                    SimulatedHousehold(house).backends(), observer=simulated)
+                    SimulatedHousehold(house).backends(), hooks=RunHooks(observer=simulated))
     assert all(r != "" for r, _ in simulated.told)  # simulated time has no wall-clock start
     live = LiveRun(Tapped(), house.site, tables, clock=Clock())
     live.run_started(ORIGIN + 0.25)

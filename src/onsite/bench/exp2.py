@@ -9,6 +9,7 @@ from pydantic import BaseModel
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import RunResult, run_simulated
 from onsite.planning.planners.base import PlannerProtocol as Planner
+from onsite.runs import RunHooks
 from onsite.scenario import Scenario
 from onsite.sim.faults import Fault
 
@@ -44,11 +45,11 @@ def allocated_objects(result: RunResult) -> dict[str, list[str]]:
 
 def run_exp2(scenario: Scenario, knowledge: KnowledgeSet, planner: Planner, *,
              instruction: str = EXP2_INSTRUCTION, seed: int = 0, faults: list[Fault] | None = None,
-             config: dict[str, Any] | None = None) -> Exp2Report:
+             config: dict[str, Any] | None = None, hooks: RunHooks | None = None) -> Exp2Report:
     """Run the instruction on the simulated arena (faults injected); never waits on a halted robot."""
     result = run_simulated(instruction, scenario, knowledge, planner,
                              knowledge_name=str((config or {}).get("knowledge", "")), seed=seed,
-                             faults=faults)
+                             faults=faults, hooks=hooks)
     record = {"scenario": scenario.name, "planner": planner.name, "instruction": instruction,
               "seed": seed, "faults": [f"{f.robot}:{f.kind}" + (f":{f.arg}" if f.arg else "")
                                        for f in faults or []], **(config or {})}

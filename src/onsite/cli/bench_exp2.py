@@ -38,10 +38,11 @@ def exp2_command(
     from onsite import __version__
     from onsite.bench.exp2 import run_exp2
     from onsite.bench.planners import build_planner
-    from onsite.cli.progress import WatchedPlanner, stages
+    from onsite.cli.progress import stages
     from onsite.cli.run import load_knowledge
     from onsite.cli.view import export_run
     from onsite.errors import UsageError
+    from onsite.runs import RunHooks
     from onsite.scenario import load_scenario
     from onsite.sim.faults import parse_faults
 
@@ -57,8 +58,8 @@ def exp2_command(
     config = {"knowledge": knowledge, "model": lm.name if lm else None, "onsite": __version__}
     with stages(output.err_console()) as show:
         ks = load_knowledge(knowledge, sc, seed, show)
-        report = run_exp2(sc, ks, WatchedPlanner(chosen, show), instruction=instruction, seed=seed,
-                          faults=faults, config=config)
+        report = run_exp2(sc, ks, chosen, instruction=instruction, seed=seed, faults=faults,
+                          config=config, hooks=RunHooks(stage=show))
     if not as_json:
         _print_exp2(report)
     output.write_json(out, report.model_dump(mode="json"), stdout=as_json)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import asyncio
 import json
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Mapping
 from contextlib import asynccontextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,10 +30,11 @@ from onsite.errors import UsageError
 from onsite.fleet.session import DEFAULT_ENDPOINT, check_name, split_endpoints
 
 if TYPE_CHECKING:
-    from onsite.fleet.coordinator import FleetOptions
+    from onsite.fleet.coordinator import Fleet
     from onsite.fleet.discovery import RobotRow
+    from onsite.fleet.journal import Recorded
     from onsite.fleet.protocol import WorldState
-    from onsite.fleet.session import Bridge, Endpoints
+    from onsite.fleet.session import Bridge
 
 fleet_app = sub_app("fleet", "Start, stop and list a fleet of robot processes.")
 
@@ -147,12 +148,13 @@ def status_command(
     from rich.table import Table
 
     from onsite.cli.render import console
+    from onsite.fleet.local import local_links
 
     rows = asyncio.run(_status(fleet.name, connect, zenoh_config))
     if as_json:
         typer.echo(json.dumps([r.model_dump() for r in rows], indent=2))
         return
-    linked = fleet_links_of(fleet.name, connect, zenoh_config) == "direct"
+    linked = not connect and zenoh_config is None and local_links(fleet.name) == "direct"
     how = ", linked directly" if linked else ""
     table = Table(title=f"fleet {fleet.name}: {len(rows)} live robot(s){how}", title_justify="left")
     cols = ("robot", "incarnation", "room", "holding", "call", "backend", "pid", "skills", "places")
@@ -165,49 +167,6 @@ def status_command(
     console.print(table)
 
 
-def fleet_endpoints(fleet: str, connect: list[str] | None, config: Path | None) -> list[str] | None:
-    """The endpoints given, else those of the fleet's state file on this machine, else the default."""
-    if connect or config is not None:
-        return connect
-    from onsite.fleet.state_file import read_state
-
-    state = read_state(fleet)
-    return list(state.endpoints) if state is not None else None
-
-
-def fleet_config(fleet: str, connect: list[str] | None, config: Path | None) -> Path | None:
-    """The Zenoh config given, else (nothing given) the coordinator's of a secure fleet started
-    on this machine (its state file names its keys)."""
-    if connect or config is not None:
-        return config
-    from onsite.fleet.launcher import coordinator_config
-    from onsite.fleet.state_file import read_state
-
-    state = read_state(fleet)
-    return coordinator_config(Path(state.keys)) if state is not None and state.keys else None
-
-
-def fleet_where(fleet: str, connect: list[str] | None, config: Path | None,
-                linked: bool = False) -> Endpoints:
-    """Where the fleet is: the options given, else what its state file on this machine says
-    (with ``linked``, a run's coordinator, also how its processes are linked)."""
-    secure = fleet_config(fleet, connect, config)
-    if secure is not None and config is None:
-        return endpoints(None, None, secure)  # the secure config names the routers
-    links = fleet_links_of(fleet, connect, config) if linked else "hub"
-    return endpoints(fleet_endpoints(fleet, connect, config), None, config, links)
-
-
-def fleet_links_of(fleet: str, connect: list[str] | None, config: Path | None) -> str:
-    """How the fleet's state file says its processes are linked, when it is found from it."""
-    if connect or config is not None:
-        return "hub"
-    from onsite.fleet.state_file import read_state
-
-    state = read_state(fleet)
-    return state.links if state is not None else "hub"
-
-
 async def _status(fleet: str, connect: list[str] | None, config: Path | None) -> list[RobotRow]:
     from onsite.fleet.discovery import fleet_status
 
@@ -218,9 +177,10 @@ async def _status(fleet: str, connect: list[str] | None, config: Path | None) ->
 @asynccontextmanager
 async def _bridge(fleet: str, connect: list[str] | None, config: Path | None) -> AsyncIterator[Bridge]:
     """A bridge on a session to the fleet (its own endpoint when none is given), closed after."""
+    from onsite.fleet.local import local_endpoints
     from onsite.fleet.session import Bridge, close_session, open_session
 
-    session = open_session(fleet_where(fleet, connect, config))
+    session = open_session(local_endpoints(fleet, connect, config, linked=False)[0])
     bridge = Bridge(session, asyncio.get_running_loop())
     try:
         yield bridge
@@ -310,26 +270,15 @@ class FleetChoice(OptionGroup):
     ] = 10.0
     zenoh_config: ZenohConfigOpt = None
 
-    def options(self) -> FleetOptions:
-        """The coordinator's options."""
-        from onsite.fleet.coordinator import FleetOptions
+    def provider(self, fresh: bool = False,
+                 replay: Mapping[str, list[Recorded]] | None = None) -> Fleet:
+        """The fleet to run on: where the options say, else as its state file here says."""
+        from onsite.fleet.coordinator import Fleet
 
         name = check_name(self.fleet_name, "fleet name")
-        wait = parse_wanted(self.wait_robots)
-        where = fleet_where(name, self.connect, self.zenoh_config, linked=True)
-        return FleetOptions(endpoints=where, fleet=name,
-                            wait=wait, wait_timeout=self.wait_timeout,
-                            members=None if isinstance(wait, list) else self.members(name))
-
-    def members(self, fleet: str) -> list[str] | None:
-        """The robots ``fleet up`` started for this fleet on this machine (its state file), when
-        the fleet is found from it (no endpoint or config given); else unknown."""
-        if self.connect or self.zenoh_config is not None:
-            return None
-        from onsite.fleet.state_file import read_state
-
-        state = read_state(fleet)
-        return None if state is None else state.robots
+        return Fleet.local(name, connect=self.connect, zenoh_config=self.zenoh_config,
+                           wait=parse_wanted(self.wait_robots), wait_timeout=self.wait_timeout,
+                           fresh=fresh, replay=replay)
 
 
 def parse_wanted(spec: str | None) -> int | list[str] | None:

@@ -8,16 +8,8 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import TYPE_CHECKING
 
 from rich.console import Console
-
-from onsite.planning.planners.wrapper import PlannerWrapper
-
-if TYPE_CHECKING:
-    from onsite.context import PlanningContext
-    from onsite.planning import Allocation, Decomposition, Execution, PlannerProtocol
-    from onsite.planning.types import Subtask
 
 Show = Callable[[str], None]
 
@@ -48,24 +40,3 @@ def progress_bar(what: str, console: Console | None = None) -> Iterator[Callable
     with Progress(*columns, console=err, transient=True, disable=not err.is_terminal) as bar:
         task = bar.add_task(what, total=None)
         yield lambda done, total: bar.update(task, completed=done, total=total)
-
-
-class WatchedPlanner(PlannerWrapper):
-    """A planner that names each stage it enters (decompose, allocate, execute) before running it."""
-
-    def __init__(self, planner: PlannerProtocol, show: Show):
-        super().__init__(planner)
-        self._show = show
-
-    def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition:
-        self._show(f"{self.name}: decomposing the instruction")
-        return super().decompose(instruction, ctx)
-
-    def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
-        self._show(f"{self.name}: allocating {len(subtasks)} subtask(s)")
-        return super().allocate(subtasks, ctx)
-
-    def execution(self, ctx: PlanningContext, decomposition: Decomposition, allocation: Allocation,
-                  adapt: bool) -> Execution:
-        self._show(f"{self.name}: executing (robots run their skills; simulated time)")
-        return super().execution(ctx, decomposition, allocation, adapt)

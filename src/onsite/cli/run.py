@@ -3,24 +3,21 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from onsite.cli.app import FaultOpt, JsonFlag, KnowledgeOpt, PlannerOpt, ScenarioOpt, app, seed_option
 from onsite.cli.fleet import FleetChoice
 from onsite.cli.options import ModelChoice, instruction_text
-from onsite.cli.view import export_run, fleet_run, serve_live
-from onsite.cli.view_options import ExportChoice, LiveChoice
+from onsite.cli.view import export_run, serve_live, watching
+from onsite.cli.view_options import ExportChoice, LiveChoice, LiveOptions
 
 if TYPE_CHECKING:
     from onsite.cli.progress import Show
-    from onsite.fleet.coordinator import FleetOptions
     from onsite.knowledge import KnowledgeSet
-    from onsite.pipeline import RunResult
-    from onsite.planning.planners.base import PlannerProtocol as Planner
+    from onsite.runs import RunResult, RunSpec
     from onsite.scenario import Scenario
-    from onsite.viz.watch import FleetWatch
 
 SeedOpt = Annotated[int, seed_option("for learning, allocation and the simulator")]
 AdaptOpt = Annotated[bool | None, typer.Option(
@@ -64,11 +61,10 @@ def run_command(
     journal: JournalOpt = None,
 ) -> None:
     """Plan an instruction for the robots and run it on the simulated household (or a fleet)."""
-    from onsite.cli.progress import WatchedPlanner, stages
     from onsite.errors import UsageError
-    from onsite.experience import append_observations, check_log_template
-    from onsite.pipeline import run_simulated
+    from onsite.experience import check_log_template
     from onsite.planning.planners.registry import make_planner
+    from onsite.runs import run_spec
     from onsite.scenario import load_scenario
     from onsite.sim.faults import parse_faults
 
@@ -77,33 +73,69 @@ def run_command(
                          "quotes (or continue a fleet run with --resume RUN --fleet)")
     if (fresh or resume or journal) and not fleet.fleet:
         raise UsageError("--fresh, --resume and --journal apply to a fleet run: add --fleet")
-    instruction = instruction_text(instruction) if instruction is not None else ""
     sc = load_scenario(scenario)
-    faults = parse_faults(fault or [], sc)
     files.check(sc.site)
     if record_observations is not None:
         check_log_template(record_observations)
-    chosen = make_planner(planner, seed=seed, model=model.make())
-    serve = live.options()
+    settings = {"planner": make_planner(planner, seed=seed, model=model.make()), "adapt": adapt,
+                "seed": seed, "faults": tuple(parse_faults(fault or [], sc)),
+                "record_observations": record_observations}
+    text = instruction_text(instruction) if instruction is not None else ""
     if fleet.fleet:
-        from dataclasses import replace
-
-        options = replace(fleet.options(), fresh=fresh, resume=resume, signals=True,
-                          journal=str(journal) if journal is not None else None)
-        result = fleet_run(lambda p, watch: _on_fleet(instruction, p, options, seed, as_json, watch),
-                           chosen, files=files, live=serve, seed=seed)
-        _exit_if_interrupted(result)
+        _run_on_fleet(text, settings, fleet, fresh=fresh, resume=resume, journal=journal,
+                      files=files, live=live.options(), as_json=as_json)
         return
+    spec = run_spec(instruction=text, knowledge_name=knowledge, **settings)
+    _run_simulated(spec, sc, knowledge, files, live.options(), as_json)
+
+
+def _run_simulated(spec: RunSpec, sc: Scenario, knowledge: str, files: ExportChoice,
+                   serve: LiveOptions | None, as_json: bool) -> None:
+    """The run on the simulated household in this process, shown, exported, served live."""
+    import asyncio
+
+    from onsite.cli.progress import stages
+    from onsite.runs import RunHooks, SimulatedRobots, run
+
     with stages() as show:
-        ks = load_knowledge(knowledge, sc, seed, show)
-        result = run_simulated(instruction, sc, ks, WatchedPlanner(chosen, show),
-                               knowledge_name=knowledge, seed=seed, faults=faults, adapt=adapt)
-    if record_observations is not None:
-        append_observations(sc.site, result.robots, record_observations)
+        ks = load_knowledge(knowledge, sc, spec.seed, show)
+        result = asyncio.run(run(spec, SimulatedRobots(sc, ks), RunHooks(stage=show)))
     show_run(result, as_json)
     export_run(result, sc.site, ks, files)
     if serve is not None:
         serve_live(result, sc.site, ks, files, serve)
+
+
+def _run_on_fleet(text: str, settings: dict[str, Any], fleet: FleetChoice, *, fresh: bool,
+                  resume: str | None, journal: Path | None, files: ExportChoice,
+                  live: LiveOptions | None, as_json: bool) -> None:
+    """The run on the fleet's live robots (resumed from its journal), followed live when asked;
+    SIGINT or SIGTERM ends it with its partial result (exit 130)."""
+    import asyncio
+
+    from onsite.execution.stop import Interrupts, Stop
+    from onsite.fleet.journal import journal_path, read_journal
+    from onsite.runs import RunHooks, run, run_spec
+
+    record = read_journal(journal_path(resume)) if resume else None
+    spec = run_spec(instruction=text or (record.instruction if record else ""),
+                    given=record.given() if record else None,
+                    journal=journal or (journal_path(resume) if resume else None), **settings)
+    provider = fleet.provider(fresh, record.calls if record else None)
+
+    async def interruptible(hooks: RunHooks) -> RunResult:
+        with Interrupts(hooks.stop or Stop()):
+            return await run(spec, provider, hooks)
+
+    with watching(files, live, spec.seed) as watch:
+        hooks = RunHooks(robots=watch, plan=watch.planned, stop=Stop())
+        result = asyncio.run(interruptible(hooks))
+        watch.finish(result)
+        show_run(result, as_json)
+    if result.interrupted:
+        typer.echo("interrupted: partial result above; continue it with onsite run --resume RUN "
+                   "--fleet (the run's journal is in its notes)", err=True)
+        raise typer.Exit(130)
 
 
 def load_knowledge(spec: str, sc: Scenario, seed: int, show: Show) -> KnowledgeSet:
@@ -122,23 +154,3 @@ def show_run(result: RunResult, as_json: bool) -> None:
         typer.echo(result.model_dump_json(indent=2))
     else:
         print_run(result)
-
-
-def _on_fleet(instruction: str, planner: Planner, options: FleetOptions, seed: int, as_json: bool,
-              watch: FleetWatch) -> RunResult:
-    """Discover the fleet's robots, plan from what they report, execute on them, show the run."""
-    from onsite.fleet.coordinator import run_fleet
-
-    result = run_fleet(instruction, planner, options, seed=seed, watch=watch, on_plan=watch.planned)
-    show_run(result, as_json)
-    return result
-
-
-def _exit_if_interrupted(result: RunResult) -> None:
-    """An interrupted fleet run (its partial result printed) exits 130, as a shell expects."""
-    from onsite.fleet.run_control import is_interrupted
-
-    if is_interrupted(result):
-        typer.echo("interrupted: partial result above; continue it with onsite run --resume RUN "
-                   "--fleet (the run's journal is in its notes)", err=True)
-        raise typer.Exit(130)

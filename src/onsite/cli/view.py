@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -17,8 +17,7 @@ from onsite.errors import UsageError
 
 if TYPE_CHECKING:
     from onsite.knowledge import KnowledgeSet
-    from onsite.pipeline import RunResult
-    from onsite.planning.planners.base import PlannerProtocol as Planner
+    from onsite.runs import RunResult
     from onsite.scenario import Scenario
     from onsite.site import Site
     from onsite.viz.watch import FleetWatch
@@ -80,9 +79,11 @@ def _serve_on(refresh: Callable[[], None] | None) -> None:
             refresh()
 
 
-def fleet_run(start: Callable[[Planner, FleetWatch], RunResult], planner: Planner, *,
-              files: ExportChoice, live: LiveOptions | None, seed: int = 0) -> RunResult:
-    """A fleet run with the outputs asked for: live while it runs, then recording and page."""
+@contextlib.contextmanager
+def watching(files: ExportChoice, live: LiveOptions | None, seed: int = 0
+             ) -> Iterator[FleetWatch]:
+    """A fleet run's watch (the robots and plan hooks): live while it runs when asked; once the
+    block ends, the recording and page it asked for, and the live view kept up until Ctrl-C."""
     from onsite.viz.live import LiveServer
     from onsite.viz.watch import FleetWatch
 
@@ -95,17 +96,15 @@ def fleet_run(start: Callable[[Planner, FleetWatch], RunResult], planner: Planne
                        f"subscribes, at most {wait:g} s)" if wait else ""), err=True)
         watch = stack.enter_context(FleetWatch(server, obj=files.record_object, seed=seed,
                                                client_timeout=wait))
-        result = start(planner, watch)  # the plan reaches the live view through on_plan
-        watch.finish(result)
-        if watch.site is not None:
-            export_run(result, watch.site, watch.knowledge, files)
+        yield watch
+        if watch.result is not None and watch.site is not None:
+            export_run(watch.result, watch.site, watch.knowledge, files)
         if server is not None:
             try:
                 typer.echo("the run ended; still serving its last state (Ctrl-C stops)", err=True)
                 _serve_on(None)
             except KeyboardInterrupt:
                 typer.echo("stopped", err=True)
-    return result
 
 
 def _scenario_for(run: RunResult, override: str | None) -> Scenario:

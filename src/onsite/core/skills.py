@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from enum import StrEnum
 
-from pydantic import BaseModel, ConfigDict, field_validator
+from pydantic import BaseModel, ConfigDict, field_validator, model_validator
 
 
 class Skill(StrEnum):
@@ -57,13 +57,63 @@ class SkillCall(BaseModel):
         return f"{self.skill.value} ({self.argument})"
 
 
+class OutcomeKind(StrEnum):
+    """Why a call ended as it did: what the executor and the fleet act on (the reason is for
+    people). Every kind but ``succeeded`` is a failed call."""
+
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+    """The skill ran and failed (not detected, grasp failed, blocked)."""
+    CANCELLED = "cancelled"
+    """Aborted on request (a deadline, the coordinator)."""
+    INTERRUPTED = "interrupted"
+    """The run was stopped (a signal, its caller)."""
+    TIMED_OUT = "timed_out"
+    """No answer within the call's deadline."""
+    HALTED = "halted"
+    """The robot stopped working (emergency stop, its driver gone)."""
+    LOST = "lost"
+    """The robot's process is gone (its liveliness dropped, or no answer)."""
+    STALLED = "stalled"
+    """The robot went silent mid-skill (heartbeats missed)."""
+    FENCED = "fenced"
+    """The call reached a robot process that was replaced, or was meant for another one."""
+    BUSY = "busy"
+    """The robot was running another call."""
+    REFUSED = "refused"
+    """The call is not the robot's to run (not one of its skills, not allowed)."""
+    BACKEND_ERROR = "backend_error"
+    """The robot's backend raised."""
+    UNTRUSTED = "untrusted"
+    """The answer cannot be trusted (malformed, for another call, two responders)."""
+    STOPPED = "stopped"
+    """The robot process was shutting down."""
+
+
 class Outcome(BaseModel):
-    """The result of one skill call: status, a reason on failure, and how long it took."""
+    """The result of one skill call: status, its kind, a reason on failure, and how long it took.
+
+    ``kind`` defaults from ``status`` (``succeeded`` or ``failed``) and must agree with it."""
 
     status: Status
     reason: str | None = None
     duration: float = 0.0
     halted: bool = False
+    kind: OutcomeKind = OutcomeKind.FAILED
+
+    @model_validator(mode="before")
+    @classmethod
+    def _default_kind(cls, data: object) -> object:
+        if isinstance(data, dict) and data.get("kind") is None:
+            ok = str(data.get("status")) == Status.SUCCEEDED.value
+            return {**data, "kind": OutcomeKind.SUCCEEDED if ok else OutcomeKind.FAILED}
+        return data
+
+    @model_validator(mode="after")
+    def _kind_agrees(self) -> Outcome:
+        if (self.kind is OutcomeKind.SUCCEEDED) != (self.status is Status.SUCCEEDED):
+            raise ValueError(f"kind {self.kind.value} contradicts status {self.status.value}")
+        return self
 
     @property
     def ok(self) -> bool:
@@ -71,11 +121,12 @@ class Outcome(BaseModel):
 
     @classmethod
     def success(cls, duration: float = 0.0) -> Outcome:
-        return cls(status=Status.SUCCEEDED, duration=duration)
+        return cls(status=Status.SUCCEEDED, duration=duration, kind=OutcomeKind.SUCCEEDED)
 
     @classmethod
-    def failure(cls, reason: str, duration: float = 0.0, halted: bool = False) -> Outcome:
-        return cls(status=Status.FAILED, reason=reason, duration=duration, halted=halted)
+    def failure(cls, reason: str, duration: float = 0.0, halted: bool = False,
+                kind: OutcomeKind = OutcomeKind.FAILED) -> Outcome:
+        return cls(status=Status.FAILED, reason=reason, duration=duration, halted=halted, kind=kind)
 
     def feedback(self) -> str:
         """The user turn of the paper's dialogue: ``succeeded`` or ``failed (reason)``."""

@@ -13,12 +13,17 @@ import asyncio
 import heapq
 import time
 from abc import ABC, abstractmethod
+from typing import ClassVar
 
 from onsite.core.skills import Outcome
+from onsite.execution.trace import ClockKind
 
 
 class Clock(ABC):
-    """Turns and timestamps for a set of robot loops (``start`` once per run)."""
+    """Turns and timestamps for a set of robot loops (``start`` once per run); ``kind`` says
+    whether its seconds are simulated or the wall's."""
+
+    kind: ClassVar[ClockKind] = "wall"
 
     def __init__(self) -> None:
         self._order: dict[str, int] = {}
@@ -55,6 +60,8 @@ class Clock(ABC):
 
 class SimulatedClock(Clock):
     """Virtual time: one robot acts at a time, in time order, ties by robot order."""
+
+    kind: ClassVar[ClockKind] = "simulated"
 
     def __init__(self) -> None:
         super().__init__()

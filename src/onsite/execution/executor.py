@@ -13,12 +13,13 @@ import logging
 from abc import ABC, abstractmethod
 from collections.abc import Awaitable, Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
-from onsite.core.skills import Outcome, Skill, SkillCall
+from onsite.core.skills import Outcome, OutcomeKind, Skill, SkillCall
 from onsite.core.tasks import Sequencer, Subtask
 from onsite.execution.backend import AnyBackend, RobotBackend, as_async
 from onsite.execution.clock import Clock, SimulatedClock
+from onsite.execution.stop import Stop
 from onsite.execution.trace import Reallocation, RobotTrace, Step, StepStart, Trace, held_after
 
 log = logging.getLogger(__name__)
@@ -50,6 +51,8 @@ class Adapter(Protocol):
 
 Deadline = float | Callable[[str, SkillCall], float]
 DEFAULT_DEADLINE = 120.0
+STOP_GRACE = 5.0
+"""Seconds a call in flight may take to end after its run was stopped and it was cancelled."""
 Observer = Callable[[str, Step | Reallocation], None]
 """Told of each finished step (its robot, the step) and each reallocation (the robot that gave
 the subtask up, the move) as it happens; a failing observer is logged and never stops the run."""
@@ -99,7 +102,8 @@ class Executor:
     """Runs sequencers against backends; ``skills`` limits what each robot may execute.
 
     ``deadline`` (wall seconds, or a function of robot and call) bounds every call: a call past
-    it is cancelled and its robot treated as halted.
+    it is cancelled and its robot treated as halted. Once ``stop`` is set no robot starts a
+    call, and each call in flight is cancelled (given ``STOP_GRACE`` to end).
     """
 
     backends: Mapping[str, AnyBackend]
@@ -109,6 +113,7 @@ class Executor:
     max_steps: int = 200
     adapter: Adapter | None = None
     observer: Observer | None = None
+    stop: Stop | None = None
 
     def run(self, sequencers: Mapping[str, Sequencer],
             reallocate: Reallocate | None = None) -> Trace:
@@ -120,9 +125,8 @@ class Executor:
         """The same as ``run``, awaitable from a running event loop."""
         backends = {r: as_async(self.backends[r]) for r in sequencers}
         await asyncio.gather(*(b.setup() for b in backends.values()))
-        kind = "simulated" if isinstance(self.clock, SimulatedClock) else "wall"
         state = _Run(sequencers, reallocate, Trace(robots={r: RobotTrace() for r in sequencers},
-                                                   clock=kind))
+                                                   clock=self.clock.kind))
         self.clock.start(list(sequencers))
         state.trace.started_at = self.clock.started_at()
         if state.trace.started_at is not None:
@@ -141,6 +145,8 @@ class Executor:
         at: float | None = 0.0
         while await self.clock.turn(robot, at):
             state.parked.discard(robot)
+            if self._stopped():
+                break
             call = await self._next_call(sequencer)
             if call is None or len(steps) >= self.max_steps:
                 if call is not None:
@@ -177,20 +183,50 @@ class Executor:
             return sequencer.next_call()
         return await asyncio.to_thread(sequencer.next_call)
 
+    def _stopped(self) -> bool:
+        return self.stop is not None and self.stop.is_set()
+
     async def _execute(self, robot: str, backend: RobotBackend, call: SkillCall) -> Outcome:
         """Validate the call against the robot's skills, then run it within its deadline."""
         if call.skill not in self.skills[robot]:
-            return Outcome.failure(f"{call.skill.value} is not a skill of {robot}")
+            return Outcome.failure(f"{call.skill.value} is not a skill of {robot}",
+                                   kind=OutcomeKind.REFUSED)
         limit = self.deadline(robot, call) if callable(self.deadline) else self.deadline
         try:
-            return await asyncio.wait_for(backend.execute(call), timeout=limit)
+            return await asyncio.wait_for(self._unless_stopped(backend, call), timeout=limit)
         except TimeoutError:
             await _quietly(backend.cancel())
             return Outcome.failure(f"no answer within {limit:g} s: robot treated as halted",
-                                   halted=True)
+                                   halted=True, kind=OutcomeKind.TIMED_OUT)
         except Exception as err:  # a backend that crashes halts its robot, not the team
             log.warning("%s: backend failed on %s: %s", robot, call, err)
-            return Outcome.failure(f"backend error: {err}", halted=True)
+            return Outcome.failure(f"backend error: {err}", halted=True,
+                                   kind=OutcomeKind.BACKEND_ERROR)
+
+    async def _unless_stopped(self, backend: RobotBackend, call: SkillCall) -> Outcome:
+        """The call's outcome; if the run stops meanwhile, the call is cancelled and its robot
+        ends its run here (halted, the outcome kept: a pick that succeeded still holds)."""
+        task: asyncio.Future[Outcome] = asyncio.ensure_future(backend.execute(call))
+        if self.stop is None:
+            return await task
+        either: list[asyncio.Future[Any]] = [task, self.stop.future]
+        try:
+            await asyncio.wait(either, return_when=asyncio.FIRST_COMPLETED)
+        except asyncio.CancelledError:  # the call's deadline passed
+            task.cancel()
+            raise
+        if not task.done():
+            await _quietly(backend.cancel())
+            await asyncio.wait([task], timeout=STOP_GRACE)
+        if not task.done():
+            task.cancel()
+            return Outcome.failure("run interrupted: the call was cancelled and did not end within "
+                                   f"{STOP_GRACE:g} s", halted=True, kind=OutcomeKind.INTERRUPTED)
+        outcome = task.result()
+        if self.stop.is_set() and not outcome.halted:
+            return outcome.model_copy(update={"halted": True,
+                                              "reason": outcome.reason or "run interrupted"})
+        return outcome
 
     def _took_work(self, robot: str, state: _Run) -> bool:
         """Ask the adapter for work for an idle robot; apply what moved."""

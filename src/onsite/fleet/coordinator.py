@@ -1,31 +1,34 @@
-"""The coordinator: discover the fleet, plan from what the robots report, run them in real time.
+"""The fleet as a robot provider: discover its live robots, plan from what they report, run
+them in real time (``onsite.run(spec, Fleet(...))``).
 
 Every planner works unchanged: the site and knowledge it sees are the robots' answers (the
-coordinator never reads a scenario). Each robot is a ``RemoteRobotBackend``; the executor runs
-them concurrently on a wall clock with a deadline per call from the skill's expected duration
-as the robot reports it. The run is journaled (plan, calls, outcomes) so it can be resumed;
-after a lost call each object's fate is asked, not guessed (``report.reconcile``).
+coordinator never reads a scenario). Each robot is a ``RemoteRobotBackend``; calls run on a
+wall clock with a deadline per call from the skill's expected duration as the robot reports it.
+The run is journaled (plan, calls, outcomes) so it can be resumed; after a lost call each
+object's fate is asked, not guessed (``report.reconcile``).
 """
 
 from __future__ import annotations
 
 import asyncio
 import logging
-from collections.abc import Callable, Mapping
+from collections.abc import AsyncIterator, Mapping
+from contextlib import asynccontextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 
-from onsite.core.skills import SkillCall
 from onsite.errors import UsageError
 from onsite.execution.backend import AnyBackend
 from onsite.execution.clock import WallClock
-from onsite.execution.executor import Observer, RunObserver, safely
+from onsite.execution.stop import Stop
 from onsite.fleet.discovery import Wanted, fleet_knowledge, fleet_site, query_robots, wait_for_robots
-from onsite.fleet.journal import Journal, RunRecord, journal_path, new_run_id, read_journal, runs_dir
+from onsite.fleet.journal import Journal, Recorded, RunEnded, RunStarted, new_run_id, runs_dir
+from onsite.fleet.local import local_endpoints
 from onsite.fleet.protocol import RobotInfo
-from onsite.fleet.remote import Liveliness, RemoteRobotBackend, Stop
-from onsite.fleet.replay import ReplayBackend, ReplayPlanner, StopAware
+from onsite.fleet.remote import Liveliness, RemoteRobotBackend
+from onsite.fleet.replay import ReplayBackend
 from onsite.fleet.report import reconcile
-from onsite.fleet.run_control import Interrupts, after_the_run, fresh_world, holdings, interrupted_note
+from onsite.fleet.run_control import after_the_run, fresh_world, holdings
 from onsite.fleet.session import (
     DEFAULT_ENDPOINT,
     DEFAULT_FLEET,
@@ -35,128 +38,122 @@ from onsite.fleet.session import (
     close_session,
     open_session,
 )
-from onsite.knowledge import KnowledgeSet
-from onsite.pipeline import Plan, PlanHook, RunResult, arun_instruction
+from onsite.planning import PlannerProtocol
 from onsite.planning.allocate.cost import in_run_clock
-from onsite.planning.planners.base import PlannerProtocol as Planner
-from onsite.site import Site
-
-Watch = Callable[[Site, KnowledgeSet], Observer | None]
-"""Called once the robots have answered, with the site and knowledge they reported; the
-observer it returns (if any) is told of each step and reallocation of the run."""
+from onsite.runs import Plan, Robots, RobotSession, RunHooks, RunResult, RunSpec, run, run_spec
 
 log = logging.getLogger(__name__)
+REPORTED = "reported by the robots"
 
 
 @dataclass(frozen=True)
-class FleetOptions:
-    """Where the fleet is and how long to wait: for robots, and per call (factor x expected +
-    margin); ``fresh`` resets the simulated world first; ``journal`` (a JSONL file, default the
-    cache's runs folder) records the run; ``resume`` continues a journaled run; ``signals``
-    makes SIGINT/SIGTERM end the run cleanly with its partial result; ``members`` (the robots
-    ``fleet up`` started, from its state file) leaves any other live robot out, as an alarm."""
+class Fleet:
+    """The live robots of fleet ``name`` at ``endpoints``: wait for ``wait`` (a count, ids, or
+    whoever is live) up to ``wait_timeout`` s; ``fresh`` resets its simulated world first;
+    ``members`` (the robots ``fleet up`` started) leaves any other live robot out, as an alarm;
+    ``replay`` (a journaled run's calls, resuming) answers those calls from the journal."""
 
     endpoints: Endpoints = field(default_factory=lambda: Endpoints(connect=(DEFAULT_ENDPOINT,)))
-    fleet: str = DEFAULT_FLEET
+    name: str = DEFAULT_FLEET
     wait: Wanted = None
     wait_timeout: float = 10.0
-    deadline_factor: float = 2.0
-    deadline_margin: float = 2.0
     fresh: bool = False
-    journal: str | None = None
-    resume: str | None = None
-    signals: bool = False
     members: list[str] | None = None
+    replay: Mapping[str, list[Recorded]] | None = None
+
+    @classmethod
+    def local(cls, name: str = DEFAULT_FLEET, *, connect: list[str] | None = None,
+              zenoh_config: Path | None = None, wait: Wanted = None, wait_timeout: float = 10.0,
+              fresh: bool = False, replay: Mapping[str, list[Recorded]] | None = None) -> Fleet:
+        """The fleet ``onsite fleet up`` started on this machine, found from its state file
+        (endpoints, keys, links, the robots it started), unless ``connect`` or ``zenoh_config``
+        say where it is; robots named in ``wait`` are used even if it did not start them."""
+        where, members = local_endpoints(check_name(name, "fleet name"), connect, zenoh_config)
+        return cls(where, name, wait, wait_timeout, fresh,
+                   None if isinstance(wait, list) else members, replay)
+
+    @asynccontextmanager
+    async def open(self, spec: RunSpec, stop: Stop) -> AsyncIterator[RobotSession]:
+        if spec.faults:
+            raise UsageError("faults are injected into a fleet's simulated world when the fleet "
+                             "starts; a run on a fleet takes none", param="fault")
+        check_name(self.name, "fleet name")
+        journal = Journal(spec.journal or runs_dir() / f"{new_run_id()}.jsonl")
+        session = open_session(self.endpoints)
+        bridge = Bridge(session, asyncio.get_running_loop())
+        try:
+            journal.write(RunStarted(instruction=spec.instruction, planner=spec.planner.name,
+                                     fleet=self.name, seed=spec.seed,
+                                     resumed=spec.given is not None))
+            yield await self._session(spec, stop, bridge, journal)
+        finally:
+            journal.close()
+            bridge.close()
+            close_session(session)
+
+    async def _session(self, spec: RunSpec, stop: Stop, bridge: Bridge,
+                       journal: Journal) -> FleetSession:
+        liveliness = Liveliness(bridge, self.name)
+        ids = only_members(await wait_for_robots(bridge, self.name, self.wait, self.wait_timeout),
+                           self.name, self.members)
+        if self.fresh:
+            await fresh_world(bridge, self.name)
+        reports = await query_robots(bridge, self.name, ids)
+        before = await holdings(bridge, self.name, ids)
+        infos = {r: info for r, (info, _) in reports.items()}
+        remotes = {r: RemoteRobotBackend(bridge, self.name, r, liveliness, call_log=journal.call,
+                                         stop=stop) for r in ids}
+        log.info("fleet %s: robots %s; journal %s", self.name, ", ".join(ids), journal.path)
+        expected = {r: {s.value: v for s, v in info.expected.items()} for r, info in infos.items()}
+        robots = Robots(fleet_site(reports), fleet_knowledge(reports), self._backends(remotes),
+                        WallClock(), spec.deadline.for_robots(expected),
+                        spec.knowledge_name or REPORTED,
+                        {r: info.time_scale for r, info in infos.items()})
+        return FleetSession(robots, bridge, self.name, journal, liveliness, infos, before)
+
+    def _backends(self, remotes: dict[str, RemoteRobotBackend]) -> Mapping[str, AnyBackend]:
+        """The remote robots; resuming, each answers its journaled calls from the journal first."""
+        if self.replay is None:
+            return remotes
+        return {r: ReplayBackend(b, list(self.replay.get(r, []))) for r, b in remotes.items()}
 
 
-def only_members(live: list[str], options: FleetOptions) -> list[str]:
+class FleetSession(RobotSession):
+    """One run's robots on the fleet: its plans journaled, its result reconciled with what the
+    robots and the world say, its costs in wall seconds."""
+
+    def __init__(self, robots: Robots, bridge: Bridge, fleet: str, journal: Journal,
+                 liveliness: Liveliness, infos: dict[str, RobotInfo], before: list[str]) -> None:
+        super().__init__(robots)
+        self.bridge, self.fleet, self.journal = bridge, fleet, journal
+        self.liveliness, self.infos, self.before = liveliness, infos, before
+
+    def planned(self, plan: Plan) -> None:
+        self.journal.plan(plan)
+
+    async def finish(self, result: RunResult) -> RunResult:
+        facts = await after_the_run(self.bridge, self.fleet, result, self.liveliness)
+        result = in_wall_seconds(reconcile(result, facts), self.infos)
+        self.journal.write(RunEnded(success=result.success))
+        notes = [*self.before, f"journal: {self.journal.path}"]
+        return result.model_copy(update={"notes": [*result.notes, *notes]})
+
+
+def only_members(live: list[str], fleet: str, members: list[str] | None) -> list[str]:
     """The live robots that belong to the fleet (all, when its members are not known); any other
     is an impostor or a robot started by hand: left out, in one line."""
-    if options.members is None:
+    if members is None:
         return live
-    others = [r for r in live if r not in options.members]
+    others = [r for r in live if r not in members]
     if others:
         log.warning("ALARM: robot(s) %s live on fleet %s are not among the robots fleet up started "
-                    "(%s): left out of this run (name them with --wait-robots to use them)",
-                    ", ".join(others), options.fleet, ", ".join(options.members))
-    ids = [r for r in live if r in options.members]
+                    "(%s): left out of this run (name them as the robots to wait for to use them)",
+                    ", ".join(others), fleet, ", ".join(members))
+    ids = [r for r in live if r in members]
     if not ids:
-        raise UsageError(f"none of fleet {options.fleet}'s robots ({', '.join(options.members)}) "
-                         "is live: start them (onsite fleet up) or name others with --wait-robots")
+        raise UsageError(f"none of fleet {fleet}'s robots ({', '.join(members)}) is live: start "
+                         "them (onsite fleet up) or name others to wait for", param="wait")
     return ids
-
-
-def call_deadlines(infos: dict[str, RobotInfo], factor: float,
-                   margin: float) -> Callable[[str, SkillCall], float]:
-    """Each call's deadline in wall seconds: ``factor`` x its expected duration + ``margin``."""
-    def deadline(robot: str, call: SkillCall) -> float:
-        return factor * infos[robot].expected.get(call.skill, 60.0) + margin
-
-    return deadline
-
-
-def _hooks(*hooks: PlanHook | None) -> PlanHook:
-    def tell(plan: Plan) -> None:
-        for hook in hooks:
-            if hook is not None:
-                hook(plan)
-
-    return tell
-
-
-async def arun_fleet(instruction: str, planner: Planner, options: FleetOptions,
-                     knowledge_name: str = "reported by the robots", seed: int = 0,
-                     watch: Watch | None = None, on_plan: PlanHook | None = None) -> RunResult:
-    """Plan ``instruction`` for the live robots of the fleet and execute it on them (with
-    ``options.resume``, continue that journaled run: ``instruction`` may then be empty)."""
-    check_name(options.fleet, "fleet name")
-    record = read_journal(journal_path(options.resume)) if options.resume else None
-    if record is not None:
-        instruction, planner = instruction or record.instruction, ReplayPlanner(planner, record)
-    run = options.journal or (options.resume if record is not None else None)
-    journal = Journal(journal_path(run) if run else runs_dir() / f"{new_run_id()}.jsonl")
-    session = open_session(options.endpoints)
-    bridge = Bridge(session, asyncio.get_running_loop())
-    stop = Stop()
-    interrupts = Interrupts(stop) if options.signals else None
-    try:
-        journal.write("run", instruction=instruction, planner=planner.name, fleet=options.fleet,
-                      seed=seed, resumed=record is not None)
-        liveliness = Liveliness(bridge, options.fleet)
-        ids = only_members(await wait_for_robots(bridge, options.fleet, options.wait,
-                                                 options.wait_timeout), options)
-        if options.fresh:
-            await fresh_world(bridge, options.fleet)
-        reports = await query_robots(bridge, options.fleet, ids)
-        before = await holdings(bridge, options.fleet, ids)
-        infos = {r: info for r, (info, _) in reports.items()}
-        remotes = {r: RemoteRobotBackend(bridge, options.fleet, r, liveliness, call_log=journal.call,
-                                         stop=stop) for r in ids}
-        log.info("fleet %s: robots %s; journal %s", options.fleet, ", ".join(ids), journal.path)
-        site, knowledge = fleet_site(reports), fleet_knowledge(reports)
-        observer = watch(site, knowledge) if watch is not None else None
-        if isinstance(observer, RunObserver):
-            scales = {r: info.time_scale for r, info in infos.items()}
-            safely(lambda: observer.time_scales(scales), "the robots' time scales")
-        result = await arun_instruction(
-            instruction, site, knowledge, StopAware(planner, stop.is_set), _backends(remotes, record),
-            clock=WallClock(), deadline=call_deadlines(infos, options.deadline_factor,
-                                                       options.deadline_margin),
-            knowledge_name=knowledge_name, seed=seed,
-            observer=observer,
-            on_plan=_hooks(journal.plan, on_plan))
-        result = reconcile(result, await after_the_run(bridge, options.fleet, result, liveliness))
-        result = in_wall_seconds(result, infos)
-        notes = [*before, *([interrupted_note(interrupts.signal)] if interrupts and stop.is_set()
-                            else []), f"journal: {journal.path}"]
-        journal.write("end", success=result.success, interrupted=stop.is_set())
-        return result.model_copy(update={"notes": [*result.notes, *notes]})
-    finally:
-        if interrupts is not None:
-            interrupts.close()
-        journal.close()
-        bridge.close()
-        close_session(session)
 
 
 def in_wall_seconds(result: RunResult, infos: Mapping[str, RobotInfo]) -> RunResult:
@@ -167,17 +164,11 @@ def in_wall_seconds(result: RunResult, infos: Mapping[str, RobotInfo]) -> RunRes
                                                                         scale)})
 
 
-def _backends(remotes: dict[str, RemoteRobotBackend],
-              record: RunRecord | None) -> Mapping[str, AnyBackend]:
-    """The remote robots; resuming, each answers its journaled calls from the journal first."""
-    if record is None:
-        return remotes
-    return {r: ReplayBackend(b, record.calls.get(r, [])) for r, b in remotes.items()}
 
-
-def run_fleet(instruction: str, planner: Planner, options: FleetOptions,
-              knowledge_name: str = "reported by the robots", seed: int = 0,
-              watch: Watch | None = None, on_plan: PlanHook | None = None) -> RunResult:
-    """The same as ``arun_fleet``, from synchronous code (the CLI)."""
-    return asyncio.run(arun_fleet(instruction, planner, options, knowledge_name, seed, watch,
-                                  on_plan))
+def run_fleet(instruction: str, planner: PlannerProtocol, fleet: Fleet, *, seed: int = 0,
+              adapt: bool | None = None, hooks: RunHooks | None = None,
+              journal: Path | None = None) -> RunResult:
+    """One instruction on the fleet's live robots, from synchronous code."""
+    spec = run_spec(instruction=instruction, planner=planner, adapt=adapt, seed=seed,
+                    journal=journal)
+    return asyncio.run(run(spec, fleet, hooks))

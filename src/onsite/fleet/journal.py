@@ -4,22 +4,29 @@ Written as the run goes, one line per record; a call is flushed before it is sen
 that crashes leaves every call it sent. An outcome rides on the next flush (the robot's next
 call, a plan, the end): lost in a crash, its call is sent again under its own id on resume and
 answered from the robot's (or the world's) record, never run twice. ``onsite run --resume RUN``
-reads it back: the plan as made, and per robot the calls in the order sent with their outcomes
-(a call sent but unanswered has none).
+reads it back: every plan as made, and per robot the calls in the order sent with their
+outcomes (a call sent but unanswered has none). Records are typed (``JournalRecord``); a torn
+last line (a crash mid-write) is reported and the rest read.
 """
 
 from __future__ import annotations
 
-import json
+import logging
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Annotated, Literal, TextIO
+
+from pydantic import BaseModel, Field, TypeAdapter, ValidationError
 
 from onsite.core.skills import Outcome, SkillCall
 from onsite.errors import UsageError
-from onsite.pipeline import Plan
 from onsite.planning import Allocation, Assignment, Decomposition
+from onsite.runs import GivenPlan, Plan
+
+log = logging.getLogger(__name__)
+JOURNAL_VERSION = 1
+"""The journal's record format; a journal of another version is refused, naming both."""
 
 
 def new_run_id() -> str:
@@ -44,6 +51,64 @@ def journal_path(run: str) -> Path:
     return runs_dir() / f"{run}.jsonl"
 
 
+class _Record(BaseModel):
+    time: float = Field(default_factory=lambda: round(time.time(), 3))
+
+
+class RunStarted(_Record):
+    """The run: what was asked, of which fleet, with which planner and seed."""
+
+    kind: Literal["run"] = "run"
+    version: int = JOURNAL_VERSION
+    instruction: str
+    planner: str
+    fleet: str
+    seed: int
+    resumed: bool = False
+
+
+class PlanMade(_Record):
+    """A plan: the first, or a reallocated one (``halted`` names the robot that halted)."""
+
+    kind: Literal["plan"] = "plan"
+    instruction: str
+    planner: str
+    decomposition: Decomposition
+    allocation: dict[str, Assignment]
+    halted: str = ""
+
+
+class CallSent(_Record):
+    """A call as sent to a robot's incarnation, before it is sent."""
+
+    kind: Literal["call"] = "call"
+    robot: str
+    id: str
+    incarnation: str
+    call: SkillCall
+
+
+class CallAnswered(_Record):
+    """A call's outcome."""
+
+    kind: Literal["outcome"] = "outcome"
+    robot: str
+    id: str
+    outcome: Outcome
+
+
+class RunEnded(_Record):
+    """The run ended (interrupted or not)."""
+
+    kind: Literal["end"] = "end"
+    success: bool
+
+
+JournalRecord = Annotated[RunStarted | PlanMade | CallSent | CallAnswered | RunEnded,
+                          Field(discriminator="kind")]
+_RECORD: TypeAdapter[JournalRecord] = TypeAdapter(JournalRecord)
+
+
 class Journal:
     """Appends a run's records to its JSONL file (calls, plans and the end flushed at once)."""
 
@@ -52,28 +117,26 @@ class Journal:
         path.parent.mkdir(parents=True, exist_ok=True)
         self._out: TextIO = path.open("a", encoding="utf-8")
 
-    def write(self, kind: str, flush: bool = True, **data: Any) -> None:
+    def write(self, record: RunStarted | PlanMade | CallSent | CallAnswered | RunEnded,
+              flush: bool = True) -> None:
         """One record; ``flush=False`` leaves it for the next flush (one system call fewer)."""
-        self._out.write(json.dumps({"kind": kind, "time": round(time.time(), 3), **data}) + "\n")
+        self._out.write(record.model_dump_json() + "\n")
         if flush:
             self._out.flush()
 
     def plan(self, made: Plan) -> None:
-        """The pipeline's ``on_plan``: the plan and every reallocated plan."""
-        self.write("plan", instruction=made.instruction, planner=made.planner,
-                   decomposition=made.decomposition.model_dump(mode="json"),
-                   allocation={k: a.model_dump(mode="json") for k, a in made.allocation.items()},
-                   halted=made.halted)
+        """The run's plan hook: the plan and every reallocated plan."""
+        self.write(PlanMade(instruction=made.instruction, planner=made.planner,
+                            decomposition=made.decomposition, allocation=dict(made.allocation),
+                            halted=made.halted))
 
     def call(self, robot: str, call_id: str, incarnation: str, call: SkillCall,
              outcome: Outcome | None) -> None:
         """The remote backends' call log: a call as sent, then its outcome."""
         if outcome is None:
-            self.write("call", robot=robot, id=call_id, incarnation=incarnation,
-                       call=call.model_dump(mode="json"))
+            self.write(CallSent(robot=robot, id=call_id, incarnation=incarnation, call=call))
         else:
-            self.write("outcome", flush=False, robot=robot, id=call_id,
-                       outcome=outcome.model_dump(mode="json"))
+            self.write(CallAnswered(robot=robot, id=call_id, outcome=outcome), flush=False)
 
     def close(self) -> None:
         self._out.close()
@@ -90,39 +153,79 @@ class Recorded:
 
 @dataclass
 class RunRecord:
-    """A journaled run read back: what was asked, the first plan, and each robot's calls."""
+    """A journaled run read back: what was asked, every plan (the first is the one resumed),
+    each robot's calls, and whether its last line was torn."""
 
-    instruction: str
-    planner: str
-    fleet: str
-    seed: int
-    decomposition: Decomposition
-    allocation: Allocation
+    run: RunStarted
+    plans: list[PlanMade]
     calls: dict[str, list[Recorded]] = field(default_factory=dict)
     ended: bool = False
+    torn: bool = False
+
+    @property
+    def instruction(self) -> str:
+        return self.run.instruction
+
+    @property
+    def decomposition(self) -> Decomposition:
+        return self.plans[0].decomposition
+
+    @property
+    def allocation(self) -> Allocation:
+        return dict(self.plans[0].allocation)
+
+    def given(self) -> GivenPlan:
+        """The plan a resumed run executes: the first, as made."""
+        return GivenPlan(decomposition=self.decomposition, allocation=self.allocation)
+
+
+def read_records(path: Path) -> tuple[list[JournalRecord], bool]:
+    """The journal's records and whether its last line was torn (reported, left out); any other
+    line that is not a record is a usage error naming it."""
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as err:
+        raise UsageError(f"{path}: cannot read it as a run journal ({err})", param="resume") from err
+    records: list[JournalRecord] = []
+    for n, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            records.append(_RECORD.validate_json(line))
+        except ValidationError as err:
+            if n == len(lines) and records:
+                log.warning("%s: its last line is torn (a crash mid-write): left out", path)
+                return records, True
+            raise UsageError(f"{path}: line {n} is not a run journal record "
+                             f"({err.errors()[0]['msg']}); give a journal onsite wrote",
+                             param="resume") from err
+    return records, False
 
 
 def read_journal(path: Path) -> RunRecord:
-    """The run a journal holds; a missing or planless journal is a usage error."""
+    """The run a journal holds; a missing, foreign, other-version or planless one is refused."""
     if not path.is_file():
         raise UsageError(f"no run journal {path}: give a run id or a journal file", param="resume")
-    lines = [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
-    run = next((r for r in lines if r["kind"] == "run"), None)
-    plan = next((r for r in lines if r["kind"] == "plan"), None)
-    if run is None or plan is None:
+    records, torn = read_records(path)
+    run = next((r for r in records if isinstance(r, RunStarted)), None)
+    if run is None:
+        raise UsageError(f"{path} is not a run journal (no run record); give a journal onsite "
+                         "wrote", param="resume")
+    if run.version != JOURNAL_VERSION:
+        raise UsageError(f"run journal {path} is of version {run.version}; this onsite reads "
+                         f"version {JOURNAL_VERSION}", param="resume")
+    plans = [r for r in records if isinstance(r, PlanMade)]
+    if not plans:
         raise UsageError(f"run journal {path} holds no plan: the run stopped before planning; "
                          "start it again", param="resume")
-    record = RunRecord(
-        instruction=run["instruction"], planner=run["planner"], fleet=run["fleet"], seed=run["seed"],
-        decomposition=Decomposition.model_validate(plan["decomposition"]),
-        allocation={k: Assignment.model_validate(a) for k, a in plan["allocation"].items()})
+    record = RunRecord(run=run, plans=plans, torn=torn)
     by_id: dict[str, Recorded] = {}
-    for r in lines:
-        if r["kind"] == "call" and r["id"] not in by_id:
-            by_id[r["id"]] = Recorded(id=r["id"], call=SkillCall.model_validate(r["call"]))
-            record.calls.setdefault(r["robot"], []).append(by_id[r["id"]])
-        elif r["kind"] == "outcome" and r["id"] in by_id:
-            by_id[r["id"]].outcome = Outcome.model_validate(r["outcome"])
-        elif r["kind"] == "end":
+    for r in records:
+        if isinstance(r, CallSent) and r.id not in by_id:
+            by_id[r.id] = Recorded(id=r.id, call=r.call)
+            record.calls.setdefault(r.robot, []).append(by_id[r.id])
+        elif isinstance(r, CallAnswered) and r.id in by_id:
+            by_id[r.id].outcome = r.outcome
+        elif isinstance(r, RunEnded):
             record.ended = True
     return record

@@ -15,8 +15,9 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from onsite.core.skills import Outcome, SkillCall
+from onsite.core.skills import Outcome, OutcomeKind, SkillCall
 from onsite.execution.backend import RobotBackend
+from onsite.execution.stop import Stop
 from onsite.fleet.protocol import (
     CancelRequest,
     ExecuteReply,
@@ -47,20 +48,6 @@ CANCEL_WAIT = 5.0
 INTERRUPTED = "run interrupted: the call was cancelled"
 CallLog = Callable[[str, str, str, SkillCall, Outcome | None], None]
 """Told of each call sent (robot, call id, incarnation, call, None) and of its outcome."""
-
-
-class Stop:
-    """Set once to end a run: every call in flight is cancelled, no new call is sent."""
-
-    def __init__(self) -> None:
-        self.future: asyncio.Future[None] = asyncio.get_running_loop().create_future()
-
-    def set(self) -> None:
-        if not self.future.done():
-            self.future.set_result(None)
-
-    def is_set(self) -> bool:
-        return self.future.done()
 
 
 class Liveliness:
@@ -176,7 +163,8 @@ class RemoteRobotBackend(RobotBackend):
         """Send call ``call_id`` to the robot's live incarnation (an id sent before is answered
         from the robot's, or the world's, record: it never runs twice)."""
         if self.stop.is_set():
-            return Outcome.failure(INTERRUPTED.split(":")[0], halted=True)
+            return Outcome.failure(INTERRUPTED.split(":")[0], halted=True,
+                                   kind=OutcomeKind.INTERRUPTED)
         incarnation = self.liveliness.current(self.robot)
         request = ExecuteRequest(id=call_id, call=call, incarnation=incarnation)
         self._current = request.id
@@ -208,19 +196,21 @@ class RemoteRobotBackend(RobotBackend):
                 reply.cancel()
         if not answered:
             if not lost.cancelled() and lost.done():
-                return Outcome.failure(LOST, halted=True)
+                return Outcome.failure(LOST, halted=True, kind=OutcomeKind.LOST)
             if self.stop.is_set():
                 return Outcome.failure(f"{INTERRUPTED}; the robot did not confirm within "
-                                       f"{CANCEL_WAIT:g} s", halted=True)
+                                       f"{CANCEL_WAIT:g} s", halted=True,
+                                       kind=OutcomeKind.INTERRUPTED)
             await self._cancel(request.id, "heartbeats missed")
-            return Outcome.failure(STALLED, halted=True)
+            return Outcome.failure(STALLED, halted=True, kind=OutcomeKind.STALLED)
         answer = reply.result()
         if answer is None:  # the query ended unanswered: its robot's session ended or it restarted
             gone = self.liveliness.lost(self.robot, request.incarnation)
             await asyncio.wait([gone], timeout=LOST_GRACE)
             confirmed = gone.done()
             gone.cancel()
-            return Outcome.failure(LOST if confirmed else "no answer from the robot", halted=True)
+            return Outcome.failure(LOST if confirmed else "no answer from the robot", halted=True,
+                                   kind=OutcomeKind.LOST)
         self.last_reply = parse_reply(self.robot, request.id, answer)
         outcome = foreign_cancel(self.robot, request.id, self.last_reply.outcome, self._cancelled)
         if self.stop.is_set() and not outcome.halted:  # the run ends here for this robot
@@ -228,8 +218,9 @@ class RemoteRobotBackend(RobotBackend):
         return outcome
 
     async def cancel(self) -> None:
-        """Ask the robot to abort the call in progress (it may be hung and never hear it)."""
-        if self._current is not None:
+        """Ask the robot to abort the call in progress (it may be hung and never hear it); a
+        stopped run's calls are cancelled as the stop is seen, with that reason."""
+        if self._current is not None and not self.stop.is_set():
             await self._cancel(self._current, "deadline passed")
 
     async def _cancel(self, call_id: str, reason: str) -> None:

@@ -1,4 +1,5 @@
-"""Resuming a journaled run: its plan as made, its completed calls answered from the journal.
+"""Resuming a journaled run: its plan is the run's given plan (``RunSpec.given``); its
+completed calls are answered from the journal.
 
 Each robot's calls are replayed in order: while the run asks the same call as the journal, a
 call with a recorded outcome is answered from it (nothing runs), and a call sent but never
@@ -9,43 +10,11 @@ if it ran: never twice). The first call that differs ends the replay for that ro
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Callable
 
-from onsite.context import PlanningContext
 from onsite.core.skills import Outcome, SkillCall
-from onsite.core.tasks import Subtask
 from onsite.execution.backend import RobotBackend
-from onsite.fleet.journal import Recorded, RunRecord
+from onsite.fleet.journal import Recorded
 from onsite.fleet.remote import RemoteRobotBackend
-from onsite.planning import Allocation, Decomposition, PlannerProtocol, PlannerWrapper
-
-
-class ReplayPlanner(PlannerWrapper):
-    """The journaled decomposition and first allocation; reallocations by the planner itself."""
-
-    def __init__(self, planner: PlannerProtocol, record: RunRecord) -> None:
-        super().__init__(planner)
-        self.record, self._allocated = record, False
-
-    def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition:
-        return self.record.decomposition
-
-    def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
-        if not self._allocated:
-            self._allocated = True
-            return dict(self.record.allocation)
-        return self.inner.allocate(subtasks, ctx)
-
-
-class StopAware(PlannerWrapper):
-    """Allocates nothing once the run is stopping: an interrupted run hands no work over."""
-
-    def __init__(self, planner: PlannerProtocol, stopping: Callable[[], bool]) -> None:
-        super().__init__(planner)
-        self.stopping = stopping
-
-    def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
-        return {} if self.stopping() else self.inner.allocate(subtasks, ctx)
 
 
 class ReplayBackend(RobotBackend):

@@ -10,24 +10,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from onsite.core.skills import Skill, Status
 from onsite.core.tasks import SubtaskStatus
-from onsite.execution.trace import RobotTrace
 from onsite.fleet.protocol import RobotStatus, WorldState
-from onsite.pipeline import RunResult
+from onsite.runs import Fate, ObjectFate, RunResult
+from onsite.runs.runner import carried, with_fates
 
 CARRIED = "carried by "
+"""How the simulated world names an object a robot carries (``carried by R``)."""
 
 
-def carried(trace: RobotTrace) -> str | None:
-    """The object a robot held at the end of its trace (picked and not placed since)."""
-    holding: str | None = None
-    for step in trace.steps:
-        if step.outcome is Status.SUCCEEDED and step.skill is Skill.PICK:
-            holding = step.argument
-        elif step.outcome is Status.SUCCEEDED and step.skill is Skill.PLACE:
-            holding = None
-    return holding
+def holder_in(where: str) -> str | None:
+    """The robot a world location names as carrying the object (None: a room)."""
+    return where.removeprefix(CARRIED) if where.startswith(CARRIED) else None
 
 
 @dataclass
@@ -38,46 +32,33 @@ class Facts:
     world: WorldState | None = None
 
 
-@dataclass(frozen=True)
-class Fate:
-    """One object's end: ``delivered``, ``lost in transit`` or ``still in its room``."""
-
-    object: str
-    fate: str
-    robot: str
-    detail: str
-    source: str
-
-    def note(self) -> str:
-        return f"{self.object}: {self.fate}: {self.detail}; learnt from {self.source}"
-
-
-def fate_of(obj: str, robot: str, result: RunResult, facts: Facts) -> Fate:
+def fate_of(obj: str, robot: str, result: RunResult, facts: Facts) -> ObjectFate:
     """The fate of ``obj``, which halted ``robot`` was working on."""
     why = result.robots[robot].halt_reason
     back = facts.robots.get(robot)
     if back is not None and obj in back.holding:
-        return Fate(obj, "lost in transit", robot, f"{robot} is back and holds it", robot)
+        return ObjectFate(object=obj, fate=Fate.HELD, holder=robot, source=robot,
+                          detail=f"lost in transit: {robot} is back and holds it")
     if facts.world is not None and obj in facts.world.location:
         where = facts.world.location[obj]
-        if where.startswith(CARRIED):
-            holder = where.removeprefix(CARRIED)
-            return Fate(obj, "lost in transit", robot,
-                        f"{holder} halted while carrying it ({why})", "the world")
+        if (holder := holder_in(where)) is not None:
+            return ObjectFate(object=obj, fate=Fate.HELD, holder=holder, source="the world",
+                              detail=f"lost in transit: {holder} halted while carrying it ({why})")
         if obj in facts.world.delivered:
-            return Fate(obj, "delivered", robot, f"in {where} (its place completed; {why})",
-                        "the world")
-        return Fate(obj, "still in its room", robot, f"in {where}", "the world")
+            return ObjectFate(object=obj, fate=Fate.DELIVERED, source="the world",
+                              detail=f"in {where} (its place completed; {why})")
+        return ObjectFate(object=obj, fate=Fate.IN_ROOM, source="the world", detail=f"in {where}")
     if carried(result.robots[robot]) == obj:
-        return Fate(obj, "lost in transit", robot, f"{robot} halted while carrying it ({why})",
-                    f"{robot}'s own trace")
-    return Fate(obj, "still in its room", robot, "never picked", f"{robot}'s own trace")
+        return ObjectFate(object=obj, fate=Fate.HELD, holder=robot, source=f"{robot}'s own trace",
+                          detail=f"lost in transit: {robot} halted while carrying it ({why})")
+    return ObjectFate(object=obj, fate=Fate.IN_ROOM, source=f"{robot}'s own trace",
+                      detail="never picked")
 
 
-def fates(result: RunResult, facts: Facts) -> list[Fate]:
+def fates(result: RunResult, facts: Facts) -> list[ObjectFate]:
     """The fate of every undelivered object a halted robot was working on (also one handed over
     to another robot since) or carrying."""
-    out: dict[str, Fate] = {}
+    out: dict[str, ObjectFate] = {}
     undelivered = {r.object for r in result.results if r.status is not SubtaskStatus.DELIVERED}
     for robot in result.halted:
         handed = [m.object for m in result.reallocations if m.from_robot == robot]
@@ -91,7 +72,8 @@ def fates(result: RunResult, facts: Facts) -> list[Fate]:
 
 
 def reconcile(result: RunResult, facts: Facts) -> RunResult:
-    """The result with each halted robot's objects' fates: notes, reasons, and delivered ones."""
+    """The result with each halted robot's objects' fates as asked: fates, notes, reasons, and
+    the ones delivered after all."""
     found = {f.object: f for f in fates(result, facts)}
     if not found:
         return result
@@ -101,20 +83,17 @@ def reconcile(result: RunResult, facts: Facts) -> RunResult:
         if f is None or res.status is SubtaskStatus.DELIVERED:
             results.append(res)
             continue
-        status = SubtaskStatus.DELIVERED if f.fate == "delivered" else res.status
+        status = SubtaskStatus.DELIVERED if f.fate is Fate.DELIVERED else res.status
         results.append(res.model_copy(update={"status": status, "reason": f.note()}))
-    delivered = [r.object for r in results if r.status is SubtaskStatus.DELIVERED]
-    wanted = [st.object for st in result.subtasks]
-    return result.model_copy(update={
-        "results": results, "notes": [*result.notes, *(f.note() for f in found.values())],
-        "delivered": [o for o in wanted if o in delivered],
-        "undelivered": [o for o in wanted if o not in delivered],
-        "success": bool(wanted) and all(o in delivered for o in wanted)})
+    reconciled = result.model_copy(update={
+        "results": results, "notes": [*result.notes, *(f.note() for f in found.values())]})
+    return with_fates(reconciled, [found.get(f.object, f) for f in result.fates])
 
 
 def lost_in_transit(result: RunResult) -> dict[str, str]:
     """``{object: robot}`` for every object a halted robot was carrying (from the traces)."""
-    return {f.object: f.robot for f in fates(result, Facts()) if f.fate == "lost in transit"}
+    return {f.object: f.holder for f in fates(result, Facts())
+            if f.fate is Fate.HELD and f.holder is not None}
 
 
 def mark_lost_in_transit(result: RunResult) -> RunResult:

@@ -22,13 +22,11 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from onsite.core.skills import Outcome
+from onsite.core.skills import Outcome, OutcomeKind
 from onsite.fleet.protocol import ExecuteReply, robot_of
 from onsite.fleet.session import Bridge, is_name, text
 
 log = logging.getLogger(__name__)
-FENCING = ("refused: call for incarnation", "fenced:")
-"""How a robot's refusal of a call meant for another incarnation of it starts."""
 MAX_SHOWN = 120
 
 
@@ -40,8 +38,9 @@ def _short(answer: str) -> str:
 def failed_reply(call_id: str, reason: str) -> ExecuteReply:
     """A failed, halted reply standing in for an answer that cannot be trusted."""
     now = time.time()
-    return ExecuteReply(id=call_id, outcome=Outcome.failure(reason, halted=True), started=now,
-                        ended=now)
+    return ExecuteReply(id=call_id, outcome=Outcome.failure(reason, halted=True,
+                                                            kind=OutcomeKind.UNTRUSTED),
+                        started=now, ended=now)
 
 
 def parse_reply(robot: str, call_id: str, answer: str) -> ExecuteReply:
@@ -63,21 +62,21 @@ def foreign_cancel(robot: str, call_id: str, outcome: Outcome, asked: set[str]) 
     """A call cancelled though this coordinator never asked (anyone can send a cancel to an open
     fleet) is an alarm: one line, and the outcome's reason says so."""
     reason = outcome.reason or ""
-    if outcome.ok or not reason.startswith("cancelled:") or call_id in asked:
+    if outcome.kind is not OutcomeKind.CANCELLED or call_id in asked:
         return outcome
     alarm = (f"ALARM: call {call_id} for robot {robot} was cancelled by a process other than this "
              f"coordinator ({_short(reason)})")
     log.warning("%s; use a secure fleet (onsite fleet keys) to rule that out", alarm)
-    return outcome.model_copy(update={"reason": alarm})
+    return outcome.model_copy(update={"reason": alarm, "kind": OutcomeKind.UNTRUSTED})
 
 
 def _fencing(answer: str) -> bool:
     """Whether ``answer`` is a robot refusing a call meant for another incarnation of it."""
     try:
-        reason = ExecuteReply.model_validate_json(answer).outcome.reason
+        kind = ExecuteReply.model_validate_json(answer).outcome.kind
     except ValidationError:
         return False
-    return (reason or "").startswith(FENCING)
+    return kind is OutcomeKind.FENCED
 
 
 def judge(robot: str, call_id: str, answers: list[str]) -> str | None:

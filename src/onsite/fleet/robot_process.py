@@ -5,7 +5,6 @@ from __future__ import annotations
 import asyncio
 import logging
 import os
-import signal
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -13,6 +12,7 @@ from typing import TYPE_CHECKING
 from onsite.core.skills import Skill
 from onsite.errors import UsageError
 from onsite.execution.backend import AnyBackend, RobotBackend, as_async
+from onsite.execution.stop import stop_on_signals
 from onsite.fleet.protocol import RobotInfo, new_incarnation
 from onsite.fleet.robot_backends import SETUP_TIMEOUT, SIMULATED, backend_expected, make_robot_backend
 from onsite.fleet.robot_server import RobotServer
@@ -189,12 +189,3 @@ async def _first(*events: asyncio.Event) -> None:
     finally:
         for w in waits:
             w.cancel()
-
-
-def stop_on_signals() -> asyncio.Event:
-    """An event set by SIGTERM or SIGINT (a clean stop: token undeclared, session closed)."""
-    stop = asyncio.Event()
-    loop = asyncio.get_running_loop()
-    for sig in (signal.SIGTERM, signal.SIGINT):
-        loop.add_signal_handler(sig, stop.set)
-    return stop

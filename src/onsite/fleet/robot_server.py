@@ -15,7 +15,7 @@ import time
 from collections import OrderedDict
 from typing import Any
 
-from onsite.core.skills import Outcome, SkillCall
+from onsite.core.skills import Outcome, OutcomeKind, SkillCall
 from onsite.errors import OnsiteError, UsageError
 from onsite.execution.backend import RobotBackend
 from onsite.fleet.protocol import (
@@ -186,12 +186,14 @@ class RobotServer:
         """Why this robot will not run the request (None: it will)."""
         if self.fenced.is_set():
             return Outcome.failure(f"fenced: incarnation {self.incarnation} of {self.info.robot} "
-                                   "was replaced by a newer one", halted=True)
+                                   "was replaced by a newer one", halted=True, kind=OutcomeKind.FENCED)
         if request.incarnation and request.incarnation != self.incarnation:
             return Outcome.failure(f"refused: call for incarnation {request.incarnation}, this is "
-                                   f"{self.incarnation} (the robot restarted)", halted=True)
+                                   f"{self.incarnation} (the robot restarted)", halted=True,
+                                   kind=OutcomeKind.FENCED)
         if self._running is not None:
-            return Outcome.failure(f"busy: {self.info.robot} is executing call {self._running[0].id}")
+            return Outcome.failure(f"busy: {self.info.robot} is executing call {self._running[0].id}",
+                                   kind=OutcomeKind.BUSY)
         return None
 
     async def _run(self, request: ExecuteRequest, started: float, since: float) -> ExecuteReply:
@@ -202,11 +204,13 @@ class RobotServer:
             outcome = await self._backend_call(request.id, request.call, since)
         except asyncio.CancelledError:
             asked = self._cancelled.get(request.id)  # else the robot process is stopping
-            outcome = Outcome.failure(f"cancelled: {asked}" if asked is not None
-                                      else "stopped: the robot process is shutting down")
+            outcome = (Outcome.failure(f"cancelled: {asked}", kind=OutcomeKind.CANCELLED)
+                       if asked is not None else
+                       Outcome.failure("stopped: the robot process is shutting down",
+                                       kind=OutcomeKind.STOPPED))
         except Exception as err:  # a backend's bug fails the call, not the robot process
             log.warning("%s: backend failed on %s: %s", self.info.robot, request.call, err)
-            outcome = Outcome.failure(f"backend error: {err}")
+            outcome = Outcome.failure(f"backend error: {err}", kind=OutcomeKind.BACKEND_ERROR)
         finally:
             ticker.cancel()
             self._cancelled.pop(request.id, None)

@@ -30,7 +30,7 @@ def router_endpoints(listen: tuple[str, ...], peers: tuple[str, ...],
 
 async def run_router(where: Endpoints, stop: asyncio.Event | None = None) -> None:
     """Route the fleet's traffic until ``stop`` is set (or SIGTERM/SIGINT)."""
-    from onsite.fleet.robot_process import stop_on_signals
+    from onsite.execution.stop import stop_on_signals
 
     session = open_session(where)
     log.info("router listening on %s", ", ".join(where.listen) or "the configured endpoints")

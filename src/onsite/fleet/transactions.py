@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections import Counter, OrderedDict
 from dataclasses import dataclass
 
-from onsite.core.skills import Outcome
+from onsite.core.skills import Outcome, OutcomeKind
 from onsite.fleet.protocol import ActRequest
 from onsite.sim.household import SimulatedHousehold, SimulatedRobot
 
@@ -51,8 +51,8 @@ class Ledger:
         self.applied: Counter[str] = Counter()
         self.reserved: dict[str, str] = {}
 
-    def refuse(self, reason: str) -> Outcome:
-        return Outcome.failure(reason, halted=True)
+    def refuse(self, reason: str, kind: OutcomeKind = OutcomeKind.REFUSED) -> Outcome:
+        return Outcome.failure(reason, halted=True, kind=kind)
 
     def forget(self, robot: str) -> None:
         """Drop a robot's begun calls (its process restarted: they can never complete)."""
@@ -72,7 +72,8 @@ class Ledger:
         if pending is None:
             return Outcome.failure(f"unknown call {cid}: never begun at this world (it was reset?)")
         outcome = (self._apply(body, pending) if request.phase == "complete"
-                   else Outcome.failure("aborted: the call was cancelled before it completed"))
+                   else Outcome.failure("aborted: the call was cancelled before it completed",
+                                        kind=OutcomeKind.CANCELLED))
         self._remember(cid, outcome)
         return outcome
 

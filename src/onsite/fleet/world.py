@@ -16,7 +16,7 @@ import logging
 import threading
 from typing import Any
 
-from onsite.core.skills import Skill
+from onsite.core.skills import OutcomeKind, Skill
 from onsite.fleet.owner import check_owner, ensure_owner_token
 from onsite.fleet.protocol import ActReply, ActRequest, Body, WorldState, world_key
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
@@ -61,7 +61,8 @@ class World:
         current = self.incarnations.get(request.robot, "")
         if request.incarnation and current and request.incarnation != current:
             return ActReply(outcome=self.ledger.refuse(
-                f"fenced: {request.robot} incarnation {request.incarnation} is not the live one"))
+                f"fenced: {request.robot} incarnation {request.incarnation} is not the live one",
+                OutcomeKind.FENCED))
         outcome = self.ledger.act(body, request)
         after = self.ledger.body_after(request.id) if request.phase == "begin" else None
         now = self.body(request.robot)
@@ -178,7 +179,7 @@ async def run_world(scenario: Scenario, endpoints: Endpoints, fleet: str = "defa
                     faults: list[Fault] | None = None, stop: asyncio.Event | None = None) -> None:
     """Serve the world until ``stop`` is set (or SIGTERM/SIGINT); refuses a second world."""
     from onsite.errors import UsageError
-    from onsite.fleet.robot_process import stop_on_signals
+    from onsite.execution.stop import stop_on_signals
 
     session = open_session(endpoints)
     bridge = Bridge(session, asyncio.get_running_loop())

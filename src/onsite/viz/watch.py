@@ -1,5 +1,5 @@
 """Watching a fleet run: keep the site and knowledge the robots reported and, with a live server,
-follow the run on it (the ``watch`` of ``onsite.fleet.coordinator.run_fleet``)."""
+follow the run on it (the ``robots`` and ``plan`` hooks of a run, ``RunHooks``)."""
 
 from __future__ import annotations
 
@@ -8,34 +8,14 @@ import threading
 from collections.abc import Callable
 from types import TracebackType
 
-from onsite.context import PlanningContext
 from onsite.execution.executor import Observer
 from onsite.knowledge import KnowledgeSet
-from onsite.pipeline import Plan, PlanHook, RunResult
-from onsite.planning import Allocation, Decomposition, Execution, PlannerProtocol, PlannerWrapper
+from onsite.runs import Plan, Robots, RunResult
 from onsite.site import Site
 from onsite.viz.follow import MOVE_EVERY, LiveRun
 from onsite.viz.live import REFRESH, LiveServer, wait_for_client
 
 log = logging.getLogger(__name__)
-
-
-class PlanTap(PlannerWrapper):
-    """A planner that tells ``on_plan`` the plan it made, when its execution is asked for (for a
-    run whose pipeline call cannot take ``on_plan`` itself, such as a fleet run's)."""
-
-    def __init__(self, planner: PlannerProtocol, on_plan: PlanHook):
-        super().__init__(planner)
-        self._on_plan, self._instruction = on_plan, ""
-
-    def decompose(self, instruction: str, ctx: PlanningContext) -> Decomposition:
-        self._instruction = instruction
-        return self.inner.decompose(instruction, ctx)
-
-    def execution(self, ctx: PlanningContext, decomposition: Decomposition, allocation: Allocation,
-                  adapt: bool) -> Execution:
-        self._on_plan(Plan(self._instruction, self.name, decomposition, dict(allocation)))
-        return self.inner.execution(ctx, decomposition, allocation, adapt)
 
 
 class Repeater:
@@ -68,14 +48,12 @@ class FleetWatch:
         self.site: Site | None = None
         self.knowledge: KnowledgeSet = {}
         self.live: LiveRun | None = None
+        self.result: RunResult | None = None
         self._repeaters: list[Repeater] = []
 
-    def planner(self, planner: PlannerProtocol) -> PlannerProtocol:
-        """The planner to run with: tapped for its plan when the run is followed live (where the
-        run can be given ``on_plan=watch.planned`` instead, the planner needs no tap)."""
-        return planner if self.server is None else PlanTap(planner, self.planned)
-
-    def __call__(self, site: Site, knowledge: KnowledgeSet) -> Observer | None:
+    def __call__(self, robots: Robots) -> Observer | None:
+        """The run's robots hook: keep the site and knowledge they reported; follow them live."""
+        site, knowledge = robots.site, robots.knowledge
         self.site, self.knowledge = site, knowledge
         if self.server is None:
             return None
@@ -87,6 +65,7 @@ class FleetWatch:
 
     def finish(self, result: RunResult) -> None:
         """The run ended: the live view gets what only the result says."""
+        self.result = result
         if self.live is not None:
             self.live.finish(result)
 
@@ -103,8 +82,8 @@ class FleetWatch:
         self.close()
 
     def planned(self, plan: Plan) -> None:
-        """The pipeline's ``on_plan``: the first plan goes to the live view (reallocations reach
-        it as the observer's events)."""
+        """The run's plan hook: the first plan goes to the live view (reallocations reach it as
+        the observer's events)."""
         if self.live is None or plan.halted:
             return
         try:
