@@ -4,7 +4,7 @@ the same JSON shape in ``onsite run --json`` and back."""
 from __future__ import annotations
 
 import json
-from typing import Any
+from typing import Any, get_args
 
 import pytest
 from pydantic import TypeAdapter
@@ -21,13 +21,24 @@ from onsite.language import (
 )
 from onsite.pipeline import RunResult, run_simulated
 from onsite.planning.events import (
+    Calibrating,
     FailureKind,
     Fallback,
     GroundedFallback,
+    GroundedStep,
     Invalid,
+    LexiconFallback,
+    MakespanOverride,
+    NoKnownObjects,
+    Note,
     Override,
     PlannerEvent,
+    RandomFallback,
+    Ranked,
     Repaired,
+    ScoringFailed,
+    UnknownObject,
+    WeakEvidence,
 )
 from onsite.planning.llm_io import ask_validated, failure_of
 from onsite.planning.planners.registry import make_planner
@@ -36,6 +47,26 @@ from onsite.scenario import load_scenario
 ASK = [{"role": "user", "content": "yes or no?"}]
 SCHEMA = {"type": "object"}
 EVENT: TypeAdapter[PlannerEvent] = TypeAdapter(PlannerEvent)
+EVERY_KIND: list[PlannerEvent] = [
+    Invalid(stage="decompose", failure=FailureKind.NOT_JSON, problem="not JSON", reply="{"),
+    Repaired(stage="decompose"),
+    Fallback(stage="plan", failure=FailureKind.TIMEOUT, problem="ModelTimeout: late"),
+    ScoringFailed(stage="allocate", problem="ScoringUnsupported: chat only"),
+    GroundedFallback(),
+    RandomFallback(),
+    LexiconFallback(),
+    GroundedStep(robot="robot1", call="navigation(kitchen)"),
+    Override(subtask="s1", object="apple", proposed="robot2", chosen="robot1",
+             scores={"robot1": 0.9, "robot2": 0.1}),
+    MakespanOverride(proposed=120.5, optimal=60.25),
+    NoKnownObjects(),
+    UnknownObject(note="no robot knows a laptop"),
+    Calibrating(forms=["apple", "apples"], note="calibrating 2 forms"),
+    Ranked(top=[("toothbrush", -1.5), ("toothpaste", -2.25)]),
+    WeakEvidence(best="plate"),
+    Note(stage="plan", note="a planner of the user's own says why"),
+]
+"""One event of each kind, with every field set away from its default where it has one."""
 
 
 class Failing:
@@ -95,6 +126,16 @@ def test_events_keep_their_json_shape_through_a_run() -> None:
         e for e in dumped if e["event"] == "override").items()
     again = RunResult.model_validate_json(run.model_dump_json())
     assert again.events == run.events and override in again.events
+
+
+def test_a_run_with_events_of_every_kind_round_trips_through_its_json() -> None:
+    assert {type(e) for e in EVERY_KIND} == set(get_args(get_args(PlannerEvent)[0]))
+    sc = load_scenario("paper_house")
+    run = run_simulated("Could you please find an apple and a banana?", sc, paper_tables(),
+                        make_planner("grounded")).model_copy(update={"events": EVERY_KIND})
+    again = RunResult.model_validate_json(run.model_dump_json())
+    assert [type(e) for e in again.events] == [type(e) for e in EVERY_KIND]
+    assert again.events == EVERY_KIND and again.model_dump() == run.model_dump()  # all that is saved
 
 
 def test_an_event_written_before_it_was_typed_still_reads() -> None:

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from enum import StrEnum
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, Field
 
 from onsite.core.tasks import Subtask
 
-__all__ = ["Allocation", "Assignment", "Decomposition", "DecompositionStatus", "PlannerEvent", "Subtask",
+__all__ = ["Allocation", "Assignment", "Decomposition", "DecompositionStatus", "Subtask",
            "make_subtasks"]
 
 
@@ -40,17 +40,6 @@ class Assignment(BaseModel):
 
 
 Allocation = dict[str, Assignment]
-
-
-class PlannerEvent(BaseModel):
-    """Something a planner did that a user should see (a repair, a fallback, an override), with
-    its details (``subtask``, ``robot``, ``reply``, ...) as extra fields."""
-
-    model_config = ConfigDict(extra="allow")
-
-    stage: str
-    event: str
-    problem: str | None = None
 
 
 def make_subtasks(objects: list[str], inferred: bool = False) -> list[Subtask]:
