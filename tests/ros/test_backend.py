@@ -8,7 +8,9 @@ import math
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 from rosproc import RosMaster, wait_for_file
@@ -36,13 +38,45 @@ def run(backend: Ros1Backend, *calls: SkillCall) -> list[str]:
     return asyncio.run(go())
 
 
+def eventually(check: Callable[[], bool], within: float = 5.0) -> None:
+    """Return once ``check()`` holds (polled); fail after ``within`` seconds."""
+    deadline = time.monotonic() + within
+    while not check():
+        assert time.monotonic() < deadline, f"not within {within:g} s"
+        time.sleep(0.01)
+
+
+async def goal_state(goals: Any, done: Callable[[str], bool], within: float = 5.0) -> str:
+    """The state of the goal of ``goals`` (a ``SimpleActionClient``: LOST before its first) once
+    ``done`` holds of it, polled; the last state seen after ``within`` seconds."""
+    deadline = time.monotonic() + within
+    while True:
+        state = GOAL_STATES[goals.get_state()]
+        if done(state) or time.monotonic() > deadline:
+            return state
+        await asyncio.sleep(0.01)
+
+
+def active(state: str) -> bool:
+    """The goal is being worked on (a preempt now preempts it)."""
+    return state == "ACTIVE"
+
+
+def ended(state: str) -> bool:
+    """The goal has reached a final state."""
+    return state not in ("PENDING", "ACTIVE")
+
+
 def test_a_navigation_goal_succeeds_and_the_pose_follows(sim_configs: dict[str, Path]) -> None:
     backend = Ros1Backend("robot1", sim_configs["robot1"])
     assert run(backend, nav("kitchen"), nav("dining")) == ["ok", "ok"]
     x, y = HOUSE.rooms["dining"].centre
-    time.sleep(0.2)  # the last amcl_pose on its way
-    assert backend.body.room == "dining" and backend.body.pose is not None
-    assert math.dist((backend.body.pose.x, backend.body.pose.y), (x, y)) < 1e-6
+
+    def at_dining() -> bool:
+        pose = backend.body.pose  # the last amcl_pose may still be on its way
+        return pose is not None and math.dist((pose.x, pose.y), (x, y)) < 1e-6
+    eventually(at_dining)
+    assert backend.body.room == "dining"
 
 
 def test_the_calls_pose_wins_over_the_configs(sim_configs: dict[str, Path]) -> None:
@@ -92,13 +126,12 @@ async def _preempted(backend: Ros1Backend, how: str) -> tuple[str, str]:
     if how == "deadline":
         with pytest.raises(TimeoutError):
             await asyncio.wait_for(backend.execute(call), 0.4)
-        await asyncio.sleep(0.5)
-        return "cancelled", GOAL_STATES[goals.get_state()]
+        return "cancelled", await goal_state(goals, ended)
     task = asyncio.ensure_future(backend.execute(call))
-    await asyncio.sleep(0.4)
+    assert await goal_state(goals, active) == "ACTIVE"
     await backend.cancel()
     outcome = await asyncio.wait_for(task, 5)
-    return outcome.reason or "ok", GOAL_STATES[goals.get_state()]
+    return outcome.reason or "ok", await goal_state(goals, ended)
 
 
 def test_a_deadline_preempts_the_goal(sim_configs: dict[str, Path]) -> None:
@@ -171,8 +204,9 @@ def test_a_cancel_or_a_deadline_preempts_a_pick_goal(sim_configs: dict[str, Path
 
     async def go() -> tuple[str, str]:
         await backend.setup()
+        goals = backend._actions[Skill.PICK].client
         task = asyncio.ensure_future(backend.execute(pick))
-        await asyncio.sleep(0.4)
+        assert await goal_state(goals, active) == "ACTIVE"
         if how == "cancel":
             await backend.cancel()
             reason = (await asyncio.wait_for(task, 5)).reason or "ok"
@@ -180,9 +214,8 @@ def test_a_cancel_or_a_deadline_preempts_a_pick_goal(sim_configs: dict[str, Path
             task.cancel()
             with pytest.raises(asyncio.CancelledError):
                 await task
-            await asyncio.sleep(0.3)
             reason = "cancelled"
-        return reason, GOAL_STATES[backend._actions[Skill.PICK].client.get_state()]
+        return reason, await goal_state(goals, ended)
     expected = "pick banana PREEMPTED: goal cancelled" if how == "cancel" else "cancelled"
     assert asyncio.run(go()) == (expected, "PREEMPTED")
 
