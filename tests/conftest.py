@@ -1,4 +1,4 @@
-"""Test-wide settings: caches go to a temporary folder, never the user's."""
+"""Test-wide settings (caches go to a temporary folder, never the user's) and shared fixtures."""
 
 from __future__ import annotations
 
@@ -7,7 +7,15 @@ from pathlib import Path
 
 import pytest
 
+from onsite.scenario import Scenario, load_scenario
+
 sys.path.insert(0, str(Path(__file__).parent))
+
+
+@pytest.fixture(scope="session")
+def house() -> Scenario:
+    """The paper's house, the built-in scenario (frozen, so one for the whole session)."""
+    return load_scenario("paper_house")
 
 
 @pytest.fixture(autouse=True)

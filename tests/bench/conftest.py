@@ -1,4 +1,4 @@
-"""Fixtures for the benchmark tests: the built-in scenarios and the paper's tables."""
+"""Fixtures for the benchmark tests: the arena (the house is shared) and the paper's tables."""
 
 from __future__ import annotations
 
@@ -7,11 +7,6 @@ import pytest
 from onsite.knowledge import KnowledgeSet
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.scenario import Scenario, load_scenario
-
-
-@pytest.fixture(scope="session")
-def house() -> Scenario:
-    return load_scenario("paper_house")
 
 
 @pytest.fixture(scope="session")

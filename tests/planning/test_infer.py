@@ -25,12 +25,13 @@ from onsite.planning.decompose.words import asked_for, place_hits, place_support
 from onsite.planning.events import Calibrating, PlannerEvent
 from onsite.planning.planners.grounded import GroundedPlanner
 from onsite.planning.types import DecompositionStatus
-from onsite.scenario import load_scenario
+from onsite.scenario import Scenario
 
 
 @pytest.fixture(scope="module")
-def house() -> PlanningContext:
-    return planning_view(load_scenario("paper_house").site, paper_tables())
+def view(house: Scenario) -> PlanningContext:
+    """The house as the planners see it, with the paper's tables."""
+    return planning_view(house.site, paper_tables())
 
 
 @pytest.fixture
@@ -109,15 +110,15 @@ def test_asked_for_finds_the_named_thing(text: str, named: list[str]) -> None:
 
 @pytest.mark.parametrize("text", ["Bring me a snack.", "Can I have something sweet?",
                                   "Could you get me some cleaning supplies?"])
-def test_a_kind_of_thing_no_label_names_leaves_every_label(house: PlanningContext,
+def test_a_kind_of_thing_no_label_names_leaves_every_label(view: PlanningContext,
                                                            text: str) -> None:
-    assert sorted(candidates_for(text, house)[0]) == sorted(house.labels)
+    assert sorted(candidates_for(text, view)[0]) == sorted(view.labels)
 
 
 @pytest.mark.parametrize("text", ["Can I have my wallet?", "Have you seen my glasses?",
                                   "Where did I leave my passport?"])
-def test_a_particular_thing_no_robot_knows_is_refused(house: PlanningContext, text: str) -> None:
-    labels, note = candidates_for(text, house)
+def test_a_particular_thing_no_robot_knows_is_refused(view: PlanningContext, text: str) -> None:
+    labels, note = candidates_for(text, view)
     assert labels == [] and note is not None and note.startswith("no robot knows")
 
 
@@ -133,11 +134,11 @@ def test_named_phrases_lists_every_thing_named(text: str, named: list[list[str]]
 
 
 def test_a_thing_no_robot_knows_beside_known_ones_is_left_out_with_a_note(
-        house: PlanningContext) -> None:
-    d = GroundedPlanner(model=NoCalls()).decompose("Bring me an apple and my laptop.", house)
+        view: PlanningContext) -> None:
+    d = GroundedPlanner(model=NoCalls()).decompose("Bring me an apple and my laptop.", view)
     assert [s.object for s in d.subtasks] == ["apple"] and d.unresolved == ["laptop"]
     assert d.notes and d.notes[-1].startswith("no robot knows 'laptop': left out")
-    both = GroundedPlanner(model=NoCalls()).decompose("Find both the apples and the mug.", house)
+    both = GroundedPlanner(model=NoCalls()).decompose("Find both the apples and the mug.", view)
     assert [s.object for s in both.subtasks] == ["apple", "cup"] and not both.unresolved
 
 
@@ -154,31 +155,31 @@ def test_place_words_point_at_the_objects_seen_there(tiny: PlanningContext) -> N
     assert support["sponge"][1] == "'b_bath' is a word of b_bath (r2)"
 
 
-def test_a_named_unknown_thing_infers_nothing_and_says_so(house: PlanningContext) -> None:
+def test_a_named_unknown_thing_infers_nothing_and_says_so(view: PlanningContext) -> None:
     model = NoCalls()
-    d = GroundedPlanner(model=model).decompose("Find a unicorn.", house)
+    d = GroundedPlanner(model=model).decompose("Find a unicorn.", view)
     assert d.subtasks == [] and d.status is DecompositionStatus.NO_KNOWN_OBJECTS
     assert "no robot knows 'unicorn'" in d.notes[0] and "pig_doll" in d.notes[0]
     assert model.usage.calls == 0
 
 
-def test_explicit_objects_need_no_model_call(house: PlanningContext) -> None:
-    d = GroundedPlanner(model=NoCalls()).decompose("Could you find the apples and a mug?", house)
+def test_explicit_objects_need_no_model_call(view: PlanningContext) -> None:
+    d = GroundedPlanner(model=NoCalls()).decompose("Could you find the apples and a mug?", view)
     assert [s.object for s in d.subtasks] == ["apple", "cup"] and not d.subtasks[0].inferred
 
 
-def test_a_category_word_keeps_only_the_labels_it_fits(house: PlanningContext) -> None:
-    assert sorted(candidates_for("Bring me a toy, please", house)[0]) == \
+def test_a_category_word_keeps_only_the_labels_it_fits(view: PlanningContext) -> None:
+    assert sorted(candidates_for("Bring me a toy, please", view)[0]) == \
         ["airplane_toy", "car_toy", "truck_toy"]
     model = ScriptedModel(scores=liking("toy", {"pig doll", "truck toy"}))
-    found = infer_scored("Bring me a toy, please", house, model, [])
+    found = infer_scored("Bring me a toy, please", view, model, [])
     assert [o for o, _ in found.objects] == ["truck_toy"]
 
 
-def test_the_relevant_label_wins_over_one_the_model_always_likes(house: PlanningContext) -> None:
+def test_the_relevant_label_wins_over_one_the_model_always_likes(view: PlanningContext) -> None:
     model = ScriptedModel(scores=liking("teeth", {"tooth paste"}, bias="chips bag"))
     events: list[PlannerEvent] = []
-    found = infer_scored("I need to clean my teeth before bed.", house, model, events)
+    found = infer_scored("I need to clean my teeth before bed.", view, model, events)
     assert found.objects[0][0] == "tooth_paste" and "chips_bag" not in dict(found.objects)
     assert events[-1].event == "ranked"
 
@@ -211,29 +212,29 @@ def test_the_join_bar_is_never_under_the_floor() -> None:
 
 
 def test_labels_seen_together_or_sharing_a_name_word_support_each_other(
-        house: PlanningContext) -> None:
-    overlap, where = seen_together(house, "plate", "pudding_box")
+        view: PlanningContext) -> None:
+    overlap, where = seen_together(view, "plate", "pudding_box")
     assert overlap > 0.8 and where.startswith("living_room")
-    assert seen_together(house, "plate", "car_toy")[0] < 0.1
-    support = support_in(house, InferenceSettings(cooccurrence_weight=0.5, shared_word_weight=1.5))
+    assert seen_together(view, "plate", "car_toy")[0] < 0.1
+    support = support_in(view, InferenceSettings(cooccurrence_weight=0.5, shared_word_weight=1.5))
     value, why = support("pig_doll", "sheep_doll")
     assert value >= 1.5 and any("'doll' like pig_doll" in w for w in why)
     assert support("apple", "car_toy") == (0.0, [])
 
 
 def test_a_request_for_a_kind_of_thing_infers_several_with_their_evidence(
-        house: PlanningContext) -> None:
+        view: PlanningContext) -> None:
     model = ScriptedModel(scores=liking("stuffed", {"pig doll", "sheep doll", "penguin doll"}))
     events: list[PlannerEvent] = []
-    found = infer_scored("The baby wants a stuffed animal.", house, model, events)
+    found = infer_scored("The baby wants a stuffed animal.", view, model, events)
     assert sorted(o for o, _ in found.objects) == ["penguin_doll", "pig_doll", "sheep_doll"]
     assert all("relevance z" in why for _, why in found.objects)
     assert sum("like " in why for _, why in found.objects) == 2
 
 
-def test_one_relevant_label_stays_alone(house: PlanningContext) -> None:
+def test_one_relevant_label_stays_alone(view: PlanningContext) -> None:
     model = ScriptedModel(scores=liking("teeth", {"tooth paste"}))
-    found = infer_scored("I need to clean my teeth before bed.", house, model, [])
+    found = infer_scored("I need to clean my teeth before bed.", view, model, [])
     assert [o for o, _ in found.objects] == ["tooth_paste"]
 
 
@@ -252,50 +253,50 @@ def test_the_bar_is_lower_in_a_home_with_few_labels() -> None:
                                  ["a", "b"], settings)] == ["a"]
 
 
-def test_weak_evidence_infers_nothing_and_says_what_to_add(house: PlanningContext) -> None:
+def test_weak_evidence_infers_nothing_and_says_what_to_add(view: PlanningContext) -> None:
     model = ScriptedModel(scores=liking("never said", set()))
     events: list[PlannerEvent] = []
-    found = infer_scored("It's a nice day.", house, model, events)
+    found = infer_scored("It's a nice day.", view, model, events)
     assert found.objects == [] and found.note is not None
     assert "not sure which object" in found.note and "name the object" in found.note
     assert events[-1].event == "weak evidence"
 
 
-def test_scoring_failure_falls_back_to_few_shot_generation(house: PlanningContext) -> None:
+def test_scoring_failure_falls_back_to_few_shot_generation(view: PlanningContext) -> None:
     def broken(messages: list[Message], options: list[str]) -> list[float]:
         raise ModelError("scoring broke")
 
     reply = json.dumps({"subtasks": [{"object": "toothpaste", "reason": "teeth"}]})
     planner = GroundedPlanner(model=ScriptedModel([reply], scores=broken))
-    d = planner.decompose("I need to clean my teeth before bed.", house)
+    d = planner.decompose("I need to clean my teeth before bed.", view)
     assert [s.object for s in d.subtasks] == ["tooth_paste"]
     assert any(e.event == "scoring failed" for e in planner.events)
 
 
-def test_a_model_that_cannot_score_uses_the_same_gate(house: PlanningContext) -> None:
+def test_a_model_that_cannot_score_uses_the_same_gate(view: PlanningContext) -> None:
     model = ScriptedModel([json.dumps({"subtasks": [{"object": "pig doll", "reason": "?"}]})])
-    d = GroundedPlanner(model=model).decompose("Bring me my laptop.", house)
+    d = GroundedPlanner(model=model).decompose("Bring me my laptop.", view)
     assert d.subtasks == [] and "laptop" in d.notes[0] and model.remaining == 1
-    d = GroundedPlanner(model=model).decompose("The baby wants a stuffed animal.", house)
+    d = GroundedPlanner(model=model).decompose("The baby wants a stuffed animal.", view)
     assert [s.object for s in d.subtasks] == ["pig_doll"] and d.subtasks[0].inferred
 
 
-def test_neutral_requests_are_scored_once_per_model(house: PlanningContext) -> None:
+def test_neutral_requests_are_scored_once_per_model(view: PlanningContext) -> None:
     from onsite.planning.decompose.relevance import NEUTRAL_REQUESTS, PHRASINGS
 
     model = ScriptedModel(scores=liking("teeth", {"tooth paste"}))
-    infer_scored("I need to clean my teeth before bed.", house, model, [])
+    infer_scored("I need to clean my teeth before bed.", view, model, [])
     assert model.usage.calls == len(PHRASINGS) * (len(NEUTRAL_REQUESTS) + 1)
-    infer_scored("Time to brush my teeth.", house, model, [])
+    infer_scored("Time to brush my teeth.", view, model, [])
     assert model.usage.calls == len(PHRASINGS) * (len(NEUTRAL_REQUESTS) + 2)
 
 
-def test_a_first_request_says_which_forms_it_calibrates(house: PlanningContext) -> None:
+def test_a_first_request_says_which_forms_it_calibrates(view: PlanningContext) -> None:
     model = ScriptedModel(scores=liking("teeth", {"tooth paste"}))
     first: list[PlannerEvent] = []
-    infer_scored("I need to clean my teeth before bed.", house, model, first)
+    infer_scored("I need to clean my teeth before bed.", view, model, first)
     calibrating = [e for e in first if isinstance(e, Calibrating)]
     assert len(calibrating) == 1 and "tooth paste" in calibrating[0].forms
     again: list[PlannerEvent] = []
-    infer_scored("Time to brush my teeth.", house, model, again)
+    infer_scored("Time to brush my teeth.", view, model, again)
     assert not any(e.event == "calibrating" for e in again)

@@ -1,4 +1,4 @@
-"""Fixtures for the spatial concept tests: the paper's house, its sessions, learned knowledge."""
+"""Fixtures for the spatial concept tests: the house's sessions and the knowledge learned from them."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from onsite.knowledge import RobotKnowledge
-from onsite.scenario import Scenario, load_scenario
+from onsite.scenario import Scenario
 from onsite.spatial_concepts import Observation, generate_sessions, learn_scenario
 
 
@@ -15,11 +15,6 @@ from onsite.spatial_concepts import Observation, generate_sessions, learn_scenar
 def _private_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Every test gets an empty cache folder of its own."""
     monkeypatch.setenv("ONSITE_CACHE_DIR", str(tmp_path / "cache"))
-
-
-@pytest.fixture(scope="session")
-def house() -> Scenario:
-    return load_scenario("paper_house")
 
 
 @pytest.fixture(scope="session")

@@ -9,16 +9,11 @@ from onsite.knowledge import KnowledgeSet
 from onsite.knowledge_sets import paper_tables
 from onsite.pipeline import RunResult, run_simulated
 from onsite.planning.planners.registry import make_planner
-from onsite.scenario import Scenario, load_scenario
+from onsite.scenario import Scenario
 from onsite.sim.faults import parse_faults
 from onsite.viz import Replay, build_replay
 
 APPLE_AND_BANANA = "Could you please find an apple and a banana?"
-
-
-@pytest.fixture(scope="session")
-def house() -> Scenario:
-    return load_scenario("paper_house")
 
 
 @pytest.fixture(scope="session")
