@@ -60,7 +60,8 @@ class Room(_Strict):
         """The outline as a polygon."""
         if self.polygon is not None:
             return list(self.polygon)
-        x0, y0, x1, y1 = self.rect  # type: ignore[misc]
+        assert self.rect is not None  # the validator gives a room exactly one shape
+        x0, y0, x1, y1 = self.rect
         return [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
 
     @property

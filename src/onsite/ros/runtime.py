@@ -8,12 +8,14 @@ importable, so none of its packages shadows the environment's (numpy, yaml, ...)
 
 from __future__ import annotations
 
+import http.client
 import importlib
 import os
 import sys
 import threading
 import xmlrpc.client
 from types import ModuleType
+from typing import Any
 
 from onsite.errors import UsageError
 
@@ -53,7 +55,7 @@ def master_uri() -> str:
     return os.environ.get("ROS_MASTER_URI", "http://localhost:11311")
 
 
-def _ask(uri: str, method: str, *args: str, timeout: float = 1.0) -> list[object] | None:
+def _ask(uri: str, method: str, *args: str, timeout: float = 1.0) -> list[Any] | None:
     """One ROS XML-RPC call (master or node API) that gives up after ``timeout`` seconds; None
     when nobody answers or the answer is an error."""
     proxy = xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout))
@@ -75,7 +77,7 @@ def publisher_uri(topic: str, timeout: float = 1.0) -> str | None:
     state = _ask(master_uri(), "getSystemState", timeout=timeout)
     if state is None:
         return None
-    publishers = dict(state[0][0])  # type: ignore[index]
+    publishers = dict(state[0][0])
     for node in publishers.get(topic, []):
         found = _ask(master_uri(), "lookupNode", node, timeout=timeout)
         if found is not None and node_alive(str(found[0]), timeout):
@@ -110,7 +112,7 @@ class _TimeoutTransport(xmlrpc.client.Transport):
         super().__init__()
         self.timeout = timeout
 
-    def make_connection(self, host: tuple[str, dict[str, str]] | str):  # type: ignore[no-untyped-def]
+    def make_connection(self, host: tuple[str, dict[str, str]] | str) -> http.client.HTTPConnection:
         conn = super().make_connection(host)
         conn.timeout = self.timeout
         return conn

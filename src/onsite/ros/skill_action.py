@@ -63,9 +63,9 @@ def action_class(name: str) -> type[Any]:
     if name == SKILL_ACTION:
         return skill_action()["SkillAction"]
     found = ros_module("roslib.message").get_message_class(name)
-    if found is None or not hasattr(found(), "action_goal"):
+    if not isinstance(found, type) or not hasattr(found(), "action_goal"):
         from onsite.errors import UsageError
 
         raise UsageError(f"unknown ROS action type {name!r}: install its package (pkg/NameAction)",
                          param="ros_config")
-    return found  # type: ignore[no-any-return]
+    return found

@@ -36,9 +36,9 @@ def service_class(name: str) -> type[Any]:
     if name == SKILL_SRV:
         return skill_service()
     found = ros_module("roslib.message").get_service_class(name)
-    if found is None:
+    if not isinstance(found, type):
         from onsite.errors import UsageError
 
         raise UsageError(f"unknown ROS service type {name!r}: install its package (pkg/Srv)",
                          param="ros_config")
-    return found  # type: ignore[no-any-return]
+    return found
