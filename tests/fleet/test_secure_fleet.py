@@ -22,7 +22,7 @@ from fleetproc import free_port
 
 from onsite.core.skills import Outcome
 from onsite.errors import UsageError
-from onsite.fleet.coordinator import FleetOptions, run_fleet
+from onsite.fleet.coordinator import Fleet, run_fleet
 from onsite.fleet.discovery import live_robots
 from onsite.fleet.launcher import FleetState
 from onsite.fleet.owner import OWNER_ENV
@@ -109,7 +109,9 @@ def test_a_rogue_without_the_fleets_credentials_cannot_connect(secure: SecureFle
 
 class Insider:
     """A process holding robot2's certificate that tries to be robot1: answer its calls,
-    announce it (and a robot9), and cancel every call of robot1 it learns of."""
+    announce it (and a robot9), and cancel every call of robot1 it learns of. Last it declares
+    one token robot2 may declare (``control``): once the owner sees that one, the router has had
+    every forbidden declaration before it on the same session."""
 
     def __init__(self, fleet: SecureFleet, keys: Path) -> None:
         import zenoh
@@ -118,11 +120,13 @@ class Insider:
         self.spy = open_session(Endpoints(config_file=config_path(keys, "coordinator")))
         self.asked, self.cancels, self.fleet = 0, 0, fleet.name
         r1 = robot_key(fleet.name, "robot1", "")
+        self.forged = [f"{r1}alive/fffffffffffffffffffffffffff", robot_key(fleet.name, "robot9", "alive/x")]
+        self.control = robot_key(fleet.name, "robot2", "insider")
         self.declared: list[Any] = [
             self.session.declare_queryable(f"{r1}execute", self._answer),
-            self.session.liveliness().declare_token(f"{r1}alive/fffffffffffffffffffffffffff"),
-            self.session.liveliness().declare_token(robot_key(fleet.name, "robot9", "alive/x")),
-            self.spy.declare_subscriber(f"{r1}events", zenoh.handlers.Callback(self._cancel))]
+            *(self.session.liveliness().declare_token(key) for key in self.forged),
+            self.spy.declare_subscriber(f"{r1}events", zenoh.handlers.Callback(self._cancel)),
+            self.session.liveliness().declare_token(self.control)]
         self.cancel_key = f"{r1}cancel"
 
     def _answer(self, query: Any) -> None:
@@ -136,6 +140,18 @@ class Insider:
         if event.phase == "started":
             self.session.put(self.cancel_key, CancelRequest(id=event.id, reason="rogue").model_dump_json())
             self.cancels += 1
+
+    def tokens(self, key: str) -> list[str]:
+        """The liveliness tokens on ``key`` as the fleet's owner sees them, through the router."""
+        replies = self.spy.liveliness().get(key, timeout=1.0)
+        return [str(r.ok.key_expr) for r in replies if r.ok is not None]
+
+    def settle(self, within: float = 10.0) -> None:
+        """Return once the owner sees the control token (its query also follows the spy's
+        subscriber through the router): what the router let through has arrived by then."""
+        deadline = time.monotonic() + within
+        while not self.tokens(self.control):
+            assert time.monotonic() < deadline, f"the insider's own token not seen in {within:g} s"
 
     def reset(self) -> int:
         """Ask the world to reset (as robot2, with no owner's token); how many answered."""
@@ -168,17 +184,19 @@ def test_the_demo_runs_on_a_secure_fleet_and_an_insider_cannot_answer_announce_o
     coordinator = Endpoints(config_file=config_path(keys, "coordinator"))
     insider = Insider(fleet, keys)
     try:
-        time.sleep(0.3)  # what the router let through would have reached everyone by now
+        insider.settle()
+        forged = [key for key in insider.forged if insider.tokens(key)]
         with caplog.at_level(logging.WARNING):
             result = run_fleet(DEMO, make_planner("grounded"),
-                               FleetOptions(endpoints=coordinator, fleet=fleet.name, wait=2, fresh=True))
+                               Fleet(endpoints=coordinator, name=fleet.name, wait=2, fresh=True))
         resets = insider.reset()
         live, delivered = asyncio.run(_live_and_world(coordinator, fleet.name))
     finally:
         insider.close()
     assert result.success and result.delivered == ["apple", "banana"] and not result.halted
     assert sorted(delivered) == ["apple", "banana"]  # the world agrees: no forged success
-    assert live == ROBOTS  # robot9 and the second robot1 token were dropped by the router
+    assert forged == []  # declared before the control token, which arrived: dropped by the router
+    assert live == ROBOTS  # robot9 and the second robot1 token were still dropped during the run
     assert insider.asked == 0  # no call of robot1 ever reached the insider's queryable
     assert resets == 0  # the router dropped its reset: the world still has what was delivered
     assert insider.cancels > 0  # it tried to cancel robot1's calls, and nothing was cancelled
