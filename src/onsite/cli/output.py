@@ -9,6 +9,7 @@ from __future__ import annotations
 import functools
 import json
 import math
+import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -26,6 +27,14 @@ if TYPE_CHECKING:
     from onsite.bench.tables import Rows
 
 Progress = Callable[[int, int], None]
+
+
+@functools.cache
+def out_console() -> Console:
+    """The console on stdout (120 columns wide when stdout is not a terminal)."""
+    from rich.console import Console
+
+    return Console(width=None if sys.stdout.isatty() else 120)
 
 
 @functools.cache
@@ -93,8 +102,7 @@ def report(data: dict[str, Any], *, out: Path | None, as_json: bool, heading: st
     """A command's result: the heading and tables on stdout (JSON instead with ``--json``), and
     the JSON written to ``out``."""
     if not as_json:
-        from onsite.cli.render import console
-
+        console = out_console()
         console.print(heading)
         for rows, title in tables:
             console.print(table(rows, title))

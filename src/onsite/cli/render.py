@@ -2,20 +2,19 @@
 
 from __future__ import annotations
 
-import sys
 from typing import TYPE_CHECKING, Any
 
-from rich.console import Console
 from rich.table import Table
 
-from onsite.cli.output import shown
+from onsite.cli.output import out_console, shown
 
 if TYPE_CHECKING:
     from onsite.execution.trace import RobotTrace
     from onsite.knowledge import RobotKnowledge
     from onsite.pipeline import RunResult
 
-console = Console(width=None if sys.stdout.isatty() else 120)
+console = out_console()
+"""The console on stdout (``onsite.cli.output.out_console``)."""
 
 
 def knowledge_table(k: RobotKnowledge) -> Table:
