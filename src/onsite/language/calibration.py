@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol, TypeVar
 
 from onsite.language.baseline_tables import (
     Spread,
@@ -27,19 +27,38 @@ from onsite.language.baseline_tables import (
 from onsite.language.checks import check_continuations, check_messages
 from onsite.language.types import Message
 
-if TYPE_CHECKING:
-    from onsite.language.base import ChatModel
-
 log = logging.getLogger(__name__)
 if log.level == logging.NOTSET:
     log.setLevel(logging.INFO)
 PROGRESS_EVERY = 10.0
+T = TypeVar("T")
+
+
+class Calibrated(Protocol):
+    """What a calibrator asks of its model (``onsite.language.base.ChatModel`` has it all)."""
+
+    def cache_identity(self) -> str:
+        """What tells the model apart in cache keys."""
+        ...
+
+    def score_fresh(self, prompt: list[Message], continuations: Sequence[str]) -> list[float]:
+        """Scores asked of the backend, never of the response cache."""
+        ...
+
+    def cache_get(self, payload: dict[str, Any], decode: Callable[[dict[str, Any]], T | None]
+                  ) -> T | None:
+        """The response cache's entry for ``payload``, decoded."""
+        ...
+
+    def cache_put(self, payload: dict[str, Any], entry: dict[str, Any]) -> None:
+        """Keep ``entry`` in the response cache under ``payload``."""
+        ...
 
 
 class Calibrator:
     """One model's calibration baselines: shipped tables, then memory, then the response cache."""
 
-    def __init__(self, model: ChatModel) -> None:
+    def __init__(self, model: Calibrated) -> None:
         self.model = model
         self._known: dict[str, dict[str, Spread]] = {}
 
