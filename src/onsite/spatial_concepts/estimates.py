@@ -6,8 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from onsite.spatial_concepts.arrays import Array, Index
 from onsite.spatial_concepts.config import SpatialConceptConfig
-from onsite.spatial_concepts.state import Array, Index, ParticleState
+from onsite.spatial_concepts.state import ParticleState
 
 
 @dataclass(frozen=True)

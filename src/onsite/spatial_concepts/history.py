@@ -12,7 +12,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from onsite.spatial_concepts.state import Index
+from onsite.spatial_concepts.arrays import Index
 
 
 class AssignmentHistory:

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.special import gammaln
 
-from onsite.spatial_concepts.state import Array, Index
+from onsite.spatial_concepts.arrays import Array, Index
 from onsite.spatial_concepts.vocabularies import Encoded
 
 PSEUDO = 1.0  # occurrences of p(k) mixed into p(k | w)

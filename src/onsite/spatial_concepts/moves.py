@@ -26,8 +26,8 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from onsite.spatial_concepts.arrays import Array, Index
 from onsite.spatial_concepts.posterior import Posterior, groups
-from onsite.spatial_concepts.state import Array, Index
 
 Move = tuple[Index, Index, Index]  # sessions, their new concepts, their new regions
 MIN_GAIN = 1e-6

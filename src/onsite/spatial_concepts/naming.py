@@ -18,9 +18,9 @@ import numpy as np
 from onsite.core.skills import Pose
 from onsite.errors import UsageError
 from onsite.knowledge import ObjectPresence, Place, RobotKnowledge
+from onsite.spatial_concepts.arrays import Array, Index
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.estimates import Estimates
-from onsite.spatial_concepts.state import Array, Index
 
 
 def to_knowledge(

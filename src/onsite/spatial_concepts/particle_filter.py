@@ -9,6 +9,7 @@ from collections.abc import Callable, Iterable, Sequence
 import numpy as np
 
 from onsite.errors import UsageError
+from onsite.spatial_concepts.arrays import Array, Index
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.estimates import Estimates, read_estimates
 from onsite.spatial_concepts.history import AssignmentHistory
@@ -21,7 +22,7 @@ from onsite.spatial_concepts.informative import (
 from onsite.spatial_concepts.moves import improve
 from onsite.spatial_concepts.observations import Observation
 from onsite.spatial_concepts.posterior import Posterior, Sessions
-from onsite.spatial_concepts.state import Array, Index, ParticleState
+from onsite.spatial_concepts.state import ParticleState
 from onsite.spatial_concepts.tables import joint_table
 from onsite.spatial_concepts.vocabularies import Encoded, Vocabularies, feature_prior
 

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import gammaln
 
+from onsite.spatial_concepts.arrays import Array, Index
 from onsite.spatial_concepts.config import SpatialConceptConfig
-from onsite.spatial_concepts.state import Array, Index
 from onsite.spatial_concepts.vocabularies import Encoded
 
 

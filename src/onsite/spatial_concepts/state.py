@@ -13,18 +13,11 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
+
+from onsite.spatial_concepts.arrays import HEAD, REGION, Array, Index
 
 if TYPE_CHECKING:
     from onsite.spatial_concepts.vocabularies import Encoded
-
-Array = NDArray[np.float64]
-Index = NDArray[np.intp]
-Mask = NDArray[np.bool_]
-
-
-HEAD = 4  # concept row: n_c, word total, object total, feature total, then the counts
-REGION = 7  # region row: n_k, sum x (2), sum x x^T (4)
 
 
 @dataclass

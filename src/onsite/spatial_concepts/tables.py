@@ -11,8 +11,9 @@ import math
 import numpy as np
 from scipy.special import gammaln
 
+from onsite.spatial_concepts.arrays import Array, Index
 from onsite.spatial_concepts.config import SpatialConceptConfig
-from onsite.spatial_concepts.state import Array, Index, ParticleState
+from onsite.spatial_concepts.state import ParticleState
 from onsite.spatial_concepts.vocabularies import Encoded
 
 NEG = -np.inf

@@ -15,9 +15,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from onsite.errors import UsageError
+from onsite.spatial_concepts.arrays import HEAD, Array, Index
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.observations import Observation
-from onsite.spatial_concepts.state import HEAD, Array, Index
 
 MAX_FACTORS = 64  # words and objects of a bag scored as rising factorials
 
