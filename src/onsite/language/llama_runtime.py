@@ -8,17 +8,25 @@ import threading
 from collections.abc import Callable, Iterator
 from contextlib import ExitStack, contextmanager
 from pathlib import Path
+from types import ModuleType
 from typing import Any
+
+from onsite.extras import require
 
 log = logging.getLogger("onsite.language.llama_cpp")
 _lock = threading.Lock()
 _callback: Any = None
 
 
+def llama(module: str = "llama_cpp") -> ModuleType:
+    """llama-cpp-python's ``module``; missing, a UsageError naming the ``local`` extra."""
+    return require(module, "local", "a local model (the embedded one or local:PATH.gguf)")
+
+
 def quiet_llama() -> None:
     """Route llama.cpp's own log lines to ``logging`` at DEBUG, so none reach the terminal."""
     global _callback
-    import llama_cpp
+    llama_cpp = llama()
 
     with _lock:
         if _callback is not None:
@@ -52,7 +60,7 @@ _NO_EXTRA_BUFFERS = {"use_extra_bufts": False}
 @contextmanager
 def _patched(name: str, **fields: Any) -> Iterator[None]:
     """Within the block, llama.cpp's ``name`` defaults have ``fields`` set (hold ``_lock``)."""
-    import llama_cpp.llama_cpp as low
+    low = llama("llama_cpp.llama_cpp")
 
     original = getattr(low, name)
     setattr(low, name, _with_fields(original, **fields))
@@ -64,8 +72,7 @@ def _patched(name: str, **fields: Any) -> Iterator[None]:
 
 def disable_extra_buffers() -> None:
     """For a process that only serves a model: load every model without extra buffer types."""
-    import llama_cpp.llama_cpp as low
-
+    low: Any = llama("llama_cpp.llama_cpp")
     low.llama_model_default_params = _with_fields(low.llama_model_default_params,
                                                   **_NO_EXTRA_BUFFERS)
 
@@ -75,8 +82,7 @@ def load_llama(path: Path, *, n_ctx: int, seed: int, n_threads: int | None,
     """A ``llama_cpp.Llama`` for ``path``, loaded quietly; its context holds ``sequences``
     sequences at once, sharing one KV cache (a prompt evaluated once then serves
     continuations decoded together)."""
-    import llama_cpp
-
+    llama_cpp = llama()
     quiet_llama()
     kwargs: dict[str, Any] = {"model_path": str(path), "n_ctx": n_ctx, "seed": seed,
                               "verbose": False, "n_threads": n_threads,
@@ -92,8 +98,7 @@ def load_llama(path: Path, *, n_ctx: int, seed: int, n_threads: int | None,
 
 def chat_formatter(llm: Any) -> Callable[[list[dict[str, str]]], str]:
     """The function that renders messages into the model's prompt text (with its template)."""
-    from llama_cpp import llama_chat_format
-
+    llama_chat_format = llama("llama_cpp.llama_chat_format")
     template = llm.metadata.get("tokenizer.chat_template")
     if template is None:
         return lambda messages: str(llama_chat_format.format_chatml(messages=messages).prompt)
@@ -103,7 +108,7 @@ def chat_formatter(llm: Any) -> Callable[[list[dict[str, str]]], str]:
         bos_token=_token_text(llm, llm.token_bos()),
         add_generation_prompt=True,
     )
-    return lambda messages: str(formatter(messages=messages).prompt)  # type: ignore[arg-type]
+    return lambda messages: str(formatter(messages=messages).prompt)
 
 
 def _token_text(llm: Any, token: int) -> str:
@@ -117,12 +122,11 @@ def stop_when(llm: Any, stop: Callable[[], bool]) -> None:
     The chat handler calls ``llm.create_completion``; this wraps it on the instance to add a
     stopping criterion, so chat completions stop too (used for call deadlines).
     """
-    from llama_cpp import StoppingCriteriaList
-
+    stopping = llama().StoppingCriteriaList
     original = llm.create_completion
 
     def create_completion(*args: Any, stopping_criteria: Any = None, **kwargs: Any) -> Any:
-        criteria = StoppingCriteriaList([*(stopping_criteria or []), lambda ids, logits: stop()])
+        criteria = stopping([*(stopping_criteria or []), lambda ids, logits: stop()])
         return original(*args, stopping_criteria=criteria, **kwargs)
 
     llm.create_completion = create_completion

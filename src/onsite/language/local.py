@@ -113,6 +113,8 @@ class LocalModel(ChatModel):
             if self._llm is not None:
                 self._llm.close()
             self._llm = None
+            if isinstance(err, UsageError):  # llama-cpp-python is missing: it says so
+                raise
             raise UsageError(f"cannot load {path.name} as a GGUF model ({_first_line(err)});"
                              " check the file, or give local:PATH.gguf another one",
                              param="model") from None

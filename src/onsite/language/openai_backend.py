@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from onsite.errors import UsageError
+from onsite.extras import require
 from onsite.language.base import ChatModel
 from onsite.language.deadline import DeadlinePassed, run_within
 from onsite.language.openai_errors import Failure, classify, not_a_completion
@@ -75,8 +76,8 @@ class OpenAIModel(ChatModel):
         self._client = self._new_client()
 
     def _new_client(self) -> Any:
-        """An SDK client for the server (UsageError without a key or a URL)."""
-        import openai
+        """An SDK client for the server (UsageError without a key or a URL, or the SDK)."""
+        openai = require("openai", "openai", "an OpenAI-compatible model server")
 
         url = self.base_url()
         key = self._api_key or os.environ.get("OPENAI_API_KEY")

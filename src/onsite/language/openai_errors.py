@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from onsite.errors import UsageError
+from onsite.extras import require
 from onsite.language.deadline import DeadlinePassed
 from onsite.language.errors import (
     ModelError,
@@ -32,8 +33,7 @@ def classify(
     With ``asked_format`` (a ``response_format`` was sent), a 400/422, or any error whose
     message names the response format, counts as the server rejecting that format.
     """
-    import openai
-
+    openai = require("openai", "openai", "an OpenAI-compatible model server")
     if isinstance(err, DeadlinePassed | openai.APITimeoutError):
         within = f"within {timeout:g} s" if timeout is not None else "in time"
         return Failure("timeout", True, ModelTimeout(
