@@ -9,15 +9,14 @@ longest-first assignment that is also the fallback when the solver finds nothing
 
 from __future__ import annotations
 
-import logging
 from dataclasses import dataclass, field
 
 from onsite.context import PlanningContext
+from onsite.extras import require
 from onsite.planning.allocate.cost import CostModel, Estimate, estimate, start_offset
 from onsite.planning.events import Events, MakespanOverride
 from onsite.planning.types import Allocation, Assignment, Subtask
 
-log = logging.getLogger(__name__)
 SCALE = 10  # CP-SAT works in integers: tenths of a second / of a metre
 Table = dict[str, dict[str, Estimate]]  # subtask id -> robot -> estimate
 
@@ -75,17 +74,13 @@ def solve(table: Table, allowed: dict[str, list[str]], offset: dict[str, float],
     hint = greedy(table, allowed, offset)
     if not hint:
         return hint, "greedy"
-    try:
-        return _cp_sat(table, allowed, offset, settings, hint)
-    except ImportError as err:  # pragma: no cover - ortools is a dependency
-        log.warning("OR-Tools unavailable (%s): greedy allocation", err)
-        return hint, "greedy"
+    return _cp_sat(table, allowed, offset, settings, hint)
 
 
 def _cp_sat(table: Table, allowed: dict[str, list[str]], offset: dict[str, float],
             settings: Settings, hint: dict[str, str]) -> tuple[dict[str, str], str]:
-    from ortools.sat.python import cp_model
-
+    cp_model = require("ortools.sat.python.cp_model", "optimal",
+                       "the expected-makespan allocation (planners optimal and hybrid)")
     m = cp_model.CpModel()
     robots = sorted({r for rs in allowed.values() for r in rs})
     x = {(s, r): m.new_bool_var(f"x_{s}_{r}") for s, rs in allowed.items() for r in rs}
