@@ -5,6 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from onsite.extras import require
+
 PLOTTED = {"acceptable_rate": "acceptable set", "precision": "precision", "recall": "recall",
            "allocation": "allocated right", "unknown_rejected": "unknown rejected"}
 COLUMNS = 3
@@ -44,6 +46,7 @@ def plot_ambiguous(summary: dict[str, dict[str, dict[str, Any]]], path: Path,
                    subtitle: str = "") -> Path:
     """Write a PNG: one panel per part (three to a row), each planner's figures as bars with
     their 95% intervals (Wilson for rates, Student-t for recall)."""
+    require("matplotlib", "viz", "the everyday-request benchmark's figure")
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 

@@ -8,14 +8,15 @@ it rests on fewer than ``FEW`` tasks); success carries its 95% Wilson interval o
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from onsite.bench.summary import wilson
+from onsite.extras import require
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 FEW = 5  # a ratio over fewer completed tasks is marked as resting on few
 
@@ -52,6 +53,10 @@ def _success_bars(ax: Axes, xs: np.ndarray, width: float, rows: list[dict[str, A
 def plot_fleet(summary: dict[str, dict[str, Any]], path: Path,
                config: dict[str, Any] | None = None) -> Path:
     """Two panels of grouped bars (scenarios on x, one bar per planner); a PNG at ``path``."""
+    require("matplotlib", "viz", "the fleet benchmark's figure")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     config = config or {}
     scenarios = list(dict.fromkeys(s["scenario"] for s in summary.values()))
     planners = list(dict.fromkeys(s["planner"] for s in summary.values()))

@@ -8,18 +8,18 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import matplotlib.ticker
 import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from onsite.bench.paper import PAPER_COUNTERPART, PAPER_EXP1
 from onsite.bench.summary import wilson
 from onsite.bench.tables import summary_types
 from onsite.bench.tasks import TASK_TYPES, TYPE_TITLES
+from onsite.extras import require
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 # One colour per method, shared by our planner and its counterpart in the paper.
 COLOURS = {"paper": "tab:blue", "random": "tab:orange", "commonsense": "tab:green",
@@ -68,6 +68,8 @@ def _ticks(summary: Mapping[str, dict[str, Any]], types: list[str]) -> list[str]
 
 def _bars(ax: Axes, series: Mapping[str, Series], types: list[str], title: str,
           ticks: list[str]) -> None:
+    from matplotlib.ticker import PercentFormatter
+
     x = np.arange(len(types))
     width = 0.8 / max(len(series), 1)
     for i, (name, (rates, errs)) in enumerate(series.items()):
@@ -81,7 +83,7 @@ def _bars(ax: Axes, series: Mapping[str, Series], types: list[str], title: str,
     ax.set_ylim(0, 1.25)
     ax.set_yticks(np.linspace(0, 1, 6))
     ax.set_title(title, fontsize=10)
-    ax.yaxis.set_major_formatter(matplotlib.ticker.PercentFormatter(1.0))
+    ax.yaxis.set_major_formatter(PercentFormatter(1.0))
     ax.grid(axis="y", alpha=0.3)
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1),
               ncols=min(len(series), 3), frameon=False)
@@ -99,6 +101,10 @@ def model_label(config: Mapping[str, Any]) -> str:
 def plot_exp1(summary: dict[str, dict[str, Any]], path: Path, subtitle: str = "",
               config: Mapping[str, Any] | None = None) -> Path:
     """Write the figure to ``path`` (PNG): our planners left, the paper's GPT-4 results right."""
+    require("matplotlib", "viz", "the Experiment 1 figure")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     types = [*summary_types(summary), "total"]
     ours = {name: _rates(s, types) for name, s in summary.items()}
     paper_types = [*TASK_TYPES, "total"]

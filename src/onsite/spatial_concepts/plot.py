@@ -4,24 +4,37 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.patches import Ellipse, Polygon
 
+from onsite.extras import require
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario
 from onsite.spatial_concepts.learn_knowledge import Learned
 from onsite.spatial_concepts.observations import Observation
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
 COLOURS: list[tuple[float, float, float]] = [
-    tuple(c[:3]) for c in plt.get_cmap("tab10")(np.arange(10))
+    (0.122, 0.467, 0.706), (1.0, 0.498, 0.055), (0.173, 0.627, 0.173), (0.839, 0.153, 0.157),
+    (0.580, 0.404, 0.741), (0.549, 0.337, 0.294), (0.890, 0.467, 0.761), (0.498, 0.498, 0.498),
+    (0.737, 0.741, 0.133), (0.090, 0.745, 0.812),
 ]
+"""matplotlib's tab10 colours."""
+
+
+def _figure(size: tuple[float, float], what: str) -> Figure:
+    """A figure on the Agg canvas (no display, no pyplot state); UsageError without matplotlib."""
+    require("matplotlib", "viz", what)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=size)
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def plot_knowledge(
@@ -29,20 +42,21 @@ def plot_knowledge(
 ) -> Path:
     """Write one row per robot (floor plan with 2-sigma ellipses, heatmap) to a PNG."""
     rows = len(knowledge)
-    fig, axes = plt.subplots(rows, 2, figsize=(15, 5.6 * rows), squeeze=False,
-                             gridspec_kw={"width_ratios": [1.1, 1]})
+    fig = _figure((15, 5.6 * rows), "a knowledge plot")
+    axes = fig.subplots(rows, 2, squeeze=False, gridspec_kw={"width_ratios": [1.1, 1]})
     for k, (plan, heat) in zip(knowledge.values(), axes, strict=True):
         _floor_plan(plan, k, scenario)
         _heatmap(heat, k)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
 def _floor_plan(ax: Axes, k: RobotKnowledge, scenario: Scenario | None) -> None:
     """Room outlines (from the scenario) and each place's 2-sigma ellipse, labelled."""
+    from matplotlib.patches import Ellipse, Polygon
+
     if scenario is not None and k.robot in scenario.robots:
         for room in scenario.rooms_of(k.robot):
             ax.add_patch(Polygon(room.vertices, closed=True, fill=False, lw=1.2, ec="0.45"))
@@ -98,23 +112,30 @@ def plot_sessions(
 ) -> Path:
     """Sessions coloured by learned region, with each place's 2-sigma ellipse; beside the truth."""
     panels = 1 if truth is None else 2
-    fig, axes = plt.subplots(1, panels, figsize=(7.5 * panels, 6), squeeze=False)
+    fig = _figure((7.5 * panels, 6), "a sessions plot")
+    axes = fig.subplots(1, panels, squeeze=False)
     xy = np.array([(o.x, o.y) for o in observations])
     _scatter(axes[0, 0], xy, [s.region for s in learned.sessions], "learned regions")
-    for n, place in enumerate(learned.knowledge.places):
-        if place.mean is None or place.covariance is None:
-            continue
-        width, height, angle = _ellipse(np.asarray(place.covariance), sigmas=2.0)
-        colour = COLOURS[n % len(COLOURS)]
-        axes[0, 0].add_patch(Ellipse((place.mean[0], place.mean[1]), width, height, angle=angle,
-                                     fill=False, ec=colour, lw=1.5))
-        axes[0, 0].annotate(place.name, (place.mean[0], place.mean[1]), fontsize=8, ha="center")
+    _outlines(axes[0, 0], learned.knowledge)
     if truth is not None:
         _scatter(axes[0, 1], xy, list(truth), "true places")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
+
+
+def _outlines(ax: Axes, k: RobotKnowledge) -> None:
+    """Each place's 2-sigma ellipse as an outline, named at its centre."""
+    from matplotlib.patches import Ellipse
+
+    for n, place in enumerate(k.places):
+        if place.mean is None or place.covariance is None:
+            continue
+        width, height, angle = _ellipse(np.asarray(place.covariance), sigmas=2.0)
+        colour = COLOURS[n % len(COLOURS)]
+        ax.add_patch(Ellipse((place.mean[0], place.mean[1]), width, height, angle=angle,
+                             fill=False, ec=colour, lw=1.5))
+        ax.annotate(place.name, (place.mean[0], place.mean[1]), fontsize=8, ha="center")
 
 
 def _scatter(ax: Axes, xy: np.ndarray, labels: Sequence[object], title: str) -> None:
