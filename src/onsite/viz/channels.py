@@ -10,15 +10,6 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from foxglove.messages import (
-    FrameTransform,
-    Log,
-    LogLevel,
-    SceneEntityDeletion,
-    SceneUpdate,
-    Vector3,
-)
-
 from onsite.core.skills import Status
 from onsite.viz.heading import heading, yaw_quaternion
 from onsite.viz.motion import Keyframe, position
@@ -32,6 +23,7 @@ from onsite.viz.scene import (
     robot_entity,
     stamp,
 )
+from onsite.viz.sdk import messages as fg
 
 POSE_PERIOD = 0.5  # seconds between pose samples (besides every keyframe)
 MAX_RUN_SAMPLES = 2_000
@@ -70,8 +62,8 @@ def pose_times(replay: Replay, robot: str) -> list[float]:
 
 def pose_message(robot: str, x: float, y: float, at: float, yaw: float = 0.0) -> ChannelMessage:
     """Where a robot is at time ``at`` and which way it faces: the ``map`` to robot transform."""
-    tf = FrameTransform(timestamp=stamp(at), parent_frame_id=MAP_FRAME, child_frame_id=robot,
-                        translation=Vector3(x=x, y=y, z=0.0), rotation=yaw_quaternion(yaw))
+    tf = fg.FrameTransform(timestamp=stamp(at), parent_frame_id=MAP_FRAME, child_frame_id=robot,
+                           translation=fg.Vector3(x=x, y=y, z=0.0), rotation=yaw_quaternion(yaw))
     return ChannelMessage("/tf", at, tf, robot)
 
 
@@ -90,16 +82,19 @@ def _loads(replay: Replay, origin: float) -> list[ChannelMessage]:
     for robot, changes in replay.carrying.items():
         for c in changes[1:]:
             at = origin + c.t
-            update = (SceneUpdate(entities=[load_entity(robot, c.objects, at)]) if c.objects else
-                      SceneUpdate(deletions=[SceneEntityDeletion(timestamp=stamp(at), id=f"carry/{robot}")]))
+            gone = fg.SceneEntityDeletion(timestamp=stamp(at), id=f"carry/{robot}")
+            update = (fg.SceneUpdate(entities=[load_entity(robot, c.objects, at)]) if c.objects else
+                      fg.SceneUpdate(deletions=[gone]))
             out.append(ChannelMessage("/carrying", at, update, robot))
     return out
 
 
-def _log(t: float, name: str, message: str, level: LogLevel = LogLevel.Info,
+def _log(t: float, name: str, message: str, level: fg.LogLevel | None = None,
          robot: str | None = None) -> ChannelMessage:
-    return ChannelMessage("/log", t, Log(timestamp=stamp(t), level=level, message=message, name=name),
-                          robot)
+    """A log line at ``t`` (at level Info unless told)."""
+    level = fg.LogLevel.Info if level is None else level
+    return ChannelMessage("/log", t, fg.Log(timestamp=stamp(t), level=level, message=message,
+                                            name=name), robot)
 
 
 def step_logs(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
@@ -110,10 +105,10 @@ def step_logs(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
             ok = s.outcome is Status.SUCCEEDED
             said = s.outcome.value + ("" if ok or not s.reason else f": {s.reason}")
             out.append(_log(origin + s.end, robot, f"{robot} step {s.step}: {s.skill}({s.argument}) {said}",
-                            LogLevel.Info if ok else LogLevel.Warning, robot))
+                            fg.LogLevel.Info if ok else fg.LogLevel.Warning, robot))
         if trace.halted:
             out.append(_log(origin + trace.end, robot, f"{robot} out of service: {trace.halt_reason}",
-                            LogLevel.Error, robot))
+                            fg.LogLevel.Error, robot))
     return out
 
 
@@ -137,7 +132,7 @@ def allocation_messages(replay: Replay, origin: float = 0.0) -> list[ChannelMess
                                                           "assignments": final}))
         why = f" ({r.reason})" if r.reason else ""
         out.append(_log(origin + r.time, "allocation", f"{r.subtask} {r.object} reallocated: "
-                        f"{r.from_robot} -> {r.to}{why}", LogLevel.Warning))
+                        f"{r.from_robot} -> {r.to}{why}", fg.LogLevel.Warning))
     return out
 
 
@@ -154,7 +149,7 @@ def knowledge_messages(replay: Replay, origin: float = 0.0) -> list[ChannelMessa
         else:
             start = replay.plan.rooms[replay.plan.robots[robot].start].centre
             entities = [note_entity(robot, f"{robot} has not seen {obj}", start, origin)]
-        out.append(ChannelMessage(f"/knowledge/{robot}", origin, SceneUpdate(entities=entities)))
+        out.append(ChannelMessage(f"/knowledge/{robot}", origin, fg.SceneUpdate(entities=entities)))
     return out
 
 
@@ -170,8 +165,9 @@ def summary(replay: Replay) -> dict[str, Any]:
 def scene_messages(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
     """The messages that hold for the whole run: floor plan, robot bodies, knowledge layers."""
     robots = list(replay.plan.robots)
-    return [ChannelMessage("/floor_plan", origin, SceneUpdate(entities=floor_entities(replay.plan, origin))),
-            ChannelMessage("/robots", origin, SceneUpdate(
+    floor = fg.SceneUpdate(entities=floor_entities(replay.plan, origin))
+    return [ChannelMessage("/floor_plan", origin, floor),
+            ChannelMessage("/robots", origin, fg.SceneUpdate(
                 entities=[robot_entity(r, robots.index(r), origin) for r in replay.tracks])),
             *knowledge_messages(replay, origin)]
 

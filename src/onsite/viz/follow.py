@@ -19,8 +19,6 @@ import time
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from foxglove.messages import FrameTransform, Log, SceneUpdate
-
 from onsite.execution.executor import RunObserver
 from onsite.execution.trace import Reallocation, RobotTrace, Step, StepStart
 from onsite.knowledge import KnowledgeSet
@@ -37,6 +35,7 @@ from onsite.viz.channels import (
 )
 from onsite.viz.record import Channels
 from onsite.viz.replay import Replay, build_replay, default_object
+from onsite.viz.sdk import messages as fg
 from onsite.viz.underway import Pace, Underway, underway
 
 log = logging.getLogger(__name__)
@@ -214,10 +213,10 @@ class LiveRun(RunObserver):
 
     def _declare(self) -> None:
         """Advertise every channel of a run at once, so that a client can subscribe to all."""
-        kinds: dict[str, Any] = {"/run": {}, "/floor_plan": SceneUpdate(), "/robots": SceneUpdate(),
-                                 "/tf": FrameTransform(), "/carrying": SceneUpdate(), "/log": Log(),
-                                 "/allocation": {}}
-        kinds |= {f"/knowledge/{r}": SceneUpdate() for r in self.site.robots}
+        kinds: dict[str, Any] = {"/run": {}, "/floor_plan": fg.SceneUpdate(),
+                                 "/robots": fg.SceneUpdate(), "/tf": fg.FrameTransform(),
+                                 "/carrying": fg.SceneUpdate(), "/log": fg.Log(), "/allocation": {}}
+        kinds |= {f"/knowledge/{r}": fg.SceneUpdate() for r in self.site.robots}
         for topic, proto in kinds.items():
             self.channels.declare(ChannelMessage(topic, self.origin, proto))
 

@@ -9,9 +9,8 @@ from __future__ import annotations
 import math
 from itertools import pairwise
 
-from foxglove.messages import Quaternion
-
 from onsite.viz.motion import Keyframe
+from onsite.viz.sdk import messages as fg
 
 STILL = 1e-9
 """Metres below which two keyframes are one spot (no direction between them)."""
@@ -29,6 +28,6 @@ def heading(frames: list[Keyframe], t: float) -> float:
     return yaw
 
 
-def yaw_quaternion(yaw: float) -> Quaternion:
+def yaw_quaternion(yaw: float) -> fg.Quaternion:
     """The rotation by ``yaw`` about z."""
-    return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))
+    return fg.Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))

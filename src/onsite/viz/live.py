@@ -11,13 +11,11 @@ import time
 from collections.abc import Callable
 from types import TracebackType
 
-import foxglove
-from foxglove.websocket import WebSocketServer
-
 from onsite.errors import UsageError
 from onsite.viz.channels import run_messages
 from onsite.viz.record import Channels, publish_scene
 from onsite.viz.replay import Replay
+from onsite.viz.sdk import foxglove, websocket
 
 log = logging.getLogger(__name__)
 
@@ -32,7 +30,7 @@ class LiveServer:
         self.port, self.host = port, host
         self.context = foxglove.Context()
         self.channels = Channels(self.context)
-        self._server: WebSocketServer | None = None
+        self._server: websocket.WebSocketServer | None = None
 
     def open(self) -> int:
         """Start serving; returns the port (useful with port 0)."""

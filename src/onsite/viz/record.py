@@ -9,13 +9,12 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-import foxglove
-import foxglove.channels as fc
-
 from onsite.pipeline import RunResult
 from onsite.viz.channels import ChannelMessage, run_messages, scene_messages
 from onsite.viz.files import write_view
 from onsite.viz.replay import Replay
+from onsite.viz.sdk import channels as fc
+from onsite.viz.sdk import foxglove
 
 log = logging.getLogger(__name__)
 

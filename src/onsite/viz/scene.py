@@ -4,25 +4,9 @@ from __future__ import annotations
 
 from itertools import pairwise
 
-from foxglove.messages import (
-    ArrowPrimitive,
-    Color,
-    CubePrimitive,
-    CylinderPrimitive,
-    LinePrimitive,
-    LinePrimitiveLineType,
-    Point3,
-    Pose,
-    Quaternion,
-    SceneEntity,
-    TextPrimitive,
-    Timestamp,
-    TriangleListPrimitive,
-    Vector3,
-)
-
 from onsite.viz import palette
 from onsite.viz.floorplan import FloorPlan, PlanRoom, Point
+from onsite.viz.sdk import messages as fg
 
 RGB = tuple[float, float, float]
 MAP_FRAME = "map"
@@ -49,14 +33,14 @@ ROBOT_COLOURS: list[RGB] = [unit(c) for c in palette.ROBOT_COLOURS]
 LOAD_COLOUR: RGB = (0.76, 0.60, 0.42)
 
 
-def stamp(t: float) -> Timestamp:
+def stamp(t: float) -> fg.Timestamp:
     """A message timestamp for ``t`` seconds (since the epoch, or since a simulated run began)."""
     ns = round(t * 1e9)
-    return Timestamp(ns // 1_000_000_000, ns % 1_000_000_000)
+    return fg.Timestamp(ns // 1_000_000_000, ns % 1_000_000_000)
 
 
-def colour(rgb: RGB, a: float = 1.0) -> Color:
-    return Color(r=rgb[0], g=rgb[1], b=rgb[2], a=a)
+def colour(rgb: RGB, a: float = 1.0) -> fg.Color:
+    return fg.Color(r=rgb[0], g=rgb[1], b=rgb[2], a=a)
 
 
 def heat(p: float) -> RGB:
@@ -69,47 +53,48 @@ def heat(p: float) -> RGB:
     return HEAT_STOPS[-1][1]
 
 
-def pose(x: float, y: float, z: float = 0.0) -> Pose:
-    return Pose(position=Vector3(x=x, y=y, z=z), orientation=Quaternion(x=0, y=0, z=0, w=1))
+def pose(x: float, y: float, z: float = 0.0) -> fg.Pose:
+    return fg.Pose(position=fg.Vector3(x=x, y=y, z=z), orientation=fg.Quaternion(x=0, y=0, z=0, w=1))
 
 
-def _fan(outline: list[Point], z: float) -> list[Point3]:
+def _fan(outline: list[Point], z: float) -> list[fg.Point3]:
     """Triangles covering a convex outline, as a flat list of corners."""
     p0 = outline[0]
     pts = []
     for a, b in pairwise(outline[1:]):
-        pts += [Point3(x=p0[0], y=p0[1], z=z), Point3(x=a[0], y=a[1], z=z), Point3(x=b[0], y=b[1], z=z)]
+        pts += [fg.Point3(x=p[0], y=p[1], z=z) for p in (p0, a, b)]
     return pts
 
 
-def text(label: str, x: float, y: float, z: float, size: float = 14.0) -> TextPrimitive:
-    return TextPrimitive(pose=pose(x, y, z), billboard=True, font_size=size, scale_invariant=True,
-                         color=colour((0.1, 0.1, 0.1)), text=label)
+def text(label: str, x: float, y: float, z: float, size: float = 14.0) -> fg.TextPrimitive:
+    return fg.TextPrimitive(pose=pose(x, y, z), billboard=True, font_size=size, scale_invariant=True,
+                            color=colour((0.1, 0.1, 0.1)), text=label)
 
 
-def room_entity(room: PlanRoom, zone_index: int, t: float) -> SceneEntity:
+def room_entity(room: PlanRoom, zone_index: int, t: float) -> fg.SceneEntity:
     """A room: a filled outline, its walls and its name."""
     fill = GATHER_COLOUR if room.gather else ZONE_COLOURS[zone_index % len(ZONE_COLOURS)]
-    walls = [Point3(x=x, y=y, z=0.01) for x, y in room.outline]
+    walls = [fg.Point3(x=x, y=y, z=0.01) for x, y in room.outline]
     label = f"{room.id} (gather)" if room.gather else room.id
-    return SceneEntity(
+    return fg.SceneEntity(
         timestamp=stamp(t), frame_id=MAP_FRAME, id=f"room/{room.id}",
-        triangles=[TriangleListPrimitive(points=_fan(room.outline, 0.0), color=colour(fill, 0.5))],
-        lines=[LinePrimitive(type=LinePrimitiveLineType.LineLoop, thickness=0.05, points=walls,
-                             color=colour((0.2, 0.2, 0.2)))],
+        triangles=[fg.TriangleListPrimitive(points=_fan(room.outline, 0.0), color=colour(fill, 0.5))],
+        lines=[fg.LinePrimitive(type=fg.LinePrimitiveLineType.LineLoop, thickness=0.05, points=walls,
+                                color=colour((0.2, 0.2, 0.2)))],
         texts=[text(label, room.centre[0], room.centre[1], 0.3)],
     )
 
 
-def floor_entities(plan: FloorPlan, t: float = 0.0) -> list[SceneEntity]:
+def floor_entities(plan: FloorPlan, t: float = 0.0) -> list[fg.SceneEntity]:
     """Every room and door of the plan."""
     zone_index = {z: i for i, z in enumerate(plan.zones)}
     out = [room_entity(r, zone_index[r.zones[0]] if r.zones else 0, t) for r in plan.rooms.values()]
     for d in plan.doors:
-        out.append(SceneEntity(
+        out.append(fg.SceneEntity(
             timestamp=stamp(t), frame_id=MAP_FRAME, id=f"door/{d.zone}/{d.a}/{d.b}",
-            cubes=[CubePrimitive(pose=pose(d.at[0], d.at[1], 0.02), size=Vector3(x=0.5, y=0.5, z=0.04),
-                                 color=colour((0.45, 0.30, 0.15)))],
+            cubes=[fg.CubePrimitive(pose=pose(d.at[0], d.at[1], 0.02),
+                                    size=fg.Vector3(x=0.5, y=0.5, z=0.04),
+                                    color=colour((0.45, 0.30, 0.15)))],
         ))
     return out
 
@@ -119,41 +104,41 @@ def robot_colour(index: int) -> RGB:
     return ROBOT_COLOURS[index % len(ROBOT_COLOURS)]
 
 
-def robot_entity(robot: str, index: int, t: float = 0.0) -> SceneEntity:
+def robot_entity(robot: str, index: int, t: float = 0.0) -> fg.SceneEntity:
     """A robot body drawn in its own frame (moved and turned by its transforms), with an arrow
     along its +x axis showing which way it faces."""
     rgb = robot_colour(index)
-    return SceneEntity(
+    return fg.SceneEntity(
         timestamp=stamp(t), frame_id=robot, id=f"robot/{robot}", frame_locked=True,
-        cylinders=[CylinderPrimitive(pose=pose(0, 0, 0.3), size=Vector3(x=0.5, y=0.5, z=0.6),
-                                     bottom_scale=1.0, top_scale=1.0, color=colour(rgb))],
-        arrows=[ArrowPrimitive(pose=pose(0.0, 0.0, 0.62), shaft_length=0.3, shaft_diameter=0.08,
-                               head_length=0.15, head_diameter=0.18, color=colour(rgb))],
+        cylinders=[fg.CylinderPrimitive(pose=pose(0, 0, 0.3), size=fg.Vector3(x=0.5, y=0.5, z=0.6),
+                                        bottom_scale=1.0, top_scale=1.0, color=colour(rgb))],
+        arrows=[fg.ArrowPrimitive(pose=pose(0.0, 0.0, 0.62), shaft_length=0.3, shaft_diameter=0.08,
+                                  head_length=0.15, head_diameter=0.18, color=colour(rgb))],
         texts=[text(robot, 0.0, 0.0, 0.9)],
     )
 
 
-def load_entity(robot: str, objects: list[str], t: float) -> SceneEntity:
+def load_entity(robot: str, objects: list[str], t: float) -> fg.SceneEntity:
     """What a robot carries (every object of its load), drawn on top of it."""
-    return SceneEntity(
+    return fg.SceneEntity(
         timestamp=stamp(t), frame_id=robot, id=f"carry/{robot}", frame_locked=True,
-        cubes=[CubePrimitive(pose=pose(0, 0, 0.7), size=Vector3(x=0.25, y=0.25, z=0.2),
-                             color=colour(LOAD_COLOUR))],
+        cubes=[fg.CubePrimitive(pose=pose(0, 0, 0.7), size=fg.Vector3(x=0.25, y=0.25, z=0.2),
+                                color=colour(LOAD_COLOUR))],
         texts=[text(", ".join(objects), 0.0, 0.0, 1.2, 12.0)],
     )
 
 
-def heat_entity(robot: str, place: str, room: PlanRoom, p: float, t: float = 0.0) -> SceneEntity:
+def heat_entity(robot: str, place: str, room: PlanRoom, p: float, t: float = 0.0) -> fg.SceneEntity:
     """One place of a robot's knowledge over its room, coloured by P(place | object)."""
     x, y = room.centre
-    return SceneEntity(
+    return fg.SceneEntity(
         timestamp=stamp(t), frame_id=MAP_FRAME, id=f"heat/{robot}/{place}",
-        triangles=[TriangleListPrimitive(points=_fan(room.outline, 0.05), color=colour(heat(p), 0.8))],
+        triangles=[fg.TriangleListPrimitive(points=_fan(room.outline, 0.05), color=colour(heat(p), 0.8))],
         texts=[text(f"{place} {p:.2f}", x, y - 0.5, 0.4, 12.0)],
     )
 
 
-def note_entity(robot: str, label: str, at: Point, t: float = 0.0) -> SceneEntity:
+def note_entity(robot: str, label: str, at: Point, t: float = 0.0) -> fg.SceneEntity:
     """A text note on the map (e.g. that a robot has never seen the object)."""
-    return SceneEntity(timestamp=stamp(t), frame_id=MAP_FRAME, id=f"heat/{robot}/note",
-                       texts=[text(label, at[0], at[1], 0.5, 12.0)])
+    return fg.SceneEntity(timestamp=stamp(t), frame_id=MAP_FRAME, id=f"heat/{robot}/note",
+                          texts=[text(label, at[0], at[1], 0.5, 12.0)])
