@@ -3,8 +3,9 @@
 - Text with spaces is taken as segmented (English, or Japanese a recogniser already
   segmented, "ここ が げんかん"): its words are the runs of letters and digits, case-folded.
 - Japanese without spaces ("ここが台所です") is segmented with janome, a pure-Python
-  morphological analyser that ships its dictionary (IPADIC). Kanji and katakana names come
-  out whole; a name spelled in hiragana only that the dictionary does not know may be cut.
+  morphological analyser that ships its dictionary (IPADIC; the ``ja`` extra, 200 MB
+  installed). Kanji and katakana names come out whole; a name spelled in hiragana only that
+  the dictionary does not know may be cut.
 - Anything else is one word per run of letters and digits.
 
 Punctuation is dropped. Which of the words name places is learned (``informative``), not
@@ -17,6 +18,7 @@ import re
 from functools import lru_cache
 from typing import TYPE_CHECKING
 
+from onsite.extras import require
 from onsite.knowledge import MAX_NAME
 
 if TYPE_CHECKING:
@@ -38,6 +40,7 @@ def segment(text: str) -> list[str]:
 @lru_cache(maxsize=1)
 def _tokenizer() -> Tokenizer:
     """One janome tokenizer per process (loading its dictionary takes a moment)."""
+    require("janome", "ja", "segmenting Japanese without spaces")
     from janome.tokenizer import Tokenizer
 
     return Tokenizer(wakati=True)
