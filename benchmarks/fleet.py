@@ -35,7 +35,7 @@ import yaml
 
 from onsite.core.skills import Skill, SkillCall
 from onsite.execution.executor import Observer
-from onsite.fleet.coordinator import FleetOptions, arun_fleet
+from onsite.fleet.coordinator import Fleet, arun_fleet
 from onsite.fleet.discovery import query_robots, wait_for_robots
 from onsite.fleet.launcher import FleetState, fleet_down, fleet_links, fleet_up
 from onsite.fleet.remote import Liveliness, RemoteRobotBackend
@@ -44,6 +44,7 @@ from onsite.knowledge import save_knowledge
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import RunResult, run_simulated
 from onsite.planning.planners.registry import make_planner
+from onsite.runs import RunHooks
 from onsite.scenario import load_scenario
 
 DEMO = "Could you please find an apple and a banana?"
@@ -170,7 +171,7 @@ def fleet_cpu_s(state: FleetState) -> dict[str, float]:
     return out
 
 
-def timed_run(planner: str, options: FleetOptions,
+def timed_run(planner: str, options: Fleet,
               state: FleetState | None = None) -> tuple[float, RunResult, dict[str, float]]:
     """One demo run, its wall makespan to the microsecond (the trace rounds to 10 ms): from
     the plan made to the last step observed, and the CPU seconds it took per process (the
@@ -179,11 +180,11 @@ def timed_run(planner: str, options: FleetOptions,
     marks: list[float] = []
     before, coordinator = fleet_cpu_s(state) if state else {}, time.process_time()
 
-    def watch(site: object, knowledge: object) -> Observer:
+    def watch(robots: object) -> Observer:
         return lambda robot, event: marks.append(time.perf_counter())
 
-    result = asyncio.run(arun_fleet(DEMO, make_planner(planner), options, watch=watch,
-                                    on_plan=lambda plan: marks.append(time.perf_counter())))
+    hooks = RunHooks(robots=watch, plan=lambda plan: marks.append(time.perf_counter()))
+    result = asyncio.run(arun_fleet(DEMO, make_planner(planner), options, hooks=hooks))
     cpu = {"coordinator": time.process_time() - coordinator}
     if state is not None:
         cpu.update({r: t - before[r] for r, t in fleet_cpu_s(state).items()})
@@ -201,9 +202,8 @@ def bench_overhead(planner: str, knowledge: str, scales: list[float], repeat: in
         state = up(f"benchdemo{len(figures)}", "paper_house", list(sc.robots),
                    ["--time-scale", f"{scale:g}", "--knowledge", knowledge])
         try:
-            options = FleetOptions(endpoints=Endpoints(connect=(state.endpoint,), links=state.links),
-                                   fleet=state.fleet,
-                                   wait=2, fresh=True)
+            options = Fleet(endpoints=Endpoints(connect=(state.endpoint,), links=state.links),
+                            name=state.fleet, wait=2, fresh=True)
             runs = [timed_run(planner, options, state) for _ in range(repeat)]
         finally:
             fleet_down(state.fleet)

@@ -28,7 +28,7 @@ from typing import Any
 
 from fleet import DEMO, free_endpoint, timed_run
 from onsite.core.skills import Skill, SkillCall
-from onsite.fleet.coordinator import FleetOptions
+from onsite.fleet.coordinator import Fleet
 from onsite.fleet.discovery import wait_for_robots
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session_waiting
 from onsite.knowledge import save_knowledge
@@ -119,7 +119,7 @@ def own_files(folder: Path, knowledge: str) -> dict[str, Path]:
     return {r: save_knowledge({r: every[r]}, folder / f"{r}-knowledge")[0] for r in ROBOTS}
 
 
-def serve(procs: Procs, configs: dict[str, Path], knowledge: str) -> FleetOptions:
+def serve(procs: Procs, configs: dict[str, Path], knowledge: str) -> Fleet:
     """Both robots' ``robot serve --backend ros1`` (robot1 the fleet's hub)."""
     endpoint, fleet = free_endpoint(), f"rosbench{os.getpid()}"
     files = own_files(procs.folder, knowledge)
@@ -128,15 +128,15 @@ def serve(procs: Procs, configs: dict[str, Path], knowledge: str) -> FleetOption
         procs.onsite(robot, "robot", "serve", "--robot", robot, "--fleet-name", fleet, hub,
                      endpoint, "--knowledge", str(files[robot]), "--backend", "ros1",
                      "--ros-config", str(configs[robot]))
-    return FleetOptions(endpoints=Endpoints(connect=(endpoint,)), fleet=fleet, wait=list(ROBOTS),
+    return Fleet(endpoints=Endpoints(connect=(endpoint,)), name=fleet, wait=list(ROBOTS),
                         wait_timeout=60)
 
 
-async def robots_live(options: FleetOptions) -> None:
+async def robots_live(options: Fleet) -> None:
     """Wait until the hub listens and both robots are live."""
     session = await open_session_waiting(options.endpoints, timeout=60)
     try:
-        await wait_for_robots(Bridge(session, asyncio.get_running_loop()), options.fleet,
+        await wait_for_robots(Bridge(session, asyncio.get_running_loop()), options.name,
                               list(ROBOTS), timeout=60)
     finally:
         close_session(session)

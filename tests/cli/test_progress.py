@@ -1,4 +1,5 @@
-"""Progress on the terminal: each stage of a run is named (its stage hook); nothing is drawn when stderr is not a terminal."""
+"""Progress on the terminal: each stage of a run is named (its stage hook);
+ nothing is drawn when stderr is not a terminal."""
 
 from __future__ import annotations
 

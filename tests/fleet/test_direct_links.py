@@ -12,11 +12,12 @@ import pytest
 from routed import RoutedFleet, fleet_name, routed_fleet
 
 from onsite.errors import UsageError
-from onsite.fleet.coordinator import FleetOptions, run_fleet
+from onsite.fleet.coordinator import Fleet, run_fleet
 from onsite.fleet.launcher import fleet_links
 from onsite.fleet.session import DIRECT_MAX_ROBOTS, Endpoints, Links, facing, on_loopback, zenoh_config
-from onsite.pipeline import Plan, PlanHook
 from onsite.planning.planners.registry import make_planner
+from onsite.runs import Plan, RunHooks
+from onsite.runs.result import PlanHook
 
 DEMO = "Could you please find an apple and a banana?"
 
@@ -69,9 +70,9 @@ def test_a_directly_linked_fleet_finishes_its_run_when_the_router_dies(tmp_path:
         for r in ("robot1", "robot2"):
             fleet.robot(r, *extra)
         fleet.wait(["robot1", "robot2"])
-        result = run_fleet(DEMO, make_planner("grounded"), FleetOptions(
-            endpoints=Endpoints(connect=(fleet.endpoint,), links=links), fleet=fleet.name, wait=2),
-            on_plan=_kill_router_once(fleet))
+        result = run_fleet(DEMO, make_planner("grounded"), Fleet(
+            endpoints=Endpoints(connect=(fleet.endpoint,), links=links), name=fleet.name, wait=2),
+            hooks=RunHooks(plan=_kill_router_once(fleet)))
     finally:
         fleet.stop()
     if links == "direct":
@@ -102,8 +103,8 @@ def test_a_robot_through_the_router_joins_a_directly_linked_fleet(tmp_path: Path
         fleet.robot("robot1", "--links", "direct")
         fleet.robot("robot2")  # a client of the router
         fleet.wait(["robot1", "robot2"])
-        result = run_fleet(DEMO, make_planner("grounded"), FleetOptions(
-            endpoints=Endpoints(connect=(fleet.endpoint,), links="direct"), fleet=fleet.name, wait=2))
+        result = run_fleet(DEMO, make_planner("grounded"), Fleet(
+            endpoints=Endpoints(connect=(fleet.endpoint,), links="direct"), name=fleet.name, wait=2))
     finally:
         fleet.stop()
     assert result.success and sorted(result.delivered) == ["apple", "banana"]

@@ -11,7 +11,7 @@ from fleetcheck import DEMO, in_process, live, state, steps, wait_until
 from fleetproc import LocalFleet
 
 from onsite.core.skills import Skill, SkillCall
-from onsite.fleet.coordinator import FleetOptions, run_fleet
+from onsite.fleet.coordinator import Fleet, run_fleet
 from onsite.fleet.discovery import query_robots, wait_for_robots
 from onsite.fleet.protocol import ExecuteReply, ExecuteRequest, new_call_id, robot_key
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
@@ -60,8 +60,8 @@ def test_a_robot_left_running_beside_its_replacement_never_runs_a_call_twice(
     assert old.wait(timeout=30) == 0  # fenced: it left the fleet by itself
     log = next(log for _, p, log in new_fleet.procs if p is old).read_text()
     assert "fenced" in log and "two live incarnations" in log
-    result = run_fleet(DEMO, make_planner("grounded"), FleetOptions(
-        endpoints=Endpoints(connect=(new_fleet.endpoint,)), fleet=new_fleet.name, wait=2))
+    result = run_fleet(DEMO, make_planner("grounded"), Fleet(
+        endpoints=Endpoints(connect=(new_fleet.endpoint,)), name=new_fleet.name, wait=2))
     world = state(new_fleet)
     assert result.success and result.delivered == ["apple", "banana"]
     assert sum(world.calls.values()) == sum(world.applied.values()) == steps(result) == steps(in_process())

@@ -10,22 +10,24 @@ from typing import Any
 
 from fleetproc import LocalFleet
 
-from onsite.fleet.coordinator import FleetOptions, arun_fleet, run_fleet
+from onsite.fleet.coordinator import Fleet, arun_fleet, run_fleet
 from onsite.fleet.protocol import StepEvent, robot_key
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
 from onsite.pipeline import RunResult
 from onsite.planning.planners.registry import make_planner
+from onsite.runs import DeadlinePolicy
 
 DEMO = "Could you please find an apple and a banana?"
 
 
-def options(fleet: LocalFleet, **kw: Any) -> FleetOptions:
+def options(fleet: LocalFleet, **kw: Any) -> Fleet:
     kw.setdefault("wait", 2)
-    return FleetOptions(endpoints=Endpoints(connect=(fleet.endpoint,)), fleet=fleet.name, **kw)
+    return Fleet(endpoints=Endpoints(connect=(fleet.endpoint,)), name=fleet.name, **kw)
 
 
 async def run_and_strike(fleet: LocalFleet, robot: str, when: Callable[[StepEvent], bool],
-                         sig: signal.Signals, **kw: Any) -> RunResult:
+                         sig: signal.Signals, deadline: DeadlinePolicy | None = None,
+                         **kw: Any) -> RunResult:
     """Run the demo; send ``sig`` to ``robot``'s process at its first event matching ``when``."""
     session = open_session(Endpoints(connect=(fleet.endpoint,)))
     bridge, pid = Bridge(session, asyncio.get_running_loop()), fleet.pid(robot)
@@ -39,8 +41,8 @@ async def run_and_strike(fleet: LocalFleet, robot: str, when: Callable[[StepEven
 
     bridge.subscribe(robot_key(fleet.name, robot, "events"), on_event)
     try:
-        result = await asyncio.wait_for(arun_fleet(DEMO, make_planner("grounded"), options(fleet, **kw)),
-                                        timeout=120)
+        result = await asyncio.wait_for(arun_fleet(DEMO, make_planner("grounded"), options(fleet, **kw),
+                                                   deadline=deadline), timeout=120)
     finally:
         bridge.close()
         close_session(session)
@@ -80,7 +82,7 @@ def test_sigstop_lets_the_call_deadline_fire_and_the_run_end(new_fleet: LocalFle
     new_fleet.wait(["robot1"])
     started = lambda e: e.phase == "started"  # noqa: E731
     result = asyncio.run(run_and_strike(new_fleet, "robot1", started, signal.SIGSTOP, wait=1,
-                                        deadline_margin=0.3))
+                                        deadline=DeadlinePolicy(margin=0.3)))
     robot1 = result.robots["robot1"]
     assert robot1.halted and "no answer within" in (robot1.halt_reason or "")
     assert len(robot1.steps) == 1 and result.halted == ["robot1"] and not result.delivered

@@ -77,14 +77,15 @@ def test_a_state_file_is_written_whole_and_a_corrupt_one_is_reported_and_replace
 
 
 def test_status_and_run_use_the_fleets_own_endpoint_unless_told(cache: dict[str, str]) -> None:
-    from onsite.cli.fleet import FleetChoice, fleet_endpoints
+    from onsite.cli.fleet import FleetChoice
+    from onsite.fleet.local import local_endpoints
 
     save_state(FleetState(fleet="mine", endpoint="tcp/127.0.0.1:1,tcp/127.0.0.1:2",
                           scenario="paper_house", processes=[]))
-    assert fleet_endpoints("mine", None, None) == ["tcp/127.0.0.1:1", "tcp/127.0.0.1:2"]
-    assert fleet_endpoints("mine", ["tcp/127.0.0.1:3"], None) == ["tcp/127.0.0.1:3"]
-    assert fleet_endpoints("other", None, None) is None  # the default endpoint
-    where = FleetChoice(fleet=True, fleet_name="mine").options().endpoints
+    assert local_endpoints("mine")[0].connect == ("tcp/127.0.0.1:1", "tcp/127.0.0.1:2")
+    assert local_endpoints("mine", ["tcp/127.0.0.1:3"])[0].connect == ("tcp/127.0.0.1:3",)
+    assert local_endpoints("other")[0].connect == ("tcp/127.0.0.1:7447",)  # the default
+    where = FleetChoice(fleet=True, fleet_name="mine").provider().endpoints
     assert where.connect == ("tcp/127.0.0.1:1", "tcp/127.0.0.1:2")
 
 

@@ -11,7 +11,7 @@ import sys
 import pytest
 from fleetproc import LocalFleet
 
-from onsite.fleet.coordinator import FleetOptions, run_fleet
+from onsite.fleet.coordinator import Fleet, run_fleet
 from onsite.fleet.session import Endpoints
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import RunResult, run_simulated
@@ -21,8 +21,8 @@ from onsite.scenario import load_scenario
 DEMO = "Could you please find an apple and a banana?"
 
 
-def options(fleet: LocalFleet, **kw: object) -> FleetOptions:
-    return FleetOptions(endpoints=Endpoints(connect=(fleet.endpoint,)), fleet=fleet.name, **kw)  # type: ignore[arg-type]
+def options(fleet: LocalFleet, **kw: object) -> Fleet:
+    return Fleet(endpoints=Endpoints(connect=(fleet.endpoint,)), name=fleet.name, **kw)  # type: ignore[arg-type]
 
 
 def in_process() -> RunResult:

@@ -10,7 +10,7 @@ from fleetcheck import DEMO
 from fleetproc import LocalFleet
 
 import onsite.scenario
-from onsite.fleet.coordinator import FleetOptions, run_fleet
+from onsite.fleet.coordinator import Fleet, run_fleet
 from onsite.fleet.session import Endpoints
 from onsite.knowledge import KnowledgeSet, RobotKnowledge, save_knowledge
 from onsite.knowledge_sets import resolve_knowledge
@@ -37,8 +37,8 @@ def run_with(fleet: LocalFleet, files: dict[str, Path], monkeypatch: pytest.Monk
         raise AssertionError("the coordinator read a scenario")
 
     monkeypatch.setattr(onsite.scenario, "load_scenario", no_truth)
-    return run_fleet(DEMO, make_planner("grounded"), FleetOptions(
-        endpoints=Endpoints(connect=(fleet.endpoint,)), fleet=fleet.name, wait=2))
+    return run_fleet(DEMO, make_planner("grounded"), Fleet(
+        endpoints=Endpoints(connect=(fleet.endpoint,)), name=fleet.name, wait=2))
 
 
 def tables() -> KnowledgeSet:

@@ -11,12 +11,13 @@ from onsite.cli.fleet import parse_wanted
 from onsite.errors import UsageError
 from onsite.fleet.discovery import fleet_knowledge, fleet_site
 from onsite.fleet.protocol import RobotInfo, robot_key, robot_of, world_key
-from onsite.fleet.report import carried, mark_lost_in_transit
+from onsite.fleet.report import mark_lost_in_transit
 from onsite.fleet.robot_process import RobotOptions, robot_info
 from onsite.fleet.session import Endpoints, check_endpoint, check_name, zenoh_config
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import run_simulated
 from onsite.planning.planners.registry import make_planner
+from onsite.runs.runner import carried
 from onsite.scenario import load_scenario
 from onsite.sim.faults import Fault
 
@@ -93,7 +94,7 @@ def test_an_object_a_halted_robot_carried_is_reported_lost_in_transit() -> None:
                            faults=[Fault("robot1", "halt-after-pick")])
     assert carried(result.robots["robot1"]) == "apple" and carried(result.robots["robot2"]) is None
     marked = mark_lost_in_transit(result)
-    assert any(n.startswith("apple: lost in transit: robot1 halted") for n in marked.notes)
+    assert any(n.startswith("apple: lost in transit (held by robot1): robot1 halted") for n in marked.notes)
     apple = next(r for r in marked.results if r.object == "apple")
     assert "lost in transit" in (apple.reason or "") and "apple" not in marked.delivered
     healthy = run_simulated("Could you please find an apple and a banana?", sc,

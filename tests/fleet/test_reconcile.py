@@ -48,7 +48,7 @@ def test_sigkill_during_place_leaves_the_object_lost_in_transit(new_fleet: Local
     result = asyncio.run(run_and_strike(new_fleet, "robot1", started("place"), signal.SIGKILL))
     world = state(new_fleet)
     assert world.location["apple"] == "carried by robot1" and "apple" not in world.delivered
-    assert fate_note(result, "apple").startswith("apple: lost in transit: robot1 halted")
+    assert fate_note(result, "apple").startswith("apple: lost in transit (held by robot1): robot1 halted")
     assert fate_note(result, "apple").endswith("learnt from the world")
     assert "apple" in result.undelivered and result.delivered == ["banana"]
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from onsite.core.skills import Outcome
+from onsite.core.skills import Outcome, OutcomeKind
 from onsite.errors import UsageError
 from onsite.fleet.acl import access_control
 from onsite.fleet.keys import common_name
@@ -35,7 +35,8 @@ def test_one_reply_is_the_answer_and_two_responders_are_an_alarm(caplog: pytest.
 
 
 def test_a_fenced_incarnations_refusal_is_not_a_second_responder() -> None:
-    refusal = reply("c1", Outcome.failure("refused: call for incarnation b, this is a", halted=True))
+    refusal = reply("c1", Outcome.failure("refused: call for incarnation b, this is a", halted=True,
+                                          kind=OutcomeKind.FENCED))
     ok = reply("c1", Outcome.success(1.0))
     assert judge("robot1", "c1", [refusal, ok]) == ok
     assert judge("robot1", "c1", [refusal]) == refusal

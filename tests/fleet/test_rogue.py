@@ -18,7 +18,7 @@ from fleetproc import LocalFleet
 
 from onsite.core.skills import Outcome, Skill
 from onsite.errors import UsageError
-from onsite.fleet.coordinator import FleetOptions, run_fleet
+from onsite.fleet.coordinator import Fleet, run_fleet
 from onsite.fleet.owner import NOT_OWNER, reset_world
 from onsite.fleet.protocol import (
     CancelRequest,
@@ -59,8 +59,8 @@ def forged_success(payload: str) -> str:
     return ExecuteReply(id=request.id, outcome=Outcome.success(1.0), started=0, ended=1).model_dump_json()
 
 
-def options(fleet: LocalFleet, **kw: Any) -> FleetOptions:
-    return FleetOptions(endpoints=Endpoints(connect=(fleet.endpoint,)), fleet=fleet.name, **kw)
+def options(fleet: LocalFleet, **kw: Any) -> Fleet:
+    return Fleet(endpoints=Endpoints(connect=(fleet.endpoint,)), name=fleet.name, **kw)
 
 
 def test_a_rogue_second_responder_for_robot1_is_an_alarm_not_a_success(

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from routed import RoutedFleet, fleet_name, started, user_config, wait_live, watch_live
 
-from onsite.fleet.coordinator import FleetOptions, run_fleet
+from onsite.fleet.coordinator import Fleet, run_fleet
 from onsite.fleet.discovery import live_robots
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
 from onsite.planning.planners.registry import make_planner
@@ -25,9 +25,9 @@ def routed(tmp_path: Path) -> Iterator[RoutedFleet]:
     yield from started(tmp_path, fleet_name(tmp_path), ["robot1", "robot2"])
 
 
-def options(fleet: RoutedFleet, endpoint: str | None = None) -> FleetOptions:
+def options(fleet: RoutedFleet, endpoint: str | None = None) -> Fleet:
     where = Endpoints(connect=tuple((endpoint or fleet.endpoint).split(",")))
-    return FleetOptions(endpoints=where, fleet=fleet.name, wait=2)
+    return Fleet(endpoints=where, name=fleet.name, wait=2)
 
 
 def test_killing_the_world_is_reported_as_the_world_and_the_robots_stay_live(routed: RoutedFleet) -> None:

@@ -17,7 +17,7 @@ import pytest
 from fleetproc import LocalFleet, make_fleet, own_knowledge
 from rosproc import RosMaster, end, ros_env, wait_for_file
 
-from onsite.fleet.coordinator import FleetOptions, arun_fleet
+from onsite.fleet.coordinator import Fleet, arun_fleet
 from onsite.fleet.discovery import wait_for_robots
 from onsite.fleet.protocol import StepEvent, robot_key
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session_waiting, text
@@ -95,7 +95,7 @@ async def _run_killing_sim_after_pick(fleet: LocalFleet, sim: Popen[bytes]) -> R
             struck.append(event)
 
     bridge.subscribe(robot_key(fleet.name, "robot1", "events"), on_event)
-    options = FleetOptions(endpoints=Endpoints(connect=(fleet.endpoint,)), fleet=fleet.name,
+    options = Fleet(endpoints=Endpoints(connect=(fleet.endpoint,)), name=fleet.name,
                            wait=list(ROBOTS))
     try:
         result = await asyncio.wait_for(arun_fleet("Please find an orange", make_planner("grounded"),

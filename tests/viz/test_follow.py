@@ -116,7 +116,8 @@ def test_a_failing_observer_does_not_stop_the_run(house: Scenario, tables: Knowl
         raise RuntimeError("viewer crashed")
 
     run = run_instruction("Could you please find an apple and a banana?", house.site, tables,
-                          make_planner("grounded"), SimulatedHousehold(house).backends(), hooks=RunHooks(observer=broken))
+                          make_planner("grounded"), SimulatedHousehold(house).backends(),
+                          hooks=RunHooks(observer=broken))
     assert run.success
 
 
@@ -322,7 +323,8 @@ def test_a_wall_clock_run_tells_when_its_clock_started_before_any_step(
 
     wall, simulated = Started(), Started()
     run = run_instruction(APPLE_AND_BANANA, house.site, tables, make_planner("grounded"),
-                          SimulatedHousehold(house).backends(), hooks=RunHooks(observer=wall), clock=WallClock())
+                          SimulatedHousehold(house).backends(), hooks=RunHooks(observer=wall),
+                          clock=WallClock())
     first = wall.told[0][1]
     assert isinstance(first, StepStart) and first.step == 0 and first.start == run.started_at
     assert sum(1 for r, _ in wall.told if r == "") == 1

@@ -26,7 +26,7 @@ from onsite.context import planning_view
 from onsite.core.tasks import SubtaskStatus
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import run_simulated
-from onsite.planning.planners.base import PlannerProtocol as Planner
+from onsite.runs import RunHooks
 from onsite.scenario import Scenario
 
 ORACLE = "oracle"
@@ -78,27 +78,22 @@ def fleet_tasks(scenario: Scenario, n: int, seed: int, min_objects: int = 4,
     return out
 
 
-class _Timed:
-    """A planner whose decompose and allocate are timed (the planning time)."""
+class PlanningTime:
+    """The planning time of a run, from its hooks: each stage the planner enters (decompose,
+    allocate, reallocate) starts the clock, each plan made stops it."""
 
-    def __init__(self, inner: Planner) -> None:
-        self.inner, self.seconds = inner, 0.0
+    def __init__(self) -> None:
+        self.seconds = 0.0
+        self._since: float | None = None
 
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self.inner, name)
+    def stage(self, text: str) -> None:
+        if self._since is None and "executing" not in text:
+            self._since = time.perf_counter()
 
-    def decompose(self, instruction: str, ctx: Any) -> Any:
-        return self._timed(self.inner.decompose, instruction, ctx)
-
-    def allocate(self, subtasks: Any, ctx: Any) -> Any:
-        return self._timed(self.inner.allocate, subtasks, ctx)
-
-    def _timed(self, fn: Callable[..., Any], *args: Any) -> Any:
-        t0 = time.perf_counter()
-        try:
-            return fn(*args)
-        finally:
-            self.seconds += time.perf_counter() - t0
+    def planned(self, plan: object) -> None:
+        if self._since is not None:
+            self.seconds += time.perf_counter() - self._since
+            self._since = None
 
 
 def run_fleet_task(task: FleetTask, index: int, name: str, seed: int, scenario: Scenario,
@@ -107,8 +102,9 @@ def run_fleet_task(task: FleetTask, index: int, name: str, seed: int, scenario: 
     ts = task_seed(seed, index)
     inner = OptimalOracle(seed=ts, scenario=scenario) if name == ORACLE else \
         build_planner(name, ts, model)
-    planner = _Timed(inner)
-    result = run_simulated(task.instruction, scenario, knowledge, planner, seed=ts)
+    timer = PlanningTime()
+    result = run_simulated(task.instruction, scenario, knowledge, inner, seed=ts,
+                           hooks=RunHooks(stage=timer.stage, plan=timer.planned))
     wanted = set(task.objects)
     ctx = planning_view(scenario.reported_site(),
                         truth_knowledge(scenario) if name == ORACLE else knowledge)
@@ -119,7 +115,7 @@ def run_fleet_task(task: FleetTask, index: int, name: str, seed: int, scenario: 
         delivered=len(wanted & set(result.delivered)), makespan=result.makespan,
         travel=travel_distance(result, scenario),
         skill_calls=sum(len(t.steps) for t in result.robots.values()),
-        planning_seconds=round(planner.seconds, 4),
+        planning_seconds=round(timer.seconds, 4),
         prompt_tokens=int(result.llm.get("prompt_tokens", 0)),
         predicted=predicted_success(result.subtasks, result.initial_allocation),
         observed=[st.id in done for st in result.subtasks],

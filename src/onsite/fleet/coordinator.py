@@ -40,7 +40,17 @@ from onsite.fleet.session import (
 )
 from onsite.planning import PlannerProtocol
 from onsite.planning.allocate.cost import in_run_clock
-from onsite.runs import Plan, Robots, RobotSession, RunHooks, RunResult, RunSpec, run, run_spec
+from onsite.runs import (
+    DeadlinePolicy,
+    Plan,
+    Robots,
+    RobotSession,
+    RunHooks,
+    RunResult,
+    RunSpec,
+    run,
+    run_spec,
+)
 
 log = logging.getLogger(__name__)
 REPORTED = "reported by the robots"
@@ -95,7 +105,7 @@ class Fleet:
                        journal: Journal) -> FleetSession:
         liveliness = Liveliness(bridge, self.name)
         ids = only_members(await wait_for_robots(bridge, self.name, self.wait, self.wait_timeout),
-                           self.name, self.members)
+                           self)
         if self.fresh:
             await fresh_world(bridge, self.name)
         reports = await query_robots(bridge, self.name, ids)
@@ -139,19 +149,20 @@ class FleetSession(RobotSession):
         return result.model_copy(update={"notes": [*result.notes, *notes]})
 
 
-def only_members(live: list[str], fleet: str, members: list[str] | None) -> list[str]:
+def only_members(live: list[str], fleet: Fleet) -> list[str]:
     """The live robots that belong to the fleet (all, when its members are not known); any other
     is an impostor or a robot started by hand: left out, in one line."""
+    members, name = fleet.members, fleet.name
     if members is None:
         return live
     others = [r for r in live if r not in members]
     if others:
         log.warning("ALARM: robot(s) %s live on fleet %s are not among the robots fleet up started "
                     "(%s): left out of this run (name them as the robots to wait for to use them)",
-                    ", ".join(others), fleet, ", ".join(members))
+                    ", ".join(others), name, ", ".join(members))
     ids = [r for r in live if r in members]
     if not ids:
-        raise UsageError(f"none of fleet {fleet}'s robots ({', '.join(members)}) is live: start "
+        raise UsageError(f"none of fleet {name}'s robots ({', '.join(members)}) is live: start "
                          "them (onsite fleet up) or name others to wait for", param="wait")
     return ids
 
@@ -167,8 +178,18 @@ def in_wall_seconds(result: RunResult, infos: Mapping[str, RobotInfo]) -> RunRes
 
 def run_fleet(instruction: str, planner: PlannerProtocol, fleet: Fleet, *, seed: int = 0,
               adapt: bool | None = None, hooks: RunHooks | None = None,
-              journal: Path | None = None) -> RunResult:
+              journal: Path | None = None,
+              deadline: DeadlinePolicy | None = None) -> RunResult:
     """One instruction on the fleet's live robots, from synchronous code."""
+    return asyncio.run(arun_fleet(instruction, planner, fleet, seed=seed, adapt=adapt, hooks=hooks,
+                                  journal=journal, deadline=deadline))
+
+
+async def arun_fleet(instruction: str, planner: PlannerProtocol, fleet: Fleet, *, seed: int = 0,
+                     adapt: bool | None = None, hooks: RunHooks | None = None,
+                     journal: Path | None = None,
+                     deadline: DeadlinePolicy | None = None) -> RunResult:
+    """The same as ``run_fleet``, awaitable."""
     spec = run_spec(instruction=instruction, planner=planner, adapt=adapt, seed=seed,
-                    journal=journal)
-    return asyncio.run(run(spec, fleet, hooks))
+                    journal=journal, deadline=deadline or DeadlinePolicy())
+    return await run(spec, fleet, hooks)

@@ -38,19 +38,19 @@ def fate_of(obj: str, robot: str, result: RunResult, facts: Facts) -> ObjectFate
     back = facts.robots.get(robot)
     if back is not None and obj in back.holding:
         return ObjectFate(object=obj, fate=Fate.HELD, holder=robot, source=robot,
-                          detail=f"lost in transit: {robot} is back and holds it")
+                          detail=f"{robot} is back and holds it")
     if facts.world is not None and obj in facts.world.location:
         where = facts.world.location[obj]
         if (holder := holder_in(where)) is not None:
             return ObjectFate(object=obj, fate=Fate.HELD, holder=holder, source="the world",
-                              detail=f"lost in transit: {holder} halted while carrying it ({why})")
+                              detail=f"{holder} halted while carrying it ({why})")
         if obj in facts.world.delivered:
             return ObjectFate(object=obj, fate=Fate.DELIVERED, source="the world",
                               detail=f"in {where} (its place completed; {why})")
         return ObjectFate(object=obj, fate=Fate.IN_ROOM, source="the world", detail=f"in {where}")
     if carried(result.robots[robot]) == obj:
         return ObjectFate(object=obj, fate=Fate.HELD, holder=robot, source=f"{robot}'s own trace",
-                          detail=f"lost in transit: {robot} halted while carrying it ({why})")
+                          detail=f"{robot} halted while carrying it ({why})")
     return ObjectFate(object=obj, fate=Fate.IN_ROOM, source=f"{robot}'s own trace",
                       detail="never picked")
 

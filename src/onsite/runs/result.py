@@ -65,7 +65,8 @@ class ObjectFate(BaseModel):
 
     def note(self) -> str:
         """The fate in one line for people."""
-        what = f"held by {self.holder}" if self.fate is Fate.HELD else self.fate.value.replace("_", " ")
+        what = {Fate.DELIVERED: "delivered", Fate.IN_ROOM: "still in its room",
+                Fate.HELD: f"lost in transit (held by {self.holder})"}[self.fate]
         return f"{self.object}: {what}" + (f": {self.detail}" if self.detail else "") + \
             f"; learnt from {self.source}"
 
@@ -98,8 +99,6 @@ class RunResult(BaseModel):
     started_at: float | None = Field(default=None, ge=0.0, le=3e9, exclude_if=lambda v: v is None)
     """When a wall-clock run began (epoch seconds, before 2065: a recording's timestamps hold it
     plus a view's span); absent for simulated time and older runs."""
-    planning_seconds: float = Field(default=0.0, exclude=True)
-    """Wall seconds spent decomposing and allocating (not saved: it differs run to run)."""
     llm: dict[str, int]
     events: list[PlannerEvent] = Field(default_factory=list)
 

@@ -6,7 +6,6 @@ differ only in the provider that opens them.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Mapping
 
 from onsite.context import PlanningContext, planning_view
@@ -41,9 +40,7 @@ async def _execute(spec: RunSpec, session: RobotSession, hooks: RunHooks, stop: 
     bots = session.robots
     planner, observer = spec.planner, hooks.observer_for(bots)
     ctx = planning_view(bots.site, bots.knowledge)
-    started = time.perf_counter()
     decomposition, allocation = _first_plan(spec, ctx, hooks)
-    seconds = time.perf_counter() - started
     initial = dict(allocation)
 
     def tell(made: Plan) -> None:
@@ -55,11 +52,10 @@ async def _execute(spec: RunSpec, session: RobotSession, hooks: RunHooks, stop: 
     execution = planner.execution(ctx, decomposition, allocation, spec.adaptive)
 
     def reallocate(halted: str, left: list[Subtask]) -> dict[str, list[Subtask]]:
-        nonlocal ctx, seconds
+        nonlocal ctx
         ctx = ctx.without(halted)
-        t0 = time.perf_counter()
+        hooks.tell_stage(f"{planner.name}: reallocating {len(left)} subtask(s) of {halted}")
         new = {} if stop.is_set() else allocate(planner, left, ctx)  # a stopping run hands nothing over
-        seconds += time.perf_counter() - t0
         allocation.update(new)
         for st in left:
             if st.id not in new:
@@ -74,7 +70,7 @@ async def _execute(spec: RunSpec, session: RobotSession, hooks: RunHooks, stop: 
     trace = await _executor(bots, ctx, execution.adapter, observer, stop).arun(
         execution.sequencers, reallocate)
     result = report(spec, bots, decomposition, allocation, trace, execution.sequencers)
-    return result.model_copy(update={"initial_allocation": initial, "planning_seconds": seconds})
+    return result.model_copy(update={"initial_allocation": initial})
 
 
 def _executor(bots: Robots, ctx: PlanningContext, adapter: Adapter | None,
