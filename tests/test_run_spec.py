@@ -67,7 +67,7 @@ def test_a_setting_out_of_range_is_a_usage_error_naming_it() -> None:
         run_spec(instruction="  ", planner=planner)
     spec = run_spec(instruction="find the apple", planner=planner)
     with pytest.raises(ValueError, match="frozen"):
-        spec.seed = 3  # type: ignore[misc]
+        spec.seed = 3
 
 
 @pytest.mark.parametrize("adapt", [True, False])

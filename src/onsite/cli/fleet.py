@@ -77,11 +77,11 @@ def up_command(
              "16 robots.")] = "auto",
 ) -> None:
     """Start the router, the world and one process per robot; returns once all are live."""
-    from onsite.cli.fleet_keys import default_keys, make_keys, secure_endpoint
     from onsite.cli.names import default_knowledge
     from onsite.cli.render import console
     from onsite.fleet.knowledge_parts import is_set, knowledge_parts
     from onsite.fleet.launcher import fleet_folder, fleet_links, fleet_up
+    from onsite.fleet.secure import default_keys, make_keys, secure_endpoint
     from onsite.knowledge_sets import resolve_knowledge
     from onsite.scenario import load_scenario
 

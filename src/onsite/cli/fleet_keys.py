@@ -10,33 +10,12 @@ import typer
 
 from onsite.cli.fleet import EndpointOpt, fleet_app, robot_ids
 from onsite.cli.robot import FleetName
-from onsite.fleet.session import DEFAULT_ENDPOINT, split_endpoints
+from onsite.fleet.secure import make_keys, secure_endpoint
+from onsite.fleet.session import DEFAULT_ENDPOINT
 
 HostOpt = Annotated[list[str] | None, typer.Option(
     "--host", metavar="NAME|ADDRESS", show_default=False,
     help="Another name or address the router is reached by, for its certificate (repeatable).")]
-
-
-def default_keys(fleet: str) -> Path:
-    """Where ``fleet up --secure`` keeps a fleet's keys: ``<cache>/fleet/<name>/keys``."""
-    from onsite.cache_dirs import cache_dir
-
-    return cache_dir("fleet") / fleet / "keys"
-
-
-def secure_endpoint(endpoint: str) -> str:
-    """The router endpoint(s) as TLS locators (the default loopback one on TLS)."""
-    from onsite.fleet.secure import tls_endpoints
-
-    return ",".join(tls_endpoints(list(split_endpoints([endpoint]))))
-
-
-def make_keys(folder: Path, fleet: str, robots: list[str], endpoint: str,
-              hosts: list[str] | None = None) -> dict[str, Path]:
-    """Write (or complete) the fleet's keys folder for these robots and router endpoint(s)."""
-    from onsite.fleet.secure import make_fleet_keys
-
-    return make_fleet_keys(folder, fleet, robots, secure_endpoint(endpoint).split(","), hosts)
 
 
 @fleet_app.command("keys")

@@ -34,7 +34,7 @@ from onsite.fleet.keys import (
     save_pem,
     write_private,
 )
-from onsite.fleet.session import LEASE_MS, check_endpoint, check_name
+from onsite.fleet.session import LEASE_MS, check_endpoint, check_name, split_endpoints
 
 
 def config_path(folder: Path, name: str) -> Path:
@@ -131,3 +131,21 @@ def make_fleet_keys(folder: Path, fleet: str, robots: list[str], endpoints: list
         write_private(config_path(folder, name), json.dumps(conf, indent=2).encode())
         out[name] = config_path(folder, name)
     return out
+
+
+def default_keys(fleet: str) -> Path:
+    """Where ``fleet up --secure`` keeps a fleet's keys: ``<cache>/fleet/<name>/keys``."""
+    from onsite.cache_dirs import cache_dir
+
+    return cache_dir("fleet") / fleet / "keys"
+
+
+def secure_endpoint(endpoint: str) -> str:
+    """The router endpoint(s) as TLS locators (the default loopback one on TLS)."""
+    return ",".join(tls_endpoints(list(split_endpoints([endpoint]))))
+
+
+def make_keys(folder: Path, fleet: str, robots: list[str], endpoint: str,
+              hosts: list[str] | None = None) -> dict[str, Path]:
+    """Write (or complete) the fleet's keys folder for these robots and router endpoint(s)."""
+    return make_fleet_keys(folder, fleet, robots, secure_endpoint(endpoint).split(","), hosts)
