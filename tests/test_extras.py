@@ -85,6 +85,8 @@ def test_the_blocker_hides_every_extra(core_env: dict[str, str], tmp_path: Path)
     ("optimal", ["run", "bring me an apple", "--planner", "optimal"]),
     ("openai", ["run", "bring me an apple", "--planner", "paper", "--model", "openai:gpt-4o-mini"]),
     ("ja", ["learn", "--robot", "robot1", "--observations", "ja.jsonl", "--json"]),
+    ("secure", ["fleet", "keys", "--fleet-name", "lab", "--out", "keys"]),
+    ("viz", ["run", "bring me an apple", "--fleet", "--planner", "grounded", "--foxglove"]),
 ])
 def test_a_command_needing_an_extra_names_it_in_one_line(
         core_env: dict[str, str], tmp_path: Path, extra: str, args: list[str]) -> None:

@@ -62,7 +62,12 @@ class ExportChoice(OptionGroup):
         return self.record is not None or self.html is not None
 
     def check(self, site: Site, knowledge: KnowledgeSet | None = None) -> None:
-        """Fail early when --record-object names no object the site or the knowledge has."""
+        """Fail early: a recording without the viz extra, or a --record-object that names no
+        object the site or the knowledge has."""
+        if self.record is not None:
+            from onsite.extras import require
+
+            require("foxglove", "viz", "a Foxglove recording")
         obj = self.record_object
         known = set(site.labels) | {o for k in (knowledge or {}).values() for o in k.objects}
         if obj is not None and known and obj not in known:
@@ -92,5 +97,8 @@ class LiveChoice(OptionGroup):
             if self.foxglove_port is not None or self.foxglove_wait is not None:
                 raise UsageError("--foxglove-port and --foxglove-wait go with --foxglove; add it")
             return None
+        from onsite.extras import require
+
+        require("foxglove", "viz", "a live Foxglove view")
         port = DEFAULT_FOXGLOVE_PORT if self.foxglove_port is None else self.foxglove_port
         return LiveOptions(port, self.foxglove_wait)

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from onsite.errors import UsageError
+from onsite.extras import require
 from onsite.fleet.acl import access_control
 from onsite.fleet.keys import (
     ROLES,
@@ -111,6 +112,7 @@ def make_fleet_keys(folder: Path, fleet: str, robots: list[str], endpoints: list
     ``hosts`` are the names or addresses the router is reached by (127.0.0.1 and localhost are
     always in its certificate); ``endpoints`` are the router's, ``tls/HOST:PORT``.
     """
+    require("cryptography", "secure", "making a fleet's keys")
     check_name(fleet, "fleet name", param="fleet")
     for r in robots:
         check_name(r, "robot id", param="robots")
