@@ -3,18 +3,30 @@ mode), so a call is one hop, not two through the router; anything else goes thro
 
 from __future__ import annotations
 
+import asyncio
 import json
 import os
 import signal
 from pathlib import Path
 
 import pytest
+from fleetproc import free_port
 from routed import RoutedFleet, fleet_name, routed_fleet
 
 from onsite.errors import UsageError
 from onsite.fleet.coordinator import Fleet, run_fleet
 from onsite.fleet.launcher import fleet_links
-from onsite.fleet.session import DIRECT_MAX_ROBOTS, Endpoints, Links, facing, on_loopback, zenoh_config
+from onsite.fleet.session import (
+    DIRECT_MAX_ROBOTS,
+    Bridge,
+    Endpoints,
+    Links,
+    close_session,
+    facing,
+    on_loopback,
+    open_session,
+    zenoh_config,
+)
 from onsite.planning.planners.registry import make_planner
 from onsite.runs import Plan, RunHooks
 from onsite.runs.result import PlanHook
@@ -109,3 +121,28 @@ def test_a_robot_through_the_router_joins_a_directly_linked_fleet(tmp_path: Path
         fleet.stop()
     assert result.success and sorted(result.delivered) == ["apple", "banana"]
     assert all(trace.steps for trace in result.robots.values())  # both robots worked
+
+
+async def _links(endpoint: str, direct: bool, unknown: str) -> tuple[set[str], set[str]]:
+    """Two peers meet through a router; what the first one's bridge still misses of the second,
+    and of a process that does not exist."""
+    router = open_session(Endpoints(listen=(endpoint,)))
+    first, second = (open_session(Endpoints(connect=(endpoint,), links="direct" if direct else "hub"))
+                     for _ in range(2))
+    try:
+        bridge = Bridge(first, asyncio.get_running_loop(), direct=direct)
+        return (await bridge.linked({str(second.zid())}, timeout=10.0),
+                await bridge.linked({unknown}, timeout=0.2))
+    finally:
+        for session in (first, second, router):
+            close_session(session)
+
+
+def test_a_direct_session_waits_for_its_link_to_a_peer() -> None:
+    """Peers link to each other by the router's gossip, a moment after they meet: ``linked``
+    waits for that link and names a process it never links to; through the hub it waits for
+    nothing."""
+    unknown = "1" * 32
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    assert asyncio.run(_links(endpoint, True, unknown)) == (set(), {unknown})
+    assert asyncio.run(_links(f"tcp/127.0.0.1:{free_port()}", False, unknown)) == (set(), set())

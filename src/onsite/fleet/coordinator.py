@@ -21,7 +21,14 @@ from onsite.errors import UsageError
 from onsite.execution.backend import AnyBackend
 from onsite.execution.clock import WallClock
 from onsite.execution.stop import Stop
-from onsite.fleet.discovery import Wanted, fleet_knowledge, fleet_site, query_robots, wait_for_robots
+from onsite.fleet.discovery import (
+    Wanted,
+    fleet_knowledge,
+    fleet_site,
+    link_directly,
+    query_robots,
+    wait_for_robots,
+)
 from onsite.fleet.journal import Journal, Recorded, RunEnded, RunStarted, new_run_id, runs_dir
 from onsite.fleet.local import local_endpoints
 from onsite.fleet.protocol import RobotInfo
@@ -90,7 +97,7 @@ class Fleet:
         check_name(self.name, "fleet name")
         journal = Journal(spec.journal or runs_dir() / f"{new_run_id()}.jsonl")
         session = open_session(self.endpoints)
-        bridge = Bridge(session, asyncio.get_running_loop())
+        bridge = Bridge(session, asyncio.get_running_loop(), direct=self.endpoints.peer)
         try:
             journal.write(RunStarted(instruction=spec.instruction, planner=spec.planner.name,
                                      fleet=self.name, seed=spec.seed,
@@ -109,6 +116,7 @@ class Fleet:
         if self.fresh:
             await fresh_world(bridge, self.name)
         reports = await query_robots(bridge, self.name, ids)
+        await link_directly(bridge, self.name)
         before = await holdings(bridge, self.name, ids)
         infos = {r: info for r, (info, _) in reports.items()}
         remotes = {r: RemoteRobotBackend(bridge, self.name, r, liveliness, call_log=journal.call,

@@ -11,7 +11,14 @@ from typing import Any
 from pydantic import BaseModel
 
 from onsite.errors import UsageError
-from onsite.fleet.protocol import RobotInfo, RobotStatus, incarnation_of, robot_key, robot_of
+from onsite.fleet.protocol import (
+    RobotInfo,
+    RobotStatus,
+    incarnation_of,
+    robot_key,
+    robot_of,
+    world_key,
+)
 from onsite.fleet.responders import checked_answers
 from onsite.fleet.session import Bridge
 from onsite.knowledge import KnowledgeSet, RobotKnowledge
@@ -96,6 +103,18 @@ async def query_robots(bridge: Bridge, fleet: str, ids: list[str],
         log.warning("robot(s) %s on fleet %s did not answer for their info and knowledge: left "
                     "out of this run", ", ".join(silent), fleet)
     return {r: (infos[r], knowledge[r]) for r in ids if r not in silent}
+
+
+async def link_directly(bridge: Bridge, fleet: str, timeout: float = 5.0) -> None:
+    """On a directly linked fleet, wait until this process links to each robot and the world,
+    so no call of the run depends on the router; one line when some are reached only through it."""
+    if not bridge.direct:
+        return
+    repliers: set[str] = set()
+    await asyncio.gather(bridge.get(robot_key(fleet, "*", "status"), repliers=repliers),
+                         bridge.get(world_key(fleet, "state"), repliers=repliers))
+    if missing := await bridge.linked(repliers, timeout):
+        log.warning("fleet %s: %d process(es) reached only through the router", fleet, len(missing))
 
 
 async def _gather(bridge: Bridge, key: str, parse: Callable[[str], Any],

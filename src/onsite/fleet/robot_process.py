@@ -131,7 +131,7 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
     own = (None if options.backend in (None, SIMULATED)
            else user_backend(options.backend, options.robot, options.backend_config))
     session = await open_session_waiting(options.endpoints)
-    bridge = Bridge(session, asyncio.get_running_loop())
+    bridge = Bridge(session, asyncio.get_running_loop(), direct=options.endpoints.peer)
     backend: RobotBackend
     incarnation = new_incarnation()
     if own is not None:

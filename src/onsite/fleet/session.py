@@ -61,6 +61,11 @@ class Endpoints:
     reach each other: Zenoh routes nothing between peers); only without a config file, whose
     own mode stands (a secure fleet's router must see every message for its access control)."""
 
+    @property
+    def peer(self) -> bool:
+        """Whether the session is a peer linked directly to the others (Zenoh's peer mode)."""
+        return self.links == "direct" and self.config_file is None and not (self.listen or self.router)
+
 
 def is_name(name: str) -> bool:
     """Whether ``name`` is one key chunk (a fleet or robot name), no wildcard in it."""
@@ -109,7 +114,7 @@ def zenoh_config(where: Endpoints) -> zenoh.Config:
         conf.insert_json5("mode", json.dumps("router"))
         if where.listen or where.config_file is None:  # else: the file's own endpoints
             conf.insert_json5("listen/endpoints", json.dumps(list(where.listen)))
-    elif where.links == "direct" and where.config_file is None:
+    elif where.peer:
         conf.insert_json5("mode", json.dumps("peer"))
         conf.insert_json5("listen/endpoints", json.dumps(facing(where.connect)))
         conf.insert_json5("scouting/gossip/autoconnect", json.dumps({"peer": ["router", "peer"]}))
@@ -224,10 +229,12 @@ def _direct(fn: Callable[[Any], None]) -> Any:
 
 
 class Bridge:
-    """Runs Zenoh callbacks (Zenoh's threads) on one asyncio loop."""
+    """Runs Zenoh callbacks (Zenoh's threads) on one asyncio loop; ``direct``: its session is a
+    peer linked directly to the fleet's other processes (``links="direct"``)."""
 
-    def __init__(self, session: zenoh.Session, loop: asyncio.AbstractEventLoop) -> None:
-        self.session, self.loop = session, loop
+    def __init__(self, session: zenoh.Session, loop: asyncio.AbstractEventLoop,
+                 direct: bool = False) -> None:
+        self.session, self.loop, self.direct = session, loop, direct
         self._keep: list[Any] = []
         self._serving: set[asyncio.Task[None]] = set()
 
@@ -305,16 +312,19 @@ class Bridge:
         return future
 
     async def get(self, key: str, payload: str | None = None, timeout: float = 5.0,
-                  liveliness: bool = False, via: Any = None,
-                  errors: list[str] | None = None) -> list[tuple[str, str]]:
+                  liveliness: bool = False, via: Any = None, errors: list[str] | None = None,
+                  repliers: set[str] | None = None) -> list[tuple[str, str]]:
         """Query ``key`` (or ``via`` a querier of it) and gather every reply as (key, text);
-        error replies are skipped (their texts appended to ``errors`` when given)."""
+        error replies are skipped (their texts appended to ``errors`` when given); ``repliers``
+        gathers the Zenoh ids of the sessions that answered."""
         import zenoh
 
         done: asyncio.Future[None] = self.loop.create_future()
         replies: list[tuple[str, str]] = []
 
         def on_reply(reply: Any) -> None:  # on Zenoh's thread: a list append needs no loop wakeup
+            if repliers is not None and reply.replier_id is not None:
+                repliers.add(str(reply.replier_id))
             if reply.ok is not None:
                 replies.append((str(reply.ok.key_expr), text(reply.ok.payload)))
             else:
@@ -339,6 +349,18 @@ class Bridge:
                              consolidation=zenoh.ConsolidationMode.NONE)
         await done  # every reply was appended before Zenoh called on_done
         return replies
+
+    async def linked(self, zids: set[str], timeout: float = 5.0) -> set[str]:
+        """Wait until a direct session links to each of ``zids`` (peers meet by the hub's gossip,
+        a moment after they join), for up to ``timeout`` s; the ones still reached only through
+        a router. A session through the hub has no direct link to wait for."""
+        until = time.monotonic() + timeout
+        while True:
+            info = self.session.info
+            missing = zids - {str(z) for z in info.peers_zid()} - {str(z) for z in info.routers_zid()}
+            if not self.direct or not missing or time.monotonic() > until:
+                return missing if self.direct else set()
+            await asyncio.sleep(0.05)
 
     def close(self) -> None:
         """Undeclare everything declared through the bridge."""

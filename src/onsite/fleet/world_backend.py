@@ -53,11 +53,14 @@ class WorldBackend(RobotBackend):
 
         self._act_querier = self.bridge.querier(world_key(self.fleet, "act"))
         self._done_pub = self.bridge.session.declare_publisher(world_key(self.fleet, "done"))
+        world: set[str] = set()
         replies = await self.bridge.get(world_key(self.fleet, "join"),
-                                        payload=f"{self.robot} {self.incarnation}")
+                                        payload=f"{self.robot} {self.incarnation}", repliers=world)
         if not replies:
             log.warning("%s: no world process answers on fleet %s", self.robot, self.fleet)
             return
+        if await self.bridge.linked(world):
+            log.warning("%s: the world is reached only through the router", self.robot)
         self.body = WorldState.model_validate_json(replies[0][1]).bodies.get(self.robot)
 
     async def execute(self, call: SkillCall) -> Outcome:
