@@ -36,6 +36,7 @@ from onsite.fleet.protocol import (
 )
 from onsite.fleet.secure import config_path, make_fleet_keys, robot_config
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
+from onsite.fleet.step_events import PROGRESS_EVERY
 from onsite.fleet.world import world_state
 from onsite.planning.planners.registry import make_planner
 
@@ -201,3 +202,29 @@ def test_the_demo_runs_on_a_secure_fleet_and_an_insider_cannot_answer_announce_o
     assert resets == 0  # the router dropped its reset: the world still has what was delivered
     assert insider.cancels > 0  # it tried to cancel robot1's calls, and nothing was cancelled
     assert not [r for r in caplog.records if "ALARM" in r.getMessage()]
+
+
+@pytest.mark.parametrize("scale", [0.1, 0.2])
+def test_a_secure_fleet_delivers_the_demo_at_real_speeds(tmp_path: Path, scale: float) -> None:
+    """At the docs' time scales a step lasts several heartbeats: the robots' progress events
+    must reach the coordinator through the router's ACL, or every robot counts as stalled."""
+    env = {**os.environ, "ONSITE_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop(OWNER_ENV, None)
+    name = f"real{int(scale * 10)}"
+    onsite = [sys.executable, "-m", "onsite"]
+    up = [*onsite, "fleet", "up", "--secure", "--fleet-name", name, "--time-scale", str(scale),
+          "--endpoint", f"tcp/127.0.0.1:{free_port()}", "--knowledge", "paper_tables"]
+    try:
+        started = subprocess.run(up, capture_output=True, text=True, env=env, timeout=120)
+        assert started.returncode == 0, started.stderr
+        out = subprocess.run([*onsite, "run", DEMO, "--fleet", "--fleet-name", name, "--planner",
+                              "grounded", "--json"], capture_output=True, text=True, env=env,
+                             timeout=180)
+    finally:
+        subprocess.run([*onsite, "fleet", "down", "--fleet-name", name], capture_output=True,
+                       env=env, timeout=60)
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    assert sorted(result["delivered"]) == ["apple", "banana"] and not result["halted"]
+    longest = max(s["end"] - s["start"] for t in result["robots"].values() for s in t["steps"])
+    assert longest > 4 * PROGRESS_EVERY  # a step outlasted the heartbeats a stall is judged by

@@ -40,6 +40,8 @@ def robot_rules(fleet: str, robot: str) -> list[dict[str, Any]]:
             _rule(f"{me}-completes", "ingress", ["put"], [f"{world}/done"]),
             _rule(f"{me}-hears", "egress", ALL, [own]),
             _rule(f"{me}-is-asked", "egress", ["query"], [f"onsite/{fleet}/robot/**"]),
+            _rule(f"{me}-is-heard", "egress", ["declare_subscriber"],
+                  [f"onsite/{fleet}/robot/*/events"]),
             _rule(f"{me}-world-answers", "egress", ["reply", "declare_queryable",
                                                        "declare_subscriber"],
                   [*acts, f"{world}/done"])]
