@@ -13,11 +13,15 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import pytest
 from fleetcheck import DEMO, in_process, state, steps
 from fleetproc import LocalFleet
 
+from onsite.errors import UsageError
+from onsite.fleet.coordinator import Fleet, run_fleet
 from onsite.fleet.protocol import StepEvent, robot_key
 from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
+from onsite.planning.planners.registry import make_planner
 
 
 def coordinator(fleet: LocalFleet, *args: str) -> subprocess.Popen[str]:
@@ -28,15 +32,17 @@ def coordinator(fleet: LocalFleet, *args: str) -> subprocess.Popen[str]:
 
 
 async def strike_at(fleet: LocalFleet, proc: subprocess.Popen[str], skill: str,
-                    sig: signal.Signals) -> None:
-    """Send ``sig`` to the coordinator when a robot starts its first ``skill``."""
+                    sig: signal.Signals | None) -> None:
+    """Send ``sig`` to the coordinator when a robot starts its first ``skill`` (None: only wait
+    for that)."""
     session = open_session(Endpoints(connect=(fleet.endpoint,)))
     bridge, struck = Bridge(session, asyncio.get_running_loop()), asyncio.Event()
 
     def on_event(sample: Any) -> None:
         event = StepEvent.model_validate_json(text(sample.payload))
         if not struck.is_set() and event.phase == "started" and event.call.skill == skill:
-            os.kill(proc.pid, sig)
+            if sig is not None:
+                os.kill(proc.pid, sig)
             struck.set()
 
     bridge.subscribe(robot_key(fleet.name, "*", "events"), on_event)
@@ -47,10 +53,10 @@ async def strike_at(fleet: LocalFleet, proc: subprocess.Popen[str], skill: str,
         close_session(session)
 
 
-def slow_fleet(fleet: LocalFleet) -> None:
+def slow_fleet(fleet: LocalFleet, scale: float = 0.05) -> None:
     fleet.world()
     for robot in ("robot1", "robot2"):
-        fleet.robot(robot, "--time-scale", "0.05")
+        fleet.robot(robot, "--time-scale", str(scale))
     fleet.wait(["robot1", "robot2"])
 
 
@@ -84,3 +90,36 @@ def test_a_run_resumed_after_a_coordinator_sigkill_redoes_no_completed_skill(
     world = state(new_fleet)
     local = steps(in_process())
     assert sum(world.applied.values()) == sum(world.calls.values()) == local  # none ran twice
+
+
+def _fleet(fleet: LocalFleet, wait_timeout: float = 10.0) -> Fleet:
+    return Fleet(endpoints=Endpoints(connect=(fleet.endpoint,)), name=fleet.name,
+                 wait=["robot1", "robot2"], wait_timeout=wait_timeout)
+
+
+def test_a_run_after_a_coordinator_sigkill_waits_for_the_call_it_left(new_fleet: LocalFleet) -> None:
+    """The dead run's robot finishes its call; the next run waits for it instead of spending its
+    search on ``busy:`` failures."""
+    slow_fleet(new_fleet, 0.1)
+    proc = coordinator(new_fleet, DEMO)
+    asyncio.run(strike_at(new_fleet, proc, "navigation", signal.SIGKILL))
+    proc.wait(timeout=30)
+    result = run_fleet(DEMO, make_planner("grounded"), _fleet(new_fleet))
+    reasons = [s.reason or "" for t in result.robots.values() for s in t.steps]
+    assert reasons and not [r for r in reasons if "busy" in r]
+    assert all(t.steps for t in result.robots.values())  # neither robot was left out
+
+
+def test_a_run_beside_another_leaves_out_a_robot_still_busy(new_fleet: LocalFleet) -> None:
+    """Both robots run another coordinator's calls past the wait: the run names them, not a
+    search of every room."""
+    slow_fleet(new_fleet, 0.1)
+    proc = coordinator(new_fleet, DEMO)
+    try:
+        asyncio.run(strike_at(new_fleet, proc, "navigation", None))
+        with pytest.raises(UsageError, match="still running another run's call") as err:
+            run_fleet(DEMO, make_planner("grounded"), _fleet(new_fleet, wait_timeout=0.2))
+    finally:
+        proc.kill()
+        proc.wait(timeout=30)
+    assert "robot1: left out of this run, still running call" in str(err.value)

@@ -23,8 +23,10 @@ from onsite.execution.clock import WallClock
 from onsite.execution.stop import Stop
 from onsite.fleet.discovery import (
     Wanted,
+    busy_note,
     fleet_knowledge,
     fleet_site,
+    idle_robots,
     link_directly,
     query_robots,
     wait_for_robots,
@@ -113,11 +115,12 @@ class Fleet:
         liveliness = Liveliness(bridge, self.name)
         ids = only_members(await wait_for_robots(bridge, self.name, self.wait, self.wait_timeout),
                            self)
+        ids, busy = await self._idle(bridge, ids)
         if self.fresh:
             await fresh_world(bridge, self.name)
         reports = await query_robots(bridge, self.name, ids)
         await link_directly(bridge, self.name)
-        before = await holdings(bridge, self.name, ids)
+        before = [*busy, *await holdings(bridge, self.name, ids)]
         infos = {r: info for r, (info, _) in reports.items()}
         remotes = {r: RemoteRobotBackend(bridge, self.name, r, liveliness, call_log=journal.call,
                                          stop=stop) for r in ids}
@@ -128,6 +131,21 @@ class Fleet:
                         spec.knowledge_name or REPORTED,
                         {r: info.time_scale for r, info in infos.items()})
         return FleetSession(robots, bridge, self.name, journal, liveliness, infos, before)
+
+    async def _idle(self, bridge: Bridge, ids: list[str]) -> tuple[list[str], list[str]]:
+        """The robots free for this run (each busy one waited for up to ``wait_timeout`` s) and
+        a note for each left out; none free is a usage error naming their calls."""
+        joined = frozenset(c.id for calls in (self.replay or {}).values() for c in calls)
+        busy = await idle_robots(bridge, self.name, ids, self.wait_timeout, joined)
+        notes = [busy_note(s) for s in busy.values()]
+        for note in notes:
+            log.warning("%s", note)
+        free = [r for r in ids if r not in busy]
+        if not free:
+            raise UsageError(f"every robot of fleet {self.name} is still running another run's "
+                             f"call ({'; '.join(notes)}): wait for them, or give a longer "
+                             "wait timeout", param="wait_timeout")
+        return free, notes
 
     def _backends(self, remotes: dict[str, RemoteRobotBackend]) -> Mapping[str, AnyBackend]:
         """The remote robots; resuming, each answers its journaled calls from the journal first."""

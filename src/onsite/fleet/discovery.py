@@ -130,6 +130,28 @@ async def robot_statuses(bridge: Bridge, fleet: str, timeout: float = 2.0) -> di
                          timeout)
 
 
+async def idle_robots(bridge: Bridge, fleet: str, ids: list[str], timeout: float,
+                      joined: frozenset[str] = frozenset()) -> dict[str, RobotStatus]:
+    """Wait up to ``timeout`` s for the robots of ``ids`` to end the call each runs (another
+    run's, or one a coordinator that died left behind: the robot finishes it); those still busy,
+    with their statuses. A call of ``joined`` (this run's own, resumed) is no obstacle."""
+    until = time.monotonic() + timeout
+    while True:
+        statuses = await robot_statuses(bridge, fleet)
+        busy = {r: s for r, s in statuses.items()
+                if r in ids and s.busy and s.call_id not in joined}
+        if not busy or time.monotonic() > until:
+            return busy
+        await asyncio.sleep(0.1)
+
+
+def busy_note(status: RobotStatus) -> str:
+    """Why a robot is left out of a run: the call it is still running."""
+    call = f"{status.call.skill} {status.call.argument}" if status.call else "a call"
+    return (f"{status.robot}: left out of this run, still running call {status.call_id} "
+            f"({call}) of another run")
+
+
 def fleet_site(reports: dict[str, tuple[RobotInfo, RobotKnowledge]], name: str = "") -> Site:
     """The site as the robots report it: their rooms, zones, specs and known labels, merged."""
     infos = [info for info, _ in reports.values()]

@@ -213,6 +213,9 @@ class RemoteRobotBackend(RobotBackend):
                                    kind=OutcomeKind.LOST)
         self.last_reply = parse_reply(self.robot, request.id, answer)
         outcome = foreign_cancel(self.robot, request.id, self.last_reply.outcome, self._cancelled)
+        if outcome.kind == OutcomeKind.BUSY:  # another run's call: this robot is not this run's now
+            return outcome.model_copy(update={"halted": True,
+                                              "reason": f"{outcome.reason} of another run"})
         if self.stop.is_set() and not outcome.halted:  # the run ends here for this robot
             return outcome.model_copy(update={"halted": True, "reason": outcome.reason or INTERRUPTED})
         return outcome
