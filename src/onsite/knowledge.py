@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import re
 from pathlib import Path
 from typing import Annotated, Any
@@ -27,6 +26,7 @@ from pydantic import (
 
 from onsite.core.skills import Pose
 from onsite.errors import UsageError, first_problem
+from onsite.files import write_atomic
 from onsite.limits import MAX_COORDINATE, Probability, check_shape, one_line, read_text_file
 from onsite.limits import parse_json as parse_json  # where observation and truth files find it
 
@@ -219,11 +219,5 @@ def save_knowledge(knowledge: KnowledgeSet, folder: Path) -> list[Path]:
 
 
 def write_atomically(path: Path, text: str) -> Path:
-    """Write via a temporary file and a rename: never a partial file."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
+    """Write via a temporary file and a rename: never a partial file, never through a link."""
+    return write_atomic(path, text, "knowledge")

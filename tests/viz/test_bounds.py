@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import io
 import json
+import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -179,23 +179,16 @@ def test_a_full_device_is_one_line_and_the_result_is_still_printed(
     assert json.loads(out)["success"] is True
 
 
-def test_a_partial_page_is_removed(tmp_path: Path, replay: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_failed_page_write_leaves_the_old_page(tmp_path: Path, replay: Any,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
     from onsite.viz import write_page
 
-    opened = Path.open
+    def full(fd: int) -> None:
+        raise OSError(28, "No space left on device")
 
-    class Full(io.BytesIO):
-        def write(self, data: Any) -> int:
-            raise OSError(28, "No space left on device")
-
-    def open_full(self: Path, mode: str = "r", *args: Any, **kwargs: Any) -> Any:
-        if mode == "wb":
-            opened(self, mode).close()  # the file exists, empty, as after a failed write
-            return Full()
-        return opened(self, mode, *args, **kwargs)
-
-    monkeypatch.setattr(Path, "open", open_full)
+    monkeypatch.setattr(os, "fsync", full)  # the disk fills as the page is written
     page = tmp_path / "run.html"
+    page.write_text("the old page")
     with pytest.raises(UsageError, match=r"cannot write the page to .* \(No space left on device\)"):
         write_page(replay, page)
-    assert not page.exists()
+    assert page.read_text() == "the old page" and os.listdir(tmp_path) == ["run.html"]

@@ -21,6 +21,7 @@ from pydantic import BaseModel, Field, TypeAdapter, ValidationError
 
 from onsite.core.skills import Outcome, SkillCall
 from onsite.errors import UsageError
+from onsite.files import open_append
 from onsite.planning import Allocation, Assignment, Decomposition
 from onsite.runs import GivenPlan, Plan
 
@@ -114,8 +115,7 @@ class Journal:
 
     def __init__(self, path: Path) -> None:
         self.path = path
-        path.parent.mkdir(parents=True, exist_ok=True)
-        self._out: TextIO = path.open("a", encoding="utf-8")
+        self._out: TextIO = open_append(path, "run journal", "journal")
 
     def write(self, record: RunStarted | PlanMade | CallSent | CallAnswered | RunEnded,
               flush: bool = True) -> None:

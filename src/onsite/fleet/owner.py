@@ -8,15 +8,14 @@ A secure fleet's ACL adds that only the coordinator's certificate may ask at all
 
 from __future__ import annotations
 
-import contextlib
 import hmac
 import os
 import secrets
-import tempfile
 from pathlib import Path
 
 from onsite.cache_dirs import cache_dir
 from onsite.errors import UsageError
+from onsite.files import PRIVATE, create_once, write_atomic
 from onsite.fleet.protocol import WorldState, world_key
 from onsite.fleet.session import Bridge
 
@@ -40,20 +39,12 @@ def owner_token(fleet: str) -> str:
 
 
 def _write_new(path: Path, token: str, replace: bool) -> None:
-    """Write ``token`` at ``path`` (0600) in one step; without ``replace``, only if it is absent."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)  # mkstemp: mode 0600
-    try:
-        with os.fdopen(fd, "w") as out:
-            out.write(token)
-        if replace:
-            os.replace(tmp, path)
-        else:
-            with contextlib.suppress(FileExistsError):
-                os.link(tmp, path)  # atomic: a concurrent maker's token wins, never half a file
-    finally:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
+    """Write ``token`` at ``path`` (0600) in one step; without ``replace``, only if it is absent
+    (a concurrent maker's token wins)."""
+    if replace:
+        write_atomic(path, token, "fleet's owner token", mode=PRIVATE)
+    else:
+        create_once(path, token, "fleet's owner token")
 
 
 def new_owner_token(fleet: str) -> str:

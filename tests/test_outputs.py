@@ -1,0 +1,123 @@
+"""Every file the command line writes is written whole (or not at all) and never through a link."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from helpers import cli_one_line_error
+from onsite import files
+from onsite.errors import UsageError
+from onsite.files import atomic_output, open_append, write_atomic
+from onsite.fleet.journal import Journal
+from onsite.knowledge import save_knowledge
+from onsite.knowledge_sets import paper_tables
+from onsite.pipeline import run_simulated
+from onsite.planning.planners.registry import make_planner
+from onsite.scenario import load_scenario
+
+LINKED = "is a symbolic link: give the file itself"
+
+
+@pytest.fixture(scope="module")
+def run_json(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A run saved as ``onsite run --json`` prints it."""
+    run = run_simulated("find the banana", load_scenario("paper_house"), paper_tables(),
+                        make_planner("grounded"), knowledge_name="paper_tables")
+    path = tmp_path_factory.mktemp("run") / "run.json"
+    path.write_text(run.model_dump_json())
+    return path
+
+
+def _link(tmp_path: Path, name: str) -> tuple[Path, Path]:
+    """A symbolic link ``name`` to a file holding ``keep``."""
+    target = tmp_path / "target.txt"
+    target.write_text("keep")
+    link = tmp_path / name
+    link.symlink_to(target)
+    return link, target
+
+
+@pytest.mark.parametrize("flag", ["--html", "--record"])
+def test_view_refuses_to_write_through_a_symbolic_link(
+        run_json: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], flag: str) -> None:
+    link, target = _link(tmp_path, "out")
+    line = cli_one_line_error(capsys, "view", str(run_json), flag, str(link))
+    assert line.endswith(f"{link} {LINKED}"), line
+    assert target.read_text() == "keep" and link.is_symlink()
+
+
+def test_view_replaces_an_existing_page_whole(run_json: Path, tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    from onsite.cli import run_cli
+
+    page = tmp_path / "run.html"
+    page.write_text("old")
+    assert run_cli(["view", str(run_json), "--html", str(page)]) == 0
+    assert page.read_text().startswith("<!DOCTYPE html>") and os.listdir(tmp_path) == ["run.html"]
+
+
+def test_an_error_mid_write_leaves_the_old_file_and_no_temporary_one(tmp_path: Path) -> None:
+    path = tmp_path / "state.json"
+    write_atomic(path, "old")
+    with pytest.raises(RuntimeError, match="mid-write"), atomic_output(path) as out:
+        out.write(b"half of the new")
+        raise RuntimeError("mid-write")
+    assert path.read_text() == "old" and os.listdir(tmp_path) == ["state.json"]
+
+
+def test_a_full_disk_mid_write_is_one_line_and_leaves_the_old_file(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    path = tmp_path / "k.json"
+    write_atomic(path, "old")
+
+    def full(fd: int) -> None:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "fsync", full)
+    with pytest.raises(UsageError, match=r"^cannot write the knowledge to .* \(No space left"):
+        write_atomic(path, "new", "knowledge")
+    assert path.read_text() == "old" and os.listdir(tmp_path) == ["k.json"]
+
+
+def test_library_writers_refuse_links_too(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from onsite.fleet.state_file import FleetState, save_state
+
+    knowledge = tmp_path / "knowledge"
+    knowledge.mkdir()
+    target = tmp_path / "elsewhere.json"
+    target.write_text("keep")
+    (knowledge / "robot1.json").symlink_to(target)
+    with pytest.raises(UsageError, match=LINKED):
+        save_knowledge({"robot1": paper_tables()["robot1"]}, knowledge)
+    monkeypatch.setenv("ONSITE_CACHE_DIR", str(tmp_path / "cache"))
+    (tmp_path / "cache" / "fleet").mkdir(parents=True)
+    (tmp_path / "cache" / "fleet" / "f.json").symlink_to(target)
+    with pytest.raises(UsageError, match=LINKED):
+        save_state(FleetState(fleet="f", endpoint="tcp/127.0.0.1:1", scenario="s", processes=[]))
+    assert target.read_text() == "keep"
+
+
+def test_appends_refuse_a_link_even_one_made_after_the_check(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    link, target = _link(tmp_path, "run.jsonl")
+    with pytest.raises(UsageError, match=LINKED):
+        Journal(link)
+    monkeypatch.setattr(files, "refuse_link", lambda path, param=None: None)  # the race: O_NOFOLLOW
+    with pytest.raises(UsageError, match=LINKED):
+        open_append(link)
+    assert target.read_text() == "keep"
+    log = tmp_path / "log.jsonl"
+    for line in ("a\n", "b\n"):
+        with open_append(log) as out:
+            out.write(line)
+    assert log.read_text() == "a\nb\n"
+
+
+def test_a_device_is_written_in_place(tmp_path: Path) -> None:
+    if not Path("/dev/null").exists():
+        pytest.skip("no /dev/null here")
+    write_atomic(Path("/dev/null"), b"gone")
+    assert Path("/dev/null").exists() and not Path("/dev/null").is_file()
