@@ -129,12 +129,14 @@ def robot_ids(spec: str | None, known: list[str] | None) -> list[str]:
 
 @fleet_app.command("down")
 def down_command(fleet: FleetName) -> None:
-    """Stop the processes `fleet up` started (by their PIDs)."""
-    from onsite.cli.render import console
-    from onsite.fleet.launcher import fleet_down
+    """Stop the processes `fleet up` started (by their PIDs, start times and token); a PID that
+    now names another process is left alone, and said."""
+    from onsite.fleet.launcher import stop_fleet
 
-    stopped = fleet_down(fleet.name)
-    console.print(f"fleet {fleet.name} down; stopped {', '.join(stopped) or 'nothing (already ended)'}")
+    down = stop_fleet(fleet.name)
+    typer.echo(f"fleet {fleet.name} down; stopped {', '.join(down.stopped) or 'nothing (already ended)'}")
+    if down.spared:
+        typer.echo(down.spared_line())
 
 
 @fleet_app.command("status")

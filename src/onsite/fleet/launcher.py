@@ -2,8 +2,10 @@
 
 The router is its own process (``onsite fleet router``), started first: the world and the robots
 connect to it as clients, so the world can die without cutting the robots off. The state file
-(``<cache>/fleet/<name>.json``, see ``state_file``) keeps each process's PID, command and log,
-so ``down`` stops exactly the processes ``up`` started, never others by name.
+(``<cache>/fleet/<name>.json``, see ``state_file``) keeps each process's PID, start time,
+command and log, and the start's token every process has in its environment, so ``down`` stops
+exactly the processes ``up`` started: a PID that now names another process (another fleet's, a
+reused one) is left alone and said.
 """
 
 from __future__ import annotations
@@ -11,15 +13,18 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import os
+import secrets
 import signal
 import subprocess
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from onsite.cache_dirs import cache_dir
 from onsite.errors import UsageError
+from onsite.files import open_output
 from onsite.fleet.owner import new_owner_token, remove_owner_token
 from onsite.fleet.secure import config_path, robot_config
 from onsite.fleet.session import DIRECT_MAX_ROBOTS, Links, on_loopback, split_endpoints
@@ -34,12 +39,14 @@ from onsite.fleet.state_file import (
     state_path,
 )
 
-__all__ = ["FleetState", "Process", "alive", "fleet_down", "fleet_folder", "fleet_up", "start_timeout",
-           "stop_processes", "wait_until_up"]
+__all__ = ["Down", "FleetState", "Process", "alive", "fleet_down", "fleet_folder", "fleet_up",
+           "not_ours", "start_timeout", "stop_fleet", "stop_processes", "wait_until_up"]
 
 START_BASE, START_PER_ROBOT = 60.0, 1.0
 """``fleet up``'s default start timeout: a base plus a share per robot (96 robots: 156 s)."""
 POLL = 0.02
+PROCESS_ENV = "ONSITE_FLEET_PROCESS"
+"""Every process ``fleet up`` starts has this start's token in its environment."""
 
 
 def start_timeout(robots: int) -> float:
@@ -64,14 +71,25 @@ def alive(pid: int) -> bool:
     return True
 
 
-def spawn(role: str, args: list[str], logs: Path) -> Process:
-    """Start ``python -m onsite ARGS`` detached, its output in ``logs/<role>.log``."""
+def start_time(pid: int) -> int | None:
+    """When ``pid`` started (clock ticks after boot, ``/proc/PID/stat`` field 22); None when
+    unknown (no such process, no ``/proc``)."""
+    try:
+        return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[19])
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def spawn(role: str, args: list[str], logs: Path, token: str = "") -> Process:
+    """Start ``python -m onsite ARGS`` detached, its output in ``logs/<role>.log``, with the
+    start's ``token`` in its environment."""
     argv = [sys.executable, "-m", "onsite", *args]
     log = logs / f"{role}.log"
-    with log.open("wb") as out:
+    env = {**os.environ, PROCESS_ENV: token} if token else None
+    with open_output(log, "process log") as out:
         proc = subprocess.Popen(argv, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                start_new_session=True)
-    return Process(role=role, pid=proc.pid, argv=argv, log=str(log))
+                                start_new_session=True, env=env)
+    return Process(role=role, pid=proc.pid, argv=argv, log=str(log), started=start_time(proc.pid))
 
 
 def _reach(endpoint: str, config: Path | None) -> list[str]:
@@ -197,7 +215,7 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
     ``start_timeout(len(robots))``); stops them all on failure.
     """
     old = read_state(fleet)
-    if old is not None and any(alive(p.pid) for p in old.processes):
+    if old is not None and any(alive(p.pid) and not_ours(p, old.token) is None for p in old.processes):
         raise UsageError(f"fleet {fleet} is already up (onsite fleet down --fleet-name {fleet} first)")
     timeout = start_timeout(len(robots)) if timeout is None else timeout
     until = time.monotonic() + timeout
@@ -205,25 +223,26 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
     logs.mkdir(parents=True, exist_ok=True)
     routers = [e for e in endpoint.split(",") if e]
     new_owner_token(fleet)  # the world reads it: only this machine's user may reset it
-    procs = [spawn("router" if i == 0 else f"router{i + 1}", router_args(routers, i, keys), logs)
+    token = secrets.token_hex(16)
+    procs = [spawn("router" if i == 0 else f"router{i + 1}", router_args(routers, i, keys), logs, token)
              for i in range(len(routers))]
     state = save_state(FleetState(fleet=fleet, endpoint=endpoint, scenario=scenario, processes=procs,
-                                  keys=str(keys or ""), links=links))
+                                  keys=str(keys or ""), links=links, token=token))
     linked = ["--links", links] if links != "hub" else []
     coordinator = coordinator_config(keys)
     try:
         asyncio.run(_wait_for_routers(routers, procs, until, coordinator))
         world = _reach(endpoint, None if keys is None else config_path(keys, "world"))
         procs.append(spawn("world", ["fleet", "world", "--scenario", scenario, "--fleet-name", fleet,
-                                     *world, *linked, *world_args], logs))
+                                     *world, *linked, *world_args], logs, token))
         for r in robots:
             extra = [*robot_extra, *linked, *(own_args or {}).get(r, [])]
-            procs.append(spawn(r, robot_args(r, scenario, fleet, endpoint, extra, keys), logs))
+            procs.append(spawn(r, robot_args(r, scenario, fleet, endpoint, extra, keys), logs, token))
         state = save_state(state.model_copy(update={"processes": list(procs)}))
         asyncio.run(wait_until_up(endpoint, fleet, robots, procs, max(until - time.monotonic(), 0.0),
                                   coordinator))
     except BaseException:
-        stop_processes(procs)
+        stop_processes(procs, token)
         remove_state(fleet)
         raise
     return state
@@ -234,9 +253,33 @@ def _stage(p: Process) -> int:
     return 1 if p.role.startswith("router") else 0
 
 
-def stop_processes(procs: list[Process], grace: float = 5.0) -> list[str]:
-    """SIGTERM the live processes stage by stage, SIGKILL what is left after ``grace``."""
-    live = sorted((p for p in procs if alive(p.pid) and _ours(p)), key=_stage)
+@dataclass
+class Down:
+    """What ``fleet down`` did: the roles it stopped, and the PIDs it left alone with why."""
+
+    stopped: list[str] = field(default_factory=list)
+    spared: list[tuple[Process, str]] = field(default_factory=list)
+
+    def spared_line(self) -> str:
+        """One line naming every PID left alone and why ("" when none was)."""
+        if not self.spared:
+            return ""
+        each = "; ".join(f"pid {p.pid} ({p.role}): {why}" for p, why in self.spared)
+        return f"left alone {each}: not the processes fleet up started"
+
+
+def stop_processes(procs: list[Process], token: str = "", grace: float = 5.0) -> Down:
+    """SIGTERM the live processes that are still the ones started (``not_ours``) stage by
+    stage, SIGKILL what is left after ``grace``; the others are left alone."""
+    down = Down()
+    live = []
+    for p in (p for p in procs if alive(p.pid)):
+        why = not_ours(p, token)
+        if why is None:
+            live.append(p)
+        else:
+            down.spared.append((p, why))
+    live.sort(key=_stage)
     until = time.monotonic() + grace
     for stage in sorted({_stage(p) for p in live}):
         group = [p for p in live if _stage(p) == stage]
@@ -249,20 +292,36 @@ def stop_processes(procs: list[Process], grace: float = 5.0) -> list[str]:
         if alive(p.pid):
             with contextlib.suppress(ProcessLookupError):
                 os.kill(p.pid, signal.SIGKILL)
-    return [p.role for p in live]
+    down.stopped = [p.role for p in live]
+    return down
 
 
-def _ours(p: Process) -> bool:
-    """The PID still runs the command we started (not a reused PID); assumed where /proc is absent."""
-    cmdline = Path(f"/proc/{p.pid}/cmdline")
+def not_ours(p: Process, token: str = "") -> str | None:
+    """Why PID ``p.pid`` is not the process that was started as ``p`` (None: it is): another
+    start time (a reused PID), another command, or no ``token`` in its environment (another
+    fleet's, another start's). Where there is no ``/proc``, the PID is trusted."""
+    proc = Path(f"/proc/{p.pid}")
+    if not proc.parent.joinpath("self").is_dir():
+        return None
+    if p.started is not None and start_time(p.pid) != p.started:
+        return "started at another time (its PID was reused)"
     try:
-        return "onsite" in cmdline.read_bytes().decode(errors="replace")
+        argv = proc.joinpath("cmdline").read_bytes().split(b"\0")[:-1]
+        env = proc.joinpath("environ").read_bytes().split(b"\0") if token else []
+    except PermissionError:
+        return "another user's process"
     except OSError:
-        return not cmdline.parent.parent.is_dir()
+        return "ended"
+    if p.argv and argv != [a.encode() for a in p.argv]:
+        return "runs another command"
+    if token and f"{PROCESS_ENV}={token}".encode() not in env:
+        return "not of this fleet's start (another token)"
+    return None
 
 
-def fleet_down(fleet: str) -> list[str]:
-    """Stop what ``fleet up`` started for ``fleet``; returns the roles stopped."""
+def stop_fleet(fleet: str) -> Down:
+    """Stop what ``fleet up`` started for ``fleet`` and remove its state file; PIDs that no longer
+    name its processes are left alone (``Down.spared``)."""
     try:
         state = load_state(fleet)
     except StateFileError as err:
@@ -270,7 +329,12 @@ def fleet_down(fleet: str) -> list[str]:
         raise UsageError(f"{err}: removed it; stop the processes it named by hand") from err
     if state is None:
         raise UsageError(f"fleet {fleet} is not up on this machine (no state file {state_path(fleet)})")
-    stopped = stop_processes(state.processes)
+    down = stop_processes(state.processes, state.token)
     remove_state(fleet)
     remove_owner_token(fleet)
-    return stopped
+    return down
+
+
+def fleet_down(fleet: str) -> list[str]:
+    """Stop what ``fleet up`` started for ``fleet``; returns the roles stopped."""
+    return stop_fleet(fleet).stopped

@@ -1,21 +1,19 @@
 """What ``fleet up`` started, kept in ``<cache>/fleet/<name>.json`` for ``down``, ``status`` and ``reset``.
 
-The file is written atomically (a temporary file, then ``os.replace``), so a crash never leaves
-half a file; one that cannot be read anyway is reported in one line and replaced.
+The file is written atomically (``onsite.files.write_atomic``: a temporary file, then a rename),
+so a crash never leaves half a file; one that cannot be read anyway is reported in one line and replaced.
 """
 
 from __future__ import annotations
 
-import contextlib
 import logging
-import os
-import tempfile
 from pathlib import Path
 
 from pydantic import BaseModel, ValidationError
 
 from onsite.cache_dirs import cache_dir
 from onsite.errors import UsageError
+from onsite.files import write_atomic
 from onsite.fleet.session import Links
 
 log = logging.getLogger(__name__)
@@ -28,6 +26,9 @@ class Process(BaseModel):
     pid: int
     argv: list[str]
     log: str
+    started: int | None = None
+    """When it started (clock ticks after boot, ``/proc/PID/stat`` field 22): with the PID, it
+    names this process alone; None where there is no ``/proc`` and in older files."""
 
 
 class FleetState(BaseModel):
@@ -41,6 +42,9 @@ class FleetState(BaseModel):
     """A secure fleet's keys folder (its certificates and Zenoh configs); "" when not secure."""
     links: Links = "hub"
     """How its processes are linked: through the router, or directly (``Endpoints.links``)."""
+    token: str = ""
+    """This start's own token, in every process's environment (``ONSITE_FLEET_PROCESS``);
+    "" in older files."""
 
     @property
     def endpoints(self) -> tuple[str, ...]:
@@ -84,17 +88,7 @@ def read_state(fleet: str) -> FleetState | None:
 
 def save_state(state: FleetState) -> FleetState:
     """Write the state file atomically, so a reader never sees half of it."""
-    path = state_path(state.fleet)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as out:
-            out.write(state.model_dump_json(indent=2))
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+    write_atomic(state_path(state.fleet), state.model_dump_json(indent=2), "fleet's state file")
     return state
 
 
