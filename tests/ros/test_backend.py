@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import json
 import math
+import signal
 import subprocess
 import sys
 import time
@@ -13,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from rosproc import RosMaster, wait_for_file
+from rosproc import RosMaster, end, wait_for_file
 
 from onsite.core.skills import Pose, Skill, SkillCall
 from onsite.ros.backend import Ros1Backend
@@ -233,3 +234,29 @@ def test_the_skill_action_family_is_built_as_genaction_builds_actionlibs_test_ac
     goal = skill_action()["SkillAction"]().action_goal.goal
     assert goal.__slots__ == ["argument"] and skill_action()["SkillResult"]().__slots__ == [
         "success", "message"]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_mid_goal_aborts_it_for_its_client_and_ends_the_sim_robot(
+        sure_house: Path, tmp_path: Path, sig: signal.Signals) -> None:
+    ros = RosMaster(tmp_path).up(core="rosmaster")  # its own: no other robot2 on it
+    config = tmp_path / "robot2.yaml"
+    sim = ros.sim_robot("robot2", 1.0, config, "--scenario", str(sure_house))
+    try:
+        wait_for_file(config, sim)
+        probe = subprocess.Popen([sys.executable, str(HERE / "goal_probe.py"), str(config)],
+                                 stdout=subprocess.PIPE, text=True, env=ros.env)
+        assert probe.stdout is not None and probe.stdout.readline().strip() == "sent"
+        sim.send_signal(sig)
+        struck = time.monotonic()
+        sim.wait(timeout=10)
+        ended_in = time.monotonic() - struck
+        reason = json.loads(probe.stdout.readline())["reason"]
+        probe.wait(timeout=10)
+    finally:
+        end([sim])
+        ros.stop()
+    assert reason == "navigation to parent_room ABORTED: stopped: the robot is shutting down"
+    assert ended_in < 5.0 and sim.returncode == 0  # it ends (about 1 s), it does not hang
+    log = (tmp_path / "sim-robot2.log").read_text()
+    assert "Traceback" not in log and "closed topic" not in log

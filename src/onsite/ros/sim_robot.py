@@ -13,7 +13,8 @@ import json
 import logging
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 from onsite.core.skills import Outcome, Pose, Skill, SkillCall
@@ -29,6 +30,10 @@ from onsite.sim.household import SimulatedHousehold
 log = logging.getLogger(__name__)
 TICK = 0.02
 """Wall seconds between pose updates (and preemption checks) while driving."""
+STOP_WAIT = 1.0
+"""Seconds a stopping node waits for its goals in progress to be aborted."""
+STOPPING = "stopped"
+"""The first word of a goal's abort text when the robot shuts down mid-goal."""
 
 
 class SimRosRobot:
@@ -44,6 +49,10 @@ class SimRosRobot:
         self._rooms = [*zone, *(r for r in sc.rooms if r not in zone)]
         self._lock = threading.Lock()
         self._keep: list[Any] = []
+        self.stopping = threading.Event()
+        """Set when the node is about to shut down: every goal in progress is aborted first."""
+        self._goals = threading.Condition()
+        self._active = 0
 
     def start(self) -> None:
         """Start the node and every interface (the master must be running)."""
@@ -88,11 +97,14 @@ class SimRosRobot:
         server: Any = None
 
         def execute(goal: Any) -> None:
+            with self._goal():
+                act(goal)
+
+        def act(goal: Any) -> None:
             wait = self.sc.simulator.durations.get(skill, 0.0) * self.time_scale
             began = time.monotonic()
             while time.monotonic() - began < wait:
-                if server.is_preempt_requested() or ros_module("rospy").is_shutdown():
-                    server.set_preempted(text="goal cancelled")
+                if self._ended(server):
                     return
                 time.sleep(TICK)
             outcome = self._act(SkillCall(skill=skill, argument=goal.argument))
@@ -106,7 +118,43 @@ class SimRosRobot:
         server.start()
         return server
 
+    @contextmanager
+    def _goal(self) -> Iterator[None]:
+        """A goal in progress, counted so that a stop waits for it to be aborted."""
+        with self._goals:
+            self._active += 1
+        try:
+            yield
+        finally:
+            with self._goals:
+                self._active -= 1
+                self._goals.notify_all()
+
+    def _ended(self, server: Any) -> bool:
+        """Whether the goal in progress ends now: preempted by its client, or aborted because
+        the node is stopping (told to the client while ROS still runs)."""
+        if server.is_preempt_requested():
+            server.set_preempted(text="goal cancelled")
+            return True
+        if ros_module("rospy").is_shutdown():  # ROS is down already: no client to tell
+            return True
+        if self.stopping.is_set():
+            server.set_aborted(text=f"{STOPPING}: the robot is shutting down")
+            return True
+        return False
+
+    def stop(self, timeout: float = STOP_WAIT) -> None:
+        """Abort every goal in progress (each client is told), then shut the node down."""
+        self.stopping.set()
+        with self._goals:
+            self._goals.wait_for(lambda: self._active == 0, timeout=timeout)
+        ros_module("rospy").signal_shutdown("onsite ros sim-robot stopping")
+
     def _drive(self, goal: Any) -> None:
+        with self._goal():
+            self._drive_to(goal)
+
+    def _drive_to(self, goal: Any) -> None:
         """Drive to the goal's room over the simulated travel time; a preempt stops it there."""
         target = pose_of_message(goal.target_pose)
         room = room_at(self.sc.site, self._rooms, target.x, target.y)
@@ -118,10 +166,9 @@ class SimRosRobot:
         began, self.driving = time.monotonic(), True
         try:
             while (done := (time.monotonic() - began) / wall if wall > 0 else 1.0) < 1.0:
-                if self._server.is_preempt_requested() or ros_module("rospy").is_shutdown():
+                if self._ended(self._server):
                     with self._lock:
                         self.sim.room, self.sim.detected = before
-                    self._server.set_preempted(text="goal cancelled")
                     return
                 if outcome.ok:
                     self._move(start, target, done)
@@ -156,8 +203,7 @@ class SimRosRobot:
         rospy = ros_module("rospy")
         period = max(self.sc.simulator.durations.get(Skill.OBJECT_DETECTION, 0.0)
                      * self.time_scale, TICK)
-        while not rospy.is_shutdown():
-            time.sleep(period)
+        while not self.stopping.wait(period) and not rospy.is_shutdown():
             with self._lock:
                 room = self.sim.room
                 seen = [] if self.driving else sorted(
@@ -172,4 +218,4 @@ def serve_sim_robot(sc: Scenario, robot: str, time_scale: float, seed: int,
     node = SimRosRobot(sc, robot, time_scale, seed)
     node.start()
     stop.wait()
-    ros_module("rospy").signal_shutdown("onsite ros sim-robot stopping")
+    node.stop()
