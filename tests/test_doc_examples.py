@@ -139,9 +139,11 @@ def run_example(ex: Example, folder: Path) -> None:
 
 
 def check_as_shown(ex: Example, shown: list[str], done: subprocess.CompletedProcess[str]) -> None:
-    """A command ran as its page shows: exit 0, or exit 2 with the ``error:`` line shown."""
+    """A command ran as its page shows: exit 0, exit 1 for a run shown not to succeed, or exit 2
+    with the ``error:`` line shown."""
     error = shown[0] if shown and shown[0].startswith("error: ") else None
-    _check(ex, done, 2 if error else 0)
+    unfinished = any(s.startswith("Result: ") and not s.startswith("Result: success") for s in shown)
+    _check(ex, done, 2 if error else 1 if unfinished else 0)
     assert error is None or error in done.stderr, f"{ex}: shown {error!r}, printed {done.stderr!r}"
 
 
@@ -185,6 +187,10 @@ def test_a_console_error_is_checked_as_shown() -> None:
         with pytest.raises(AssertionError):
             check_as_shown(ex, shown, wrong)
     check_as_shown(ex, [], subprocess.CompletedProcess([], 0, "", ""))  # no error shown: exit 0
+    incomplete = ["Result: incomplete; delivered nothing"]
+    check_as_shown(ex, incomplete, subprocess.CompletedProcess([], 1, "", ""))
+    with pytest.raises(AssertionError):
+        check_as_shown(ex, incomplete, subprocess.CompletedProcess([], 0, "", ""))
 
 
 def test_an_indented_command_block_is_found(tmp_path: Path) -> None:

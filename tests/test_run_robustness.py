@@ -49,7 +49,7 @@ def test_every_robot_halted_through_the_cli_prints_json() -> None:
             "--fault", "robot2:halt-at-step:1"]
     p = subprocess.run(args, capture_output=True, text=True, timeout=120,
                        env={**__import__("os").environ, "ONSITE_MODEL": "scripted"})
-    assert p.returncode == 0, p.stderr
+    assert p.returncode == 1, p.stderr  # nothing delivered: the run failed
     out = json.loads(p.stdout)
     assert len(out["results"]) == 4 and all(r["status"] == "failed" for r in out["results"])
 

@@ -68,8 +68,8 @@ class Spread:
         out = subprocess.run(["ip", "netns", "exec", self.net.links["coordinator"].ns, sys.executable,
                               "-m", "onsite", *args],
                              capture_output=True, text=True, env=self.fleet.env, timeout=180)
-        assert out.returncode == 0, out.stderr
         result: dict[str, object] = json.loads(out.stdout)
+        assert out.returncode == (0 if result["success"] else 1), out.stderr
         return result
 
 

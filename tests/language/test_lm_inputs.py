@@ -66,8 +66,8 @@ def test_a_scenario_with_no_objects_does_not_crash_the_embedded_model(tmp_path: 
     p = subprocess.run([sys.executable, "-m", "onsite", "run", "Get ready for a bath",
                         "--scenario", str(empty_scenario(tmp_path)), "--planner", "paper",
                         "--json"], capture_output=True, text=True, timeout=120, cwd=tmp_path)
-    assert p.returncode == 0 and "Traceback" not in p.stderr, (p.returncode, p.stderr[-500:])
-    result = json.loads(p.stdout)
+    assert p.returncode == 1 and "Traceback" not in p.stderr, (p.returncode, p.stderr[-500:])
+    result = json.loads(p.stdout)  # refused: nothing the robots know was asked for
     assert result["subtasks"] == [] and result["llm"]["calls"] == 0
 
 

@@ -104,6 +104,7 @@ def _run_simulated(spec: RunSpec, sc: Scenario, knowledge: str, files: ExportCho
     export_run(result, sc.site, ks, files)
     if serve is not None:
         serve_live(result, sc.site, ks, files, serve)
+    end_as(result)
 
 
 def _run_on_fleet(text: str, settings: dict[str, Any], fleet: FleetChoice, *, fresh: bool,
@@ -135,7 +136,17 @@ def _run_on_fleet(text: str, settings: dict[str, Any], fleet: FleetChoice, *, fr
     if result.interrupted:
         typer.echo("interrupted: partial result above; continue it with onsite run --resume RUN "
                    "--fleet (the run's journal is in its notes)", err=True)
-        raise typer.Exit(130)
+    end_as(result)
+
+
+def end_as(result: RunResult) -> None:
+    """The run's exit code: 0 when every object asked for was delivered, 1 when some or all were
+    not (or nothing known was asked for), 130 when it was interrupted."""
+    from onsite.runs import RunStatus
+
+    code = {RunStatus.SUCCEEDED: 0, RunStatus.INTERRUPTED: 130}.get(result.run_status, 1)
+    if code:
+        raise typer.Exit(code)
 
 
 def load_knowledge(spec: str, sc: Scenario, seed: int, show: Show) -> KnowledgeSet:
