@@ -49,6 +49,18 @@ def test_view_refuses_to_write_through_a_symbolic_link(
     assert target.read_text() == "keep" and link.is_symlink()
 
 
+def test_run_refuses_a_linked_output_before_it_runs(tmp_path: Path,
+                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    from onsite.cli import run_cli
+
+    link, target = _link(tmp_path, "run.mcap")
+    code = run_cli(["run", "find the banana", "--knowledge", "paper_tables", "--planner", "grounded",
+                    "--json", "--record", str(link)])
+    out, err = capsys.readouterr()
+    assert code == 2 and err.strip() == f"error: --record: {link} {LINKED}"
+    assert out == "" and target.read_text() == "keep"  # refused before the run, not after it
+
+
 def test_view_replaces_an_existing_page_whole(run_json: Path, tmp_path: Path,
                                               capsys: pytest.CaptureFixture[str]) -> None:
     from onsite.cli import run_cli

@@ -11,11 +11,12 @@ from __future__ import annotations
 import json
 import math
 import re
+import unicodedata
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import Field
+from pydantic import Field, Strict
 
 from onsite.errors import UsageError
 
@@ -47,11 +48,48 @@ Coordinate = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_COORDINATE, le=
 Probability = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=1.0)]
 Seconds = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=MAX_DURATION)]
 Speed = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=MAX_SPEED)]
+StrictCoordinate = Annotated[Coordinate, Strict()]
+"""A coordinate from a data file: a JSON number only (``true`` and ``"1.0"`` are refused)."""
+StrictSeconds = Annotated[Seconds, Strict()]
+StrictProbability = Annotated[Probability, Strict()]
+
+JOINERS = "\u200c\u200d"
+"""Zero-width (non-)joiners: format characters that Persian, Indic scripts and emoji need."""
+BIDI_CONTROLS = frozenset("\u061c\u200e\u200f\u202a\u202b\u202c\u202d\u202e"
+                          "\u2066\u2067\u2068\u2069")
+_UNSAFE = {"Cc": "control", "Cf": "invisible format", "Cs": "lone surrogate",
+           "Zl": "line separator", "Zp": "paragraph separator"}
 
 
 def one_line(text: str) -> str:
-    """``text`` with every line break and control character escaped, so it prints as one line."""
+    """``text`` with every line break, control and format character (category Cf: the
+    bidirectional controls, zero-width characters) and every other non-printable character
+    escaped (``\\x1b``, ``\\u202e``), so it prints as one line that shows what it holds."""
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def unsafe_character(text: str, allow: str = "") -> str | None:
+    """The first character of ``text`` that would act on a terminal or hide in it: a control
+    (C0, C1, DEL), format (bidirectional controls, zero-width space, BOM; not the joiners
+    ``JOINERS``) or line/paragraph separator character, or a lone surrogate; ``allow``
+    exempts some (``"\\t\\n"``). None when there is none."""
+    if text.isprintable():
+        return None
+    for c in text:
+        if c not in allow and c not in JOINERS and unicodedata.category(c) in _UNSAFE:
+            return c
+    return None
+
+
+def check_text(text: str, what: str, allow: str = "") -> str:
+    """``text`` unchanged if it holds no ``unsafe_character``; else a ValueError naming the
+    character (``word 'ab\\x1b[2J' has control character U+001B: remove it``)."""
+    c = unsafe_character(text, allow)
+    if c is None:
+        return text
+    kind = "bidirectional control" if c in BIDI_CONTROLS else _UNSAFE[unicodedata.category(c)]
+    shown = repr(text if len(text) <= 60 else text[:57] + "...")
+    raise ValueError(f"{what} {shown} has {kind} character U+{ord(c):04X}: remove it")
 
 
 def read_text_file(path: Path, what: str, max_bytes: int) -> str:
@@ -139,3 +177,17 @@ def parse_json(text: str, where: str, line: bool = False, finite: bool = False) 
         raise UsageError(f"{where}: JSON nested too deeply; flatten the structure") from err
     except ValueError as err:  # e.g. an integer of more than 4300 digits, or NaN
         raise UsageError(one_line(f"{where}: not valid JSON ({err})")) from err
+
+
+MAX_SEED = 2**32 - 1
+"""The largest seed: the command line's ``--seed`` and every file holding a seed take 0 to this."""
+Seed = Annotated[int, Field(ge=0, le=MAX_SEED, strict=True)]
+"""A seed: a whole number (not a float, a bool or a string of digits) from 0 to ``MAX_SEED``."""
+
+
+def check_seed(value: object, source: str) -> int:
+    """``value`` as a ``Seed``, or a usage error naming ``source`` and the range."""
+    if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= MAX_SEED:
+        return value
+    shown = one_line(repr(value))[:40]
+    raise UsageError(f"{source}: the seed is {shown}; a seed is a whole number from 0 to {MAX_SEED}")

@@ -62,8 +62,13 @@ class ExportChoice(OptionGroup):
         return self.record is not None or self.html is not None
 
     def check(self, site: Site, knowledge: KnowledgeSet | None = None) -> None:
-        """Fail early: a recording without the viz extra, or a --record-object that names no
-        object the site or the knowledge has."""
+        """Fail early: an output that is a symbolic link, a recording without the viz extra, or a
+        --record-object that names no object the site or the knowledge has."""
+        from onsite.files import refuse_link
+
+        for path, param in ((self.record, "record"), (self.html, "html")):
+            if path is not None and path.is_symlink():
+                refuse_link(path, param)
         if self.record is not None:
             from onsite.extras import require
 

@@ -20,13 +20,16 @@ from typing import Annotated, Literal, TextIO
 from pydantic import BaseModel, Field, TypeAdapter, ValidationError
 
 from onsite.core.skills import Outcome, SkillCall
-from onsite.errors import UsageError
+from onsite.errors import UsageError, first_problem
 from onsite.files import open_append
+from onsite.limits import Seed, one_line, read_text_file
 from onsite.planning import Allocation, Assignment, Decomposition
 from onsite.runs import GivenPlan, Plan
 
 log = logging.getLogger(__name__)
 JOURNAL_VERSION = 1
+MAX_JOURNAL_BYTES = 200_000_000
+"""A journal read back holds at most this much (a run of about 500,000 calls)."""
 """The journal's record format; a journal of another version is refused, naming both."""
 
 
@@ -64,7 +67,7 @@ class RunStarted(_Record):
     instruction: str
     planner: str
     fleet: str
-    seed: int
+    seed: Seed
     resumed: bool = False
 
 
@@ -183,9 +186,9 @@ def read_records(path: Path) -> tuple[list[JournalRecord], bool]:
     """The journal's records and whether its last line was torn (reported, left out); any other
     line that is not a record is a usage error naming it."""
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except (OSError, UnicodeDecodeError) as err:
-        raise UsageError(f"{path}: cannot read it as a run journal ({err})", param="resume") from err
+        lines = read_text_file(path, "run journal", MAX_JOURNAL_BYTES).splitlines()
+    except UsageError as err:
+        raise UsageError(str(err), param="resume") from err
     records: list[JournalRecord] = []
     for n, line in enumerate(lines, 1):
         if not line.strip():
@@ -196,8 +199,9 @@ def read_records(path: Path) -> tuple[list[JournalRecord], bool]:
             if n == len(lines) and records:
                 log.warning("%s: its last line is torn (a crash mid-write): left out", path)
                 return records, True
-            raise UsageError(f"{path}: line {n} is not a run journal record "
-                             f"({err.errors()[0]['msg']}); give a journal onsite wrote",
+            place, msg = first_problem(err)
+            raise UsageError(one_line(f"{path}: line {n} is not a run journal record ({place}: "
+                                      f"{msg[:200]}); give a journal onsite wrote"),
                              param="resume") from err
     return records, False
 

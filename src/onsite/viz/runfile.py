@@ -13,7 +13,7 @@ from typing import Any
 from pydantic import ValidationError
 
 from onsite.errors import UsageError, first_problem
-from onsite.limits import MAX_ROBOTS, check_shape, one_line, parse_json, read_text_file
+from onsite.limits import MAX_ROBOTS, check_seed, check_shape, one_line, parse_json, read_text_file
 from onsite.pipeline import RunResult
 
 MAX_RUN_BYTES = 20_000_000
@@ -32,6 +32,8 @@ def read_run(path: Path) -> RunResult:
     check_shape(data, where)
     if isinstance(data, dict) and isinstance(data.get("result"), dict):
         data = data["result"]
+    if isinstance(data, dict) and "seed" in data:
+        check_seed(data["seed"], where)  # before validation, which would take "3" or true
     try:
         run = RunResult.model_validate(data)
     except ValidationError as err:
