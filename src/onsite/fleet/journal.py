@@ -187,8 +187,9 @@ def read_records(path: Path) -> tuple[list[JournalRecord], bool]:
     line that is not a record is a usage error naming it."""
     try:
         lines = read_text_file(path, "run journal", MAX_JOURNAL_BYTES).splitlines()
-    except UsageError as err:
-        raise UsageError(str(err), param="resume") from err
+    except UsageError as err:  # missing, unreadable, over the limit, not UTF-8
+        why = str(err).removeprefix(f"{path}: ")
+        raise UsageError(f"{path}: cannot read it as a run journal ({why})", param="resume") from err
     records: list[JournalRecord] = []
     for n, line in enumerate(lines, 1):
         if not line.strip():
