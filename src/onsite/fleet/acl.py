@@ -4,7 +4,9 @@ Zenoh enforces them at the router, on the common name of each client's certifica
 (mutual TLS); anything no rule allows is dropped (``default_permission: deny``):
 
 - robot ``ID`` (``robot-ID``) may declare queryables and liveliness tokens, subscribe, publish
-  and reply under ``onsite/<fleet>/robot/ID/**`` only, and act on the simulated world;
+  and reply under ``onsite/<fleet>/robot/ID/**`` only, and act on the simulated world; it is
+  told of the coordinator's subscription to every robot's ``events`` (a wildcard, so not under
+  its own keys): without it, Zenoh drops its heartbeats at the source, nobody wanting them;
 - the coordinator may query every robot, cancel their calls, and ask the world's state or
   reset it; it hears everything under ``onsite/<fleet>/**``;
 - the world may serve ``onsite/<fleet>/world/**`` only; routers of the fleet pass everything.
