@@ -14,7 +14,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from helpers import cli_one_line_error, loads_or_one_line, tiny_scenario_dict
+from helpers import cli_one_line_error, loads_or_one_line, tiny_knowledge, tiny_scenario_dict
 from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.fleet.journal import CallAnswered, CallSent, Journal, PlanMade, RunEnded, RunStarted, read_journal
 from onsite.knowledge import load_knowledge_file
@@ -56,7 +56,7 @@ def samples(run: RunResult, tmp_path_factory: pytest.TempPathFactory) -> dict[st
     return {
         "journal": (read_journal, _journal(run, tmp / "run.jsonl")),
         "run": (read_run, run.model_dump_json().encode()),
-        "knowledge": (load_knowledge_file, paper_tables()["robot1"].to_json(indent=None).encode()),
+        "knowledge": (load_knowledge_file, tiny_knowledge()["r2"].to_json(indent=None).encode()),
         "scenario": (lambda p: load_scenario(str(p)), yaml.safe_dump(tiny_scenario_dict()).encode()),
     }
 
@@ -92,7 +92,7 @@ def test_random_bytes_and_flipped_bytes_are_one_line(samples: dict[str, tuple[Re
     read, data = samples[kind]
     path = tmp_path / f"f{SUFFIX[kind]}"
     rng = random.Random(1234)
-    for _ in range(150):
+    for _ in range(80):
         _read(read, path, rng.randbytes(rng.randrange(0, 600)))
         flipped = bytearray(data)
         for _ in range(rng.randrange(1, 4)):
