@@ -50,8 +50,6 @@ Seconds = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=MAX_DURATION)]
 Speed = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=MAX_SPEED)]
 StrictCoordinate = Annotated[Coordinate, Strict()]
 """A coordinate from a data file: a JSON number only (``true`` and ``"1.0"`` are refused)."""
-StrictSeconds = Annotated[Seconds, Strict()]
-StrictProbability = Annotated[Probability, Strict()]
 
 JOINERS = "\u200c\u200d"
 """Zero-width (non-)joiners: format characters that Persian, Indic scripts and emoji need."""
