@@ -57,8 +57,9 @@ def test_limits_name_the_limit(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) 
 
 def test_a_line_separator_inside_a_string_does_not_split_the_line(tmp_path: Path) -> None:
     path = tmp_path / "log.jsonl"
-    path.write_text('{"x": 0, "y": 0, "words": ["a\u2028b"]}\n', encoding="utf-8")
-    assert read_observations(path)[0].words == ["a\u2028b"]
+    path.write_text('{"x": 0, "y": 0, "words": ["a\u2028b"]}\n{"x": 1, "y": 1}\n',
+                    encoding="utf-8")
+    assert ":1: field 'words.0': word 'a\\u2028b' has line separator character U+2028" in _error(path)
 
 
 def test_learned_knowledge_from_extreme_positions_is_strict_json() -> None:

@@ -2,32 +2,51 @@
 
 Limits keep a log learnable: at most ``MAX_SESSIONS`` lines and ``MAX_FILE_BYTES`` bytes,
 positions within ``COORDINATE_LIMIT`` map units of the origin, at most ``MAX_BAG`` words or
-objects per session, ``MAX_FEATURES`` feature values and ``MAX_VOCABULARY`` distinct words
-(and as many distinct object labels) per log.
+objects per session, ``MAX_FEATURES`` feature values (each at most ``MAX_FEATURE_VALUE``) and
+``MAX_VOCABULARY`` distinct words (and as many distinct object labels) per log. Numbers are
+JSON numbers (not ``true`` nor ``"1.0"``); words, labels and utterances hold no control,
+bidirectional or other invisible format characters (``limits.check_text``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, Strict, ValidationError
 
 from onsite.errors import UsageError
-from onsite.knowledge import COORDINATE_LIMIT, Coordinate, Name, parse_json
-from onsite.limits import check_shape, one_line, read_text_file
+from onsite.knowledge import COORDINATE_LIMIT, Name, parse_json
+from onsite.limits import StrictCoordinate, check_shape, check_text, one_line, read_text_file
 from onsite.spatial_concepts.segment import segment
 
 FIELDS = ("x", "y", "words", "utterance", "objects", "features")
 MAX_FILE_BYTES = 64_000_000
-MAX_SESSIONS = 100_000
+MAX_SESSIONS = 30_000  # learned in about 5 minutes on 2 cores (benchmarks/learning_scale.py)
 MAX_BAG = 1_000
 MAX_FEATURES = 4_096
 MAX_VOCABULARY = 5_000
 MAX_UTTERANCE = 2_000  # characters
+MAX_FEATURE_VALUE = 1e9  # a histogram's counts or probabilities; beyond, gamma functions overflow
 
-Feature = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+
+def _word(text: str) -> str:
+    return check_text(text, "word")
+
+
+def _label(text: str) -> str:
+    return check_text(text, "object label")
+
+
+def _utterance(text: str) -> str:
+    return check_text(text, "utterance", allow="\t\n\r")
+
+
+Feature = Annotated[float, Strict(), Field(ge=0.0, le=MAX_FEATURE_VALUE, allow_inf_nan=False)]
+Word = Annotated[Name, Strict(), AfterValidator(_word)]
+Label = Annotated[Name, Strict(), AfterValidator(_label)]
+Utterance = Annotated[str, Strict(), Field(max_length=MAX_UTTERANCE), AfterValidator(_utterance)]
 
 
 class Observation(BaseModel):
@@ -36,11 +55,11 @@ class Observation(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    x: Coordinate
-    y: Coordinate
-    words: list[Name] = Field(default_factory=list, max_length=MAX_BAG)
-    utterance: str | None = Field(default=None, max_length=MAX_UTTERANCE)
-    objects: list[Name] = Field(default_factory=list, max_length=MAX_BAG)
+    x: StrictCoordinate
+    y: StrictCoordinate
+    words: list[Word] = Field(default_factory=list, max_length=MAX_BAG)
+    utterance: Utterance | None = None
+    objects: list[Label] = Field(default_factory=list, max_length=MAX_BAG)
     features: list[Feature] | None = Field(default=None, max_length=MAX_FEATURES)
 
     def segmented(self) -> Observation:
@@ -99,20 +118,36 @@ def _parse(line: str, path: Path, lineno: int) -> Observation:
 
 
 def explain_problem(err: ValidationError) -> str:
-    """The first validation problem, phrased with what to do."""
+    """The first validation problem, phrased with what to do (on one line)."""
     first = err.errors()[0]
     field = ".".join(str(p) for p in first["loc"])
-    if first["type"] == "missing":
+    kind = first["type"]
+    if kind == "missing":
         return f"missing field {field!r}; every line needs a position x, y"
-    if first["type"] == "extra_forbidden":
-        return f"unknown field {field!r}; allowed fields are {', '.join(FIELDS)}"
-    if field in ("x", "y") and first["type"] in ("less_than_equal", "greater_than_equal",
-                                                 "finite_number"):
+    if kind == "extra_forbidden":
+        return one_line(f"unknown field {field!r}; allowed fields are {', '.join(FIELDS)}")
+    if field in ("x", "y") and kind in ("less_than_equal", "greater_than_equal", "finite_number",
+                                        "float_type"):
         return (f"field {field!r}: a position must be a finite number within "
-                f"+-{COORDINATE_LIMIT:,.0f} map units")
-    if field.startswith("features.") and first["type"] == "greater_than_equal":
-        return "'features' is a histogram: values must be >= 0"
+                f"+-{COORDINATE_LIMIT:,.0f} map units (got {_shown(first['input'])})")
+    if field.startswith("features.") and kind in ("greater_than_equal", "less_than_equal"):
+        return (f"'features' is a histogram: values must be >= 0 and <= {MAX_FEATURE_VALUE:g} "
+                f"(got {_shown(first['input'])})")
+    if kind == "value_error":
+        return one_line(f"field {field!r}: {first['ctx']['error']}")
+    if kind.endswith("_type"):
+        return one_line(f"field {field!r}: {first['msg']} (got {_shown(first['input'])})")
     return one_line(f"field {field!r}: {first['msg']}")
+
+
+def _shown(value: Any) -> str:
+    """A value from a file as its error shows it: a number itself, else what kind it is."""
+    if isinstance(value, bool) or value is None:
+        return {True: "true", False: "false", None: "null"}[value]
+    if isinstance(value, int | float):
+        return f"{value:.6g}"
+    kinds: dict[type, str] = {str: "a string", list: "a list", dict: "an object"}
+    return kinds.get(type(value), "another type")
 
 
 def _check_features(observations: list[Observation], linenos: list[int], path: Path) -> None:

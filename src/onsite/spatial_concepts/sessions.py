@@ -12,11 +12,12 @@ from __future__ import annotations
 import zlib
 
 import numpy as np
+from pydantic import ValidationError
 
 from onsite import limits
 from onsite.errors import UsageError
 from onsite.scenario import Room, Scenario
-from onsite.spatial_concepts.observations import Observation
+from onsite.spatial_concepts.observations import Observation, explain_problem
 
 MAX_VISITS = limits.MAX_VISITS_PER_ROOM
 
@@ -40,8 +41,19 @@ def generate_sessions(
             x, y = _position(room, rng)
             words = _words(scenario, room, rng)
             objects = [o.id for o in zone_objects if _detected(o.id in here, scenario, rng)]
-            out.append(Observation(x=x, y=y, words=words, objects=objects))
+            out.append(_session(scenario, room, x, y, words, objects))
     return out
+
+
+def _session(scenario: Scenario, room: Room, x: float, y: float, words: list[str],
+             objects: list[str]) -> Observation:
+    """One session; a word or object id a session cannot hold (a control character) is a
+    UsageError naming the scenario and the room."""
+    try:
+        return Observation(x=x, y=y, words=words, objects=objects)
+    except ValidationError as err:
+        raise UsageError(f"scenario {scenario.name}, room {room.id}: "
+                         f"{explain_problem(err)}") from None
 
 
 def _position(room: Room, rng: np.random.Generator) -> tuple[float, float]:
