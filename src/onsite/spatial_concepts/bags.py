@@ -5,6 +5,10 @@ A session is an utterance (one message on the words topic), at the robot's pose 
 the objects detected within ``window`` seconds either side of it and, with a features topic,
 the features message nearest to it within the window. Times are the bag's receive times.
 Bags are read with ``rosbags`` (imported only here, when a bag is read): no ROS install needed.
+
+Reading is total: a damaged, truncated or foreign file, a ``metadata.yaml`` that is too big or
+too deep, a message definition that does not match its type's name (``std_msgs/String``
+defined as ``int32 data``) or a message a reader cannot use is one UsageError line.
 """
 
 from __future__ import annotations
@@ -20,7 +24,13 @@ from typing import TYPE_CHECKING, Any
 from pydantic import ValidationError
 
 from onsite.errors import UsageError
-from onsite.spatial_concepts.bag_messages import Reader, reader_for, short_type
+from onsite.limits import MAX_DEPTH, check_shape, flow_depth, one_line, read_text_file
+from onsite.spatial_concepts.bag_messages import (
+    Reader,
+    differing_definition,
+    reader_for,
+    short_type,
+)
 from onsite.spatial_concepts.observations import (
     MAX_SESSIONS,
     Observation,
@@ -33,6 +43,8 @@ if TYPE_CHECKING:
 
 DEFAULT_WINDOW = 2.0  # seconds either side of an utterance
 MAX_WINDOW = 3_600.0
+MAX_METADATA_BYTES = 1_000_000  # a ROS 2 bag's metadata.yaml
+NOT_A_BAG = "not a readable ROS 1 .bag file or ROS 2 bag folder with metadata.yaml"
 Stream = list[tuple[int, Any]]  # (receive time in ns, value), in time order
 
 
@@ -78,18 +90,58 @@ def _bag_path(path: Path) -> Path:
 @contextmanager
 def _opened(path: Path) -> Iterator[AnyReader]:
     """The bag open for reading; what rosbags cannot read is a UsageError naming the bag."""
-    from rosbags.highlevel import AnyReader, AnyReaderError
-    from rosbags.rosbag1 import ReaderError as Error1
-    from rosbags.rosbag2 import ReaderError as Error2
+    from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
     humble = get_typestore(Stores.ROS2_HUMBLE)  # for ROS 2 bags without type definitions
+    bag = _bag_path(path)
+    _check_metadata(bag)
+    with _unreadable(path):
+        reader = AnyReader([bag], default_typestore=humble)
+        reader.open()
     try:
-        with AnyReader([_bag_path(path)], default_typestore=humble) as reader:
-            yield reader
-    except (AnyReaderError, Error1, Error2, OSError) as err:
-        raise UsageError(f"{path}: not a readable ROS 1 .bag file or ROS 2 bag folder with "
-                         f"metadata.yaml ({err})", param="bag") from None
+        yield reader
+    finally:
+        with _unreadable(path):
+            reader.close()
+
+
+@contextmanager
+def _unreadable(path: Path) -> Iterator[None]:
+    """Any error of rosbags' parsers (a damaged or foreign file) as one UsageError line."""
+    try:
+        yield
+    except UsageError:
+        raise
+    except Exception as err:  # rosbags raises many kinds on bad bytes (decode, struct, index)
+        said = one_line(str(err) or type(err).__name__)
+        said = said if len(said) <= 200 else said[:197] + "..."
+        raise UsageError(f"{path}: {NOT_A_BAG} ({said})", param="bag") from None
+
+
+def _check_metadata(bag: Path) -> None:
+    """A ROS 2 folder's ``metadata.yaml``: small, YAML, and not too deep or aliased to read."""
+    meta = bag / "metadata.yaml"
+    if not bag.is_dir() or not meta.is_file():
+        return
+    try:
+        text = read_text_file(meta, "bag's metadata.yaml", MAX_METADATA_BYTES)
+        check_shape(_yaml(text, meta), str(meta))
+    except UsageError as err:
+        raise UsageError(str(err), param="bag") from None
+
+
+def _yaml(text: str, meta: Path) -> Any:
+    """The YAML data of ``text``, or a UsageError."""
+    import yaml
+
+    fast: type[yaml.SafeLoader] = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    loader = fast if flow_depth(text) <= MAX_DEPTH else yaml.SafeLoader  # libyaml's C stack
+    try:
+        return yaml.load(text, Loader=loader)
+    except (yaml.YAMLError, RecursionError) as err:
+        raise UsageError(one_line(f"{meta}: {NOT_A_BAG} (metadata.yaml is not YAML: {err})")[:300]
+                         ) from None
 
 
 def _read_streams(path: Path, topics: BagTopics) -> tuple[dict[str, Stream], int]:
@@ -99,10 +151,10 @@ def _read_streams(path: Path, topics: BagTopics) -> tuple[dict[str, Stream], int
         for param, topic in topics.wanted().items():
             readers.setdefault(topic, []).append((param, _topic_reader(reader, param, topic, path)))
         streams: dict[str, Stream] = {p: [] for p in topics.wanted()}
-        start = reader.start_time
+        with _unreadable(path):
+            start = reader.start_time
         connections = [c for c in reader.connections if c.topic in readers]
-        for conn, t, raw in reader.messages(connections=connections):
-            msg = reader.deserialize(raw, conn.msgtype)
+        for conn, t, msg in _messages(reader, connections, path):
             where = f"{path}: {conn.topic} at {(t - start) / 1e9:.3f} s"
             for param, read in readers[conn.topic]:
                 streams[param].append((t, _value(read, msg, param, where)))
@@ -110,6 +162,13 @@ def _read_streams(path: Path, topics: BagTopics) -> tuple[dict[str, Stream], int
                 raise UsageError(f"{path}: more than {MAX_SESSIONS:,} utterances on "
                                  f"{topics.words}; the limit is {MAX_SESSIONS:,}", param="bag")
         return streams, start
+
+
+def _messages(reader: AnyReader, connections: list[Any], path: Path) -> Iterator[tuple[Any, int, Any]]:
+    """The connections' messages in time order, deserialised; a damaged one is a UsageError."""
+    with _unreadable(path):
+        for conn, t, raw in reader.messages(connections=connections):
+            yield conn, t, reader.deserialize(raw, conn.msgtype)
 
 
 def _topic_reader(reader: AnyReader, param: str, topic: str, path: Path) -> Reader:
@@ -124,15 +183,30 @@ def _topic_reader(reader: AnyReader, param: str, topic: str, path: Path) -> Read
     if kind not in reader.typestore.types:
         raise UsageError(f"{path}: the bag does not define {short_type(kind)} (the type of "
                          f"{topic}); record it with its message definitions", param=param)
+    _check_definition(reader, kind, topic, path, param)
     return read
+
+
+def _check_definition(reader: AnyReader, kind: str, topic: str, path: Path, param: str) -> None:
+    """The bag's definition of ``kind`` (and the types it holds) must be ROS's own."""
+    from rosbags.typesys import Stores, get_typestore
+
+    standard = get_typestore(Stores.ROS2_HUMBLE if reader.is2 else Stores.ROS1_NOETIC)
+    bad = differing_definition(reader.typestore.fielddefs, standard.fielddefs, kind)
+    if bad is not None:
+        within = "" if bad == kind else f", which {short_type(kind)} holds,"
+        raise UsageError(one_line(
+            f"{path}: the bag defines {short_type(bad)}{within} with other fields than ROS "
+            f"does (topic {topic}); record it with the standard message definitions"),
+            param=param)
 
 
 def _value(read: Reader, msg: Any, param: str, where: str) -> Any:
     """What ``read`` takes from one message; a message it cannot use is a UsageError."""
     try:
         return read(msg)
-    except ValueError as err:
-        raise UsageError(f"{where}: {err}", param=param) from None
+    except (ValueError, TypeError, AttributeError) as err:  # AttributeError: a missing field
+        raise UsageError(one_line(f"{where}: {err}"), param=param) from None
 
 
 class _Sessions:
