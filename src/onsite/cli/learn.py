@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import re
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -26,6 +28,8 @@ KnowledgeSeedOpt = Annotated[int, seed_option("the knowledge is learned with (fo
 
 
 ROBOT_ID = re.compile(r"\w[\w.-]{0,63}")
+STAGE_EVERY = 5_000
+"""Sessions between the stage lines a long log's learning writes on stderr."""
 
 
 @dataclass(frozen=True)
@@ -56,12 +60,22 @@ class RobotLog(OptionGroup):
         if not ROBOT_ID.fullmatch(self.robot):
             raise UsageError(f"--robot {self.robot!r}: use letters, digits, '_', '-' and '.' (at most "
                              "64, not starting with '.' or '-')")
-        spec = self.place_words
-        words = [w.strip() for w in spec.split(",") if w.strip()] if spec else None
-        if spec is not None and not words:
-            raise UsageError("--place-words is empty; give words like kitchen,bedroom")
+        words = _place_words(self.place_words)
         log = read_observations(self.observations) if self.observations is not None else bag.read()
         return self.robot, log, words
+
+
+def _place_words(spec: str | None) -> list[str] | None:
+    """The words of ``--place-words``, each free of control and format characters."""
+    from onsite.limits import check_text
+
+    words = [w.strip() for w in spec.split(",") if w.strip()] if spec else None
+    if spec is not None and not words:
+        raise UsageError("--place-words is empty; give words like kitchen,bedroom")
+    try:
+        return [check_text(w, "word") for w in words] if words else None
+    except ValueError as err:
+        raise UsageError(f"--place-words: {err}") from None
 
 
 @app.command("learn")
@@ -95,7 +109,8 @@ def learn_command(
         raise UsageError(f"--out {folder}: is a file; give a folder for the ROBOT.json files")
     bag.check_unused()
     own = log.observations is not None or bag.bag is not None
-    with progress_bar("learning sessions") as tick:
+    with progress_bar("learning sessions") as bar:
+        tick = _with_stage_lines(bar)
         if own:
             sessions, knowledge = _learn_log(log, bag, seed, tick)
         else:
@@ -114,11 +129,39 @@ def learn_command(
         note(f"wrote {', '.join(str(p) for p in written)}")
 
 
+def _with_stage_lines(bar: Progress) -> Progress:
+    """``bar``, which draws on a terminal only, plus a stage line on stderr every
+    ``STAGE_EVERY`` sessions and when the online pass ends (refining the whole log follows):
+    a long log says how far it is wherever stderr goes."""
+    start = time.perf_counter()
+    say = _stage_printer()
+
+    def tick(done: int, total: int) -> None:
+        bar(done, total)
+        if total < STAGE_EVERY or (done % STAGE_EVERY and done != total):
+            return
+        spent = time.perf_counter() - start
+        if done == total:
+            say(f"learned {total:,} sessions online in {spent:.0f} s; refining over the whole log")
+        else:
+            say(f"learning: {done:,} of {total:,} sessions, {spent:.0f} s")
+    return tick
+
+
+def _stage_printer() -> Callable[[str], None]:
+    """Print one plain line on stderr."""
+    console = err_console()
+    return lambda text: console.print(text, highlight=False, markup=False)
+
+
 def _report_place_names(source: dict[str, object]) -> None:
-    """Say on stderr which words the learner took as place names (``source.place_names``)."""
+    """Say on stderr which words the learner took as place names (``source.place_names``),
+    escaped: the words come from a log or a bag."""
+    from onsite.limits import one_line
+
     names = source.get("place_names")
     if isinstance(names, dict):
-        said = ", ".join(f"{w} ({v:.2f})" for w, v in names.items()) or "none"
+        said = one_line(", ".join(f"{w} ({v:.2f})" for w, v in names.items()) or "none")
         err_console().print(f"place names (information about the place): {said}", highlight=False,
                             markup=False)
 
