@@ -1,15 +1,21 @@
-"""What the tests ask a live fleet: the world's state, who is live, steps run in process."""
+"""What the tests ask a live fleet: the world's state, who is live, steps run in process; a
+coordinator process, and a signal sent to it when a skill starts."""
 
 from __future__ import annotations
 
 import asyncio
+import os
+import signal
+import subprocess
+import sys
 import time
+from typing import Any
 
 from fleetproc import LocalFleet
 
 from onsite.fleet.discovery import live_robots
-from onsite.fleet.protocol import WorldState
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
+from onsite.fleet.protocol import StepEvent, WorldState, robot_key
+from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
 from onsite.fleet.world import world_state
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import RunResult, run_simulated
@@ -52,3 +58,32 @@ def in_process() -> RunResult:
 
 def steps(result: RunResult) -> int:
     return sum(len(t.steps) for t in result.robots.values())
+
+
+def coordinator(fleet: LocalFleet, *args: str) -> subprocess.Popen[str]:
+    return subprocess.Popen(
+        [sys.executable, "-m", "onsite", "run", *args, "--planner", "grounded", "--fleet",
+         "--connect", fleet.endpoint, "--fleet-name", fleet.name, "--wait-robots", "robot1,robot2",
+         "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=fleet.env)
+
+
+async def strike_at(fleet: LocalFleet, proc: subprocess.Popen[str], skill: str,
+                    sig: signal.Signals | None) -> None:
+    """Send ``sig`` to the coordinator when a robot starts its first ``skill`` (None: only wait
+    for that)."""
+    session = open_session(Endpoints(connect=(fleet.endpoint,)))
+    bridge, struck = Bridge(session, asyncio.get_running_loop()), asyncio.Event()
+
+    def on_event(sample: Any) -> None:
+        event = StepEvent.model_validate_json(text(sample.payload))
+        if not struck.is_set() and event.phase == "started" and event.call.skill == skill:
+            if sig is not None:
+                os.kill(proc.pid, sig)
+            struck.set()
+
+    bridge.subscribe(robot_key(fleet.name, "*", "events"), on_event)
+    try:
+        await asyncio.wait_for(struck.wait(), timeout=90)
+    finally:
+        bridge.close()
+        close_session(session)

@@ -6,51 +6,17 @@ from __future__ import annotations
 
 import asyncio
 import json
-import os
 import signal
-import subprocess
-import sys
 from pathlib import Path
-from typing import Any
 
 import pytest
-from fleetcheck import DEMO, in_process, state, steps
+from fleetcheck import DEMO, coordinator, in_process, state, steps, strike_at
 from fleetproc import LocalFleet
 
 from onsite.errors import UsageError
 from onsite.fleet.coordinator import Fleet, run_fleet
-from onsite.fleet.protocol import StepEvent, robot_key
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
+from onsite.fleet.session import Endpoints
 from onsite.planning.planners.registry import make_planner
-
-
-def coordinator(fleet: LocalFleet, *args: str) -> subprocess.Popen[str]:
-    return subprocess.Popen(
-        [sys.executable, "-m", "onsite", "run", *args, "--planner", "grounded", "--fleet",
-         "--connect", fleet.endpoint, "--fleet-name", fleet.name, "--wait-robots", "robot1,robot2",
-         "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=fleet.env)
-
-
-async def strike_at(fleet: LocalFleet, proc: subprocess.Popen[str], skill: str,
-                    sig: signal.Signals | None) -> None:
-    """Send ``sig`` to the coordinator when a robot starts its first ``skill`` (None: only wait
-    for that)."""
-    session = open_session(Endpoints(connect=(fleet.endpoint,)))
-    bridge, struck = Bridge(session, asyncio.get_running_loop()), asyncio.Event()
-
-    def on_event(sample: Any) -> None:
-        event = StepEvent.model_validate_json(text(sample.payload))
-        if not struck.is_set() and event.phase == "started" and event.call.skill == skill:
-            if sig is not None:
-                os.kill(proc.pid, sig)
-            struck.set()
-
-    bridge.subscribe(robot_key(fleet.name, "*", "events"), on_event)
-    try:
-        await asyncio.wait_for(struck.wait(), timeout=90)
-    finally:
-        bridge.close()
-        close_session(session)
 
 
 def slow_fleet(fleet: LocalFleet, scale: float = 0.05) -> None:

@@ -5,9 +5,10 @@ from __future__ import annotations
 import asyncio
 import logging
 import os
+from collections.abc import Awaitable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 from onsite.core.skills import Skill
 from onsite.errors import UsageError
@@ -27,6 +28,7 @@ if TYPE_CHECKING:
     from onsite.spatial_concepts.bags import BagTopics
 
 log = logging.getLogger(__name__)
+T = TypeVar("T")
 DEFAULT_EXPECTED = 60.0
 """Expected wall seconds of a skill on a user's backend that does not say (``expected``)."""
 SIMULATED_KNOWLEDGE = ("learned", "paper_tables")
@@ -130,7 +132,11 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
         raise UsageError("a ROS config file is for a ROS robot backend (ros1)", param="ros_config")
     own = (None if options.backend in (None, SIMULATED)
            else user_backend(options.backend, options.robot, options.backend_config))
-    session = await open_session_waiting(options.endpoints)
+    stop = stop or stop_on_signals()  # from the start: a signal while it starts ends it cleanly
+    session = await until_stopped(stop, open_session_waiting(options.endpoints))
+    if session is None:
+        log.warning("robot %s: stopped before it reached its hub", options.robot)
+        return
     bridge = Bridge(session, asyncio.get_running_loop(), direct=options.endpoints.peer)
     backend: RobotBackend
     incarnation = new_incarnation()
@@ -143,13 +149,26 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
         expected = {s: v * options.time_scale for s, v in expected_durations(sc, options.robot).items()}
     info = robot_info(sc, options.robot, knowledge, options, expected, incarnation)
     server = RobotServer(bridge, options.fleet, info, knowledge, backend)
-    stop = stop or stop_on_signals()
     try:
         if await start_within(server, stop, options.setup_timeout):
             await _first(stop, server.fenced)
     finally:
         await server.stop()
         close_session(session)
+
+
+async def until_stopped(stop: asyncio.Event, work: Awaitable[T]) -> T | None:
+    """``work``'s result, or None when ``stop`` is set first (``work`` is then cancelled)."""
+    task = asyncio.ensure_future(work)
+    stopped = asyncio.ensure_future(stop.wait())
+    try:
+        await asyncio.wait({task, stopped}, return_when=asyncio.FIRST_COMPLETED)
+    finally:
+        stopped.cancel()
+    if task.done():
+        return task.result()
+    task.cancel()
+    return None
 
 
 async def start_within(server: RobotServer, stop: asyncio.Event, seconds: float) -> bool:

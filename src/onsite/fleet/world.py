@@ -181,6 +181,7 @@ async def run_world(scenario: Scenario, endpoints: Endpoints, fleet: str = "defa
     from onsite.errors import UsageError
     from onsite.execution.stop import stop_on_signals
 
+    stop = stop or stop_on_signals()  # from the start: a signal while it starts ends it cleanly
     session = open_session(endpoints)
     bridge = Bridge(session, asyncio.get_running_loop())
     try:
@@ -188,7 +189,7 @@ async def run_world(scenario: Scenario, endpoints: Endpoints, fleet: str = "defa
             raise UsageError(f"a world process is already live on fleet {fleet}; stop it first")
         world = World(scenario, seed=seed, faults=faults)
         token = serve_world(bridge, fleet, world)
-        await (stop or stop_on_signals()).wait()
+        await stop.wait()
         token.undeclare()
         for item in world.declared:
             item.undeclare()
