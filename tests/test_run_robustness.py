@@ -5,17 +5,22 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from onsite.core.tasks import SubtaskStatus
+from onsite.context import PlanningContext
+from onsite.core.tasks import Subtask, SubtaskStatus
+from onsite.errors import UsageError
 from onsite.knowledge_sets import paper_tables
 from onsite.language import ScriptedModel
 from onsite.maps import ZoneMap
 from onsite.pipeline import run_simulated
+from onsite.planning import Allocation
+from onsite.planning.planners.grounded import GroundedPlanner
 from onsite.planning.planners.registry import make_planner
 from onsite.scenario import load_scenario
 from onsite.sim.faults import parse_fault
@@ -97,3 +102,27 @@ def test_a_blocked_gather_room_is_reported_as_blocked_not_as_not_found() -> None
     reason = r.results[0].reason or ""
     assert r.results[0].status is SubtaskStatus.FAILED
     assert "blocked" in reason and "not found" not in reason
+
+
+@dataclass
+class _FailsToReallocate(GroundedPlanner):
+    """Allocates once, then raises what a planner raises when its model cannot be loaded."""
+
+    allocations: int = 0
+
+    def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
+        self.allocations += 1
+        if self.allocations > 1:
+            raise UsageError("the embedded model is not installed", param="model")
+        return super().allocate(subtasks, ctx)
+
+
+def test_a_planner_that_cannot_reallocate_mid_run_does_not_end_the_run() -> None:
+    sc = load_scenario("paper_house")
+    planner = _FailsToReallocate()
+    r = run_simulated("Could you please find an apple and a banana?", sc, paper_tables(), planner,
+                      faults=[parse_fault("robot1:halt-at-step:1", list(sc.robots))])
+    assert planner.allocations == 2 and r.halted == ["robot1"]
+    assert [e.to for e in r.reallocations] == ["robot2"]  # handed over all the same
+    assert any(n.startswith("reallocation by the robots' knowledge alone: grounded could not "
+                            "reallocate (the embedded model is not installed)") for n in r.notes)

@@ -11,11 +11,13 @@ from collections.abc import Mapping
 from onsite.context import PlanningContext, planning_view
 from onsite.core.skills import Skill, Status
 from onsite.core.tasks import Sequencer, Subtask, SubtaskResult, SubtaskStatus
+from onsite.errors import OnsiteError
 from onsite.execution.executor import Adapter, Executor, Observer
 from onsite.execution.stop import Stop
 from onsite.execution.trace import RobotTrace, Trace
 from onsite.experience import append_observations
 from onsite.planning import Allocation, Decomposition, DecompositionStatus, PlannerProtocol, annotate
+from onsite.planning.allocate.grounded import allocate_grounded
 from onsite.runs.hooks import RunHooks
 from onsite.runs.result import Fate, ObjectFate, Plan, RunResult, RunStatus
 from onsite.runs.robots import RobotProvider, Robots, RobotSession
@@ -50,12 +52,13 @@ async def _execute(spec: RunSpec, session: RobotSession, hooks: RunHooks, stop: 
     tell(Plan(spec.instruction, planner.name, decomposition, initial))
     hooks.tell_stage(f"{planner.name}: executing (robots run their skills; {bots.clock.kind} time)")
     execution = planner.execution(ctx, decomposition, allocation, spec.adaptive)
+    notes: list[str] = []
 
     def reallocate(halted: str, left: list[Subtask]) -> dict[str, list[Subtask]]:
         nonlocal ctx
         ctx = ctx.without(halted)
         hooks.tell_stage(f"{planner.name}: reallocating {len(left)} subtask(s) of {halted}")
-        new = {} if stop.is_set() else allocate(planner, left, ctx)  # a stopping run hands nothing over
+        new = {} if stop.is_set() else hand_over(planner, left, ctx, notes)  # a stopping run: none
         allocation.update(new)
         for st in left:
             if st.id not in new:
@@ -70,7 +73,8 @@ async def _execute(spec: RunSpec, session: RobotSession, hooks: RunHooks, stop: 
     trace = await _executor(bots, ctx, execution.adapter, observer, stop).arun(
         execution.sequencers, reallocate)
     result = report(spec, bots, decomposition, allocation, trace, execution.sequencers)
-    return result.model_copy(update={"initial_allocation": initial})
+    return result.model_copy(update={"initial_allocation": initial,
+                                     "notes": [*result.notes, *notes]})
 
 
 def _executor(bots: Robots, ctx: PlanningContext, adapter: Adapter | None,
@@ -99,6 +103,19 @@ def allocate(planner: PlannerProtocol, subtasks: list[Subtask], ctx: PlanningCon
     if not subtasks or not ctx.active():
         return {}
     return _kept(planner.allocate(subtasks, ctx), subtasks, ctx)
+
+
+def hand_over(planner: PlannerProtocol, subtasks: list[Subtask], ctx: PlanningContext,
+              notes: list[str]) -> Allocation:
+    """The planner's allocation of a halted robot's subtasks; when the planner cannot make one
+    mid-run (its model missing, say), the robots' knowledge alone hands them over, with a note:
+    a run never ends half-way on what was checkable before it began."""
+    try:
+        return allocate(planner, subtasks, ctx)
+    except OnsiteError as err:
+        notes.append(f"reallocation by the robots' knowledge alone: {planner.name} could not "
+                     f"reallocate ({err})")
+        return _kept(allocate_grounded(subtasks, ctx), subtasks, ctx) if ctx.active() else {}
 
 
 def _kept(alloc: Allocation, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
