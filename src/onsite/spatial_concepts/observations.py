@@ -88,7 +88,9 @@ def read_observations(path: Path) -> list[Observation]:
             f"{path}: no observations; write one JSON object per line with x, y, words, objects"
         )
     if len(lines) > MAX_SESSIONS:
-        raise UsageError(f"{path}: {len(lines):,} sessions; the limit is {MAX_SESSIONS:,}")
+        raise UsageError(f"{path}: {len(lines):,} sessions; the limit is {MAX_SESSIONS:,} (longer "
+                         f"logs take too long to learn): learn from a part, e.g. its last "
+                         f"{MAX_SESSIONS:,} lines")
     out = [_parse(line, path, n) for n, line in lines]
     _check_features(out, [n for n, _ in lines], path)
     check_vocabularies(out, str(path))
