@@ -151,7 +151,7 @@ def _with_stage_lines(bar: Progress) -> Progress:
 def _stage_printer() -> Callable[[str], None]:
     """Print one plain line on stderr."""
     console = err_console()
-    return lambda text: console.print(text, highlight=False, markup=False)
+    return lambda text: console.print(text, highlight=False, markup=False, soft_wrap=True)
 
 
 def _report_place_names(source: dict[str, object]) -> None:
@@ -163,7 +163,7 @@ def _report_place_names(source: dict[str, object]) -> None:
     if isinstance(names, dict):
         said = one_line(", ".join(f"{w} ({v:.2f})" for w, v in names.items()) or "none")
         err_console().print(f"place names (information about the place): {said}", highlight=False,
-                            markup=False)
+                            markup=False, soft_wrap=True)
 
 
 def _learn_log(log: RobotLog, bag: BagLog, seed: int, tick: Progress
