@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from onsite import files
 from onsite.core.skills import Skill
 from onsite.errors import UsageError
 from onsite.scenario import Scenario
@@ -89,7 +90,7 @@ def fleet_scenario(spec: str, seed: int = 0) -> Scenario:
     data = generate_site(rooms=4 * n, robots=n, objects=10 * n, seed=seed)
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / f"{data['name']}.yaml"
-        path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+        files.write_atomic(path, yaml.safe_dump(data, sort_keys=False), "generated scenario")
         sc = load_scenario(path)
     return sc.model_copy(update={"source": spec})
 

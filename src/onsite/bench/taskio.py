@@ -7,6 +7,7 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
+from onsite import files
 from onsite.bench.tasks import Task
 from onsite.errors import UsageError, first_problem
 from onsite.limits import MAX_TASKS, MAX_TASKS_BYTES, check_shape, one_line, read_text_file
@@ -19,9 +20,9 @@ def tasks_text(tasks: list[Task]) -> str:
 
 
 def write_tasks(tasks: list[Task], path: Path) -> None:
-    """Write ``tasks`` to ``path``, one JSON object a line."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(tasks_text(tasks), encoding="utf-8")
+    """Write ``tasks`` to ``path`` atomically, one JSON object a line (a symbolic link is
+    refused)."""
+    files.write_atomic(path, tasks_text(tasks), "task file", "out")
 
 
 def read_tasks(path: Path, scenario: Scenario | None = None) -> list[Task]:

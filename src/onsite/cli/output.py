@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import typer
 
-from onsite.errors import UsageError
+from onsite import files
 from onsite.limits import one_line
 
 if TYPE_CHECKING:
@@ -141,10 +141,6 @@ def write_json(path: Path | None, data: dict[str, Any], stdout: bool = False) ->
 
 
 def write_text(path: Path, text: str) -> None:
-    """Write a file the user named with ``--out``; failing is a usage error saying so."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text, encoding="utf-8")
-    except OSError as err:
-        raise UsageError(f"{path}: cannot write ({err.strerror or err}); give a writable file "
-                         "path", param="out") from err
+    """Write a file the user named with ``--out`` atomically, never through a symbolic link;
+    failing is one usage error line saying so."""
+    files.write_atomic(path, text, "output", "out")

@@ -12,6 +12,7 @@ import re
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from onsite import files
 from onsite.errors import UsageError
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario
@@ -66,9 +67,9 @@ def learn_own(sc: Scenario, robot: str, seed: int = 0, visits: int | None = None
     own = learned.model_copy(update={"objects": {o: learned.objects[o] for o in order}})
     if path is not None:
         try:
-            path.write_text(json.dumps({"key": key, "knowledge": own.model_dump(mode="json")}),
-                            encoding="utf-8")
-        except OSError as err:
+            files.write_atomic(path, json.dumps({"key": key, "knowledge": own.model_dump(mode="json")}),
+                               "knowledge cache")
+        except UsageError as err:
             log.warning("could not write the knowledge cache %s (%s)", path, err)
     return own
 

@@ -20,6 +20,7 @@ from importlib.resources.abc import Traversable
 from pathlib import Path
 from typing import Any
 
+from onsite import files
 from onsite.language.response_cache import cache_key
 from onsite.language.types import Message
 
@@ -116,6 +117,5 @@ def write_table(folder: Path, name: str, key: str, about: dict[str, Any],
     known: dict[str, Any] = dict(old.get("spreads", {})) if old.get("key") == key else {}
     known.update({c: [round(m, 6), round(s, 6)] for c, (m, s) in spreads.items()})
     data = {"key": key, **about, "spreads": dict(sorted(known.items()))}
-    folder.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(data, indent=0, ensure_ascii=False) + "\n", encoding="utf-8")
-    return path
+    return files.write_atomic(path, json.dumps(data, indent=0, ensure_ascii=False) + "\n",
+                              "baseline table")

@@ -10,11 +10,10 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-import os
-import tempfile
 import threading
 from pathlib import Path
 
+from onsite import files
 from onsite.errors import UsageError
 
 log = logging.getLogger(__name__)
@@ -82,16 +81,8 @@ def _remember(version: tuple[str, int, int, int], digest: str, folder: Path | No
     """Write the digest to disk (best effort: a read-only folder only costs a rehash)."""
     if folder is None:
         return
+    record = json.dumps({"version": list(version), "sha256": digest})
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        handle, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-    except OSError as err:
+        files.write_atomic(_entry(version, folder), record, "model digest")
+    except UsageError as err:
         log.debug("could not remember the digest of %s: %s", Path(version[0]).name, err)
-        return
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as out:
-            json.dump({"version": list(version), "sha256": digest}, out)
-        os.replace(tmp, _entry(version, folder))
-    except OSError as err:
-        log.debug("could not remember the digest of %s: %s", Path(version[0]).name, err)
-        Path(tmp).unlink(missing_ok=True)

@@ -6,17 +6,21 @@ file) turns the cache off with one warning: answers are then asked for every tim
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
 import logging
-import os
 import tempfile
 from pathlib import Path
 from typing import Any
 
+from onsite import files
 from onsite.cache_dirs import cache_dir
+from onsite.errors import UsageError
 
 log = logging.getLogger(__name__)
+_UNWRITABLE = frozenset({errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOSPC})
+"""Write errors every later entry would meet too: they turn the cache off."""
 
 
 def cache_key(payload: dict[str, Any]) -> str:
@@ -82,20 +86,19 @@ class ResponseCache:
         return entry if isinstance(entry, dict) else None
 
     def put(self, key: str, entry: dict[str, Any]) -> None:
-        """Store ``entry`` atomically, so a crash never leaves a half-written file."""
+        """Store ``entry`` atomically, so a crash never leaves a half-written file; an entry
+        that cannot be written (a symbolic link in its place) is skipped with a warning, a
+        folder that cannot be written to turns the cache off."""
         path = self._path(key)
         if path is None:
             return
         try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            handle, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-        except OSError as err:
-            self._turn_off(err)
-            return
-        try:
-            with os.fdopen(handle, "w", encoding="utf-8") as out:
-                json.dump(entry, out, ensure_ascii=True)
-            os.replace(tmp, path)
-        except (OSError, ValueError) as err:
+            files.write_atomic(path, json.dumps(entry, ensure_ascii=True), "response-cache entry")
+        except UsageError as err:
+            cause = err.__cause__
+            if isinstance(cause, OSError) and cause.errno in _UNWRITABLE:
+                self._turn_off(cause)
+            else:
+                log.warning("could not write a response-cache entry (%s)", err)
+        except ValueError as err:
             log.warning("could not write a response-cache entry (%s)", err)
-            Path(tmp).unlink(missing_ok=True)

@@ -10,14 +10,15 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from pydantic import ValidationError
 
+from onsite import files
 from onsite.cache_dirs import cache_dir
+from onsite.errors import UsageError
 from onsite.knowledge import RobotKnowledge, file_stem
 from onsite.scenario import Scenario
 from onsite.spatial_concepts.config import SpatialConceptConfig
@@ -96,12 +97,10 @@ def _load(path: Path, key: str, scenario: Scenario) -> dict[str, RobotKnowledge]
 
 
 def _store(path: Path, key: str, knowledge: dict[str, Any]) -> None:
-    """Write the cache file atomically (a temporary file, then a rename)."""
+    """Write the cache file atomically (a temporary file, then a rename); a file that cannot
+    be written (a symbolic link, a read-only folder) is skipped with a warning."""
     data = {"format": FORMAT, "key": key, "knowledge": knowledge}
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
-        tmp.write_text(json.dumps(data, allow_nan=False), encoding="utf-8")
-        os.replace(tmp, path)
-    except (OSError, ValueError) as err:
+        files.write_atomic(path, json.dumps(data, allow_nan=False), "knowledge cache")
+    except (UsageError, ValueError) as err:
         log.warning("could not write cache file %s (%s)", path, err)
-        tmp.unlink(missing_ok=True)
