@@ -133,3 +133,123 @@ def test_a_device_is_written_in_place(tmp_path: Path) -> None:
         pytest.skip("no /dev/null here")
     write_atomic(Path("/dev/null"), b"gone")
     assert Path("/dev/null").exists() and not Path("/dev/null").is_file()
+
+
+@pytest.mark.parametrize("command", [["bench", "tasks"], ["scenarios", "generate", "--rooms", "4",
+                                                           "--robots", "1", "--objects", "2"]])
+def test_out_files_refuse_a_symbolic_link(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                          command: list[str]) -> None:
+    link, target = _link(tmp_path, "out.txt")
+    line = cli_one_line_error(capsys, *command, "--out", str(link))
+    assert line == f"error: --out: {link} {LINKED}"
+    assert target.read_text() == "keep" and link.is_symlink()
+
+
+def test_bench_tasks_replaces_its_out_file_whole(tmp_path: Path) -> None:
+    from onsite.cli import run_cli
+
+    out = tmp_path / "tasks.jsonl"
+    out.write_text("old")
+    assert run_cli(["bench", "tasks", "--out", str(out)]) == 0
+    assert out.read_text().startswith('{"id"') and os.listdir(tmp_path) == ["tasks.jsonl"]
+
+
+def test_recorded_observations_are_not_appended_through_a_link(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    target = tmp_path / "target.jsonl"
+    target.write_text("keep\n")
+    for robot in ("robot1", "robot2"):  # paper_house's robots: whichever moves meets a link
+        (tmp_path / f"obs.{robot}.jsonl").symlink_to(target)
+    line = cli_one_line_error(capsys, "run", "find the banana", "--knowledge", "paper_tables",
+                              "--planner", "grounded", "--record-observations",
+                              str(tmp_path / "obs.jsonl"))
+    assert line.startswith("error: --record-observations: ") and line.endswith(LINKED), line
+    assert target.read_text() == "keep\n"
+
+
+def test_a_transcript_is_not_written_through_a_link(tmp_path: Path) -> None:
+    from onsite.language.transcript import Transcript, read_transcript
+
+    link, target = _link(tmp_path, "calls.jsonl")
+    with pytest.raises(UsageError, match=LINKED) as caught:
+        Transcript(link).write({"request": "hello"})
+    assert caught.value.param == "transcript" and target.read_text() == "keep"
+    path = tmp_path / "t" / "calls.jsonl"
+    Transcript(path).write({"request": "ab\udcff"})  # an undecodable byte is written as ?
+    Transcript(path).write({"request": "again"})
+    assert [r["request"] for r in read_transcript(path)] == ["ab?", "again"]
+
+
+def test_a_benchmark_journal_is_not_opened_through_a_link(tmp_path: Path) -> None:
+    from onsite.bench.journal import run_kept
+
+    link, target = _link(tmp_path, "exp1.json.part")
+    with pytest.raises(UsageError, match=LINKED):
+        run_kept(lambda keep: None, lambda done: None, link)
+    assert target.read_text() == "keep"
+
+
+def test_task_files_and_baseline_tables_refuse_links(tmp_path: Path) -> None:
+    from onsite.bench.taskio import write_tasks
+    from onsite.language.baseline_tables import write_table
+
+    link, target = _link(tmp_path, "tasks.jsonl")
+    with pytest.raises(UsageError, match=LINKED):
+        write_tasks([], link)
+    (tmp_path / "table.json").symlink_to(target)
+    with pytest.raises(UsageError, match=LINKED):
+        write_table(tmp_path, "table.json", "k", {}, {" cup": (-3.0, 0.5)})
+    assert target.read_text() == "keep"
+
+
+def test_keys_are_private_and_never_written_through_a_link(tmp_path: Path) -> None:
+    from onsite.fleet.keys import Pem, save_pem
+
+    folder = tmp_path / "keys"
+    folder.mkdir()
+    old = folder / "robot-r1.key"
+    old.write_bytes(b"old")
+    old.chmod(0o644)
+    save_pem(folder, "robot-r1", Pem(cert=b"CERT", key=b"KEY"))
+    assert old.read_bytes() == b"KEY" and old.stat().st_mode & 0o777 == 0o600
+    assert (folder / "robot-r1.crt").read_bytes() == b"CERT"
+    target = tmp_path / "target.txt"
+    target.write_text("keep")
+    (folder / "coordinator.key").symlink_to(target)
+    with pytest.raises(UsageError, match=LINKED):
+        save_pem(folder, "coordinator", Pem(cert=b"CERT", key=b"KEY"))
+    assert target.read_text() == "keep" and sorted(os.listdir(folder)) == [
+        "coordinator.crt", "coordinator.key", "robot-r1.crt", "robot-r1.key"]
+
+
+def test_caches_skip_a_linked_entry_with_a_warning(tmp_path: Path,
+                                                   caplog: pytest.LogCaptureFixture) -> None:
+    from onsite.language.response_cache import ResponseCache
+    from onsite.spatial_concepts.knowledge_cache import _store
+
+    link, target = _link(tmp_path, "knowledge.json")
+    _store(link, "key", {})
+    cache = ResponseCache(tmp_path / "llm")
+    (tmp_path / "llm" / "ab").mkdir(parents=True)
+    (tmp_path / "llm" / "ab" / "abcd.json").symlink_to(target)
+    cache.put("abcd", {"text": "hi"})
+    cache.put("cdef", {"text": "kept"})  # the cache stays on for other entries
+    assert target.read_text() == "keep" and cache.get("cdef") == {"text": "kept"}
+    warned = [r.getMessage() for r in caplog.records if r.levelname == "WARNING"]
+    assert len(warned) == 2 and all(LINKED in w for w in warned), warned
+
+
+def test_a_read_only_response_cache_turns_itself_off_once(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture) -> None:
+    from onsite.language.response_cache import ResponseCache
+
+    def refused(*args: object, **kwargs: object) -> int:
+        raise PermissionError(13, "Permission denied")
+
+    cache = ResponseCache(tmp_path / "llm")
+    assert cache.folder is not None
+    monkeypatch.setattr(os, "open", refused)  # every file the cache would make
+    cache.put("abcd", {"text": "hi"})
+    cache.put("cdef", {"text": "hi"})
+    warned = [r.getMessage() for r in caplog.records if r.levelname == "WARNING"]
+    assert cache.folder is None and len(warned) == 1 and "response cache is off" in warned[0]

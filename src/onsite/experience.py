@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from onsite import files
 from onsite.errors import UsageError
 from onsite.execution.trace import RobotTrace
 from onsite.site import Site
@@ -66,9 +67,10 @@ def append_observations(site: Site, robots: dict[str, RobotTrace], template: Pat
             continue
         path = log_path(template, robot)
         try:
-            with path.open("a", encoding="utf-8") as f:
+            with files.open_append(path, "observations", "record_observations") as f:
                 f.writelines(o.to_json() + "\n" for o in found)
-        except OSError as err:
-            raise UsageError(f"{path}: cannot append observations ({err.strerror or err})") from err
+        except OSError as err:  # opening is a UsageError already; this is writing
+            raise UsageError(f"{path}: cannot append observations ({err.strerror or err})",
+                             param="record_observations") from err
         written.append(path)
     return written

@@ -9,7 +9,7 @@ from typing import TypeVar
 
 from pydantic import BaseModel
 
-from onsite.errors import UsageError
+from onsite import files
 
 T = TypeVar("T", bound=BaseModel)
 R = TypeVar("R")
@@ -27,19 +27,12 @@ def run_kept(run: Callable[[Callable[[T], None]], R], partial: Callable[[list[T]
     Returns the report and whether the run was interrupted (remove the journal once the report
     is written)."""
     done: list[T] = []
-    handle = None
-    try:
-        if journal is not None:
-            journal.parent.mkdir(parents=True, exist_ok=True)
-            handle = journal.open("w", encoding="utf-8")
-    except OSError as err:
-        raise UsageError(f"{journal}: cannot write ({err.strerror or err}); give a writable file "
-                         "path", param="out") from err
+    handle = None if journal is None else files.open_output(journal, "journal", "out")
 
     def keep(result: T) -> None:
         done.append(result)
         if handle is not None:
-            handle.write(result.model_dump_json() + "\n")
+            handle.write(result.model_dump_json().encode("utf-8") + b"\n")
             handle.flush()
 
     try:

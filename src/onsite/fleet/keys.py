@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import datetime
 import ipaddress
-import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
+
+from onsite import files
 
 if TYPE_CHECKING:
     from cryptography import x509
@@ -38,12 +39,9 @@ class Pem:
 
 
 def write_private(path: Path, data: bytes) -> None:
-    """Write a secret (a private key, a config holding one) readable by its owner only (0600)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
-    with os.fdopen(fd, "wb") as out:
-        out.write(data)
-    os.chmod(path, 0o600)  # an existing file keeps its mode through O_CREAT
+    """Write a secret (a private key, a config holding one) readable by its owner only (0600),
+    atomically and never through a symbolic link (a new file replaces the old, mode and all)."""
+    files.write_atomic(path, data, "private file", mode=files.PRIVATE)
 
 
 def _new_key() -> EllipticCurvePrivateKey:
@@ -155,6 +153,5 @@ def load_pem(folder: Path, name: str) -> Pem | None:
 
 def save_pem(folder: Path, name: str, pem: Pem) -> None:
     """The certificate (readable) and its private key (0600) as ``name.crt`` / ``name.key``."""
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / f"{name}.crt").write_bytes(pem.cert)
+    files.write_atomic(folder / f"{name}.crt", pem.cert, "certificate")
     write_private(folder / f"{name}.key", pem.key)

@@ -8,6 +8,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from onsite import files
 from onsite.errors import UsageError
 
 
@@ -19,18 +20,18 @@ class Transcript:
         self._lock = threading.Lock()
 
     def write(self, record: dict[str, Any]) -> None:
-        """Append ``record`` stamped with the current UTC time."""
-        line = json.dumps({"time": _now(), **record}, ensure_ascii=False)
+        """Append ``record`` stamped with the current UTC time (a symbolic link is refused;
+        characters UTF-8 cannot hold, like lone surrogates, are written as ``?``)."""
+        line = json.dumps({"time": _now(), **record}, ensure_ascii=False) + "\n"
+        line = line.encode("utf-8", "replace").decode("utf-8")
         with self._lock:
             try:
-                self.path.parent.mkdir(parents=True, exist_ok=True)
-                with self.path.open("a", encoding="utf-8", errors="replace") as out:
-                    out.write(line + "\n")
-            except OSError as err:
-                raise UsageError(
-                    f"cannot write the transcript {self.path}: {err.strerror}; choose another"
-                    " file", param="transcript"
-                ) from None
+                with files.open_append(self.path, "transcript", "transcript") as out:
+                    out.write(line)
+            except OSError as err:  # opening is a UsageError already; this is writing
+                raise UsageError(f"cannot write the transcript {self.path}: "
+                                 f"{err.strerror or err}; choose another file",
+                                 param="transcript") from None
 
 
 def read_transcript(path: Path) -> list[dict[str, Any]]:
