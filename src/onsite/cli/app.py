@@ -1,8 +1,9 @@
 """The typer application, the options every command shares, and the entry point's error handling.
 
-This module imports typer and the standard library only, so ``onsite --help`` is fast: command
-modules import the library inside their commands. The library's names (planners, defaults,
-fault forms) come from ``onsite.cli.names``, read when a command runs or shows its help.
+This module imports typer, the standard library and ``onsite.limits`` (the seed range) only, so
+``onsite --help`` is fast: command modules import the library inside their commands. The
+library's names (planners, defaults, fault forms) come from ``onsite.cli.names``, read when a
+command runs or shows its help.
 """
 
 from __future__ import annotations
@@ -19,16 +20,17 @@ from typer.core import TyperCommand
 
 from onsite.cli import names
 from onsite.cli.groups import expand_groups
+from onsite.limits import MAX_SEED
 
 CONVENTIONS = """\
 Conventions, the same in every command: --json prints the result as one JSON object on stdout
 (tables, progress and notes go elsewhere); --out PATH is the file or folder the command writes
 (its help says which); --planner NAME picks one planner, and the comparing commands (bench exp1,
 bench efficiency) take a comma-separated list under --planner or --planners; --knowledge takes
-learned, learned:VISITS, paper_tables or a knowledge file or folder; --seed N is 0 or more.
+learned, learned:VISITS, paper_tables or a knowledge file or folder; --seed N is a whole number
+from 0 to 4294967295.
 Bad input ends with one line on stderr (error: ...) and exit code 2.
 """
-MAX_SEED = 2**32 - 1
 
 
 class OnsiteCommand(TyperCommand):
@@ -114,7 +116,8 @@ FaultOpt = Annotated[list[str] | None, typer.Option("--fault", metavar="ROBOT:KI
 
 
 def seed_option(what: str) -> Any:
-    """A ``--seed`` option (0 or more) whose help says what it seeds."""
+    """A ``--seed`` option (0 to ``MAX_SEED``, the range of every seed onsite reads) whose help
+    says what it seeds."""
     return typer.Option("--seed", min=0, max=MAX_SEED, metavar="N", help=f"Seed {what}.")
 
 

@@ -10,6 +10,7 @@ from pydantic import BaseModel, Field
 
 from onsite.core.tasks import Subtask, SubtaskResult
 from onsite.execution.trace import ClockKind, Reallocation, RobotTrace
+from onsite.limits import Seed
 from onsite.planning import Allocation, Assignment, Decomposition, DecompositionStatus, PlannerEvent
 
 
@@ -78,7 +79,7 @@ class RunResult(BaseModel):
     scenario: str
     planner: str
     knowledge: str
-    seed: int
+    seed: Seed
     status: DecompositionStatus
     run_status: RunStatus = RunStatus.FAILED
     notes: list[str] = Field(default_factory=list)

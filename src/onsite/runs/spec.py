@@ -11,11 +11,10 @@ from pydantic import BaseModel, ConfigDict, Field, SkipValidation, ValidationErr
 
 from onsite.core.skills import SkillCall
 from onsite.errors import UsageError, first_problem
+from onsite.limits import Seed
 from onsite.planning import Allocation, Decomposition, PlannerProtocol
 from onsite.sim.faults import Fault
 
-MAX_SEED = 2**32 - 1
-"""numpy's seeds are 32-bit."""
 MAX_SECONDS = 1e7
 """About four months: longer than any skill, short of every time type's bound."""
 
@@ -78,7 +77,7 @@ class RunSpec(BaseModel):
     instruction: str = Field(max_length=2000)
     planner: Annotated[PlannerProtocol, SkipValidation]
     adapt: bool | None = None
-    seed: int = Field(default=0, ge=0, le=MAX_SEED)
+    seed: Seed = 0
     deadline: DeadlinePolicy = DeadlinePolicy()
     knowledge_name: str = ""
     faults: tuple[Fault, ...] = ()
