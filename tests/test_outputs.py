@@ -253,3 +253,20 @@ def test_a_read_only_response_cache_turns_itself_off_once(
     cache.put("cdef", {"text": "hi"})
     warned = [r.getMessage() for r in caplog.records if r.levelname == "WARNING"]
     assert cache.folder is None and len(warned) == 1 and "response cache is off" in warned[0]
+
+
+def test_benchmark_figures_refuse_a_link_and_are_written_whole(tmp_path: Path) -> None:
+    pytest.importorskip("matplotlib")
+    from onsite.bench.ambiguous_plot import plot_ambiguous
+
+    summary = {"p": {"grounded": {"requests": 4, "unknown_requests": 0, "acceptable_rate": 0.5,
+                                  "precision": 1.0, "recall": 0.5, "allocation": 1.0,
+                                  "unknown_rejected": 1.0, "intervals": {}}}}
+    link, target = _link(tmp_path, "fig.png")
+    with pytest.raises(UsageError, match=LINKED) as caught:
+        plot_ambiguous(summary, link)
+    assert caught.value.param == "plot" and target.read_text() == "keep"
+    png = tmp_path / "new.png"
+    png.write_text("old")
+    assert plot_ambiguous(summary, png).read_bytes()[:4] == b"\x89PNG"
+    assert sorted(os.listdir(tmp_path)) == ["fig.png", "new.png", "target.txt"]

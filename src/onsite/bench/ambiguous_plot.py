@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from onsite import files
 from onsite.extras import require
 
 PLOTTED = {"acceptable_rate": "acceptable set", "precision": "precision", "recall": "recall",
@@ -63,6 +64,6 @@ def plot_ambiguous(summary: dict[str, dict[str, dict[str, Any]]], path: Path,
     fig.suptitle(f"Everyday requests that name no object{': ' + subtitle if subtitle else ''}"
                  " (bars: 95% intervals)", fontsize=10)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
+    with files.atomic_output(path, "figure", "plot") as out:  # whole, never through a link
+        fig.savefig(out, format=path.suffix[1:] or None, dpi=130)
     return path

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from onsite import files
 from onsite.bench.summary import wilson
 from onsite.extras import require
 
@@ -82,5 +83,6 @@ def plot_fleet(summary: dict[str, dict[str, Any]], path: Path,
                  f"{config.get('knowledge', '')} knowledge, model: {model}\n"
                  f"hatched: the ratio rests on fewer than {FEW} completed tasks", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    with files.atomic_output(path, "figure", "plot") as out:  # whole, never through a link
+        fig.savefig(out, format=path.suffix[1:] or None, dpi=120)
     return path

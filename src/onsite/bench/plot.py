@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from onsite import files
 from onsite.bench.paper import PAPER_COUNTERPART, PAPER_EXP1
 from onsite.bench.summary import wilson
 from onsite.bench.tables import summary_types
@@ -121,6 +122,6 @@ def plot_exp1(summary: dict[str, dict[str, Any]], path: Path, subtitle: str = ""
     fig.suptitle("Experiment 1: task allocation success by instruction type (n: tasks per bar; "
                  "error bars: 95% Wilson interval, or over repeats)", fontsize=10)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
+    with files.atomic_output(path, "figure", "plot") as out:  # whole, never through a link
+        fig.savefig(out, format=path.suffix[1:] or None, dpi=130)
     return path
