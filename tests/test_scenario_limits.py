@@ -112,3 +112,26 @@ def test_control_characters_in_ids_stay_on_one_line(tmp_path: Path) -> None:
 def test_the_built_in_scenarios_are_within_every_limit() -> None:
     for name in ("paper_house", "robocup_arena"):
         assert load_scenario(name).objects
+
+
+@pytest.mark.parametrize(("mutate", "said"), [
+    (_set("objects.0.id", "app\x1b[2Jle"), "objects.0.id: Value error, id 'app\\x1b[2Jle' has "
+                                           "control character U+001B: remove it"),
+    (_set("zones.0.rooms.0.words", ["hall\u202e"]), "bidirectional control character U+202E"),
+    (_set("objects.0.aliases", ["ap\x00ple"]), "control character U+0000"),
+    (_set("robots.0.id", "r\u200b1"), "invisible format character U+200B"),
+])
+def test_ids_and_words_that_would_act_on_a_terminal_are_refused(tmp_path: Path, mutate: Mutation,
+                                                                said: str) -> None:
+    assert said in _message(tmp_path, mutate)
+
+
+@pytest.mark.parametrize(("mutate", "where"), [
+    (_set("simulator.speed", "1.0"), "simulator.speed"),
+    (_set("simulator.durations", {"pick": True}), "simulator.durations.pick"),
+    (_set("simulator.failure", {"pick": "0.1"}), "simulator.failure.pick"),
+    (_set("zones.0.rooms.0.rect", [0, 0, "2", 2]), "zones.0.rooms.0.rect.2"),
+])
+def test_a_bool_or_a_string_is_not_a_number(tmp_path: Path, mutate: Mutation, where: str) -> None:
+    msg = _message(tmp_path, mutate)
+    assert where in msg and "valid number" in msg, msg

@@ -16,8 +16,12 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import Field, Strict
+from pydantic import AfterValidator, Field, Strict
 
+from onsite.core.numbers import MAX_ANGLE as MAX_ANGLE  # re-exported: every limit is here
+from onsite.core.numbers import MAX_COORDINATE as MAX_COORDINATE
+from onsite.core.numbers import Angle as Angle
+from onsite.core.numbers import Coordinate as Coordinate
 from onsite.errors import UsageError
 
 MAX_SCENARIO_BYTES = 1_000_000
@@ -31,9 +35,12 @@ MAX_ROBOTS = 100
 MAX_OBJECTS = 5_000
 MAX_WORDS = 200
 MAX_POLYGON_POINTS = 1_000
-MAX_COORDINATE = 100_000.0
 MAX_SPEED = 100.0
 MAX_DURATION = 86_400.0
+MIN_PERIOD = 0.01
+"""The shortest period of a repeated check: faster ones would only load the machine."""
+MAX_PERIOD = 60.0
+"""The longest: a check less often than this sees a lost robot too late to matter."""
 MAX_TIME_SCALE = 1_000.0
 """The slowest simulated robots: this many wall seconds per simulated second."""
 MAX_VISITS_PER_ROOM = 10_000
@@ -43,11 +50,21 @@ MAX_TASK_OBJECTS = 100
 MAX_INSTRUCTION_CHARS = 2_000
 MAX_ID_CHARS = 200
 
-Id = Annotated[str, Field(min_length=1, max_length=MAX_ID_CHARS)]
-Coordinate = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
-Probability = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=1.0)]
-Seconds = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=MAX_DURATION)]
-Speed = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=MAX_SPEED)]
+Id = Annotated[str, Field(min_length=1, max_length=MAX_ID_CHARS),
+              AfterValidator(lambda v: check_text(v, "id"))]
+"""A room, zone, robot or object id: no character that would act on a terminal."""
+Word = Annotated[str, Field(min_length=1, max_length=MAX_ID_CHARS),
+                 AfterValidator(lambda v: check_text(v, "word"))]
+"""A place word or an object's alias, likewise."""
+# Numbers are numbers: strict (an int or a float; never a bool or a string such as "1.0"),
+# finite and in range, wherever a file, a config or a message gives them.
+Probability = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=1.0, strict=True)]
+Seconds = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=MAX_DURATION, strict=True)]
+Timeout = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=MAX_DURATION, strict=True)]
+"""Seconds to wait for something, more than none."""
+Period = Annotated[float, Field(allow_inf_nan=False, ge=MIN_PERIOD, le=MAX_PERIOD, strict=True)]
+"""Seconds between two checks of a repeated one (a liveness poll)."""
+Speed = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=MAX_SPEED, strict=True)]
 StrictCoordinate = Annotated[Coordinate, Strict()]
 """A coordinate from a data file: a JSON number only (``true`` and ``"1.0"`` are refused)."""
 
@@ -189,3 +206,32 @@ def check_seed(value: object, source: str) -> int:
         return value
     shown = one_line(repr(value))[:40]
     raise UsageError(f"{source}: the seed is {shown}; a seed is a whole number from 0 to {MAX_SEED}")
+
+
+def parse_yaml(text: str, source: str) -> object:
+    """The YAML document in ``text`` (safely loaded); any parse failure is a one-line usage
+    error naming ``source`` and the line."""
+    import yaml
+
+    try:
+        return yaml.load(text, Loader=_loader_for(text))  # a safe loader, C or Python
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        line = f":{mark.line + 1}" if mark is not None else ""
+        problem = one_line(str(getattr(err, "problem", None) or err))
+        raise UsageError(f"{source}{line}: not valid YAML ({problem})") from err
+    except RecursionError as err:
+        raise UsageError(f"{source}: nested too deeply to read; flatten the file") from err
+    except (ValueError, OverflowError) as err:  # e.g. a date like 2024-02-30, a 5000-digit number
+        raise UsageError(one_line(f"{source}: a value cannot be read ({err})")) from err
+
+
+def _loader_for(text: str) -> type[Any]:
+    """libyaml's safe loader (fast), unless brackets nest deep enough to overflow its C stack."""
+    import yaml
+
+    fast: type[Any] | None = getattr(yaml, "CSafeLoader", None)
+    return fast if fast is not None and flow_depth(text) <= _C_LOADER_DEPTH else yaml.SafeLoader
+
+
+_C_LOADER_DEPTH = 500

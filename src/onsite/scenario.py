@@ -14,13 +14,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Annotated, Literal, TypeVar
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from onsite import limits
 from onsite.core.skills import Skill
 from onsite.errors import UsageError, first_problem
-from onsite.limits import Id, Probability, Seconds, Speed
+from onsite.limits import Id, Probability, Seconds, Speed, Word
 from onsite.site import Point, RobotSpec, Room, Site, Zone
 
 __all__ = ["Point", "RobotSpec", "Room", "Scenario", "Site", "Zone", "load_scenario"]
@@ -44,7 +43,7 @@ class ObjectSpec(_Strict):
 
     id: Id
     room: str
-    aliases: list[str] = Field(default_factory=list, max_length=limits.MAX_WORDS)
+    aliases: list[Word] = Field(default_factory=list, max_length=limits.MAX_WORDS)
     placement: Literal["commonsense", "hard"] | None = None
 
 
@@ -74,7 +73,7 @@ class LearningSettings(_Strict):
 
     visits_per_room: int = Field(default=30, ge=1, le=limits.MAX_VISITS_PER_ROOM)
     words_per_session: tuple[_WordCount, _WordCount] = (1, 3)
-    noise_words: list[str] = Field(default_factory=lambda: ["here", "this", "room", "place"],
+    noise_words: list[Word] = Field(default_factory=lambda: ["here", "this", "room", "place"],
                                    max_length=limits.MAX_WORDS)
     noise_word_rate: Probability = 0.2
     miss_rate: Probability = 0.2
@@ -168,7 +167,7 @@ def builtin_scenarios() -> list[str]:
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Load a built-in scenario by name, or a YAML file by path, and validate it."""
     text, source = _read(str(name_or_path))
-    raw = _parse_yaml(text, source)
+    raw = limits.parse_yaml(text, source)
     if not isinstance(raw, dict):
         raise UsageError(f"{source}: a scenario file is a YAML mapping with zones, robots, objects")
     limits.check_shape(raw, source)
@@ -179,30 +178,6 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         where = re.sub(r"\.function-\w+\[[^\]]*\]", "", where)  # the tag of the union's Room member
         raise UsageError(limits.one_line(f"{source}: {where}: {msg}")) from err
     return _build(spec, source)
-
-
-def _parse_yaml(text: str, source: str) -> object:
-    """The YAML document in ``text``; any parse failure is a one-line usage error."""
-    try:
-        return yaml.load(text, Loader=_loader_for(text))  # a safe loader, C or Python
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        line = f":{mark.line + 1}" if mark is not None else ""
-        problem = limits.one_line(str(getattr(err, "problem", None) or err))
-        raise UsageError(f"{source}{line}: not valid YAML ({problem})") from err
-    except RecursionError as err:
-        raise UsageError(f"{source}: nested too deeply to read; flatten the file") from err
-    except (ValueError, OverflowError) as err:  # e.g. a date like 2024-02-30, a 5000-digit number
-        raise UsageError(limits.one_line(f"{source}: a value cannot be read ({err})")) from err
-
-
-def _loader_for(text: str) -> type[yaml.SafeLoader]:
-    """libyaml's safe loader (fast), unless brackets nest deep enough to overflow its C stack."""
-    fast: type[yaml.SafeLoader] | None = getattr(yaml, "CSafeLoader", None)
-    return fast if fast is not None and limits.flow_depth(text) <= _C_LOADER_DEPTH else yaml.SafeLoader
-
-
-_C_LOADER_DEPTH = 500
 
 
 def _read(name_or_path: str) -> tuple[str, str]:

@@ -16,7 +16,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from onsite.core.skills import Pose, Skill
-from onsite.limits import MAX_POLYGON_POINTS, MAX_WORDS, Coordinate, Id, Probability, Speed
+from onsite.limits import MAX_POLYGON_POINTS, MAX_WORDS, Coordinate, Id, Probability, Speed, Word
 
 Point = tuple[float, float]
 MAX_CAPACITY = 100
@@ -42,7 +42,7 @@ class Room(_Strict):
     rect: tuple[Coordinate, Coordinate, Coordinate, Coordinate] | None = None
     polygon: list[tuple[Coordinate, Coordinate]] | None = Field(default=None,
                                                                 max_length=MAX_POLYGON_POINTS)
-    words: list[str] = Field(default_factory=list, max_length=MAX_WORDS)
+    words: list[Word] = Field(default_factory=list, max_length=MAX_WORDS)
     pose: RoomPose | None = None
 
     @model_validator(mode="after")

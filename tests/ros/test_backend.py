@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import json
 import math
+import re
 import signal
 import subprocess
 import sys
@@ -14,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 from rosproc import RosMaster, end, wait_for_file
 
 from onsite.core.skills import Pose, Skill, SkillCall
@@ -260,3 +262,54 @@ def test_a_signal_mid_goal_aborts_it_for_its_client_and_ends_the_sim_robot(
     assert ended_in < 5.0 and sim.returncode == 0  # it ends (about 1 s), it does not hang
     log = (tmp_path / "sim-robot2.log").read_text()
     assert "Traceback" not in log and "closed topic" not in log
+
+
+@pytest.mark.parametrize(("change", "said"), [
+    ({"request": "label"}, "object_detection: onsite_msgs/Skill has no field 'label' for request "
+                           "(its fields: argument); name one of them"),
+    ({"message": "why"}, "has no field 'why' for message (its fields: success, message)"),
+    ({"type": "no_such_msgs/Detect"}, "unknown ROS service type 'no_such_msgs/Detect'"),
+])
+def test_a_service_the_robot_cannot_call_stops_it_at_setup(sim_configs: dict[str, Path],
+                                                          change: dict[str, str], said: str) -> None:
+    from onsite.errors import UsageError
+
+    config = load_ros_config(sim_configs["robot1"])
+    detection = config.detection.model_copy(update=change)
+    backend = Ros1Backend("robot1", RosConfig(**{**dict(config), "detection": detection}))
+    with pytest.raises(UsageError, match=re.escape(said)):
+        asyncio.run(backend.setup())
+
+
+@pytest.mark.parametrize(("where", "value"), [
+    ("liveness_period", ".inf"), ("liveness_period", "1.0e-300"), ("connect_timeout", "0"),
+    ("connect_timeout", "true"), ("connect_timeout", "'1.0'"), ("navigation.timeout", ".inf"),
+    ("expected.navigation", ".nan"), ("places.kitchen.x", "1.0e+9"), ("detection.timeout", "-1"),
+])
+def test_a_ros_config_number_out_of_range_is_one_line(sim_configs: dict[str, Path], tmp_path: Path,
+                                                      where: str, value: str) -> None:
+    from onsite.errors import UsageError
+
+    data = yaml.safe_load(sim_configs["robot1"].read_text())
+    *parents, key = where.split(".")
+    node = data
+    for name in parents:
+        node = node.setdefault(name, {})
+    node[key] = yaml.safe_load(value)
+    if parents[:1] == ["places"]:
+        node.setdefault("y", 0.0)  # a whole pose: only x is out of range
+    path = tmp_path / "robot1.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(UsageError, match=f"ROS config {re.escape(str(path))}: .*{key}") as err:
+        load_ros_config(path)
+    assert "\n" not in str(err.value)
+
+
+def test_a_ros_config_that_is_not_yaml_is_one_line(tmp_path: Path) -> None:
+    from onsite.errors import UsageError
+
+    path = tmp_path / "robot1.yaml"
+    path.write_text("navigation:\n  timeout: 3\n detection: [\n")
+    with pytest.raises(UsageError, match=r"robot1.yaml:\d+: not valid YAML") as err:
+        load_ros_config(path)
+    assert "\n" not in str(err.value)

@@ -7,6 +7,8 @@ from enum import StrEnum
 
 from pydantic import BaseModel, ConfigDict, field_validator, model_validator
 
+from onsite.core.numbers import Angle, Coordinate
+
 
 class Skill(StrEnum):
     """The paper's skill set; nothing outside it is ever executed."""
@@ -32,9 +34,9 @@ class Pose(BaseModel):
 
     model_config = ConfigDict(frozen=True)
 
-    x: float
-    y: float
-    yaw: float = 0.0
+    x: Coordinate
+    y: Coordinate
+    yaw: Angle = 0.0
     frame: str = "map"
 
     @field_validator("x", "y", "yaw")

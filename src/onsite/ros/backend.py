@@ -39,6 +39,31 @@ class RosBody:
     pose: Pose | None = None
 
 
+def check_interface(skill: Skill, spec: SkillInterface | ActionInterface) -> None:
+    """The config's type for ``skill`` is installed and has the fields the config names (the
+    request or goal field, the success and message fields), else one UsageError line: a robot
+    that would fail every call of that skill does not start."""
+    from onsite.ros.skill_srv import service_class
+
+    if isinstance(spec, SkillInterface) and spec.kind == "topic":
+        return
+    if isinstance(spec, ActionInterface):
+        action = action_class(spec.type)()
+        given, answer = action.action_goal.goal, action.action_result.result
+        fields = {"goal": spec.goal, "message": spec.message,
+                  **({"success": spec.success} if spec.success else {})}
+    else:
+        service = service_class(spec.type)
+        given, answer = service._request_class(), service._response_class()
+        fields = {"request": spec.request, "success": spec.success, "message": spec.message}
+    for key, name in fields.items():
+        message = given if key in ("goal", "request") else answer
+        if name not in getattr(message, "__slots__", ()):
+            have = ", ".join(getattr(message, "__slots__", ())) or "none"
+            raise UsageError(f"ROS config: {skill.value}: {spec.type} has no field {name!r} for "
+                             f"{key} (its fields: {have}); name one of them", param="ros_config")
+
+
 class Ros1Backend(RobotBackend):
     """Drives one ROS 1 robot; ``config`` is a ``RosConfig`` or its YAML file."""
 
@@ -62,6 +87,8 @@ class Ros1Backend(RobotBackend):
         if not await self._nav.connect(wait):
             raise UsageError(f"{self.robot}: no move_base action server {nav.action} within "
                              f"{wait:g} s: is the robot's navigation running?", param="ros_config")
+        for skill in (Skill.OBJECT_DETECTION, Skill.PICK, Skill.PLACE):
+            check_interface(skill, self.config.interface(skill))
         for skill in (Skill.PICK, Skill.PLACE):
             spec = self.config.interface(skill)
             if isinstance(spec, ActionInterface):

@@ -21,7 +21,10 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from onsite.core.skills import Pose, Skill
 from onsite.errors import UsageError, first_problem
 from onsite.knowledge import write_atomically
+from onsite.limits import Period, Seconds, Timeout, check_shape, one_line, parse_yaml, read_text_file
 
+MAX_CONFIG_BYTES = 1_000_000
+"""The largest ``--ros-config`` file read (a few hundred places fit in a few kilobytes)."""
 MOVE_BASE: Literal["move_base_msgs/MoveBaseAction"] = "move_base_msgs/MoveBaseAction"
 
 
@@ -34,7 +37,7 @@ class Navigation(_Strict):
 
     action: str = "/move_base"
     type: Literal["move_base_msgs/MoveBaseAction"] = MOVE_BASE
-    timeout: float = Field(default=300.0, gt=0, description="seconds before the goal is cancelled")
+    timeout: Timeout = Field(default=300.0, description="seconds before the goal is cancelled")
 
 
 class SkillInterface(_Strict):
@@ -48,7 +51,7 @@ class SkillInterface(_Strict):
     request: str = Field(default="argument", description="request field given the argument")
     success: str = Field(default="success", description="response field: bool, did it work")
     message: str = Field(default="message", description="response field: the reason it failed")
-    timeout: float = Field(default=60.0, gt=0, description="seconds to wait for the answer")
+    timeout: Timeout = Field(default=60.0, description="seconds to wait for the answer")
 
 
 class ActionInterface(_Strict):
@@ -61,7 +64,7 @@ class ActionInterface(_Strict):
     success: str = Field(default="success",
                          description="result field: bool, did it work (empty: SUCCEEDED is)")
     message: str = Field(default="message", description="result field: the reason it failed")
-    timeout: float = Field(default=60.0, gt=0, description="seconds before the goal is cancelled")
+    timeout: Timeout = Field(default=60.0, description="seconds before the goal is cancelled")
 
 
 class Manipulation(_Strict):
@@ -109,10 +112,10 @@ class RosConfig(_Strict):
     place: Manipulation
     pose: PoseSource = PoseSource()
     places: dict[str, Pose] = Field(default_factory=dict)
-    connect_timeout: float = Field(default=10.0, gt=0, description="seconds to find each interface")
-    liveness_period: float = Field(default=0.5, gt=0,
-                                   description="seconds between master and node checks in a goal")
-    expected: dict[Skill, float] = Field(default_factory=dict,
+    connect_timeout: Timeout = Field(default=10.0, description="seconds to find each interface")
+    liveness_period: Period = Field(default=0.5,
+                                    description="seconds between master and node checks in a goal")
+    expected: dict[Skill, Seconds] = Field(default_factory=dict,
                                          description="wall seconds a skill is expected to take")
 
     def interface(self, skill: Skill) -> SkillInterface | ActionInterface:
@@ -124,9 +127,10 @@ class RosConfig(_Strict):
 def load_ros_config(path: Path) -> RosConfig:
     """Read and check a ``--ros-config`` file; any problem is one UsageError line."""
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as err:
-        raise UsageError(f"cannot read ROS config {path}: {err}", param="ros_config") from err
+        data = parse_yaml(read_text_file(path, "ROS config", MAX_CONFIG_BYTES), f"ROS config {path}")
+        check_shape(data, f"ROS config {path}")
+    except UsageError as err:
+        raise UsageError(str(err), param="ros_config") from err
     if data is not None and not isinstance(data, dict):
         raise UsageError(f"ROS config {path}: expected a mapping at the top level",
                          param="ros_config")
@@ -134,7 +138,7 @@ def load_ros_config(path: Path) -> RosConfig:
         config = RosConfig.model_validate(data or {})
     except ValidationError as err:
         where, what = first_problem(err)
-        raise UsageError(f"ROS config {path}: {where}: {what}", param="ros_config") from err
+        raise UsageError(one_line(f"ROS config {path}: {where}: {what}"), param="ros_config") from err
     return config
 
 
