@@ -160,10 +160,13 @@ def test_recorded_observations_are_not_appended_through_a_link(
     target.write_text("keep\n")
     for robot in ("robot1", "robot2"):  # paper_house's robots: whichever moves meets a link
         (tmp_path / f"obs.{robot}.jsonl").symlink_to(target)
-    line = cli_one_line_error(capsys, "run", "find the banana", "--knowledge", "paper_tables",
-                              "--planner", "grounded", "--record-observations",
-                              str(tmp_path / "obs.jsonl"))
-    assert line.startswith("error: --record-observations: ") and line.endswith(LINKED), line
+    from onsite.cli import run_cli
+
+    code = run_cli(["run", "find the banana", "--knowledge", "paper_tables", "--planner",
+                    "grounded", "--json", "--record-observations", str(tmp_path / "obs.jsonl")])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == ""  # refused before the run: no result printed
+    assert err.startswith("error: --record-observations: ") and err.strip().endswith(LINKED), err
     assert target.read_text() == "keep\n"
 
 

@@ -8,6 +8,7 @@ per robot to JSONL logs in the format of docs/observations.md, so that ``onsite 
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 
 from onsite import files
@@ -48,8 +49,11 @@ def log_path(template: Path, robot: str) -> Path:
     return template.with_name(f"{template.stem}.{robot}{template.suffix or '.jsonl'}")
 
 
-def check_log_template(template: Path) -> None:
-    """Fail before a run whose observation logs could not be written."""
+def check_log_template(template: Path, robots: Iterable[str] = ()) -> None:
+    """Fail before a run whose observation logs could not be written (``robots``: whose logs,
+    each refused when it is a symbolic link)."""
+    for robot in robots:
+        files.refuse_link(log_path(template, robot), "record_observations")
     if not template.parent.is_dir():
         raise UsageError(f"observation log {template}: folder {template.parent} does not "
                          f"exist; create it or give another path", param="record_observations")

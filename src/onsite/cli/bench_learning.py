@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from onsite.cli import output
-from onsite.cli.app import JsonFlag
+from onsite.cli.app import JsonFlag, seed_option
 from onsite.cli.bench_options import OutJsonOpt, bench_app
 from onsite.cli.groups import OptionGroup, number_option
 from onsite.errors import UsageError
@@ -60,8 +60,7 @@ class LearningLog(OptionGroup):
 @bench_app.command("learning")
 def learning_command(
     inputs: LearningLog,
-    seed: Annotated[int, typer.Option("--seed", min=0, max=2**31 - 1, metavar="N",
-                                      help="First seed of the learner (and of --log).")] = 0,
+    seed: Annotated[int, seed_option("of the learner (and of --log): the first of --seeds")] = 0,
     seeds: Annotated[int, typer.Option("--seeds", min=1, max=100, metavar="K",
                                        help="Learn with seeds N..N+K-1.")] = 3,
     place_words: Annotated[str | None, typer.Option(

@@ -76,7 +76,7 @@ def run_command(
     sc = load_scenario(scenario)
     files.check(sc.site)
     if record_observations is not None:
-        check_log_template(record_observations)
+        check_log_template(record_observations, sc.robots)
     settings = {"planner": make_planner(planner, seed=seed, model=model.make()), "adapt": adapt,
                 "seed": seed, "faults": tuple(parse_faults(fault or [], sc)),
                 "record_observations": record_observations}

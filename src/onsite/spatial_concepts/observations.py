@@ -17,6 +17,7 @@ from typing import Annotated, Any
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, Strict, ValidationError
 
 from onsite.errors import UsageError
+from onsite.files import write_atomic
 from onsite.knowledge import COORDINATE_LIMIT, Name, parse_json
 from onsite.limits import StrictCoordinate, check_shape, check_text, one_line, read_text_file
 from onsite.spatial_concepts.segment import segment
@@ -76,7 +77,7 @@ class Observation(BaseModel):
 
 def write_observations(observations: Iterable[Observation], path: Path) -> None:
     """Write observations as JSONL, one session per line."""
-    path.write_text("".join(o.to_json() + "\n" for o in observations), encoding="utf-8")
+    write_atomic(path, "".join(o.to_json() + "\n" for o in observations), "observation log")
 
 
 def read_observations(path: Path) -> list[Observation]:

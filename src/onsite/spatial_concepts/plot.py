@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from onsite.extras import require
+from onsite.files import atomic_output
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario
 from onsite.spatial_concepts.learn_knowledge import Learned
@@ -49,7 +50,7 @@ def plot_knowledge(
         _heatmap(heat, k)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    _save(fig, path, "out")
     return path
 
 
@@ -120,7 +121,7 @@ def plot_sessions(
     if truth is not None:
         _scatter(axes[0, 1], xy, list(truth), "true places")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    _save(fig, path, "plot")
     return path
 
 
@@ -145,3 +146,9 @@ def _scatter(ax: Axes, xy: np.ndarray, labels: Sequence[object], title: str) -> 
     ax.scatter(xy[:, 0], xy[:, 1], c=colours, s=14)
     ax.set_aspect("equal")
     ax.set_title(f"{title} ({len(ids)})")
+
+
+def _save(fig: Figure, path: Path, param: str) -> None:
+    """The figure as ``path``'s format, written whole and never through a symbolic link."""
+    with atomic_output(path, "figure", param) as out:
+        fig.savefig(out, format=path.suffix[1:] or None, dpi=110)
