@@ -20,6 +20,9 @@ Every key lives under ``onsite/<fleet>/``, so two fleets on one network never se
     onsite/<fleet>/world/done             subscriber: ActRequest (complete or abort a begun call)
     onsite/<fleet>/world/state            queryable: WorldState (ground truth, for tests and tools)
 
+Every message carries ``wire`` (``WIRE_VERSION``); one of another version is refused where it is
+read, in one line naming both versions.
+
 Exactly once: every robot process is one *incarnation* (a random epoch in its liveliness key);
 every call carries a unique id (uuid4 hex) and the incarnation it was sent to. A robot runs a
 call id at most once and refuses calls for another incarnation; the world applies each call id
@@ -30,10 +33,28 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, model_validator
 
 from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.site import RobotSpec, Room, Zone
+
+WIRE_VERSION = 1
+"""The version of the fleet's messages. A message of another version is refused where it is read,
+in one line naming both; onsite's messages before versioning carried none: they are version 1."""
+
+
+class Message(BaseModel):
+    """A fleet message: it says its wire version, and reading one of another version fails."""
+
+    wire: int = WIRE_VERSION
+
+    @model_validator(mode="after")
+    def _same_version(self) -> Message:
+        if self.wire != WIRE_VERSION:
+            raise ValueError(f"a message of fleet wire version {self.wire}; this onsite speaks "
+                             f"version {WIRE_VERSION}: run one onsite version across the fleet")
+        return self
+
 
 ROBOT_QUERIES = ("info", "knowledge", "skills", "places", "map", "start", "gather", "status")
 
@@ -80,14 +101,14 @@ def robot_of(key: str) -> str:
     return parts[3] if len(parts) > 3 and parts[2] == "robot" else ""
 
 
-class RobotMap(BaseModel):
+class RobotMap(Message):
     """A robot's map of its zone: the zone (rooms, doors, gather room) and the rooms' shapes."""
 
     zone: Zone
     rooms: list[Room]
 
 
-class RobotInfo(BaseModel):
+class RobotInfo(Message):
     """What a robot tells about itself (everything but its knowledge), in one answer.
 
     ``expected`` bounds each skill's wall-clock duration (seconds), for the coordinator's
@@ -112,7 +133,7 @@ class RobotInfo(BaseModel):
         return list(self.spec.skills)
 
 
-class RobotStatus(BaseModel):
+class RobotStatus(Message):
     """Idle or the call in progress (its id, start in epoch seconds), where the robot is and what
     it holds (as its body last told), and which incarnation answers."""
 
@@ -127,7 +148,7 @@ class RobotStatus(BaseModel):
     holding: list[str] = Field(default_factory=list)
 
 
-class ExecuteRequest(BaseModel):
+class ExecuteRequest(Message):
     """Run one skill call: ``id`` (unique) ties the reply and the step events to the request;
     ``incarnation`` is the robot process it was sent to."""
 
@@ -136,7 +157,7 @@ class ExecuteRequest(BaseModel):
     incarnation: str = ""
 
 
-class ExecuteReply(BaseModel):
+class ExecuteReply(Message):
     """The final outcome of one call, with the robot's own wall-clock start and end."""
 
     id: str
@@ -145,7 +166,7 @@ class ExecuteReply(BaseModel):
     ended: float
 
 
-class CancelRequest(BaseModel):
+class CancelRequest(Message):
     """Abort the call ``id`` if it is still running (its deadline passed on the coordinator)."""
 
     id: str
@@ -155,7 +176,7 @@ class CancelRequest(BaseModel):
 Phase = Literal["started", "progress", "finished"]
 
 
-class StepEvent(BaseModel):
+class StepEvent(Message):
     """A robot's step as it happens: started, progress (fraction done), finished (outcome)."""
 
     robot: str
@@ -170,7 +191,7 @@ class StepEvent(BaseModel):
 ActPhase = Literal["begin", "complete", "abort"]
 
 
-class ActRequest(BaseModel):
+class ActRequest(Message):
     """A robot process acting on the simulated world: ``begin`` a call (the outcome and its
     duration, nothing applied yet), ``complete`` it (its effect applied) or ``abort`` it."""
 
@@ -189,14 +210,14 @@ class Body(BaseModel):
     incarnation: str = ""
 
 
-class ActReply(BaseModel):
+class ActReply(Message):
     """The world's answer to an act: the outcome and the body after it."""
 
     outcome: Outcome
     body: Body | None = None
 
 
-class WorldState(BaseModel):
+class WorldState(Message):
     """The world's ground truth: where each object is (a room or ``carried by R``), delivered,
     each robot's body, and per robot the calls begun and the calls applied."""
 

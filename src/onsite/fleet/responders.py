@@ -23,8 +23,10 @@ from typing import Any
 from pydantic import ValidationError
 
 from onsite.core.skills import Outcome, OutcomeKind
+from onsite.errors import first_problem
 from onsite.fleet.protocol import ExecuteReply, robot_of
 from onsite.fleet.session import Bridge, is_name, text
+from onsite.limits import one_line
 
 log = logging.getLogger(__name__)
 MAX_SHOWN = 120
@@ -48,7 +50,7 @@ def parse_reply(robot: str, call_id: str, answer: str) -> ExecuteReply:
     try:
         reply = ExecuteReply.model_validate_json(answer)
     except ValidationError as err:
-        reason = f"malformed reply from {robot} ({err.error_count()} error(s)): {_short(answer)}"
+        reason = f"malformed reply from {robot} ({problem(err)}): {_short(answer)}"
         log.warning("%s; the robot is treated as faulty", reason)
         return failed_reply(call_id, reason)
     if call_id and reply.id != call_id:
@@ -116,6 +118,14 @@ def only_reply(bridge: Bridge, querier: Any, payload: str, robot: str,
     return future
 
 
+def problem(err: ValueError) -> str:
+    """What is wrong with a message that does not parse, on one line."""
+    if isinstance(err, ValidationError):
+        where, what = first_problem(err)
+        return one_line(f"{where}: {what}" if where != "top level" else what)
+    return one_line(str(err))
+
+
 def checked_answers(replies: list[tuple[str, str]], parse: Callable[[str], Any]) -> dict[str, Any]:
     """Each robot's parsed answer among ``(key, text)`` replies to a query of every robot; a robot
     whose answer does not parse, or that answered twice (two responders), is left out (one line)."""
@@ -134,5 +144,5 @@ def checked_answers(replies: list[tuple[str, str]], parse: Callable[[str], Any])
             out[robot] = parse(answers[0])
         except ValueError as err:  # pydantic's ValidationError is a ValueError
             log.warning("malformed answer from robot %s (%s): left out, treated as faulty", robot,
-                        str(err).splitlines()[0])
+                        problem(err))
     return out

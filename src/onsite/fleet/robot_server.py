@@ -10,10 +10,13 @@ live fences itself (refuses every call and leaves the fleet).
 from __future__ import annotations
 
 import asyncio
+import json
 import logging
 import time
 from collections import OrderedDict
 from typing import Any
+
+from pydantic import ValidationError
 
 from onsite.core.skills import Outcome, OutcomeKind, SkillCall
 from onsite.errors import OnsiteError, UsageError
@@ -29,6 +32,7 @@ from onsite.fleet.protocol import (
     incarnation_of,
     robot_key,
 )
+from onsite.fleet.responders import problem
 from onsite.fleet.session import Bridge, text
 from onsite.fleet.step_events import StepPublisher
 from onsite.knowledge import RobotKnowledge
@@ -36,6 +40,19 @@ from onsite.knowledge import RobotKnowledge
 log = logging.getLogger(__name__)
 KEEP_REPLIES = 1000
 """Replies remembered by call id (a call asked again within them is answered, not re-run)."""
+
+
+def unreadable(payload: str, err: ValidationError) -> ExecuteReply:
+    """The refusal of a request that cannot be read, for the call id it names (if any)."""
+    try:
+        raw = json.loads(payload)
+    except ValueError:
+        raw = None
+    call_id = raw.get("id") if isinstance(raw, dict) else None
+    now = time.time()
+    return ExecuteReply(id=call_id if isinstance(call_id, str) else "", started=now, ended=now,
+                        outcome=Outcome.failure(f"refused: the request cannot be read "
+                                                f"({problem(err)})", kind=OutcomeKind.REFUSED))
 
 
 class RobotServer:
@@ -147,7 +164,11 @@ class RobotServer:
     async def _answer(self, query: Any) -> None:
         leaf = str(query.key_expr).rsplit("/", 1)[-1]
         if leaf == "execute":
-            request = ExecuteRequest.model_validate_json(text(query.payload))
+            try:
+                request = ExecuteRequest.model_validate_json(text(query.payload))
+            except ValidationError as err:  # another wire version, or not a request at all
+                query.reply(self.key(leaf), unreadable(text(query.payload), err).model_dump_json())
+                return
             reply, ran = await self._execute(request)
             query.reply(self.key(leaf), reply.model_dump_json())
             if ran:  # the event after the reply: the coordinator waits for the reply only
