@@ -17,6 +17,7 @@ from __future__ import annotations
 from typing import Any
 
 from onsite.fleet.keys import robot_name
+from onsite.fleet.protocol import fleet_key, robot_key, world_key
 
 ALL = ["put", "delete", "declare_subscriber", "query", "reply", "declare_queryable",
        "liveliness_token", "declare_liveliness_subscriber", "liveliness_query"]
@@ -35,40 +36,39 @@ def _rule(rule_id: str, flow: str, messages: list[str], keys: list[str]) -> dict
 def robot_rules(fleet: str, robot: str) -> list[dict[str, Any]]:
     """Robot ``robot``: its own keys, the world's acts; queries of any robot may reach it
     (Zenoh routes them to its own queryables only, which are under its keys)."""
-    own, world = f"onsite/{fleet}/robot/{robot}/**", f"onsite/{fleet}/world"
-    acts, me = [f"{world}/act", f"{world}/join"], robot_name(robot)
+    own, done = robot_key(fleet, robot, "**"), world_key(fleet, "done")
+    acts, me = [world_key(fleet, "act"), world_key(fleet, "join")], robot_name(robot)
     return [_rule(f"{me}-serves", "ingress", SERVE, [own]),
             _rule(f"{me}-acts", "ingress", ["query"], acts),
-            _rule(f"{me}-completes", "ingress", ["put"], [f"{world}/done"]),
+            _rule(f"{me}-completes", "ingress", ["put"], [done]),
             _rule(f"{me}-hears", "egress", ALL, [own]),
-            _rule(f"{me}-is-asked", "egress", ["query"], [f"onsite/{fleet}/robot/**"]),
+            _rule(f"{me}-is-asked", "egress", ["query"], [fleet_key(fleet, "robot/**")]),
             _rule(f"{me}-is-heard", "egress", ["declare_subscriber"],
-                  [f"onsite/{fleet}/robot/*/events"]),
+                  [robot_key(fleet, "*", "events")]),
             _rule(f"{me}-world-answers", "egress", ["reply", "declare_queryable",
-                                                       "declare_subscriber"],
-                  [*acts, f"{world}/done"])]
+                                                       "declare_subscriber"], [*acts, done])]
 
 
 def coordinator_rules(fleet: str) -> list[dict[str, Any]]:
     """The coordinator (the fleet's owner): calls and cancels robots, asks or resets the world."""
-    robots, world = f"onsite/{fleet}/robot/*", f"onsite/{fleet}/world"
-    return [_rule("coordinator-calls", "ingress", ["query"], [f"{robots}/*", f"{world}/state",
-                                                            f"{world}/reset"]),
-            _rule("coordinator-cancels", "ingress", ["put"], [f"{robots}/cancel", f"{robots}/fence"]),
-            _rule("coordinator-watches", "ingress", WATCH, [f"onsite/{fleet}/**"]),
-            _rule("coordinator-hears", "egress", ALL, [f"onsite/{fleet}/**"])]
+    calls = [robot_key(fleet, "*", "*"), world_key(fleet, "state"), world_key(fleet, "reset")]
+    cancels = [robot_key(fleet, "*", "cancel"), robot_key(fleet, "*", "fence")]
+    return [_rule("coordinator-calls", "ingress", ["query"], calls),
+            _rule("coordinator-cancels", "ingress", ["put"], cancels),
+            _rule("coordinator-watches", "ingress", WATCH, [fleet_key(fleet)]),
+            _rule("coordinator-hears", "egress", ALL, [fleet_key(fleet)])]
 
 
 def world_rules(fleet: str) -> list[dict[str, Any]]:
     """The simulated world: serves its own keys only."""
-    world = f"onsite/{fleet}/world/**"
+    world = world_key(fleet, "**")
     return [_rule("world-serves", "ingress", SERVE, [world]),
             _rule("world-hears", "egress", ALL, [world])]
 
 
 def router_rules(fleet: str) -> list[dict[str, Any]]:
     """Another router of the fleet (a mesh): it filtered its own clients already."""
-    every = [f"onsite/{fleet}/**"]
+    every = [fleet_key(fleet)]
     return [_rule("router-in", "ingress", ALL, every), _rule("router-out", "egress", ALL, every)]
 
 

@@ -59,14 +59,19 @@ class Message(BaseModel):
 ROBOT_QUERIES = ("info", "knowledge", "skills", "places", "map", "start", "gather", "status")
 
 
+def fleet_key(fleet: str, rest: str = "**") -> str:
+    """``onsite/<fleet>/<rest>``: every key of the fleet by default (the root of the others)."""
+    return f"onsite/{fleet}/{rest}"
+
+
 def robot_key(fleet: str, robot: str, leaf: str) -> str:
     """``onsite/<fleet>/robot/<robot>/<leaf>``; ``robot="*"`` matches every robot."""
-    return f"onsite/{fleet}/robot/{robot}/{leaf}"
+    return fleet_key(fleet, f"robot/{robot}/{leaf}")
 
 
 def world_key(fleet: str, leaf: str) -> str:
     """``onsite/<fleet>/world/<leaf>``."""
-    return f"onsite/{fleet}/world/{leaf}"
+    return fleet_key(fleet, f"world/{leaf}")
 
 
 def alive_key(fleet: str, robot: str, incarnation: str = "**") -> str:
