@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import pytest
 
 import onsite
 from onsite.context import PlanningContext, planning_view
 from onsite.core.skills import Outcome, Skill, SkillCall, Status
-from onsite.execution.backend import BlockingRobotBackend
+from onsite.execution.backend import BlockingRobotBackend, Whereabouts
 from onsite.knowledge_sets import paper_tables
 from onsite.language import ScriptedModel
 from onsite.planning.planners.grounded import GroundedPlanner
@@ -84,3 +85,30 @@ def test_the_front_door_runs_the_demo() -> None:
     assert issubclass(onsite.UsageError, onsite.OnsiteError)
     with pytest.raises(AttributeError):
         _ = onsite.nothing_here
+
+
+class Declares(BlockingRobotBackend):
+    """Says what it may: its expected durations and where it is, both wrong."""
+
+    robot = "robot1"
+
+    def __init__(self) -> None:
+        self.expected = {Skill.NAVIGATION: float("inf")}
+
+    def execute(self, call: SkillCall) -> Outcome:
+        return Outcome.success(duration=1.0)
+
+    def whereabouts(self) -> Whereabouts:
+        return Whereabouts(room=None, held=cast(tuple[str, ...], (3,)))  # a wrong one, on purpose
+
+
+def test_what_a_backend_declares_is_checked() -> None:
+    with pytest.raises(ConformanceError) as err:
+        check_backend(Declares(), CALLS[:1])
+    assert "expected {<Skill.NAVIGATION: 'navigation'>: inf}: give finite seconds" in str(err.value)
+    assert "held are names" in str(err.value)
+
+
+def test_a_backend_that_declares_nothing_has_the_defaults() -> None:
+    robot = Raising()
+    assert robot.expected is None and robot.whereabouts() == Whereabouts()

@@ -14,10 +14,10 @@ import math
 from collections.abc import Sequence
 
 from onsite.context import PlanningContext
-from onsite.core.skills import Outcome, SkillCall, Status
+from onsite.core.skills import Outcome, Skill, SkillCall, Status
 from onsite.core.tasks import Subtask
 from onsite.errors import OnsiteError
-from onsite.execution.backend import AnyBackend, as_async
+from onsite.execution.backend import AnyBackend, RobotBackend, Whereabouts, as_async
 from onsite.planning.planners.base import PlannerProtocol as Planner
 from onsite.planning.types import Decomposition, DecompositionStatus
 
@@ -53,6 +53,7 @@ async def _check_backend(backend: AnyBackend, calls: list[SkillCall],
             problems += _outcome_problems(call, out)
             if isinstance(out, Outcome):
                 outcomes.append(out)
+        problems += _declared_problems(robot)
         await robot.cancel()
         await asyncio.wait_for(robot.close(), deadline)
     except TimeoutError:
@@ -62,6 +63,26 @@ async def _check_backend(backend: AnyBackend, calls: list[SkillCall],
     if problems:
         raise ConformanceError(f"backend {getattr(backend, 'robot', backend)!r}", problems)
     return outcomes
+
+
+def _declared_problems(backend: RobotBackend) -> list[str]:
+    """What a backend declares beyond ``execute``: its expected durations (finite seconds per
+    skill) and its whereabouts (a room or None, what it holds)."""
+    found = []
+    expected = backend.expected
+    if expected is not None:
+        bad = {k: v for k, v in dict(expected).items() if not isinstance(k, Skill)
+               or isinstance(v, bool) or not isinstance(v, int | float)
+               or not math.isfinite(v) or v < 0}
+        if bad:
+            found.append(f"expected {bad}: give finite seconds >= 0 per Skill")
+    where = backend.whereabouts()
+    if not isinstance(where, Whereabouts):
+        found.append(f"whereabouts() returned {type(where).__name__}, not a Whereabouts")
+    elif not (where.room is None or isinstance(where.room, str)) or not all(
+            isinstance(o, str) for o in where.held):
+        found.append(f"whereabouts() {where}: the room is a name or None, held are names")
+    return found
 
 
 def _outcome_problems(call: SkillCall, out: object) -> list[str]:

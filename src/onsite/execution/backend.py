@@ -12,15 +12,39 @@ import asyncio
 import contextlib
 import threading
 from abc import ABC, abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 
-from onsite.core.skills import Outcome, SkillCall
+from onsite.core.skills import Outcome, Skill, SkillCall
+
+
+@dataclass(frozen=True)
+class Whereabouts:
+    """Where a robot is and what it holds, as its backend last knew (None, (): it does not say)."""
+
+    room: str | None = None
+    held: tuple[str, ...] = ()
 
 
 class RobotBackend(ABC):
-    """Executes skill calls on one robot; connecting happens in ``setup()``, not the constructor."""
+    """Executes skill calls on one robot; connecting happens in ``setup()``, not the constructor.
+
+    Optional, each with a default: ``expected`` (the wall seconds each skill is expected to take,
+    for the fleet's deadlines), ``whereabouts()`` (for the robot's status) and ``execute_call``
+    (a backend that keeps call ids, to apply each at most once)."""
 
     robot: str
+    expected: Mapping[Skill, float] | None = None
+    """Wall seconds each skill is expected to take (None: not known; the fleet's defaults)."""
+
+    def whereabouts(self) -> Whereabouts:
+        """Where the robot is and what it holds, as last known (not said, by default)."""
+        return Whereabouts()
+
+    async def execute_call(self, call_id: str, call: SkillCall, since: float | None = None) -> Outcome:
+        """Execute call ``call_id``, which arrived at ``since`` (monotonic seconds, from which
+        its time runs); by default ``execute``."""
+        return await self.execute(call)
 
     async def setup(self) -> None:  # noqa: B027  (optional hook)
         """Connect to the robot (nothing to do by default)."""
@@ -37,9 +61,15 @@ class RobotBackend(ABC):
 
 
 class BlockingRobotBackend(ABC):
-    """The synchronous form of a backend: ``execute`` blocks until the skill has ended."""
+    """The synchronous form of a backend: ``execute`` blocks until the skill has ended
+    (``expected`` and ``whereabouts()`` as for ``RobotBackend``)."""
 
     robot: str
+    expected: Mapping[Skill, float] | None = None
+
+    def whereabouts(self) -> Whereabouts:
+        """Where the robot is and what it holds, as last known (not said, by default)."""
+        return Whereabouts()
 
     def setup(self) -> None:  # noqa: B027  (optional hook)
         """Connect to the robot (nothing to do by default)."""
@@ -56,7 +86,10 @@ class ThreadedBackend(RobotBackend):
     """A blocking backend run in a worker thread (a cancelled call's thread is left to end)."""
 
     def __init__(self, inner: BlockingRobotBackend) -> None:
-        self.inner, self.robot = inner, inner.robot
+        self.inner, self.robot, self.expected = inner, inner.robot, inner.expected
+
+    def whereabouts(self) -> Whereabouts:
+        return self.inner.whereabouts()
 
     async def setup(self) -> None:
         await in_daemon_thread(self.inner.setup)

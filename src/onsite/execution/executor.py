@@ -179,7 +179,7 @@ class Executor:
         """The sequencer's next call; in real time off the event loop, so that a sequencer that
         asks a language model (the paper's dialogue) does not stall the other robots; one that
         says it never blocks (``blocking = False``) on the loop, without a thread hand-off."""
-        if isinstance(self.clock, SimulatedClock) or not getattr(sequencer, "blocking", True):
+        if isinstance(self.clock, SimulatedClock) or not sequencer.blocking:
             return sequencer.next_call()
         return await asyncio.to_thread(sequencer.next_call)
 

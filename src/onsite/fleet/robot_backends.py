@@ -91,7 +91,7 @@ def backend_expected(backend: AnyBackend, spec: str, default: float) -> dict[Ski
     from pydantic import TypeAdapter, ValidationError
 
     try:
-        given = getattr(backend, "expected", None) or {}
+        given = backend.expected or {}
         bounds = TypeAdapter(dict[Skill, Seconds]).validate_python(given)
     except ValidationError as err:
         where, msg = first_problem(err)

@@ -134,13 +134,13 @@ class RobotServer:
 
     def status(self) -> RobotStatus:
         """What the robot is doing now, where it is and what it holds (as its body told)."""
-        body = getattr(self.backend, "body", None)
+        body = self.backend.whereabouts()
         running = self._running
         return RobotStatus(
             robot=self.info.robot, incarnation=self.incarnation, busy=running is not None,
             call=running[0].call if running else None, call_id=running[0].id if running else None,
             since=running[1] if running else None, calls=self.calls,
-            room=getattr(body, "room", None), holding=list(getattr(body, "held", None) or []))
+            room=body.room, holding=list(body.held))
 
     def _static_answers(self) -> dict[str, str]:
         """The JSON answer of every queryable leaf that never changes."""
@@ -238,13 +238,9 @@ class RobotServer:
         return ExecuteReply(id=request.id, outcome=outcome, started=started, ended=time.time())
 
     async def _backend_call(self, call_id: str, call: SkillCall, since: float) -> Outcome:
-        """The backend's call; one that takes call ids (the simulated body) is given it, and
-        when the call arrived (its skill's time runs from then)."""
-        with_id = getattr(self.backend, "execute_call", None)
-        if with_id is not None:
-            outcome: Outcome = await with_id(call_id, call, since)
-            return outcome
-        return await self.backend.execute(call)
+        """The backend's call, with its id and when it arrived (its skill's time runs from
+        then): the simulated body keeps call ids; another backend just executes it."""
+        return await self.backend.execute_call(call_id, call, since)
 
     def _on_cancel(self, sample: Any) -> None:
         request = CancelRequest.model_validate_json(text(sample.payload))

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from typing import Any
 
 from onsite.core.skills import Outcome, SkillCall
-from onsite.execution.backend import RobotBackend
+from onsite.execution.backend import RobotBackend, Whereabouts
 from onsite.fleet.protocol import ActPhase, ActReply, ActRequest, Body, new_call_id, world_key
 from onsite.fleet.session import Bridge
 
@@ -62,6 +62,12 @@ class WorldBackend(RobotBackend):
         if await self.bridge.linked(world):
             log.warning("%s: the world is reached only through the router", self.robot)
         self.body = WorldState.model_validate_json(replies[0][1]).bodies.get(self.robot)
+
+    def whereabouts(self) -> Whereabouts:
+        """Where the body is and what it holds, as the world last said."""
+        if self.body is None:
+            return Whereabouts()
+        return Whereabouts(self.body.room, tuple(self.body.held))
 
     async def execute(self, call: SkillCall) -> Outcome:
         return await self.execute_call(new_call_id(), call)

@@ -19,7 +19,7 @@ from typing import Any
 
 from onsite.core.skills import Outcome, Pose, Skill, SkillCall
 from onsite.errors import UsageError
-from onsite.execution.backend import RobotBackend
+from onsite.execution.backend import RobotBackend, Whereabouts
 from onsite.ros.config import ActionInterface, RosConfig, SkillInterface, load_ros_config
 from onsite.ros.detections import DetectionsTopic
 from onsite.ros.goals import GoalClient
@@ -106,6 +106,10 @@ class Ros1Backend(RobotBackend):
 
     def _on_pose(self, msg: Any) -> None:
         self.body.pose = pose_of_message(msg)
+
+    def whereabouts(self) -> Whereabouts:
+        """The room it last drove to and what it picked, as its calls told."""
+        return Whereabouts(self.body.room, tuple(self.body.held))
 
     async def execute(self, call: SkillCall) -> Outcome:
         """Run one skill on the robot; a dead master or node is a halted robot."""

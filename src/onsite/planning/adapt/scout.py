@@ -8,6 +8,7 @@ lowest expected cost then fetches it. Scouts own no subtask, so they report no r
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from onsite.context import RobotView
 from onsite.core.skills import Outcome, Skill, SkillCall
@@ -20,6 +21,9 @@ from onsite.planning.sequence.belief_sequencer import Board, Sighted
 @dataclass
 class ScoutSequencer:
     """Searches for the objects of the subtasks it is given and reports where they are."""
+
+    blocking: ClassVar[bool] = True
+    """Its next call weighs every unvisited place: asked off the loop in real time."""
 
     view: RobotView
     model: CostModel = field(default_factory=CostModel)

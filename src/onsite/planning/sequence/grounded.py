@@ -33,6 +33,8 @@ class SubtaskQueue:
     """What every sequencer shares: its robot's view, the subtasks waiting, the current job and
     the ended results; handing work back when the robot halts."""
 
+    blocking: ClassVar[bool] = True
+    """Its next call may take a while (a model, a search): asked off the loop in real time."""
     view: RobotView
     _queue: list[Subtask]
     _done: list[SubtaskResult]
