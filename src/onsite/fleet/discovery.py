@@ -84,8 +84,8 @@ def _missing_message(fleet: str, live: list[str], missing: list[str] | int, time
            else f"{missing} more robot(s)")
     seen = ", ".join(live) or "none"
     return (f"waited {timeout:g} s on fleet {fleet} for {who}; live during the wait: {seen}; "
-            "start them (onsite fleet up, or onsite robot serve --robot ID) or check --fleet-name "
-            "and the endpoint")
+            "start them (onsite fleet up, or onsite robot serve for one robot) or check the fleet "
+            "name and the endpoint")
 
 
 async def query_robots(bridge: Bridge, fleet: str, ids: list[str],

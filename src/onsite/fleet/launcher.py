@@ -138,7 +138,8 @@ async def wait_until_up(endpoint: str, fleet: str, robots: list[str], procs: lis
                 where = Path(procs[0].log).parent
                 raise UsageError(f"fleet {fleet} not up after {timeout:g} s (missing: "
                                  f"{', '.join(missing) or 'world'}); see the logs in {where}; "
-                                 "a large fleet may need a longer --start-timeout")
+                                 "a large fleet may need a longer start timeout",
+                                 param="start_timeout")
             await asyncio.sleep(0.2)
     finally:
         bridge.close()
@@ -195,7 +196,7 @@ def fleet_links(choice: str, endpoint: str, secure: bool, robots: int) -> Links:
         raise UsageError("use auto, hub or direct", param="links")
     if choice == "direct" and secure:
         raise UsageError("a secure fleet links through its router, whose access control must see "
-                         "every message: drop --links direct", param="links")
+                         "every message: link it through the router (hub) instead", param="links")
     if choice in ("hub", "direct"):
         return "direct" if choice == "direct" else "hub"
     small = robots <= DIRECT_MAX_ROBOTS
@@ -216,7 +217,8 @@ def fleet_up(scenario: str, robots: list[str], fleet: str, endpoint: str, world_
     """
     old = read_state(fleet)
     if old is not None and any(alive(p.pid) and not_ours(p, old.token) is None for p in old.processes):
-        raise UsageError(f"fleet {fleet} is already up (onsite fleet down --fleet-name {fleet} first)")
+        raise UsageError(f"fleet {fleet} is already up: take it down first (onsite fleet down)",
+                         param="fleet_name")
     timeout = start_timeout(len(robots)) if timeout is None else timeout
     until = time.monotonic() + timeout
     logs = fleet_folder(fleet)

@@ -70,9 +70,8 @@ def make_robot_backend(spec: str, robot: str, config: Path | None = None) -> Any
         raise UsageError(f"robot backend {spec!r} runs against a world process; the robot process"
                          " makes it", param="backend")
     if "config" in tags and config is None:
-        raise UsageError(f"robot backend {spec!r} needs its ROS config file (onsite ros sim-robot"
-                         " --write-config FILE writes one for a simulated robot)",
-                         param="ros_config")
+        raise UsageError(f"robot backend {spec!r} needs its ROS config file (a simulated ROS "
+                         "robot, onsite ros sim-robot, writes one)", param="ros_config")
     cls = backend_class(spec)
     try:
         backend = cls(robot) if config is None else cls(robot, config)  # type: ignore[call-arg]

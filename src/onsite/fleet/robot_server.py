@@ -81,7 +81,7 @@ class RobotServer:
         """Refuse a duplicate id, connect the backend, then declare everything and go live."""
         if await self.bridge.get(alive_key(self.fleet, self.info.robot), liveliness=True, timeout=1.0):
             raise UsageError(f"robot {self.info.robot} is already live on fleet {self.fleet}: stop "
-                             "that process or give another --robot id")
+                             "that process or give another robot id", param="robot")
         await self._setup_backend()
         self._events.declare()
         self.bridge.queryable(self.key("*"), self._answer)

@@ -27,7 +27,8 @@ def read_run(path: Path) -> RunResult:
     """A run from ``onsite run --json`` output (or the ``result`` of ``bench exp2 --json``)."""
     where = str(path)
     if not path.exists():
-        raise UsageError(f"{path}: no such file; give the JSON that onsite run --json printed")
+        raise UsageError(f"{path}: no such file; give a run saved as JSON (what onsite run prints "
+                         "with its JSON option)")
     data: Any = parse_json(read_text_file(path, "run file", MAX_RUN_BYTES), where, finite=True)
     check_shape(data, where)
     if isinstance(data, dict) and isinstance(data.get("result"), dict):
@@ -38,8 +39,8 @@ def read_run(path: Path) -> RunResult:
         run = RunResult.model_validate(data)
     except ValidationError as err:
         place, msg = first_problem(err)
-        raise UsageError(one_line(f"{path}: not a run ({place}: {msg}); save one with onsite run ... "
-                                  "--json")) from err
+        raise UsageError(one_line(f"{path}: not a run ({place}: {msg}); save one as JSON with "
+                                  "onsite run")) from err
     check_viewable(run, where)
     return run
 
