@@ -9,7 +9,7 @@ import, check or construct it is one UsageError line.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from onsite.core.skills import Skill
 from onsite.errors import UsageError, first_problem
@@ -17,6 +17,8 @@ from onsite.limits import Seconds
 from onsite.registry import Registry, load_target
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     from onsite.execution.backend import AnyBackend, BlockingRobotBackend, RobotBackend
 
     BackendClass = type[RobotBackend] | type[BlockingRobotBackend]
@@ -74,7 +76,8 @@ def make_robot_backend(spec: str, robot: str, config: Path | None = None) -> Any
                          "robot, onsite ros sim-robot, writes one)", param="ros_config")
     cls = backend_class(spec)
     try:
-        backend = cls(robot) if config is None else cls(robot, config)  # type: ignore[call-arg]
+        make = cast("Callable[..., AnyBackend]", cls)  # a user's class: Class(robot[, config])
+        backend = make(robot) if config is None else make(robot, config)
     except UsageError:
         raise
     except Exception as err:  # a user's constructor can fail in any way; the user needs one line

@@ -5,7 +5,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any, TypeVar, cast
 
 T = TypeVar("T")
 MAX_TIMEOUT = 86_400.0
@@ -50,7 +50,7 @@ def run_within(work: Callable[[], T], seconds: float, *, name: str = "onsite-mod
         raise DeadlinePassed(f"no answer within {seconds:g} s")
     if "error" in box:
         raise box["error"]
-    return box["value"]  # type: ignore[no-any-return]
+    return cast(T, box["value"])
 
 
 class CallTimer:

@@ -19,7 +19,7 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from pydantic import ValidationError
 
@@ -248,9 +248,9 @@ class _Sessions:
         times, poses = self.times["pose_topic"], self.streams["pose_topic"]
         i = bisect_right(times, t) - 1
         if i >= 0:
-            return poses[i][1]  # type: ignore[no-any-return]
+            return cast(tuple[float, float], poses[i][1])
         if times[0] - t <= self.window:
-            return poses[0][1]  # type: ignore[no-any-return]
+            return cast(tuple[float, float], poses[0][1])
         raise UsageError(f"{where}: no pose on {self.topics.pose} at or before it, nor within "
                          f"{self.topics.window:g} s after", param="pose_topic")
 
@@ -270,4 +270,4 @@ class _Sessions:
             raise UsageError(f"{where}: no features on {self.topics.features} within "
                              f"{self.topics.window:g} s", param="features_topic")
         best = min(range(lo, hi), key=lambda i: abs(times[i] - t))
-        return self.streams["features_topic"][best][1]  # type: ignore[no-any-return]
+        return cast(list[float], self.streams["features_topic"][best][1])
