@@ -313,3 +313,70 @@ def test_a_ros_config_that_is_not_yaml_is_one_line(tmp_path: Path) -> None:
     with pytest.raises(UsageError, match=r"robot1.yaml:\d+: not valid YAML") as err:
         load_ros_config(path)
     assert "\n" not in str(err.value)
+
+
+def _with(config: RosConfig, **changes: Any) -> RosConfig:
+    return RosConfig(**{**dict(config), **changes})
+
+
+def test_the_pose_comes_from_tf_when_the_config_says_so(master: RosMaster,
+                                                        sim_configs: dict[str, Path]) -> None:
+    """Debian's static_transform_publisher says where the robot's base is on the map."""
+    from onsite.ros.config import PoseSource, TfFrames
+
+    publisher = master.start("tf", "/usr/lib/tf2_ros/static_transform_publisher", "1.5", "2.5",
+                             "0", "0.5", "0", "0", "map", "robot1_base")
+    try:
+        config = _with(load_ros_config(sim_configs["robot1"]),
+                       pose=PoseSource(tf=TfFrames(map="map", base="robot1_base")))
+        backend = Ros1Backend("robot1", config)
+        asyncio.run(backend.setup())
+
+        def placed() -> bool:
+            pose = backend.body.pose
+            return pose is not None and math.dist((pose.x, pose.y), (1.5, 2.5)) < 1e-9
+        eventually(placed)
+        assert backend.body.pose is not None and abs(backend.body.pose.yaw - 0.5) < 1e-9
+        asyncio.run(backend.close())
+    finally:
+        end([publisher])
+
+
+def test_a_service_that_is_not_there_stops_the_robot_at_setup(sim_configs: dict[str, Path]) -> None:
+    from onsite.errors import UsageError
+
+    config = load_ros_config(sim_configs["robot1"])
+    config = _with(config, connect_timeout=0.3,
+                   detection=config.detection.model_copy(update={"name": "/nobody/detect"}))
+    with pytest.raises(UsageError, match=re.escape("robot1: no object_detection service "
+                                                   "/nobody/detect within 0.3 s")):
+        asyncio.run(Ros1Backend("robot1", config).setup())
+
+
+def test_a_trigger_service_takes_no_argument(sim_configs: dict[str, Path]) -> None:
+    """``request: ""`` calls a service without a request field (std_srvs/Trigger); naming a
+    field it lacks is refused at setup, naming the fields it has."""
+    from onsite.errors import UsageError
+    from onsite.ros.runtime import init_node, ros_module
+
+    rospy, srv = init_node("onsite_test"), ros_module("std_srvs.srv")
+    asked: list[object] = []
+
+    def answer(request: Any) -> Any:
+        asked.append(request)
+        return srv.TriggerResponse(success=True, message="")
+    server = rospy.Service("/robot1_test/trigger", srv.Trigger, answer)
+    try:
+        config = load_ros_config(sim_configs["robot1"])
+        trigger = {"name": "/robot1_test/trigger", "type": "std_srvs/Trigger", "request": ""}
+        backend = Ros1Backend("robot1", _with(config, detection=config.detection.model_copy(
+            update=trigger)))
+        assert run(backend, SkillCall(skill=Skill.OBJECT_DETECTION, argument="apple")) == ["ok"]
+        assert len(asked) == 1
+        wrong = _with(config, detection=config.detection.model_copy(
+            update={**trigger, "request": "argument"}))
+        with pytest.raises(UsageError, match="std_srvs/Trigger has no field 'argument' for "
+                                             "request \\(its fields: none\\)"):
+            asyncio.run(Ros1Backend("robot1", wrong).setup())
+    finally:
+        server.shutdown()

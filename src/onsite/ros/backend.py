@@ -23,7 +23,13 @@ from onsite.execution.backend import RobotBackend, Whereabouts
 from onsite.ros.config import ActionInterface, RosConfig, SkillInterface, load_ros_config
 from onsite.ros.detections import DetectionsTopic
 from onsite.ros.goals import GoalClient
-from onsite.ros.navigation import SUCCEEDED, goal_outcome, move_base_goal, pose_of_message
+from onsite.ros.navigation import (
+    SUCCEEDED,
+    goal_outcome,
+    move_base_goal,
+    pose_of_message,
+    pose_of_transform,
+)
 from onsite.ros.runtime import init_node, master_uri, ros_module
 from onsite.ros.skill_action import action_class
 
@@ -57,6 +63,8 @@ def check_interface(skill: Skill, spec: SkillInterface | ActionInterface) -> Non
         given, answer = service._request_class(), service._response_class()
         fields = {"request": spec.request, "success": spec.success, "message": spec.message}
     for key, name in fields.items():
+        if key == "request" and not name:  # a service that takes no argument (std_srvs/Trigger)
+            continue
         message = given if key in ("goal", "request") else answer
         if name not in getattr(message, "__slots__", ()):
             have = ", ".join(getattr(message, "__slots__", ())) or "none"
@@ -76,12 +84,15 @@ class Ros1Backend(RobotBackend):
         self._actions: dict[Skill, GoalClient] = {}
         self._detections: DetectionsTopic | None = None
         self._pose_sub: Any = None
+        self._keep_tf: tuple[Any, Any] | None = None  # tf's buffer and listener, while it lives
+        self._pose_timer: Any = None
 
     async def setup(self) -> None:
-        """Start this process's node, then find the move_base action server, the pick and place
-        action servers and the pose topic."""
+        """Start this process's node, then check every interface of the config: the move_base
+        action server, each skill's type and fields, its action server or service, then follow
+        the pose (a topic or tf)."""
         await asyncio.to_thread(init_node, f"onsite_{self.robot}")
-        rospy, nav = ros_module("rospy"), self.config.navigation
+        nav = self.config.navigation
         period, wait = self.config.liveness_period, self.config.connect_timeout
         self._nav = GoalClient(nav.action, ros_module("move_base_msgs.msg").MoveBaseAction, period)
         if not await self._nav.connect(wait):
@@ -97,12 +108,45 @@ class Ros1Backend(RobotBackend):
                     raise UsageError(f"{self.robot}: no {skill.value} action server {spec.name} "
                                      f"within {wait:g} s", param="ros_config")
                 self._actions[skill] = goals
-        geometry = ros_module("geometry_msgs.msg")
-        self._pose_sub = rospy.Subscriber(self.config.pose.topic, geometry.PoseWithCovarianceStamped,
-                                          self._on_pose, queue_size=1)
+        await self._services_answer(wait)
+        self._follow_pose()
         if self.config.detection.kind == "topic":
             self._detections = DetectionsTopic(self.config.detection.name)
         log.info("%s: ROS 1 robot ready (%s, master %s)", self.robot, nav.action, master_uri())
+
+    async def _services_answer(self, wait: float) -> None:
+        """Every skill served as a service is there within ``wait`` s, else one line."""
+        rospy = ros_module("rospy")
+        for skill in (Skill.OBJECT_DETECTION, Skill.PICK, Skill.PLACE):
+            spec = self.config.interface(skill)
+            if isinstance(spec, SkillInterface) and spec.kind == "service":
+                try:
+                    await asyncio.to_thread(rospy.wait_for_service, spec.name, wait)
+                except rospy.ROSException as err:
+                    raise UsageError(f"{self.robot}: no {skill.value} service {spec.name} within "
+                                     f"{wait:g} s: is the robot's {skill.value} running?",
+                                     param="ros_config") from err
+
+    def _follow_pose(self) -> None:
+        """Keep the body's pose: from tf (map -> base) every liveness period, or the pose topic."""
+        rospy, source = ros_module("rospy"), self.config.pose
+        if source.tf is None:
+            geometry = ros_module("geometry_msgs.msg")
+            self._pose_sub = rospy.Subscriber(source.topic, geometry.PoseWithCovarianceStamped,
+                                              self._on_pose, queue_size=1)
+            return
+        tf2 = ros_module("tf2_ros")
+        frames, buffer = source.tf, tf2.Buffer()
+        self._keep_tf = (buffer, tf2.TransformListener(buffer))
+
+        def look(_: Any) -> None:
+            try:
+                moved = buffer.lookup_transform(frames.map, frames.base, rospy.Time(0))
+            except (tf2.LookupException, tf2.ConnectivityException, tf2.ExtrapolationException):
+                return  # not yet published, or the frames are not connected: the pose stays
+            self.body.pose = pose_of_transform(moved, frames.map)
+
+        self._pose_timer = rospy.Timer(rospy.Duration(self.config.liveness_period), look)
 
     def _on_pose(self, msg: Any) -> None:
         self.body.pose = pose_of_message(msg)
@@ -139,6 +183,8 @@ class Ros1Backend(RobotBackend):
         for sub in (self._pose_sub, self._detections):
             if sub is not None:
                 sub.unregister()
+        if self._pose_timer is not None:
+            self._pose_timer.shutdown()
 
     async def _halted(self) -> Outcome | None:
         """A halted outcome when the master or the move_base node does not answer, else None."""
@@ -181,7 +227,8 @@ class Ros1Backend(RobotBackend):
 
         rospy, started = ros_module("rospy"), time.monotonic()
         proxy = rospy.ServiceProxy(spec.name, service_class(spec.type))
-        work = asyncio.ensure_future(asyncio.to_thread(proxy.call, **{spec.request: call.argument}))
+        given = {spec.request: call.argument} if spec.request else {}
+        work = asyncio.ensure_future(asyncio.to_thread(proxy.call, **given))
         try:
             reply = await asyncio.wait_for(work, spec.timeout)
         except TimeoutError:

@@ -48,7 +48,8 @@ class SkillInterface(_Strict):
     kind: Literal["service", "topic"] = "service"
     name: str
     type: str = "onsite_msgs/Skill"
-    request: str = Field(default="argument", description="request field given the argument")
+    request: str = Field(default="argument",
+                         description="request field given the argument ('': none, as std_srvs/Trigger)")
     success: str = Field(default="success", description="response field: bool, did it work")
     message: str = Field(default="message", description="response field: the reason it failed")
     timeout: Timeout = Field(default=60.0, description="seconds to wait for the answer")
@@ -97,10 +98,19 @@ class Manipulation(_Strict):
         return found
 
 
+class TfFrames(_Strict):
+    """The robot's pose as tf's transform from the map's frame to the robot's base frame."""
+
+    map: str = "map"
+    base: str = "base_link"
+
+
 class PoseSource(_Strict):
-    """Where the robot's pose is read: a ``geometry_msgs/PoseWithCovarianceStamped`` topic."""
+    """Where the robot's pose is read: a ``geometry_msgs/PoseWithCovarianceStamped`` topic, or
+    tf (``tf: {map: map, base: base_link}``), looked up every liveness period."""
 
     topic: str = "/amcl_pose"
+    tf: TfFrames | None = None
 
 
 class RosConfig(_Strict):

@@ -42,6 +42,15 @@ def pose_of_message(msg: Any) -> Pose:
     return Pose(x=pose.position.x, y=pose.position.y, yaw=yaw, frame=frame)
 
 
+def pose_of_transform(msg: Any, frame: str) -> Pose:
+    """The planar pose of a ``TransformStamped`` (its translation and rotation) in ``frame``."""
+    import math
+
+    t, q = msg.transform.translation, msg.transform.rotation
+    yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+    return Pose(x=t.x, y=t.y, yaw=yaw, frame=frame)
+
+
 def goal_outcome(state: int, text: str, what: str, duration: float) -> Outcome:
     """The outcome of a finished goal (``what``: "navigation to kitchen", "pick apple"):
     succeeded, or failed with its state and the server's text."""
