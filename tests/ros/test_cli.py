@@ -107,3 +107,24 @@ def test_an_old_flat_service_entry_still_loads_and_both_forms_are_an_error(tmp_p
                     "place: {name: /put}\n", encoding="utf-8")
     with pytest.raises(UsageError, match="pick: Value error, give exactly one of action or service"):
         load_ros_config(path)
+
+
+def test_ros_tools_read_onsites_types_from_the_package_it_writes(tmp_path: Path) -> None:
+    """``onsite ros msgs``: with the folder on ROS_PACKAGE_PATH, rossrv and rosmsg show the
+    texts onsite builds its types from."""
+    from onsite.ros.skill_action import GOAL, RESULT
+    from onsite.ros.skill_srv import REQUEST, RESPONSE
+
+    out = subprocess.run([sys.executable, "-m", "onsite", "ros", "msgs", "--out", str(tmp_path)],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0 and "wrote" in out.stderr, out.stderr
+    env = {**os.environ, "ROS_PACKAGE_PATH": str(tmp_path)}
+
+    def show(tool: str, name: str) -> str:
+        done = subprocess.run([tool, "show", name], capture_output=True, text=True, env=env,
+                              timeout=60)
+        assert done.returncode == 0, done.stderr
+        return done.stdout.strip()
+    assert show("rossrv", "onsite_msgs/Skill") == f"{REQUEST}---\n{RESPONSE}".strip()
+    assert show("rosmsg", "onsite_msgs/SkillGoal") == GOAL.strip()
+    assert show("rosmsg", "onsite_msgs/SkillResult") == RESULT.strip()

@@ -1,5 +1,6 @@
 """`onsite ros sim-robot`: the simulated household's robot behind real ROS 1 interfaces (rospy
-is imported only when the command runs)."""
+is imported only when the command runs); `onsite ros msgs`: onsite's message types as a package
+folder that ROS's own tools can read."""
 
 from __future__ import annotations
 
@@ -60,3 +61,17 @@ def sim_robot_command(
     for sig in (signal.SIGTERM, signal.SIGINT):
         signal.signal(sig, lambda *_: stop.set())
     serve_sim_robot(sc, robot, time_scale, seed, stop)
+
+
+@ros_app.command("msgs")
+def msgs_command(
+    out: Annotated[Path, typer.Option(
+        "--out", metavar="DIR", file_okay=False,
+        help="The folder to write the onsite_msgs package into (put it on ROS_PACKAGE_PATH).")],
+) -> None:
+    """Write onsite's message types (the Skill service and action) as a ROS package folder, so
+    that rossrv show, rosservice call and rostopic echo know them."""
+    from onsite.ros.msgs_package import write_msgs_package
+
+    package = write_msgs_package(out)
+    note(f"wrote {package}: export ROS_PACKAGE_PATH={out.resolve()}:$ROS_PACKAGE_PATH")
