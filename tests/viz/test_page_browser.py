@@ -261,3 +261,15 @@ def test_the_timelines_labels_stay_apart(browser: Any, shared_uri: str, page_uri
         bars = driver.execute_script(BARS)
         for mark in (lab for lab in labels if lab["cls"] == "mark-label"):
             assert all(_overlap(mark["box"], bar) <= 1.0 for bar in bars), mark  # not on a step
+
+
+def test_the_header_names_the_clock_of_the_makespan(browser: Any, halted_replay: Replay,
+                                                    page_uri: str, tmp_path: Path) -> None:
+    """Simulated seconds for a simulated run, wall-clock seconds for a run on real robots."""
+    shown = _open(browser, page_uri).find_element("id", "result").text
+    assert shown.endswith(" s (simulated)"), shown
+    wall = halted_replay.model_copy(update={"run": halted_replay.run.model_copy(
+        update={"clock": "wall"})})
+    browser.get(write_page(wall, tmp_path / "wall.html").resolve().as_uri())
+    shown = browser.find_element("id", "result").text
+    assert shown.endswith(" s (wall clock)"), shown

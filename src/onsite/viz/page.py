@@ -94,7 +94,7 @@ def page_data(replay: Replay) -> dict[str, Any]:
     return {
         "instruction": run.instruction, "scenario": run.scenario, "planner": run.planner,
         "knowledge_name": run.knowledge, "seed": run.seed, "success": run.success,
-        "makespan": run.makespan, "end": replay.end, "ticks": timeline_ticks(replay.end),
+        "makespan": run.makespan, "clock": run.clock, "end": replay.end, "ticks": timeline_ticks(replay.end),
         "delivered": run.delivered, "undelivered": run.undelivered, "halted": run.halted, "notes": run.notes,
         "bounds": list(plan.bounds),
         "rooms": [{"id": r.id, "outline": r.outline, "centre": r.centre, "gather": r.gather,
