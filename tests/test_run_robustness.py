@@ -126,3 +126,15 @@ def test_a_planner_that_cannot_reallocate_mid_run_does_not_end_the_run() -> None
     assert [e.to for e in r.reallocations] == ["robot2"]  # handed over all the same
     assert any(n.startswith("reallocation by the robots' knowledge alone: grounded could not "
                             "reallocate (the embedded model is not installed)") for n in r.notes)
+
+
+def test_a_subtask_nobody_could_take_over_stays_with_the_robot_that_halted() -> None:
+    sc = load_scenario("paper_house")
+    faults = [parse_fault(f"{r}:halt-at-step:1", list(sc.robots)) for r in sc.robots]
+    r = run_simulated("Could you please find an apple and a banana?", sc, paper_tables(),
+                      make_planner("grounded"), faults=faults)
+    kept = {st.object: r.allocation[st.id] for st in r.subtasks}
+    assert sorted(kept) == ["apple", "banana"]
+    for a in kept.values():
+        assert a.robot in r.halted
+        assert a.reason == f"{a.robot} halted before finishing it; no robot able to take it over is left"

@@ -16,7 +16,14 @@ from onsite.execution.executor import Adapter, Executor, Observer
 from onsite.execution.stop import Stop
 from onsite.execution.trace import RobotTrace, Trace
 from onsite.experience import append_observations
-from onsite.planning import Allocation, Decomposition, DecompositionStatus, PlannerProtocol, annotate
+from onsite.planning import (
+    Allocation,
+    Assignment,
+    Decomposition,
+    DecompositionStatus,
+    PlannerProtocol,
+    annotate,
+)
 from onsite.planning.allocate.grounded import allocate_grounded
 from onsite.runs.hooks import RunHooks
 from onsite.runs.result import Fate, ObjectFate, Plan, RunResult, RunStatus
@@ -60,9 +67,10 @@ async def _execute(spec: RunSpec, session: RobotSession, hooks: RunHooks, stop: 
         hooks.tell_stage(f"{planner.name}: reallocating {len(left)} subtask(s) of {halted}")
         new = {} if stop.is_set() else hand_over(planner, left, ctx, notes)  # a stopping run: none
         allocation.update(new)
-        for st in left:
-            if st.id not in new:
-                allocation.pop(st.id, None)
+        for st in left:  # kept with the robot that had it, saying why nobody took it over
+            if st.id not in new and st.id in allocation:
+                allocation[st.id] = Assignment(robot=halted, reason=f"{halted} halted before "
+                                               "finishing it; no robot able to take it over is left")
         tell(Plan(spec.instruction, planner.name, decomposition, dict(allocation), halted))
         out: dict[str, list[Subtask]] = {}
         for st in left:
