@@ -285,6 +285,7 @@ def test_a_service_the_robot_cannot_call_stops_it_at_setup(sim_configs: dict[str
     ("liveness_period", ".inf"), ("liveness_period", "1.0e-300"), ("connect_timeout", "0"),
     ("connect_timeout", "true"), ("connect_timeout", "'1.0'"), ("navigation.timeout", ".inf"),
     ("expected.navigation", ".nan"), ("places.kitchen.x", "1.0e+9"), ("detection.timeout", "-1"),
+    ("capacity", "0"), ("capacity", "'2'"), ("capacity", "1000"),
 ])
 def test_a_ros_config_number_out_of_range_is_one_line(sim_configs: dict[str, Path], tmp_path: Path,
                                                       where: str, value: str) -> None:
@@ -380,3 +381,16 @@ def test_a_trigger_service_takes_no_argument(sim_configs: dict[str, Path]) -> No
             asyncio.run(Ros1Backend("robot1", wrong).setup())
     finally:
         server.shutdown()
+
+
+def test_a_robot_says_what_it_can_hold_from_its_config(sim_configs: dict[str, Path]) -> None:
+    from onsite.fleet.robot_process import RobotOptions, robot_info
+    from onsite.fleet.session import Endpoints
+    from onsite.knowledge_sets import paper_tables
+
+    backend = Ros1Backend("robot1", _with(load_ros_config(sim_configs["robot1"]), capacity=2))
+    options = RobotOptions(robot="robot1", scenario="paper_house", endpoints=Endpoints(),
+                           backend="ros1")
+    info = robot_info(HOUSE, "robot1", paper_tables()["robot1"], options, {}, "", backend.capacity)
+    assert backend.capacity == 2 and info.spec.capacity == 2
+    assert robot_info(HOUSE, "robot1", paper_tables()["robot1"], options, {}).spec.capacity == 1

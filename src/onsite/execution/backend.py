@@ -36,6 +36,8 @@ class RobotBackend(ABC):
     robot: str
     expected: Mapping[Skill, float] | None = None
     """Wall seconds each skill is expected to take (None: not known; the fleet's defaults)."""
+    capacity: int | None = None
+    """How many objects the robot holds at once (None: as its site says)."""
 
     def whereabouts(self) -> Whereabouts:
         """Where the robot is and what it holds, as last known (not said, by default)."""
@@ -66,6 +68,7 @@ class BlockingRobotBackend(ABC):
 
     robot: str
     expected: Mapping[Skill, float] | None = None
+    capacity: int | None = None
 
     def whereabouts(self) -> Whereabouts:
         """Where the robot is and what it holds, as last known (not said, by default)."""
@@ -87,6 +90,7 @@ class ThreadedBackend(RobotBackend):
 
     def __init__(self, inner: BlockingRobotBackend) -> None:
         self.inner, self.robot, self.expected = inner, inner.robot, inner.expected
+        self.capacity = inner.capacity
 
     def whereabouts(self) -> Whereabouts:
         return self.inner.whereabouts()

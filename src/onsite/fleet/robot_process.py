@@ -82,11 +82,15 @@ def user_backend(spec: str, robot: str, config: Path | None = None) -> AnyBacken
 
 
 def robot_info(sc: Scenario, robot: str, knowledge: RobotKnowledge, options: RobotOptions,
-               expected: dict[Skill, float], incarnation: str = "") -> RobotInfo:
-    """What the robot reports about itself: its part of the site and its skills' durations."""
+               expected: dict[Skill, float], incarnation: str = "",
+               capacity: int | None = None) -> RobotInfo:
+    """What the robot reports about itself: its part of the site, its skills' durations and
+    what it can hold (``capacity``: its backend's word, over the site's)."""
     site = sc.site
-    zone = site.zone_of(robot)
-    return RobotInfo(robot=robot, site=site.name, spec=site.robots[robot], zone=zone,
+    zone, spec = site.zone_of(robot), site.robots[robot]
+    if capacity is not None:
+        spec = spec.model_copy(update={"capacity": capacity})
+    return RobotInfo(robot=robot, site=site.name, spec=spec, zone=zone,
                      rooms=[site.rooms[r] for r in zone.rooms], places=knowledge.place_names(),
                      labels={o: list(a) for o, a in site.labels.items()}, expected=expected,
                      backend=options.backend or SIMULATED, time_scale=options.time_scale,
@@ -147,7 +151,8 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
         backend = WorldBackend(bridge, options.fleet, options.robot, options.time_scale,
                                incarnation=incarnation)
         expected = {s: v * options.time_scale for s, v in expected_durations(sc, options.robot).items()}
-    info = robot_info(sc, options.robot, knowledge, options, expected, incarnation)
+    info = robot_info(sc, options.robot, knowledge, options, expected, incarnation,
+                      backend.capacity)
     server = RobotServer(bridge, options.fleet, info, knowledge, backend)
     try:
         if await start_within(server, stop, options.setup_timeout):

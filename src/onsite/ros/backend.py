@@ -79,7 +79,7 @@ class Ros1Backend(RobotBackend):
         self.robot = robot
         self.config = config if isinstance(config, RosConfig) else load_ros_config(config)
         self.body = RosBody()
-        self.expected = dict(self.config.expected)
+        self.expected, self.capacity = dict(self.config.expected), self.config.capacity
         self._nav: GoalClient | None = None
         self._actions: dict[Skill, GoalClient] = {}
         self._detections: DetectionsTopic | None = None

@@ -22,6 +22,7 @@ from onsite.core.skills import Pose, Skill
 from onsite.errors import UsageError, first_problem
 from onsite.knowledge import write_atomically
 from onsite.limits import Period, Seconds, Timeout, check_shape, one_line, parse_yaml, read_text_file
+from onsite.site import MAX_CAPACITY
 
 MAX_CONFIG_BYTES = 1_000_000
 """The largest ``--ros-config`` file read (a few hundred places fit in a few kilobytes)."""
@@ -125,6 +126,8 @@ class RosConfig(_Strict):
     connect_timeout: Timeout = Field(default=10.0, description="seconds to find each interface")
     liveness_period: Period = Field(default=0.5,
                                     description="seconds between master and node checks in a goal")
+    capacity: int | None = Field(default=None, ge=1, le=MAX_CAPACITY, strict=True,
+                                 description="objects the robot holds at once (default: the site's)")
     expected: dict[Skill, Seconds] = Field(default_factory=dict,
                                          description="wall seconds a skill is expected to take")
 

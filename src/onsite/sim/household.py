@@ -133,7 +133,7 @@ class SimulatedRobot(RobotBackend):
 
     def _pick(self, obj: str) -> Outcome:
         duration = self._duration(Skill.PICK)
-        if len(self.held) >= self.capacity:
+        if len(self.held) >= (self.capacity or 1):
             return Outcome.failure(f"hands full: holding {', '.join(self.held)}", duration=0.0)
         if obj not in self.detected or self.world.location.get(obj) != self.room:
             return Outcome.failure("object not detected here", duration=0.0)
