@@ -12,6 +12,7 @@ import pytest
 from fleetproc import LocalFleet
 
 from onsite.fleet.coordinator import Fleet, run_fleet
+from onsite.fleet.owner import OWNER_ENV
 from onsite.fleet.session import Endpoints
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import RunResult, run_simulated
@@ -81,3 +82,15 @@ def test_waiting_for_a_robot_that_never_comes_names_it(fresh_world: LocalFleet,
         assert "robot9" in str(err) and "live during the wait: robot1, robot2" in str(err)
     else:
         raise AssertionError("waiting for a missing robot did not fail")
+
+
+def test_a_world_left_over_from_an_earlier_run_is_said(fresh_world: LocalFleet,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(OWNER_ENV, fresh_world.env[OWNER_ENV])  # a fresh world is the owner's
+    first = run_fleet(DEMO, make_planner("grounded"), options(fresh_world, wait=2))
+    again = run_fleet(DEMO, make_planner("grounded"), options(fresh_world, wait=2))
+    fresh = run_fleet(DEMO, make_planner("grounded"), options(fresh_world, wait=2, fresh=True))
+    said = "the simulated world is as earlier runs left it"
+    assert not [n for n in first.notes if said in n] and not [n for n in fresh.notes if said in n]
+    [note] = [n for n in again.notes if said in n]
+    assert note.endswith("delivered: apple, banana); a fresh world starts over")

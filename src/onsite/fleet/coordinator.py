@@ -37,7 +37,7 @@ from onsite.fleet.protocol import RobotInfo
 from onsite.fleet.remote import Liveliness, RemoteRobotBackend
 from onsite.fleet.replay import ReplayBackend
 from onsite.fleet.report import reconcile
-from onsite.fleet.run_control import after_the_run, fresh_world, holdings
+from onsite.fleet.run_control import after_the_run, fresh_world, holdings, left_over
 from onsite.fleet.session import (
     DEFAULT_ENDPOINT,
     DEFAULT_FLEET,
@@ -115,12 +115,14 @@ class Fleet:
         liveliness = Liveliness(bridge, self.name)
         ids = only_members(await wait_for_robots(bridge, self.name, self.wait, self.wait_timeout),
                            self)
-        ids, busy = await self._idle(bridge, ids)
+        ids, notes = await self._idle(bridge, ids)
         if self.fresh:
             await fresh_world(bridge, self.name)
+        else:
+            notes += await left_over(bridge, self.name)
         reports = await query_robots(bridge, self.name, ids)
         await link_directly(bridge, self.name)
-        before = [*busy, *await holdings(bridge, self.name, ids)]
+        before = [*notes, *await holdings(bridge, self.name, ids)]
         infos = {r: info for r, (info, _) in reports.items()}
         remotes = {r: RemoteRobotBackend(bridge, self.name, r, liveliness, call_log=journal.call,
                                          stop=stop) for r in ids}

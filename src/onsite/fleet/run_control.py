@@ -33,6 +33,17 @@ async def holdings(bridge: Bridge, fleet: str, ids: list[str]) -> list[str]:
             for r, s in sorted(statuses.items()) if r in ids and s.holding]
 
 
+async def left_over(bridge: Bridge, fleet: str) -> list[str]:
+    """A note when the fleet's simulated world is not at its start: earlier runs moved objects
+    (what they delivered stays delivered); none for a fleet without a simulated world."""
+    state = await world_state(bridge, fleet, timeout=1.0)
+    if state is None or not sum(state.applied.values()):
+        return []
+    delivered = ", ".join(sorted(state.delivered)) or "nothing"
+    return [f"the simulated world is as earlier runs left it ({sum(state.applied.values())} "
+            f"skill call(s) applied; delivered: {delivered}); a fresh world starts over"]
+
+
 async def after_the_run(bridge: Bridge, fleet: str, result: RunResult,
                         liveliness: Liveliness) -> Facts:
     """What to ask once robots halted: the halted robots that are back, and the world."""
