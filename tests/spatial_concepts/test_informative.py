@@ -17,7 +17,8 @@ from onsite.spatial_concepts import (
     synthetic,
 )
 from onsite.spatial_concepts.informative import local_words, weights_from_counts
-from onsite.spatial_concepts.segment import segment
+from onsite.spatial_concepts.observations import Observation, segmented
+from onsite.spatial_concepts.segment import segment, segment_all
 
 SPCO = Path(__file__).parents[1] / "fixtures" / "spco"
 
@@ -67,6 +68,26 @@ def test_segmentation_of_spaced_english_and_unsegmented_japanese() -> None:
     assert segment("This is the Kitchen!") == ["this", "is", "the", "kitchen"]
     pytest.importorskip("janome")
     assert segment("ここが台所です。") == ["ここ", "が", "台所", "です"]
+
+
+def test_words_a_log_separates_already_are_never_cut_again() -> None:
+    """A log whose utterances separate their words (a bag's words topic) keeps a one-word
+    utterance whole; a kana with a combining sound mark is one letter (NFC)."""
+    import unicodedata
+
+    spaced = segment_all(["ここ が かいぎしつ", "かいぎしつ",
+                          unicodedata.normalize("NFD", "きょういんべや は ここ")])
+    assert spaced == [["ここ", "が", "かいぎしつ"], ["かいぎしつ"], ["きょういんべや", "は", "ここ"]]
+    assert segment(unicodedata.normalize("NFD", "ここ で べや")) == ["ここ", "で", "べや"]
+
+
+def test_a_bag_and_a_log_of_one_teaching_give_the_same_words() -> None:
+    """A session's words in a log, or the same words joined by spaces in an utterance (as a bag
+    records them), are the same words once the log is segmented."""
+    logged = [Observation(x=0.0, y=0.0, words=w) for w in (["ここ", "が", "かいぎしつ"],
+                                                          ["かいぎしつ"])]
+    bagged = [Observation(x=0.0, y=0.0, utterance=" ".join(o.words)) for o in logged]
+    assert [o.words for o in segmented(bagged)] == [o.words for o in logged]
 
 
 def test_utterance_is_read_and_segmented(tmp_path: Path) -> None:

@@ -16,7 +16,7 @@ from onsite.scenario import Scenario
 from onsite.spatial_concepts.config import SpatialConceptConfig
 from onsite.spatial_concepts.informative import place_names
 from onsite.spatial_concepts.naming import layout, region_places, to_knowledge
-from onsite.spatial_concepts.observations import Observation, check_vocabularies
+from onsite.spatial_concepts.observations import Observation, check_vocabularies, segmented
 from onsite.spatial_concepts.particle_filter import SpatialConceptLearner
 from onsite.spatial_concepts.priors import adapt, feature_base
 from onsite.spatial_concepts.sessions import generate_sessions
@@ -76,7 +76,7 @@ def learn(
     if not (math.isfinite(unit) and unit > 0):
         raise UsageError(f"unit {unit}: give the log's map units per metre, a number > 0 "
                          "(1: metres, 100: centimetres)", param="unit")
-    observations = [o.segmented() for o in observations]
+    observations = segmented(observations)
     check_vocabularies(observations, f"robot {robot}")
     cfg = adapt(config or SpatialConceptConfig.for_logs(), observations)
     words = _first_seen([*(place_words or []), *(w for o in observations for w in o.words)])

@@ -20,7 +20,7 @@ from onsite.errors import UsageError
 from onsite.files import write_atomic
 from onsite.knowledge import COORDINATE_LIMIT, Name, parse_json
 from onsite.limits import StrictCoordinate, check_shape, check_text, one_line, read_text_file
-from onsite.spatial_concepts.segment import segment
+from onsite.spatial_concepts.segment import segment, segment_all
 
 FIELDS = ("x", "y", "words", "utterance", "objects", "features")
 MAX_FILE_BYTES = 64_000_000
@@ -63,16 +63,24 @@ class Observation(BaseModel):
     objects: list[Label] = Field(default_factory=list, max_length=MAX_BAG)
     features: list[Feature] | None = Field(default=None, max_length=MAX_FEATURES)
 
-    def segmented(self) -> Observation:
-        """The session with its utterance's words (``segment``) added to ``words``."""
+    def segmented(self, words: list[str] | None = None) -> Observation:
+        """The session with its utterance's words (``words``, else ``segment``'s) added to
+        ``words``."""
         if self.utterance is None:
             return self
-        heard = [*self.words, *segment(self.utterance)][:MAX_BAG]
+        heard = [*self.words, *(segment(self.utterance) if words is None else words)][:MAX_BAG]
         return self.model_copy(update={"words": heard, "utterance": None})
 
     def to_json(self) -> str:
         """One JSONL line (no ``features`` key when there are none)."""
         return self.model_dump_json(exclude_none=True)
+
+
+def segmented(observations: Sequence[Observation]) -> list[Observation]:
+    """Every session with its utterance's words, the log segmented as a whole (``segment_all``)."""
+    texts = [o.utterance for o in observations if o.utterance is not None]
+    words = iter(segment_all(texts))
+    return [o.segmented(next(words)) if o.utterance is not None else o for o in observations]
 
 
 def write_observations(observations: Iterable[Observation], path: Path) -> None:
