@@ -11,9 +11,16 @@ import pytest
 from helpers import knowledge_for, tiny_scenario_dict, write_scenario
 from onsite.context import planning_view
 from onsite.planning.allocate.cost import Estimate
-from onsite.planning.allocate.optimal import Settings, allocate_optimal, eligible, greedy, solve
+from onsite.planning.allocate.optimal import (
+    Settings,
+    allocate_optimal,
+    better_of,
+    eligible,
+    greedy,
+    solve,
+)
 from onsite.planning.events import PlannerEvent
-from onsite.planning.types import make_subtasks
+from onsite.planning.types import Assignment, make_subtasks
 from onsite.scenario import load_scenario
 
 
@@ -125,3 +132,18 @@ def test_the_cost_check_overrides_a_lopsided_proposal(tmp_path: Path) -> None:
     even = {st.id: Assignment(robot=("r1", "r2")[i % 2], reason="model")
             for i, st in enumerate(subtasks)}
     assert check_costs(even, subtasks, ctx, []) == even
+
+
+def test_an_unproven_plan_gives_way_to_the_defaults_when_that_is_expected_better() -> None:
+    """Without a proof of optimality, the default planner's allocation is kept when its expected
+    makespan is lower, and the reason says so; a proven or better plan stands."""
+    costs = {"a": {"r1": 5.0, "r2": 5.0}, "b": {"r1": 5.0, "r2": 5.0}}
+    table, offset = _table(costs), {"r1": 0.0, "r2": 0.0}
+    lopsided, spread = {"a": "r1", "b": "r1"}, {"a": "r1", "b": "r2"}
+    default = {s: Assignment(robot=r, reason="grounded") for s, r in spread.items()}
+    kept, how = better_of(lopsided, "feasible", default, table, offset)
+    assert kept == spread and how == ("the default's allocation, kept: expected makespan 5 s, "
+                                      "below the solver's best within its time limit (feasible, "
+                                      "10 s)")
+    worse = {s: Assignment(robot="r1", reason="grounded") for s in costs}
+    assert better_of(spread, "greedy", worse, table, offset) == (spread, "greedy")

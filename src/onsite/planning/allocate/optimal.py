@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from onsite.context import PlanningContext
 from onsite.extras import require
 from onsite.planning.allocate.cost import CostModel, Estimate, estimate, start_offset
+from onsite.planning.allocate.grounded import allocate_grounded
 from onsite.planning.events import Events, MakespanOverride
 from onsite.planning.types import Allocation, Assignment, Subtask
 
@@ -124,6 +125,8 @@ def allocate_optimal(subtasks: list[Subtask], ctx: PlanningContext,
     allowed = eligible(table, settings.min_success)
     offset = {r: start_offset(v, settings.model) for r, v in robots.items()}
     chosen, how = solve(table, allowed, offset, settings)
+    if how != "optimal":  # not proven: the default's allocation is kept when it is expected better
+        chosen, how = better_of(chosen, how, allocate_grounded(subtasks, ctx), table, offset)
     out: Allocation = {}
     for st in subtasks:
         if st.id not in chosen:
@@ -131,10 +134,32 @@ def allocate_optimal(subtasks: list[Subtask], ctx: PlanningContext,
         e = table[st.id][chosen[st.id]]
         out[st.id] = Assignment(
             robot=e.robot, unknown=not robots[e.robot].knowledge.knows(st.object),
-            reason=f"expected makespan {how}: {e.cost:.0f} s at success {e.success:.2f}",
+            reason=f"{how if ' ' in how else f'expected makespan {how}'}: {e.cost:.0f} s at "
+                   f"success {e.success:.2f}",
             scores={r: v.success for r, v in table[st.id].items()},
             expected_cost=e.cost, success_probability=e.success)
     return out
+
+
+def better_of(chosen: dict[str, str], how: str, default: Allocation, table: Table,
+               offset: dict[str, float]) -> tuple[dict[str, str], str]:
+    """The solver's unproven assignment, or the default planner's when its expected makespan
+    is lower (said in each reason)."""
+    theirs = {sid: a.robot for sid, a in default.items() if sid in table and a.robot in table[sid]}
+    if set(theirs) != set(chosen):
+        return chosen, how
+    mine, other = _makespan(chosen, table, offset), _makespan(theirs, table, offset)
+    if other < mine - 1e-9:
+        return theirs, (f"the default's allocation, kept: expected makespan {other:.0f} s, below "
+                        f"the solver's best within its time limit ({how}, {mine:.0f} s)")
+    return chosen, how
+
+
+def _makespan(chosen: dict[str, str], table: Table, offset: dict[str, float]) -> float:
+    load: dict[str, float] = {}
+    for sid, robot in chosen.items():
+        load[robot] = load.get(robot, offset[robot]) + table[sid][robot].cost
+    return max(load.values(), default=0.0)
 
 
 def annotate(alloc: Allocation, subtasks: list[Subtask], ctx: PlanningContext,
@@ -153,11 +178,8 @@ def annotate(alloc: Allocation, subtasks: list[Subtask], ctx: PlanningContext,
 
 def expected_makespan(alloc: Allocation, table: Table, offset: dict[str, float]) -> float:
     """The largest robot's expected finish under ``alloc`` (estimates from ``table``)."""
-    load: dict[str, float] = {}
-    for sid, a in alloc.items():
-        if sid in table and a.robot in table[sid]:
-            load[a.robot] = load.get(a.robot, offset[a.robot]) + table[sid][a.robot].cost
-    return max(load.values(), default=0.0)
+    return _makespan({sid: a.robot for sid, a in alloc.items()
+                      if sid in table and a.robot in table[sid]}, table, offset)
 
 
 def check_costs(proposed: Allocation, subtasks: list[Subtask], ctx: PlanningContext,
