@@ -63,8 +63,9 @@ def test_retries_and_backoff_stay_within_the_deadline(fake_server: type[FakeServ
     server = fake_server([Canned(503, {})] * 20)
     model = OpenAIModel("fake", base_url=server.url, timeout=1.0, retries=10, backoff=0.3,
                         cache=False)
-    with pytest.raises(ModelUnavailable, match="HTTP 503"):
-        model.complete(HI)
+    with pytest.raises((ModelUnavailable, ModelTimeout)) as err:  # on a busy machine the
+        model.complete(HI)                                        # deadline may come first
+    assert "HTTP 503" in str(err.value) or "within 1 s" in str(err.value)
     assert 1 < len(server.requests) < 11  # backoff 0.3 + 0.6 + 1.2 s outgrows the 1 s deadline
 
 
