@@ -66,7 +66,7 @@ def _fleet(fleet: LocalFleet, wait_timeout: float = 10.0) -> Fleet:
 def test_a_run_after_a_coordinator_sigkill_waits_for_the_call_it_left(new_fleet: LocalFleet) -> None:
     """The dead run's robot finishes its call; the next run waits for it instead of spending its
     search on ``busy:`` failures."""
-    slow_fleet(new_fleet, 0.1)
+    slow_fleet(new_fleet, 0.05)
     proc = coordinator(new_fleet, DEMO)
     asyncio.run(strike_at(new_fleet, proc, "navigation", signal.SIGKILL))
     proc.wait(timeout=30)

@@ -14,6 +14,8 @@ from fleetcheck import DEMO, coordinator, strike_at
 from fleetproc import LocalFleet
 
 SIGNALS = [signal.SIGTERM, signal.SIGINT]
+SCALE = "0.03"
+"""The robots' time scale: a navigation lasts about half a second, long enough to be signalled in."""
 ENDS_WITHIN = 5.0
 """Seconds a signalled process may take to end (it takes about one): past it, it hangs."""
 
@@ -47,14 +49,14 @@ def test_a_robot_process_ends_on_a_signal_at_any_moment(new_fleet: LocalFleet, m
                                                        sig: signal.Signals) -> None:
     if moment != "start-up":
         new_fleet.world()
-    robot = new_fleet.robot("robot1", "--time-scale", "0.1")
+    robot = new_fleet.robot("robot1", "--time-scale", SCALE)
     run = None
     if moment == "start-up":  # waiting for a hub that is not there yet
         _starting(robot)
     else:
         new_fleet.start("robot2", "robot", "serve", "--robot", "robot2", "--fleet-name",
                         new_fleet.name, "--connect", new_fleet.endpoint, "--knowledge",
-                        "paper_tables", "--time-scale", "0.1")
+                        "paper_tables", "--time-scale", SCALE)
         new_fleet.wait(["robot1", "robot2"])
     if moment == "mid-call":
         run = coordinator(new_fleet, DEMO, "--model", "scripted")
