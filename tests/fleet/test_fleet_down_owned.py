@@ -69,7 +69,8 @@ def test_down_of_a_stale_state_file_leaves_another_fleets_processes_alone(
     assert again.returncode == 0, again.stderr
     lines = again.stdout.strip().splitlines()
     assert lines[0] == "fleet flta down; stopped nothing (already ended)" and len(lines) == 2
-    assert all(f"pid {pid} ({role}): started at another time" in lines[1]
+    reasons = ("started at another time", "runs another command")  # two started in one tick
+    assert all(any(f"pid {pid} ({role}): {why}" in lines[1] for why in reasons)  # share a time
                for role, pid in b_pids.items()), lines
     assert all(alive(p.pid) for p in b.processes)  # fleet B's world, robot and router run on
     assert not (cache / "fleet" / "flta.json").exists()
