@@ -220,6 +220,27 @@ def knowledge_show(scenario: ScenarioOpt, knowledge: KnowledgeOpt, seed: Knowled
         print_knowledge(k)
 
 
+@knowledge_app.command("check")
+def knowledge_check(
+    scenario: ScenarioOpt,
+    knowledge: KnowledgeOpt,
+    files: Annotated[list[Path] | None, typer.Argument(
+        metavar="[FILE]...", show_default=False,
+        help="Knowledge JSON files or folders (a robot's own); else --knowledge's set.")] = None,
+    seed: KnowledgeSeedOpt = 0,
+    as_json: JsonFlag = False,
+) -> None:
+    """Say what each robot's knowledge is unsure of (a name shared by two places, two places in
+    one, one place in two) and which place to teach again next."""
+    from onsite.cli.render import print_findings
+    from onsite.knowledge import load_knowledge_path
+    from onsite.spatial_concepts.diagnose import diagnose
+
+    ks = ({r: k for f in files for r, k in load_knowledge_path(f).items()} if files
+          else _knowledge_of(scenario, knowledge, seed)[1])
+    print_findings({r: diagnose(k) for r, k in ks.items()}, as_json)
+
+
 def _knowledge_of(scenario: str, knowledge: str, seed: int) -> tuple[Scenario, KnowledgeSet]:
     """The scenario and the knowledge set its options name."""
     from onsite.knowledge_sets import resolve_knowledge

@@ -9,9 +9,12 @@ from rich.table import Table
 from onsite.cli.output import out_console, shown
 
 if TYPE_CHECKING:
+    from collections.abc import Mapping
+
     from onsite.execution.trace import RobotTrace
     from onsite.knowledge import RobotKnowledge
     from onsite.pipeline import RunResult
+    from onsite.spatial_concepts.diagnose import Finding
 
 console = out_console()
 """The console on stdout (``onsite.cli.output.out_console``)."""
@@ -36,6 +39,27 @@ def knowledge_table(k: RobotKnowledge) -> Table:
 def vocabulary_lines(k: RobotKnowledge) -> list[str]:
     """The place-vocabulary lines of the paper's prompt: ``name: [w1, w2, ...]``."""
     return [f"{p.name}: [{', '.join(p.words)}]" for p in k.places]
+
+
+def print_findings(found: Mapping[str, list[Finding]], as_json: bool) -> None:
+    """Each robot's doubts and the place to teach next, as lines or one JSON object."""
+    import json
+    from dataclasses import asdict
+
+    from onsite.spatial_concepts.diagnose import teach_next
+
+    if as_json:
+        console.print_json(json.dumps({r: {"findings": [asdict(f) for f in fs],
+                                               "teach_next": teach_next(fs)}
+                                           for r, fs in found.items()}))
+        return
+    for robot, findings in found.items():
+        if not findings:
+            console.print(f"{shown(robot)}: nothing in doubt")
+            continue
+        for f in findings:
+            console.print(f"{shown(robot)}: {f.kind}: {shown(f.detail)}", soft_wrap=True)
+        console.print(f"{shown(robot)}: teach next: {shown(teach_next(findings) or '')}")
 
 
 def print_knowledge(k: RobotKnowledge) -> None:
