@@ -58,9 +58,9 @@ def test_a_run_resumed_after_a_coordinator_sigkill_redoes_no_completed_skill(
     assert sum(world.applied.values()) == sum(world.calls.values()) == local  # none ran twice
 
 
-def _fleet(fleet: LocalFleet, wait_timeout: float = 10.0) -> Fleet:
+def _fleet(fleet: LocalFleet, busy_timeout: float | None = None) -> Fleet:
     return Fleet(endpoints=Endpoints(connect=(fleet.endpoint,)), name=fleet.name,
-                 wait=["robot1", "robot2"], wait_timeout=wait_timeout)
+                 wait=["robot1", "robot2"], wait_timeout=10.0, busy_timeout=busy_timeout)
 
 
 def test_a_run_after_a_coordinator_sigkill_waits_for_the_call_it_left(new_fleet: LocalFleet) -> None:
@@ -84,7 +84,7 @@ def test_a_run_beside_another_leaves_out_a_robot_still_busy(new_fleet: LocalFlee
     try:
         asyncio.run(strike_at(new_fleet, proc, "navigation", None))
         with pytest.raises(UsageError, match="still running another run's call") as err:
-            run_fleet(DEMO, make_planner("grounded"), _fleet(new_fleet, wait_timeout=0.2))
+            run_fleet(DEMO, make_planner("grounded"), _fleet(new_fleet, busy_timeout=0.2))
     finally:
         proc.kill()
         proc.wait(timeout=30)

@@ -68,7 +68,8 @@ REPORTED = "reported by the robots"
 @dataclass(frozen=True)
 class Fleet:
     """The live robots of fleet ``name`` at ``endpoints``: wait for ``wait`` (a count, ids, or
-    whoever is live) up to ``wait_timeout`` s; ``fresh`` resets its simulated world first;
+    whoever is live) up to ``wait_timeout`` s, and for a robot busy with another run's call up
+    to ``busy_timeout`` s (None: ``wait_timeout``); ``fresh`` resets its simulated world first;
     ``members`` (the robots ``fleet up`` started) leaves any other live robot out, as an alarm;
     ``replay`` (a journaled run's calls, resuming) answers those calls from the journal."""
 
@@ -79,6 +80,7 @@ class Fleet:
     fresh: bool = False
     members: list[str] | None = None
     replay: Mapping[str, list[Recorded]] | None = None
+    busy_timeout: float | None = None
 
     @classmethod
     def local(cls, name: str = DEFAULT_FLEET, *, connect: list[str] | None = None,
@@ -135,10 +137,11 @@ class Fleet:
         return FleetSession(robots, bridge, self.name, journal, liveliness, infos, before)
 
     async def _idle(self, bridge: Bridge, ids: list[str]) -> tuple[list[str], list[str]]:
-        """The robots free for this run (each busy one waited for up to ``wait_timeout`` s) and
+        """The robots free for this run (each busy one waited for up to ``busy_timeout`` s) and
         a note for each left out; none free is a usage error naming their calls."""
         joined = frozenset(c.id for calls in (self.replay or {}).values() for c in calls)
-        busy = await idle_robots(bridge, self.name, ids, self.wait_timeout, joined)
+        patience = self.wait_timeout if self.busy_timeout is None else self.busy_timeout
+        busy = await idle_robots(bridge, self.name, ids, patience, joined)
         notes = [busy_note(s) for s in busy.values()]
         for note in notes:
             log.warning("%s", note)
