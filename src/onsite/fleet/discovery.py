@@ -108,7 +108,7 @@ async def query_robots(bridge: Bridge, fleet: str, ids: list[str],
 async def link_directly(bridge: Bridge, fleet: str, timeout: float = 5.0) -> None:
     """On a directly linked fleet, wait until this process links to each robot and the world,
     so no call of the run depends on the router; one line when some are reached only through it."""
-    if not bridge.direct:
+    if not bridge.direct:  # through the hub: no link to wait for, no query to ask
         return
     repliers: set[str] = set()
     await asyncio.gather(bridge.get(robot_key(fleet, "*", "status"), repliers=repliers),

@@ -354,12 +354,14 @@ class Bridge:
         """Wait until a direct session links to each of ``zids`` (peers meet by the hub's gossip,
         a moment after they join), for up to ``timeout`` s; the ones still reached only through
         a router. A session through the hub has no direct link to wait for."""
+        if not self.direct:
+            return set()
         until = time.monotonic() + timeout
         while True:
             info = self.session.info
             missing = zids - {str(z) for z in info.peers_zid()} - {str(z) for z in info.routers_zid()}
-            if not self.direct or not missing or time.monotonic() > until:
-                return missing if self.direct else set()
+            if not missing or time.monotonic() > until:
+                return missing
             await asyncio.sleep(0.05)
 
     def close(self) -> None:
