@@ -17,7 +17,7 @@ SIGNALS = [signal.SIGTERM, signal.SIGINT]
 SCALE = "0.03"
 """The robots' time scale: a navigation lasts about half a second, long enough to be signalled in."""
 ENDS_WITHIN = 5.0
-"""Seconds a signalled process may take to end (it takes about one): past it, it hangs."""
+"""Seconds a signalled process may take to end: past it, it hangs."""
 
 
 def _ended(proc: subprocess.Popen[bytes], sig: signal.Signals, log: Path) -> tuple[float, str]:
