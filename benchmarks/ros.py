@@ -28,9 +28,9 @@ from typing import Any
 
 from fleet import DEMO, free_endpoint, timed_run
 from onsite.core.skills import Skill, SkillCall
-from onsite.fleet.coordinator import Fleet
-from onsite.fleet.discovery import wait_for_robots
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session_waiting
+from onsite.fleet.run.coordinator import Fleet
+from onsite.fleet.wire.discovery import wait_for_robots
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session_waiting
 from onsite.knowledge import save_knowledge
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import run_simulated

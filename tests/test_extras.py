@@ -19,9 +19,9 @@ from pathlib import Path
 
 import pytest
 
-from onsite.fleet.discovery import wait_for_robots
-from onsite.fleet.protocol import robot_key
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session_waiting
+from onsite.fleet.wire.discovery import wait_for_robots
+from onsite.fleet.wire.protocol import robot_key
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session_waiting
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import load_scenario
 from onsite.spatial_concepts import generate_sessions, learn_robot, read_observations, write_observations
@@ -46,8 +46,9 @@ class NotInstalled:
 
 sys.meta_path.insert(0, NotInstalled)
 '''
-ROBOT_MODULES = ("onsite.fleet.robot_process", "onsite.fleet.robot_server", "onsite.fleet.world_backend",
-                 "onsite.fleet.own_knowledge", "onsite.spatial_concepts", "onsite.spatial_concepts.bags",
+ROBOT_MODULES = ("onsite.fleet.robot.robot_process", "onsite.fleet.robot.robot_server",
+                 "onsite.fleet.robot.world_backend", "onsite.fleet.robot.own_knowledge",
+                 "onsite.spatial_concepts", "onsite.spatial_concepts.bags",
                  "onsite.spatial_concepts.learn_knowledge", "onsite.cli.robot")
 
 

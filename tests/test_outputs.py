@@ -11,7 +11,7 @@ from helpers import cli_one_line_error
 from onsite import files
 from onsite.errors import UsageError
 from onsite.files import atomic_output, open_append, write_atomic
-from onsite.fleet.journal import Journal
+from onsite.fleet.run.journal import Journal
 from onsite.knowledge import save_knowledge
 from onsite.knowledge_sets import paper_tables
 from onsite.pipeline import run_simulated
@@ -95,7 +95,7 @@ def test_a_full_disk_mid_write_is_one_line_and_leaves_the_old_file(
 
 
 def test_library_writers_refuse_links_too(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from onsite.fleet.state_file import FleetState, save_state
+    from onsite.fleet.manage.state_file import FleetState, save_state
 
     knowledge = tmp_path / "knowledge"
     knowledge.mkdir()
@@ -206,7 +206,7 @@ def test_task_files_and_baseline_tables_refuse_links(tmp_path: Path) -> None:
 
 
 def test_keys_are_private_and_never_written_through_a_link(tmp_path: Path) -> None:
-    from onsite.fleet.keys import Pem, save_pem
+    from onsite.fleet.security.keys import Pem, save_pem
 
     folder = tmp_path / "keys"
     folder.mkdir()

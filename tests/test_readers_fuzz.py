@@ -16,7 +16,15 @@ from hypothesis import strategies as st
 
 from helpers import cli_one_line_error, loads_or_one_line, tiny_knowledge, tiny_scenario_dict
 from onsite.core.skills import Outcome, Skill, SkillCall
-from onsite.fleet.journal import CallAnswered, CallSent, Journal, PlanMade, RunEnded, RunStarted, read_journal
+from onsite.fleet.run.journal import (
+    CallAnswered,
+    CallSent,
+    Journal,
+    PlanMade,
+    RunEnded,
+    RunStarted,
+    read_journal,
+)
 from onsite.knowledge import load_knowledge_file
 from onsite.knowledge_sets import paper_tables
 from onsite.limits import MAX_SEED

@@ -13,9 +13,9 @@ from onsite.context import PlanningContext
 from onsite.core.skills import Outcome, OutcomeKind, SkillCall, Status
 from onsite.errors import UsageError
 from onsite.execution.stop import Stop
-from onsite.fleet.coordinator import Fleet
-from onsite.fleet.protocol import ExecuteReply
-from onsite.fleet.responders import judge
+from onsite.fleet.run.coordinator import Fleet
+from onsite.fleet.wire.protocol import ExecuteReply
+from onsite.fleet.wire.responders import judge
 from onsite.language import ScriptedModel
 from onsite.planning import Allocation, Decomposition, Execution, GroundedPlanner, make_planner
 from onsite.runs import (

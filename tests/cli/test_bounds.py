@@ -62,8 +62,8 @@ def test_the_library_refuses_a_model_timeout_no_timer_can_hold(seconds: float) -
 
 @pytest.mark.parametrize("scale", [float("inf"), float("nan"), 0.0, 1e12])
 def test_the_library_refuses_a_time_scale_out_of_range(scale: float) -> None:
-    from onsite.fleet.robot_process import RobotOptions, check_options
-    from onsite.fleet.session import Endpoints
+    from onsite.fleet.robot.robot_process import RobotOptions, check_options
+    from onsite.fleet.wire.session import Endpoints
 
     options = RobotOptions(robot="robot1", scenario="paper_house", endpoints=Endpoints(),
                            time_scale=scale)

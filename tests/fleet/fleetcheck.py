@@ -13,10 +13,10 @@ from typing import Any
 
 from fleetproc import LocalFleet
 
-from onsite.fleet.discovery import live_robots
-from onsite.fleet.protocol import StepEvent, WorldState, robot_key
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
-from onsite.fleet.world import world_state
+from onsite.fleet.wire.discovery import live_robots
+from onsite.fleet.wire.protocol import StepEvent, WorldState, robot_key
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session, text
+from onsite.fleet.world.world_process import world_state
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import RunResult, run_simulated
 from onsite.planning.planners.registry import make_planner

@@ -13,11 +13,11 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from onsite.fleet.launcher import Process as Started
-from onsite.fleet.launcher import wait_until_up
-from onsite.fleet.owner import OWNER_ENV
-from onsite.fleet.protocol import world_key
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
+from onsite.fleet.manage.launcher import Process as Started
+from onsite.fleet.manage.launcher import wait_until_up
+from onsite.fleet.security.owner import OWNER_ENV
+from onsite.fleet.wire.protocol import world_key
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session
 from onsite.knowledge import save_knowledge
 from onsite.knowledge_sets import paper_tables
 

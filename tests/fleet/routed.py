@@ -12,8 +12,8 @@ from pathlib import Path
 
 from fleetproc import LocalFleet, free_port, make_fleet
 
-from onsite.fleet.discovery import live_robots
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, split_endpoints
+from onsite.fleet.wire.discovery import live_robots
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session, split_endpoints
 
 
 @dataclass

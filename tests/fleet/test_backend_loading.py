@@ -13,8 +13,8 @@ from fleetproc import LocalFleet, own_knowledge
 
 from onsite.core.skills import Skill
 from onsite.errors import UsageError
-from onsite.fleet.robot_backends import backend_expected
-from onsite.fleet.robot_process import user_backend
+from onsite.fleet.robot.robot_backends import backend_expected
+from onsite.fleet.robot.robot_process import user_backend
 
 HERE = Path(__file__).parent
 

@@ -14,9 +14,9 @@ from fleetproc import free_port
 from routed import RoutedFleet, fleet_name, routed_fleet
 
 from onsite.errors import UsageError
-from onsite.fleet.coordinator import Fleet, run_fleet
-from onsite.fleet.launcher import fleet_links
-from onsite.fleet.session import (
+from onsite.fleet.manage.launcher import fleet_links
+from onsite.fleet.run.coordinator import Fleet, run_fleet
+from onsite.fleet.wire.session import (
     DIRECT_MAX_ROBOTS,
     Bridge,
     Endpoints,

@@ -8,8 +8,8 @@ from typing import Any
 import pytest
 
 from onsite.errors import UsageError
-from onsite.fleet.discovery import wait_for_robots
-from onsite.fleet.protocol import robot_key
+from onsite.fleet.wire.discovery import wait_for_robots
+from onsite.fleet.wire.protocol import robot_key
 
 
 class Flaky:

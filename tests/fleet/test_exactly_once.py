@@ -11,10 +11,10 @@ from fleetcheck import DEMO, in_process, live, state, steps, wait_until
 from fleetproc import LocalFleet
 
 from onsite.core.skills import Skill, SkillCall
-from onsite.fleet.coordinator import Fleet, run_fleet
-from onsite.fleet.discovery import query_robots, wait_for_robots
-from onsite.fleet.protocol import ExecuteReply, ExecuteRequest, new_call_id, robot_key
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
+from onsite.fleet.run.coordinator import Fleet, run_fleet
+from onsite.fleet.wire.discovery import query_robots, wait_for_robots
+from onsite.fleet.wire.protocol import ExecuteReply, ExecuteRequest, new_call_id, robot_key
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session
 from onsite.planning.planners.registry import make_planner
 
 

@@ -10,9 +10,9 @@ from typing import Any
 
 from fleetproc import LocalFleet
 
-from onsite.fleet.coordinator import Fleet, arun_fleet, run_fleet
-from onsite.fleet.protocol import StepEvent, robot_key
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
+from onsite.fleet.run.coordinator import Fleet, arun_fleet, run_fleet
+from onsite.fleet.wire.protocol import StepEvent, robot_key
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session, text
 from onsite.pipeline import RunResult
 from onsite.planning.planners.registry import make_planner
 from onsite.runs import DeadlinePolicy

@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 from fleetproc import free_port
 
-from onsite.fleet.launcher import PROCESS_ENV, Process, alive, not_ours, start_time
-from onsite.fleet.state_file import FleetState
+from onsite.fleet.manage.launcher import PROCESS_ENV, Process, alive, not_ours, start_time
+from onsite.fleet.manage.state_file import FleetState
 
 
 def onsite(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:

@@ -14,9 +14,9 @@ import pytest
 from fleetproc import free_port
 
 from onsite.errors import UsageError
-from onsite.fleet.launcher import alive, fleet_down, start_timeout
-from onsite.fleet.session import Endpoints, split_endpoints, zenoh_config
-from onsite.fleet.state_file import FleetState, Process, read_state, save_state, state_path
+from onsite.fleet.manage.launcher import alive, fleet_down, start_timeout
+from onsite.fleet.manage.state_file import FleetState, Process, read_state, save_state, state_path
+from onsite.fleet.wire.session import Endpoints, split_endpoints, zenoh_config
 
 
 def onsite(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
@@ -78,7 +78,7 @@ def test_a_state_file_is_written_whole_and_a_corrupt_one_is_reported_and_replace
 
 def test_status_and_run_use_the_fleets_own_endpoint_unless_told(cache: dict[str, str]) -> None:
     from onsite.cli.fleet import FleetChoice
-    from onsite.fleet.local import local_endpoints
+    from onsite.fleet.manage.local import local_endpoints
 
     save_state(FleetState(fleet="mine", endpoint="tcp/127.0.0.1:1,tcp/127.0.0.1:2",
                           scenario="paper_house", processes=[]))
@@ -160,8 +160,8 @@ def test_reset_without_a_world_says_so_in_one_line(cache: dict[str, str]) -> Non
 
 
 def test_status_rows_show_what_a_robot_says_and_a_dash_for_the_rest() -> None:
-    from onsite.fleet.discovery import _status_fields
-    from onsite.fleet.protocol import RobotStatus
+    from onsite.fleet.wire.discovery import _status_fields
+    from onsite.fleet.wire.protocol import RobotStatus
 
     assert _status_fields(None) == {"incarnation": "-", "room": "-", "holding": "-"}
     assert _status_fields(RobotStatus(robot="robot1")) == {"incarnation": "-", "room": "-", "holding": "-"}

@@ -11,9 +11,9 @@ import sys
 import pytest
 from fleetproc import LocalFleet
 
-from onsite.fleet.coordinator import Fleet, run_fleet
-from onsite.fleet.owner import OWNER_ENV
-from onsite.fleet.session import Endpoints
+from onsite.fleet.run.coordinator import Fleet, run_fleet
+from onsite.fleet.security.owner import OWNER_ENV
+from onsite.fleet.wire.session import Endpoints
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import RunResult, run_simulated
 from onsite.planning.planners.registry import make_planner
@@ -70,11 +70,11 @@ def test_cli_run_on_the_fleet_prints_wall_clock_json(fresh_world: LocalFleet) ->
 def test_waiting_for_a_robot_that_never_comes_names_it(fresh_world: LocalFleet,
                                                        caplog: pytest.LogCaptureFixture) -> None:
     from onsite.errors import UsageError
-    from onsite.fleet.coordinator import arun_fleet
+    from onsite.fleet.run.coordinator import arun_fleet
 
     # the message names whoever answered in any look of the wait: on 2 cores shared with the
     # embedded model's tests, the last look (1 s to answer) once came back empty
-    caplog.set_level(logging.DEBUG, logger="onsite.fleet.discovery")  # each look, on failure
+    caplog.set_level(logging.DEBUG, logger="onsite.fleet.wire.discovery")  # each look, on failure
     opts = options(fresh_world, wait=["robot1", "robot9"], wait_timeout=10.0)
     try:
         asyncio.run(arun_fleet(DEMO, make_planner("grounded"), opts))

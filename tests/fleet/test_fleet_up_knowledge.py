@@ -15,11 +15,11 @@ import pytest
 from fleetproc import free_port
 
 from onsite.errors import UsageError
-from onsite.fleet.discovery import wait_for_robots
-from onsite.fleet.knowledge_parts import knowledge_parts, split_specs
-from onsite.fleet.protocol import robot_key
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
-from onsite.fleet.state_file import FleetState
+from onsite.fleet.manage.knowledge_parts import knowledge_parts, split_specs
+from onsite.fleet.manage.state_file import FleetState
+from onsite.fleet.wire.discovery import wait_for_robots
+from onsite.fleet.wire.protocol import robot_key
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session
 from onsite.knowledge import KnowledgeSet, RobotKnowledge, load_knowledge_path, save_knowledge
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.scenario import load_scenario

@@ -14,8 +14,8 @@ from fleetcheck import DEMO, coordinator, in_process, state, steps, strike_at
 from fleetproc import LocalFleet
 
 from onsite.errors import UsageError
-from onsite.fleet.coordinator import Fleet, run_fleet
-from onsite.fleet.session import Endpoints
+from onsite.fleet.run.coordinator import Fleet, run_fleet
+from onsite.fleet.wire.session import Endpoints
 from onsite.planning.planners.registry import make_planner
 
 

@@ -13,7 +13,7 @@ import pytest
 from fleetproc import free_port
 
 from onsite.errors import UsageError
-from onsite.fleet.launcher import FleetState, alive, fleet_down, fleet_up
+from onsite.fleet.manage.launcher import FleetState, alive, fleet_down, fleet_up
 
 
 def onsite(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:

@@ -10,8 +10,8 @@ import pytest
 
 from onsite.cli.fleet import FleetChoice
 from onsite.errors import UsageError
-from onsite.fleet.coordinator import Fleet, only_members
-from onsite.fleet.state_file import FleetState, Process, save_state
+from onsite.fleet.manage.state_file import FleetState, Process, save_state
+from onsite.fleet.run.coordinator import Fleet, only_members
 
 
 def _started(fleet: str, roles: list[str]) -> None:

@@ -13,10 +13,10 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from onsite.fleet.protocol import ExecuteReply, RobotInfo, RobotStatus, robot_key
-from onsite.fleet.responders import _fencing, checked_answers, judge, parse_reply
-from onsite.fleet.state_file import StateFileError, load_state, read_state, state_path
-from onsite.fleet.world import world_state
+from onsite.fleet.manage.state_file import StateFileError, load_state, read_state, state_path
+from onsite.fleet.wire.protocol import ExecuteReply, RobotInfo, RobotStatus, robot_key
+from onsite.fleet.wire.responders import _fencing, checked_answers, judge, parse_reply
+from onsite.fleet.world.world_process import world_state
 
 JSON = st.recursive(
     st.none() | st.booleans() | st.integers() | st.floats(allow_nan=True) | st.text(max_size=20),

@@ -19,8 +19,8 @@ from fleetproc import TIME_SCALE
 from netns import Network, unavailable
 from routed import RoutedFleet, fleet_name, routed_fleet, user_config, wait_live, wait_session
 
-from onsite.fleet.protocol import StepEvent, robot_key
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
+from onsite.fleet.wire.protocol import StepEvent, robot_key
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session, text
 
 REASON = unavailable()
 pytestmark = pytest.mark.skipif(REASON is not None, reason=f"network namespaces: {REASON}")

@@ -10,8 +10,8 @@ from fleetcheck import DEMO
 from fleetproc import LocalFleet
 
 import onsite.scenario
-from onsite.fleet.coordinator import Fleet, run_fleet
-from onsite.fleet.session import Endpoints
+from onsite.fleet.run.coordinator import Fleet, run_fleet
+from onsite.fleet.wire.session import Endpoints
 from onsite.knowledge import KnowledgeSet, RobotKnowledge, save_knowledge
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.planning.planners.registry import make_planner

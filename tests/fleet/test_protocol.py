@@ -9,11 +9,11 @@ import pytest
 
 from onsite.cli.fleet import parse_wanted
 from onsite.errors import UsageError
-from onsite.fleet.discovery import fleet_knowledge, fleet_site
-from onsite.fleet.protocol import RobotInfo, robot_key, robot_of, world_key
-from onsite.fleet.report import mark_lost_in_transit
-from onsite.fleet.robot_process import RobotOptions, robot_info
-from onsite.fleet.session import Endpoints, check_endpoint, check_name, zenoh_config
+from onsite.fleet.robot.robot_process import RobotOptions, robot_info
+from onsite.fleet.run.report import mark_lost_in_transit
+from onsite.fleet.wire.discovery import fleet_knowledge, fleet_site
+from onsite.fleet.wire.protocol import RobotInfo, robot_key, robot_of, world_key
+from onsite.fleet.wire.session import Endpoints, check_endpoint, check_name, zenoh_config
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import run_simulated
 from onsite.planning.planners.registry import make_planner
@@ -105,7 +105,7 @@ def test_an_object_a_halted_robot_carried_is_reported_lost_in_transit() -> None:
 def test_nothing_listening_is_a_usage_error_that_says_what_to_start() -> None:
     from fleetproc import free_port
 
-    from onsite.fleet.session import open_session
+    from onsite.fleet.wire.session import open_session
 
     with pytest.raises(UsageError, match=r"start the fleet \(onsite fleet up\)") as err:
         open_session(Endpoints(connect=(f"tcp/127.0.0.1:{free_port()}",)))

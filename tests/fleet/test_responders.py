@@ -11,12 +11,18 @@ import pytest
 
 from onsite.core.skills import Outcome, OutcomeKind
 from onsite.errors import UsageError
-from onsite.fleet.acl import access_control
-from onsite.fleet.keys import common_name
-from onsite.fleet.owner import NOT_OWNER, check_owner, ensure_owner_token, new_owner_token, owner_path
-from onsite.fleet.protocol import ExecuteReply, RobotStatus
-from onsite.fleet.responders import checked_answers, judge, parse_reply
-from onsite.fleet.secure import make_fleet_keys, tls_endpoints
+from onsite.fleet.security.acl import access_control
+from onsite.fleet.security.keys import common_name
+from onsite.fleet.security.owner import (
+    NOT_OWNER,
+    check_owner,
+    ensure_owner_token,
+    new_owner_token,
+    owner_path,
+)
+from onsite.fleet.security.secure import make_fleet_keys, tls_endpoints
+from onsite.fleet.wire.protocol import ExecuteReply, RobotStatus
+from onsite.fleet.wire.responders import checked_answers, judge, parse_reply
 
 
 def reply(call_id: str, outcome: Outcome) -> str:

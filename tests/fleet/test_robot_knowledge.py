@@ -7,9 +7,9 @@ from pathlib import Path
 
 from fleetproc import LocalFleet
 
-from onsite.fleet.discovery import live_robots, wait_for_robots
-from onsite.fleet.protocol import robot_key
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
+from onsite.fleet.wire.discovery import live_robots, wait_for_robots
+from onsite.fleet.wire.protocol import robot_key
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import load_scenario
 from onsite.spatial_concepts import generate_sessions, learn_robot, read_observations, write_observations

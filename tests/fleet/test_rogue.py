@@ -18,9 +18,9 @@ from fleetproc import LocalFleet
 
 from onsite.core.skills import Outcome, Skill
 from onsite.errors import UsageError
-from onsite.fleet.coordinator import Fleet, run_fleet
-from onsite.fleet.owner import NOT_OWNER, reset_world
-from onsite.fleet.protocol import (
+from onsite.fleet.run.coordinator import Fleet, run_fleet
+from onsite.fleet.security.owner import NOT_OWNER, reset_world
+from onsite.fleet.wire.protocol import (
     CancelRequest,
     ExecuteReply,
     ExecuteRequest,
@@ -29,7 +29,7 @@ from onsite.fleet.protocol import (
     robot_key,
     world_key,
 )
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session, text
 from onsite.planning.planners.registry import make_planner
 
 DEMO = "Could you please find an apple and a banana?"

@@ -12,9 +12,9 @@ from pathlib import Path
 import pytest
 from routed import RoutedFleet, fleet_name, started, user_config, wait_live, watch_live
 
-from onsite.fleet.coordinator import Fleet, run_fleet
-from onsite.fleet.discovery import live_robots
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
+from onsite.fleet.run.coordinator import Fleet, run_fleet
+from onsite.fleet.wire.discovery import live_robots
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session
 from onsite.planning.planners.registry import make_planner
 
 DEMO = "Could you please find an apple and a banana?"

@@ -12,9 +12,9 @@ from fleetcheck import DEMO
 from fleetproc import LocalFleet
 
 from onsite.errors import UsageError
-from onsite.fleet.coordinator import Fleet
-from onsite.fleet.journal import read_journal
-from onsite.fleet.session import Endpoints
+from onsite.fleet.run.coordinator import Fleet
+from onsite.fleet.run.journal import read_journal
+from onsite.fleet.wire.session import Endpoints
 from onsite.runs import RunStatus, run, run_spec
 from test_run_spec import Recording
 

@@ -22,11 +22,12 @@ from fleetproc import free_port
 
 from onsite.core.skills import Outcome
 from onsite.errors import UsageError
-from onsite.fleet.coordinator import Fleet, run_fleet
-from onsite.fleet.discovery import live_robots
-from onsite.fleet.launcher import FleetState
-from onsite.fleet.owner import OWNER_ENV
-from onsite.fleet.protocol import (
+from onsite.fleet.manage.launcher import FleetState
+from onsite.fleet.run.coordinator import Fleet, run_fleet
+from onsite.fleet.security.owner import OWNER_ENV
+from onsite.fleet.security.secure import config_path, make_fleet_keys, robot_config
+from onsite.fleet.wire.discovery import live_robots
+from onsite.fleet.wire.protocol import (
     CancelRequest,
     ExecuteReply,
     ExecuteRequest,
@@ -34,10 +35,9 @@ from onsite.fleet.protocol import (
     robot_key,
     world_key,
 )
-from onsite.fleet.secure import config_path, make_fleet_keys, robot_config
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
-from onsite.fleet.step_events import PROGRESS_EVERY
-from onsite.fleet.world import world_state
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session, text
+from onsite.fleet.wire.step_events import PROGRESS_EVERY
+from onsite.fleet.world.world_process import world_state
 from onsite.planning.planners.registry import make_planner
 
 DEMO = "Could you please find an apple and a banana?"

@@ -14,12 +14,12 @@ from fleetproc import LocalFleet, own_knowledge
 
 from onsite.core.skills import Pose, Skill, SkillCall
 from onsite.errors import UsageError
-from onsite.fleet.discovery import query_robots, robot_statuses, wait_for_robots
-from onsite.fleet.protocol import StepEvent, robot_key
-from onsite.fleet.remote import Liveliness, RemoteRobotBackend
-from onsite.fleet.robot_backends import robot_backend_forms
-from onsite.fleet.robot_process import RobotOptions, check_own_knowledge, user_backend
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
+from onsite.fleet.robot.robot_backends import robot_backend_forms
+from onsite.fleet.robot.robot_process import RobotOptions, check_own_knowledge, user_backend
+from onsite.fleet.run.remote import Liveliness, RemoteRobotBackend
+from onsite.fleet.wire.discovery import query_robots, robot_statuses, wait_for_robots
+from onsite.fleet.wire.protocol import StepEvent, robot_key
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session, text
 
 HERE = Path(__file__).parent
 
@@ -156,8 +156,8 @@ def test_a_backend_is_checked_before_it_is_called(monkeypatch: pytest.MonkeyPatc
 
 
 def test_robot_backends_are_listed_without_importing_them() -> None:
-    code = ("import sys; from onsite.fleet.robot_backends import robot_backend_forms;"
-            " print(robot_backend_forms(), 'onsite.fleet.world' in sys.modules)")
+    code = ("import sys; from onsite.fleet.robot.robot_backends import robot_backend_forms;"
+            " print(robot_backend_forms(), 'onsite.fleet.world.world_process' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split("] ")[1].strip() == "False"
     assert robot_backend_forms() == ["simulated", "ros1", "module:Class"]

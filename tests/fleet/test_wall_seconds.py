@@ -9,7 +9,7 @@ from typing import Any
 import pytest
 
 from onsite.cli.render import allocation_table, console
-from onsite.fleet.coordinator import in_wall_seconds
+from onsite.fleet.run.coordinator import in_wall_seconds
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.pipeline import run_simulated
 from onsite.planning.planners.registry import make_planner

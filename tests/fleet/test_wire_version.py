@@ -11,9 +11,9 @@ import pytest
 from fleetproc import LocalFleet
 
 from onsite.core.skills import OutcomeKind
-from onsite.fleet.protocol import WIRE_VERSION, ExecuteReply, RobotStatus, robot_key
-from onsite.fleet.responders import checked_answers
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session
+from onsite.fleet.wire.protocol import WIRE_VERSION, ExecuteReply, RobotStatus, robot_key
+from onsite.fleet.wire.responders import checked_answers
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session
 
 OTHER = WIRE_VERSION + 1
 SAID = (f"a message of fleet wire version {OTHER}; this onsite speaks version {WIRE_VERSION}: "

@@ -9,9 +9,9 @@ import pytest
 
 from onsite.core.skills import Skill, SkillCall
 from onsite.errors import UsageError
-from onsite.fleet.own_knowledge import own_knowledge
-from onsite.fleet.protocol import ActRequest, incarnation_of, new_call_id, new_incarnation
-from onsite.fleet.world import World
+from onsite.fleet.robot.own_knowledge import own_knowledge
+from onsite.fleet.wire.protocol import ActRequest, incarnation_of, new_call_id, new_incarnation
+from onsite.fleet.world.world_process import World
 from onsite.knowledge import save_knowledge
 from onsite.knowledge_sets import resolve_knowledge
 from onsite.scenario import load_scenario
@@ -92,7 +92,7 @@ def test_a_knowledge_file_with_only_this_robots_part_is_enough(tmp_path: Path) -
 
 
 def test_a_simulated_robot_learns_from_its_own_visits_alone_the_same_knowledge() -> None:
-    from onsite.fleet.own_knowledge import learn_own
+    from onsite.fleet.robot.own_knowledge import learn_own
     from onsite.spatial_concepts import learned_knowledge
 
     sc = load_scenario("paper_house")

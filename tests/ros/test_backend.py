@@ -169,7 +169,7 @@ def test_a_dead_master_halts_the_robot_within_the_liveness_period(tmp_path: Path
 
 def test_a_missing_config_or_ros_config_without_ros_backend_is_one_line() -> None:
     from onsite.errors import UsageError
-    from onsite.fleet.robot_process import user_backend
+    from onsite.fleet.robot.robot_process import user_backend
 
     with pytest.raises(UsageError, match="needs its ROS config file") as err:
         user_backend("ros1", "robot1")
@@ -384,8 +384,8 @@ def test_a_trigger_service_takes_no_argument(sim_configs: dict[str, Path]) -> No
 
 
 def test_a_robot_says_what_it_can_hold_from_its_config(sim_configs: dict[str, Path]) -> None:
-    from onsite.fleet.robot_process import RobotOptions, robot_info
-    from onsite.fleet.session import Endpoints
+    from onsite.fleet.robot.robot_process import RobotOptions, robot_info
+    from onsite.fleet.wire.session import Endpoints
     from onsite.knowledge_sets import paper_tables
 
     backend = Ros1Backend("robot1", _with(load_ros_config(sim_configs["robot1"]), capacity=2))

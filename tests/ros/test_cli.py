@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from helpers import cli_one_line_error
-from onsite.fleet.robot_backends import robot_backend_names
+from onsite.fleet.robot.robot_backends import robot_backend_names
 from onsite.knowledge import save_knowledge
 from onsite.knowledge_sets import paper_tables
 from onsite.ros.config import load_ros_config

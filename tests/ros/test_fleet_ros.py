@@ -17,10 +17,10 @@ import pytest
 from fleetproc import LocalFleet, make_fleet, own_knowledge
 from rosproc import RosMaster, end, ros_env, wait_for_file
 
-from onsite.fleet.coordinator import Fleet, arun_fleet
-from onsite.fleet.discovery import wait_for_robots
-from onsite.fleet.protocol import StepEvent, robot_key
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session_waiting, text
+from onsite.fleet.run.coordinator import Fleet, arun_fleet
+from onsite.fleet.wire.discovery import wait_for_robots
+from onsite.fleet.wire.protocol import StepEvent, robot_key
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session_waiting, text
 from onsite.pipeline import RunResult
 from onsite.planning.planners.registry import make_planner
 

@@ -15,10 +15,10 @@ from fleetproc import free_port
 from rosproc import RosMaster, end, wait_for_file
 
 from onsite.core.skills import Outcome, Skill, SkillCall
-from onsite.fleet.discovery import wait_for_robots
-from onsite.fleet.remote import Liveliness, RemoteRobotBackend
-from onsite.fleet.secure import config_path, make_keys, robot_config
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session_waiting
+from onsite.fleet.run.remote import Liveliness, RemoteRobotBackend
+from onsite.fleet.security.secure import config_path, make_keys, robot_config
+from onsite.fleet.wire.discovery import wait_for_robots
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session_waiting
 from onsite.knowledge import save_knowledge
 from onsite.knowledge_sets import paper_tables
 

@@ -172,8 +172,8 @@ def test_bag_misuse_exits_2(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
 
 
 def test_robot_serve_learns_from_a_bag(house: Scenario, tmp_path: Path) -> None:
-    from onsite.fleet.robot_process import RobotOptions, robot_knowledge
-    from onsite.fleet.session import Endpoints
+    from onsite.fleet.robot.robot_process import RobotOptions, robot_knowledge
+    from onsite.fleet.wire.session import Endpoints
     from onsite.spatial_concepts import learn_robot
 
     sessions = generate_sessions(house, "robot2", visits=5)

@@ -27,14 +27,14 @@ from onsite.cli.robot import (
     endpoints,
 )
 from onsite.errors import UsageError
-from onsite.fleet.session import DEFAULT_ENDPOINT, check_name, split_endpoints
+from onsite.fleet.wire.session import DEFAULT_ENDPOINT, check_name, split_endpoints
 
 if TYPE_CHECKING:
-    from onsite.fleet.coordinator import Fleet
-    from onsite.fleet.discovery import RobotRow
-    from onsite.fleet.journal import Recorded
-    from onsite.fleet.protocol import WorldState
-    from onsite.fleet.session import Bridge
+    from onsite.fleet.run.coordinator import Fleet
+    from onsite.fleet.run.journal import Recorded
+    from onsite.fleet.wire.discovery import RobotRow
+    from onsite.fleet.wire.protocol import WorldState
+    from onsite.fleet.wire.session import Bridge
 
 fleet_app = sub_app("fleet", "Start, stop and list a fleet of robot processes.")
 
@@ -79,9 +79,9 @@ def up_command(
     """Start the router, the world and one process per robot; returns once all are live."""
     from onsite.cli.names import default_knowledge
     from onsite.cli.render import console
-    from onsite.fleet.knowledge_parts import is_set, knowledge_parts
-    from onsite.fleet.launcher import fleet_folder, fleet_links, fleet_up
-    from onsite.fleet.secure import default_keys, make_keys, secure_endpoint
+    from onsite.fleet.manage.knowledge_parts import is_set, knowledge_parts
+    from onsite.fleet.manage.launcher import fleet_folder, fleet_links, fleet_up
+    from onsite.fleet.security.secure import default_keys, make_keys, secure_endpoint
     from onsite.knowledge_sets import resolve_knowledge
     from onsite.scenario import load_scenario
 
@@ -131,7 +131,7 @@ def robot_ids(spec: str | None, known: list[str] | None) -> list[str]:
 def down_command(fleet: FleetName) -> None:
     """Stop the processes `fleet up` started (by their PIDs, start times and token); a PID that
     now names another process is left alone, and said."""
-    from onsite.fleet.launcher import stop_fleet
+    from onsite.fleet.manage.launcher import stop_fleet
 
     down = stop_fleet(fleet.name)
     typer.echo(f"fleet {fleet.name} down; stopped {', '.join(down.stopped) or 'nothing (already ended)'}")
@@ -150,7 +150,7 @@ def status_command(
     from rich.table import Table
 
     from onsite.cli.render import console
-    from onsite.fleet.local import local_links
+    from onsite.fleet.manage.local import local_links
 
     rows = asyncio.run(_status(fleet.name, connect, zenoh_config))
     if as_json:
@@ -170,7 +170,7 @@ def status_command(
 
 
 async def _status(fleet: str, connect: list[str] | None, config: Path | None) -> list[RobotRow]:
-    from onsite.fleet.discovery import fleet_status
+    from onsite.fleet.wire.discovery import fleet_status
 
     async with _bridge(fleet, connect, config) as bridge:
         return await fleet_status(bridge, fleet)
@@ -179,8 +179,8 @@ async def _status(fleet: str, connect: list[str] | None, config: Path | None) ->
 @asynccontextmanager
 async def _bridge(fleet: str, connect: list[str] | None, config: Path | None) -> AsyncIterator[Bridge]:
     """A bridge on a session to the fleet (its own endpoint when none is given), closed after."""
-    from onsite.fleet.local import local_endpoints
-    from onsite.fleet.session import Bridge, close_session, open_session
+    from onsite.fleet.manage.local import local_endpoints
+    from onsite.fleet.wire.session import Bridge, close_session, open_session
 
     session = open_session(local_endpoints(fleet, connect, config, linked=False)[0])
     bridge = Bridge(session, asyncio.get_running_loop())
@@ -206,7 +206,7 @@ def reset_command(
 
 
 async def _reset(fleet: str, connect: list[str] | None, config: Path | None) -> WorldState:
-    from onsite.fleet.owner import reset_world
+    from onsite.fleet.security.owner import reset_world
 
     async with _bridge(fleet, connect, config) as bridge:
         state = await reset_world(bridge, fleet)
@@ -225,7 +225,7 @@ def router_command(
     zenoh_config: ZenohConfigOpt = None,
 ) -> None:
     """Run the fleet's Zenoh router: the hub every other process connects to."""
-    from onsite.fleet.router import router_endpoints, run_router
+    from onsite.fleet.manage.router import router_endpoints, run_router
 
     where = router_endpoints(split_endpoints(listen), split_endpoints(connect), zenoh_config)
     asyncio.run(run_router(where))
@@ -243,7 +243,7 @@ def world_command(
     fault: FaultOpt = None,
 ) -> None:
     """Serve the simulated world (ground truth) that simulated robot processes act on."""
-    from onsite.fleet.world import run_world
+    from onsite.fleet.world.world_process import run_world
     from onsite.scenario import load_scenario
     from onsite.sim.faults import parse_fault
 
@@ -275,7 +275,7 @@ class FleetChoice(OptionGroup):
     def provider(self, fresh: bool = False,
                  replay: Mapping[str, list[Recorded]] | None = None) -> Fleet:
         """The fleet to run on: where the options say, else as its state file here says."""
-        from onsite.fleet.coordinator import Fleet
+        from onsite.fleet.run.coordinator import Fleet
 
         name = check_name(self.fleet_name, "fleet name")
         return Fleet.local(name, connect=self.connect, zenoh_config=self.zenoh_config,

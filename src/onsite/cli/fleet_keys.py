@@ -10,8 +10,8 @@ import typer
 
 from onsite.cli.fleet import EndpointOpt, fleet_app, robot_ids
 from onsite.cli.robot import FleetName
-from onsite.fleet.secure import make_keys, secure_endpoint
-from onsite.fleet.session import DEFAULT_ENDPOINT
+from onsite.fleet.security.secure import make_keys, secure_endpoint
+from onsite.fleet.wire.session import DEFAULT_ENDPOINT
 
 HostOpt = Annotated[list[str] | None, typer.Option(
     "--host", metavar="NAME|ADDRESS", show_default=False,

@@ -16,8 +16,8 @@ from onsite.cli.bag_options import NO_BAG, BagLog
 from onsite.cli.groups import OptionGroup, number_option
 from onsite.cli.output import note
 from onsite.errors import UsageError
-from onsite.fleet.robot_backends import SETUP_TIMEOUT
-from onsite.fleet.session import DEFAULT_ENDPOINT, Endpoints, Links, check_name, split_endpoints
+from onsite.fleet.robot.robot_backends import SETUP_TIMEOUT
+from onsite.fleet.wire.session import DEFAULT_ENDPOINT, Endpoints, Links, check_name, split_endpoints
 from onsite.limits import MAX_DURATION, MAX_TIME_SCALE
 
 robot_app = sub_app("robot", "Run one robot as its own process on a fleet.")
@@ -107,7 +107,7 @@ def serve_command(
         help="How long the backend's setup (connecting to the robot) may take.")] = SETUP_TIMEOUT,
 ) -> None:
     """Serve one robot: liveliness, knowledge and map queries, skill execution, step events."""
-    from onsite.fleet.robot_process import RobotOptions, check_own_knowledge, serve_robot
+    from onsite.fleet.robot.robot_process import RobotOptions, check_own_knowledge, serve_robot
 
     bag.check_unused()
     options = RobotOptions(robot=robot, scenario=scenario,

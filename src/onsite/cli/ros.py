@@ -39,8 +39,8 @@ def sim_robot_command(
 ) -> None:
     """Serve one simulated robot on the ROS master (ROS_MASTER_URI) until SIGINT/SIGTERM."""
     from onsite.errors import UsageError
-    from onsite.fleet.robot_process import RobotOptions, check_options
-    from onsite.fleet.session import Endpoints
+    from onsite.fleet.robot.robot_process import RobotOptions, check_options
+    from onsite.fleet.wire.session import Endpoints
     from onsite.ros.config import dump_ros_config
     from onsite.ros.sim_config import sim_config
     from onsite.ros.sim_robot import serve_sim_robot

@@ -115,7 +115,7 @@ def _run_on_fleet(text: str, settings: dict[str, Any], fleet: FleetChoice, *, fr
     import asyncio
 
     from onsite.execution.stop import Interrupts, Stop
-    from onsite.fleet.journal import journal_path, read_journal
+    from onsite.fleet.run.journal import journal_path, read_journal
     from onsite.runs import RunHooks, run, run_spec
 
     record = read_journal(journal_path(resume)) if resume else None

@@ -20,22 +20,22 @@ from typing import TYPE_CHECKING
 from onsite.lazy import lazy
 
 if TYPE_CHECKING:
-    from onsite.fleet.coordinator import Fleet, FleetSession
-    from onsite.fleet.journal import RunRecord, journal_path, read_journal
-    from onsite.fleet.launcher import fleet_down, fleet_up
-    from onsite.fleet.remote import RemoteRobotBackend
-    from onsite.fleet.robot_process import RobotOptions, serve_robot
-    from onsite.fleet.session import Endpoints
-    from onsite.fleet.state_file import FleetState, read_state
+    from onsite.fleet.manage.launcher import fleet_down, fleet_up
+    from onsite.fleet.manage.state_file import FleetState, read_state
+    from onsite.fleet.robot.robot_process import RobotOptions, serve_robot
+    from onsite.fleet.run.coordinator import Fleet, FleetSession
+    from onsite.fleet.run.journal import RunRecord, journal_path, read_journal
+    from onsite.fleet.run.remote import RemoteRobotBackend
+    from onsite.fleet.wire.session import Endpoints
 
 _MODULES = {
-    "onsite.fleet.coordinator": ["Fleet", "FleetSession"],
-    "onsite.fleet.journal": ["RunRecord", "journal_path", "read_journal"],
-    "onsite.fleet.launcher": ["fleet_down", "fleet_up"],
-    "onsite.fleet.remote": ["RemoteRobotBackend"],
-    "onsite.fleet.robot_process": ["RobotOptions", "serve_robot"],
-    "onsite.fleet.session": ["Endpoints"],
-    "onsite.fleet.state_file": ["FleetState", "read_state"],
+    "onsite.fleet.run.coordinator": ["Fleet", "FleetSession"],
+    "onsite.fleet.run.journal": ["RunRecord", "journal_path", "read_journal"],
+    "onsite.fleet.manage.launcher": ["fleet_down", "fleet_up"],
+    "onsite.fleet.run.remote": ["RemoteRobotBackend"],
+    "onsite.fleet.robot.robot_process": ["RobotOptions", "serve_robot"],
+    "onsite.fleet.wire.session": ["Endpoints"],
+    "onsite.fleet.manage.state_file": ["FleetState", "read_state"],
 }
 __all__ = [
     "Endpoints", "Fleet", "FleetSession", "FleetState", "RemoteRobotBackend", "RobotOptions",

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ValidationError
 from onsite.cache_dirs import cache_dir
 from onsite.errors import UsageError
 from onsite.files import write_atomic
-from onsite.fleet.session import Links
+from onsite.fleet.wire.session import Links
 
 log = logging.getLogger(__name__)
 

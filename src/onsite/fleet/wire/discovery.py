@@ -11,7 +11,7 @@ from typing import Any
 from pydantic import BaseModel
 
 from onsite.errors import UsageError
-from onsite.fleet.protocol import (
+from onsite.fleet.wire.protocol import (
     RobotInfo,
     RobotStatus,
     incarnation_of,
@@ -19,8 +19,8 @@ from onsite.fleet.protocol import (
     robot_of,
     world_key,
 )
-from onsite.fleet.responders import checked_answers
-from onsite.fleet.session import Bridge
+from onsite.fleet.wire.responders import checked_answers
+from onsite.fleet.wire.session import Bridge
 from onsite.knowledge import KnowledgeSet, RobotKnowledge
 from onsite.site import Site
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from onsite.fleet.launcher import coordinator_config
-from onsite.fleet.session import DEFAULT_ENDPOINT, Endpoints, split_endpoints
-from onsite.fleet.state_file import read_state
+from onsite.fleet.manage.launcher import coordinator_config
+from onsite.fleet.manage.state_file import read_state
+from onsite.fleet.wire.session import DEFAULT_ENDPOINT, Endpoints, split_endpoints
 
 
 def local_endpoints(fleet: str, connect: list[str] | None = None, config: Path | None = None,

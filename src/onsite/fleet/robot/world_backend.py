@@ -16,8 +16,8 @@ from typing import Any
 
 from onsite.core.skills import Outcome, SkillCall
 from onsite.execution.backend import RobotBackend, Whereabouts
-from onsite.fleet.protocol import ActPhase, ActReply, ActRequest, Body, new_call_id, world_key
-from onsite.fleet.session import Bridge
+from onsite.fleet.wire.protocol import ActPhase, ActReply, ActRequest, Body, new_call_id, world_key
+from onsite.fleet.wire.session import Bridge
 
 log = logging.getLogger(__name__)
 NO_WORLD = "the simulated world does not answer"
@@ -49,7 +49,7 @@ class WorldBackend(RobotBackend):
 
     async def setup(self) -> None:
         """Join the world (a fresh body at the start room, this incarnation its only one)."""
-        from onsite.fleet.protocol import WorldState
+        from onsite.fleet.wire.protocol import WorldState
 
         self._act_querier = self.bridge.querier(world_key(self.fleet, "act"))
         self._done_pub = self.bridge.session.declare_publisher(world_key(self.fleet, "done"))

@@ -27,7 +27,7 @@ SIMULATED = "simulated"
 SETUP_TIMEOUT = 30.0
 """Seconds a backend's setup (connecting to the robot) may take by default."""
 ROBOT_BACKENDS: Registry[type] = Registry("robot backend")
-ROBOT_BACKENDS.register(SIMULATED, "onsite.fleet.world_backend:WorldBackend",
+ROBOT_BACKENDS.register(SIMULATED, "onsite.fleet.robot.world_backend:WorldBackend",
                         "the simulated household's robot, run against a world process (the default)",
                         {"world"})
 ROBOT_BACKENDS.register("ros1", "onsite.ros.backend:Ros1Backend",

@@ -25,10 +25,7 @@ from typing import Any
 from onsite.cache_dirs import cache_dir
 from onsite.errors import UsageError
 from onsite.files import open_output
-from onsite.fleet.owner import new_owner_token, remove_owner_token
-from onsite.fleet.secure import config_path, robot_config
-from onsite.fleet.session import DIRECT_MAX_ROBOTS, Links, on_loopback, split_endpoints
-from onsite.fleet.state_file import (
+from onsite.fleet.manage.state_file import (
     FleetState,
     Process,
     StateFileError,
@@ -38,6 +35,9 @@ from onsite.fleet.state_file import (
     save_state,
     state_path,
 )
+from onsite.fleet.security.owner import new_owner_token, remove_owner_token
+from onsite.fleet.security.secure import config_path, robot_config
+from onsite.fleet.wire.session import DIRECT_MAX_ROBOTS, Links, on_loopback, split_endpoints
 
 __all__ = ["Down", "FleetState", "Process", "alive", "fleet_down", "fleet_folder", "fleet_up",
            "not_ours", "start_timeout", "stop_fleet", "stop_processes", "wait_until_up"]
@@ -120,9 +120,9 @@ def coordinator_config(keys: Path | None) -> Path | None:
 async def wait_until_up(endpoint: str, fleet: str, robots: list[str], procs: list[Process],
                         timeout: float, config: Path | None = None) -> None:
     """Wait until the world and every robot are live; a process that died says why."""
-    from onsite.fleet.discovery import live_robots
-    from onsite.fleet.protocol import world_key
-    from onsite.fleet.session import Bridge, close_session
+    from onsite.fleet.wire.discovery import live_robots
+    from onsite.fleet.wire.protocol import world_key
+    from onsite.fleet.wire.session import Bridge, close_session
 
     until = time.monotonic() + timeout
     session = await _connect(endpoint, procs, until, config)
@@ -150,7 +150,7 @@ async def _connect(endpoint: str, procs: list[Process], until: float,
                    config: Path | None = None) -> Any:
     """A session to the hub (with ``config``: as a secure fleet's coordinator), retried while it
     starts (a process that died says why)."""
-    from onsite.fleet.session import Endpoints, open_session_waiting
+    from onsite.fleet.wire.session import Endpoints, open_session_waiting
 
     where = Endpoints(connect=split_endpoints([endpoint]), config_file=config)
     while True:
@@ -166,7 +166,7 @@ async def _connect(endpoint: str, procs: list[Process], until: float,
 async def _wait_for_routers(endpoints: list[str], procs: list[Process], until: float,
                             config: Path | None = None) -> None:
     """Every router accepts a session (so the world, which does not retry, finds one)."""
-    from onsite.fleet.session import close_session
+    from onsite.fleet.wire.session import close_session
 
     for e in endpoints:
         close_session(await _connect(e, procs, until, config))

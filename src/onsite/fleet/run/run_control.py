@@ -7,13 +7,13 @@ import logging
 from collections.abc import Callable
 
 from onsite.errors import UsageError
-from onsite.fleet.discovery import robot_statuses
-from onsite.fleet.owner import reset_world
-from onsite.fleet.protocol import RobotStatus
-from onsite.fleet.remote import Liveliness
-from onsite.fleet.report import Facts
-from onsite.fleet.session import Bridge
-from onsite.fleet.world import world_state
+from onsite.fleet.run.remote import Liveliness
+from onsite.fleet.run.report import Facts
+from onsite.fleet.security.owner import reset_world
+from onsite.fleet.wire.discovery import robot_statuses
+from onsite.fleet.wire.protocol import RobotStatus
+from onsite.fleet.wire.session import Bridge
+from onsite.fleet.world.world_process import world_state
 from onsite.runs import RunResult
 
 log = logging.getLogger(__name__)

@@ -21,7 +21,13 @@ from onsite.errors import UsageError
 from onsite.execution.backend import AnyBackend
 from onsite.execution.clock import WallClock
 from onsite.execution.stop import Stop
-from onsite.fleet.discovery import (
+from onsite.fleet.manage.local import local_endpoints
+from onsite.fleet.run.journal import Journal, Recorded, RunEnded, RunStarted, new_run_id, runs_dir
+from onsite.fleet.run.remote import Liveliness, RemoteRobotBackend
+from onsite.fleet.run.replay import ReplayBackend
+from onsite.fleet.run.report import reconcile
+from onsite.fleet.run.run_control import after_the_run, fresh_world, holdings, left_over
+from onsite.fleet.wire.discovery import (
     Wanted,
     busy_note,
     fleet_knowledge,
@@ -31,14 +37,8 @@ from onsite.fleet.discovery import (
     query_robots,
     wait_for_robots,
 )
-from onsite.fleet.journal import Journal, Recorded, RunEnded, RunStarted, new_run_id, runs_dir
-from onsite.fleet.local import local_endpoints
-from onsite.fleet.protocol import RobotInfo
-from onsite.fleet.remote import Liveliness, RemoteRobotBackend
-from onsite.fleet.replay import ReplayBackend
-from onsite.fleet.report import reconcile
-from onsite.fleet.run_control import after_the_run, fresh_world, holdings, left_over
-from onsite.fleet.session import (
+from onsite.fleet.wire.protocol import RobotInfo
+from onsite.fleet.wire.session import (
     DEFAULT_ENDPOINT,
     DEFAULT_FLEET,
     Bridge,

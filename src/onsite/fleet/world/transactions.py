@@ -12,7 +12,7 @@ from collections import Counter, OrderedDict
 from dataclasses import dataclass
 
 from onsite.core.skills import Outcome, OutcomeKind
-from onsite.fleet.protocol import ActRequest
+from onsite.fleet.wire.protocol import ActRequest
 from onsite.sim.household import SimulatedHousehold, SimulatedRobot
 
 KEEP = 10_000

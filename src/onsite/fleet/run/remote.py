@@ -18,7 +18,7 @@ from typing import Any
 from onsite.core.skills import Outcome, OutcomeKind, SkillCall
 from onsite.execution.backend import RobotBackend
 from onsite.execution.stop import Stop
-from onsite.fleet.protocol import (
+from onsite.fleet.wire.protocol import (
     CancelRequest,
     ExecuteReply,
     ExecuteRequest,
@@ -28,9 +28,9 @@ from onsite.fleet.protocol import (
     robot_key,
     robot_of,
 )
-from onsite.fleet.responders import foreign_cancel, only_reply, parse_reply
-from onsite.fleet.session import Bridge
-from onsite.fleet.step_events import PROGRESS_EVERY
+from onsite.fleet.wire.responders import foreign_cancel, only_reply, parse_reply
+from onsite.fleet.wire.session import Bridge
+from onsite.fleet.wire.step_events import PROGRESS_EVERY
 
 log = logging.getLogger(__name__)
 LOST_GRACE = 1.0

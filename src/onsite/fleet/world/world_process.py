@@ -17,10 +17,10 @@ import threading
 from typing import Any
 
 from onsite.core.skills import OutcomeKind, Skill
-from onsite.fleet.owner import check_owner, ensure_owner_token
-from onsite.fleet.protocol import ActReply, ActRequest, Body, WorldState, world_key
-from onsite.fleet.session import Bridge, Endpoints, close_session, open_session, text
-from onsite.fleet.transactions import Ledger
+from onsite.fleet.security.owner import check_owner, ensure_owner_token
+from onsite.fleet.wire.protocol import ActReply, ActRequest, Body, WorldState, world_key
+from onsite.fleet.wire.session import Bridge, Endpoints, close_session, open_session, text
+from onsite.fleet.world.transactions import Ledger
 from onsite.scenario import Scenario
 from onsite.sim.faults import Fault
 from onsite.sim.household import SimulatedHousehold, SimulatedRobot

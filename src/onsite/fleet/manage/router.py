@@ -14,7 +14,7 @@ import logging
 from pathlib import Path
 
 from onsite.errors import UsageError
-from onsite.fleet.session import Endpoints, close_session, open_session
+from onsite.fleet.wire.session import Endpoints, close_session, open_session
 
 log = logging.getLogger(__name__)
 

@@ -21,7 +21,7 @@ from pydantic import ValidationError
 from onsite.core.skills import Outcome, OutcomeKind, SkillCall
 from onsite.errors import OnsiteError, UsageError
 from onsite.execution.backend import RobotBackend
-from onsite.fleet.protocol import (
+from onsite.fleet.wire.protocol import (
     CancelRequest,
     ExecuteReply,
     ExecuteRequest,
@@ -32,9 +32,9 @@ from onsite.fleet.protocol import (
     incarnation_of,
     robot_key,
 )
-from onsite.fleet.responders import problem
-from onsite.fleet.session import Bridge, text
-from onsite.fleet.step_events import StepPublisher
+from onsite.fleet.wire.responders import problem
+from onsite.fleet.wire.session import Bridge, text
+from onsite.fleet.wire.step_events import StepPublisher
 from onsite.knowledge import RobotKnowledge
 
 log = logging.getLogger(__name__)

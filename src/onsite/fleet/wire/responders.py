@@ -24,8 +24,8 @@ from pydantic import ValidationError
 
 from onsite.core.skills import Outcome, OutcomeKind
 from onsite.errors import first_problem
-from onsite.fleet.protocol import ExecuteReply, robot_of
-from onsite.fleet.session import Bridge, is_name, text
+from onsite.fleet.wire.protocol import ExecuteReply, robot_of
+from onsite.fleet.wire.session import Bridge, is_name, text
 from onsite.limits import one_line
 
 log = logging.getLogger(__name__)

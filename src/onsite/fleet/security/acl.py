@@ -16,8 +16,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from onsite.fleet.keys import robot_name
-from onsite.fleet.protocol import fleet_key, robot_key, world_key
+from onsite.fleet.security.keys import robot_name
+from onsite.fleet.wire.protocol import fleet_key, robot_key, world_key
 
 ALL = ["put", "delete", "declare_subscriber", "query", "reply", "declare_queryable",
        "liveliness_token", "declare_liveliness_subscriber", "liveliness_query"]

@@ -23,8 +23,8 @@ from typing import Any
 
 from onsite.errors import UsageError
 from onsite.extras import require
-from onsite.fleet.acl import access_control
-from onsite.fleet.keys import (
+from onsite.fleet.security.acl import access_control
+from onsite.fleet.security.keys import (
     ROLES,
     Pem,
     common_name,
@@ -35,7 +35,7 @@ from onsite.fleet.keys import (
     save_pem,
     write_private,
 )
-from onsite.fleet.session import LEASE_MS, check_endpoint, check_name, split_endpoints
+from onsite.fleet.wire.session import LEASE_MS, check_endpoint, check_name, split_endpoints
 
 
 def config_path(folder: Path, name: str) -> Path:

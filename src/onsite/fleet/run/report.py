@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from onsite.core.tasks import SubtaskStatus
-from onsite.fleet.protocol import RobotStatus, WorldState
+from onsite.fleet.wire.protocol import RobotStatus, WorldState
 from onsite.runs import Fate, ObjectFate, RunResult
 from onsite.runs.runner import carried, with_fates
 

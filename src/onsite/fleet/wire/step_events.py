@@ -7,8 +7,8 @@ import time
 from typing import Any
 
 from onsite.core.skills import Outcome, SkillCall
-from onsite.fleet.protocol import Phase, RobotInfo, StepEvent
-from onsite.fleet.session import Bridge
+from onsite.fleet.wire.protocol import Phase, RobotInfo, StepEvent
+from onsite.fleet.wire.session import Bridge
 
 PROGRESS_EVERY = 0.5
 """Seconds between progress events of a running call (the coordinator's heartbeat)."""

@@ -13,8 +13,8 @@ from collections import deque
 
 from onsite.core.skills import Outcome, SkillCall
 from onsite.execution.backend import RobotBackend
-from onsite.fleet.journal import Recorded
-from onsite.fleet.remote import RemoteRobotBackend
+from onsite.fleet.run.journal import Recorded
+from onsite.fleet.run.remote import RemoteRobotBackend
 
 
 class ReplayBackend(RobotBackend):

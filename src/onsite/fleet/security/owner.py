@@ -16,8 +16,8 @@ from pathlib import Path
 from onsite.cache_dirs import cache_dir
 from onsite.errors import UsageError
 from onsite.files import PRIVATE, create_once, write_atomic
-from onsite.fleet.protocol import WorldState, world_key
-from onsite.fleet.session import Bridge
+from onsite.fleet.wire.protocol import WorldState, world_key
+from onsite.fleet.wire.session import Bridge
 
 OWNER_ENV = "ONSITE_FLEET_OWNER"
 NOT_OWNER = "refused: only the fleet's owner may reset the world (its token is not in the request)"

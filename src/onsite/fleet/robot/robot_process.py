@@ -14,12 +14,12 @@ from onsite.core.skills import Skill
 from onsite.errors import UsageError
 from onsite.execution.backend import AnyBackend, RobotBackend, as_async
 from onsite.execution.stop import stop_on_signals
-from onsite.fleet.protocol import RobotInfo, new_incarnation
-from onsite.fleet.robot_backends import SETUP_TIMEOUT, SIMULATED, backend_expected, make_robot_backend
-from onsite.fleet.robot_server import RobotServer
-from onsite.fleet.session import Bridge, Endpoints, check_name, close_session, open_session_waiting
-from onsite.fleet.world import expected_durations
-from onsite.fleet.world_backend import WorldBackend
+from onsite.fleet.robot.robot_backends import SETUP_TIMEOUT, SIMULATED, backend_expected, make_robot_backend
+from onsite.fleet.robot.robot_server import RobotServer
+from onsite.fleet.robot.world_backend import WorldBackend
+from onsite.fleet.wire.protocol import RobotInfo, new_incarnation
+from onsite.fleet.wire.session import Bridge, Endpoints, check_name, close_session, open_session_waiting
+from onsite.fleet.world.world_process import expected_durations
 from onsite.knowledge import RobotKnowledge
 from onsite.limits import MAX_DURATION, MAX_TIME_SCALE
 from onsite.scenario import Scenario, load_scenario
@@ -70,7 +70,7 @@ def robot_knowledge(sc: Scenario, robot: str, options: RobotOptions) -> RobotKno
             return learn_robot(robot, read_bag(*options.bag), seed=options.seed)
         assert options.observations is not None
         return learn_robot(robot, read_observations(options.observations), seed=options.seed)
-    from onsite.fleet.own_knowledge import own_knowledge
+    from onsite.fleet.robot.own_knowledge import own_knowledge
 
     return own_knowledge(options.knowledge or "learned", sc, robot, seed=options.seed)
 

@@ -1,0 +1,1 @@
+"""The wire: key expressions, versioned messages, Zenoh sessions, step events, who is live."""

@@ -1,0 +1,1 @@
+"""The simulated world as a process: the ground truth and its ledger of skill calls."""
