@@ -20,6 +20,7 @@ from onsite.bench.planners import build_planner, task_seed, usage_delta, usage_o
 from onsite.bench.score import correct_robots
 from onsite.bench.summary import mean_ci, wilson
 from onsite.context import planning_view
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError, first_problem
 from onsite.knowledge import KnowledgeSet
 from onsite.limits import MAX_TASKS, MAX_TASKS_BYTES, check_shape, one_line, parse_json, read_text_file
@@ -149,9 +150,9 @@ def run_ambiguous(parts: dict[str, list[AmbiguousTask]], planners: list[str],
     return out
 
 
-def summarize(scores: list[RequestScore]) -> dict[str, dict[str, dict[str, Any]]]:
+def summarize(scores: list[RequestScore]) -> dict[str, dict[str, JsonObject]]:
     """Per part, per planner: the benchmark's figures (ambiguous and unknown requests apart)."""
-    out: dict[str, dict[str, dict[str, Any]]] = {}
+    out: dict[str, dict[str, JsonObject]] = {}
     for s in scores:
         out.setdefault(s.part, {}).setdefault(s.planner, {})
     for part, by_planner in out.items():
@@ -176,7 +177,7 @@ def _intervals(amb: list[RequestScore], unknown: list[RequestScore]) -> dict[str
     return {k: [round(lo, 3), round(hi, 3)] for k, (lo, hi) in out.items()}
 
 
-def _figures(scores: list[RequestScore]) -> dict[str, Any]:
+def _figures(scores: list[RequestScore]) -> JsonObject:
     amb = [s for s in scores if s.acceptable]
     unknown = [s for s in scores if not s.acceptable]
     inferred = sum(len(s.inferred) for s in amb)

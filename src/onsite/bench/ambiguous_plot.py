@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from onsite import files
+from onsite.core.documents import JsonObject
 from onsite.extras import require
 
 PLOTTED = {"acceptable_rate": "acceptable set", "precision": "precision", "recall": "recall",
@@ -13,7 +14,7 @@ PLOTTED = {"acceptable_rate": "acceptable set", "precision": "precision", "recal
 COLUMNS = 3
 
 
-def _errors(figures: dict[str, Any], values: list[float]) -> list[list[float]]:
+def _errors(figures: JsonObject, values: list[float]) -> list[list[float]]:
     """Matplotlib's asymmetric error bars from the figures' intervals (none: zero)."""
     spans = figures.get("intervals", {})
     lows = [v - spans[k][0] if k in spans else 0.0 for k, v in zip(PLOTTED, values, strict=True)]
@@ -21,7 +22,7 @@ def _errors(figures: dict[str, Any], values: list[float]) -> list[list[float]]:
     return [[max(x, 0.0) for x in lows], [max(x, 0.0) for x in highs]]
 
 
-def _panel(ax: Any, part: str, by_planner: dict[str, dict[str, Any]]) -> None:
+def _panel(ax: Any, part: str, by_planner: dict[str, JsonObject]) -> None:
     """One part's grouped bars, labelled with the value and the n they rest on."""
     import numpy as np
 
@@ -43,7 +44,7 @@ def _panel(ax: Any, part: str, by_planner: dict[str, dict[str, Any]]) -> None:
     ax.legend(fontsize=7, loc="upper left", ncols=max(len(by_planner), 1))
 
 
-def plot_ambiguous(summary: dict[str, dict[str, dict[str, Any]]], path: Path,
+def plot_ambiguous(summary: dict[str, dict[str, JsonObject]], path: Path,
                    subtitle: str = "") -> Path:
     """Write a PNG: one panel per part (three to a row), each planner's figures as bars with
     their 95% intervals (Wilson for rates, Student-t for recall)."""

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from onsite.context import PlanningContext
+from onsite.core.documents import JsonObject
 from onsite.planning.allocate.cost import CostModel, estimate, start_offset
 from onsite.planning.types import Allocation, Subtask
 
@@ -58,11 +59,11 @@ def predicted_makespan(subtasks: list[Subtask], alloc: Allocation, ctx: Planning
     return round(max(load.values(), default=0.0), 3)
 
 
-def calibration(records: Sequence[Any]) -> dict[str, dict[str, Any]]:
+def calibration(records: Sequence[Any]) -> dict[str, JsonObject]:
     """Per planner: assignments, mean predicted P vs observed rate, ECE; predicted vs observed
     makespan over the tasks it completed (records carry ``planner``, ``predicted``,
     ``observed``, ``predicted_makespan``, ``makespan`` and ``success``)."""
-    out: dict[str, dict[str, Any]] = {}
+    out: dict[str, JsonObject] = {}
     for name in dict.fromkeys(r.planner for r in records):
         rs = [r for r in records if r.planner == name]
         p = [x for r in rs for x in r.predicted]
@@ -80,7 +81,7 @@ def calibration(records: Sequence[Any]) -> dict[str, dict[str, Any]]:
     return out
 
 
-def calibration_lines(cal: dict[str, dict[str, Any]]) -> list[str]:
+def calibration_lines(cal: dict[str, JsonObject]) -> list[str]:
     """One line per planner: predicted vs observed success (and ECE), predicted vs observed time."""
     def num(v: float | None, fmt: str) -> str:
         return "-" if v is None else format(v, fmt)

@@ -16,6 +16,7 @@ from onsite.bench.oracle import OraclePlanner, SingleRobotPlanner
 from onsite.bench.planners import build_planner, task_seed
 from onsite.bench.summary import mean_ci
 from onsite.bench.tasks import Task, run_grid
+from onsite.core.documents import JsonObject
 from onsite.knowledge import KnowledgeSet
 from onsite.maps import ZoneMap
 from onsite.pipeline import RunResult, run_simulated
@@ -92,11 +93,11 @@ def run_efficiency(scenario: Scenario, knowledge: KnowledgeSet, planners: list[s
         task, index, name, seed, scenario, knowledge, model), progress)
 
 
-def summarize_efficiency(records: list[RunRecord]) -> dict[str, dict[str, Any]]:
+def summarize_efficiency(records: list[RunRecord]) -> dict[str, JsonObject]:
     """Per planner: completion, objects delivered, means with 95% CIs, ratios to the references."""
     names = list(dict.fromkeys(r.planner for r in records))
     by = {n: {(r.seed, r.id): r for r in records if r.planner == n} for n in names}
-    out: dict[str, dict[str, Any]] = {}
+    out: dict[str, JsonObject] = {}
     for n in names:
         rs = list(by[n].values())
         targets = sum(len(r.objects) for r in rs)

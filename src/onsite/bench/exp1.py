@@ -15,6 +15,7 @@ from onsite.bench.score import TaskScore, task_score
 from onsite.bench.summary import summarize
 from onsite.bench.tasks import Task, generate_tasks, run_grid
 from onsite.context import PlanningContext, planning_view
+from onsite.core.documents import JsonObject
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import plan
 from onsite.scenario import Scenario
@@ -25,9 +26,9 @@ Progress = Callable[[int, int], None]
 class Exp1Report(BaseModel):
     """What ``onsite bench exp1 --json`` writes: configuration, summary, every task's result."""
 
-    config: dict[str, Any]
-    summary: dict[str, dict[str, Any]]
-    tasks: list[dict[str, Any]]
+    config: JsonObject
+    summary: dict[str, JsonObject]
+    tasks: list[JsonObject]
 
 
 def task_sets(scenario: Scenario, seeds: list[int], fixed: list[Task] | None) -> dict[int, list[Task]]:
@@ -52,7 +53,7 @@ def plan_task(task: Task, index: int, name: str, seed: int, ctx: PlanningContext
 
 def run_exp1(scenario: Scenario, knowledge: KnowledgeSet, planners: list[str], seeds: list[int],
              *, tasks: list[Task] | None = None, model: Any = None,
-             config: dict[str, Any] | None = None, progress: Progress | None = None,
+             config: JsonObject | None = None, progress: Progress | None = None,
              journal: Path | None = None) -> Exp1Report:
     """Every planner on every seed's task set; ``progress(done, total)`` after each plan, and each
     score appended to ``journal`` (JSONL) as it is made. Stopped with Ctrl-C, the report covers
@@ -74,21 +75,21 @@ def run_exp1(scenario: Scenario, knowledge: KnowledgeSet, planners: list[str], s
 
 
 def exp1_report(scenario: Scenario, planners: list[str], seeds: list[int], scores: list[TaskScore],
-                *, model: Any = None, config: dict[str, Any] | None = None) -> Exp1Report:
+                *, model: Any = None, config: JsonObject | None = None) -> Exp1Report:
     """The report of these scores (all of a run's, or those finished before it was stopped)."""
     return Exp1Report(config=_config(scenario, planners, seeds, model, config),
                       summary=summarize(scores, planners, seeds), tasks=_by_task(scores))
 
 
 def _config(scenario: Scenario, planners: list[str], seeds: list[int], model: Any,
-            extra: dict[str, Any] | None) -> dict[str, Any]:
+            extra: JsonObject | None) -> JsonObject:
     return {"planners": planners, "model": getattr(model, "name", None), "knowledge": None,
             "scenario": scenario.name, "seeds": seeds, **(extra or {})}
 
 
-def _by_task(scores: list[TaskScore]) -> list[dict[str, Any]]:
+def _by_task(scores: list[TaskScore]) -> list[JsonObject]:
     """One record per (seed, task) with every planner's result under ``results``."""
-    out: dict[tuple[int, str], dict[str, Any]] = {}
+    out: dict[tuple[int, str], JsonObject] = {}
     for s in scores:
         rec = out.setdefault((s.seed, s.id), {"seed": s.seed, "id": s.id, "type": s.type,
                                               "instruction": s.instruction, "objects": s.objects,

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from pydantic import BaseModel
 
+from onsite.core.documents import JsonObject
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import RunResult, run_simulated
 from onsite.planning.planners.base import PlannerProtocol as Planner
@@ -23,7 +22,7 @@ PAPER_EXP2 = {"robot1": ["bag", "snacks"], "robot2": ["water_bottle", "fruit_jui
 class Exp2Report(BaseModel):
     """What ``onsite bench exp2 --json`` writes: the configuration and the whole run."""
 
-    config: dict[str, Any]
+    config: JsonObject
     result: RunResult
     inferred: list[str]
     allocated: dict[str, list[str]]
@@ -45,7 +44,7 @@ def allocated_objects(result: RunResult) -> dict[str, list[str]]:
 
 def run_exp2(scenario: Scenario, knowledge: KnowledgeSet, planner: Planner, *,
              instruction: str = EXP2_INSTRUCTION, seed: int = 0, faults: list[Fault] | None = None,
-             config: dict[str, Any] | None = None, hooks: RunHooks | None = None) -> Exp2Report:
+             config: JsonObject | None = None, hooks: RunHooks | None = None) -> Exp2Report:
     """Run the instruction on the simulated arena (faults injected); never waits on a halted robot."""
     result = run_simulated(instruction, scenario, knowledge, planner,
                              knowledge_name=str((config or {}).get("knowledge", "")), seed=seed,

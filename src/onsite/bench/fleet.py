@@ -23,6 +23,7 @@ from onsite.bench.oracle import truth_knowledge
 from onsite.bench.planners import build_planner, task_seed
 from onsite.bench.summary import mean_ci
 from onsite.context import planning_view
+from onsite.core.documents import JsonObject
 from onsite.core.tasks import SubtaskStatus
 from onsite.knowledge import KnowledgeSet
 from onsite.pipeline import run_simulated
@@ -122,11 +123,11 @@ def run_fleet_task(task: FleetTask, index: int, name: str, seed: int, scenario: 
         predicted_makespan=predicted_makespan(result.subtasks, result.initial_allocation, ctx))
 
 
-def summarize_fleet(records: list[FleetRecord]) -> dict[str, dict[str, Any]]:
+def summarize_fleet(records: list[FleetRecord]) -> dict[str, JsonObject]:
     """Per scenario and planner: success, makespan / oracle (paired on tasks both completed),
     travel, skill calls, planning time (means with 95% CIs)."""
     oracle = {(r.scenario, r.task): r for r in records if r.planner == ORACLE}
-    out: dict[str, dict[str, Any]] = {}
+    out: dict[str, JsonObject] = {}
     for key in dict.fromkeys((r.scenario, r.planner) for r in records):
         rs = [r for r in records if (r.scenario, r.planner) == key]
         ratios = [r.makespan / o.makespan for r in rs if r.success and
@@ -187,7 +188,7 @@ def run_fleet(scenarios: dict[str, tuple[Scenario, KnowledgeSet]], planners: lis
     return out
 
 
-def fleet_rows(summary: dict[str, dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
+def fleet_rows(summary: dict[str, JsonObject]) -> tuple[list[str], list[list[str]]]:
     """The table: one row per scenario and planner."""
     def pm(v: list[Any] | None, digits: int = 1) -> str:
         if not v or v[0] != v[0]:

@@ -8,12 +8,13 @@ it rests on fewer than ``FEW`` tasks); success carries its 95% Wilson interval o
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from onsite import files
 from onsite.bench.summary import wilson
+from onsite.core.documents import JsonObject
 from onsite.extras import require
 
 if TYPE_CHECKING:
@@ -22,7 +23,7 @@ if TYPE_CHECKING:
 FEW = 5  # a ratio over fewer completed tasks is marked as resting on few
 
 
-def _ratio_bars(ax: Axes, xs: np.ndarray, width: float, rows: list[dict[str, Any] | None],
+def _ratio_bars(ax: Axes, xs: np.ndarray, width: float, rows: list[JsonObject | None],
                 label: str, colour: str) -> None:
     """Makespan / oracle with its CI, n above each bar, hatched when n is small."""
     for x, r in zip(xs, rows, strict=True):
@@ -40,7 +41,7 @@ def _ratio_bars(ax: Axes, xs: np.ndarray, width: float, rows: list[dict[str, Any
                 ha="center", va="bottom", fontsize=6, rotation=90)
 
 
-def _success_bars(ax: Axes, xs: np.ndarray, width: float, rows: list[dict[str, Any] | None],
+def _success_bars(ax: Axes, xs: np.ndarray, width: float, rows: list[JsonObject | None],
                   label: str, colour: str) -> None:
     """Share of tasks completed with its 95% Wilson interval."""
     rate = [r["success"] if r else np.nan for r in rows]
@@ -51,8 +52,8 @@ def _success_bars(ax: Axes, xs: np.ndarray, width: float, rows: list[dict[str, A
     ax.bar(xs, rate, width, yerr=err, capsize=2, label=label, color=colour)
 
 
-def plot_fleet(summary: dict[str, dict[str, Any]], path: Path,
-               config: dict[str, Any] | None = None) -> Path:
+def plot_fleet(summary: dict[str, JsonObject], path: Path,
+               config: JsonObject | None = None) -> Path:
     """Two panels of grouped bars (scenarios on x, one bar per planner); a PNG at ``path``."""
     require("matplotlib", "viz", "the fleet benchmark's figure")
     from matplotlib.backends.backend_agg import FigureCanvasAgg

@@ -11,12 +11,12 @@ from __future__ import annotations
 import math
 import tempfile
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import yaml
 
 from onsite import files
+from onsite.core.documents import JsonObject
 from onsite.core.skills import Skill
 from onsite.errors import UsageError
 from onsite.scenario import Scenario
@@ -39,7 +39,7 @@ def _zone_count(robots: int) -> int:
     return max(1, math.ceil(robots / 2))
 
 
-def generate_site(rooms: int, robots: int, objects: int, seed: int = 0) -> dict[str, Any]:
+def generate_site(rooms: int, robots: int, objects: int, seed: int = 0) -> JsonObject:
     """The scenario file's data (see docs/scenario-format.md and docs/fleets-of-many.md)."""
     check_counts(rooms, robots, objects)
     rng = np.random.default_rng(seed)
@@ -57,7 +57,7 @@ def generate_site(rooms: int, robots: int, objects: int, seed: int = 0) -> dict[
             "zones": zones, "robots": bots, "objects": objs}
 
 
-def _zone(zid: str, rooms: list[str]) -> dict[str, Any]:
+def _zone(zid: str, rooms: list[str]) -> JsonObject:
     width = max(1, math.ceil(math.sqrt(len(rooms))))
     cells = {r: divmod(i, width) for i, r in enumerate(rooms)}
     defs = [{"id": r, "rect": [c * ROOM_SIZE, row * ROOM_SIZE, (c + 1) * ROOM_SIZE,
@@ -68,8 +68,8 @@ def _zone(zid: str, rooms: list[str]) -> dict[str, Any]:
     return {"id": zid, "gather": rooms[0], "rooms": defs, "doors": doors}
 
 
-def _robot(i: int, zone: dict[str, Any], rng: np.random.Generator, scout: bool) -> dict[str, Any]:
-    out: dict[str, Any] = {"id": f"robot{i + 1}", "zone": zone["id"], "start": zone["gather"],
+def _robot(i: int, zone: JsonObject, rng: np.random.Generator, scout: bool) -> JsonObject:
+    out: JsonObject = {"id": f"robot{i + 1}", "zone": zone["id"], "start": zone["gather"],
                            "speed": round(float(rng.uniform(0.3, 0.8)), 2),
                            "capacity": int(rng.integers(1, 3))}
     if scout:

@@ -17,6 +17,7 @@ from onsite.bench.paper import PAPER_COUNTERPART, PAPER_EXP1
 from onsite.bench.summary import wilson
 from onsite.bench.tables import summary_types
 from onsite.bench.tasks import TASK_TYPES, TYPE_TITLES
+from onsite.core.documents import JsonObject
 from onsite.extras import require
 
 if TYPE_CHECKING:
@@ -36,7 +37,7 @@ def _colour(name: str, i: int) -> str:
 Series = tuple[list[float], list[list[float]]]  # rates; [below, above] error bar lengths
 
 
-def _rates(s: dict[str, Any], types: list[str]) -> Series:
+def _rates(s: JsonObject, types: list[str]) -> Series:
     """Success rate per type (and total) and its 95% interval: over repeats, else Wilson's."""
     rates: list[float] = []
     below: list[float] = []
@@ -57,11 +58,11 @@ def _rates(s: dict[str, Any], types: list[str]) -> Series:
     return rates, [below, above]
 
 
-def _tasks(s: dict[str, Any], t: str) -> int:
+def _tasks(s: JsonObject, t: str) -> int:
     return int((s["total"] if t == "total" else s["by_type"].get(t, [0, 0]))[1])
 
 
-def _ticks(summary: Mapping[str, dict[str, Any]], types: list[str]) -> list[str]:
+def _ticks(summary: Mapping[str, JsonObject], types: list[str]) -> list[str]:
     """Type names with the tasks each bar rests on (n per planner, the same for all)."""
     first = next(iter(summary.values()), None)
     return [f"{TYPE_TITLES.get(t, t.title())}\nn={_tasks(first, t) if first else 0}" for t in types]
@@ -99,7 +100,7 @@ def model_label(config: Mapping[str, Any]) -> str:
     return f"model {name}" + (f" ({', '.join(users)})" if users else "")
 
 
-def plot_exp1(summary: dict[str, dict[str, Any]], path: Path, subtitle: str = "",
+def plot_exp1(summary: dict[str, JsonObject], path: Path, subtitle: str = "",
               config: Mapping[str, Any] | None = None) -> Path:
     """Write the figure to ``path`` (PNG): our planners left, the paper's GPT-4 results right."""
     require("matplotlib", "viz", "the Experiment 1 figure")

@@ -7,11 +7,10 @@ criterion). Reads ground truth: only the benchmark may.
 
 from __future__ import annotations
 
-from typing import Any
-
 from pydantic import BaseModel, Field
 
 from onsite.bench.tasks import Task
+from onsite.core.documents import JsonObject
 from onsite.planning.types import Allocation, Decomposition
 from onsite.scenario import Scenario
 
@@ -27,7 +26,7 @@ class TaskScore(BaseModel):
     instruction: str
     objects: list[str]
     subtasks: list[dict[str, str]]
-    allocation: dict[str, dict[str, Any]]
+    allocation: dict[str, JsonObject]
     decomposition_exact: bool
     correct_subtasks: int
     success: bool

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 from scipy import stats
 
 from onsite.bench.score import TaskScore
 from onsite.bench.tasks import type_order
+from onsite.core.documents import JsonObject
 
 
 def mean_ci(values: Sequence[float]) -> tuple[float, float | None]:
@@ -42,12 +42,12 @@ def counts(scores: Sequence[TaskScore]) -> list[int]:
     return [sum(s.success for s in scores), len(scores)]
 
 
-def summarize(scores: list[TaskScore], planners: list[str], seeds: list[int]) -> dict[str, dict[str, Any]]:
+def summarize(scores: list[TaskScore], planners: list[str], seeds: list[int]) -> dict[str, JsonObject]:
     """The ``summary`` of ``--json``: one entry per planner."""
     return {p: summarize_planner([s for s in scores if s.planner == p], seeds) for p in planners}
 
 
-def summarize_planner(scores: list[TaskScore], seeds: list[int]) -> dict[str, Any]:
+def summarize_planner(scores: list[TaskScore], seeds: list[int]) -> JsonObject:
     """Counts per type and in total (summed over repeats), rates, costs and the 95% CIs."""
     types = ordered_types(scores)
     n = max(len(scores), 1)
@@ -66,9 +66,9 @@ def summarize_planner(scores: list[TaskScore], seeds: list[int]) -> dict[str, An
     }
 
 
-def _per_seed_ci(scores: list[TaskScore], types: list[str], seeds: list[int]) -> dict[str, Any]:
+def _per_seed_ci(scores: list[TaskScore], types: list[str], seeds: list[int]) -> JsonObject:
     """Per type and total: successes per task set, as [mean, 95% half-width or None]."""
-    out: dict[str, Any] = {}
+    out: JsonObject = {}
     for t in [*types, "total"]:
         per_seed = [sum(s.success for s in scores if s.seed == seed and t in ("total", s.type))
                     for seed in seeds]

@@ -6,6 +6,7 @@ from typing import Any
 
 from onsite.bench.paper import PAPER_EXP1
 from onsite.bench.tasks import TASK_TYPES, TYPE_TITLES, type_order
+from onsite.core.documents import JsonObject
 
 Rows = tuple[list[str], list[list[str]]]
 
@@ -19,7 +20,7 @@ def cell(by: list[int] | tuple[int, int], ci: list[Any] | None, repeats: int) ->
     return f"{ci[0]:.1f}{half} /{tasks // repeats}"
 
 
-def exp1_rows(summary: dict[str, dict[str, Any]]) -> Rows:
+def exp1_rows(summary: dict[str, JsonObject]) -> Rows:
     """Our planners in the paper's layout: success per instruction type and in total."""
     types = summary_types(summary)
     headers = ["planner (ours)", *[TYPE_TITLES.get(t, t) for t in types], "Total"]
@@ -32,7 +33,7 @@ def exp1_rows(summary: dict[str, dict[str, Any]]) -> Rows:
     return headers, rows
 
 
-def exp1_metric_rows(summary: dict[str, dict[str, Any]]) -> Rows:
+def exp1_metric_rows(summary: dict[str, JsonObject]) -> Rows:
     """Our planners: subtask allocation accuracy, decomposition exact match, cost per instruction."""
     headers = ["planner (ours)", "subtask accuracy", "decomposition exact", "LLM calls/task",
                "of them cached", "prompt tokens/task (uncached)", "seconds/task"]
@@ -51,7 +52,7 @@ def paper_rows() -> Rows:
     return headers, rows
 
 
-def efficiency_rows(summary: dict[str, dict[str, Any]]) -> Rows:
+def efficiency_rows(summary: dict[str, JsonObject]) -> Rows:
     """Per planner or reference: tasks completed, objects delivered, makespan, travel and skill
     calls per task (mean ± 95% CI), and ratios to the oracle (tasks both completed/all tasks)."""
     headers = ["planner", "completed", "delivered", "makespan s", "travel m", "skill calls",
@@ -73,7 +74,7 @@ def markdown(rows: Rows) -> str:
     return "\n".join(lines)
 
 
-def summary_types(summary: dict[str, dict[str, Any]]) -> list[str]:
+def summary_types(summary: dict[str, JsonObject]) -> list[str]:
     """The type labels of a summary, the paper's four first."""
     return type_order(t for s in summary.values() for t in s["by_type"])
 

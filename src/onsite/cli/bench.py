@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -26,6 +26,7 @@ from onsite.cli.bench_options import (
 )
 from onsite.cli.groups import OptionGroup
 from onsite.cli.options import ModelChoice
+from onsite.core.documents import JsonObject
 
 if TYPE_CHECKING:
     from onsite.bench.exp1 import Exp1Report
@@ -60,7 +61,7 @@ class TaskSets(OptionGroup):
         fixed = read_tasks(self.tasks, sc) if self.tasks is not None else None
         return sc, resolve_knowledge(self.knowledge, sc, seed=self.seed), fixed
 
-    def config(self, sc: Scenario, model: ChatModel | None, planners: list[str]) -> dict[str, Any]:
+    def config(self, sc: Scenario, model: ChatModel | None, planners: list[str]) -> JsonObject:
         """What the JSON records of the run's configuration."""
         from onsite import __version__
         from onsite.bench.planners import needs_model

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -11,6 +11,7 @@ from onsite.cli import output
 from onsite.cli.app import JsonFlag, KnowledgeOpt
 from onsite.cli.bench_options import OutJsonOpt, PlannersOpt, PlotOpt, SeedOpt, bench_app, planner_list
 from onsite.cli.options import ModelChoice
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
@@ -30,7 +31,7 @@ def _cell(key: str, v: object) -> str:
     return f"{float(str(v)):.0%}" if key in RATES else str(v)
 
 
-def _tables(summary: dict[str, dict[str, dict[str, Any]]]) -> list[tuple[Rows, str]]:
+def _tables(summary: dict[str, dict[str, JsonObject]]) -> list[tuple[Rows, str]]:
     """One table per part: a row per planner."""
     return [((HEADERS, [[p, *(_cell(k, f[k]) for k in COLUMNS)] for p, f in by_planner.items()]),
              f"part {part}") for part, by_planner in summary.items()]
@@ -50,7 +51,7 @@ def _load_parts(files: list[Path], scenario: str | None) -> dict[str, list[Ambig
     return parts
 
 
-def _worlds(parts: dict[str, list[AmbiguousTask]], knowledge: str, seed: int) -> dict[str, Any]:
+def _worlds(parts: dict[str, list[AmbiguousTask]], knowledge: str, seed: int) -> JsonObject:
     """Each scenario the requests name, with its knowledge; the requests checked against it."""
     from onsite.bench.ambiguous import check_tasks
     from onsite.knowledge_sets import resolve_knowledge

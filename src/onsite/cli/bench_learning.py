@@ -12,6 +12,7 @@ from onsite.cli import output
 from onsite.cli.app import JsonFlag, seed_option
 from onsite.cli.bench_options import OutJsonOpt, bench_app
 from onsite.cli.groups import OptionGroup, number_option
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
@@ -40,7 +41,7 @@ class LearningLog(OptionGroup):
         "--unit", low=1e-3, high=1e3, metavar="U", help="With --log: map units per metre (100: centimetres).")
     ] = 1.0
 
-    def load(self, seed: int) -> tuple[list[Any], Any, dict[str, Any]]:
+    def load(self, seed: int) -> tuple[list[Any], Any, JsonObject]:
         """The log, its truth and a record of where they came from."""
         from onsite.bench.learning import read_truth, synthetic_log
         from onsite.spatial_concepts import read_observations
@@ -111,11 +112,11 @@ def _hyperparameters(name: str) -> SpatialConceptConfig:
     return SpatialConceptConfig.for_logs() if name == "logs" else SpatialConceptConfig()
 
 
-def _print(scores: list[LearningScore], runs: list[int], mean: dict[str, Any],
-           source: dict[str, Any]) -> None:
+def _print(scores: list[LearningScore], runs: list[int], mean: JsonObject,
+           source: JsonObject) -> None:
     from onsite.cli.render import console
 
-    def row(name: str, s: dict[str, Any]) -> list[str]:
+    def row(name: str, s: JsonObject) -> list[str]:
         p = s["presence_of_true_place"]
         return [name, f"{s['concept_ari']:.3f}", f"{s['region_ari']:.3f}",
                 f"{s['places']:g} ({s['true_places']:g})", f"{s['concepts']:g}",

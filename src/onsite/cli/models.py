@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any
 
 import typer
 
 from onsite.cli.app import JsonFlag, app
+from onsite.core.documents import JsonObject
 
 
-def models_report() -> dict[str, Any]:
+def models_report() -> JsonObject:
     """What ``onsite models`` shows, as plain data (secrets only as set / not set)."""
     from onsite.language import DEFAULT_SPEC, EMBEDDED_FILE, backends, find_embedded
 
@@ -30,7 +30,7 @@ def models_report() -> dict[str, Any]:
     }
 
 
-def _lines(report: dict[str, Any]) -> list[str]:
+def _lines(report: JsonObject) -> list[str]:
     """The report as text lines."""
     lines = ["Backends (pass one with --model SPEC or ONSITE_MODEL):"]
     for backend in report["backends"]:

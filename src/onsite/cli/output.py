@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 import typer
 
 from onsite import files
+from onsite.core.documents import JsonObject
 from onsite.limits import one_line
 
 if TYPE_CHECKING:
@@ -97,7 +98,7 @@ def progress(what: str) -> Iterator[Progress]:
         yield lambda done, total: bar.update(task, completed=done, total=total)
 
 
-def report(data: dict[str, Any], *, out: Path | None, as_json: bool, heading: str,
+def report(data: JsonObject, *, out: Path | None, as_json: bool, heading: str,
            tables: list[tuple[Rows, str]]) -> None:
     """A command's result: the heading and tables on stdout (JSON instead with ``--json``), and
     the JSON written to ``out``."""
@@ -109,7 +110,7 @@ def report(data: dict[str, Any], *, out: Path | None, as_json: bool, heading: st
     write_json(out, data, stdout=as_json)
 
 
-def cache_note(summary: dict[str, dict[str, Any]]) -> None:
+def cache_note(summary: dict[str, JsonObject]) -> None:
     """Say when cached answers make the cost figures differ from a fresh run's."""
     calls = sum(s.get("llm_calls_per_task", 0.0) for s in summary.values())
     cached = sum(s.get("cached_calls_per_task", 0.0) for s in summary.values())
@@ -130,7 +131,7 @@ def finite(data: Any) -> Any:
     return data
 
 
-def write_json(path: Path | None, data: dict[str, Any], stdout: bool = False) -> None:
+def write_json(path: Path | None, data: JsonObject, stdout: bool = False) -> None:
     """Write ``data`` to ``path`` (when given) and, with ``stdout``, print it there."""
     text = json.dumps(finite(data), indent=2, default=str, allow_nan=False) + "\n"
     if path is not None:

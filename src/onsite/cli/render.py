@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from rich.table import Table
 
 from onsite.cli.output import out_console, shown
+from onsite.core.documents import JsonObject
 
 if TYPE_CHECKING:
     from collections.abc import Mapping
@@ -88,7 +89,7 @@ _FALLBACKS = {"grounded fallback": "grounded", "lexicon fallback": "the lexicon"
               "random fallback": "random allocation", "grounded step": "grounded steps"}
 
 
-def fallback_lines(events: list[dict[str, Any]]) -> list[str]:
+def fallback_lines(events: list[JsonObject]) -> list[str]:
     """One line per planning stage whose model call failed: what it fell back to, and why."""
     lines, said = [], ""
     for stage, noun in _STAGES.items():

@@ -10,8 +10,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
 from types import TracebackType
-from typing import Any, ClassVar, Self, TypeVar
+from typing import ClassVar, Self, TypeVar
 
+from onsite.core.documents import JsonObject
 from onsite.language.baseline_tables import Spread
 from onsite.language.calibration import Calibrator
 from onsite.language.checks import check_continuations, check_messages, check_params, clean_text
@@ -101,7 +102,7 @@ class ChatModel(ABC):
         self,
         messages: list[Message],
         *,
-        schema: dict[str, Any] | None = None,
+        schema: JsonObject | None = None,
         max_tokens: int = 256,
         temperature: float = 0.0,
         seed: int = 0,
@@ -155,12 +156,12 @@ class ChatModel(ABC):
         return self._score_counted(check_messages(prompt), check_continuations(continuations),
                                    None, lookup=False)
 
-    def cache_get(self, payload: dict[str, Any], decode: Callable[[dict[str, Any]], T | None]
+    def cache_get(self, payload: JsonObject, decode: Callable[[JsonObject], T | None]
                   ) -> T | None:
         """The response cache's entry for ``payload`` (keyed with this model), decoded."""
         return self._lookup(self._key(lambda: payload), decode)
 
-    def cache_put(self, payload: dict[str, Any], entry: dict[str, Any]) -> None:
+    def cache_put(self, payload: JsonObject, entry: JsonObject) -> None:
         """Keep ``entry`` in the response cache under ``payload`` (when caching is on)."""
         self._store(self._key(lambda: payload), entry)
 
@@ -234,7 +235,7 @@ class ChatModel(ABC):
         pmi = [a - b for a, b in zip(scored.logprobs, base.logprobs, strict=True)]
         return Scored(pmi, scored.tokens + base.tokens)
 
-    def _guarded(self, call: Callable[[], T], record: dict[str, Any]) -> T:
+    def _guarded(self, call: Callable[[], T], record: JsonObject) -> T:
         """Run a backend call; on failure count it, write it to the transcript, re-raise."""
         started = time.perf_counter()
         try:
@@ -264,20 +265,20 @@ class ChatModel(ABC):
         self._outage.clear()
         return value
 
-    def _key(self, payload: Callable[[], dict[str, Any]]) -> str | None:
+    def _key(self, payload: Callable[[], JsonObject]) -> str | None:
         """The cache key of a request to this model (None when caching is off)."""
         if self._cache is None:
             return None
         return cache_key({"model": self.cache_identity(), **payload()})
 
-    def _lookup(self, key: str | None, decode: Callable[[dict[str, Any]], T | None]) -> T | None:
+    def _lookup(self, key: str | None, decode: Callable[[JsonObject], T | None]) -> T | None:
         """A cached answer for ``key`` if caching is on and the entry decodes."""
         if self._cache is None or key is None:
             return None
         entry = self._cache.get(key)
         return None if entry is None else decode(entry)
 
-    def _store(self, key: str | None, entry: dict[str, Any]) -> None:
+    def _store(self, key: str | None, entry: JsonObject) -> None:
         """Cache an answer (when caching is on)."""
         if self._cache is not None and key is not None:
             self._cache.put(key, {"model": self.name, **entry})
@@ -287,13 +288,13 @@ class ChatModel(ABC):
         with self._usage_lock:
             self.usage.add(prompt_tokens, completion_tokens, seconds, cached)
 
-    def _write(self, record: dict[str, Any]) -> None:
+    def _write(self, record: JsonObject) -> None:
         """Append to the transcript, when one was asked for."""
         if self._transcript is not None:
             self._transcript.write({"model": self.name, **record})
 
 
-def _record_of(request: Request) -> dict[str, Any]:
+def _record_of(request: Request) -> JsonObject:
     """The request part of a transcript record."""
     return {"kind": "complete", "messages": request.messages, "schema": request.schema,
             "params": request.params()}

@@ -18,9 +18,9 @@ from collections.abc import Sequence
 from functools import cache
 from importlib.resources.abc import Traversable
 from pathlib import Path
-from typing import Any
 
 from onsite import files
+from onsite.core.documents import JsonObject
 from onsite.language.response_cache import cache_key
 from onsite.language.types import Message
 
@@ -44,7 +44,7 @@ def spread_of(values: Sequence[float]) -> Spread:
     return statistics.fmean(values), statistics.pstdev(values)
 
 
-def spread_from_entry(entry: dict[str, Any]) -> Spread | None:
+def spread_from_entry(entry: JsonObject) -> Spread | None:
     """A cached baseline, or None if the entry is not one."""
     value = entry.get("spread")
     if not isinstance(value, list) or len(value) != 2:
@@ -100,7 +100,7 @@ def read_table(source: Traversable, key: str, identity: str | None = None,
     return {c: s for c, s in spreads.items() if s is not None}
 
 
-def _load(source: Traversable) -> dict[str, Any]:
+def _load(source: Traversable) -> JsonObject:
     """A table file's JSON object (empty when unreadable or not an object)."""
     try:
         data = json.loads(source.read_text(encoding="utf-8"))
@@ -109,12 +109,12 @@ def _load(source: Traversable) -> dict[str, Any]:
     return data if isinstance(data, dict) else {}
 
 
-def write_table(folder: Path, name: str, key: str, about: dict[str, Any],
+def write_table(folder: Path, name: str, key: str, about: JsonObject,
                 spreads: dict[str, Spread]) -> Path:
     """Write (or extend) the table ``name`` for ``key`` in ``folder``; its path."""
     path = folder / name
     old = _load(path) if path.is_file() else {}
-    known: dict[str, Any] = dict(old.get("spreads", {})) if old.get("key") == key else {}
+    known: JsonObject = dict(old.get("spreads", {})) if old.get("key") == key else {}
     known.update({c: [round(m, 6), round(s, 6)] for c, (m, s) in spreads.items()})
     data = {"key": key, **about, "spreads": dict(sorted(known.items()))}
     return files.write_atomic(path, json.dumps(data, indent=0, ensure_ascii=False) + "\n",

@@ -14,8 +14,9 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable, Sequence
-from typing import Any, Protocol, TypeVar
+from typing import Protocol, TypeVar
 
+from onsite.core.documents import JsonObject
 from onsite.language.baseline_tables import (
     Spread,
     prompts_fingerprint,
@@ -45,12 +46,12 @@ class Calibrated(Protocol):
         """Scores asked of the backend, never of the response cache."""
         ...
 
-    def cache_get(self, payload: dict[str, Any], decode: Callable[[dict[str, Any]], T | None]
+    def cache_get(self, payload: JsonObject, decode: Callable[[JsonObject], T | None]
                   ) -> T | None:
         """The response cache's entry for ``payload``, decoded."""
         ...
 
-    def cache_put(self, payload: dict[str, Any], entry: dict[str, Any]) -> None:
+    def cache_put(self, payload: JsonObject, entry: JsonObject) -> None:
         """Keep ``entry`` in the response cache under ``payload``."""
         ...
 

@@ -6,6 +6,7 @@ import re
 from collections.abc import Sequence
 from typing import Any
 
+from onsite.core.documents import JsonObject
 from onsite.language.errors import EmptyChoice
 from onsite.language.types import ROLES, Message, Request
 
@@ -56,7 +57,7 @@ def check_params(request: Request) -> None:
         check_schema(request.schema)
 
 
-def check_schema(schema: dict[str, Any]) -> None:
+def check_schema(schema: JsonObject) -> None:
     """EmptyChoice if the schema offers an empty choice anywhere (``enum``, ``anyOf``,
     ``oneOf`` or ``type`` as ``[]``): no reply could match it, and the llama.cpp grammar
     built from it is invalid (it crashes the process)."""

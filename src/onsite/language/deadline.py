@@ -5,7 +5,9 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable
-from typing import Any, TypeVar, cast
+from typing import TypeVar, cast
+
+from onsite.core.documents import JsonObject
 
 T = TypeVar("T")
 MAX_TIMEOUT = 86_400.0
@@ -35,7 +37,7 @@ def run_within(work: Callable[[], T], seconds: float, *, name: str = "onsite-mod
     connection) so that it ends. A daemon thread never keeps the process alive.
     """
     done = threading.Event()
-    box: dict[str, Any] = {}
+    box: JsonObject = {}
 
     def run() -> None:
         try:

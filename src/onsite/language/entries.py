@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
+from onsite.core.documents import JsonObject
 from onsite.language.types import Reply
 
 
@@ -16,7 +16,7 @@ class Scored:
     tokens: int = 0
 
 
-def reply_from_entry(entry: dict[str, Any]) -> Reply | None:
+def reply_from_entry(entry: JsonObject) -> Reply | None:
     """A cached completion, or None if the entry is not one."""
     text = entry.get("text")
     tokens = _counts(entry, "prompt_tokens", "completion_tokens")
@@ -25,7 +25,7 @@ def reply_from_entry(entry: dict[str, Any]) -> Reply | None:
     return Reply(text, *tokens)
 
 
-def scored_from_entry(entry: dict[str, Any]) -> Scored | None:
+def scored_from_entry(entry: JsonObject) -> Scored | None:
     """Cached scores, or None if the entry is not one."""
     scores = entry.get("scores")
     if not isinstance(scores, list) or not all(isinstance(s, int | float) for s in scores):
@@ -34,7 +34,7 @@ def scored_from_entry(entry: dict[str, Any]) -> Scored | None:
     return None if tokens is None else Scored([float(s) for s in scores], tokens[0])
 
 
-def _counts(entry: dict[str, Any], *keys: str) -> list[int] | None:
+def _counts(entry: JsonObject, *keys: str) -> list[int] | None:
     """The entry's token counts (0 when absent), or None if one is not a whole number."""
     values = [entry.get(key, 0) for key in keys]
     ok = all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in values)

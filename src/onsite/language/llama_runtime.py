@@ -11,6 +11,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+from onsite.core.documents import JsonObject
 from onsite.extras import require
 
 log = logging.getLogger("onsite.language.llama_cpp")
@@ -84,7 +85,7 @@ def load_llama(path: Path, *, n_ctx: int, seed: int, n_threads: int | None,
     continuations decoded together)."""
     llama_cpp = llama()
     quiet_llama()
-    kwargs: dict[str, Any] = {"model_path": str(path), "n_ctx": n_ctx, "seed": seed,
+    kwargs: JsonObject = {"model_path": str(path), "n_ctx": n_ctx, "seed": seed,
                               "verbose": False, "n_threads": n_threads,
                               "n_threads_batch": n_threads}
     with _lock, ExitStack() as patches:

@@ -8,6 +8,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError
 from onsite.language.base import ChatModel
 from onsite.language.embedded import EMBEDDED_FILE, embedded_path
@@ -128,7 +129,7 @@ class LocalModel(ChatModel):
 
     def _complete(self, request: Request) -> Reply:
         """Generate with llama.cpp; a schema becomes a grammar so the output parses."""
-        options: dict[str, Any] = {"max_tokens": request.max_tokens,
+        options: JsonObject = {"max_tokens": request.max_tokens,
                                    "temperature": request.temperature, "seed": request.seed}
         if request.schema is not None:
             options["response_format"] = {"type": "json_object", "schema": request.schema}

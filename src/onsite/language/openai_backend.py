@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError
 from onsite.extras import require
 from onsite.language.base import ChatModel
@@ -135,7 +136,7 @@ class OpenAIModel(ChatModel):
     def _send(self, request: Request) -> Any:
         """One HTTP request through the SDK, cut off at the call's deadline."""
         messages, response_format = _with_format(request, FORMATS[self._format])
-        options: dict[str, Any] = {"model": self.model, "messages": messages,
+        options: JsonObject = {"model": self.model, "messages": messages,
                                    "max_tokens": request.max_tokens,
                                    "temperature": request.temperature, "seed": request.seed}
         if response_format is not None:
@@ -170,7 +171,7 @@ class _FormatRejected(Exception):
         self.error = failure.error
 
 
-def _with_format(request: Request, form: str) -> tuple[list[Message], dict[str, Any] | None]:
+def _with_format(request: Request, form: str) -> tuple[list[Message], JsonObject | None]:
     """The messages and ``response_format`` that ask for JSON in the form ``form``."""
     schema = request.schema
     if schema is None:

@@ -12,10 +12,10 @@ import json
 import logging
 import tempfile
 from pathlib import Path
-from typing import Any
 
 from onsite import files
 from onsite.cache_dirs import cache_dir
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError
 
 log = logging.getLogger(__name__)
@@ -23,7 +23,7 @@ _UNWRITABLE = frozenset({errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOSPC})
 """Write errors every later entry would meet too: they turn the cache off."""
 
 
-def cache_key(payload: dict[str, Any]) -> str:
+def cache_key(payload: JsonObject) -> str:
     """The sha256 of a JSON payload, with sorted keys so equal requests share a key.
 
     Lone surrogates (undecodable input bytes) are hashed as they are, never an error.
@@ -71,7 +71,7 @@ class ResponseCache:
         folder = self.folder
         return None if folder is None else folder / key[:2] / f"{key}.json"
 
-    def get(self, key: str) -> dict[str, Any] | None:
+    def get(self, key: str) -> JsonObject | None:
         """The stored entry, or None if absent or unreadable (a corrupt entry is ignored)."""
         path = self._path(key)
         if path is None:
@@ -85,7 +85,7 @@ class ResponseCache:
             return None
         return entry if isinstance(entry, dict) else None
 
-    def put(self, key: str, entry: dict[str, Any]) -> None:
+    def put(self, key: str, entry: JsonObject) -> None:
         """Store ``entry`` atomically, so a crash never leaves a half-written file; an entry
         that cannot be written (a symbolic link in its place) is skipped with a warning, a
         folder that cannot be written to turns the cache off."""

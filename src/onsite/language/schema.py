@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from typing import Any
 
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError
 from onsite.language.errors import ModelResponseError
 
@@ -19,7 +20,7 @@ _TYPES: dict[str, tuple[type, ...]] = {
 }
 
 
-def parse_json(text: str, schema: dict[str, Any]) -> Any:
+def parse_json(text: str, schema: JsonObject) -> Any:
     """Parse ``text`` as JSON and check it against ``schema``; ModelResponseError if it fails."""
     try:
         value = json.loads(text)
@@ -35,7 +36,7 @@ def parse_json(text: str, schema: dict[str, Any]) -> Any:
     return value
 
 
-def schema_error(value: Any, schema: dict[str, Any], root: dict[str, Any] | None = None) -> str | None:
+def schema_error(value: Any, schema: JsonObject, root: JsonObject | None = None) -> str | None:
     """The first way ``value`` breaks ``schema``, or None when it conforms."""
     root = schema if root is None else root
     if "$ref" in schema:
@@ -48,7 +49,7 @@ def schema_error(value: Any, schema: dict[str, Any], root: dict[str, Any] | None
     return None
 
 
-def _resolve(ref: str, root: dict[str, Any]) -> dict[str, Any]:
+def _resolve(ref: str, root: JsonObject) -> JsonObject:
     """The sub-schema a local ``#/...`` reference points at."""
     node: Any = root
     for part in ref.removeprefix("#/").split("/") if ref != "#" else []:
@@ -69,7 +70,7 @@ def _is_type(value: Any, name: str) -> bool:
     return isinstance(value, _TYPES.get(name, (object,)))
 
 
-def _check_type(value: Any, schema: dict[str, Any], root: dict[str, Any]) -> str | None:
+def _check_type(value: Any, schema: JsonObject, root: JsonObject) -> str | None:
     """The ``type`` keyword."""
     expected = schema.get("type")
     if expected is None:
@@ -80,7 +81,7 @@ def _check_type(value: Any, schema: dict[str, Any], root: dict[str, Any]) -> str
     return f"{value!r} is not of type {expected}"
 
 
-def _check_enum(value: Any, schema: dict[str, Any], root: dict[str, Any]) -> str | None:
+def _check_enum(value: Any, schema: JsonObject, root: JsonObject) -> str | None:
     """The ``enum`` and ``const`` keywords."""
     if "enum" in schema and value not in schema["enum"]:
         return f"{value!r} is not one of {schema['enum']}"
@@ -89,7 +90,7 @@ def _check_enum(value: Any, schema: dict[str, Any], root: dict[str, Any]) -> str
     return None
 
 
-def _check_combinators(value: Any, schema: dict[str, Any], root: dict[str, Any]) -> str | None:
+def _check_combinators(value: Any, schema: JsonObject, root: JsonObject) -> str | None:
     """The ``anyOf``/``oneOf``/``allOf`` keywords (oneOf is checked like anyOf)."""
     for key in ("anyOf", "oneOf"):
         options = schema.get(key)
@@ -102,14 +103,14 @@ def _check_combinators(value: Any, schema: dict[str, Any], root: dict[str, Any])
     return None
 
 
-def _check_object(value: Any, schema: dict[str, Any], root: dict[str, Any]) -> str | None:
+def _check_object(value: Any, schema: JsonObject, root: JsonObject) -> str | None:
     """The ``properties``, ``required`` and ``additionalProperties`` keywords."""
     if not isinstance(value, dict):
         return None
     for key in schema.get("required", []):
         if key not in value:
             return f"missing required property {key!r}"
-    properties: dict[str, Any] = schema.get("properties", {})
+    properties: JsonObject = schema.get("properties", {})
     extra = schema.get("additionalProperties", True)
     for key, item in value.items():
         if key in properties:
@@ -123,7 +124,7 @@ def _check_object(value: Any, schema: dict[str, Any], root: dict[str, Any]) -> s
     return None
 
 
-def _check_array(value: Any, schema: dict[str, Any], root: dict[str, Any]) -> str | None:
+def _check_array(value: Any, schema: JsonObject, root: JsonObject) -> str | None:
     """The ``items``, ``minItems`` and ``maxItems`` keywords."""
     if not isinstance(value, list):
         return None
@@ -140,7 +141,7 @@ def _check_array(value: Any, schema: dict[str, Any], root: dict[str, Any]) -> st
     return None
 
 
-def _check_bounds(value: Any, schema: dict[str, Any], root: dict[str, Any]) -> str | None:
+def _check_bounds(value: Any, schema: JsonObject, root: JsonObject) -> str | None:
     """The string-length and numeric-range keywords."""
     if isinstance(value, str):
         if len(value) < schema.get("minLength", 0):

@@ -6,9 +6,9 @@ import json
 import threading
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
 
 from onsite import files
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError
 
 
@@ -19,7 +19,7 @@ class Transcript:
         self.path = Path(path)
         self._lock = threading.Lock()
 
-    def write(self, record: dict[str, Any]) -> None:
+    def write(self, record: JsonObject) -> None:
         """Append ``record`` stamped with the current UTC time (a symbolic link is refused;
         characters UTF-8 cannot hold, like lone surrogates, are written as ``?``)."""
         line = json.dumps({"time": _now(), **record}, ensure_ascii=False) + "\n"
@@ -34,7 +34,7 @@ class Transcript:
                                  param="transcript") from None
 
 
-def read_transcript(path: Path) -> list[dict[str, Any]]:
+def read_transcript(path: Path) -> list[JsonObject]:
     """The records of a transcript file, in call order."""
     lines = Path(path).read_text(encoding="utf-8").splitlines()
     return [json.loads(line) for line in lines if line.strip()]

@@ -6,6 +6,8 @@ import json
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from onsite.core.documents import JsonObject
+
 Message = dict[str, str]
 """One chat message: ``{"role": "system" | "user" | "assistant", "content": "..."}``."""
 
@@ -19,12 +21,12 @@ class Request:
     """What one completion call asks for; together with the model it is the cache key."""
 
     messages: list[Message]
-    schema: dict[str, Any] | None = None
+    schema: JsonObject | None = None
     max_tokens: int = 256
     temperature: float = 0.0
     seed: int = 0
 
-    def params(self) -> dict[str, Any]:
+    def params(self) -> JsonObject:
         """The sampling parameters, as recorded in the transcript."""
         return {"max_tokens": self.max_tokens, "temperature": self.temperature, "seed": self.seed}
 
@@ -85,7 +87,7 @@ class Usage:
                 "failed_calls": self.failed_calls, "prompt_tokens": self.prompt_tokens,
                 "completion_tokens": self.completion_tokens}
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> JsonObject:
         """The usage as plain data for ``--json`` outputs and benchmark records."""
         data = asdict(self)
         data["seconds"] = round(self.seconds, 4)

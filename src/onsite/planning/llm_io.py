@@ -16,6 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
+from onsite.core.documents import JsonObject
 from onsite.language import (
     ChatModel,
     EmptyChoice,
@@ -64,7 +65,7 @@ def extract_json(text: str) -> Any:
         return json.loads(match.group(0))
 
 
-def _attempt(model: ChatModel, messages: list[Message], schema: dict[str, Any],
+def _attempt(model: ChatModel, messages: list[Message], schema: JsonObject,
              validate: Validator[T], max_tokens: int) -> tuple[T | None, str, Problem | None]:
     """One call: (value, raw text, problem). A transport error is a problem too; an answer
     off the schema still goes to ``validate``, which may repair it (an alias for a label)."""
@@ -84,7 +85,7 @@ def _attempt(model: ChatModel, messages: list[Message], schema: dict[str, Any],
     return value, text, None if problem is None else Problem(FailureKind.INVALID, problem)
 
 
-def ask_validated(model: ChatModel, messages: list[Message], schema: dict[str, Any],
+def ask_validated(model: ChatModel, messages: list[Message], schema: JsonObject,
                   validate: Validator[T], *, stage: Stage, events: Events,
                   max_tokens: int = 200) -> T | None:
     """Ask for JSON; repair once by telling the model what was wrong; None if still wrong."""

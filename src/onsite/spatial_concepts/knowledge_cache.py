@@ -12,12 +12,12 @@ import json
 import logging
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 from pydantic import ValidationError
 
 from onsite import files
 from onsite.cache_dirs import cache_dir
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError
 from onsite.knowledge import RobotKnowledge, file_stem
 from onsite.scenario import Scenario
@@ -96,7 +96,7 @@ def _load(path: Path, key: str, scenario: Scenario) -> dict[str, RobotKnowledge]
         return None
 
 
-def _store(path: Path, key: str, knowledge: dict[str, Any]) -> None:
+def _store(path: Path, key: str, knowledge: JsonObject) -> None:
     """Write the cache file atomically (a temporary file, then a rename); a file that cannot
     be written (a symbolic link, a read-only folder) is skipped with a warning."""
     data = {"format": FORMAT, "key": key, "knowledge": knowledge}

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel
 
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError
 from onsite.knowledge import RobotKnowledge
 from onsite.scenario import Scenario
@@ -40,7 +41,7 @@ class Learned(BaseModel):
     knowledge: RobotKnowledge
     sessions: list[SessionAssignment]
 
-    def to_data(self) -> dict[str, Any]:
+    def to_data(self) -> JsonObject:
         """The knowledge as JSON data with a ``sessions`` list (still loadable as knowledge)."""
         data = self.knowledge.model_dump(mode="json")
         data["sessions"] = [s.model_dump(mode="json") for s in self.sessions]
@@ -89,7 +90,7 @@ def learn(
     )
     learner.fit(observations, progress)
     learner.refine()
-    source: dict[str, Any] = {
+    source: JsonObject = {
         "kind": "learned", "config": cfg.record(), "seed": seed,
         "observations": len(observations), "origin": [round(v, 6) for v in origin],
         "unit": unit,
@@ -105,7 +106,7 @@ def learn(
 
 def _place_names(learner: SpatialConceptLearner, words: list[str],
                  place_words: Sequence[str] | None,
-                 source: dict[str, Any]) -> tuple[list[str], list[str] | None]:
+                 source: JsonObject) -> tuple[list[str], list[str] | None]:
     """The words that may name a place and those a place may list (None: every word).
 
     With informative weights, the words the learner took as place names (also recorded in

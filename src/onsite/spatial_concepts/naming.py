@@ -11,10 +11,10 @@ every spot's mean in ``poses``, heaviest first (the moment-matched mean may lie 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 
+from onsite.core.documents import JsonObject
 from onsite.core.skills import Pose
 from onsite.errors import UsageError
 from onsite.knowledge import ObjectPresence, Place, RobotKnowledge
@@ -31,7 +31,7 @@ def to_knowledge(
     objects: Sequence[str],
     place_words: Sequence[str],
     config: SpatialConceptConfig,
-    source: dict[str, Any],
+    source: JsonObject,
     listed: Sequence[str] | None = None,
     unit: float = 1.0,
 ) -> RobotKnowledge:

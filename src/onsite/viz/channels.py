@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from onsite.core.documents import JsonObject
 from onsite.core.skills import Status
 from onsite.viz.heading import heading, yaw_quaternion
 from onsite.viz.motion import Keyframe, position
@@ -112,7 +113,7 @@ def step_logs(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
     return out
 
 
-def _assignments(replay: Replay, initial: bool) -> dict[str, dict[str, Any]]:
+def _assignments(replay: Replay, initial: bool) -> dict[str, JsonObject]:
     run = replay.run
     chosen = run.initial_allocation if initial and run.initial_allocation else run.allocation
     objects = {st.id: st.object for st in run.subtasks}
@@ -153,7 +154,7 @@ def knowledge_messages(replay: Replay, origin: float = 0.0) -> list[ChannelMessa
     return out
 
 
-def summary(replay: Replay) -> dict[str, Any]:
+def summary(replay: Replay) -> JsonObject:
     """What the run was, in one JSON message."""
     run = replay.run
     return {"instruction": run.instruction, "scenario": run.scenario, "planner": run.planner,

@@ -17,8 +17,8 @@ import math
 import threading
 import time
 from collections.abc import Callable, Mapping
-from typing import Any
 
+from onsite.core.documents import JsonObject
 from onsite.execution.executor import RunObserver
 from onsite.execution.trace import Reallocation, RobotTrace, Step, StepStart
 from onsite.knowledge import KnowledgeSet
@@ -213,7 +213,7 @@ class LiveRun(RunObserver):
 
     def _declare(self) -> None:
         """Advertise every channel of a run at once, so that a client can subscribe to all."""
-        kinds: dict[str, Any] = {"/run": {}, "/floor_plan": fg.SceneUpdate(),
+        kinds: JsonObject = {"/run": {}, "/floor_plan": fg.SceneUpdate(),
                                  "/robots": fg.SceneUpdate(), "/tf": fg.FrameTransform(),
                                  "/carrying": fg.SceneUpdate(), "/log": fg.Log(), "/allocation": {}}
         kinds |= {f"/knowledge/{r}": fg.SceneUpdate() for r in self.site.robots}

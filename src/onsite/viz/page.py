@@ -5,10 +5,10 @@ from __future__ import annotations
 from collections.abc import Iterator
 from importlib import resources
 from pathlib import Path
-from typing import Any
 
 import jinja2
 
+from onsite.core.documents import JsonObject
 from onsite.execution.trace import RobotTrace
 from onsite.viz.files import write_view
 from onsite.viz.palette import palette, robot_colour
@@ -22,7 +22,7 @@ MAX_TICKS = 12
 HALT_PREFIX = "robot halted: "
 
 
-def halt(trace: RobotTrace | None) -> dict[str, Any]:
+def halt(trace: RobotTrace | None) -> JsonObject:
     """Whether and when a robot halted (the end of its last step) and why, said briefly."""
     if trace is None or not trace.halted:
         return {"halted": False, "halt_time": None, "halt_reason": None, "halt_said": None}
@@ -32,7 +32,7 @@ def halt(trace: RobotTrace | None) -> dict[str, Any]:
             "halt_said": said or "no reason given"}
 
 
-def _robots(replay: Replay) -> list[dict[str, Any]]:
+def _robots(replay: Replay) -> list[JsonObject]:
     out = []
     for i, (robot, spec) in enumerate(replay.plan.robots.items()):
         trace = replay.run.robots.get(robot)
@@ -47,7 +47,7 @@ def _robots(replay: Replay) -> list[dict[str, Any]]:
     return out
 
 
-def _allocation(replay: Replay) -> list[dict[str, Any]]:
+def _allocation(replay: Replay) -> list[JsonObject]:
     run = replay.run
     rows = []
     for st in run.subtasks:
@@ -59,7 +59,7 @@ def _allocation(replay: Replay) -> list[dict[str, Any]]:
     return rows
 
 
-def _knowledge(replay: Replay) -> list[dict[str, Any]]:
+def _knowledge(replay: Replay) -> list[JsonObject]:
     wanted = [st.object for st in replay.run.subtasks]
     out = []
     for robot, k in replay.knowledge.items():
@@ -88,7 +88,7 @@ def timeline_ticks(end: float, most: int = MAX_TICKS) -> list[float]:
     return [i * step for i in range(int(end // step) + 1)]
 
 
-def page_data(replay: Replay) -> dict[str, Any]:
+def page_data(replay: Replay) -> JsonObject:
     """Everything the page's script draws, as plain JSON values."""
     run, plan = replay.run, replay.plan
     return {

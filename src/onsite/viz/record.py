@@ -9,6 +9,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
+from onsite.core.documents import JsonObject
 from onsite.pipeline import RunResult
 from onsite.viz.channels import ChannelMessage, run_messages, scene_messages
 from onsite.viz.files import write_view
@@ -18,7 +19,7 @@ from onsite.viz.sdk import foxglove
 
 log = logging.getLogger(__name__)
 
-JSON_SCHEMAS: dict[str, dict[str, Any]] = {
+JSON_SCHEMAS: dict[str, JsonObject] = {
     "/run": {"type": "object", "title": "onsite.Run", "properties": {
         "instruction": {"type": "string"}, "scenario": {"type": "string"},
         "planner": {"type": "string"}, "success": {"type": "boolean"},
@@ -40,7 +41,7 @@ class Channels:
 
     def __init__(self, context: foxglove.Context):
         self.context = context
-        self.made: dict[str, Any] = {}
+        self.made: JsonObject = {}
         self.counts: dict[str, int] = {}
 
     def _make(self, m: ChannelMessage) -> Any:

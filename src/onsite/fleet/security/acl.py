@@ -14,8 +14,7 @@ Zenoh enforces them at the router, on the common name of each client's certifica
 
 from __future__ import annotations
 
-from typing import Any
-
+from onsite.core.documents import JsonObject
 from onsite.fleet.security.keys import robot_name
 from onsite.fleet.wire.protocol import fleet_key, robot_key, world_key
 
@@ -28,12 +27,12 @@ SERVE = ["declare_queryable", "reply", "liveliness_token", "declare_subscriber",
 WATCH = ["declare_subscriber", "declare_liveliness_subscriber", "liveliness_query"]
 
 
-def _rule(rule_id: str, flow: str, messages: list[str], keys: list[str]) -> dict[str, Any]:
+def _rule(rule_id: str, flow: str, messages: list[str], keys: list[str]) -> JsonObject:
     return {"id": rule_id, "permission": "allow", "flows": [flow], "messages": messages,
             "key_exprs": keys}
 
 
-def robot_rules(fleet: str, robot: str) -> list[dict[str, Any]]:
+def robot_rules(fleet: str, robot: str) -> list[JsonObject]:
     """Robot ``robot``: its own keys, the world's acts; queries of any robot may reach it
     (Zenoh routes them to its own queryables only, which are under its keys)."""
     own, done = robot_key(fleet, robot, "**"), world_key(fleet, "done")
@@ -49,7 +48,7 @@ def robot_rules(fleet: str, robot: str) -> list[dict[str, Any]]:
                                                        "declare_subscriber"], [*acts, done])]
 
 
-def coordinator_rules(fleet: str) -> list[dict[str, Any]]:
+def coordinator_rules(fleet: str) -> list[JsonObject]:
     """The coordinator (the fleet's owner): calls and cancels robots, asks or resets the world."""
     calls = [robot_key(fleet, "*", "*"), world_key(fleet, "state"), world_key(fleet, "reset")]
     cancels = [robot_key(fleet, "*", "cancel"), robot_key(fleet, "*", "fence")]
@@ -59,22 +58,22 @@ def coordinator_rules(fleet: str) -> list[dict[str, Any]]:
             _rule("coordinator-hears", "egress", ALL, [fleet_key(fleet)])]
 
 
-def world_rules(fleet: str) -> list[dict[str, Any]]:
+def world_rules(fleet: str) -> list[JsonObject]:
     """The simulated world: serves its own keys only."""
     world = world_key(fleet, "**")
     return [_rule("world-serves", "ingress", SERVE, [world]),
             _rule("world-hears", "egress", ALL, [world])]
 
 
-def router_rules(fleet: str) -> list[dict[str, Any]]:
+def router_rules(fleet: str) -> list[JsonObject]:
     """Another router of the fleet (a mesh): it filtered its own clients already."""
     every = [fleet_key(fleet)]
     return [_rule("router-in", "ingress", ALL, every), _rule("router-out", "egress", ALL, every)]
 
 
-def access_control(fleet: str, robots: list[str]) -> dict[str, Any]:
+def access_control(fleet: str, robots: list[str]) -> JsonObject:
     """Zenoh's ``access_control`` section: one subject per certificate name, deny by default."""
-    grants: dict[str, list[dict[str, Any]]] = {
+    grants: dict[str, list[JsonObject]] = {
         "coordinator": coordinator_rules(fleet), "world": world_rules(fleet),
         "router": router_rules(fleet)}
     grants.update({robot_name(r): robot_rules(fleet, r) for r in robots})

@@ -19,8 +19,8 @@ from __future__ import annotations
 import base64
 import json
 from pathlib import Path
-from typing import Any
 
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError
 from onsite.extras import require
 from onsite.fleet.security.acl import access_control
@@ -63,8 +63,8 @@ def _b64(data: bytes) -> str:
     return base64.b64encode(data).decode()
 
 
-def _tls(ca: Pem, own: Pem, listen: bool, connect: bool) -> dict[str, Any]:
-    tls: dict[str, Any] = {"root_ca_certificate_base64": _b64(ca.cert), "enable_mtls": True,
+def _tls(ca: Pem, own: Pem, listen: bool, connect: bool) -> JsonObject:
+    tls: JsonObject = {"root_ca_certificate_base64": _b64(ca.cert), "enable_mtls": True,
                            "verify_name_on_connect": True}
     for side, used in (("listen", listen), ("connect", connect)):
         if used:
@@ -73,14 +73,14 @@ def _tls(ca: Pem, own: Pem, listen: bool, connect: bool) -> dict[str, Any]:
     return tls
 
 
-def _base(mode: str, tls: dict[str, Any]) -> dict[str, Any]:
+def _base(mode: str, tls: JsonObject) -> JsonObject:
     """What every config of the fleet shares: onsite's lease, no multicast, its TLS."""
     return {"mode": mode, "scouting": {"multicast": {"enabled": False}},
             "transport": {"link": {"tx": {"lease": LEASE_MS}, "tls": tls}}}
 
 
 def router_config(fleet: str, robots: list[str], endpoints: list[str], ca: Pem,
-                  router: Pem) -> dict[str, Any]:
+                  router: Pem) -> JsonObject:
     """The router: listens on ``endpoints`` (mutual TLS only), enforces the fleet's ACL."""
     conf = _base("router", _tls(ca, router, listen=True, connect=True))
     conf["listen"] = {"endpoints": endpoints}
@@ -88,7 +88,7 @@ def router_config(fleet: str, robots: list[str], endpoints: list[str], ca: Pem,
     return conf
 
 
-def client_config(endpoints: list[str], ca: Pem, own: Pem) -> dict[str, Any]:
+def client_config(endpoints: list[str], ca: Pem, own: Pem) -> JsonObject:
     """A client of the fleet's router(s), presenting its own certificate."""
     conf = _base("client", _tls(ca, own, listen=False, connect=True))
     conf["connect"] = {"endpoints": endpoints}

@@ -10,6 +10,7 @@ from typing import Any
 
 from pydantic import BaseModel
 
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError
 from onsite.fleet.wire.protocol import (
     RobotInfo,
@@ -118,7 +119,7 @@ async def link_directly(bridge: Bridge, fleet: str, timeout: float = 5.0) -> Non
 
 
 async def _gather(bridge: Bridge, key: str, parse: Callable[[str], Any],
-                  timeout: float) -> dict[str, Any]:
+                  timeout: float) -> JsonObject:
     """Every robot's answer on ``key`` (a robot key with ``*``), checked: a malformed answer or
     two answers for one robot id leave that robot out, with one line."""
     return checked_answers(await bridge.get(key, timeout=timeout), parse)

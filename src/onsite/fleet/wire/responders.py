@@ -22,6 +22,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from onsite.core.documents import JsonObject
 from onsite.core.skills import Outcome, OutcomeKind
 from onsite.errors import first_problem
 from onsite.fleet.wire.protocol import ExecuteReply, robot_of
@@ -126,7 +127,7 @@ def problem(err: ValueError) -> str:
     return one_line(str(err))
 
 
-def checked_answers(replies: list[tuple[str, str]], parse: Callable[[str], Any]) -> dict[str, Any]:
+def checked_answers(replies: list[tuple[str, str]], parse: Callable[[str], Any]) -> JsonObject:
     """Each robot's parsed answer among ``(key, text)`` replies to a query of every robot; a robot
     whose answer does not parse, or that answered twice (two responders), is left out (one line)."""
     seen: dict[str, list[str]] = {}
@@ -134,7 +135,7 @@ def checked_answers(replies: list[tuple[str, str]], parse: Callable[[str], Any])
         robot = robot_of(key)
         if is_name(robot):  # a reply on a wildcard key names no robot
             seen.setdefault(robot, []).append(answer)
-    out: dict[str, Any] = {}
+    out: JsonObject = {}
     for robot, answers in seen.items():
         if len(answers) > 1:
             log.warning("ALARM: %d responders answered for robot %s (one robot id, one responder): "

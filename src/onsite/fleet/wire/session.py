@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError
 
 if TYPE_CHECKING:
@@ -37,7 +38,7 @@ _NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 LEASE_MS = 2000
 """Transport lease: a hung peer (SIGSTOP, cable cut) is dropped, its tokens lost, within it."""
-LIVENESS: dict[str, Any] = {"transport/link/tx/lease": LEASE_MS, "scouting/multicast/enabled": False}
+LIVENESS: JsonObject = {"transport/link/tx/lease": LEASE_MS, "scouting/multicast/enabled": False}
 """onsite's settings, applied on top of any user's file: liveness you can rely on, no multicast."""
 
 Links = Literal["hub", "direct"]

@@ -6,6 +6,7 @@ from __future__ import annotations
 from typing import Any
 
 from onsite.context import PlanningContext
+from onsite.core.documents import JsonObject
 from onsite.language import ChatModel, EmptyChoice, ModelError
 from onsite.language.types import Message
 from onsite.planning.allocate.grounded import allocate_grounded, knowledge_score
@@ -20,7 +21,7 @@ _WHERE = "Where in a house is {} usually found?"
 _ANSWER = "It is usually found in the"
 
 
-def allocation_schema(subtasks: list[Subtask], robots: list[str]) -> dict[str, Any]:
+def allocation_schema(subtasks: list[Subtask], robots: list[str]) -> JsonObject:
     """JSON schema: one assignment per subtask, robot ids from the closed set."""
     item = {"type": "object", "properties": {"subtask": {"enum": [s.id for s in subtasks]},
                                              "robot": {"enum": robots}},

@@ -6,6 +6,7 @@ from __future__ import annotations
 from typing import Any
 
 from onsite.context import PlanningContext
+from onsite.core.documents import JsonObject
 from onsite.language import ChatModel, ModelError
 from onsite.planning.decompose.inference import Inference, candidates_for, infer_scored
 from onsite.planning.decompose.lexicon import Lexicon
@@ -20,7 +21,7 @@ INFERRED_NOTE = "inferred from an instruction that names no object"
 Proposal = list[tuple[str, str]]
 
 
-def decomposition_schema(labels: list[str]) -> dict[str, Any]:
+def decomposition_schema(labels: list[str]) -> JsonObject:
     """JSON schema: subtasks with an object label from the closed set, and a reason."""
     item = {"type": "object", "properties": {"object": {"enum": labels},
                                              "reason": {"type": "string"}},
