@@ -1,0 +1,146 @@
+"""One task's two stages: planned from what the live robots report and the world as it is now,
+then run on its robots through ``onsite.run`` with the fleet as the provider (its plan given,
+journaled; resumed from that journal after a restart, every completed skill answered from it)."""
+
+from __future__ import annotations
+
+import asyncio
+from dataclasses import dataclass
+from pathlib import Path
+
+from onsite.context import planning_view
+from onsite.errors import UsageError
+from onsite.execution.executor import RunObserver
+from onsite.execution.stop import Stop
+from onsite.execution.trace import Reallocation, Step, StepStart
+from onsite.fleet.run.journal import Recorded, read_journal
+from onsite.language import ChatModel
+from onsite.planning import Decomposition, DecompositionStatus, PlannerProtocol
+from onsite.planning.planners.registry import make_planner, planner_names
+from onsite.runs import GivenPlan, RunHooks, RunResult, run, run_spec
+from onsite.runs.runner import plan
+from onsite.service.events import Events
+from onsite.service.household import Household, Lookout
+from onsite.service.store import TaskStore
+from onsite.service.tasks import Task, TaskPlan, TaskState, ended_as
+
+
+@dataclass(frozen=True)
+class Planners:
+    """The planners tasks name (``default`` when they name none), all on one model."""
+
+    default: str
+    model: ChatModel | None = None
+    seed: int = 0
+
+    def check(self, name: str | None) -> str:
+        """The planner a task names, known; an unknown name is a usage error listing the known."""
+        name = name or self.default
+        if name not in planner_names():
+            raise UsageError(f"unknown planner {name!r}: use one of {', '.join(planner_names())}",
+                             param="planner")
+        return name
+
+    def make(self, name: str) -> PlannerProtocol:
+        return make_planner(name, seed=self.seed, model=self.model)
+
+
+_planning = asyncio.Lock()
+"""One task is planned at a time: the language model answers one request at a time."""
+
+
+async def plan_task(task: Task, lookout: Lookout, planners: Planners) -> tuple[TaskPlan | None, str]:
+    """The task's plan, and why it is refused ("" when it is not): nothing known asked for, an
+    object already delivered by an earlier task, a subtask no robot can take, no robot live."""
+    site, knowledge = await lookout.knowledge()
+    if not knowledge:
+        return None, f"no robot is live on fleet {lookout.household.name}"
+    ctx = planning_view(site, knowledge)
+    planner = planners.make(task.planner)
+    async with _planning:
+        decomposition, allocation = await asyncio.to_thread(plan, task.instruction, ctx, planner)
+    made = TaskPlan(decomposition=decomposition, allocation=allocation)
+    if decomposition.status is DecompositionStatus.NO_KNOWN_OBJECTS or not decomposition.subtasks:
+        unresolved = f" ({', '.join(decomposition.unresolved)})" if decomposition.unresolved else ""
+        notes = "; ".join(decomposition.notes)
+        return made, (f"the instruction names no object the robots know{unresolved}"
+                      + (f": {notes}" if notes else ""))
+    world = await lookout.world()
+    done = set(world.delivered) if world is not None else set()
+    gone = [st.object for st in decomposition.subtasks if st.object in done]
+    if gone:
+        if len(gone) == len(decomposition.subtasks):
+            return made, f"already delivered by an earlier task: {', '.join(gone)}"
+        made = _without(made, done)
+    left = [f"{st.id} ({st.object})" for st in made.decomposition.subtasks if st.id not in made.allocation]
+    if left:
+        return made, f"no live robot can take {', '.join(left)}"
+    return made, ""
+
+
+def _without(made: TaskPlan, delivered: set[str]) -> TaskPlan:
+    """The plan without the subtasks whose objects are delivered already, saying so."""
+    d = made.decomposition
+    kept = [st for st in d.subtasks if st.object not in delivered]
+    note = "already delivered by an earlier task, left out: " + ", ".join(
+        st.object for st in d.subtasks if st.object in delivered)
+    decomposition = Decomposition(subtasks=kept, status=d.status, unresolved=d.unresolved,
+                                  notes=[*d.notes, note])
+    ids = {st.id for st in kept}
+    return TaskPlan(decomposition=decomposition,
+                    allocation={k: a for k, a in made.allocation.items() if k in ids})
+
+
+class StepLog(RunObserver):
+    """Each finished step of a task's robots into the store and the event stream."""
+
+    def __init__(self, task_id: int, store: TaskStore, events: Events) -> None:
+        self.task_id, self.store, self.events = task_id, store, events
+
+    def __call__(self, robot: str, event: Step | Reallocation) -> None:
+        if isinstance(event, Step):
+            self.store.add_step(self.task_id, robot, event)
+            self.events.publish("step", task=self.task_id, robot=robot, phase="finished",
+                                step=event.model_dump(mode="json"))
+        else:
+            self.events.publish("reallocation", task=self.task_id, robot=robot,
+                                move=event.model_dump(mode="json"))
+
+    def step_started(self, robot: str, start: StepStart) -> None:
+        self.events.publish("step", task=self.task_id, robot=robot, phase="started",
+                            step=start.model_dump(mode="json"))
+
+
+async def run_task(task: Task, planner: PlannerProtocol, household: Household, journal: Path,
+                   stop: Stop, resumed: bool,
+                   observer: StepLog) -> tuple[TaskState, str, RunResult | None]:
+    """Run a planned task on its robots (``planner`` reallocates when one halts; resuming, its
+    journaled calls are answered from the journal); its end state, the reason, the result."""
+    assert task.plan is not None
+    replay = _journaled(journal) if resumed else None
+    spec = run_spec(instruction=task.instruction, planner=planner, journal=journal,
+                    given=GivenPlan(decomposition=task.plan.decomposition,
+                                    allocation=task.plan.allocation))
+    try:
+        result = await run(spec, household.provider(task.robots, replay),
+                           RunHooks(observer=observer, stop=stop))
+    except UsageError as err:  # its robots not live within the wait, say
+        return TaskState.FAILED, str(err), None
+    reason = stop.reason if stop.is_set() else _summary(result)
+    return ended_as(result.run_status), reason, result
+
+
+def _journaled(path: Path) -> dict[str, list[Recorded]] | None:
+    """The calls a journal holds (None: no journal yet, the run had not begun)."""
+    if not path.is_file():
+        return None
+    try:
+        return read_journal(path).calls
+    except UsageError:  # no plan written yet: nothing ran
+        return None
+
+
+def _summary(result: RunResult) -> str:
+    delivered = ", ".join(result.delivered) or "nothing"
+    missing = "; ".join(f.note() for f in result.fates if f.fate != "delivered")
+    return f"delivered {delivered}" + (f"; {missing}" if missing else "")
