@@ -13,7 +13,7 @@ YAML, checked strictly (a misspelt key is an error, not a silent default)::
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -114,10 +114,10 @@ class PoseSource(_Strict):
     tf: TfFrames | None = None
 
 
-class RosConfig(_Strict):
-    """One robot's ROS interfaces, place poses and timing."""
+class RobotInterfaces(_Strict):
+    """What a ROS 1 and a ROS 2 robot's configs share: the skills' interfaces, the pose's
+    source, place poses and timing (each names its own navigation)."""
 
-    navigation: Navigation = Navigation()
     detection: SkillInterface
     pick: Manipulation
     place: Manipulation
@@ -125,7 +125,7 @@ class RosConfig(_Strict):
     places: dict[str, Pose] = Field(default_factory=dict)
     connect_timeout: Timeout = Field(default=10.0, description="seconds to find each interface")
     liveness_period: Period = Field(default=0.5,
-                                    description="seconds between master and node checks in a goal")
+                                    description="seconds between liveness checks in a goal")
     capacity: int | None = Field(default=None, ge=1, le=MAX_CAPACITY, strict=True,
                                  description="objects the robot holds at once (default: the site's)")
     expected: dict[Skill, Seconds] = Field(default_factory=dict,
@@ -137,8 +137,22 @@ class RosConfig(_Strict):
                 Skill.PLACE: self.place.interface}[skill]
 
 
+class RosConfig(RobotInterfaces):
+    """One ROS 1 robot's interfaces, place poses and timing."""
+
+    navigation: Navigation = Navigation()
+
+
+Config = TypeVar("Config", bound=RobotInterfaces)
+
+
 def load_ros_config(path: Path) -> RosConfig:
-    """Read and check a ``--ros-config`` file; any problem is one UsageError line."""
+    """Read and check a ROS 1 robot's ``--ros-config`` file; any problem is one UsageError line."""
+    return load_config(path, RosConfig)
+
+
+def load_config(path: Path, model: type[Config]) -> Config:
+    """Read and check a ``--ros-config`` file as ``model``; any problem is one UsageError line."""
     try:
         data = parse_yaml(read_text_file(path, "ROS config", MAX_CONFIG_BYTES), f"ROS config {path}")
         check_shape(data, f"ROS config {path}")
@@ -148,14 +162,14 @@ def load_ros_config(path: Path) -> RosConfig:
         raise UsageError(f"ROS config {path}: expected a mapping at the top level",
                          param="ros_config")
     try:
-        config = RosConfig.model_validate(data or {})
+        config = model.model_validate(data or {})
     except ValidationError as err:
         where, what = first_problem(err)
         raise UsageError(one_line(f"ROS config {path}: {where}: {what}"), param="ros_config") from err
     return config
 
 
-def dump_ros_config(config: RosConfig, path: Path) -> None:
+def dump_ros_config(config: RobotInterfaces, path: Path) -> None:
     """Write ``config`` as a ``--ros-config`` YAML file, atomically: a process that waits for the
     file (a robot started beside the simulated one) never reads it half written."""
     data = config.model_dump(mode="json", exclude_none=True)
