@@ -20,6 +20,7 @@ from onsite.cli import (  # noqa: F401
     prompts,
     robot,
     ros,
+    ros2,
     run,
     scenarios_cli,
     view,
