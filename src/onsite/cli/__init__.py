@@ -23,6 +23,8 @@ from onsite.cli import (  # noqa: F401
     ros2,
     run,
     scenarios_cli,
+    serve,
+    tasks,
     view,
 )
 from onsite.cli.app import app, run_cli
