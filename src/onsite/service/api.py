@@ -24,6 +24,7 @@ from starlette.exceptions import HTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from onsite import __version__
+from onsite.core.documents import JsonObject
 from onsite.errors import UsageError
 from onsite.limits import one_line
 from onsite.service.events import Events
@@ -124,6 +125,15 @@ def make_app(service: Service) -> FastAPI:
         return [RobotState(robot=r.robot, incarnation=r.incarnation, room=r.room, holding=r.holding,
                            call=r.step, busy=r.step != "idle" or r.robot in busy, task=busy.get(r.robot))
                 for r in await service.lookout.robots()]
+
+    @app.get("/v1/world", dependencies=[auth])
+    async def world() -> JsonObject:
+        """The simulated world as it is now (where each object is, what was delivered, the
+        calls begun and applied per robot); a 404 on a fleet of real robots."""
+        state = await service.lookout.world()
+        if state is None:
+            raise Problem(404, f"no simulated world answers on fleet {service.fleet}")
+        return state.model_dump(mode="json")
 
     @app.get("/v1/events", dependencies=[auth])
     async def events() -> StreamingResponse:

@@ -33,12 +33,8 @@ class Client:
             return json.loads(answer.read() or b"null")
 
     def events(self) -> Iterator[dict[str, Any]]:
-        """The event stream, one event at a time (until the service closes it)."""
-        with self._open("GET", "/v1/events", None, timeout=None) as answer:
-            for raw in answer:
-                line = raw.decode("utf-8").rstrip("\n")
-                if line.startswith("data: "):
-                    yield json.loads(line[6:])
+        """The event stream, subscribed at once, one event at a time (until the service closes it)."""
+        return _events(self._open("GET", "/v1/events", None, timeout=None))
 
     def _open(self, method: str, path: str, body: dict[str, Any] | None,
               timeout: float | None = -1.0) -> Any:
@@ -54,6 +50,14 @@ class Client:
             why = getattr(err, "reason", err)
             raise OnsiteError(f"cannot reach the service at {self.url} ({why}): is onsite serve "
                               "running there?") from None
+
+
+def _events(answer: Any) -> Iterator[dict[str, Any]]:
+    with answer:
+        for raw in answer:
+            line = raw.decode("utf-8").rstrip("\n")
+            if line.startswith("data: "):
+                yield json.loads(line[6:])
 
 
 def _refused(err: urllib.error.HTTPError) -> OnsiteError:

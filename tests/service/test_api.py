@@ -1,0 +1,131 @@
+"""The service's API against a real `onsite serve` and its fleet, over real HTTP: submit, list,
+show, cancel, refusals, concurrency on disjoint robots and none on a shared one, the token, bad
+requests."""
+
+from __future__ import annotations
+
+import json
+import urllib.request
+
+import pytest
+from served import APPLE, BANANA, Served
+
+from onsite.errors import UsageError
+
+
+def overlap(a: dict[str, float], b: dict[str, float]) -> bool:
+    return a["started"] < b["finished"] and b["started"] < a["finished"]
+
+
+def test_a_task_is_planned_run_and_shown_with_its_plan_steps_and_fates(service: Served) -> None:
+    task = service.ended(service.submit(APPLE))
+    assert task["state"] == "succeeded", task["reason"]
+    assert task["plan"]["allocation"]["s1"]["robot"] == "robot1"
+    assert task["plan"]["allocation"]["s1"]["reason"]
+    assert [s["step"]["skill"] for s in task["steps"]][-1] == "place"
+    assert [(f["object"], f["fate"]) for f in task["fates"]] == [("apple", "delivered")]
+    assert task["submitted"] <= task["planned"] <= task["started"] <= task["finished"]
+    listed = service.client().call("GET", "/v1/tasks?state=succeeded")
+    assert task["id"] in [t["id"] for t in listed] and "steps" not in listed[0]
+    world = service.client().call("GET", "/v1/world")
+    assert "apple" in world["delivered"]
+
+
+def test_disjoint_robots_run_concurrently_and_a_shared_robot_runs_one_task_at_a_time(
+        service: Served) -> None:
+    ids = [service.submit(BANANA), service.submit("Find the orange."),
+           service.submit("Find the bowl.")]
+    banana, orange, bowl = (service.ended(i) for i in ids)
+    assert [t["state"] for t in (banana, orange, bowl)] == ["succeeded"] * 3
+    assert banana["robots"] == ["robot2"] and orange["robots"] == bowl["robots"] == ["robot1"]
+    assert overlap(banana, orange)  # robot2 and robot1 at once
+    assert not overlap(orange, bowl) and orange["finished"] <= bowl["started"]
+
+
+def test_a_task_that_cannot_be_done_is_refused_with_the_reason(service: Served) -> None:
+    unknown = service.ended(service.submit("Bring me a unicorn."))
+    assert unknown["state"] == "refused" and "unicorn" in unknown["reason"]
+    service.ended(service.submit("Find the plate."))
+    again = service.ended(service.submit("Find the plate."))
+    assert again["state"] == "refused" and "already delivered" in again["reason"]
+
+
+def test_a_queued_task_is_cancelled_and_an_ended_one_cannot_be(service: Served) -> None:
+    first = service.submit("Find the coffee.")
+    second = service.submit("Find the muscat.")  # robot1 too: it waits for the first
+    cancelled = service.client().call("POST", f"/v1/tasks/{second}/cancel")
+    assert cancelled["state"] in ("cancelled", "planning", "queued")
+    assert service.ended(second)["state"] == "cancelled"
+    assert service.ended(first)["state"] == "succeeded"
+    with pytest.raises(UsageError, match=r"409.*already ended"):
+        service.client().call("POST", f"/v1/tasks/{first}/cancel")
+
+
+def test_every_request_but_health_needs_the_token(service: Served) -> None:
+    assert service.anonymous().call("GET", "/v1/health")["status"] == "ok"
+    for token in ("", "wrong"):
+        with pytest.raises(UsageError, match=r"401.*bearer token"):
+            service.anonymous(token).call("GET", "/v1/tasks")
+        with pytest.raises(UsageError, match="401"):
+            service.anonymous(token).call("POST", "/v1/tasks", {"instruction": APPLE})
+    assert isinstance(service.client().call("GET", "/v1/robots"), list)
+
+
+@pytest.mark.parametrize(("body", "status", "says"), [
+    ({"instruction": ""}, 422, "instruction"),
+    ({"instruction": "x" * 2001}, 422, "instruction"),
+    ({"instruction": APPLE, "planner": "nonesuch"}, 422, "unknown planner"),
+    ({"instruction": APPLE, "priority": 1000}, 422, "priority"),
+    ({"instruction": APPLE, "colour": "red"}, 422, "colour"),
+    ({"task": APPLE}, 422, "instruction"),
+])
+def test_a_bad_submission_is_a_4xx_saying_what_to_fix(service: Served, body: dict[str, object],
+                                                      status: int, says: str) -> None:
+    with pytest.raises(UsageError, match=f"{status}.*{says}"):
+        service.client().call("POST", "/v1/tasks", body)
+
+
+def _raw(service: Served, method: str, path: str, data: bytes) -> tuple[int, dict[str, str]]:
+    request = urllib.request.Request(service.url + path, data=data, method=method, headers={
+        "Authorization": f"Bearer {service.token}", "Content-Type": "application/json"})
+    try:
+        with urllib.request.urlopen(request, timeout=10) as answer:
+            return answer.status, json.loads(answer.read())
+    except urllib.error.HTTPError as err:
+        return err.code, json.loads(err.read())
+
+
+@pytest.mark.parametrize(("path", "data", "status", "says"), [
+    ("/v1/tasks", b"{not json", 422, "JSON"),
+    ("/v1/tasks", b'"find an apple"', 422, "JSON object"),
+    ("/v1/tasks", b'{"instruction": "' + b"x" * 20_000 + b'"}', 413, "over 16384 bytes"),
+    ("/v1/tasks/99999", b"", 404, "no task 99999"),
+    ("/v1/tasks/abc/cancel", b"", 422, "task_id"),
+    ("/v1/tasks?state=lost", b"", 422, "unknown state"),
+])
+def test_every_bad_request_is_a_json_error(service: Served, path: str, data: bytes, status: int,
+                                           says: str) -> None:
+    method = "POST" if data or path.endswith("cancel") else "GET"
+    code, body = _raw(service, method, path, data or (b"" if method == "POST" else None))  # type: ignore[arg-type]
+    assert code == status and says in body["error"]
+
+
+def test_the_openapi_schema_is_served_with_versioned_paths(service: Served) -> None:
+    schema = service.anonymous().call("GET", "/v1/openapi.json")
+    assert {"/v1/tasks", "/v1/tasks/{task_id}", "/v1/tasks/{task_id}/cancel", "/v1/robots",
+            "/v1/events", "/v1/health"} <= set(schema["paths"])
+
+
+def test_the_event_stream_tells_of_a_task_and_its_steps(service: Served) -> None:
+    events = service.client().events()
+    task = service.submit("Find the towel.")
+    seen: list[dict[str, object]] = []
+    for event in events:
+        if task in (event.get("id"), event.get("task")):
+            seen.append(event)
+        if event.get("event") == "task" and event.get("id") == task and event["state"] in (
+                "succeeded", "partly", "failed"):
+            break
+    kinds = {(e["event"], e.get("state") or e.get("phase")) for e in seen}
+    assert {("task", "planning"), ("task", "running"), ("step", "started"),
+            ("step", "finished"), ("task", "succeeded")} <= kinds
