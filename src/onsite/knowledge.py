@@ -18,7 +18,6 @@ from pydantic import (
     AfterValidator,
     BaseModel,
     Field,
-    FiniteFloat,
     ValidationError,
     field_validator,
     model_validator,
@@ -47,7 +46,12 @@ def _encodable(text: str) -> str:
 
 
 Name = Annotated[str, Field(min_length=1, max_length=MAX_NAME), AfterValidator(_encodable)]
-Coordinate = Annotated[float, Field(ge=-COORDINATE_LIMIT, le=COORDINATE_LIMIT, allow_inf_nan=False)]
+Coordinate = Annotated[float, Field(ge=-COORDINATE_LIMIT, le=COORDINATE_LIMIT, allow_inf_nan=False,
+                                    strict=True)]
+MAX_COVARIANCE = (2 * COORDINATE_LIMIT) ** 2
+"""The largest entry of a place's covariance (map units squared): a region as wide as the map."""
+Covariance = Annotated[float, Field(ge=-MAX_COVARIANCE, le=MAX_COVARIANCE, allow_inf_nan=False,
+                                    strict=True)]
 
 
 class Place(BaseModel):
@@ -63,7 +67,7 @@ class Place(BaseModel):
     name: Name
     words: dict[Name, Probability] = Field(default_factory=dict, max_length=MAX_WORDS)
     mean: list[Coordinate] | None = Field(default=None, min_length=2, max_length=2)
-    covariance: list[Annotated[list[FiniteFloat], Field(min_length=2, max_length=2)]] | None = (
+    covariance: list[Annotated[list[Covariance], Field(min_length=2, max_length=2)]] | None = (
         Field(default=None, min_length=2, max_length=2)
     )
     pose: Pose | None = None

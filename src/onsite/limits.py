@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import AfterValidator, Field, Strict
+from pydantic import AfterValidator, BeforeValidator, Field, Strict
 
 from onsite.core.numbers import MAX_ANGLE as MAX_ANGLE  # re-exported: every limit is here
 from onsite.core.numbers import MAX_COORDINATE as MAX_COORDINATE
@@ -65,6 +65,18 @@ Timeout = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=MAX_DURATION, s
 Period = Annotated[float, Field(allow_inf_nan=False, ge=MIN_PERIOD, le=MAX_PERIOD, strict=True)]
 """Seconds between two checks of a repeated one (a liveness poll)."""
 Speed = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=MAX_SPEED, strict=True)]
+
+
+def _not_bool_nor_text(value: object) -> object:
+    """A count as a file gives it: ``true`` and ``"3"`` are not numbers (``3.0`` is three)."""
+    if isinstance(value, bool | str | bytes):
+        raise ValueError(f"give a whole number, not {'true or false' if isinstance(value, bool) else 'text'}")
+    return value
+
+
+WHOLE = BeforeValidator(_not_bool_nor_text)
+"""Marks a count from a file (never a bool or a string of digits), after its ``Field`` bounds:
+``Annotated[int, Field(ge=1, le=10), WHOLE]`` (before them, the schema loses the bounds)."""
 StrictCoordinate = Annotated[Coordinate, Strict()]
 """A coordinate from a data file: a JSON number only (``true`` and ``"1.0"`` are refused)."""
 
@@ -193,6 +205,12 @@ def parse_json(text: str, where: str, line: bool = False, finite: bool = False) 
     except ValueError as err:  # e.g. an integer of more than 4300 digits, or NaN
         raise UsageError(one_line(f"{where}: not valid JSON ({err})")) from err
 
+
+MAX_TIMESTAMP = 3_000_000_000
+"""The latest time a record may carry, in seconds since 1970 (the year 2065): a clock gone wrong,
+or a hand-edited file, is caught before a date library is asked to show it."""
+Timestamp = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=MAX_TIMESTAMP, strict=True)]
+"""When something happened: seconds since 1970, from 0 to ``MAX_TIMESTAMP``."""
 
 MAX_SEED = 2**32 - 1
 """The largest seed: the command line's ``--seed`` and every file holding a seed take 0 to this."""

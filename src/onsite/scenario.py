@@ -65,13 +65,13 @@ class SimulatorSettings(_Strict):
         return self.failure.get(skill, 0.0)
 
 
-_WordCount = Annotated[int, Field(ge=0, le=limits.MAX_WORDS_PER_SESSION)]
+_WordCount = Annotated[int, Field(ge=0, le=limits.MAX_WORDS_PER_SESSION), limits.WHOLE]
 
 
 class LearningSettings(_Strict):
     """How the observation generator imitates the paper's learning sessions."""
 
-    visits_per_room: int = Field(default=30, ge=1, le=limits.MAX_VISITS_PER_ROOM)
+    visits_per_room: Annotated[int, Field(ge=1, le=limits.MAX_VISITS_PER_ROOM), limits.WHOLE] = 30
     words_per_session: tuple[_WordCount, _WordCount] = (1, 3)
     noise_words: list[Word] = Field(default_factory=lambda: ["here", "this", "room", "place"],
                                    max_length=limits.MAX_WORDS)

@@ -22,15 +22,15 @@ from pydantic import BaseModel, Field, TypeAdapter, ValidationError
 from onsite.core.skills import Outcome, SkillCall
 from onsite.errors import UsageError, first_problem
 from onsite.files import open_append
-from onsite.limits import Seed, one_line, read_text_file
+from onsite.limits import Seed, Timestamp, one_line, read_text_file
 from onsite.planning import Allocation, Assignment, Decomposition
 from onsite.runs import GivenPlan, Plan
 
 log = logging.getLogger(__name__)
 JOURNAL_VERSION = 1
+"""The journal's record format; a journal of another version is refused, naming both."""
 MAX_JOURNAL_BYTES = 200_000_000
 """A journal read back holds at most this much (a run of about 500,000 calls)."""
-"""The journal's record format; a journal of another version is refused, naming both."""
 
 
 def new_run_id() -> str:
@@ -55,15 +55,19 @@ def journal_path(run: str) -> Path:
     return runs_dir() / f"{run}.jsonl"
 
 
+MAX_JOURNAL_VERSION = 1_000
+"""Versions a journal's run record may name (any but ``JOURNAL_VERSION`` is refused, naming both)."""
+
+
 class _Record(BaseModel):
-    time: float = Field(default_factory=lambda: round(time.time(), 3))
+    time: Timestamp = Field(default_factory=lambda: round(time.time(), 3))
 
 
 class RunStarted(_Record):
     """The run: what was asked, of which fleet, with which planner and seed."""
 
     kind: Literal["run"] = "run"
-    version: int = JOURNAL_VERSION
+    version: int = Field(default=JOURNAL_VERSION, ge=1, le=MAX_JOURNAL_VERSION, strict=True)
     instruction: str
     planner: str
     fleet: str
