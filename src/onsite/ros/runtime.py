@@ -3,13 +3,17 @@
 Debian installs rospy, actionlib and the message packages for the system interpreter, in
 ``/usr/lib/python3/dist-packages``. onsite's own environment stays first on ``sys.path``: that
 folder (or the folders in ``ONSITE_ROS_PYTHONPATH``) is appended only when rospy is not already
-importable, so none of its packages shadows the environment's (numpy, yaml, ...).
+importable, so none of its packages shadows the environment's (numpy, yaml, ...), except ROS 1's
+message packages: where the ``ros2`` extra installed ROS 2's namesakes (``std_msgs``,
+``geometry_msgs``, ...), a ROS 1 process imports ROS 1's own.
 """
 
 from __future__ import annotations
 
 import http.client
 import importlib
+import importlib.abc
+import importlib.machinery
 import os
 import sys
 import threading
@@ -41,13 +45,33 @@ def ros_module(name: str) -> ModuleType:
     try:
         return importlib.import_module(name)
     except ImportError:
-        for folder in ros_folders():
+        folders = ros_folders()
+        for folder in folders:
             if folder not in sys.path:
                 sys.path.append(folder)
+        if not any(isinstance(f, _Ros1Messages) for f in sys.meta_path):
+            sys.meta_path.insert(0, _Ros1Messages(folders))
     try:
         return importlib.import_module(name)
     except ImportError as err:
         raise UsageError(f"cannot import {name} ({err}): {INSTALL_HINT}") from err
+
+
+class _Ros1Messages(importlib.abc.MetaPathFinder):
+    """ROS 1's message packages (a folder with ``msg`` or ``srv`` in it) from its own folders,
+    ahead of ROS 2's packages of the same names in the environment."""
+
+    def __init__(self, folders: list[str]):
+        self.folders = folders
+        self.names = {entry.name for folder in folders if os.path.isdir(folder)
+                      for entry in os.scandir(folder)
+                      if entry.is_dir() and any(os.path.isdir(os.path.join(entry.path, leaf))
+                                                for leaf in ("msg", "srv"))}
+
+    def find_spec(self, fullname: str, path: Any, target: Any = None) -> Any:
+        if fullname not in self.names:  # a top-level message package only: the rest follows it
+            return None
+        return importlib.machinery.PathFinder.find_spec(fullname, self.folders)
 
 
 def master_uri() -> str:
