@@ -1,0 +1,103 @@
+"""`onsite tasks` against the real service, and `onsite serve`'s refusals: each bad input one
+line and exit code 2, nothing started and no database overwritten."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from served import Served
+
+from onsite.cli import run_cli
+
+
+@pytest.fixture
+def using(service: Served, monkeypatch: pytest.MonkeyPatch) -> Served:
+    monkeypatch.setenv("ONSITE_SERVE_URL", service.url)
+    monkeypatch.setenv("ONSITE_SERVE_TOKEN", service.token)
+    return service
+
+
+def _json(capsys: pytest.CaptureFixture[str], *args: str) -> object:
+    assert run_cli([*args, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_submit_watch_show_list_and_cancel(using: Served, capsys: pytest.CaptureFixture[str]) -> None:
+    task = _json(capsys, "tasks", "submit", "Find the fruits juice.")
+    assert isinstance(task, dict)
+    assert run_cli(["tasks", "watch", str(task["id"])]) == 0
+    watched = capsys.readouterr().out
+    assert f"task {task['id']}: succeeded" in watched
+    assert run_cli(["tasks", "show", str(task["id"])]) == 0
+    shown = capsys.readouterr().out
+    assert "s1 -> robot1" in shown and "fruits_juice: delivered" in shown
+    listed = _json(capsys, "tasks", "list", "--state", "succeeded")
+    assert isinstance(listed, list) and task["id"] in [t["id"] for t in listed]
+    assert run_cli(["tasks", "cancel", str(task["id"])]) == 2
+    assert "409" in capsys.readouterr().err
+
+
+def test_the_token_file_is_private(service: Served) -> None:
+    assert (service.data / "token").stat().st_mode & 0o777 == 0o600
+
+
+@pytest.mark.parametrize(("args", "says"), [
+    (["tasks", "show", "99999"], "404: no task 99999"),
+    (["tasks", "submit", "   "], "the instruction is empty"),
+    (["tasks", "list", "--url", "ftp://x"], "http://HOST:PORT"),
+])
+def test_a_client_mistake_is_one_line(using: Served, capsys: pytest.CaptureFixture[str],
+                                      args: list[str], says: str) -> None:
+    assert run_cli(args) == 2
+    err = capsys.readouterr().err
+    assert says in err and err.count("\n") == 1
+
+
+def test_an_unreachable_service_is_one_line(monkeypatch: pytest.MonkeyPatch,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setenv("ONSITE_SERVE_TOKEN", "t")
+    assert run_cli(["tasks", "list", "--url", "http://127.0.0.1:9"]) == 1
+    err = capsys.readouterr().err
+    assert "cannot reach the service" in err and err.count("\n") == 1
+
+
+def _serve(tmp_path: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "onsite", "serve", "--data", str(tmp_path), *args],
+                          capture_output=True, text=True, timeout=60, check=False)
+
+
+def test_a_corrupt_database_is_one_line_and_left_as_it_is(tmp_path: Path) -> None:
+    db = tmp_path / "tasks.sqlite3"
+    db.write_bytes(b"not a database at all" * 100)
+    done = _serve(tmp_path)
+    assert done.returncode == 2 and "not a readable task database" in done.stderr
+    assert done.stderr.count("\n") == 1 and db.read_bytes() == b"not a database at all" * 100
+
+
+def test_a_newer_database_is_refused_and_left_as_it_is(tmp_path: Path) -> None:
+    from onsite.service.store import APPLICATION_ID, SCHEMA_VERSION
+
+    db = tmp_path / "tasks.sqlite3"
+    with sqlite3.connect(db) as made:
+        made.execute("CREATE TABLE tasks (id INTEGER)")
+        made.execute(f"PRAGMA application_id = {APPLICATION_ID}")
+        made.execute(f"PRAGMA user_version = {SCHEMA_VERSION + 1}")
+    before = db.read_bytes()
+    done = _serve(tmp_path)
+    assert done.returncode == 2 and f"schema version {SCHEMA_VERSION + 1}, newer" in done.stderr
+    assert db.read_bytes() == before
+
+
+@pytest.mark.parametrize(("args", "says"), [
+    (["--host", "0.0.0.0"], "--host: listening on 0.0.0.0 lets other machines in"),
+    (["--host", "192.0.2.1", "--tls-cert", "c.pem"], "both a certificate and its key"),
+    (["--planner", "nonesuch"], "unknown planner"),
+])
+def test_serve_refuses_what_it_cannot_do_safely(tmp_path: Path, args: list[str], says: str) -> None:
+    done = _serve(tmp_path, *args)
+    assert done.returncode == 2 and says in done.stderr and done.stderr.count("\n") == 1
