@@ -99,7 +99,8 @@ class Fleet:
             raise UsageError("faults are injected into a fleet's simulated world when the fleet "
                              "starts; a run on a fleet takes none", param="fault")
         check_name(self.name, "fleet name")
-        journal = Journal(spec.journal or runs_dir() / f"{new_run_id()}.jsonl")
+        journal = Journal(spec.journal or runs_dir() / f"{new_run_id()}.jsonl",
+                          on_failure=lambda _: stop.set("its journal could not be written"))
         session = open_session(self.endpoints)
         bridge = Bridge(session, asyncio.get_running_loop(), direct=self.endpoints.peer)
         try:
@@ -107,10 +108,16 @@ class Fleet:
                                      fleet=self.name, seed=spec.seed,
                                      resumed=spec.given is not None))
             yield await self._session(spec, stop, bridge, journal)
+        except Exception as err:
+            if journal.failure is None or err is journal.failure:
+                raise
+            raise journal.failure from err  # what went wrong first, not what it led to
         finally:
             journal.close()
             bridge.close()
             close_session(session)
+        if journal.failure is not None:  # a run that went on without its journal ends with it
+            raise journal.failure
 
     async def _session(self, spec: RunSpec, stop: Stop, bridge: Bridge,
                        journal: Journal) -> FleetSession:

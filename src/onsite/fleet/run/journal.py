@@ -12,7 +12,9 @@ last line (a crash mid-write) is reported and the rest read.
 from __future__ import annotations
 
 import logging
+import os
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Literal, TextIO
@@ -21,7 +23,7 @@ from pydantic import BaseModel, Field, TypeAdapter, ValidationError
 
 from onsite.core.skills import Outcome, SkillCall
 from onsite.errors import UsageError, first_problem
-from onsite.files import open_append
+from onsite.files import PUBLIC, create_once, open_append
 from onsite.limits import Seed, Timestamp, one_line, read_text_file
 from onsite.planning import Allocation, Assignment, Decomposition
 from onsite.runs import GivenPlan, Plan
@@ -117,19 +119,71 @@ JournalRecord = Annotated[RunStarted | PlanMade | CallSent | CallAnswered | RunE
 _RECORD: TypeAdapter[JournalRecord] = TypeAdapter(JournalRecord)
 
 
-class Journal:
-    """Appends a run's records to its JSONL file (calls, plans and the end flushed at once)."""
+class JournalWriteError(UsageError):
+    """The run's journal could not be written (a full disk, an I/O error, the file removed or
+    replaced): the run stops, and what was written before stays readable."""
 
-    def __init__(self, path: Path) -> None:
+
+class Journal:
+    """Appends a run's records to its JSONL file (calls, plans and the end flushed at once).
+
+    A write that fails, or a journal found removed or replaced (checked before every record),
+    raises ``JournalWriteError`` (one line: what happened, where the records are) at once and
+    on every later write, after telling ``on_failure``; nothing more is written. A removed or
+    replaced journal's records so far are written back (to its path, or beside what replaced it)."""
+
+    def __init__(self, path: Path, on_failure: Callable[[JournalWriteError], None] | None = None) -> None:
         self.path = path
+        self.on_failure = on_failure
+        self.failure: JournalWriteError | None = None
         self._out: TextIO = open_append(path, "run journal", "journal")
+        self._file = _identity(os.fstat(self._out.fileno()))
 
     def write(self, record: RunStarted | PlanMade | CallSent | CallAnswered | RunEnded,
               flush: bool = True) -> None:
         """One record; ``flush=False`` leaves it for the next flush (one system call fewer)."""
-        self._out.write(record.model_dump_json() + "\n")
-        if flush:
+        if self.failure is not None:
+            raise self.failure
+        try:
+            self._check_in_place()
+            self._out.write(record.model_dump_json() + "\n")
+            if flush:
+                self._out.flush()
+        except OSError as err:
+            self._fail(f"run journal {self.path}: cannot write to it ({err.strerror or err}): the "
+                       f"run was stopped; the records written before stay in {self.path}")
+
+    def _check_in_place(self) -> None:
+        """Fail when the journal's path no longer names the file being written."""
+        try:
+            here = _identity(os.stat(self.path))
+        except FileNotFoundError:
+            here = None
+        if here == self._file:
+            return
+        what = "removed" if here is None else "replaced"
+        saved = self._recover(self.path if here is None else _beside(self.path))
+        self._fail(f"run journal {self.path} was {what} mid-run: the run was stopped; {saved}")
+
+    def _recover(self, target: Path) -> str:
+        """Write the records so far (read back through the open file, Linux's /proc) to
+        ``target``; says where they are, or that they are gone."""
+        try:
             self._out.flush()
+            with open(f"/proc/self/fd/{self._out.fileno()}", "rb") as back:
+                data = back.read(MAX_JOURNAL_BYTES + 1)
+            made = create_once(target, data.decode("utf-8", errors="replace"), "run journal", PUBLIC)
+        except (OSError, UsageError) as err:
+            return one_line(f"its records so far could not be written back ({err})")
+        if not made:
+            return f"its records so far could not be written back: {target} exists"
+        return f"its records so far are written back to {target}"
+
+    def _fail(self, message: str) -> None:
+        self.failure = JournalWriteError(one_line(message), param="journal")
+        if self.on_failure is not None:
+            self.on_failure(self.failure)
+        raise self.failure
 
     def plan(self, made: Plan) -> None:
         """The run's plan hook: the plan and every reallocated plan."""
@@ -146,7 +200,23 @@ class Journal:
             self.write(CallAnswered(robot=robot, id=call_id, outcome=outcome), flush=False)
 
     def close(self) -> None:
-        self._out.close()
+        """Close the file; after a failure, what could not be written is dropped quietly."""
+        try:
+            self._out.close()
+        except OSError as err:
+            if self.failure is None:
+                self.failure = JournalWriteError(one_line(
+                    f"run journal {self.path}: cannot write its last records ({err.strerror or err}); "
+                    f"the records written before stay in {self.path}"), param="journal")
+
+
+def _identity(stat: os.stat_result) -> tuple[int, int]:
+    return stat.st_dev, stat.st_ino
+
+
+def _beside(path: Path) -> Path:
+    """Where a replaced journal's records go: ``run.jsonl`` -> ``run.recovered.jsonl``."""
+    return path.with_name(f"{path.stem}.recovered{path.suffix or '.jsonl'}")
 
 
 @dataclass
