@@ -29,7 +29,8 @@ def serve(fleet: LocalFleet, backend: str, *extra: str) -> tuple[subprocess.Pope
     """A robot process that is its own hub, serving ``backend``; and its log."""
     proc = fleet.start("robot1", "robot", "serve", "--robot", "robot1", "--fleet-name", fleet.name,
                        "--listen", fleet.endpoint, "--knowledge",
-                       str(own_knowledge(fleet, "robot1")), "--backend", backend, *extra)
+                       str(own_knowledge(fleet, "robot1")), "--backend", backend,
+                       "--scenario", "paper_house", *extra)  # the tables' places have no positions
     return proc, fleet.procs[-1][2]
 
 

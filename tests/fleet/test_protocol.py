@@ -9,6 +9,7 @@ import pytest
 
 from onsite.cli.fleet import parse_wanted
 from onsite.errors import UsageError
+from onsite.fleet.robot.own_site import scenario_part
 from onsite.fleet.robot.robot_process import RobotOptions, robot_info
 from onsite.fleet.run.report import mark_lost_in_transit
 from onsite.fleet.wire.discovery import fleet_knowledge, fleet_site
@@ -77,7 +78,7 @@ def test_the_site_the_robots_report_is_the_scenarios_site() -> None:
     sc = load_scenario("paper_house")
     ks = resolve_knowledge("paper_tables", sc)
     opts = RobotOptions(robot="robot1", scenario="paper_house", endpoints=Endpoints())
-    reports = {r: (robot_info(sc, r, ks[r], opts, {}), ks[r]) for r in sc.robots}
+    reports = {r: (robot_info(scenario_part(sc.site, r), ks[r], opts, {}), ks[r]) for r in sc.robots}
     site = fleet_site(reports)
     assert site.robots == sc.site.robots and site.zones == sc.site.zones
     assert site.rooms == sc.site.rooms and site.labels == sc.site.labels

@@ -34,7 +34,8 @@ def serve(fleet: LocalFleet, robot: str, backend: str) -> subprocess.Popen[bytes
     """A robot process that listens itself (the hub): no world process needed."""
     process: subprocess.Popen[bytes] = fleet.start(
         robot, "robot", "serve", "--robot", robot, "--fleet-name", fleet.name, "--listen",
-        fleet.endpoint, "--knowledge", str(own_knowledge(fleet, robot)), "--backend", backend)
+        fleet.endpoint, "--knowledge", str(own_knowledge(fleet, robot)), "--backend", backend,
+        "--scenario", "paper_house")  # the paper's tables have no positions: the scenario's rooms
     return process
 
 

@@ -111,3 +111,31 @@ class SecretiveRobot(CountingRobot):
     @expected.setter
     def expected(self, value: dict[Skill, float]) -> None:
         pass
+
+
+class TaughtRobot(BlockingRobotBackend):
+    """A robot in a small home of its own: the apple is in its kitchen. It drives to any place
+    it is sent to, sees what is there, picks what it saw and puts down what it holds."""
+
+    def __init__(self, robot: str) -> None:
+        self.robot, self.here, self.seen, self.holding = robot, "", set[str](), set[str]()
+        self.things = {"kitchen": {"apple"}}
+        self.placed: list[tuple[str, str]] = []
+
+    def execute(self, call: SkillCall) -> Outcome:
+        if call.skill is Skill.NAVIGATION:
+            self.here, self.seen = call.argument, set()
+            return Outcome.success()
+        if call.skill is Skill.OBJECT_DETECTION:
+            found = call.argument in self.things.get(self.here, set())
+            self.seen |= {call.argument} if found else set()
+            return Outcome.success() if found else Outcome.failure(f"no {call.argument} here")
+        if call.skill is Skill.PICK and call.argument in self.seen:
+            self.things[self.here].discard(call.argument)
+            self.holding.add(call.argument)
+            return Outcome.success()
+        if call.skill is Skill.PLACE and self.holding:
+            self.placed += [(o, self.here) for o in sorted(self.holding)]
+            self.holding.clear()
+            return Outcome.success()
+        return Outcome.failure(f"cannot {call.skill.value} {call.argument} here")

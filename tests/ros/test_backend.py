@@ -384,6 +384,7 @@ def test_a_trigger_service_takes_no_argument(sim_configs: dict[str, Path]) -> No
 
 
 def test_a_robot_says_what_it_can_hold_from_its_config(sim_configs: dict[str, Path]) -> None:
+    from onsite.fleet.robot.own_site import scenario_part
     from onsite.fleet.robot.robot_process import RobotOptions, robot_info
     from onsite.fleet.wire.session import Endpoints
     from onsite.knowledge_sets import paper_tables
@@ -391,6 +392,7 @@ def test_a_robot_says_what_it_can_hold_from_its_config(sim_configs: dict[str, Pa
     backend = Ros1Backend("robot1", _with(load_ros_config(sim_configs["robot1"]), capacity=2))
     options = RobotOptions(robot="robot1", scenario="paper_house", endpoints=Endpoints(),
                            backend="ros1")
-    info = robot_info(HOUSE, "robot1", paper_tables()["robot1"], options, {}, "", backend.capacity)
+    knows = paper_tables()["robot1"]
+    info = robot_info(scenario_part(HOUSE.site, "robot1", backend.capacity), knows, options, {})
     assert backend.capacity == 2 and info.spec.capacity == 2
-    assert robot_info(HOUSE, "robot1", paper_tables()["robot1"], options, {}).spec.capacity == 1
+    assert robot_info(scenario_part(HOUSE.site, "robot1"), knows, options, {}).spec.capacity == 1

@@ -47,8 +47,8 @@ def ros_fleet(master: RosMaster, tmp_path_factory: pytest.TempPathFactory,
             hub = ("--listen" if robot == ROBOTS[0] else "--connect", fleet.endpoint)
             fleet.start(robot, "robot", "serve", "--robot", robot, "--fleet-name", fleet.name, *hub,
                         "--knowledge", str(own_knowledge(fleet, robot)), "--backend", "ros1",
-                        "--ros-config",
-                        str(configs[robot]))
+                        "--ros-config", str(configs[robot]),
+                        "--scenario", "paper_house")  # the paper's tables have no positions
         asyncio.run(_robots_live(fleet))
         yield sims, fleet
     finally:

@@ -11,7 +11,7 @@ from typing import Annotated
 
 import typer
 
-from onsite.cli.app import ScenarioOpt, seed_option, sub_app
+from onsite.cli.app import seed_option, sub_app
 from onsite.cli.bag_options import NO_BAG, BagLog
 from onsite.cli.groups import OptionGroup, number_option
 from onsite.cli.output import note
@@ -74,9 +74,13 @@ def endpoints(connect: list[str] | None, listen: list[str] | None, config: Path 
 
 @robot_app.command("serve")
 def serve_command(
-    robot: Annotated[str, typer.Option("--robot", metavar="ID", help="This robot's id, as in the scenario.")],
-    scenario: ScenarioOpt,
+    robot: Annotated[str, typer.Option("--robot", metavar="ID", help="This robot's id.")],
     fleet: FleetName,
+    scenario: Annotated[str | None, typer.Option(
+        "--scenario", metavar="NAME|PATH", show_default=False,
+        help="The simulated household this robot is part of (the simulated robot's default: "
+             "paper_house). A robot on its own backend needs none: its places are the ones it "
+             "was taught, from its knowledge.")] = None,
     knowledge: Annotated[str | None, typer.Option(
         "--knowledge", metavar="SET", show_default=False,
         help="A knowledge JSON file or folder; or, for the simulated robot only, learned (its "
@@ -102,15 +106,23 @@ def serve_command(
     zenoh_config: ZenohConfigOpt = None,
     links: LinksOpt = "hub",
     seed: Annotated[int, seed_option("for learning this robot's knowledge")] = 0,
+    deliver_to: Annotated[str | None, typer.Option(
+        "--deliver-to", metavar="PLACE", show_default=False,
+        help="With no scenario: the taught place this robot brings what it finds to (default: "
+             "the run says, with onsite run --deliver-to PLACE or in the request).")] = None,
     setup_timeout: Annotated[float, number_option(
         "--setup-timeout", low=0, above=True, high=MAX_DURATION, metavar="SECONDS",
         help="How long the backend's setup (connecting to the robot) may take.")] = SETUP_TIMEOUT,
 ) -> None:
     """Serve one robot: liveliness, knowledge and map queries, skill execution, step events."""
+    from onsite.cli.names import default_scenario
+    from onsite.fleet.robot.robot_backends import SIMULATED
     from onsite.fleet.robot.robot_process import RobotOptions, check_own_knowledge, serve_robot
 
     bag.check_unused()
-    options = RobotOptions(robot=robot, scenario=scenario,
+    if scenario is None and backend in (None, SIMULATED):
+        scenario = default_scenario()
+    options = RobotOptions(robot=robot, scenario=scenario, deliver_to=deliver_to,
                            endpoints=endpoints(connect, listen, zenoh_config, links), fleet=fleet.name,
                            knowledge=knowledge, observations=observations, backend=backend,
                            backend_config=ros_config,

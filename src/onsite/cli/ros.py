@@ -39,7 +39,7 @@ def sim_robot_command(
 ) -> None:
     """Serve one simulated robot on the ROS master (ROS_MASTER_URI) until SIGINT/SIGTERM."""
     from onsite.errors import UsageError
-    from onsite.fleet.robot.robot_process import RobotOptions, check_options
+    from onsite.fleet.robot.robot_process import RobotOptions, check_simulated
     from onsite.fleet.wire.session import Endpoints
     from onsite.ros.config import dump_ros_config
     from onsite.ros.sim_config import sim_config
@@ -49,8 +49,8 @@ def sim_robot_command(
         raise UsageError("use service or topic", param="detection")
     if skills not in ("service", "action"):
         raise UsageError("use service or action", param="skills")
-    sc = check_options(RobotOptions(robot=robot, scenario=scenario, endpoints=Endpoints(),
-                                    time_scale=time_scale))
+    sc = check_simulated(RobotOptions(robot=robot, scenario=scenario, endpoints=Endpoints(),
+                                      time_scale=time_scale))
     if write_config is not None:
         kind: Literal["service", "topic"] = "topic" if detection == "topic" else "service"
         how: Literal["service", "action"] = "action" if skills == "action" else "service"

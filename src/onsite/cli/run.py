@@ -33,6 +33,11 @@ JournalOpt = Annotated[Path | None, typer.Option(
     "--journal", metavar="FILE", dir_okay=False, show_default=False,
     help="With --fleet: journal the run (plan, calls, outcomes) to FILE (JSONL; default: a "
          "new file in the cache's runs folder).")]
+DeliverToOpt = Annotated[str | None, typer.Option(
+    "--deliver-to", "--to", metavar="PLACE", show_default=False,
+    help="Where the robots bring what they find, for robots whose area names no delivery place "
+         "(robots defined by their own knowledge); or say it in the request (\"... to the "
+         "office\").")]
 ObservationsOpt = Annotated[Path | None, typer.Option(
     "--record-observations", metavar="FILE", dir_okay=False,
     help="Append what each robot saw to FILE's per-robot logs (obs.jsonl -> obs.ROBOT.jsonl), "
@@ -59,6 +64,7 @@ def run_command(
     fresh: FreshOpt = False,
     resume: ResumeOpt = None,
     journal: JournalOpt = None,
+    deliver_to: DeliverToOpt = None,
 ) -> None:
     """Plan an instruction for the robots and run it on the simulated household (or a fleet)."""
     from onsite.errors import UsageError
@@ -79,7 +85,7 @@ def run_command(
         check_log_template(record_observations, sc.robots)
     settings = {"planner": make_planner(planner, seed=seed, model=model.make()), "adapt": adapt,
                 "seed": seed, "faults": tuple(parse_faults(fault or [], sc)),
-                "record_observations": record_observations}
+                "record_observations": record_observations, "deliver_to": deliver_to}
     text = instruction_text(instruction) if instruction is not None else ""
     if fleet.fleet:
         _run_on_fleet(text, settings, fleet, fresh=fresh, resume=resume, journal=journal,

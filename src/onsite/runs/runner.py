@@ -6,6 +6,7 @@ differ only in the provider that opens them.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 
 from onsite.context import PlanningContext, planning_view
@@ -25,6 +26,7 @@ from onsite.planning import (
     annotate,
 )
 from onsite.planning.allocate.grounded import allocate_grounded
+from onsite.runs.delivery import delivery_site
 from onsite.runs.hooks import RunHooks
 from onsite.runs.result import Fate, ObjectFate, Plan, RunResult, RunStatus
 from onsite.runs.robots import RobotProvider, Robots, RobotSession
@@ -36,6 +38,8 @@ async def run(spec: RunSpec, robots: RobotProvider, hooks: RunHooks | None = Non
     hooks = hooks or RunHooks()
     stop = hooks.stop or Stop()
     async with robots.open(spec, stop) as session:
+        site = delivery_site(session.robots.site, spec.instruction, spec.deliver_to)
+        session.robots = dataclasses.replace(session.robots, site=site)
         result = await _execute(spec, session, hooks, stop)
         result = await session.finish(result)
         site = session.robots.site

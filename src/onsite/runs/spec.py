@@ -70,7 +70,8 @@ class RunSpec(BaseModel):
     adapt refuses ``adapt=True`` here, whichever robots the run is for. ``faults`` are injected
     by simulated robots (another provider refuses them); ``journal`` records the run (a fleet's
     calls, for resuming); ``record_observations`` appends what each robot saw to its log;
-    ``given`` is a plan made before (resume)."""
+    ``given`` is a plan made before (resume); ``deliver_to`` is the place to bring what is found
+    to, for robots whose area names none (robots defined by their own knowledge)."""
 
     model_config = _FROZEN
 
@@ -84,6 +85,7 @@ class RunSpec(BaseModel):
     journal: Path | None = None
     record_observations: Path | None = None
     given: GivenPlan | None = None
+    deliver_to: str | None = Field(default=None, min_length=1, max_length=200)
 
     def model_post_init(self, context: Any) -> None:
         for need in ("decompose", "allocate", "adapts", "execution", "llm_usage"):

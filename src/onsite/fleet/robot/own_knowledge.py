@@ -23,12 +23,17 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 
-def own_knowledge(spec: str, sc: Scenario, robot: str, seed: int = 0) -> RobotKnowledge:
-    """``robot``'s knowledge from ``spec`` (``learned[:N]``, ``paper_tables`` or a path)."""
+def own_knowledge(spec: str, sc: Scenario | None, robot: str, seed: int = 0) -> RobotKnowledge:
+    """``robot``'s knowledge from ``spec`` (``learned[:N]``, ``paper_tables`` or a path); with
+    no scenario (a robot defined by its own knowledge), a path only, its places its own."""
     from onsite.knowledge_sets import _check_places, paper_tables
 
     name, _, arg = spec.partition(":")
+    if sc is None and name in ("learned", "paper_tables") and not Path(spec).exists():
+        raise UsageError(f"knowledge {spec!r} is made from a scenario: give this robot its own "
+                         "knowledge file", param="knowledge")
     if name == "learned":
+        assert sc is not None
         if arg and not (re.fullmatch(r"[0-9]{1,9}", arg) and int(arg) > 0):
             raise UsageError(f"bad knowledge 'learned:{arg}': use learned:N with N visits per room,"
                              " N >= 1", param="knowledge")
@@ -46,7 +51,8 @@ def own_knowledge(spec: str, sc: Scenario, robot: str, seed: int = 0) -> RobotKn
         held = ", ".join(knowledge) or "none"
         raise UsageError(f"knowledge {spec!r} has no entry for robot {robot} (it holds: {held})",
                          param="knowledge")
-    _check_places(spec, knowledge[robot], sc)
+    if sc is not None:
+        _check_places(spec, knowledge[robot], sc)
     return knowledge[robot]
 
 

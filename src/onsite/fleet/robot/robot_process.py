@@ -14,6 +14,7 @@ from onsite.core.skills import Skill
 from onsite.errors import UsageError
 from onsite.execution.backend import AnyBackend, RobotBackend, as_async
 from onsite.execution.stop import stop_on_signals
+from onsite.fleet.robot.own_site import SitePart, own_part, scenario_part
 from onsite.fleet.robot.robot_backends import SETUP_TIMEOUT, SIMULATED, backend_expected, make_robot_backend
 from onsite.fleet.robot.robot_server import RobotServer
 from onsite.fleet.robot.world_backend import WorldBackend
@@ -43,7 +44,7 @@ class RobotOptions:
     """Everything ``onsite robot serve`` takes."""
 
     robot: str
-    scenario: str
+    scenario: str | None
     endpoints: Endpoints
     fleet: str = "default"
     knowledge: str | None = None
@@ -54,9 +55,10 @@ class RobotOptions:
     time_scale: float = 1.0
     seed: int = 0
     setup_timeout: float = SETUP_TIMEOUT
+    deliver_to: str | None = None
 
 
-def robot_knowledge(sc: Scenario, robot: str, options: RobotOptions) -> RobotKnowledge:
+def robot_knowledge(sc: Scenario | None, robot: str, options: RobotOptions) -> RobotKnowledge:
     """The robot's own knowledge, and only its own: learned from its observation log or bag, read
     from a file or set (which may hold this robot's knowledge alone), or learned from its own visits."""
     if options.observations is not None or options.bag is not None:
@@ -81,24 +83,30 @@ def user_backend(spec: str, robot: str, config: Path | None = None) -> AnyBacken
     return make_robot_backend(spec, robot, config)
 
 
-def robot_info(sc: Scenario, robot: str, knowledge: RobotKnowledge, options: RobotOptions,
-               expected: dict[Skill, float], incarnation: str = "",
-               capacity: int | None = None) -> RobotInfo:
-    """What the robot reports about itself: its part of the site, its skills' durations and
-    what it can hold (``capacity``: its backend's word, over the site's)."""
-    site = sc.site
-    zone, spec = site.zone_of(robot), site.robots[robot]
-    if capacity is not None:
-        spec = spec.model_copy(update={"capacity": capacity})
-    return RobotInfo(robot=robot, site=site.name, spec=spec, zone=zone,
-                     rooms=[site.rooms[r] for r in zone.rooms], places=knowledge.place_names(),
-                     labels={o: list(a) for o, a in site.labels.items()}, expected=expected,
-                     backend=options.backend or SIMULATED, time_scale=options.time_scale,
-                     pid=os.getpid(), incarnation=incarnation)
+def robot_info(part: SitePart, knowledge: RobotKnowledge, options: RobotOptions,
+               expected: dict[Skill, float], incarnation: str = "") -> RobotInfo:
+    """What the robot reports about itself: its part of the site, its places, its skills'
+    durations and what it can hold."""
+    return RobotInfo(robot=part.spec.id, site=part.site, spec=part.spec, zone=part.zone,
+                     rooms=part.rooms, places=knowledge.place_names(), labels=part.labels,
+                     expected=expected, backend=options.backend or SIMULATED,
+                     time_scale=options.time_scale, pid=os.getpid(), incarnation=incarnation)
 
 
-def check_options(options: RobotOptions) -> Scenario:
-    """The options checked, and the robot's scenario."""
+def site_part(sc: Scenario | None, knowledge: RobotKnowledge, options: RobotOptions,
+              capacity: int | None) -> SitePart:
+    """The robot's part of the site: its scenario's, else made from its own knowledge."""
+    if sc is None:
+        return own_part(options.robot, knowledge, capacity=capacity, deliver_to=options.deliver_to)
+    if options.deliver_to is not None:
+        raise UsageError("a delivery place of the robot's own is for a robot with no scenario "
+                         "(the scenario names each zone's)", param="deliver_to")
+    return scenario_part(sc.site, options.robot, capacity)
+
+
+def check_options(options: RobotOptions) -> Scenario | None:
+    """The options checked, and the robot's scenario (none for a robot defined by its own
+    knowledge)."""
     check_name(options.robot, "robot id", param="robot")
     check_name(options.fleet, "fleet name", param="fleet")
     if not 0 < options.time_scale <= MAX_TIME_SCALE:  # NaN fails too
@@ -108,10 +116,22 @@ def check_options(options: RobotOptions) -> Scenario:
         raise UsageError(f"the setup timeout must be a number of seconds > 0 and <= {MAX_DURATION:g}",
                          param="setup_timeout")
     check_own_knowledge(options)
+    if options.scenario is None:
+        if options.backend in (None, SIMULATED):
+            raise UsageError("the simulated robot acts in a scenario's world: give its scenario",
+                             param="scenario")
+        return None
     sc = load_scenario(options.scenario)
     if options.robot not in sc.robots:
         raise UsageError(f"unknown robot {options.robot!r} in scenario {sc.name}: use one of "
                          f"{', '.join(sc.robots)}", param="robot")
+    return sc
+
+
+def check_simulated(options: RobotOptions) -> Scenario:
+    """The options of a simulated robot checked, and its scenario."""
+    sc = check_options(options)
+    assert sc is not None  # a simulated robot without a scenario is refused
     return sc
 
 
@@ -134,8 +154,11 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
     knowledge = robot_knowledge(sc, options.robot, options)
     if options.backend_config is not None and options.backend in (None, SIMULATED):
         raise UsageError("a ROS config file is for a ROS robot backend (ros1)", param="ros_config")
-    own = (None if options.backend in (None, SIMULATED)
+    raw = (None if options.backend in (None, SIMULATED)
            else user_backend(options.backend, options.robot, options.backend_config))
+    expected = {} if raw is None else backend_expected(raw, str(options.backend), DEFAULT_EXPECTED)
+    own = None if raw is None else as_async(raw)
+    part = site_part(sc, knowledge, options, None if own is None else own.capacity)
     stop = stop or stop_on_signals()  # from the start: a signal while it starts ends it cleanly
     session = await until_stopped(stop, open_session_waiting(options.endpoints))
     if session is None:
@@ -145,14 +168,13 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
     backend: RobotBackend
     incarnation = new_incarnation()
     if own is not None:
-        backend = as_async(own)
-        expected = backend_expected(own, str(options.backend), DEFAULT_EXPECTED)
+        backend = own
     else:
+        assert sc is not None  # check_options: the simulated robot has its scenario
         backend = WorldBackend(bridge, options.fleet, options.robot, options.time_scale,
                                incarnation=incarnation)
         expected = {s: v * options.time_scale for s, v in expected_durations(sc, options.robot).items()}
-    info = robot_info(sc, options.robot, knowledge, options, expected, incarnation,
-                      backend.capacity)
+    info = robot_info(part, knowledge, options, expected, incarnation)
     server = RobotServer(bridge, options.fleet, info, knowledge, backend)
     try:
         if await start_within(server, stop, options.setup_timeout):
