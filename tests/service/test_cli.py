@@ -93,6 +93,13 @@ def test_a_newer_database_is_refused_and_left_as_it_is(tmp_path: Path) -> None:
     assert db.read_bytes() == before
 
 
+def test_a_second_service_on_the_same_folder_is_refused(service: Served) -> None:
+    done = _serve(service.data)
+    pid = (service.data / "serve.pid").read_text().strip()
+    assert done.returncode == 2 and f"another onsite serve (pid {pid}) uses" in done.stderr
+    assert service.anonymous().call("GET", "/v1/health")["status"] == "ok"
+
+
 @pytest.mark.parametrize(("args", "says"), [
     (["--host", "0.0.0.0"], "--host: listening on 0.0.0.0 lets other machines in"),
     (["--host", "192.0.2.1", "--tls-cert", "c.pem"], "both a certificate and its key"),

@@ -4,7 +4,7 @@ page); with no fleet given it starts a simulated household fleet of its own and 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -13,6 +13,9 @@ from onsite.cli.fleet import FleetChoice
 from onsite.cli.groups import MAX_SECONDS, number_option
 from onsite.cli.options import ModelChoice
 from onsite.cli.robot import TimeScaleOpt
+
+if TYPE_CHECKING:
+    from onsite.service.server import Listen
 
 SERVE_FLEET = "serve"
 """The name of the simulated fleet ``onsite serve`` starts when no fleet is given."""
@@ -52,37 +55,52 @@ def serve_command(
 ) -> None:
     """Serve the household: take tasks over HTTP at any time, queue them, run them on the
     fleet's free robots, keep everything across restarts."""
-    from dataclasses import replace
-
     from onsite.errors import UsageError
     from onsite.extras import require
-    from onsite.service.execute import Planners
-    from onsite.service.household import given_fleet, own_fleet
-    from onsite.service.server import Listen, open_store, serve
+    from onsite.service.lock import DataLock
+    from onsite.service.server import Listen
     from onsite.service.token import default_data
 
     require("fastapi", "service", "onsite serve")
     require("uvicorn", "service", "onsite serve")
     listen = Listen(host, port, tls_cert, tls_key).check()
-    folder = data or default_data()
-    store = open_store(folder)
-    planners = Planners(Planners(planner).check(planner), model.make(), seed)
     if fleet.wait_robots is not None:
         raise UsageError("--wait-robots: the service takes the fleet's live robots for each task",
                          param="wait_robots")
-    if fleet.fleet:
-        household = given_fleet(fleet.fleet_name, fleet.connect, fleet.zenoh_config,
-                                fleet.wait_timeout)
-    else:
-        if fleet.connect or fleet.zenoh_config is not None:
-            raise UsageError("--connect and --zenoh-config name a fleet's router: add --fleet")
-        name = SERVE_FLEET if fleet.fleet_name == "default" else fleet.fleet_name
-        typer.echo(f"starting (or taking over) the simulated fleet {name} at time scale "
-                   f"{time_scale:g}", err=True)
-        household = own_fleet(name, scenario, knowledge, time_scale, seed)
-    household = replace(household, busy_timeout=busy_timeout)
+    if not fleet.fleet and (fleet.connect or fleet.zenoh_config is not None):
+        raise UsageError("--connect and --zenoh-config name a fleet's router: add --fleet")
+    folder = data or default_data()
+    lock = DataLock(folder)
     try:
-        serve(store, household, planners, listen, folder, typer.echo)
+        _serve(folder, planner, model, fleet, scenario, knowledge, time_scale, listen, busy_timeout, seed)
+    finally:
+        lock.release()
+
+
+def _serve(folder: Path, planner: str, model: ModelChoice, fleet: FleetChoice, scenario: str,
+           knowledge: str, time_scale: float, listen: Listen, busy_timeout: float, seed: int) -> None:
+    """The service on ``folder``'s task database, on the fleet given or on one of its own."""
+    from dataclasses import replace
+
+    from onsite.service.execute import Planners
+    from onsite.service.household import given_fleet, own_fleet
+    from onsite.service.server import open_store, serve
+
+    store = open_store(folder)
+    try:
+        planners = Planners(Planners(planner).check(planner), model.make(), seed)
+        if fleet.fleet:
+            household = given_fleet(fleet.fleet_name, fleet.connect, fleet.zenoh_config,
+                                    fleet.wait_timeout)
+        else:
+            name = SERVE_FLEET if fleet.fleet_name == "default" else fleet.fleet_name
+            typer.echo(f"starting (or taking over) the simulated fleet {name} at time scale "
+                       f"{time_scale:g}", err=True)
+            household = own_fleet(name, scenario, knowledge, time_scale, seed)
+        household = replace(household, busy_timeout=busy_timeout)
+        try:
+            serve(store, household, planners, listen, folder, typer.echo)
+        finally:
+            household.stop()
     finally:
         store.close()
-        household.stop()
