@@ -119,3 +119,56 @@ def test_detection_call_skills(tmp_path: Path) -> None:
     den = view.map.pose("a_den")
     assert den is not None  # no learned pose here: the room's
     assert call == SkillCall(skill=Skill.NAVIGATION, argument="a_den", pose=den)
+
+
+def _full_hands_run(seq: BeliefSequencer, world: dict[str, str], holds: int) -> list[str]:
+    """Drive ``seq`` against a robot that really carries at most ``holds`` objects: a pick
+    beyond that is refused as hands full."""
+    from onsite.core.skills import OutcomeKind
+
+    calls, here, held = [], seq.view.start, []
+    for _ in range(60):
+        call = seq.next_call()
+        if call is None:
+            break
+        calls.append(str(call))
+        out = Outcome.success()
+        if call.skill is Skill.NAVIGATION:
+            here = call.argument
+        elif call.skill is Skill.OBJECT_DETECTION and world.get(call.argument) != here:
+            out = Outcome.failure("object not detected")
+        elif call.skill is Skill.PICK and len(held) >= holds:
+            out = Outcome.failure("hands full", kind=OutcomeKind.HANDS_FULL)
+        elif call.skill is Skill.PICK:
+            held.append(world.pop(call.argument))
+        elif call.skill is Skill.PLACE:
+            held.clear()
+        seq.observe(call, out)
+    return calls
+
+
+def test_full_hands_deliver_first_then_come_back_without_a_retry(tmp_path: Path) -> None:
+    from dataclasses import replace
+
+    view = _view(tmp_path, {"apple": (0.2, {"a_den": 1.0}), "cup": (0.2, {"a_den": 1.0})})
+    seq = BeliefSequencer(replace(view, capacity=2))  # it was told two; it holds one
+    for st in make_subtasks(["apple", "cup"]):
+        seq.add(st)
+    calls = _full_hands_run(seq, {"apple": "a_den", "cup": "a_den"}, holds=1)
+    assert calls == ["navigation (a_den)", "object_detection (apple)", "pick (apple)",
+                     "object_detection (cup)", "pick (cup)",  # refused once: no retry
+                     "navigation (a_hall)", "place (a_hall)",  # the apple delivered first
+                     "navigation (a_den)", "object_detection (cup)", "pick (cup)",
+                     "navigation (a_hall)", "place (a_hall)"]
+    assert [r.status for r in seq.results()] == ["delivered", "delivered"]
+
+
+def test_hands_full_of_something_else_end_the_subtask_at_once(tmp_path: Path) -> None:
+    view = _view(tmp_path, {"apple": (0.2, {"a_den": 0.7, "a_kitchen": 0.3})})
+    seq = BeliefSequencer(view)
+    seq.add(make_subtasks(["apple"])[0])
+    calls = _full_hands_run(seq, {"apple": "a_den"}, holds=0)
+    assert calls == ["navigation (a_den)", "object_detection (apple)", "pick (apple)"]
+    result = seq.results()[0]
+    assert result.status == "failed" and "hands are full" in (result.reason or "")
+    assert "seen at a_den" in (result.reason or "")

@@ -90,3 +90,17 @@ def test_queued_subtasks_can_be_withdrawn_but_not_the_current_one(tmp_path: Path
     taken = seq.withdraw("s2")
     assert taken is not None and taken.object == "cup"
     assert seq.waiting() == [] and [st.id for st in seq.unfinished()] == ["s1"]
+
+
+def test_a_pick_refused_for_full_hands_ends_the_subtask_without_a_retry(tmp_path: Path) -> None:
+    from onsite.core.skills import OutcomeKind
+
+    seq = _sequencer(tmp_path, "sponge")
+    _step(seq, True), _step(seq, True)  # at the bath, the sponge seen
+    pick = seq.next_call()
+    assert pick is not None and pick.skill is Skill.PICK
+    seq.observe(pick, Outcome.failure("gripper occupied", kind=OutcomeKind.HANDS_FULL))
+    assert seq.next_call() is None  # no retry, no other place searched for what was seen
+    result = seq.results()[0]
+    assert result.status is SubtaskStatus.FAILED
+    assert "sponge seen at b_bath, but r2's hands are full" in (result.reason or "")

@@ -82,6 +82,8 @@ class OutcomeKind(StrEnum):
     """The call reached a robot process that was replaced, or was meant for another one."""
     BUSY = "busy"
     """The robot was running another call."""
+    HANDS_FULL = "hands_full"
+    """A pick the robot cannot take: it holds as many objects as it can carry."""
     REFUSED = "refused"
     """The call is not the robot's to run (not one of its skills, not allowed)."""
     BACKEND_ERROR = "backend_error"

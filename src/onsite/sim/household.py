@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from onsite.core.skills import Outcome, Pose, Skill, SkillCall
+from onsite.core.skills import Outcome, OutcomeKind, Pose, Skill, SkillCall
 from onsite.execution.backend import RobotBackend
 from onsite.maps import ZoneMap
 from onsite.scenario import Scenario
@@ -134,7 +134,8 @@ class SimulatedRobot(RobotBackend):
     def _pick(self, obj: str) -> Outcome:
         duration = self._duration(Skill.PICK)
         if len(self.held) >= (self.capacity or 1):
-            return Outcome.failure(f"hands full: holding {', '.join(self.held)}", duration=0.0)
+            return Outcome.failure(f"hands full: holding {', '.join(self.held)}", duration=0.0,
+                                   kind=OutcomeKind.HANDS_FULL)
         if obj not in self.detected or self.world.location.get(obj) != self.room:
             return Outcome.failure("object not detected here", duration=0.0)
         if not self._lucky(Skill.PICK):

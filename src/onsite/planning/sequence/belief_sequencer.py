@@ -16,11 +16,11 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 from onsite.context import RobotView
-from onsite.core.skills import Outcome, Skill, SkillCall
+from onsite.core.skills import Outcome, OutcomeKind, Skill, SkillCall
 from onsite.core.tasks import Subtask, SubtaskResult, SubtaskStatus
 from onsite.planning.allocate.cost import CostModel
 from onsite.planning.sequence.belief import Belief
-from onsite.planning.sequence.grounded import Job, Retries, SubtaskQueue, retries_spent
+from onsite.planning.sequence.grounded import Job, Retries, SubtaskQueue, hands_full, retries_spent
 
 HandOver = Callable[[str, Subtask, list[str], bool], str | None]
 Sighted = Callable[[str, Subtask, str], None]
@@ -74,6 +74,8 @@ class BeliefSequencer(SubtaskQueue):
     _done: list[SubtaskResult] = field(default_factory=list)
     _carried: list[Job] = field(default_factory=list)
     _fails: int = 0
+    _full: bool = False
+    """The robot said its hands are full: deliver what it carries before the next pick."""
 
     def __post_init__(self) -> None:
         self.here = self.here or self.view.start
@@ -92,8 +94,7 @@ class BeliefSequencer(SubtaskQueue):
 
     def next_call(self) -> SkillCall | None:
         """Deliver when full (or out of work), else the next step of the current search."""
-        full = len(self._carried) >= max(self.view.capacity, 1)
-        if self._carried and (full or self.here == self.view.gather or
+        if self._carried and (self._is_full() or self.here == self.view.gather or
                               (self._job is None and not self._queue)):
             return self._delivery()  # at the gather room, everything carried is put down
         job = self._current()
@@ -135,9 +136,11 @@ class BeliefSequencer(SubtaskQueue):
             job.belief = Belief.certain(place)
             self._plan(job)
 
+    def _is_full(self) -> bool:
+        return self._full or len(self._carried) >= max(self.view.capacity, 1)
+
     def _delivering(self) -> bool:
-        full = len(self._carried) >= max(self.view.capacity, 1)
-        return bool(self._carried) and (full or (self._job is None and not self._queue))
+        return bool(self._carried) and (self._is_full() or (self._job is None and not self._queue))
 
     def _delivery(self) -> SkillCall:
         if self.here != self.view.gather:
@@ -184,6 +187,9 @@ class BeliefSequencer(SubtaskQueue):
         if outcome.ok:
             self._advance(job, call)
             return
+        if call.skill is Skill.PICK and outcome.kind is OutcomeKind.HANDS_FULL:
+            self._hands_full(job)
+            return
         if not retries_spent(job, self.retries, call.skill):
             return
         if call.skill is Skill.NAVIGATION:
@@ -226,6 +232,17 @@ class BeliefSequencer(SubtaskQueue):
         job = self._carried.pop(0)
         job.result.status, job.result.reason = status, reason
         self._done.append(job.result)
+        self._full = self._full and bool(self._carried)
+
+    def _hands_full(self, job: _Search) -> None:
+        """A pick refused for full hands: no retry. Carrying this run's objects, deliver them and
+        come back to where this one was seen; holding something else, the subtask ends."""
+        if not self._carried:
+            self._end(job, hands_full(self.robot, job.subtask.object, self.here))
+            return
+        self._full = True
+        job.belief, job.target, job.failures = Belief.certain(self.here), self.here, 0
+        job.step = Skill.NAVIGATION
 
     def _end(self, job: _Search, reason: str) -> None:
         job.result.status, job.result.reason = SubtaskStatus.FAILED, reason

@@ -12,12 +12,12 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar, Protocol
 
 from onsite.context import RobotView
-from onsite.core.skills import Outcome, Skill, SkillCall
+from onsite.core.skills import Outcome, OutcomeKind, Skill, SkillCall
 from onsite.core.tasks import Sequencer, Subtask, SubtaskResult, SubtaskStatus
 from onsite.planning.search import search_order
 
 __all__ = ["GroundedSequencer", "Job", "Retries", "Sequencer", "SubtaskQueue", "SubtaskResult",
-           "SubtaskStatus", "retries_spent"]
+           "SubtaskStatus", "hands_full", "retries_spent"]
 
 
 @dataclass
@@ -104,6 +104,12 @@ class _Counts(Protocol):
     failures: int
 
 
+def hands_full(robot: str, obj: str, place: str) -> str:
+    """Why a subtask ends when the robot's hands are full of something no subtask gave it."""
+    return (f"{obj} seen at {place}, but {robot}'s hands are full: it holds something this run "
+            "did not give it (no retry)")
+
+
 def retries_spent(job: _Counts, retries: Retries, skill: Skill) -> bool:
     """Count a failed call; True once it has failed more often than its retries allow."""
     job.failures += 1
@@ -159,6 +165,9 @@ class GroundedSequencer(SubtaskQueue):
             return
         if outcome.ok:
             self._advance(job, call)
+            return
+        if call.skill is Skill.PICK and outcome.kind is OutcomeKind.HANDS_FULL:
+            self._finish(SubtaskStatus.FAILED, hands_full(self.robot, job.subtask.object, self.here))
             return
         if retries_spent(job, self.retries, call.skill):
             self._give_up_step(job, call, outcome.reason or "failed")
