@@ -47,21 +47,7 @@ def test_belief_update_changes_the_search_order(tmp_path: Path) -> None:
 
 def _run(seq: BeliefSequencer, world: dict[str, str]) -> list[str]:
     """Drive a sequencer against a tiny perfect world; the calls made."""
-    calls, here, held = [], seq.view.start, []
-    for _ in range(60):
-        call = seq.next_call()
-        if call is None:
-            break
-        calls.append(str(call))
-        ok = True
-        if call.skill is Skill.NAVIGATION:
-            here = call.argument
-        elif call.skill is Skill.OBJECT_DETECTION:
-            ok = world.get(call.argument) == here
-        elif call.skill is Skill.PICK:
-            held.append(world.pop(call.argument))
-        seq.observe(call, Outcome.success() if ok else Outcome.failure("object not detected"))
-    return calls
+    return _full_hands_run(seq, world, holds=1_000)
 
 
 def test_the_sequencer_looks_elsewhere_after_a_miss(tmp_path: Path) -> None:
