@@ -5,17 +5,20 @@ journaled; resumed from that journal after a restart, every completed skill answ
 from __future__ import annotations
 
 import asyncio
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from onsite.context import planning_view
+from onsite.context import PlanningContext, planning_view
+from onsite.core.tasks import Subtask
 from onsite.errors import UsageError
 from onsite.execution.executor import RunObserver
 from onsite.execution.stop import Stop
 from onsite.execution.trace import Reallocation, Step, StepStart
 from onsite.fleet.run.journal import Recorded, read_journal
 from onsite.language import ChatModel
-from onsite.planning import Decomposition, DecompositionStatus, PlannerProtocol
+from onsite.planning import Allocation, Assignment, Decomposition, DecompositionStatus, PlannerProtocol
+from onsite.planning.allocate.cost import CostModel, estimate
 from onsite.planning.planners.registry import make_planner, planner_names
 from onsite.runs import GivenPlan, RunHooks, RunResult, run, run_spec
 from onsite.runs.runner import plan
@@ -49,9 +52,12 @@ _planning = asyncio.Lock()
 """One task is planned at a time: the language model answers one request at a time."""
 
 
-async def plan_task(task: Task, lookout: Lookout, planners: Planners) -> tuple[TaskPlan | None, str]:
-    """The task's plan, and why it is refused ("" when it is not): nothing known asked for, an
-    object already delivered by an earlier task, a subtask no robot can take, no robot live."""
+async def plan_task(task: Task, lookout: Lookout, planners: Planners,
+                    backlog: Mapping[str, float]) -> tuple[TaskPlan | None, str]:
+    """The task's plan (each subtask to the robot expected to finish it first counting the
+    work queued for it, ``backlog``), and why it is refused ("" when it is not): nothing known
+    asked for, an object already delivered by an earlier task, a subtask no robot can take, no
+    robot live."""
     site, knowledge = await lookout.knowledge()
     if not knowledge:
         return None, f"no robot is live on fleet {lookout.household.name}"
@@ -59,7 +65,8 @@ async def plan_task(task: Task, lookout: Lookout, planners: Planners) -> tuple[T
     planner = planners.make(task.planner)
     async with _planning:
         decomposition, allocation = await asyncio.to_thread(plan, task.instruction, ctx, planner)
-    made = TaskPlan(decomposition=decomposition, allocation=allocation)
+    made = TaskPlan(decomposition=decomposition, allocation=first_to_finish(
+        decomposition.subtasks, allocation, ctx, backlog))
     if decomposition.status is DecompositionStatus.NO_KNOWN_OBJECTS or not decomposition.subtasks:
         unresolved = f" ({', '.join(decomposition.unresolved)})" if decomposition.unresolved else ""
         notes = "; ".join(decomposition.notes)
@@ -76,6 +83,44 @@ async def plan_task(task: Task, lookout: Lookout, planners: Planners) -> tuple[T
     if left:
         return made, f"no live robot can take {', '.join(left)}"
     return made, ""
+
+
+def first_to_finish(subtasks: list[Subtask], allocation: Allocation, ctx: PlanningContext,
+                    backlog: Mapping[str, float], slack: float = 0.05) -> Allocation:
+    """Each subtask given to a robot with work queued moves to another robot that knows its
+    object, is about as likely to succeed (within ``slack``) and is expected to finish it first
+    counting its own queued work (expected seconds); the reason says so, with the numbers."""
+    queued = dict(backlog)
+    out = dict(allocation)
+    model = CostModel()
+    for st in subtasks:
+        chosen = out.get(st.id)
+        if chosen is None or chosen.expected_cost is None:
+            continue
+        if queued.get(chosen.robot, 0.0) > 0:
+            out[st.id] = _sooner(st, chosen, ctx, queued, model, slack)
+        a = out[st.id]
+        queued[a.robot] = queued.get(a.robot, 0.0) + (a.expected_cost or 0.0)
+    return out
+
+
+def _sooner(st: Subtask, chosen: Assignment, ctx: PlanningContext, queued: Mapping[str, float],
+            model: CostModel, slack: float) -> Assignment:
+    own = queued.get(chosen.robot, 0.0)
+    best, end = chosen, own + (chosen.expected_cost or 0.0)
+    for robot, view in sorted(ctx.active().items()):
+        if robot == chosen.robot or not view.knowledge.knows(st.object):
+            continue
+        e = estimate(view, st.object, model)
+        if e.success + slack < (chosen.success_probability or 0.0) or queued.get(robot, 0.0) + e.cost >= end:
+            continue
+        end = queued.get(robot, 0.0) + e.cost
+        reason = (f"{robot} is expected to finish it first counting queued work ({queued.get(robot, 0.0):.0f}"
+                  f" s queued + {e.cost:.0f} s, against {chosen.robot}'s {own:.0f} + "
+                  f"{chosen.expected_cost:.0f} s); the planner chose {chosen.robot}: {chosen.reason}")
+        best = Assignment(robot=robot, reason=reason, scores=chosen.scores, expected_cost=e.cost,
+                          success_probability=e.success)
+    return best
 
 
 def _without(made: TaskPlan, delivered: set[str]) -> TaskPlan:

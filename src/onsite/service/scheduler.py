@@ -125,7 +125,7 @@ class Scheduler:
         self.store.update(task.id, state=TaskState.PLANNING, reason="")
         self._changed(task.id)
         try:
-            planned, refusal = await plan_task(task, self.lookout, self.planners)
+            planned, refusal = await plan_task(task, self.lookout, self.planners, self.backlog())
         except Exception as err:  # a planner or model failure ends this task, not the service
             log.warning("task %d: planning failed: %s", task.id, err)
             self._end(task.id, TaskState.FAILED, f"planning failed: {err}")
@@ -142,6 +142,15 @@ class Scheduler:
             self.store.update(task.id, state=TaskState.QUEUED, plan=planned, robots=robots,
                               planned=round(time.time(), 3), reason="planned")
             self._changed(task.id)
+
+    def backlog(self) -> dict[str, float]:
+        """Each robot's queued work: the expected seconds of the subtasks given to it by the
+        tasks planned and waiting or running (a running one counted whole)."""
+        work: dict[str, float] = {}
+        for task in self.store.tasks([TaskState.QUEUED, TaskState.RUNNING]):
+            for a in (task.plan.allocation.values() if task.plan else ()):
+                work[a.robot] = work.get(a.robot, 0.0) + (a.expected_cost or 0.0)
+        return work
 
     async def _dispatch_loop(self) -> None:
         while True:
