@@ -13,15 +13,14 @@ from __future__ import annotations
 import asyncio
 import logging
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from onsite.core.skills import Outcome, Pose, Skill, SkillCall
+from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.errors import UsageError
-from onsite.execution.backend import RobotBackend, Whereabouts
 from onsite.ros.config import ActionInterface, RosConfig, SkillInterface, load_ros_config
 from onsite.ros.detections import DetectionsTopic
+from onsite.ros.driven import InterfacesBackend
 from onsite.ros.goals import GoalClient
 from onsite.ros.navigation import (
     SUCCEEDED,
@@ -34,15 +33,6 @@ from onsite.ros.runtime import init_node, master_uri, ros_module
 from onsite.ros.skill_action import action_class
 
 log = logging.getLogger(__name__)
-
-
-@dataclass
-class RosBody:
-    """What the robot reports of itself: the place it last reached, what it holds, its pose."""
-
-    room: str | None = None
-    held: list[str] = field(default_factory=list)
-    pose: Pose | None = None
 
 
 def check_interface(skill: Skill, spec: SkillInterface | ActionInterface) -> None:
@@ -72,14 +62,13 @@ def check_interface(skill: Skill, spec: SkillInterface | ActionInterface) -> Non
                              f"{key} (its fields: {have}); name one of them", param="ros_config")
 
 
-class Ros1Backend(RobotBackend):
+class Ros1Backend(InterfacesBackend):
     """Drives one ROS 1 robot; ``config`` is a ``RosConfig`` or its YAML file."""
 
+    config: RosConfig
+
     def __init__(self, robot: str, config: RosConfig | Path):
-        self.robot = robot
-        self.config = config if isinstance(config, RosConfig) else load_ros_config(config)
-        self.body = RosBody()
-        self.expected, self.capacity = dict(self.config.expected), self.config.capacity
+        super().__init__(robot, config if isinstance(config, RosConfig) else load_ros_config(config))
         self._nav: GoalClient | None = None
         self._actions: dict[Skill, GoalClient] = {}
         self._detections: DetectionsTopic | None = None
@@ -151,26 +140,6 @@ class Ros1Backend(RobotBackend):
     def _on_pose(self, msg: Any) -> None:
         self.body.pose = pose_of_message(msg)
 
-    def whereabouts(self) -> Whereabouts:
-        """The room it last drove to and what it picked, as its calls told."""
-        return Whereabouts(self.body.room, tuple(self.body.held))
-
-    async def execute(self, call: SkillCall) -> Outcome:
-        """Run one skill on the robot; a dead master or node is a halted robot."""
-        halted = await self._halted()
-        if halted is not None:
-            return halted
-        if call.skill is Skill.NAVIGATION:
-            outcome = await self._navigate(call)
-        elif call.skill is Skill.OBJECT_DETECTION and self._detections is not None:
-            return await self._detect_on_topic(call)
-        elif isinstance(spec := self.config.interface(call.skill), ActionInterface):
-            outcome = await self._action(call, spec)
-        else:
-            outcome = await self._service(call, spec)
-        self._note(call, outcome)
-        return outcome
-
     async def cancel(self) -> None:
         """Preempt the goal in progress (its deadline passed or the coordinator cancelled it)."""
         for goals in (self._nav, *self._actions.values()):
@@ -193,10 +162,7 @@ class Ros1Backend(RobotBackend):
 
     async def _navigate(self, call: SkillCall) -> Outcome:
         """Send the goal, await its end while checking liveness; a cancel preempts it."""
-        pose = call.pose or self.config.places.get(call.argument)
-        if pose is None:
-            return Outcome.failure(f"no pose for place {call.argument}: the robot's knowledge has "
-                                   "none and the ROS config's places do not name it")
+        pose = call.pose or self.config.places[call.argument]
         assert self._nav is not None
         started = time.monotonic()
         state = await self._nav.run(move_base_goal(pose), self.config.navigation.timeout)
@@ -243,29 +209,3 @@ class Ros1Backend(RobotBackend):
             return Outcome.success(duration=took)
         reason = str(getattr(reply, spec.message, "") or f"{call.skill.value} failed")
         return Outcome.failure(reason, duration=took)
-
-    async def _detect_on_topic(self, call: SkillCall) -> Outcome:
-        """The first detections after the call: did they hold the label?"""
-        assert self._detections is not None
-        spec, started = self.config.detection, time.monotonic()
-        labels = await self._detections.next_after(started, spec.timeout)
-        if labels is None:
-            halted = await self._halted()
-            return halted or Outcome.failure(f"no detections on {spec.name} within "
-                                             f"{spec.timeout:g} s")
-        took = time.monotonic() - started
-        if call.argument in labels:
-            return Outcome.success(duration=took)
-        return Outcome.failure("object not detected", duration=took)
-
-    def _note(self, call: SkillCall, outcome: Outcome) -> None:
-        """Keep the body's place and hands up to date after a skill that worked."""
-        if not outcome.ok:
-            return
-        if call.skill is Skill.NAVIGATION:
-            self.body.room = call.argument
-        elif call.skill is Skill.PICK:
-            self.body.held.append(call.argument)
-        elif call.skill is Skill.PLACE and self.body.held:
-            self.body.held.pop(0)
-

@@ -13,19 +13,16 @@ import json
 import logging
 import threading
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from typing import Any
 
-from onsite.core.skills import Outcome, Pose, Skill, SkillCall
+from onsite.core.skills import Skill, SkillCall
 from onsite.ros.navigation import pose_of_message
-from onsite.ros.places import room_at, room_pose
 from onsite.ros.runtime import init_node, ros_module
-from onsite.ros.sim_config import namespace
+from onsite.ros.sim_body import SimBody
 from onsite.ros.skill_action import skill_action
 from onsite.ros.skill_srv import skill_service
 from onsite.scenario import Scenario
-from onsite.sim.household import SimulatedHousehold
 
 log = logging.getLogger(__name__)
 TICK = 0.02
@@ -36,23 +33,8 @@ STOPPING = "stopped"
 """The first word of a goal's abort text when the robot shuts down mid-goal."""
 
 
-class SimRosRobot:
+class SimRosRobot(SimBody):
     """One simulated robot as a ROS node (constructed idle; ``start()`` connects)."""
-
-    def __init__(self, sc: Scenario, robot: str, time_scale: float = 1.0, seed: int = 0):
-        self.sc, self.robot, self.time_scale = sc, robot, time_scale
-        self.sim = SimulatedHousehold(sc, seed=seed).robot(robot)
-        self.ns = namespace(robot)
-        self.pose = room_pose(sc.rooms[self.sim.room])
-        self.driving = False
-        zone = sc.zone_of(robot).rooms  # its own floor first: floors share coordinates
-        self._rooms = [*zone, *(r for r in sc.rooms if r not in zone)]
-        self._lock = threading.Lock()
-        self._keep: list[Any] = []
-        self.stopping = threading.Event()
-        """Set when the node is about to shut down: every goal in progress is aborted first."""
-        self._goals = threading.Condition()
-        self._active = 0
 
     def start(self) -> None:
         """Start the node and every interface (the master must be running)."""
@@ -75,10 +57,6 @@ class SimRosRobot:
         self._publish_pose()
         threading.Thread(target=self._publish_detections, daemon=True).start()
         log.info("simulated ROS robot %s up under %s", self.robot, self.ns)
-
-    def _act(self, call: SkillCall) -> Outcome:
-        with self._lock:
-            return self.sim.act(call)
 
     def _handler(self, skill: Skill) -> Callable[[Any], Any]:
         """A service handler: the simulated skill, its duration slept, then its answer."""
@@ -118,18 +96,6 @@ class SimRosRobot:
         server.start()
         return server
 
-    @contextmanager
-    def _goal(self) -> Iterator[None]:
-        """A goal in progress, counted so that a stop waits for it to be aborted."""
-        with self._goals:
-            self._active += 1
-        try:
-            yield
-        finally:
-            with self._goals:
-                self._active -= 1
-                self._goals.notify_all()
-
     def _ended(self, server: Any) -> bool:
         """Whether the goal in progress ends now: preempted by its client, or aborted because
         the node is stopping (told to the client while ROS still runs)."""
@@ -145,9 +111,7 @@ class SimRosRobot:
 
     def stop(self, timeout: float = STOP_WAIT) -> None:
         """Abort every goal in progress (each client is told), then shut the node down."""
-        self.stopping.set()
-        with self._goals:
-            self._goals.wait_for(lambda: self._active == 0, timeout=timeout)
+        self._wait_goals_ended(timeout)
         ros_module("rospy").signal_shutdown("onsite ros sim-robot stopping")
 
     def _drive(self, goal: Any) -> None:
@@ -157,18 +121,13 @@ class SimRosRobot:
     def _drive_to(self, goal: Any) -> None:
         """Drive to the goal's room over the simulated travel time; a preempt stops it there."""
         target = pose_of_message(goal.target_pose)
-        room = room_at(self.sc.site, self._rooms, target.x, target.y)
-        with self._lock:
-            before = (self.sim.room, set(self.sim.detected))
-            outcome = self.sim.act(SkillCall(skill=Skill.NAVIGATION,
-                                             argument=room or f"({target.x:g}, {target.y:g})"))
+        outcome, before = self._set_out(target)
         start, wall = self.pose, max(outcome.duration, 0.0) * self.time_scale
         began, self.driving = time.monotonic(), True
         try:
             while (done := (time.monotonic() - began) / wall if wall > 0 else 1.0) < 1.0:
                 if self._ended(self._server):
-                    with self._lock:
-                        self.sim.room, self.sim.detected = before
+                    self._turn_back(before)
                     return
                 if outcome.ok:
                     self._move(start, target, done)
@@ -180,12 +139,6 @@ class SimRosRobot:
             return
         self._move(start, target, 1.0)
         self._server.set_succeeded()
-
-    def _move(self, start: Pose, target: Pose, done: float) -> None:
-        """Be ``done`` (0..1) of the way from ``start`` to ``target``, and say so on amcl_pose."""
-        self.pose = Pose(x=start.x + (target.x - start.x) * done,
-                         y=start.y + (target.y - start.y) * done, yaw=target.yaw)
-        self._publish_pose()
 
     def _publish_pose(self) -> None:
         import math
@@ -200,16 +153,9 @@ class SimRosRobot:
     def _publish_detections(self) -> None:
         """Publish the objects seen in the robot's room, once per detection time (none while
         driving); what it publishes counts as detected, so pick can follow."""
-        rospy = ros_module("rospy")
-        period = max(self.sc.simulator.durations.get(Skill.OBJECT_DETECTION, 0.0)
-                     * self.time_scale, TICK)
+        rospy, period = ros_module("rospy"), self._detection_period(TICK)
         while not self.stopping.wait(period) and not rospy.is_shutdown():
-            with self._lock:
-                room = self.sim.room
-                seen = [] if self.driving else sorted(
-                    o for o, where in self.sim.world.location.items() if where == room)
-                self.sim.detected.update(seen)
-            self._labels_pub.publish(json.dumps(seen))
+            self._labels_pub.publish(json.dumps(self._seen()))
 
 
 def serve_sim_robot(sc: Scenario, robot: str, time_scale: float, seed: int,

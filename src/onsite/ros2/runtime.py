@@ -11,6 +11,7 @@ short lease, so a node that dies leaves the graph within about a second.
 from __future__ import annotations
 
 import asyncio
+import atexit
 import importlib
 import os
 import threading
@@ -77,7 +78,7 @@ def discovery_env() -> dict[str, str]:
         return {}
     path = str(profile_file())
     return {"RMW_IMPLEMENTATION": os.environ.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp"),
-            **dict.fromkeys(PROFILE_VARIABLES, path)}
+            "FASTDDS_DEFAULT_PROFILES_FILE": path}
 
 
 def interface(name: str) -> type[Any]:
@@ -122,6 +123,7 @@ def node(name: str) -> Any:
         executor.add_node(made)
         threading.Thread(target=_spin, args=(executor,), name="rclpy", daemon=True).start()
         _node.append(made)
+        atexit.register(shutdown)  # a context left up at exit aborts the process
         return made
 
 

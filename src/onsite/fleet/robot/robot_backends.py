@@ -1,5 +1,6 @@
 """Robot backends by name: ``simulated`` (against a world process), ``ros1`` (a ROS 1 robot
-through its ``move_base`` action and services) or a user's ``module:Class``.
+through its ``move_base`` action and services), ``ros2`` (a ROS 2 robot through Nav2's
+``NavigateToPose`` and its services or actions) or a user's ``module:Class``.
 
 Listing the names imports nothing (the command line's help); a user's class is checked to be a
 ``RobotBackend`` or ``BlockingRobotBackend`` subclass before it is called, and any failure to
@@ -33,10 +34,13 @@ ROBOT_BACKENDS.register(SIMULATED, "onsite.fleet.robot.world_backend:WorldBacken
 ROBOT_BACKENDS.register("ros1", "onsite.ros.backend:Ros1Backend",
                         "a ROS 1 robot: move_base navigation, services for the other skills"
                         " (needs its ROS config file)", {"config"})
+ROBOT_BACKENDS.register("ros2", "onsite.ros2.backend:Ros2Backend",
+                        "a ROS 2 robot: Nav2's NavigateToPose, any service or action for the other"
+                        " skills (needs its ROS config file and the ros2 extra)", {"config"})
 
 
 def robot_backend_names() -> list[str]:
-    """The registered robot backends (``simulated``, ``ros1``); nothing is imported."""
+    """The registered robot backends (``simulated``, ``ros1``, ``ros2``); nothing is imported."""
     return ROBOT_BACKENDS.names()
 
 

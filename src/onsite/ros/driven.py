@@ -1,0 +1,102 @@
+"""What a ROS 1 and a ROS 2 robot backend share: the body its calls tell, and one skill call
+dispatched to navigation, the detections topic, an action or a service of the robot's config."""
+
+from __future__ import annotations
+
+import time
+from abc import abstractmethod
+from dataclasses import dataclass, field
+
+from onsite.core.skills import Outcome, Pose, Skill, SkillCall
+from onsite.execution.backend import RobotBackend, Whereabouts
+from onsite.ros.config import ActionInterface, RobotInterfaces, SkillInterface
+from onsite.ros.detections import LatestLabels
+
+
+@dataclass
+class RosBody:
+    """What the robot reports of itself: the place it last reached, what it holds, its pose."""
+
+    room: str | None = None
+    held: list[str] = field(default_factory=list)
+    pose: Pose | None = None
+
+
+class InterfacesBackend(RobotBackend):
+    """A robot driven through the interfaces its config names (``config``); subclasses say how
+    a goal, a service call and the liveness check go over their ROS."""
+
+    config: RobotInterfaces
+    _detections: LatestLabels | None = None
+
+    def __init__(self, robot: str, config: RobotInterfaces):
+        self.robot, self.config, self.body = robot, config, RosBody()
+        self.expected, self.capacity = dict(config.expected), config.capacity
+
+    def no_pose(self, call: SkillCall) -> Outcome | None:
+        """The failure of a navigation to a place with no pose, else None."""
+        if call.pose is not None or call.argument in self.config.places:
+            return None
+        return Outcome.failure(f"no pose for place {call.argument}: the robot's knowledge has "
+                               "none and the ROS config's places do not name it")
+
+    def whereabouts(self) -> Whereabouts:
+        """The room it last drove to and what it picked, as its calls told."""
+        return Whereabouts(self.body.room, tuple(self.body.held))
+
+    async def execute(self, call: SkillCall) -> Outcome:
+        """Run one skill on the robot; a dead ROS or navigation server is a halted robot."""
+        halted = await self._halted()
+        if halted is not None:
+            return halted
+        if call.skill is Skill.NAVIGATION:
+            outcome = self.no_pose(call) or await self._navigate(call)
+        elif call.skill is Skill.OBJECT_DETECTION and self._detections is not None:
+            return await self._detect_on_topic(call)
+        elif isinstance(spec := self.config.interface(call.skill), ActionInterface):
+            outcome = await self._action(call, spec)
+        else:
+            outcome = await self._service(call, spec)
+        self._note(call, outcome)
+        return outcome
+
+    @abstractmethod
+    async def _halted(self) -> Outcome | None:
+        """A halted outcome when the robot's ROS or its navigation server is gone, else None."""
+
+    @abstractmethod
+    async def _navigate(self, call: SkillCall) -> Outcome:
+        """Drive to the call's pose (else the config's pose for its place: there is one)."""
+
+    @abstractmethod
+    async def _action(self, call: SkillCall, spec: ActionInterface) -> Outcome:
+        """Run the skill as the action ``spec`` names."""
+
+    @abstractmethod
+    async def _service(self, call: SkillCall, spec: SkillInterface) -> Outcome:
+        """Run the skill as the service ``spec`` names."""
+
+    async def _detect_on_topic(self, call: SkillCall) -> Outcome:
+        """The first detections after the call: did they hold the label?"""
+        assert self._detections is not None
+        spec, started = self.config.detection, time.monotonic()
+        labels = await self._detections.next_after(started, spec.timeout)
+        if labels is None:
+            halted = await self._halted()
+            return halted or Outcome.failure(f"no detections on {self._detections.topic} within "
+                                             f"{spec.timeout:g} s")
+        took = time.monotonic() - started
+        if call.argument in labels:
+            return Outcome.success(duration=took)
+        return Outcome.failure("object not detected", duration=took)
+
+    def _note(self, call: SkillCall, outcome: Outcome) -> None:
+        """Keep the body's place and hands up to date after a skill that worked."""
+        if not outcome.ok:
+            return
+        if call.skill is Skill.NAVIGATION:
+            self.body.room = call.argument
+        elif call.skill is Skill.PICK:
+            self.body.held.append(call.argument)
+        elif call.skill is Skill.PLACE and self.body.held:
+            self.body.held.pop(0)

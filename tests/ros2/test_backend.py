@@ -1,0 +1,98 @@
+"""The ros2 backend over real DDS against simulated ROS 2 robots: Nav2 goals with feedback,
+skills as services and actions, cancels and deadlines, a server gone from the graph."""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+from ros2proc import Ros2Domain, wait_until
+from rosproc import wait_for_file
+
+FAST, SLOW = 0.01, 0.3
+"""robot1 drives in tenths of a second; robot2 in seconds (long enough to cancel)."""
+
+
+@pytest.fixture(scope="module")
+def configs(ros2: Ros2Domain, sure_house: Path) -> dict[str, Path]:
+    configs: dict[str, Path] = ros2.sim_robots({"robot1": FAST, "robot2": SLOW},
+                                               "--scenario", str(sure_house))
+    return configs
+
+
+def calls(*pairs: tuple[str, str]) -> list[dict[str, object]]:
+    return [{"skill": s, "argument": a} for s, a in pairs]
+
+
+def test_navigate_detect_pick_and_place_over_services(ros2: Ros2Domain, configs: dict[str, Path]) -> None:
+    done = ros2.drive(configs["robot1"], calls(
+        ("navigation", "kitchen"), ("object_detection", "apple"), ("pick", "apple"),
+        ("navigation", "entrance"), ("place", "entrance"), ("navigation", "nowhere")))
+    reasons = [o["reason"] or "ok" for o in done["outcomes"]]
+    assert reasons[:5] == ["ok"] * 5, done
+    assert reasons[5].startswith("no pose for place nowhere")
+    kitchen = yaml.safe_load(configs["robot1"].read_text())["places"]["entrance"]
+    assert done["pose"] == pytest.approx([kitchen["x"], kitchen["y"]], abs=0.01)  # amcl_pose followed
+
+
+def rewritten(config: Path, out: Path, **changes: object) -> Path:
+    """``config`` with its top-level entries ``changes`` replaced, written to ``out``."""
+    data = yaml.safe_load(config.read_text())
+    data.update(changes)
+    out.write_text(yaml.safe_dump(data))
+    return out
+
+
+def test_skills_as_actions_and_detection_on_the_topic(ros2: Ros2Domain, configs: dict[str, Path],
+                                                      tmp_path: Path) -> None:
+    def action(leaf: str) -> dict[str, object]:
+        return {"action": {"name": f"{leaf}_action", "type": "onsite_msgs/action/Skill", "timeout": 5}}
+    config = rewritten(configs["robot1"], tmp_path / "actions.yaml", pick=action("pick"),
+                       place=action("place"), detection={"kind": "topic", "name": "detections"})
+    done = ros2.drive(config, calls(("navigation", "kitchen"), ("object_detection", "orange"),
+                                    ("pick", "orange"), ("pick", "banana"), ("object_detection", "banana")))
+    reasons = [o["reason"] or "ok" for o in done["outcomes"]]
+    assert reasons[:3] == ["ok"] * 3, done
+    assert "ABORTED" in reasons[3] and reasons[4] == "object not detected"
+
+
+def test_a_cancel_cancels_the_goal_and_the_call_says_so(ros2: Ros2Domain, configs: dict[str, Path]) -> None:
+    done = ros2.drive(configs["robot2"], [{"skill": "navigation", "argument": "bathroom",
+                                            "cancel_after": 0.5}])
+    first = done["outcomes"][0]
+    assert first["reason"].startswith("cancelled: navigation to bathroom CANCELED"), done
+    assert first["seconds"] < 3
+
+
+def test_a_deadline_cancels_the_goal(ros2: Ros2Domain, configs: dict[str, Path]) -> None:
+    short = rewritten(configs["robot2"], ros2.logs / "short.yaml", navigation={"timeout": 0.5})
+    done = ros2.drive(short, calls(("navigation", "child_room")))
+    first = done["outcomes"][0]
+    assert first["reason"].startswith("cancelled: timed out after 0.5 s"), done
+    assert first["seconds"] < 3
+
+
+def test_a_sim_robot_killed_mid_goal_halts_the_robot_within_its_liveness(
+        ros2: Ros2Domain, sure_house: Path, tmp_path: Path) -> None:
+    alone = Ros2Domain(tmp_path, ros2.domain + 100)  # its robot2 is the only one
+    try:
+        config = tmp_path / "slow.yaml"
+        sim = alone.sim_robot("robot2", SLOW, config, "--scenario", str(sure_house))
+        wait_for_file(config, sim)
+        driver = alone.start("driver", sys.executable, str(Path(__file__).parent / "drive.py"),
+                             "robot2", str(config), '[{"skill": "navigation", "argument": "child_room"}]')
+        log = tmp_path / "driver.log"
+        wait_until(lambda: "under way" in log.read_text(), 20)
+        os.kill(sim.pid, signal.SIGKILL)
+        killed = time.monotonic()
+        driver.wait(timeout=20)
+        took, out = time.monotonic() - killed, log.read_text()
+    finally:
+        alone.stop()
+    assert "robot halted: the node serving /robot2/navigate_to_pose does not answer" in out, out
+    assert took < 5  # the lease (1 s) and a liveness period (0.5 s), with room for a busy machine
