@@ -221,3 +221,78 @@ def _nested(desc: Any) -> list[str]:
     if node in (Nodetype.ARRAY, Nodetype.SEQUENCE):
         return _nested(rest[0])
     return []
+
+
+MAX_CHUNK_BYTES = 256_000_000
+"""A bag's chunk (ROS 1, MCAP) or compressed message (ROS 2 sqlite3) decompressed: at most this."""
+MAX_INFLATION = 1_000
+"""Decompressed bytes a bag may hold per byte of its files, past the first ``INFLATION_FLOOR``:
+a small file that decompresses to gigabytes (a decompression bomb) is refused, not read for long."""
+INFLATION_FLOOR = 64_000_000
+
+
+class Inflation:
+    """How many decompressed bytes a bag may still give: ``MAX_INFLATION`` per byte of its
+    ``size`` bytes on disk (at least ``INFLATION_FLOOR``); ``take`` refuses what is past it."""
+
+    def __init__(self, size: int) -> None:
+        self.left = max(INFLATION_FLOOR, MAX_INFLATION * size)
+        self.allowed = self.left
+
+    def take(self, count: int, what: str) -> None:
+        """Spend ``count`` bytes on ``what``, or a ValueError saying the bag holds too much."""
+        if count > MAX_CHUNK_BYTES:
+            raise ValueError(f"{what} decompresses to {count:,} bytes; the limit is "
+                             f"{MAX_CHUNK_BYTES:,} (a damaged bag, or a decompression bomb)")
+        self.left -= count
+        if self.left < 0:
+            raise ValueError(f"its chunks decompress to more than {self.allowed:,} bytes, over "
+                             f"{MAX_INFLATION:,} times its size (a damaged bag, or a decompression bomb)")
+
+
+def inflate(kind: str, data: bytes, most: int | None = None) -> bytes:
+    """``data`` decompressed (``kind``: ``bz2``, ``lz4``, ``zstd``, or ``none``/"" for data as
+    is), never holding more than ``most`` bytes (what it declares) nor ``MAX_CHUNK_BYTES``: more
+    is a ValueError (a decompression bomb, or a header that lies), as is a damaged or truncated
+    stream."""
+    most = MAX_CHUNK_BYTES if most is None else min(most, MAX_CHUNK_BYTES)
+    if kind in ("", "none"):
+        out = data
+    else:
+        out = b""
+        rest = data
+        while rest and len(out) <= most:  # one stream after another, as the one-shot functions do
+            unpack = _decompressor(kind)
+            out += unpack.decompress(rest, max_length=most + 1 - len(out))
+            if not unpack.eof and len(out) <= most:
+                raise ValueError(f"a {kind} chunk ends before its end-of-stream marker (truncated)")
+            rest = unpack.unused_data
+    if len(out) > most:
+        raise ValueError(f"a {kind or 'plain'} chunk decompresses to more than the {most:,} bytes "
+                         "it declares (a damaged bag, or a decompression bomb)")
+    return out
+
+
+def _decompressor(kind: str) -> Any:
+    """A streaming decompressor of ``kind`` (``decompress(data, max_length)``, ``eof``,
+    ``unused_data``)."""
+    if kind == "bz2":
+        import bz2
+
+        return bz2.BZ2Decompressor()
+    if kind == "lz4":
+        from lz4.frame import LZ4FrameDecompressor
+
+        return LZ4FrameDecompressor()
+    if kind == "zstd":
+        return zstd_module().ZstdDecompressor()
+    raise ValueError(f"compression {kind!r} is not one a bag uses (bz2, lz4, zstd)")
+
+
+def zstd_module() -> Any:
+    """Zstandard, as rosbags reads it: the standard library's (3.14) or its backport."""
+    try:
+        from compression import zstd
+    except ImportError:
+        from backports import zstd
+    return zstd

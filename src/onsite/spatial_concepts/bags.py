@@ -8,7 +8,11 @@ Bags are read with ``rosbags`` (imported only here, when a bag is read): no ROS 
 
 Reading is total: a damaged, truncated or foreign file, a ``metadata.yaml`` that is too big or
 too deep, a message definition that does not match its type's name (``std_msgs/String``
-defined as ``int32 data``) or a message a reader cannot use is one UsageError line.
+defined as ``int32 data``) or a message a reader cannot use is one UsageError line. So is a
+decompression bomb: every compressed chunk (ROS 1 bz2 and lz4, MCAP lz4 and zstd), message
+(ROS 2 sqlite3, zstd) or file (a ROS 2 bag compressed whole) is decompressed within a bound
+(``bag_messages.Inflation``): what it declares, ``MAX_CHUNK_BYTES``, and in all at most
+``MAX_INFLATION`` times the bag's size.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from bisect import bisect_left, bisect_right
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
@@ -26,10 +31,13 @@ from pydantic import ValidationError
 from onsite.errors import UsageError
 from onsite.limits import MAX_DEPTH, check_shape, flow_depth, one_line, read_text_file
 from onsite.spatial_concepts.bag_messages import (
+    Inflation,
     Reader,
     differing_definition,
+    inflate,
     reader_for,
     short_type,
+    zstd_module,
 )
 from onsite.spatial_concepts.observations import (
     MAX_SESSIONS,
@@ -87,23 +95,110 @@ def _bag_path(path: Path) -> Path:
     return path
 
 
+@dataclass
+class _Bag:
+    """An open bag: its reader, what its decompressed data may still grow to, and its readers
+    whose messages are compressed one by one (decompressed here, within that bound)."""
+
+    reader: AnyReader
+    inflation: Inflation
+    compressed: frozenset[int]
+
+    def raw(self, conn: Any, data: bytes) -> bytes:
+        """A message's bytes as serialised (decompressed when its bag compresses messages)."""
+        if id(conn.owner) not in self.compressed:
+            return data
+        out = inflate("zstd", data)
+        self.inflation.take(len(out), "a message")
+        return out
+
+
 @contextmanager
-def _opened(path: Path) -> Iterator[AnyReader]:
+def _opened(path: Path) -> Iterator[_Bag]:
     """The bag open for reading; what rosbags cannot read is a UsageError naming the bag."""
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
     humble = get_typestore(Stores.ROS2_HUMBLE)  # for ROS 2 bags without type definitions
     bag = _bag_path(path)
-    _check_metadata(bag)
+    inflation = Inflation(_size_on_disk(bag))
+    _check_metadata(bag, inflation, path)
+    _bound_mcap_chunks()
     with _unreadable(path):
         reader = AnyReader([bag], default_typestore=humble)
         reader.open()
     try:
-        yield reader
+        with _unreadable(path):
+            opened = _Bag(reader, inflation, _bound_chunks(reader, inflation))
+        yield opened
     finally:
         with _unreadable(path):
             reader.close()
+
+
+def _size_on_disk(bag: Path) -> int:
+    """The bytes of a ``.bag`` file, or of the files of a ROS 2 bag folder."""
+    if bag.is_dir():
+        return sum(f.stat().st_size for f in bag.iterdir() if f.is_file())
+    return bag.stat().st_size if bag.is_file() else 0
+
+
+def _bound_chunks(reader: AnyReader, inflation: Inflation) -> frozenset[int]:
+    """Bound every chunk's decompression by what it declares, and all of them by ``inflation``
+    (checked here, before a message is read); the ids of the ROS 2 readers whose messages are
+    compressed one by one, which ``_Bag.raw`` decompresses instead of rosbags."""
+    from rosbags.rosbag1 import Reader as Reader1
+
+    compressed = set()
+    for one in reader.readers:
+        if isinstance(one, Reader1):
+            _bound_ros1_chunks(one, inflation)
+        elif (owner := _bound_ros2_chunks(one, inflation)) is not None:
+            compressed.add(owner)
+    return frozenset(compressed)
+
+
+def _bound_ros2_chunks(one: Any, inflation: Inflation) -> int | None:
+    """An MCAP bag's chunks, as its index declares them, within ``inflation``; when the bag
+    compresses its messages one by one, the id of their owner (rosbags is told they are not
+    compressed: ``_Bag.raw`` decompresses them within the bound)."""
+    folder = one.storage  # a bag folder's reader (a lone .mcap or .db3 file's storage itself)
+    for storage in getattr(folder, "storages", [folder]):
+        for chunk in getattr(storage, "chunks", []):  # MCAP's chunk index
+            inflation.take(chunk.uncompressed_size, f"the chunk at byte {chunk.chunk_start_offset:,}")
+    if folder.metadata.compression_mode != "message":
+        return None
+    folder.metadata = folder.metadata._replace(compression_mode=None)
+    return id(folder)  # the owner of its connections
+
+
+def _bound_ros1_chunks(one: Any, inflation: Inflation) -> None:
+    """A ROS 1 bag's chunks: each declares its size decompressed (its header's ``size``), which
+    ``inflation`` must allow; each is decompressed to at most that."""
+    from rosbags.rosbag1.reader import Header, RecordType, decompressors
+
+    kinds = {id(f): k for k, f in decompressors.items()}
+    for pos, chunk in list(one.chunks.items()):
+        one.bio.seek(pos)
+        declared = Header.read(one.bio, RecordType.CHUNK).get_uint32("size")
+        inflation.take(declared, f"the chunk at byte {pos:,}")
+        kind = kinds.get(id(chunk.decompressor))
+        if kind is None:
+            raise ValueError(f"the chunk at byte {pos:,} has a compression onsite cannot bound")
+        one.chunks[pos] = chunk._replace(decompressor=partial(inflate, kind, most=declared))
+
+
+def _bound_mcap_chunks() -> None:
+    """rosbags decompresses an MCAP chunk whole, then compares it with its declared size: here
+    it stops past that size (and past ``MAX_CHUNK_BYTES``); a valid chunk reads the same."""
+    from rosbags.rosbag2 import storage_mcap
+
+    for kind in ("lz4", "zstd"):
+        storage_mcap.DECOMPRESSORS[kind] = partial(_mcap_inflate, kind)
+
+
+def _mcap_inflate(kind: str, data: bytes, size: int) -> bytes:
+    return inflate(kind, data, size)
 
 
 @contextmanager
@@ -119,16 +214,33 @@ def _unreadable(path: Path) -> Iterator[None]:
         raise UsageError(f"{path}: {NOT_A_BAG} ({said})", param="bag") from None
 
 
-def _check_metadata(bag: Path) -> None:
-    """A ROS 2 folder's ``metadata.yaml``: small, YAML, and not too deep or aliased to read."""
+def _check_metadata(bag: Path, inflation: Inflation, path: Path) -> None:
+    """A ROS 2 folder's ``metadata.yaml``: small, YAML, and not too deep or aliased to read;
+    the files of a bag compressed whole decompress within ``inflation``."""
     meta = bag / "metadata.yaml"
     if not bag.is_dir() or not meta.is_file():
         return
     try:
         text = read_text_file(meta, "bag's metadata.yaml", MAX_METADATA_BYTES)
-        check_shape(_yaml(text, meta), str(meta))
+        data = _yaml(text, meta)
+        check_shape(data, str(meta))
     except UsageError as err:
         raise UsageError(str(err), param="bag") from None
+    info = data.get("rosbag2_bagfile_information") if isinstance(data, dict) else None
+    if isinstance(info, dict) and str(info.get("compression_mode", "")).lower() == "file":
+        with _unreadable(path):
+            for name in info.get("relative_file_paths") or []:
+                _check_compressed_file(bag / Path(str(name)).name, inflation)
+
+
+def _check_compressed_file(file: Path, inflation: Inflation) -> None:
+    """A file of a bag compressed whole decompresses within ``inflation`` (counted as it is
+    streamed, before rosbags writes it out)."""
+    if not file.is_file():
+        return  # rosbags names the missing file
+    with zstd_module().open(file, "rb") as stream:
+        while piece := stream.read(1 << 20):
+            inflation.take(len(piece), f"{file.name}")
 
 
 def _yaml(text: str, meta: Path) -> Any:
@@ -146,7 +258,8 @@ def _yaml(text: str, meta: Path) -> Any:
 
 def _read_streams(path: Path, topics: BagTopics) -> tuple[dict[str, Stream], int]:
     """Each wanted topic's values in time order, and the bag's start time (ns)."""
-    with _opened(path) as reader:
+    with _opened(path) as bag:
+        reader = bag.reader
         readers: dict[str, list[tuple[str, Reader]]] = {}
         for param, topic in topics.wanted().items():
             readers.setdefault(topic, []).append((param, _topic_reader(reader, param, topic, path)))
@@ -154,7 +267,7 @@ def _read_streams(path: Path, topics: BagTopics) -> tuple[dict[str, Stream], int
         with _unreadable(path):
             start = reader.start_time
         connections = [c for c in reader.connections if c.topic in readers]
-        for conn, t, msg in _messages(reader, connections, path):
+        for conn, t, msg in _messages(bag, connections, path):
             where = f"{path}: {conn.topic} at {(t - start) / 1e9:.3f} s"
             for param, read in readers[conn.topic]:
                 streams[param].append((t, _value(read, msg, param, where)))
@@ -164,11 +277,11 @@ def _read_streams(path: Path, topics: BagTopics) -> tuple[dict[str, Stream], int
         return streams, start
 
 
-def _messages(reader: AnyReader, connections: list[Any], path: Path) -> Iterator[tuple[Any, int, Any]]:
+def _messages(bag: _Bag, connections: list[Any], path: Path) -> Iterator[tuple[Any, int, Any]]:
     """The connections' messages in time order, deserialised; a damaged one is a UsageError."""
     with _unreadable(path):
-        for conn, t, raw in reader.messages(connections=connections):
-            yield conn, t, reader.deserialize(raw, conn.msgtype)
+        for conn, t, raw in bag.reader.messages(connections=connections):
+            yield conn, t, bag.reader.deserialize(bag.raw(conn, raw), conn.msgtype)
 
 
 def _topic_reader(reader: AnyReader, param: str, topic: str, path: Path) -> Reader:
