@@ -11,11 +11,14 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin
 from rosbags.rosbag2 import Writer as Writer2
 from rosbags.typesys import Stores, get_typestore
 
+from helpers import loads_or_one_line
 from onsite.spatial_concepts import bag_messages
 from onsite.spatial_concepts.bag_messages import inflate, zstd_module
 from onsite.spatial_concepts.bags import read_bag
@@ -166,3 +169,27 @@ def test_inflate_holds_streams_and_refuses_truncation() -> None:
     for wrong in (bz2.compress(b"abc" * 100)[:-8], b"not bz2"):
         with pytest.raises((ValueError, OSError)):
             inflate("bz2", wrong, 1_000)
+
+
+@pytest.fixture(scope="module")
+def small_bags(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
+    """A small valid ROS 1 bag of each compression, as bytes."""
+    tmp = tmp_path_factory.mktemp("bags")
+    return {fmt: ros1_bag(tmp / f"{fmt}.bag", fmt, words="kitchen " * 50).read_bytes()
+            for fmt in ("bz2", "lz4")}
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(fmt=st.sampled_from(["bz2", "lz4"]), size=st.integers(0, 2**32 - 1),
+       flips=st.lists(st.tuples(st.integers(0, 10**6), st.integers(0, 255)), max_size=3))
+def test_any_declared_size_or_damaged_chunk_reads_or_is_one_line(
+        small_bags: dict[str, bytes], tmp_path: Path, fmt: str, size: int,
+        flips: list[tuple[int, int]]) -> None:
+    path = tmp_path / f"fuzz-{fmt}.bag"
+    path.write_bytes(small_bags[fmt])
+    _set_ros1_size(path, size)
+    data = bytearray(path.read_bytes())
+    for at, value in flips:
+        data[at % len(data)] = value
+    path.write_bytes(bytes(data))
+    loads_or_one_line(read_bag, path)
