@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 import urllib.request
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import pytest
 from served import APPLE, BANANA, Served
@@ -129,3 +131,25 @@ def test_the_event_stream_tells_of_a_task_and_its_steps(service: Served) -> None
     kinds = {(e["event"], e.get("state") or e.get("phase")) for e in seen}
     assert {("task", "planning"), ("task", "running"), ("step", "started"),
             ("step", "finished"), ("task", "succeeded")} <= kinds
+
+
+def _rss_mb(pid: int) -> float:
+    status = Path(f"/proc/{pid}/status").read_text()
+    return int(next(line for line in status.splitlines() if line.startswith("VmRSS:")).split()[1]) / 1024
+
+
+def test_many_tasks_from_many_clients_all_end_none_lost_or_run_twice(service: Served) -> None:
+    """40 tasks from 10 clients at once, ten asking for each of four objects: each object is
+    fetched once, every other request refused saying why; every id distinct, every task ended."""
+    asked = [f"Find the {o}." for o in ("car toy", "chips bag", "cracker box", "pig doll")] * 10
+    with ThreadPoolExecutor(10) as pool:
+        ids = list(pool.map(service.submit, asked))
+    assert len(set(ids)) == len(ids) == 40
+    ended = [service.ended(i, timeout=120) for i in ids]
+    states = [t["state"] for t in ended]
+    assert states.count("succeeded") == 4 and states.count("refused") == 36
+    assert all(("already delivered" in t["reason"] or "being fetched by task" in t["reason"])
+               for t in ended if t["state"] == "refused")
+    delivered = [f["object"] for t in ended for f in t["fates"] if f["fate"] == "delivered"]
+    assert sorted(delivered) == ["car_toy", "chips_bag", "cracker_box", "pig_doll"]
+    assert service.proc is not None and _rss_mb(service.proc.pid) < 1000

@@ -52,12 +52,13 @@ _planning = asyncio.Lock()
 """One task is planned at a time: the language model answers one request at a time."""
 
 
-async def plan_task(task: Task, lookout: Lookout, planners: Planners,
-                    backlog: Mapping[str, float]) -> tuple[TaskPlan | None, str]:
+async def plan_task(task: Task, lookout: Lookout, planners: Planners, backlog: Mapping[str, float],
+                    claimed: Mapping[str, int]) -> tuple[TaskPlan | None, str]:
     """The task's plan (each subtask to the robot expected to finish it first counting the
     work queued for it, ``backlog``), and why it is refused ("" when it is not): nothing known
-    asked for, an object already delivered by an earlier task, a subtask no robot can take, no
-    robot live."""
+    asked for, every object asked for already delivered or being fetched by another task
+    (``claimed``; those are left out of a task that asks for others too), a subtask no robot
+    can take, no robot live."""
     site, knowledge = await lookout.knowledge()
     if not knowledge:
         return None, f"no robot is live on fleet {lookout.household.name}"
@@ -73,12 +74,13 @@ async def plan_task(task: Task, lookout: Lookout, planners: Planners,
         return made, (f"the instruction names no object the robots know{unresolved}"
                       + (f": {notes}" if notes else ""))
     world = await lookout.world()
-    done = set(world.delivered) if world is not None else set()
-    gone = [st.object for st in decomposition.subtasks if st.object in done]
-    if gone:
-        if len(gone) == len(decomposition.subtasks):
-            return made, f"already delivered by an earlier task: {', '.join(gone)}"
-        made = _without(made, done)
+    gone = {o: "already delivered by an earlier task" for o in (world.delivered if world else [])}
+    gone.update({o: f"being fetched by task {t}" for o, t in claimed.items() if o not in gone})
+    asked = [st.object for st in decomposition.subtasks]
+    if all(o in gone for o in asked):
+        return made, "; ".join(f"{o}: {gone[o]}" for o in asked)
+    if any(o in gone for o in asked):
+        made = _without(made, gone)
     left = [f"{st.id} ({st.object})" for st in made.decomposition.subtasks if st.id not in made.allocation]
     if left:
         return made, f"no live robot can take {', '.join(left)}"
@@ -123,12 +125,12 @@ def _sooner(st: Subtask, chosen: Assignment, ctx: PlanningContext, queued: Mappi
     return best
 
 
-def _without(made: TaskPlan, delivered: set[str]) -> TaskPlan:
-    """The plan without the subtasks whose objects are delivered already, saying so."""
+def _without(made: TaskPlan, gone: Mapping[str, str]) -> TaskPlan:
+    """The plan without the subtasks whose objects are delivered or being fetched, saying so."""
     d = made.decomposition
-    kept = [st for st in d.subtasks if st.object not in delivered]
-    note = "already delivered by an earlier task, left out: " + ", ".join(
-        st.object for st in d.subtasks if st.object in delivered)
+    kept = [st for st in d.subtasks if st.object not in gone]
+    note = "left out: " + "; ".join(f"{st.object}: {gone[st.object]}" for st in d.subtasks
+                                   if st.object in gone)
     decomposition = Decomposition(subtasks=kept, status=d.status, unresolved=d.unresolved,
                                   notes=[*d.notes, note])
     ids = {st.id for st in kept}

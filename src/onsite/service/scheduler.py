@@ -125,7 +125,8 @@ class Scheduler:
         self.store.update(task.id, state=TaskState.PLANNING, reason="")
         self._changed(task.id)
         try:
-            planned, refusal = await plan_task(task, self.lookout, self.planners, self.backlog())
+            planned, refusal = await plan_task(task, self.lookout, self.planners, self.backlog(),
+                                               self.claimed())
         except Exception as err:  # a planner or model failure ends this task, not the service
             log.warning("task %d: planning failed: %s", task.id, err)
             self._end(task.id, TaskState.FAILED, f"planning failed: {err}")
@@ -151,6 +152,11 @@ class Scheduler:
             for a in (task.plan.allocation.values() if task.plan else ()):
                 work[a.robot] = work.get(a.robot, 0.0) + (a.expected_cost or 0.0)
         return work
+
+    def claimed(self) -> dict[str, int]:
+        """The objects the tasks planned and waiting or running are fetching, and by which task."""
+        return {st.object: task.id for task in self.store.tasks([TaskState.QUEUED, TaskState.RUNNING])
+                if task.plan for st in task.plan.decomposition.subtasks}
 
     async def _dispatch_loop(self) -> None:
         while True:
