@@ -46,6 +46,7 @@ class Served:
     root: Path
     name: str
     time_scale: float
+    extra: tuple[str, ...] = ()
     port: int = field(default_factory=free_port)
     proc: subprocess.Popen[bytes] | None = None
     starts: int = 0
@@ -64,7 +65,7 @@ class Served:
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "onsite", "serve", "--planner", "grounded", "--model", "scripted",
              "--knowledge", "paper_tables", "--time-scale", str(self.time_scale), "--port",
-             str(self.port), "--data", str(self.data), "--fleet-name", self.name],
+             str(self.port), "--data", str(self.data), "--fleet-name", self.name, *self.extra],
             stdout=log, stderr=subprocess.STDOUT, env=self.env)
         wait_for("the service to answer", self._healthy, 120.0, 0.1)
         return self

@@ -10,9 +10,11 @@ import sys
 from pathlib import Path
 
 import pytest
-from served import Served
+from served import Served, free_port, wait_for
 
 from onsite.cli import run_cli
+from onsite.errors import OnsiteError
+from onsite.service.client import Client
 
 
 @pytest.fixture
@@ -108,3 +110,63 @@ def test_a_second_service_on_the_same_folder_is_refused(service: Served) -> None
 def test_serve_refuses_what_it_cannot_do_safely(tmp_path: Path, args: list[str], says: str) -> None:
     done = _serve(tmp_path, *args)
     assert done.returncode == 2 and says in done.stderr and done.stderr.count("\n") == 1
+
+
+def _self_signed(folder: Path) -> tuple[Path, Path]:
+    """A certificate for 127.0.0.1 and its key (PEM files), as a user's own CA would sign."""
+    import datetime
+    import ipaddress
+
+    from cryptography import x509
+    from cryptography.hazmat.primitives import hashes, serialization
+    from cryptography.hazmat.primitives.asymmetric import ec
+    from cryptography.x509.oid import NameOID
+
+    key = ec.generate_private_key(ec.SECP256R1())
+    name = x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, "127.0.0.1")])
+    now = datetime.datetime.now(datetime.UTC)
+    cert = (x509.CertificateBuilder().subject_name(name).issuer_name(name).public_key(key.public_key())
+            .serial_number(x509.random_serial_number()).not_valid_before(now)
+            .not_valid_after(now + datetime.timedelta(days=1))
+            .add_extension(x509.SubjectAlternativeName([x509.IPAddress(ipaddress.ip_address("127.0.0.1"))]),
+                           critical=False)
+            .add_extension(x509.BasicConstraints(ca=True, path_length=None), critical=True)
+            .sign(key, hashes.SHA256()))
+    cert_file, key_file = folder / "cert.pem", folder / "key.pem"
+    cert_file.write_bytes(cert.public_bytes(serialization.Encoding.PEM))
+    key_file.write_bytes(key.private_bytes(serialization.Encoding.PEM, serialization.PrivateFormat.PKCS8,
+                                           serialization.NoEncryption()))
+    return cert_file, key_file
+
+
+def test_a_service_on_a_given_fleet_over_tls(service: Served, tmp_path: Path) -> None:
+    """A service on a fleet it did not start (the shared one's), over HTTPS; stopping it leaves
+    that fleet up."""
+    cert, key = _self_signed(tmp_path)
+    state = json.loads((service.root / "cache" / "fleet" / f"{service.name}.json").read_text())
+    port = free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "onsite", "serve", "--fleet", "--fleet-name", service.name, "--connect",
+         state["endpoint"], "--port", str(port), "--tls-cert", str(cert), "--tls-key", str(key),
+         "--data", str(tmp_path / "data"), "--planner", "grounded", "--model", "scripted"],
+        env=service.env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        anonymous = Client(f"https://127.0.0.1:{port}", "", cafile=str(cert))
+        wait_for("the TLS service", lambda: _answers(anonymous), 60, 0.1)
+        client = Client(f"https://127.0.0.1:{port}", (tmp_path / "data" / "token").read_text().strip(),
+                        cafile=str(cert))
+        assert sorted(r["robot"] for r in client.call("GET", "/v1/robots")) == ["robot1", "robot2"]
+        with pytest.raises(OnsiteError):
+            Client(f"http://127.0.0.1:{port}", "").call("GET", "/v1/health")  # plain HTTP: no answer
+    finally:
+        proc.terminate()
+        _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 0, err
+    assert len(service.client().call("GET", "/v1/robots")) == 2  # its fleet is not stopped
+
+
+def _answers(client: Client) -> bool:
+    try:
+        return bool(client.call("GET", "/v1/health"))
+    except OnsiteError:
+        return False

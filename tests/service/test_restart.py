@@ -18,7 +18,9 @@ from served import APPLE, BANANA, Served, wait_for
 @pytest.fixture(scope="module")
 def slow(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Served]:
     root = tmp_path_factory.mktemp("slow")
-    served = Served(root, "r" + root.name.replace("_", "")[-10:], 0.1)
+    (root / "seen").mkdir()
+    served = Served(root, "r" + root.name.replace("_", "")[-10:], 0.1,
+                    ("--record-observations", str(root / "seen" / "obs.jsonl")))
     try:
         yield served.start()
     finally:
@@ -55,6 +57,7 @@ def test_a_service_killed_mid_task_resumes_its_tasks_running_every_skill_once(sl
     calls_after, applied_after = _counts(slow)
     ran = sum(_steps(t) for t in [finished, *ended])
     assert calls_after - calls == applied_after - applied == ran  # none ran twice, none lost
+    assert (slow.root / "seen" / "obs.robot1.jsonl").stat().st_size > 0  # what they saw, opted in
 
 
 def test_a_running_task_cancelled_stops_on_its_robots(slow: Served) -> None:

@@ -4,7 +4,7 @@ page); with no fleet given it starts a simulated household fleet of its own and 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -51,6 +51,10 @@ def serve_command(
         "--busy-timeout", low=0, high=MAX_SECONDS, metavar="SECONDS",
         help="How long a task waits for a robot still finishing a call of a run before this "
              "service's restart.")] = 30.0,
+    record_observations: Annotated[Path | None, typer.Option(
+        "--record-observations", metavar="FILE", dir_okay=False, show_default=False,
+        help="Append what each task's robots saw to FILE's per-robot logs (obs.jsonl -> "
+             "obs.ROBOT.jsonl), for onsite learn --observations.")] = None,
     seed: Annotated[int, seed_option("of the simulated world, of learning and of planning")] = 0,
 ) -> None:
     """Serve the household: take tasks over HTTP at any time, queue them, run them on the
@@ -69,16 +73,22 @@ def serve_command(
                          param="wait_robots")
     if not fleet.fleet and (fleet.connect or fleet.zenoh_config is not None):
         raise UsageError("--connect and --zenoh-config name a fleet's router: add --fleet")
+    if record_observations is not None:
+        from onsite.experience import check_log_template
+
+        check_log_template(record_observations)
     folder = data or default_data()
     lock = DataLock(folder)
     try:
-        _serve(folder, planner, model, fleet, scenario, knowledge, time_scale, listen, busy_timeout, seed)
+        _serve(folder, planner, model, fleet, scenario, knowledge, time_scale, listen,
+               {"busy_timeout": busy_timeout, "observations": record_observations}, seed)
     finally:
         lock.release()
 
 
 def _serve(folder: Path, planner: str, model: ModelChoice, fleet: FleetChoice, scenario: str,
-           knowledge: str, time_scale: float, listen: Listen, busy_timeout: float, seed: int) -> None:
+           knowledge: str, time_scale: float, listen: Listen, settings: dict[str, Any],
+           seed: int) -> None:
     """The service on ``folder``'s task database, on the fleet given or on one of its own."""
     from dataclasses import replace
 
@@ -97,7 +107,7 @@ def _serve(folder: Path, planner: str, model: ModelChoice, fleet: FleetChoice, s
             typer.echo(f"starting (or taking over) the simulated fleet {name} at time scale "
                        f"{time_scale:g}", err=True)
             household = own_fleet(name, scenario, knowledge, time_scale, seed)
-        household = replace(household, busy_timeout=busy_timeout)
+        household = replace(household, **settings)
         try:
             serve(store, household, planners, listen, folder, typer.echo)
         finally:

@@ -166,6 +166,7 @@ async def run_task(task: Task, planner: PlannerProtocol, household: Household, j
     assert task.plan is not None
     replay = _journaled(journal) if resumed else None
     spec = run_spec(instruction=task.instruction, planner=planner, journal=journal,
+                    record_observations=household.observations,
                     given=GivenPlan(decomposition=task.plan.decomposition,
                                     allocation=task.plan.allocation))
     try:

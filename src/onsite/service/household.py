@@ -36,13 +36,15 @@ from onsite.site import Site
 
 @dataclass(frozen=True)
 class Household:
-    """Fleet ``name`` at ``endpoints``; ``owned`` when this service started it (it stops it)."""
+    """Fleet ``name`` at ``endpoints``; ``owned`` when this service started it (it stops it);
+    ``observations``: each task's robots append what they saw to their logs (opt-in)."""
 
     name: str
     endpoints: Endpoints
     owned: bool = False
     wait_timeout: float = 10.0
     busy_timeout: float = 30.0
+    observations: Path | None = None
 
     def provider(self, robots: list[str], replay: dict[str, list[Recorded]] | None = None) -> Fleet:
         """The fleet as one task's robot provider: those robots only (resuming: its calls)."""
