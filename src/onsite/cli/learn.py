@@ -20,10 +20,15 @@ from onsite.errors import UsageError
 
 if TYPE_CHECKING:
     from onsite.knowledge import KnowledgeSet
+    from onsite.occupancy import OccupancyMap
     from onsite.scenario import Scenario
     from onsite.spatial_concepts import Learned, Observation
 
 SeedOpt = Annotated[int, seed_option("for the generated sessions and the learner")]
+MapOpt = Annotated[Path | None, typer.Option(
+    "--map", metavar="YAML", dir_okay=False, show_default=False,
+    help="The robot's own map (map_server YAML with its PGM or PNG): places whose region or "
+         "goal lies in a wall or unmapped space are named.")]
 KnowledgeSeedOpt = Annotated[int, seed_option("the knowledge is learned with (for learned knowledge)")]
 
 
@@ -94,6 +99,7 @@ def learn_command(
     as_json: JsonFlag = False,
     no_cache: Annotated[bool, typer.Option("--no-cache", help="Learn again, ignore the cache.")]
     = False,
+    map_file: MapOpt = None,
 ) -> None:
     """Learn every robot's knowledge (or one robot's from a log or a rosbag), print and save it.
 
@@ -108,6 +114,7 @@ def learn_command(
     if folder is not None and folder.exists() and not folder.is_dir():
         raise UsageError(f"--out {folder}: is a file; give a folder for the ROBOT.json files")
     bag.check_unused()
+    grid = _grid(map_file)
     own = log.observations is not None or bag.bag is not None
     with progress_bar("learning sessions") as bar:
         tick = _with_stage_lines(bar)
@@ -120,6 +127,7 @@ def learn_command(
     if own:  # after the outputs: an error stays the first line
         for k in knowledge.values():
             _report_place_names(k.source)
+    _report_on_map(knowledge, grid)
     if as_json:
         typer.echo(json.dumps({r: x.to_data() for r, x in sessions.items()}, indent=2, allow_nan=False))
     else:
@@ -193,6 +201,26 @@ def _learn_scenario(scenario: str, log: RobotLog, seed: int, visits: int | None,
     return {}, learned_knowledge(sc, seed=seed, visits=visits, use_cache=use_cache, progress=tick)
 
 
+def _grid(map_file: Path | None) -> OccupancyMap | None:
+    """The robot's map, read (one line if it cannot be)."""
+    from onsite.occupancy import load_map
+
+    return None if map_file is None else load_map(map_file)
+
+
+def _report_on_map(knowledge: KnowledgeSet, grid: OccupancyMap | None) -> None:
+    """Name each learned place that lies in a wall or in unmapped space of the map."""
+    if grid is None:
+        return
+    from onsite.spatial_concepts.on_map import place_notes
+
+    lines = [line for k in knowledge.values() for line in place_notes(k, grid)]
+    for line in lines:
+        note(line)
+    if not lines:
+        note(f"every learned place is on free space of the map {grid.source}")
+
+
 @knowledge_app.command("plot")
 def knowledge_plot(
     scenario: ScenarioOpt,
@@ -200,6 +228,7 @@ def knowledge_plot(
     seed: KnowledgeSeedOpt = 0,
     out: Annotated[Path, typer.Option("--out", metavar="PNG", help="PNG file to write.")] = Path(
         "knowledge.png"),
+    map_file: MapOpt = None,
 ) -> None:
     """Draw each robot's learned regions on the floor plan and its P(place | object) heatmap."""
     from onsite.cli.render import console
@@ -207,8 +236,9 @@ def knowledge_plot(
 
     if out.suffix.lower() != ".png" or out.is_dir():
         raise UsageError(f"--out {out}: give a file name ending in .png")
+    grid = _grid(map_file)
     sc, ks = _knowledge_of(scenario, knowledge, seed)
-    console.print(f"wrote {plot_knowledge(ks, out, sc)}")
+    console.print(f"wrote {plot_knowledge(ks, out, sc, grid)}")
 
 
 @knowledge_app.command("show")

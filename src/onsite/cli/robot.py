@@ -110,6 +110,13 @@ def serve_command(
         "--deliver-to", metavar="PLACE", show_default=False,
         help="With no scenario: the taught place this robot brings what it finds to (default: "
              "the run says, with onsite run --deliver-to PLACE or in the request).")] = None,
+    map_file: Annotated[Path | None, typer.Option(
+        "--map", metavar="YAML", dir_okay=False, show_default=False,
+        help="The robot's own map (map_server YAML with its PGM or PNG): each place's goal goes "
+             "to the nearest free cell --clearance from walls; places in walls are named.")] = None,
+    clearance: Annotated[float, number_option(
+        "--clearance", low=0, high=10, metavar="METRES",
+        help="How far a place's goal keeps from walls and unmapped space on --map.")] = 0.3,
     setup_timeout: Annotated[float, number_option(
         "--setup-timeout", low=0, above=True, high=MAX_DURATION, metavar="SECONDS",
         help="How long the backend's setup (connecting to the robot) may take.")] = SETUP_TIMEOUT,
@@ -122,7 +129,8 @@ def serve_command(
     bag.check_unused()
     if scenario is None and backend in (None, SIMULATED):
         scenario = default_scenario()
-    options = RobotOptions(robot=robot, scenario=scenario, deliver_to=deliver_to,
+    options = RobotOptions(robot=robot, scenario=scenario, deliver_to=deliver_to, map=map_file,
+                           clearance=clearance,
                            endpoints=endpoints(connect, listen, zenoh_config, links), fleet=fleet.name,
                            knowledge=knowledge, observations=observations, backend=backend,
                            backend_config=ros_config,

@@ -11,6 +11,7 @@ import numpy as np
 from onsite.extras import require
 from onsite.files import atomic_output
 from onsite.knowledge import RobotKnowledge
+from onsite.occupancy import OccupancyMap
 from onsite.scenario import Scenario
 from onsite.spatial_concepts.learn_knowledge import Learned
 from onsite.spatial_concepts.observations import Observation
@@ -39,13 +40,17 @@ def _figure(size: tuple[float, float], what: str) -> Figure:
 
 
 def plot_knowledge(
-    knowledge: dict[str, RobotKnowledge], path: Path, scenario: Scenario | None = None
+    knowledge: dict[str, RobotKnowledge], path: Path, scenario: Scenario | None = None,
+    grid: OccupancyMap | None = None,
 ) -> Path:
-    """Write one row per robot (floor plan with 2-sigma ellipses, heatmap) to a PNG."""
+    """Write one row per robot (floor plan with 2-sigma ellipses, heatmap) to a PNG; drawn on
+    the robot's own map when ``grid`` is given (free white, unknown grey, occupied black)."""
     rows = len(knowledge)
     fig = _figure((15, 5.6 * rows), "a knowledge plot")
     axes = fig.subplots(rows, 2, squeeze=False, gridspec_kw={"width_ratios": [1.1, 1]})
     for k, (plan, heat) in zip(knowledge.values(), axes, strict=True):
+        if grid is not None:
+            _occupancy(plan, grid)
         _floor_plan(plan, k, scenario)
         _heatmap(heat, k)
     fig.tight_layout()
@@ -79,6 +84,13 @@ def _floor_plan(ax: Axes, k: RobotKnowledge, scenario: Scenario | None) -> None:
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_title(f"{k.robot}: learned regions (2-sigma ellipses)")
+
+
+def _occupancy(ax: Axes, grid: OccupancyMap) -> None:
+    """The occupancy grid under the plan, in the map frame (its origin's yaw aside)."""
+    shade = np.choose(grid.cells, [1.0, 0.75, 0.0])  # free, unknown, occupied
+    ax.imshow(shade, cmap="gray", vmin=0.0, vmax=1.0, origin="lower", extent=grid.extent(),
+              interpolation="nearest", zorder=0)
 
 
 def _ellipse(cov: np.ndarray, sigmas: float) -> tuple[float, float, float]:

@@ -56,6 +56,8 @@ class RobotOptions:
     seed: int = 0
     setup_timeout: float = SETUP_TIMEOUT
     deliver_to: str | None = None
+    map: Path | None = None
+    clearance: float = 0.3
 
 
 def robot_knowledge(sc: Scenario | None, robot: str, options: RobotOptions) -> RobotKnowledge:
@@ -75,6 +77,23 @@ def robot_knowledge(sc: Scenario | None, robot: str, options: RobotOptions) -> R
     from onsite.fleet.robot.own_knowledge import own_knowledge
 
     return own_knowledge(options.knowledge or "learned", sc, robot, seed=options.seed)
+
+
+def on_its_map(knowledge: RobotKnowledge, options: RobotOptions) -> RobotKnowledge:
+    """The knowledge with each place's goal on free space of the robot's map (if it has one),
+    each goal moved and each region in a wall said once at start."""
+    if options.map is None:
+        return knowledge
+    from onsite.occupancy import load_map
+    from onsite.spatial_concepts.on_map import on_free_space, place_notes
+
+    grid = load_map(options.map)
+    for line in place_notes(knowledge, grid):
+        log.warning("%s", line)
+    moved, notes = on_free_space(knowledge, grid, options.clearance)
+    for line in notes:
+        log.warning("%s", line)
+    return moved
 
 
 def user_backend(spec: str, robot: str, config: Path | None = None) -> AnyBackend:
@@ -151,7 +170,7 @@ def check_own_knowledge(options: RobotOptions) -> None:
 async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) -> None:
     """Run one robot until ``stop`` is set (or SIGTERM/SIGINT)."""
     sc = check_options(options)
-    knowledge = robot_knowledge(sc, options.robot, options)
+    knowledge = on_its_map(robot_knowledge(sc, options.robot, options), options)
     if options.backend_config is not None and options.backend in (None, SIMULATED):
         raise UsageError("a ROS config file is for a ROS robot backend (ros1)", param="ros_config")
     raw = (None if options.backend in (None, SIMULATED)
