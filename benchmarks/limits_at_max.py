@@ -1,0 +1,318 @@
+"""Benchmark: every documented maximum of docs/limits.md, measured at the limit.
+
+Each case builds an input at one documented maximum and runs the real command (``python -m
+onsite ...`` in its own process, as a user would, with its own empty cache) or the function
+the command reads it with, and prints the wall time and what came out:
+
+- a scenario with 100 zones, 100 robots and 5,000 objects (``MAX_ZONES``, ``MAX_ROBOTS``,
+  ``MAX_OBJECTS``), loaded, then planned and run with the scripted model (``onsite run
+  --model scripted``: learning every robot's knowledge first);
+- a zone of 500 rooms (``MAX_ROOMS_PER_ZONE``) with 1,000 doors, run likewise;
+- an instruction of 2,000 characters (``MAX_INSTRUCTION_CHARS``), run on the paper's house;
+- a teaching log of 30,000 sessions (``observations.MAX_SESSIONS``) learned (``onsite learn``),
+  and one of 100 sessions of 1,000 objects and 4,096 features each (``MAX_BAG``, ``MAX_FEATURES``);
+- learning at 10,000 visits a room (``MAX_VISITS_PER_ROOM``) on the paper's house;
+- a knowledge file of about 16 MB (500 places), checked (``onsite knowledge check``);
+- a saved run of 20,000 steps viewed (``onsite view --html``);
+- a run journal of about 200 MB read back (``read_journal``, what ``run --resume`` reads);
+- a task set at its 2 MB limit read (``read_tasks``), and a ROS config of about 1 MB read.
+
+A case that does not end within ``--timeout`` seconds is reported as such. The last line is
+one JSON object of every figure, with the seed, sizes and machine.
+
+    python benchmarks/limits_at_max.py [--only NAME ...] [--timeout S] [--seed N] [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from onsite import limits
+from onsite.fleet.run.journal import (
+    MAX_JOURNAL_BYTES,
+    CallAnswered,
+    CallSent,
+    Journal,
+    PlanMade,
+    RunStarted,
+    read_journal,
+)
+from onsite.knowledge import MAX_FILE_BYTES, MAX_PLACES, ObjectPresence, Place, RobotKnowledge
+from onsite.ros.config import MAX_CONFIG_BYTES, load_ros_config
+from onsite.spatial_concepts import synthetic, write_observations
+from onsite.spatial_concepts.observations import MAX_BAG, MAX_FEATURES, MAX_SESSIONS, Observation
+
+DEMO = "Could you please find an apple and a banana?"
+
+
+@dataclass
+class Case:
+    """One maximum: what it is, and how to build and run its input in ``folder``."""
+
+    name: str
+    limit: str
+    run: Callable[[Path, argparse.Namespace], dict[str, Any]]
+
+
+def onsite(args: list[str], folder: Path, timeout: float) -> dict[str, Any]:
+    """Run the command line in its own process with an empty cache; wall seconds and outcome."""
+    env = {**os.environ, "ONSITE_CACHE_DIR": str(folder / "cache")}
+    start = time.perf_counter()
+    try:
+        out = subprocess.run([sys.executable, "-m", "onsite", *args], capture_output=True, text=True,
+                             env=env, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return {"seconds": round(time.perf_counter() - start, 1), "finished": False}
+    lines = [ln for ln in out.stdout.splitlines() if ln.strip()]
+    return {"seconds": round(time.perf_counter() - start, 1), "finished": True, "exit": out.returncode,
+            "said": (lines[-1] if out.returncode == 0 and lines else out.stderr.strip()[-300:])}
+
+
+def timed(call: Callable[[], object]) -> dict[str, Any]:
+    """Wall seconds of ``call`` in this process."""
+    start = time.perf_counter()
+    call()
+    return {"seconds": round(time.perf_counter() - start, 2), "finished": True}
+
+
+def scenario(zones: int, rooms: int, objects: int, doors: int = 0, visits: int = 30) -> dict[str, Any]:
+    """A generated scenario: ``zones`` zones of ``rooms`` 4 m rooms in a row, one robot each, and
+    ``objects`` objects spread over the rooms; ``doors`` more doors than the row's own."""
+    def room(z: int, r: int) -> dict[str, Any]:
+        return {"id": f"z{z}_room{r}", "rect": [4 * r, 4 * z, 4 * r + 4, 4 * z + 4]}
+
+    zone_list = []
+    for z in range(zones):
+        row = [[f"z{z}_room{r}", f"z{z}_room{r + 1}"] for r in range(rooms - 1)]
+        extra = [[f"z{z}_room{r}", f"z{z}_room{(r + 2 + k) % rooms}"] for k in range(doors // rooms + 1)
+                 for r in range(rooms)][:max(0, doors - len(row))]
+        zone_list.append({"id": f"z{z}", "gather": f"z{z}_room0", "rooms": [room(z, r) for r in range(rooms)],
+                          "doors": row + extra})
+    return {"name": "at_max", "zones": zone_list,
+            "robots": [{"id": f"robot{z}", "zone": f"z{z}", "start": f"z{z}_room0"} for z in range(zones)],
+            "objects": [{"id": f"item{k}", "room": f"z{k % zones}_room{(k // zones) % rooms}"}
+                        for k in range(objects)],
+            "learning": {"visits_per_room": visits}}
+
+
+def _write_scenario(folder: Path, data: dict[str, Any]) -> Path:
+    path = folder / "scenario.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def run_scenario(folder: Path, args: argparse.Namespace, data: dict[str, Any], ask: str) -> dict[str, Any]:
+    """Load the scenario, then plan and run ``ask`` on it with the scripted model."""
+    from onsite.scenario import load_scenario
+
+    path = _write_scenario(folder, data)
+    loaded = timed(lambda: load_scenario(path))
+    ran = onsite(["run", ask, "--scenario", str(path), "--model", "scripted", "--seed", str(args.seed)],
+                 folder, args.timeout)
+    return {"bytes": path.stat().st_size, "load": loaded, "run": ran}
+
+
+def case_counts(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    zones, objects = (10, 500) if args.quick else (limits.MAX_ZONES, limits.MAX_OBJECTS)
+    data = scenario(zones, 5, objects)
+    return run_scenario(folder, args, data, "Please find item1, item7 and item42.")
+
+
+def case_rooms(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    rooms = 50 if args.quick else limits.MAX_ROOMS_PER_ZONE
+    data = scenario(1, rooms, 2 * rooms, doors=2 * rooms, visits=10)
+    return run_scenario(folder, args, data, "Please find item0 and item499.")
+
+
+def case_instruction(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    filler = " I would be very grateful, as I need them soon."
+    text = DEMO
+    while len(text) + len(filler) <= limits.MAX_INSTRUCTION_CHARS:
+        text += filler
+    text = text.ljust(limits.MAX_INSTRUCTION_CHARS, ".")
+    ran = onsite(["run", text, "--model", "scripted", "--seed", str(args.seed)], folder, args.timeout)
+    over = onsite(["run", text + "!", "--model", "scripted"], folder, args.timeout)
+    return {"characters": len(text), "run": ran, "one_more_character": over}
+
+
+def case_log(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    sessions = 3_000 if args.quick else MAX_SESSIONS
+    log, _ = synthetic.teaching_home(args.seed, sessions=sessions)
+    path = folder / "log.jsonl"
+    write_observations(log, path)
+    ran = onsite(["learn", "--observations", str(path), "--robot", "robot", "--out", str(folder / "k"),
+                  "--seed", str(args.seed), "--json"], folder, args.timeout)
+    return {"sessions": sessions, "bytes": path.stat().st_size, "learn": _short(ran)}
+
+
+def case_big_sessions(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    sessions = 10 if args.quick else 100
+    objects = [f"thing{k}" for k in range(MAX_BAG)]
+    log = [Observation(x=float(i % 10), y=float(i // 10), words=[f"place{i % 5}"],
+                       objects=objects[(i % 2) * 10:],
+                       features=[float((i + k) % 7) for k in range(MAX_FEATURES)])
+           for i in range(sessions)]
+    path = folder / "big_sessions.jsonl"
+    write_observations(log, path)
+    ran = onsite(["learn", "--observations", str(path), "--robot", "robot", "--out", str(folder / "k"),
+                  "--seed", str(args.seed), "--json"], folder, args.timeout)
+    return {"sessions": sessions, "objects_per_session": MAX_BAG, "features": MAX_FEATURES,
+            "bytes": path.stat().st_size, "learn": _short(ran)}
+
+
+def case_visits(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    visits = 1_000 if args.quick else limits.MAX_VISITS_PER_ROOM
+    ran = onsite(["learn", "--visits", str(visits), "--out", str(folder / "k"), "--seed", str(args.seed),
+                  "--json"], folder, args.timeout)
+    return {"visits_per_room": visits, "learn": _short(ran)}
+
+
+def case_knowledge(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    places = 50 if args.quick else MAX_PLACES
+    names = [f"place{p}" for p in range(places)]
+    row = {n: 1.0 / places for n in names}
+    knowledge = RobotKnowledge(robot="robot1", places=[Place(id=f"p{i}", name=n, words={n: 1.0})
+                                                       for i, n in enumerate(names)], objects={})
+    path = folder / "robot1.json"
+    size_of_row = len(json.dumps({"marginal": 0.5, "presence": row})) + 20
+    count = (MAX_FILE_BYTES // 10 if args.quick else MAX_FILE_BYTES - 200_000) // size_of_row
+    knowledge = knowledge.model_copy(update={"objects": {
+        f"thing{k}": ObjectPresence(marginal=0.5, presence=row) for k in range(count)}})
+    path.write_text(knowledge.to_json(indent=None))
+    ran = onsite(["knowledge", "check", str(path)], folder, args.timeout)
+    return {"places": places, "objects": count, "bytes": path.stat().st_size, "check": ran}
+
+
+def case_view(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    from onsite.viz.runfile import MAX_STEPS
+
+    steps = 2_000 if args.quick else MAX_STEPS
+    run = json.loads(subprocess.run([sys.executable, "-m", "onsite", "run", DEMO, "--model", "scripted",
+                                     "--json"], capture_output=True, text=True, check=True,
+                                    env={**os.environ, "ONSITE_CACHE_DIR": str(folder / "cache")}).stdout)
+    pattern = run["robots"]["robot1"]["steps"]
+    long = []
+    for n in range(steps):
+        step = dict(pattern[n % len(pattern)])
+        step.update(step=n + 1, start=float(n * 10), end=float(n * 10 + 5))
+        long.append(step)
+    run["robots"] = {"robot1": {"steps": long}, "robot2": {"steps": []}}
+    run["makespan"] = float(steps * 10)
+    path = folder / "run.json"
+    path.write_text(json.dumps(run))
+    viewed = onsite(["view", str(path), "--html", str(folder / "run.html")], folder, args.timeout)
+    return {"steps": steps, "bytes": path.stat().st_size, "view": viewed}
+
+
+def case_journal(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    from onsite.core.skills import Outcome, Skill, SkillCall
+    from onsite.planning import Decomposition
+    from onsite.planning.types import Assignment, make_subtasks
+
+    most = MAX_JOURNAL_BYTES // 20 if args.quick else MAX_JOURNAL_BYTES - 1_000_000
+    path = folder / "run.jsonl"
+    journal = Journal(path)
+    journal.write(RunStarted(instruction=DEMO, planner="hybrid", fleet="f", seed=args.seed))
+    journal.write(PlanMade(instruction=DEMO, planner="hybrid",
+                           decomposition=Decomposition(subtasks=make_subtasks(["apple"]), status="ok"),
+                           allocation={"s1": Assignment(robot="robot1", reason="knows it")}))
+    sent = CallSent(robot="robot1", id="c", incarnation="i1",
+                    call=SkillCall(skill=Skill.PICK, argument="apple"))
+    answer = CallAnswered(robot="robot1", id="c", outcome=Outcome.success())
+    line = len(sent.model_dump_json()) + len(answer.model_dump_json()) + 20
+    calls = most // line
+    for n in range(calls):
+        journal.write(sent.model_copy(update={"id": f"c{n}"}), flush=False)
+        journal.write(answer.model_copy(update={"id": f"c{n}"}), flush=False)
+    journal.close()
+    read = timed(lambda: read_journal(path))
+    return {"calls": calls, "bytes": path.stat().st_size, "read": read}
+
+
+def case_tasks(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    from onsite.bench.taskio import read_tasks
+    from onsite.bench.tasks import Task
+
+    def task(n: int) -> str:
+        return Task(id=f"t{n:05d}", type="explicit", instruction=DEMO,
+                    objects=["apple", "banana"]).model_dump_json() + "\n"
+
+    count = min(limits.MAX_TASKS, (limits.MAX_TASKS_BYTES - 1_000) // len(task(0)))
+    path = folder / "tasks.jsonl"
+    path.write_text("".join(task(n) for n in range(count)))
+    return {"tasks": count, "bytes": path.stat().st_size, "read": timed(lambda: read_tasks(path))}
+
+
+def case_ros_config(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    places = {}
+    for n in range(MAX_CONFIG_BYTES // 60):
+        places[f"place{n}"] = {"x": float(n % 100), "y": float(n // 100), "yaw": 0.0}
+    data = {"detection": {"name": "/detect"}, "pick": {"name": "/pick"}, "place": {"name": "/place"},
+            "places": places}
+    path = folder / "robot.yaml"
+    text = yaml.safe_dump(data)
+    while len(text.encode()) > MAX_CONFIG_BYTES:
+        places.popitem()
+        text = yaml.safe_dump(data)
+    path.write_text(text)
+    return {"places": len(places), "bytes": path.stat().st_size, "read": timed(lambda: load_ros_config(path))}
+
+
+def _short(result: dict[str, Any]) -> dict[str, Any]:
+    """A learn result without its JSON body (the knowledge), only whether it ended well."""
+    return {k: v for k, v in result.items() if k != "said"} | (
+        {"said": result["said"]} if result.get("exit") else {})
+
+
+CASES = [
+    Case("counts", "100 zones, 100 robots, 5,000 objects: load, then run", case_counts),
+    Case("rooms", "a zone of 500 rooms and 1,000 doors: load, then run", case_rooms),
+    Case("instruction", "a 2,000-character instruction: run", case_instruction),
+    Case("log", "a teaching log of 30,000 sessions: learn", case_log),
+    Case("sessions", "sessions of 1,000 objects and 4,096 features: learn", case_big_sessions),
+    Case("visits", "10,000 visits a room on the paper's house: learn", case_visits),
+    Case("knowledge", "a knowledge file of 16 MB (500 places): check", case_knowledge),
+    Case("view", "a saved run of 20,000 steps: view as HTML", case_view),
+    Case("journal", "a run journal of 200 MB: read back", case_journal),
+    Case("tasks", "a task set of 2 MB: read", case_tasks),
+    Case("ros_config", "a ROS config of 1 MB: read", case_ros_config),
+]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", nargs="+", choices=[c.name for c in CASES], help="run these cases")
+    parser.add_argument("--timeout", type=float, default=900.0, help="seconds a case's command may take")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--quick", action="store_true", help="a tenth of each size (a smoke check)")
+    args = parser.parse_args()
+    rows = {}
+    for case in CASES:
+        if args.only and case.name not in args.only:
+            continue
+        with tempfile.TemporaryDirectory() as folder:
+            start = time.perf_counter()
+            row = case.run(Path(folder), args)
+            row["case_seconds"] = round(time.perf_counter() - start, 1)
+        rows[case.name] = row
+        print(f"{case.name}: {case.limit}: {json.dumps(row)}", flush=True)
+    print(json.dumps({"benchmark": "limits_at_max", "seed": args.seed, "quick": args.quick,
+                      "timeout": args.timeout, "cpus": os.cpu_count(), "python": platform.python_version(),
+                      "load_average": round(os.getloadavg()[0], 2), "cases": rows}))
+
+
+if __name__ == "__main__":
+    main()
