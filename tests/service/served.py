@@ -9,6 +9,7 @@ import socket
 import subprocess
 import sys
 import time
+import urllib.request
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -107,6 +108,12 @@ class Served:
     def ended(self, task_id: int, timeout: float = 60.0) -> dict[str, Any]:
         return dict(wait_for(f"task {task_id} to end",
                              lambda: (t := self.task(task_id))["state"] in ENDED and t, timeout))
+
+    def html(self, path: str) -> str:
+        """A page of the API (with the token), as text."""
+        request = urllib.request.Request(self.url + path, headers={"Authorization": f"Bearer {self.token}"})
+        with urllib.request.urlopen(request, timeout=30) as answer:
+            return str(answer.read().decode("utf-8"))
 
     def kill(self) -> None:
         """SIGKILL the service (its fleet lives on, as after a crash)."""

@@ -39,6 +39,11 @@ def test_the_page_submits_follows_cancels_and_keeps_its_state_over_a_reload(
     mine = wait_for("the submitted task", lambda: [t["id"] for t in service.client().call(
         "GET", "/v1/tasks") if t["instruction"] == "Find the sheep doll."], 30)[0]
     wait_for("the task to finish on the page", lambda: _state(browser, mine) == "succeeded", 60)
+    browser.execute_script("document.querySelector('#task-' + arguments[0] + ' .replay').click()", mine)
+    wait_for("its replay", lambda: browser.execute_script(
+        "const f = document.getElementById('replay'); const d = f.contentDocument;"
+        "return !f.hidden && d && d.getElementById('instruction') ? d.getElementById('instruction')"
+        ".textContent : ''") == "Find the sheep doll.", 30)
     busy = service.submit("Find the penguin doll, the pitcher base and the tooth paste.")
     waiting = service.submit("Find the pudding box.")  # robot1 too: waits behind
     wait_for("the waiting task's cancel button", lambda: browser.execute_script(

@@ -63,6 +63,8 @@ def test_a_service_killed_mid_task_resumes_its_tasks_running_every_skill_once(sl
 def test_a_running_task_cancelled_stops_on_its_robots(slow: Served) -> None:
     task = slow.submit("Find the coffee.")
     wait_for("the task mid-run", lambda: _running_with_steps(slow, task), 60)
+    live = slow.html(f"/v1/tasks/{task}/replay")  # the replay page of its steps so far
+    assert "Find the coffee." in live and "in progress" in live
     slow.client().call("POST", f"/v1/tasks/{task}/cancel")
     ended = slow.ended(task)
     assert ended["state"] == "cancelled" and "cancelled by a request" in ended["reason"]

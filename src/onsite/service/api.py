@@ -111,6 +111,20 @@ def make_app(service: Service) -> FastAPI:
     async def show(task_id: int) -> Task:
         return _task(service, task_id)
 
+    @app.get("/v1/tasks/{task_id}/replay", dependencies=[auth], response_class=HTMLResponse)
+    async def replay(task_id: int) -> str:
+        """The task on the replay page (its plan and timeline): as it ended, or so far."""
+        from onsite.service.replay import task_page
+
+        task = _task(service, task_id)
+        if task.plan is None or not task.robots:
+            raise Problem(409, f"task {task_id} has no plan on robots to show ({task.state.value})")
+        site, knowledge = await service.lookout.knowledge()
+        try:
+            return task_page(task, site, knowledge)
+        except UsageError as err:  # a robot of the task is no longer live, say
+            raise Problem(409, f"task {task_id} cannot be shown now: {err}") from None
+
     @app.post("/v1/tasks/{task_id}/cancel", dependencies=[auth])
     async def cancel(task_id: int) -> TaskSummary:
         _task(service, task_id)

@@ -1,5 +1,6 @@
 """The service's page at ``/``: the queue with each task's state and steps, the robots, a box to
-type an instruction, cancel buttons. It keeps the token from the address's fragment
+type an instruction, cancel buttons, and a task's replay page (its robots on the plan and its
+timeline; reloaded every 2 s while it runs). It keeps the token from the address's fragment
 (``/#token=...``, never sent to the server) in the tab's session storage and follows the
 service by asking the API twice a second; everything from outside is set as text, never HTML."""
 
@@ -14,7 +15,8 @@ table { border-collapse: collapse; width: 100%; } td, th { border-bottom: 1px so
   padding: 4px 6px; text-align: left; vertical-align: top; }
 .state { font-weight: bold; } .succeeded { color: #1a7f37; } .failed, .refused { color: #cf222e; }
 .partly { color: #9a6700; } .cancelled { color: #666; } .running, .planning { color: #0969da; }
-#instruction { width: 60%; } .steps { font-size: 12px; color: #444; } #error { color: #cf222e; }
+#instruction { width: 60%; } #replay { width: 100%; height: 900px; border: 1px solid #ddd; }
+.steps { font-size: 12px; color: #444; } #error { color: #cf222e; }
 </style></head>
 <body>
 <h1>onsite service <span id="fleet"></span></h1>
@@ -29,6 +31,8 @@ table { border-collapse: collapse; width: 100%; } td, th { border-bottom: 1px so
 <h2>Tasks</h2>
 <table><thead><tr><th>id</th><th>instruction</th><th>state</th><th>robots</th><th>reason</th>
 <th>steps</th><th></th></tr></thead><tbody id="tasks"></tbody></table>
+<h2>Replay <span id="replay-of"></span></h2>
+<iframe id="replay" name="replay" title="the task's plan and timeline" hidden></iframe>
 <script>
 "use strict";
 const hash = new URLSearchParams(location.hash.slice(1));
@@ -38,6 +42,16 @@ const token = () => sessionStorage.getItem("onsite-token") || "";
 document.getElementById("token").addEventListener("change", e => {
   sessionStorage.setItem("onsite-token", e.target.value.trim()); refresh(); });
 const steps = {};
+let shown = null, ticks = 0;
+async function loadReplay() {
+  const r = await fetch("/v1/tasks/" + shown + "/replay", {headers: {"Authorization": "Bearer " + token()}});
+  if (!r.ok) { document.getElementById("error").textContent = (await r.json()).error; return; }
+  const frame = document.getElementById("replay");
+  frame.srcdoc = await r.text(); frame.hidden = false;
+  document.getElementById("replay-of").textContent = "(task " + shown + ")";
+}
+function button(td, text, cls, act) { const b = document.createElement("button"); b.textContent = text;
+  b.className = cls; b.onclick = act; td.appendChild(b); }
 async function api(path, options) {
   const r = await fetch(path, {...options, headers: {"Authorization": "Bearer " + token(),
     "Content-Type": "application/json"}});
@@ -73,11 +87,12 @@ async function refresh() {
     cell(row, await stepsOf(t), "steps");
     const td = row.insertCell();
     if (["queued", "planning", "running"].includes(t.state)) {
-      const b = document.createElement("button"); b.textContent = "Cancel"; b.className = "cancel";
-      b.onclick = () => api("/v1/tasks/" + t.id + "/cancel", {method: "POST"}).then(refresh)
-        .catch(e => { document.getElementById("error").textContent = e.message; });
-      td.appendChild(b); }
+      button(td, "Cancel", "cancel", () => api("/v1/tasks/" + t.id + "/cancel", {method: "POST"})
+        .then(refresh).catch(e => { document.getElementById("error").textContent = e.message; })); }
+    if (t.robots.length && t.state !== "queued") {
+      button(td, "Replay", "replay", () => { shown = t.id; loadReplay(); }); }
     rows.push(row);
+    if (t.id === shown && t.state === "running" && ++ticks % 4 === 0) loadReplay();
   }
   tb.replaceChildren(...rows);
 }
