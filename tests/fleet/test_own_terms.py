@@ -110,3 +110,8 @@ def test_a_robot_with_no_scenario_fetches_to_its_taught_place(own_robot: LocalFl
     assert ("navigation", "kitchen") in steps and ("pick", "apple") in steps
     assert steps[-2:] == [("navigation", "office"), ("place", "office")]
     assert result["success"]
+    status = subprocess.run([sys.executable, "-m", "onsite", "fleet", "status", "--fleet-name",
+                             own_robot.name, "--connect", own_robot.endpoint, "--json"],
+                            capture_output=True, text=True, env=own_robot.env, timeout=60, check=True)
+    row = json.loads(status.stdout)[0]  # its backend says nowhere: where its last drive ended
+    assert row["robot"] == ROBOT and row["room"] == "office" and row["places"][0] == "office"

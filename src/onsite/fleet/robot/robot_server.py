@@ -18,7 +18,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from onsite.core.skills import Outcome, OutcomeKind, SkillCall
+from onsite.core.skills import Outcome, OutcomeKind, Skill, SkillCall
 from onsite.errors import OnsiteError, UsageError
 from onsite.execution.backend import RobotBackend
 from onsite.fleet.wire.protocol import (
@@ -64,6 +64,8 @@ class RobotServer:
         self.knowledge, self.backend = knowledge, backend
         self.incarnation = info.incarnation
         self.calls = 0
+        self.reached: str | None = None
+        """The place its last navigation reached (None: it has not, or one failed since)."""
         self.fenced = asyncio.Event()
         self._running: tuple[ExecuteRequest, float, asyncio.Task[ExecuteReply]] | None = None
         self._replies: OrderedDict[str, ExecuteReply] = OrderedDict()
@@ -133,14 +135,15 @@ class RobotServer:
                 self._token = None
 
     def status(self) -> RobotStatus:
-        """What the robot is doing now, where it is and what it holds (as its body told)."""
+        """What the robot is doing now, where it is and what it holds (as its body told; where
+        the body does not say, the place its last navigation reached)."""
         body = self.backend.whereabouts()
         running = self._running
         return RobotStatus(
             robot=self.info.robot, incarnation=self.incarnation, busy=running is not None,
             call=running[0].call if running else None, call_id=running[0].id if running else None,
             since=running[1] if running else None, calls=self.calls,
-            room=body.room, holding=list(body.held))
+            room=body.room or self.reached, holding=list(body.held))
 
     def _static_answers(self) -> dict[str, str]:
         """The JSON answer of every queryable leaf that never changes."""
@@ -235,6 +238,8 @@ class RobotServer:
         finally:
             ticker.cancel()
             self._cancelled.pop(request.id, None)
+        if request.call.skill is Skill.NAVIGATION:
+            self.reached = request.call.argument if outcome.ok else None
         return ExecuteReply(id=request.id, outcome=outcome, started=started, ended=time.time())
 
     async def _backend_call(self, call_id: str, call: SkillCall, since: float) -> Outcome:
