@@ -14,6 +14,7 @@ import yaml
 from ros2proc import Ros2Domain, wait_until
 from rosproc import wait_for_file
 
+pytestmark = pytest.mark.xdist_group("ros2_backend")  # one worker: the tests share the sim-robots
 FAST, SLOW = 0.01, 0.3
 """robot1 drives in tenths of a second; robot2 in seconds (long enough to cancel)."""
 
