@@ -89,10 +89,8 @@ def make_app(service: Service) -> FastAPI:
 
     @app.get("/v1/health")
     async def health() -> Health:
-        counts: dict[str, int] = {}
-        for t in service.store.tasks(limit=1_000_000):
-            counts[t.state.value] = counts.get(t.state.value, 0) + 1
-        return Health(status="ok", version=__version__, fleet=service.fleet, tasks=counts)
+        return Health(status="ok", version=__version__, fleet=service.fleet,
+                      tasks=service.store.counts())
 
     @app.post("/v1/tasks", status_code=201, dependencies=[auth])
     async def submit(request: TaskRequest) -> TaskSummary:

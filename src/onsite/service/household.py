@@ -45,6 +45,8 @@ class Household:
     wait_timeout: float = 10.0
     busy_timeout: float = 30.0
     observations: Path | None = None
+    fresh: bool = False
+    """Started by this start of the service (its world and robots new): nothing to resume on it."""
 
     def provider(self, robots: list[str], replay: dict[str, list[Recorded]] | None = None) -> Fleet:
         """The fleet as one task's robot provider: those robots only (resuming: its calls)."""
@@ -69,8 +71,9 @@ def own_fleet(name: str, scenario: str, knowledge: str, time_scale: float, seed:
     else started (router on a free port of 127.0.0.1, linked through it)."""
     check_name(name, "fleet name")
     state = read_state(name)
-    if state is None or not any(alive(p.pid) and not_ours(p, state.token) is None
-                                for p in state.processes):
+    fresh = state is None or not any(alive(p.pid) and not_ours(p, state.token) is None
+                                     for p in state.processes)
+    if fresh:
         from onsite.knowledge_sets import resolve_knowledge
         from onsite.scenario import load_scenario
 
@@ -80,7 +83,7 @@ def own_fleet(name: str, scenario: str, knowledge: str, time_scale: float, seed:
         fleet_up(scenario, list(sc.robots), name, f"tcp/127.0.0.1:{free_port()}",
                  ["--seed", str(seed)], extra, links="hub")
     where, _ = local_endpoints(name, linked=False)
-    return Household(name, where, owned=True)
+    return Household(name, where, owned=True, fresh=fresh)
 
 
 def free_port() -> int:

@@ -60,7 +60,11 @@ class Scheduler:
         for task in self.store.tasks([TaskState.PLANNING]):
             self.store.update(task.id, state=TaskState.QUEUED, reason="planned again after a restart")
         for task in self.store.tasks([TaskState.RUNNING]):
-            self._launch(task, resumed=True)
+            if self.household.fresh:  # its world and robots are new: nothing of its run is left
+                self._requeue(task.id, "queued again: its fleet was started afresh (the service "
+                                       "and its fleet had stopped); it runs again from the start")
+            else:
+                self._launch(task, resumed=True)
         self._loops = [asyncio.create_task(self._plan_loop()), asyncio.create_task(self._dispatch_loop())]
 
     async def close(self) -> None:
@@ -96,6 +100,11 @@ class Scheduler:
         else:
             self._end(task_id, TaskState.CANCELLED, CANCELLED)
         return self.store.get(task_id)
+
+    def _requeue(self, task_id: int, reason: str) -> None:
+        self.store.clear_steps(task_id)
+        self.store.update(task_id, state=TaskState.QUEUED, plan=None, robots=[], started=None,
+                          reason=reason)
 
     def _changed(self, task_id: int) -> None:
         task = self.store.get(task_id)
@@ -193,6 +202,7 @@ class Scheduler:
                                                      resumed))
         self.running[task.id] = running
         self._changed(task.id)
+        self.events.publish("robots", busy=dict(self.busy))
 
     async def _run(self, task: Task, journal: Path, stop: Stop, resumed: bool) -> None:
         try:
@@ -210,11 +220,10 @@ class Scheduler:
             for r in task.robots:
                 if self.busy.get(r) == task.id:
                     del self.busy[r]
+        self.events.publish("robots", busy=dict(self.busy))
         if stop.reason == SHUTDOWN:
-            self.store.clear_steps(task.id)
-            self.store.update(task.id, state=TaskState.QUEUED, plan=None, robots=[], started=None,
-                              reason="queued again: the service stopped during its run; it runs "
-                                     "again from the start")
+            self._requeue(task.id, "queued again: the service stopped during its run; it runs "
+                                   "again from the start")
             return
         self.cancelling.discard(task.id)
         if result is not None:

@@ -86,6 +86,11 @@ class TaskStore:
             rows = self.db.execute("SELECT * FROM tasks ORDER BY id DESC LIMIT ?", (limit,)).fetchall()
         return [_task(r, []) for r in reversed(rows)]
 
+    def counts(self) -> dict[str, int]:
+        """How many tasks are in each state."""
+        rows = self.db.execute("SELECT state, count(*) FROM tasks GROUP BY state").fetchall()
+        return {str(state): int(n) for state, n in rows}
+
     def update(self, task_id: int, **fields: object) -> None:
         """Set some of a task's columns (plan and result as their models, robots as a list)."""
         values = {k: _column(v) for k, v in fields.items()}
