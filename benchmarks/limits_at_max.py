@@ -76,9 +76,10 @@ def onsite(args: list[str], folder: Path, timeout: float) -> dict[str, Any]:
                              env=env, timeout=timeout)
     except subprocess.TimeoutExpired:
         return {"seconds": round(time.perf_counter() - start, 1), "finished": False}
-    lines = [ln for ln in out.stdout.splitlines() if ln.strip()]
+    lines = [ln for ln in out.stdout.splitlines() if ln.startswith(("Result:", "wrote", "robot"))]
+    said = lines[-1] if lines else out.stderr.strip()[-300:]
     return {"seconds": round(time.perf_counter() - start, 1), "finished": True, "exit": out.returncode,
-            "said": (lines[-1] if out.returncode == 0 and lines else out.stderr.strip()[-300:])}
+            "said": said}
 
 
 def timed(call: Callable[[], object]) -> dict[str, Any]:
