@@ -79,7 +79,7 @@ class RobotState(BaseModel):
 def make_app(service: Service) -> FastAPI:
     """The API over ``service``."""
     app = FastAPI(title="onsite service", version=__version__, openapi_url="/v1/openapi.json",
-                  docs_url="/v1/docs", redoc_url=None)
+                  docs_url=None, redoc_url=None)  # their pages fetch scripts from the internet
     _errors(app)
     auth = Depends(_authorized(service.token))
 

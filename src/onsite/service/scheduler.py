@@ -26,6 +26,8 @@ from onsite.service.tasks import Task, TaskState
 log = logging.getLogger(__name__)
 CANCELLED = "cancelled by a request"
 SHUTDOWN = "the service stopped"
+ALL = 10**9
+"""No limit: the scheduler sees every task in the states it asks for."""
 
 
 class Conflict(Exception):
@@ -52,14 +54,13 @@ class Scheduler:
         self.cancelling: set[int] = set()
         self._wake = {"plan": asyncio.Event(), "dispatch": asyncio.Event()}
         self._loops: list[asyncio.Task[None]] = []
-        self._planning: int | None = None
 
     async def start(self) -> None:
         """Take up where the service left off: a task being planned is planned again, a task
         that was running resumes from its journal; then plan and dispatch."""
-        for task in self.store.tasks([TaskState.PLANNING]):
+        for task in self.store.tasks([TaskState.PLANNING], ALL):
             self.store.update(task.id, state=TaskState.QUEUED, reason="planned again after a restart")
-        for task in self.store.tasks([TaskState.RUNNING]):
+        for task in self.store.tasks([TaskState.RUNNING], ALL):
             if self.household.fresh:  # its world and robots are new: nothing of its run is left
                 self._requeue(task.id, "queued again: its fleet was started afresh (the service "
                                        "and its fleet had stopped); it runs again from the start")
@@ -127,7 +128,7 @@ class Scheduler:
             await self._plan(task)
 
     def _next_to_plan(self) -> Task | None:
-        waiting = [t for t in self.store.tasks([TaskState.QUEUED]) if t.plan is None]
+        waiting = [t for t in self.store.tasks([TaskState.QUEUED], ALL) if t.plan is None]
         return min(waiting, key=lambda t: (-t.priority, t.id), default=None)
 
     async def _plan(self, task: Task) -> None:
@@ -157,14 +158,14 @@ class Scheduler:
         """Each robot's queued work: the expected seconds of the subtasks given to it by the
         tasks planned and waiting or running (a running one counted whole)."""
         work: dict[str, float] = {}
-        for task in self.store.tasks([TaskState.QUEUED, TaskState.RUNNING]):
+        for task in self.store.tasks([TaskState.QUEUED, TaskState.RUNNING], ALL):
             for a in (task.plan.allocation.values() if task.plan else ()):
                 work[a.robot] = work.get(a.robot, 0.0) + (a.expected_cost or 0.0)
         return work
 
     def claimed(self) -> dict[str, int]:
         """The objects the tasks planned and waiting or running are fetching, and by which task."""
-        return {st.object: task.id for task in self.store.tasks([TaskState.QUEUED, TaskState.RUNNING])
+        return {st.object: task.id for task in self.store.tasks([TaskState.QUEUED, TaskState.RUNNING], ALL)
                 if task.plan for st in task.plan.decomposition.subtasks}
 
     async def _dispatch_loop(self) -> None:
@@ -174,7 +175,7 @@ class Scheduler:
 
     def _dispatch(self) -> None:
         """Start every planned task whose robots are free and not reserved by a task before it."""
-        planned = [t for t in self.store.tasks([TaskState.QUEUED]) if t.plan is not None]
+        planned = [t for t in self.store.tasks([TaskState.QUEUED], ALL) if t.plan is not None]
         reserved: dict[str, int] = dict(self.busy)
         for task in sorted(planned, key=lambda t: (-t.priority, t.id)):
             taken = {r: reserved[r] for r in task.robots if r in reserved}
