@@ -52,6 +52,8 @@ PROFILE = """\
 </dds>
 """
 INTERFACES_HINT = "onsite ros2 setup"
+SHUTDOWN_WAIT = 2.0
+"""Seconds the executor's callbacks and its spin thread are given to end at shutdown."""
 _lock = threading.Lock()
 _node: list[Any] = []
 
@@ -121,8 +123,9 @@ def node(name: str) -> Any:
                              "RMW_IMPLEMENTATION and ROS_DOMAIN_ID") from err
         executor = executors.MultiThreadedExecutor(num_threads=4)
         executor.add_node(made)
-        threading.Thread(target=_spin, args=(executor,), name="rclpy", daemon=True).start()
-        _node.append(made)
+        spinning = threading.Thread(target=_spin, args=(executor,), name="rclpy", daemon=True)
+        spinning.start()
+        _node.extend((made, executor, spinning))
         atexit.register(shutdown)  # a context left up at exit aborts the process
         return made
 
@@ -140,11 +143,14 @@ def shutdown() -> None:
     with _lock:
         if not _node:
             return
-        made = _node.pop()
+        made, executor, spinning = _node
+        _node.clear()
         ros = rclpy()
+        executor.shutdown(timeout_sec=SHUTDOWN_WAIT)
         made.destroy_node()
         if ros.ok():
             ros.shutdown()
+        spinning.join(SHUTDOWN_WAIT)  # a spin thread left in rcl at exit aborts the process
 
 
 def settled(future: Any, loop: asyncio.AbstractEventLoop) -> asyncio.Future[Any]:
