@@ -68,20 +68,24 @@ def test_an_unreachable_service_is_one_line(monkeypatch: pytest.MonkeyPatch,
     assert "cannot reach the service" in err and err.count("\n") == 1
 
 
-def _serve(tmp_path: Path, *args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "onsite", "serve", "--data", str(tmp_path), *args],
-                          capture_output=True, text=True, timeout=60, check=False)
+def _serve(capsys: pytest.CaptureFixture[str], data: Path, *args: str) -> tuple[int, str]:
+    """`onsite serve` in this process (each case is refused before anything starts): its exit
+    code and stderr."""
+    code = run_cli(["serve", "--data", str(data), *args])
+    return code, capsys.readouterr().err
 
 
-def test_a_corrupt_database_is_one_line_and_left_as_it_is(tmp_path: Path) -> None:
+def test_a_corrupt_database_is_one_line_and_left_as_it_is(tmp_path: Path,
+                                                         capsys: pytest.CaptureFixture[str]) -> None:
     db = tmp_path / "tasks.sqlite3"
     db.write_bytes(b"not a database at all" * 100)
-    done = _serve(tmp_path)
-    assert done.returncode == 2 and "not a readable task database" in done.stderr
-    assert done.stderr.count("\n") == 1 and db.read_bytes() == b"not a database at all" * 100
+    code, err = _serve(capsys, tmp_path)
+    assert code == 2 and "not a readable task database" in err
+    assert err.count("\n") == 1 and db.read_bytes() == b"not a database at all" * 100
 
 
-def test_a_newer_database_is_refused_and_left_as_it_is(tmp_path: Path) -> None:
+def test_a_newer_database_is_refused_and_left_as_it_is(tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
     from onsite.service.store import APPLICATION_ID, SCHEMA_VERSION
 
     db = tmp_path / "tasks.sqlite3"
@@ -90,15 +94,16 @@ def test_a_newer_database_is_refused_and_left_as_it_is(tmp_path: Path) -> None:
         made.execute(f"PRAGMA application_id = {APPLICATION_ID}")
         made.execute(f"PRAGMA user_version = {SCHEMA_VERSION + 1}")
     before = db.read_bytes()
-    done = _serve(tmp_path)
-    assert done.returncode == 2 and f"schema version {SCHEMA_VERSION + 1}, newer" in done.stderr
+    code, err = _serve(capsys, tmp_path)
+    assert code == 2 and f"schema version {SCHEMA_VERSION + 1}, newer" in err
     assert db.read_bytes() == before
 
 
-def test_a_second_service_on_the_same_folder_is_refused(service: Served) -> None:
-    done = _serve(service.data)
+def test_a_second_service_on_the_same_folder_is_refused(service: Served,
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    code, err = _serve(capsys, service.data)
     pid = (service.data / "serve.pid").read_text().strip()
-    assert done.returncode == 2 and f"another onsite serve (pid {pid}) uses" in done.stderr
+    assert code == 2 and f"another onsite serve (pid {pid}) uses" in err
     assert service.anonymous().call("GET", "/v1/health")["status"] == "ok"
 
 
@@ -107,9 +112,10 @@ def test_a_second_service_on_the_same_folder_is_refused(service: Served) -> None
     (["--host", "192.0.2.1", "--tls-cert", "c.pem"], "both a certificate and its key"),
     (["--planner", "nonesuch"], "unknown planner"),
 ])
-def test_serve_refuses_what_it_cannot_do_safely(tmp_path: Path, args: list[str], says: str) -> None:
-    done = _serve(tmp_path, *args)
-    assert done.returncode == 2 and says in done.stderr and done.stderr.count("\n") == 1
+def test_serve_refuses_what_it_cannot_do_safely(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                args: list[str], says: str) -> None:
+    code, err = _serve(capsys, tmp_path, *args)
+    assert code == 2 and says in err and err.count("\n") == 1
 
 
 def _self_signed(folder: Path) -> tuple[Path, Path]:
