@@ -308,6 +308,7 @@ def main() -> None:
             start = time.perf_counter()
             row = case.run(Path(folder), args)
             row["case_seconds"] = round(time.perf_counter() - start, 1)
+            row["load_average"] = round(os.getloadavg()[0], 2)  # the machine may be shared
         rows[case.name] = row
         print(f"{case.name}: {case.limit}: {json.dumps(row)}", flush=True)
     print(json.dumps({"benchmark": "limits_at_max", "seed": args.seed, "quick": args.quick,

@@ -215,6 +215,17 @@ def _state() -> dict[str, Any]:
                            "started": 100}]}
 
 
+def _site_kind() -> list[Kind]:
+    """The site file, where this onsite reads one: a scenario's sample less its objects."""
+    try:
+        from onsite.site_file import SiteFile, load_site
+    except ImportError:
+        return []
+    data = {k: v for k, v in _scenario().items() if k not in ("objects", "simulator", "learning")}
+    data["labels"] = {"apple": ["apples"]}
+    return [Kind("site", _schema(SiteFile), SiteFile.model_validate, [[data]], _yaml, load_site, ".yaml")]
+
+
 def _read_state(path: Path) -> object:
     return load_state(path.stem)  # the file sits where the fleet's state file goes
 
@@ -243,6 +254,7 @@ def _kinds(run: dict[str, Any]) -> list[Kind]:
              load_ros_config, ".yaml"),
         Kind("fleet_state", _schema(FleetState), FleetState.model_validate, [[_state()]], _json,
              _read_state, ".json"),
+        *_site_kind(),
     ]
 
 
@@ -271,8 +283,9 @@ NOT_YET: dict[tuple[str, str], str] = {
     ("run", "events.*.optimal"): f"{EVENTS} MakespanOverride.optimal: Seconds-like, strict",
     ("run", "events.*.top.*.1"): f"{EVENTS} Ranked.top scores: strict and bounded",
     ("journal", "outcome.duration"): "src/onsite/core/skills.py Outcome.duration: Seconds, strict",
-    ("scenario", "zones.*.rooms.*.pose.yaw"): "src/onsite/site.py RoomPose.yaw: strict (takes \"1.0\")",
-    ("scenario", "robots.*.capacity"): "src/onsite/site.py RobotSpec.capacity: strict (takes true)",
+    **{(kind, field): f"src/onsite/site.py {need}" for kind in ("scenario", "site") for field, need in [
+        ("zones.*.rooms.*.pose.yaw", "RoomPose.yaw: strict (takes \"1.0\")"),
+        ("robots.*.capacity", "RobotSpec.capacity: strict (takes true)")]},
     ("fleet_state", "processes.*.pid"): "src/onsite/fleet/manage/state_file.py Process.pid: strict, "
                                          "1 to 4,194,304 (pid_max), and its error naming the field",
     ("fleet_state", "processes.*.started"): "src/onsite/fleet/manage/state_file.py Process.started: "
@@ -299,7 +312,7 @@ def test_every_kind_has_numeric_fields() -> None:
 
 def test_the_known_gaps_are_fields_there_are() -> None:
     names = {(k.name, s.name) for k in KINDS.values() for s in slots(k.schema)}
-    assert set(NOT_YET) <= names
+    assert {gap for gap in NOT_YET if gap[0] in KINDS} <= names
 
 
 @pytest.fixture(scope="module")
