@@ -217,13 +217,16 @@ def _state() -> dict[str, Any]:
 
 def _site_kind() -> list[Kind]:
     """The site file, where this onsite reads one: a scenario's sample less its objects."""
+    import importlib
+
     try:
-        from onsite.site_file import SiteFile, load_site
+        module: Any = importlib.import_module("onsite.site_file")
     except ImportError:
         return []
     data = {k: v for k, v in _scenario().items() if k not in ("objects", "simulator", "learning")}
     data["labels"] = {"apple": ["apples"]}
-    return [Kind("site", _schema(SiteFile), SiteFile.model_validate, [[data]], _yaml, load_site, ".yaml")]
+    return [Kind("site", _schema(module.SiteFile), module.SiteFile.model_validate, [[data]], _yaml,
+                 module.load_site, ".yaml")]
 
 
 def _read_state(path: Path) -> object:
