@@ -1,13 +1,14 @@
 """Every code example of the README and docs/ runs, so none can rot.
 
 Examples are the ```python blocks, the ```bash blocks, the console sessions (```console, or
-```text whose lines start with ``$ onsite``) and the scenario files (```yaml with zones, robots
-and objects, loaded as a scenario). The blocks of one page run in order in one
-folder (a later block may read what an earlier one wrote), each in its own process. A block
-marked ``<!-- not-run: reason -->`` on the line before it is not run (it needs a fleet, a
-server or a key); ``<!-- slow: reason -->`` runs only with the slow tests (the embedded model).
-A console command whose shown output begins with ``error:`` must fail with exit code 2 and
-print that line. A command in an indented (unfenced) code block fails the test: no one runs it.
+```text whose lines start with ``$ onsite``), the scenario files (```yaml with zones, robots
+and objects, loaded as a scenario) and the site files (```yaml with zones, robots and labels).
+The blocks of one page run in order in one folder (a later block may read what an earlier one
+wrote), each in its own process. A block marked ``<!-- not-run: reason -->`` on the line
+before it is not run (it needs a fleet, a server or a key); ``<!-- slow: reason -->`` runs
+only with the slow tests (the embedded model). A console command whose shown output begins
+with ``error:`` must fail with exit code 2 and print that line. A command in an indented
+(unfenced) code block fails the test: no one runs it.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import pytest
 import yaml
 
 from onsite.scenario import load_scenario
+from onsite.site_file import load_site
 
 ROOT = Path(__file__).parents[1]
 PAGES = ["README.md", *sorted(f"docs/{p.name}" for p in (ROOT / "docs").glob("*.md"))]
@@ -49,7 +51,7 @@ class Example:
 
 
 def _kind(lang: str, code: str) -> str | None:
-    """python, bash, console or scenario for an example; None for other data or plain output."""
+    """python, bash, console, scenario or site for an example; None for other data or plain output."""
     if lang in ("python", "bash"):
         return lang
     if lang == "yaml":
@@ -57,7 +59,9 @@ def _kind(lang: str, code: str) -> str | None:
             data = yaml.safe_load(code)
         except yaml.YAMLError:
             return None  # a fragment with "..." in it
-        return "scenario" if isinstance(data, dict) and {"zones", "robots", "objects"} <= set(data) else None
+        if not isinstance(data, dict) or not {"zones", "robots"} <= set(data):
+            return None
+        return "scenario" if "objects" in data else "site" if "labels" in data else None
     if lang in ("console", "text") and re.search(r"^\$ onsite\b", code, re.MULTILINE):
         return "console"
     return None
@@ -131,6 +135,10 @@ def run_example(ex: Example, folder: Path) -> None:
         path = folder / f"scenario_{ex.line}.yaml"
         path.write_text(ex.code, encoding="utf-8")
         load_scenario(path)
+    elif ex.kind == "site":
+        path = folder / f"site_{ex.line}.yaml"
+        path.write_text(ex.code, encoding="utf-8")
+        load_site(path)
     elif ex.kind == "bash":
         _check(ex, _run(["bash", "-c", SHELL + ex.code], folder))
     else:
@@ -161,7 +169,7 @@ def _run_page(page: str, tmp_path: Path, slow: bool) -> int:
 def test_the_pages_have_examples_and_every_mark_says_why() -> None:
     found = [ex for page in PAGES for ex in examples(page)]
     assert len(found) >= 20
-    assert {ex.kind for ex in found} == {"python", "bash", "console", "scenario"}
+    assert {ex.kind for ex in found} == {"python", "bash", "console", "scenario", "site"}
     for ex in found:
         assert not ex.mark or ex.reason, f"{ex}: say why after '{ex.mark}:'"
 

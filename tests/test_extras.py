@@ -166,6 +166,8 @@ async def ask_knowledge(endpoint: str) -> RobotKnowledge:
 def test_a_core_robot_serves_the_knowledge_it_learned(core_robot: tuple[str, Path, Path]) -> None:
     endpoint, observations, output = core_robot
     answered = asyncio.run(ask_knowledge(endpoint))
-    assert answered == learn_robot("robot1", read_observations(observations), seed=5)
+    rooms = load_scenario("paper_house").zone_of("robot1").rooms  # its places named by its rooms
+    assert answered == learn_robot("robot1", read_observations(observations), seed=5,
+                                   place_words=rooms)
     assert answered.objects
     assert "Traceback" not in output.read_text()

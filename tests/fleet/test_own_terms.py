@@ -77,15 +77,57 @@ def test_a_run_with_nowhere_to_deliver_is_refused_naming_both_ways() -> None:
     assert delivery_site(house, "Bring an apple to the kitchen") == house
 
 
-@pytest.fixture
-def own_robot(tmp_path: Path) -> Iterator[LocalFleet]:
+SITE = """\
+name: rover's flat
+zones:
+  - id: flat
+    gather: living
+    doors: [[office, living], [living, kitchen]]
+    rooms:
+      - {id: office, rect: [-1, -2, 1, 2]}
+      - {id: living, rect: [5, -1, 7, 1], words: [lounge]}
+      - {id: kitchen, rect: [5, 4, 7, 6]}
+robots:
+  - {id: rover, zone: flat, start: office}
+labels:
+  apple: [ringo]
+"""
+
+
+def test_a_site_file_is_a_scenario_without_the_truth(tmp_path: Path,
+                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    from helpers import cli_one_line_error
+    from onsite.site_file import load_site
+
+    path = tmp_path / "site.yaml"
+    path.write_text(SITE)
+    site = load_site(path)
+    assert site.zones["flat"].gather == "living" and site.labels == {"apple": ["ringo"]}
+    path.write_text(SITE + "objects: [{id: apple, room: kitchen}]\n")
+    with pytest.raises(UsageError, match="a site file says nothing of where objects are"):
+        load_site(path)
+    path.write_text(SITE.replace("start: office", "start: garage"))
+    with pytest.raises(UsageError, match=r"robots\.rover\.start: 'garage' is not a room of zone flat"):
+        load_site(path)
+    path.write_text(SITE.replace("office", "study"))  # the robot was taught "office"
+    knowledge = save_knowledge({ROBOT: taught()}, tmp_path / "knowledge")[0]
+    line = cli_one_line_error(capsys, "robot", "serve", "--robot", ROBOT, "--site", str(path),
+                              "--knowledge", str(knowledge), "--backend", "toy_robots:TaughtRobot")
+    assert "places.0.name 'office' is not a room of its zone flat" in line
+
+
+@pytest.fixture(params=["own", "site"])
+def own_robot(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[LocalFleet]:
     """One robot process, its own hub, with no scenario: a third-party backend and the
-    knowledge it was taught."""
+    knowledge it was taught; with no site either, or with a site file of its home."""
     fleet = make_fleet(tmp_path, "own" + tmp_path.name[-6:].replace("_", ""))
     fleet.env["PYTHONPATH"] = os.pathsep.join([str(HERE), fleet.env.get("PYTHONPATH", "")])
     knowledge = save_knowledge({ROBOT: taught()}, tmp_path / "knowledge")[0]
+    site = tmp_path / "site.yaml"
+    site.write_text(SITE)
     fleet.start(ROBOT, "robot", "serve", "--robot", ROBOT, "--fleet-name", fleet.name, "--listen",
-                fleet.endpoint, "--knowledge", str(knowledge), "--backend", "toy_robots:TaughtRobot")
+                fleet.endpoint, "--knowledge", str(knowledge), "--backend", "toy_robots:TaughtRobot",
+                *(["--site", str(site)] if request.param == "site" else []))
     try:
         yield fleet
     finally:
@@ -99,7 +141,15 @@ def _run(fleet: LocalFleet, *args: str) -> subprocess.CompletedProcess[str]:
                           capture_output=True, text=True, env=fleet.env, timeout=120)
 
 
-def test_a_robot_with_no_scenario_fetches_to_its_taught_place(own_robot: LocalFleet) -> None:
+def test_a_robot_with_no_scenario_fetches_to_its_taught_place(own_robot: LocalFleet,
+                                                             request: pytest.FixtureRequest) -> None:
+    with_site = request.node.callspec.params["own_robot"] == "site"
+    if with_site:  # the site names the delivery room
+        out = _run(own_robot, "Could you please find an apple?")
+        assert out.returncode == 0, out.stderr
+        steps = [(s["skill"], s["argument"]) for s in json.loads(out.stdout)["robots"][ROBOT]["steps"]]
+        assert steps[-2:] == [("navigation", "living"), ("place", "living")]
+        return
     refused = _run(own_robot, "Could you please find an apple?")
     assert refused.returncode == 2, refused.stderr
     assert refused.stderr.count("\n") == 1 and "--deliver-to" in refused.stderr

@@ -34,6 +34,7 @@ def test_knowledge_query_answered_from_the_robots_own_observation_log(
     demo_fleet.start("robot1", "robot", "serve", "--robot", "robot1", "--fleet-name", "learner",
                      "--connect", demo_fleet.endpoint, "--observations", str(log), "--seed", "5")
     answered, learner, demo = asyncio.run(ask_knowledge(demo_fleet.endpoint, "learner", "robot1"))
-    assert answered == learn_robot("robot1", read_observations(log), seed=5)
+    rooms = load_scenario("paper_house").zone_of("robot1").rooms  # its places named by its rooms
+    assert answered == learn_robot("robot1", read_observations(log), seed=5, place_words=rooms)
     assert answered.objects  # it learned something from its log
     assert learner == ["robot1"] and demo == ["robot1", "robot2"]  # one hub, two fleets apart

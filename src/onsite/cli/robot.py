@@ -106,6 +106,10 @@ def serve_command(
     zenoh_config: ZenohConfigOpt = None,
     links: LinksOpt = "hub",
     seed: Annotated[int, seed_option("for learning this robot's knowledge")] = 0,
+    site: Annotated[Path | None, typer.Option(
+        "--site", metavar="FILE", dir_okay=False, show_default=False,
+        help="A site file of the home (rooms, zones, robots, labels; no object's room): this "
+             "robot's part of it, its knowledge's places checked against its zone.")] = None,
     deliver_to: Annotated[str | None, typer.Option(
         "--deliver-to", metavar="PLACE", show_default=False,
         help="With no scenario: the taught place this robot brings what it finds to (default: "
@@ -129,7 +133,8 @@ def serve_command(
     bag.check_unused()
     if scenario is None and backend in (None, SIMULATED):
         scenario = default_scenario()
-    options = RobotOptions(robot=robot, scenario=scenario, deliver_to=deliver_to, map=map_file,
+    options = RobotOptions(robot=robot, scenario=scenario, site=site, deliver_to=deliver_to,
+                           map=map_file,
                            clearance=clearance,
                            endpoints=endpoints(connect, listen, zenoh_config, links), fleet=fleet.name,
                            knowledge=knowledge, observations=observations, backend=backend,

@@ -24,6 +24,7 @@ from onsite.fleet.world.world_process import expected_durations
 from onsite.knowledge import RobotKnowledge
 from onsite.limits import MAX_DURATION, MAX_TIME_SCALE
 from onsite.scenario import Scenario, load_scenario
+from onsite.site import Site
 
 if TYPE_CHECKING:
     from onsite.spatial_concepts.bags import BagTopics
@@ -58,11 +59,14 @@ class RobotOptions:
     deliver_to: str | None = None
     map: Path | None = None
     clearance: float = 0.3
+    site: Path | None = None
 
 
-def robot_knowledge(sc: Scenario | None, robot: str, options: RobotOptions) -> RobotKnowledge:
-    """The robot's own knowledge, and only its own: learned from its observation log or bag, read
-    from a file or set (which may hold this robot's knowledge alone), or learned from its own visits."""
+def robot_knowledge(sc: Scenario | None, robot: str, options: RobotOptions,
+                    site: Site | None = None) -> RobotKnowledge:
+    """The robot's own knowledge, and only its own: learned from its observation log or bag
+    (its places named by its zone's rooms when it is part of a given site), read from a file or
+    set (which may hold this robot's knowledge alone), or learned from its own visits."""
     if options.observations is not None or options.bag is not None:
         from onsite.spatial_concepts import learn_robot, read_observations
         from onsite.spatial_concepts.bags import read_bag
@@ -70,10 +74,12 @@ def robot_knowledge(sc: Scenario | None, robot: str, options: RobotOptions) -> R
         if options.knowledge is not None or None not in (options.observations, options.bag):
             raise UsageError("a robot learns from its observations or its bag, or reads its "
                              "knowledge: one of them", param="observations")
+        words = None if site is None else site.zone_of(robot).rooms
         if options.bag is not None:
-            return learn_robot(robot, read_bag(*options.bag), seed=options.seed)
+            return learn_robot(robot, read_bag(*options.bag), seed=options.seed, place_words=words)
         assert options.observations is not None
-        return learn_robot(robot, read_observations(options.observations), seed=options.seed)
+        return learn_robot(robot, read_observations(options.observations), seed=options.seed,
+                           place_words=words)
     from onsite.fleet.robot.own_knowledge import own_knowledge
 
     return own_knowledge(options.knowledge or "learned", sc, robot, seed=options.seed)
@@ -96,6 +102,15 @@ def on_its_map(knowledge: RobotKnowledge, options: RobotOptions) -> RobotKnowled
     return moved
 
 
+def _knowledge_source(options: RobotOptions) -> str:
+    """Where the robot's knowledge came from, as a user named it."""
+    if options.bag is not None:
+        return f"bag {options.bag[0]}"
+    if options.observations is not None:
+        return f"observations {options.observations}"
+    return f"knowledge {options.knowledge or 'learned'!r}"
+
+
 def user_backend(spec: str, robot: str, config: Path | None = None) -> AnyBackend:
     """The backend ``spec`` names (``ros1`` or ``module:Class``, made as ``Class(robot)``, or
     ``Class(robot, config)`` given its config file)."""
@@ -112,15 +127,43 @@ def robot_info(part: SitePart, knowledge: RobotKnowledge, options: RobotOptions,
                      time_scale=options.time_scale, pid=os.getpid(), incarnation=incarnation)
 
 
-def site_part(sc: Scenario | None, knowledge: RobotKnowledge, options: RobotOptions,
+def site_part(site: Site | None, knowledge: RobotKnowledge, options: RobotOptions,
               capacity: int | None) -> SitePart:
-    """The robot's part of the site: its scenario's, else made from its own knowledge."""
-    if sc is None:
+    """The robot's part of the site: its scenario's or site file's, else made from its own
+    knowledge."""
+    if site is None:
         return own_part(options.robot, knowledge, capacity=capacity, deliver_to=options.deliver_to)
     if options.deliver_to is not None:
-        raise UsageError("a delivery place of the robot's own is for a robot with no scenario "
-                         "(the scenario names each zone's)", param="deliver_to")
-    return scenario_part(sc.site, options.robot, capacity)
+        raise UsageError("a delivery place of the robot's own is for a robot with no scenario or "
+                         "site file (they name each zone's)", param="deliver_to")
+    return scenario_part(site, options.robot, capacity)
+
+
+def given_site(sc: Scenario | None, options: RobotOptions) -> Site | None:
+    """The site the robot is part of: its scenario's, its site file, or none (its knowledge's)."""
+    if options.site is None:
+        return None if sc is None else sc.site
+    from onsite.site_file import load_site
+
+    site = load_site(options.site)
+    if options.robot not in site.robots:
+        raise UsageError(f"unknown robot {options.robot!r} in site file {options.site}: use one of "
+                         f"{', '.join(site.robots)}", param="robot")
+    return site
+
+
+def check_places(knowledge: RobotKnowledge, site: Site | None, source: str) -> None:
+    """Every place of the robot's knowledge, however it was made (a file, a log, a bag), must be
+    a room of its zone in the given site (else it would navigate nowhere)."""
+    if site is None:
+        return
+    zone = site.zone_of(knowledge.robot)
+    for n, name in enumerate(knowledge.place_names()):
+        if name not in zone.rooms:
+            raise UsageError(f"{source}: robot {knowledge.robot}: places.{n}.name {name!r} is not "
+                             f"a room of its zone {zone.id}; use one of {', '.join(zone.rooms)}, "
+                             "or serve it with no scenario or site (its places are then its own)",
+                             param="knowledge")
 
 
 def check_options(options: RobotOptions) -> Scenario | None:
@@ -135,6 +178,9 @@ def check_options(options: RobotOptions) -> Scenario | None:
         raise UsageError(f"the setup timeout must be a number of seconds > 0 and <= {MAX_DURATION:g}",
                          param="setup_timeout")
     check_own_knowledge(options)
+    if options.site is not None and options.scenario is not None:
+        raise UsageError("a robot is part of a scenario or of a site file: give one of them",
+                         param="site")
     if options.scenario is None:
         if options.backend in (None, SIMULATED):
             raise UsageError("the simulated robot acts in a scenario's world: give its scenario",
@@ -170,14 +216,16 @@ def check_own_knowledge(options: RobotOptions) -> None:
 async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) -> None:
     """Run one robot until ``stop`` is set (or SIGTERM/SIGINT)."""
     sc = check_options(options)
-    knowledge = on_its_map(robot_knowledge(sc, options.robot, options), options)
+    site = given_site(sc, options)
+    knowledge = on_its_map(robot_knowledge(sc, options.robot, options, site), options)
+    check_places(knowledge, site, _knowledge_source(options))
     if options.backend_config is not None and options.backend in (None, SIMULATED):
         raise UsageError("a ROS config file is for a ROS robot backend (ros1)", param="ros_config")
     raw = (None if options.backend in (None, SIMULATED)
            else user_backend(options.backend, options.robot, options.backend_config))
     expected = {} if raw is None else backend_expected(raw, str(options.backend), DEFAULT_EXPECTED)
     own = None if raw is None else as_async(raw)
-    part = site_part(sc, knowledge, options, None if own is None else own.capacity)
+    part = site_part(site, knowledge, options, None if own is None else own.capacity)
     stop = stop or stop_on_signals()  # from the start: a signal while it starts ends it cleanly
     session = await until_stopped(stop, open_session_waiting(options.endpoints))
     if session is None:
