@@ -75,6 +75,8 @@ def test_every_request_but_health_needs_the_token(service: Served) -> None:
 
 @pytest.mark.parametrize(("body", "status", "says"), [
     ({"instruction": ""}, 422, "instruction"),
+    ({"instruction": "   "}, 422, "the instruction is empty"),
+    ({"instruction": "find \ud800 an apple"}, 422, "unicode string"),
     ({"instruction": "x" * 2001}, 422, "instruction"),
     ({"instruction": APPLE, "planner": "nonesuch"}, 422, "unknown planner"),
     ({"instruction": APPLE, "priority": 1000}, 422, "priority"),

@@ -14,7 +14,6 @@ from typing import Any
 from onsite.errors import OnsiteError, UsageError
 
 DEFAULT_URL = "http://127.0.0.1:8737"
-URL_ENV = "ONSITE_SERVE_URL"
 
 
 class Client:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from enum import StrEnum
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from onsite.execution.trace import Step
 from onsite.limits import MAX_INSTRUCTION_CHARS
@@ -50,6 +50,13 @@ class TaskRequest(BaseModel):
     instruction: str = Field(min_length=1, max_length=MAX_INSTRUCTION_CHARS)
     planner: str | None = Field(default=None, min_length=1, max_length=64)
     priority: int = Field(default=0, ge=MIN_PRIORITY, le=MAX_PRIORITY)
+
+    @field_validator("instruction")
+    @classmethod
+    def _text(cls, value: str) -> str:
+        if not value.strip():  # text that is not UTF-8 (a lone surrogate) is refused when parsed
+            raise ValueError("the instruction is empty: say what the robots should do")
+        return value
 
 
 class TaskPlan(BaseModel):
