@@ -1,0 +1,85 @@
+"""Teach a simulated ROS 2 robot its places and record the teaching as a ROS 2 bag, from live
+rclpy topics: ``teach.py CONFIG FOLDER``, one bag of each storage (``FOLDER/sqlite3``,
+``FOLDER/mcap``).
+
+Drives the robot (its ``NavigateToPose`` server) to each of three places of its config, three
+times, and says the place's name on ``/speech`` there; every message of ``/speech``, the robot's pose topic
+and its detections topic is kept as received (raw CDR, its receive time) and written with
+``rosbags``' writer. Prints the number of messages written by topic (in each bag).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+from onsite.ros2.backend import set_pose
+from onsite.ros2.runtime import interface, node, shutdown
+
+PLACES = ("entrance", "kitchen", "dining")
+TYPES = {"/speech": "std_msgs/msg/String", "amcl_pose": "geometry_msgs/msg/PoseWithCovarianceStamped",
+         "detections": "std_msgs/msg/String"}
+
+
+def main(config_path: Path, folder: Path) -> dict[str, int]:
+    from rclpy.action.client import ActionClient
+    from rclpy.qos import qos_profile_sensor_data
+
+    from onsite.core.skills import Pose
+
+    config = yaml.safe_load(config_path.read_text())
+    ns = config["namespace"]
+    made = node("onsite_teacher")
+    kept: list[tuple[str, int, bytes]] = []
+    lock = threading.Lock()
+    topics = {"/speech": "/speech", "amcl_pose": f"{ns}/amcl_pose", "detections": f"{ns}/detections"}
+
+    def keep(topic: str) -> Any:
+        def on(raw: bytes) -> None:
+            with lock:
+                kept.append((topic, time.time_ns(), raw))
+        return on
+    for key, topic in topics.items():
+        made.create_subscription(interface(TYPES[key]), topic, keep(topic), qos_profile_sensor_data, raw=True)
+    speech = made.create_publisher(interface("std_msgs/msg/String"), "/speech", 10)
+    goals: Any = ActionClient(made, interface("nav2_msgs/action/NavigateToPose"), f"{ns}/navigate_to_pose")
+    assert goals.wait_for_server(timeout_sec=20)
+    time.sleep(0.5)  # the subscriptions matched (discovery) before the first word
+    for _ in range(3):
+        for place in PLACES:
+            where = config["places"][place]
+            goal = interface("nav2_msgs/action/NavigateToPose").Goal()
+            set_pose(goal.pose, Pose(**where), made.get_clock().now().to_msg())
+            handle = goals.send_goal_async(goal)
+            while not handle.done():
+                time.sleep(0.01)
+            result = handle.result().get_result_async()
+            while not result.done():
+                time.sleep(0.01)
+            said = interface("std_msgs/msg/String")()
+            said.data = place
+            speech.publish(said)
+            time.sleep(0.2)  # the pose and detections around the word are recorded
+    shutdown()
+    store = get_typestore(Stores.ROS2_KILTED)
+    counts: dict[str, int] = {}
+    for name, plugin in (("sqlite3", StoragePlugin.SQLITE3), ("mcap", StoragePlugin.MCAP)):
+        counts = {}
+        with Writer(folder / name, version=9, storage_plugin=plugin) as writer:
+            connections = {t: writer.add_connection(t, TYPES[k], typestore=store) for k, t in topics.items()}
+            for topic, stamp, raw in sorted(kept, key=lambda m: m[1]):
+                writer.write(connections[topic], stamp, raw)
+                counts[topic] = counts.get(topic, 0) + 1
+    return counts
+
+
+if __name__ == "__main__":
+    print(json.dumps(main(Path(sys.argv[1]), Path(sys.argv[2]))))
