@@ -107,6 +107,12 @@ def test_a_second_service_on_the_same_folder_is_refused(service: Served,
     assert service.anonymous().call("GET", "/v1/health")["status"] == "ok"
 
 
+def test_serve_refuses_a_port_in_use(service: Served, tmp_path: Path,
+                                     capsys: pytest.CaptureFixture[str]) -> None:
+    code, err = _serve(capsys, tmp_path, "--port", str(service.port))
+    assert code == 2 and f"--port: cannot listen on 127.0.0.1:{service.port}" in err
+
+
 @pytest.mark.parametrize(("args", "says"), [
     (["--host", "0.0.0.0"], "--host: listening on 0.0.0.0 lets other machines in"),
     (["--host", "192.0.2.1", "--tls-cert", "c.pem"], "both a certificate and its key"),

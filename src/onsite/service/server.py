@@ -12,6 +12,7 @@ import contextlib
 import ipaddress
 import logging
 import signal
+import socket
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -50,7 +51,19 @@ class Listen:
             raise UsageError(f"listening on {self.host} lets other machines in: give a TLS "
                              "certificate and key (--tls-cert, --tls-key), or listen on 127.0.0.1",
                              param="host")
+        self._bindable()
         return self
+
+    def _bindable(self) -> None:
+        """Refuse an address already in use (or not this machine's) before anything starts."""
+        try:
+            family = socket.AF_INET6 if ":" in self.host else socket.AF_INET
+            with socket.socket(family, socket.SOCK_STREAM) as s:
+                s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+                s.bind((self.host, self.port))
+        except OSError as err:
+            raise UsageError(f"cannot listen on {self.host}:{self.port} ({err.strerror or err}): "
+                             "give another --port, or stop what listens there", param="port") from None
 
     @property
     def url(self) -> str:
