@@ -106,7 +106,7 @@ class SimRos2Robot(SimBody):
             while time.monotonic() - began < wait:
                 if self._ended(handle, result):
                     return result
-                time.sleep(TICK)
+                time.sleep(min(TICK, max(wait - (time.monotonic() - began), 0.0)))
             outcome = self._act(SkillCall(skill=skill, argument=handle.request.argument))
             result.success, result.message = outcome.ok, outcome.reason or ""
             (handle.succeed if outcome.ok else handle.abort)()
@@ -128,7 +128,7 @@ class SimRos2Robot(SimBody):
                 if outcome.ok:
                     self._move(start, target, done)
                     handle.publish_feedback(self._feedback(start, target, done, wall))
-                time.sleep(TICK)
+                time.sleep(min(TICK, (1 - done) * wall))  # a short drive is not rounded up to a tick
         finally:
             self.driving = False
         if not outcome.ok:
