@@ -155,3 +155,12 @@ def test_many_tasks_from_many_clients_all_end_none_lost_or_run_twice(service: Se
     delivered = [f["object"] for t in ended for f in t["fates"] if f["fate"] == "delivered"]
     assert sorted(delivered) == ["car_toy", "chips_bag", "cracker_box", "pig_doll"]
     assert service.proc is not None and _rss_mb(service.proc.pid) < 1000
+
+
+def test_a_higher_priority_task_runs_first_among_those_waiting(service: Served) -> None:
+    busy = service.submit("Find the airplane toy and the bath slipper.")  # robot2, a while
+    low = service.submit("Find the cup.")
+    high = service.submit("Find the truck toy.", priority=50)  # robot2 too, asked last
+    tasks = [service.ended(t) for t in (busy, low, high)]
+    assert [t["state"] for t in tasks] == ["succeeded"] * 3
+    assert tasks[0]["finished"] <= tasks[2]["started"] and tasks[2]["finished"] <= tasks[1]["started"]

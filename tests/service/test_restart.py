@@ -85,3 +85,5 @@ def test_a_robot_killed_mid_task_has_its_objects_fates_reported(slow: Served) ->
     (fate,) = ended["fates"]
     assert fate["object"] == "tooth_paste" and fate["fate"] in ("held", "in_room") and fate["source"]
     assert "tooth_paste" in ended["reason"]
+    robots = {r["robot"]: r["live"] for r in slow.client().call("GET", "/v1/robots")}
+    assert robots == {"robot1": False, "robot2": True}

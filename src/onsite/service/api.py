@@ -68,11 +68,12 @@ class RobotState(BaseModel):
     """A live robot: where it is, what it holds, its current call and the task it runs for."""
 
     robot: str
-    incarnation: str
-    room: str
-    holding: str
-    call: str
-    busy: bool
+    live: bool = True
+    incarnation: str = "-"
+    room: str = "-"
+    holding: str = "-"
+    call: str = "-"
+    busy: bool = False
     task: int | None = None
 
 
@@ -134,9 +135,13 @@ def make_app(service: Service) -> FastAPI:
     @app.get("/v1/robots", dependencies=[auth])
     async def robots() -> list[RobotState]:
         busy = service.scheduler.busy
-        return [RobotState(robot=r.robot, incarnation=r.incarnation, room=r.room, holding=r.holding,
+        live = [RobotState(robot=r.robot, incarnation=r.incarnation, room=r.room, holding=r.holding,
                            call=r.step, busy=r.step != "idle" or r.robot in busy, task=busy.get(r.robot))
                 for r in await service.lookout.robots()]
+        seen = {r.robot for r in live}
+        gone = [RobotState(robot=r, live=False, task=busy.get(r))
+                for r in service.lookout.household.members if r not in seen]
+        return sorted([*live, *gone], key=lambda r: r.robot)
 
     @app.get("/v1/world", dependencies=[auth])
     async def world() -> JsonObject:

@@ -47,6 +47,8 @@ class Household:
     observations: Path | None = None
     fresh: bool = False
     """Started by this start of the service (its world and robots new): nothing to resume on it."""
+    members: tuple[str, ...] = ()
+    """The robots the fleet's state file names (listed even when not live); none when unknown."""
 
     def provider(self, robots: list[str], replay: dict[str, list[Recorded]] | None = None) -> Fleet:
         """The fleet as one task's robot provider: those robots only (resuming: its calls)."""
@@ -62,8 +64,8 @@ class Household:
 def given_fleet(name: str, connect: list[str] | None, config: Path | None,
                 wait_timeout: float = 10.0) -> Household:
     """A fleet started elsewhere: where the options say, else as its state file here says."""
-    where, _ = local_endpoints(check_name(name, "fleet name"), connect, config)
-    return Household(name, where, owned=False, wait_timeout=wait_timeout)
+    where, members = local_endpoints(check_name(name, "fleet name"), connect, config)
+    return Household(name, where, owned=False, wait_timeout=wait_timeout, members=tuple(members or ()))
 
 
 def own_fleet(name: str, scenario: str, knowledge: str, time_scale: float, seed: int) -> Household:
@@ -82,8 +84,8 @@ def own_fleet(name: str, scenario: str, knowledge: str, time_scale: float, seed:
         extra = ["--time-scale", str(time_scale), "--seed", str(seed), "--knowledge", knowledge]
         fleet_up(scenario, list(sc.robots), name, f"tcp/127.0.0.1:{free_port()}",
                  ["--seed", str(seed)], extra, links="hub")
-    where, _ = local_endpoints(name, linked=False)
-    return Household(name, where, owned=True, fresh=fresh)
+    where, members = local_endpoints(name, linked=False)
+    return Household(name, where, owned=True, fresh=fresh, members=tuple(members or ()))
 
 
 def free_port() -> int:

@@ -26,7 +26,8 @@ table { border-collapse: collapse; width: 100%; } td, th { border-bottom: 1px so
 <p id="login" hidden>Open this page from the address <code>onsite serve</code> printed
 (<code>/#token=...</code>), or paste the token: <input id="token" aria-label="token"></p>
 <h2>Robots</h2>
-<table><thead><tr><th>robot</th><th>room</th><th>holding</th><th>call</th><th>task</th></tr></thead>
+<table><thead><tr><th>robot</th><th></th><th>room</th><th>holding</th><th>call</th><th>task</th></tr>
+</thead>
 <tbody id="robots"></tbody></table>
 <h2>Tasks</h2>
 <table><thead><tr><th>id</th><th>instruction</th><th>state</th><th>robots</th><th>reason</th>
@@ -77,7 +78,8 @@ async function refresh() {
   document.getElementById("login").hidden = true;
   const rb = document.getElementById("robots"); rb.replaceChildren();
   for (const r of robots) { const row = rb.insertRow(); row.id = "robot-" + r.robot;
-    for (const v of [r.robot, r.room, r.holding, r.call, r.task === null ? "-" : r.task]) {
+    for (const v of [r.robot, r.live ? "live" : "not live", r.room, r.holding, r.call,
+                     r.task === null ? "-" : r.task]) {
       cell(row, String(v)); } }
   const tb = document.getElementById("tasks"); const rows = [];
   for (const t of tasks.slice().reverse()) {
