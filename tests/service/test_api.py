@@ -104,6 +104,8 @@ def _raw(service: Served, method: str, path: str, data: bytes) -> tuple[int, dic
     ("/v1/tasks", b'"find an apple"', 422, "JSON object"),
     ("/v1/tasks", b'{"instruction": "' + b"x" * 20_000 + b'"}', 413, "over 16384 bytes"),
     ("/v1/tasks/99999", b"", 404, "no task 99999"),
+    ("/v1/tasks/99999999999999999999999", b"", 422, "task_id"),
+    ("/v1/tasks/0/replay", b"", 422, "task_id"),
     ("/v1/tasks/abc/cancel", b"", 422, "task_id"),
     ("/v1/tasks?state=lost", b"", 422, "unknown state"),
 ])

@@ -16,7 +16,7 @@ from collections.abc import AsyncIterator, Awaitable, Callable
 from dataclasses import dataclass
 from typing import Annotated, Any
 
-from fastapi import Depends, FastAPI, Query, Request
+from fastapi import Depends, FastAPI, Path, Query, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import HTMLResponse, JSONResponse, StreamingResponse
 from pydantic import BaseModel
@@ -37,6 +37,7 @@ from onsite.service.tasks import Task, TaskRequest, TaskState, TaskSummary
 log = logging.getLogger(__name__)
 MAX_BODY = 16_384
 """Bytes a request body may hold (an instruction is at most 2,000 characters)."""
+TaskId = Annotated[int, Path(ge=1, le=2**63 - 1, description="The task's id.")]
 KEEPALIVE = 15.0
 """Seconds between comments on an idle event stream (proxies close silent ones)."""
 
@@ -107,11 +108,11 @@ def make_app(service: Service) -> FastAPI:
         return [t.summary() for t in service.store.tasks(_states(state), limit)]
 
     @app.get("/v1/tasks/{task_id}", dependencies=[auth])
-    async def show(task_id: int) -> Task:
+    async def show(task_id: TaskId) -> Task:
         return _task(service, task_id)
 
     @app.get("/v1/tasks/{task_id}/replay", dependencies=[auth], response_class=HTMLResponse)
-    async def replay(task_id: int) -> str:
+    async def replay(task_id: TaskId) -> str:
         """The task on the replay page (its plan and timeline): as it ended, or so far."""
         from onsite.service.replay import task_page
 
@@ -125,7 +126,7 @@ def make_app(service: Service) -> FastAPI:
             raise Problem(409, f"task {task_id} cannot be shown now: {err}") from None
 
     @app.post("/v1/tasks/{task_id}/cancel", dependencies=[auth])
-    async def cancel(task_id: int) -> TaskSummary:
+    async def cancel(task_id: TaskId) -> TaskSummary:
         _task(service, task_id)
         try:
             return service.scheduler.cancel(task_id).summary()

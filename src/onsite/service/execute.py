@@ -48,10 +48,6 @@ class Planners:
         return make_planner(name, seed=self.seed, model=self.model)
 
 
-_planning = asyncio.Lock()
-"""One task is planned at a time: the language model answers one request at a time."""
-
-
 async def plan_task(task: Task, lookout: Lookout, planners: Planners, backlog: Mapping[str, float],
                     claimed: Mapping[str, int]) -> tuple[TaskPlan | None, str]:
     """The task's plan (each subtask to the robot expected to finish it first counting the
@@ -64,8 +60,7 @@ async def plan_task(task: Task, lookout: Lookout, planners: Planners, backlog: M
         return None, f"no robot is live on fleet {lookout.household.name}"
     ctx = planning_view(site, knowledge)
     planner = planners.make(task.planner)
-    async with _planning:
-        decomposition, allocation = await asyncio.to_thread(plan, task.instruction, ctx, planner)
+    decomposition, allocation = await asyncio.to_thread(plan, task.instruction, ctx, planner)
     made = TaskPlan(decomposition=decomposition, allocation=first_to_finish(
         decomposition.subtasks, allocation, ctx, backlog))
     if decomposition.status is DecompositionStatus.NO_KNOWN_OBJECTS or not decomposition.subtasks:
