@@ -108,6 +108,8 @@ def _raw(service: Served, method: str, path: str, data: bytes) -> tuple[int, dic
     ("/v1/tasks/0/replay", b"", 422, "task_id"),
     ("/v1/tasks/abc/cancel", b"", 422, "task_id"),
     ("/v1/tasks?state=lost", b"", 422, "unknown state"),
+    ("/v2/tasks", b"", 404, "GET /v2/tasks: not found; the API's paths"),
+    ("/v1/health", b"{}", 405, "POST /v1/health: method not allowed"),
 ])
 def test_every_bad_request_is_a_json_error(service: Served, path: str, data: bytes, status: int,
                                            says: str) -> None:

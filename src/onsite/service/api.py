@@ -220,8 +220,11 @@ def _errors(app: FastAPI) -> None:
 
     @app.exception_handler(HTTPException)
     async def refused(request: Request, err: HTTPException) -> JSONResponse:
-        return JSONResponse({"error": one_line(str(err.detail))}, status_code=err.status_code,
-                            headers=err.headers)
+        said = one_line(str(err.detail))
+        where = f"{request.method} {request.url.path}"
+        if not isinstance(err, Problem) and err.status_code in (404, 405):  # routing's own words
+            said = f"{where}: {said.lower()}; the API's paths and methods are in /v1/openapi.json"
+        return JSONResponse({"error": said}, status_code=err.status_code, headers=err.headers)
 
     @app.exception_handler(Exception)
     async def failed(request: Request, err: Exception) -> JSONResponse:
