@@ -40,6 +40,8 @@ def robot(ros2: Ros2Domain) -> Iterator[Path]:
     path = ros2.logs / "third_party.yaml"
     path.write_text(yaml.safe_dump(config))
     yield path
+    proc.kill()  # a third party's driver need not leave on SIGTERM: nothing of it is checked then
+    proc.wait(timeout=10)
 
 
 def changed(path: Path, name: str, edit: dict[str, Any]) -> Path:
