@@ -8,7 +8,7 @@ import onsite
 from onsite.knowledge import ObjectPresence
 from onsite.pipeline import allocate
 from onsite.scenario import Scenario
-from onsite.service.execute import first_to_finish
+from onsite.service.planning import first_to_finish
 
 
 def _both_know_the_apple(house: Scenario) -> onsite.PlanningContext:

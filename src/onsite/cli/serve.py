@@ -92,8 +92,8 @@ def _serve(folder: Path, planner: str, model: ModelChoice, fleet: FleetChoice, s
     """The service on ``folder``'s task database, on the fleet given or on one of its own."""
     from dataclasses import replace
 
-    from onsite.service.execute import Planners
     from onsite.service.household import given_fleet, own_fleet
+    from onsite.service.planning import Planners
     from onsite.service.server import open_store, serve
 
     store = open_store(folder)

@@ -18,8 +18,9 @@ from pathlib import Path
 
 from onsite.execution.stop import Stop
 from onsite.service.events import Events
-from onsite.service.execute import Planners, StepLog, plan_task, run_task
+from onsite.service.execute import StepLog, run_task
 from onsite.service.household import Household, Lookout
+from onsite.service.planning import Planners, plan_task
 from onsite.service.store import TaskStore
 from onsite.service.tasks import Task, TaskState
 
@@ -211,8 +212,6 @@ class Scheduler:
             state, reason, result = await run_task(
                 task, self.planners.make(task.planner), self.household, journal, stop, resumed,
                 StepLog(task.id, self.store, self.events))
-        except asyncio.CancelledError:
-            raise
         except Exception as err:  # a failed run ends its task, never the service
             log.exception("task %d failed", task.id)
             state, reason, result = TaskState.FAILED, f"the run failed: {err}", None

@@ -19,8 +19,8 @@ from pathlib import Path
 
 from onsite.errors import UsageError
 from onsite.service.events import Events
-from onsite.service.execute import Planners
 from onsite.service.household import Household, Lookout
+from onsite.service.planning import Planners
 from onsite.service.scheduler import Scheduler
 from onsite.service.store import TaskStore
 from onsite.service.token import service_token, token_path
