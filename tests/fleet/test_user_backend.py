@@ -135,7 +135,7 @@ def test_a_backend_that_is_not_one_stops_the_process_with_one_line(user_env: Loc
 
 @pytest.mark.parametrize(("spec", "message"), [
     ("toy_robots:Missing", "cannot import toy_robots:Missing"),
-    ("toy_robots", "unknown robot backend 'toy_robots': use one of simulated, ros1, or module:Class"),
+    ("toy_robots", "unknown robot backend 'toy_robots': use one of simulated, ros1, ros2, or module:Class"),
     ("toy_robots:NotARobot", "is not a RobotBackend or BlockingRobotBackend subclass"),
     ("toy_robots:BrokenRobot", r"BrokenRobot\('robot1'\) failed \(RuntimeError: no arm\)"),
     ("simulated", "runs against a world process")])
@@ -161,7 +161,7 @@ def test_robot_backends_are_listed_without_importing_them() -> None:
             " print(robot_backend_forms(), 'onsite.fleet.world.world_process' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split("] ")[1].strip() == "False"
-    assert robot_backend_forms() == ["simulated", "ros1", "module:Class"]
+    assert robot_backend_forms() == ["simulated", "ros1", "ros2", "module:Class"]
 
 
 @pytest.mark.parametrize("knowledge", [None, "learned", "learned:5", "paper_tables"])
