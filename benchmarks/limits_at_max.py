@@ -198,24 +198,29 @@ def case_knowledge(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
 
 
 def case_view(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    """A saved run of ``MAX_STEPS`` steps, and of as many as its values (keys counted, at 15 a
+    step) fit under ``limits.MAX_NODES``."""
     from onsite.viz.runfile import MAX_STEPS
 
-    steps = 2_000 if args.quick else MAX_STEPS
     run = json.loads(subprocess.run([sys.executable, "-m", "onsite", "run", DEMO, "--model", "scripted",
                                      "--json"], capture_output=True, text=True, check=True,
                                     env={**os.environ, "ONSITE_CACHE_DIR": str(folder / "cache")}).stdout)
     pattern = run["robots"]["robot1"]["steps"]
-    long = []
-    for n in range(steps):
-        step = dict(pattern[n % len(pattern)])
-        step.update(step=n + 1, start=float(n * 10), end=float(n * 10 + 5))
-        long.append(step)
-    run["robots"] = {"robot1": {"steps": long}, "robot2": {"steps": []}}
-    run["makespan"] = float(steps * 10)
-    path = folder / "run.json"
-    path.write_text(json.dumps(run))
-    viewed = onsite(["view", str(path), "--html", str(folder / "run.html")], folder, args.timeout)
-    return {"steps": steps, "bytes": path.stat().st_size, "view": viewed}
+    out = {}
+    for steps in (MAX_STEPS // 10, limits.MAX_NODES // 16 // 10) if args.quick else (
+            MAX_STEPS, limits.MAX_NODES // 16):
+        long = []
+        for n in range(steps):
+            step = dict(pattern[n % len(pattern)])
+            step.update(step=n + 1, start=float(n * 10), end=float(n * 10 + 5))
+            long.append(step)
+        run["robots"] = {"robot1": {"steps": long}, "robot2": {"steps": []}}
+        run["makespan"] = float(steps * 10)
+        path = folder / "run.json"
+        path.write_text(json.dumps(run))
+        out[f"{steps}_steps"] = {"bytes": path.stat().st_size, "view": onsite(
+            ["view", str(path), "--html", str(folder / "run.html")], folder, args.timeout)}
+    return out
 
 
 def case_journal(folder: Path, args: argparse.Namespace) -> dict[str, Any]:

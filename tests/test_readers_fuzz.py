@@ -199,3 +199,18 @@ def test_resume_of_a_file_that_is_no_journal_is_one_line(tmp_path: Path,
         path = tmp_path / "x.jsonl"
         path.write_bytes(content)
         assert "x.jsonl" in cli_one_line_error(capsys, "run", "--fleet", "--resume", str(path))
+
+
+def test_a_knowledge_file_of_more_values_than_a_scenario_may_hold_reads(tmp_path: Path) -> None:
+    from onsite.knowledge import MAX_PLACES, ObjectPresence, Place, RobotKnowledge
+    from onsite.limits import MAX_NODES
+
+    names = [f"place{p}" for p in range(MAX_PLACES)]
+    row = {n: 1.0 / len(names) for n in names}
+    count = MAX_NODES // (2 * len(names)) + 1  # every presence a key and a value
+    knowledge = RobotKnowledge(robot="r", places=[Place(id=n, name=n) for n in names],
+                               objects={f"thing{k}": ObjectPresence(marginal=0.5, presence=row)
+                                        for k in range(count)})
+    path = tmp_path / "r.json"
+    path.write_text(knowledge.to_json(indent=None))
+    assert len(load_knowledge_file(path)["r"].objects) == count

@@ -468,3 +468,17 @@ def test_the_sample_of_each_kind_is_read(folder: Path, kind_name: str) -> None:
         for doc in docs:
             value = kind.validate(doc)
             assert isinstance(value, BaseModel) and value.model_fields_set
+
+
+def test_visits_times_a_zones_rooms_stay_within_what_a_robot_learns(folder: Path) -> None:
+    from onsite.limits import MAX_LEARNED_SESSIONS
+    from onsite.spatial_concepts.observations import MAX_SESSIONS
+
+    assert MAX_LEARNED_SESSIONS == MAX_SESSIONS  # a scenario's sessions are a log's
+    kind = KINDS["scenario"]
+    rooms = len(_scenario()["zones"][0]["rooms"])  # the largest zone
+    for visits, taken in [(MAX_LEARNED_SESSIONS // rooms, True), (MAX_LEARNED_SESSIONS // rooms + 1, False)]:
+        data = _put(_scenario(), ("learning", "visits_per_room"), visits)
+        message = _refusal(kind, folder, [data])
+        assert (message is None) == taken, message
+        assert taken or f"give at most {MAX_LEARNED_SESSIONS // rooms:,}" in str(message)

@@ -33,6 +33,10 @@ MAX_FILE_BYTES = 16_000_000
 MAX_ROBOTS, MAX_PLACES, MAX_OBJECTS, MAX_WORDS = 1_000, 500, 10_000, 1_000
 MAX_NAME = 200
 MAX_SPOTS = 1_000  # regions of one place
+MAX_VALUES = MAX_FILE_BYTES // 4
+"""Values (keys counted) a knowledge file holds at most: JSON has no aliases, so its size bounds
+them already; a file of 500 places and their presence rows needs millions (a scenario's
+``limits.MAX_NODES`` would refuse it)."""
 COORDINATE_LIMIT = MAX_COORDINATE
 
 
@@ -165,7 +169,7 @@ def file_stem(text: str, limit: int = 64) -> str:
 def load_knowledge_file(path: Path) -> KnowledgeSet:
     """Read one robot's JSON, or a ``{robot_id: knowledge}`` JSON, into a knowledge set."""
     data = parse_json(read_text_file(path, "knowledge file", MAX_FILE_BYTES), str(path))
-    check_shape(data, str(path))
+    check_shape(data, str(path), max_nodes=MAX_VALUES)
     items = [data] if isinstance(data, dict) and "robot" in data else None
     if items is None and isinstance(data, dict):
         items = list(data.values())

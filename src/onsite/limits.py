@@ -44,6 +44,9 @@ MAX_PERIOD = 60.0
 MAX_TIME_SCALE = 1_000.0
 """The slowest simulated robots: this many wall seconds per simulated second."""
 MAX_VISITS_PER_ROOM = 10_000
+MAX_LEARNED_SESSIONS = 30_000
+"""Sessions one robot learns from at most (a teaching log's limit, ``observations.MAX_SESSIONS``):
+a scenario's visits times the rooms of a zone must stay within it."""
 MAX_WORDS_PER_SESSION = 100
 MAX_TASKS = 10_000
 MAX_TASK_OBJECTS = 100

@@ -219,6 +219,7 @@ def _build(spec: ScenarioFile, source: str) -> Scenario:
                                f"zone {z.id}; use one of {', '.join(ids)}")
         if z.gather not in ids:
             raise fail(f"zones.{z.id}.gather: {z.gather!r} is not a room of zone {z.id}")
+        _check_sessions(z.id, len(ids), spec.learning.visits_per_room, fail)
         zones[z.id] = Zone(id=z.id, rooms=ids, doors=list(z.doors), gather=z.gather)
     robots = _index(spec.robots, "robots", fail)
     for rb in robots.values():
@@ -235,6 +236,15 @@ def _build(spec: ScenarioFile, source: str) -> Scenario:
                 robots=robots, labels=labels)
     return Scenario(site=site, objects=objects, simulator=spec.simulator, learning=spec.learning,
                     source=source)
+
+
+def _check_sessions(zone: str, rooms: int, visits: int, fail: Callable[[str], UsageError]) -> None:
+    """A robot of ``zone`` learns from ``visits`` sessions in each of its ``rooms``: at most
+    ``limits.MAX_LEARNED_SESSIONS`` in all (more take too long to learn)."""
+    if rooms * visits > limits.MAX_LEARNED_SESSIONS:
+        raise fail(f"learning.visits_per_room: {visits:,} visits to each of zone {zone}'s {rooms} "
+                   f"rooms make {rooms * visits:,} learning sessions; a robot learns from at most "
+                   f"{limits.MAX_LEARNED_SESSIONS:,}: give at most {limits.MAX_LEARNED_SESSIONS // rooms:,}")
 
 
 T = TypeVar("T", RobotSpec, ObjectSpec)
