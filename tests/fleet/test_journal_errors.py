@@ -101,6 +101,18 @@ def test_a_journal_replaced_by_a_folder_is_written_beside_it(tmp_path: Path) -> 
     assert (tmp_path / "b.recovered.jsonl").read_text() == "kept\n"
 
 
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full (a disk that is full)")
+def test_records_that_cannot_be_written_at_the_end_are_said_not_raised(tmp_path: Path) -> None:
+    journal, failures = _started(tmp_path / "run.jsonl")
+    journal.write(_call(1), flush=False)  # still in the buffer
+    full = os.open("/dev/full", os.O_WRONLY)
+    os.dup2(full, journal._out.fileno())
+    os.close(full)
+    journal.close()
+    assert journal.failure is not None and "cannot write its last records" in str(journal.failure)
+    assert failures == [] and len(read_records(tmp_path / "run.jsonl")[0]) == 2
+
+
 def test_a_journal_error_is_a_usage_error_naming_the_option(tmp_path: Path) -> None:
     journal, _ = _started(tmp_path / "run.jsonl")
     (tmp_path / "run.jsonl").unlink()
@@ -122,7 +134,7 @@ def test_the_cli_run_whose_journal_breaks_mid_run_ends_with_one_line(fresh_world
                                                                      tmp_path: Path) -> None:
     journal = tmp_path / "run.jsonl"
     os.mkfifo(journal)  # a journal piped to a reader that goes away mid-run
-    fifo = os.open(journal, os.O_RDONLY | os.O_NONBLOCK)
+    fifo = os.open(journal, os.O_RDWR | os.O_NONBLOCK)  # a reader that sees no end of file
     proc = subprocess.Popen([sys.executable, "-m", "onsite", "run", DEMO, "--planner", "grounded",
                              "--fleet", "--connect", fresh_world.endpoint, "--fleet-name",
                              fresh_world.name, "--wait-robots", "robot1,robot2", "--journal",
