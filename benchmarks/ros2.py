@@ -147,7 +147,11 @@ def ros1_figures(args: argparse.Namespace) -> dict[str, Any] | None:
         return None
     out = subprocess.run([sys.executable, str(HERE / "ros.py"), "--calls", str(args.calls), "--scales",
                           args.scales, "--planner", args.planner, "--knowledge", args.knowledge],
-                         capture_output=True, text=True, timeout=1800, check=True)
+                         capture_output=True, text=True, timeout=1800)
+    if out.returncode != 0:
+        print(f"ROS 1 figures: benchmarks/ros.py exited {out.returncode}:", *out.stdout.splitlines(),
+              (out.stderr.strip().splitlines() or [""])[-1], sep="\n  ")
+        return None
     print("ROS 1, the same figures:", *out.stdout.splitlines()[:-1], sep="\n  ")
     figures: dict[str, Any] = json.loads(out.stdout.splitlines()[-1])["figures"]
     return figures
