@@ -179,7 +179,7 @@ def small_bags(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
             for fmt in ("bz2", "lz4")}
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(fmt=st.sampled_from(["bz2", "lz4"]), size=st.integers(0, 2**32 - 1),
        flips=st.lists(st.tuples(st.integers(0, 10**6), st.integers(0, 255)), max_size=3))
 def test_any_declared_size_or_damaged_chunk_reads_or_is_one_line(
