@@ -7,7 +7,8 @@ the command reads it with, and prints the wall time and what came out:
 - a scenario with 100 zones, 100 robots and 5,000 objects (``MAX_ZONES``, ``MAX_ROBOTS``,
   ``MAX_OBJECTS``), loaded, then planned and run with the scripted model (``onsite run
   --model scripted``: learning every robot's knowledge first);
-- a zone of 500 rooms (``MAX_ROOMS_PER_ZONE``) with 1,000 doors, run likewise;
+- a zone of 500 rooms (``MAX_ROOMS_PER_ZONE``) with 5,000 doors (``MAX_DOORS_PER_ZONE``), its first
+  room a polygon of 1,000 points (``MAX_POLYGON_POINTS``) with 200 words (``MAX_WORDS``), run likewise;
 - an instruction of 2,000 characters (``MAX_INSTRUCTION_CHARS``), run on the paper's house;
 - a teaching log of 30,000 sessions (``observations.MAX_SESSIONS``) learned (``onsite learn``),
   and one of 100 sessions of 1,000 objects and 4,096 features each (``MAX_BAG``, ``MAX_FEATURES``);
@@ -27,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import subprocess
@@ -133,9 +135,18 @@ def case_counts(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
 
 
 def case_rooms(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    """A zone at its most rooms and doors; its first room a polygon of the most points and the
+    most place words."""
     rooms = 50 if args.quick else limits.MAX_ROOMS_PER_ZONE
-    data = scenario(1, rooms, 2 * rooms, doors=2 * rooms, visits=10)
-    return run_scenario(folder, args, data, "Please find item0 and item499.")
+    doors = 500 if args.quick else limits.MAX_DOORS_PER_ZONE
+    data = scenario(1, rooms, 2 * rooms, doors=doors, visits=10)
+    first = data["zones"][0]["rooms"][0]
+    points = limits.MAX_POLYGON_POINTS
+    del first["rect"]
+    turn = [2 * math.pi * k / points for k in range(points)]
+    first["polygon"] = [[2 + 2 * math.cos(a), 2 + 2 * math.sin(a)] for a in turn]
+    first["words"] = [f"nook{k}" for k in range(limits.MAX_WORDS)]
+    return run_scenario(folder, args, data, "Please find item0 and item1.")
 
 
 def case_instruction(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
@@ -285,7 +296,8 @@ def _short(result: dict[str, Any]) -> dict[str, Any]:
 
 CASES = [
     Case("counts", "100 zones, 100 robots, 5,000 objects: load, then run", case_counts),
-    Case("rooms", "a zone of 500 rooms and 1,000 doors: load, then run", case_rooms),
+    Case("rooms", "a zone of 500 rooms, 5,000 doors, a room of 1,000 points and 200 words: load, run",
+         case_rooms),
     Case("instruction", "a 2,000-character instruction: run", case_instruction),
     Case("log", "a teaching log of 30,000 sessions: learn", case_log),
     Case("sessions", "sessions of 1,000 objects and 4,096 features: learn", case_big_sessions),
