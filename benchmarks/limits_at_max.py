@@ -21,7 +21,7 @@ the command reads it with, and prints the wall time and what came out:
 A case that does not end within ``--timeout`` seconds is reported as such. The last line is
 one JSON object of every figure, with the seed, sizes and machine.
 
-    python benchmarks/limits_at_max.py [--only NAME ...] [--timeout S] [--seed N] [--quick]
+    python benchmarks/limits_at_max.py [--only NAME ...] [--timeout S] [--seed N] [--quick] [--out FILE]
 """
 
 from __future__ import annotations
@@ -79,7 +79,7 @@ def onsite(args: list[str], folder: Path, timeout: float) -> dict[str, Any]:
     except subprocess.TimeoutExpired:
         return {"seconds": round(time.perf_counter() - start, 1), "finished": False}
     lines = [ln for ln in out.stdout.splitlines() if ln.startswith(("Result:", "wrote", "robot"))]
-    said = lines[-1] if lines else out.stderr.strip()[-300:]
+    said = (lines[-1] if lines else out.stderr.strip()[-300:]).replace(str(folder), "FOLDER")
     return {"seconds": round(time.perf_counter() - start, 1), "finished": True, "exit": out.returncode,
             "said": said}
 
@@ -316,6 +316,7 @@ def main() -> None:
     parser.add_argument("--timeout", type=float, default=900.0, help="seconds a case's command may take")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--quick", action="store_true", help="a tenth of each size (a smoke check)")
+    parser.add_argument("--out", type=Path, help="also write the figures as JSON to this file")
     args = parser.parse_args()
     rows = {}
     for case in CASES:
@@ -328,9 +329,12 @@ def main() -> None:
             row["load_average"] = round(os.getloadavg()[0], 2)  # the machine may be shared
         rows[case.name] = row
         print(f"{case.name}: {case.limit}: {json.dumps(row)}", flush=True)
-    print(json.dumps({"benchmark": "limits_at_max", "seed": args.seed, "quick": args.quick,
-                      "timeout": args.timeout, "cpus": os.cpu_count(), "python": platform.python_version(),
-                      "load_average": round(os.getloadavg()[0], 2), "cases": rows}))
+    figures = json.dumps({"benchmark": "limits_at_max", "seed": args.seed, "quick": args.quick,
+                          "timeout": args.timeout, "cpus": os.cpu_count(),
+                          "python": platform.python_version(), "cases": rows})
+    print(figures)
+    if args.out is not None:
+        args.out.write_text(figures + "\n")
 
 
 if __name__ == "__main__":
