@@ -140,12 +140,6 @@ class Ros1Backend(InterfacesBackend):
     def _on_pose(self, msg: Any) -> None:
         self.body.pose = pose_of_message(msg)
 
-    async def cancel(self) -> None:
-        """Preempt the goal in progress (its deadline passed or the coordinator cancelled it)."""
-        for goals in (self._nav, *self._actions.values()):
-            if goals is not None:
-                goals.cancel()
-
     async def close(self) -> None:
         """Cancel any goal and stop listening (the node ends with the process)."""
         await self.cancel()

@@ -6,6 +6,7 @@ from __future__ import annotations
 import time
 from abc import abstractmethod
 from dataclasses import dataclass, field
+from typing import Any
 
 from onsite.core.skills import Outcome, Pose, Skill, SkillCall
 from onsite.execution.backend import RobotBackend, Whereabouts
@@ -28,6 +29,10 @@ class InterfacesBackend(RobotBackend):
 
     config: RobotInterfaces
     _detections: LatestLabels | None = None
+    _nav: Any = None
+    """The navigation goals' client (its ``cancel()`` cancels the goal in progress)."""
+    _actions: dict[Skill, Any]
+    """Pick's and place's goal clients, where they are actions."""
 
     def __init__(self, robot: str, config: RobotInterfaces):
         self.robot, self.config, self.body = robot, config, RosBody()
@@ -59,6 +64,12 @@ class InterfacesBackend(RobotBackend):
             outcome = await self._service(call, spec)
         self._note(call, outcome)
         return outcome
+
+    async def cancel(self) -> None:
+        """Cancel the goal in progress (its deadline passed or the coordinator cancelled it)."""
+        for goals in (self._nav, *self._actions.values()):
+            if goals is not None:
+                goals.cancel()
 
     @abstractmethod
     async def _halted(self) -> Outcome | None:

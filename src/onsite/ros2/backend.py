@@ -118,12 +118,6 @@ class Ros2Backend(InterfacesBackend):
         assert self._nav is not None
         return self._nav.halted()
 
-    async def cancel(self) -> None:
-        """Cancel the goal in progress (its deadline passed or the coordinator cancelled it)."""
-        for goals in (self._nav, *self._actions.values()):
-            if goals is not None:
-                goals.cancel()
-
     async def close(self) -> None:
         """Cancel any goal and stop listening (the node ends with the process)."""
         await self.cancel()
