@@ -29,6 +29,7 @@ from onsite.fleet.manage.state_file import FleetState, load_state
 from onsite.fleet.run.journal import JournalRecord, read_journal
 from onsite.knowledge import RobotKnowledge, load_knowledge_file
 from onsite.knowledge_sets import paper_tables
+from onsite.occupancy import MapFile, load_map
 from onsite.pipeline import RunResult, run_simulated
 from onsite.planning.planners.registry import make_planner
 from onsite.ros.config import RosConfig, load_ros_config
@@ -258,6 +259,10 @@ def _kinds(run: dict[str, Any]) -> list[Kind]:
         Kind("fleet_state", _schema(FleetState), FleetState.model_validate, [[_state()]], _json,
              _read_state, ".json"),
         *_site_kind(),
+        Kind("map", _schema(MapFile), MapFile.model_validate,
+             [[{"image": "map.pgm", "resolution": 0.05, "origin": [0.0, 0.0, 0.0], "negate": 0,
+                "occupied_thresh": 0.65, "free_thresh": 0.196, "mode": "trinary"}]], _yaml, load_map,
+             ".yaml"),
     ]
 
 
@@ -289,6 +294,14 @@ NOT_YET: dict[tuple[str, str], str] = {
     **{(kind, field): f"src/onsite/site.py {need}" for kind in ("scenario", "site") for field, need in [
         ("zones.*.rooms.*.pose.yaw", "RoomPose.yaw: strict (takes \"1.0\")"),
         ("robots.*.capacity", "RobotSpec.capacity: strict (takes true)")]},
+    **{("map", field): f"src/onsite/occupancy.py MapFile.{need}" for field, need in [
+        ("resolution", "resolution: strict (takes true)"),
+        ("origin.0", "origin: strict, each within MAX_COORDINATE (x, y) or MAX_ANGLE (yaw)"),
+        ("origin.1", "origin: strict, within MAX_COORDINATE"),
+        ("origin.2", "origin: strict, within MAX_ANGLE"),
+        ("negate", "negate: strict 0 or 1 (takes true)"),
+        ("occupied_thresh", "occupied_thresh: strict (takes true)"),
+        ("free_thresh", "free_thresh: strict (takes false)")]},
     ("fleet_state", "processes.*.pid"): "src/onsite/fleet/manage/state_file.py Process.pid: strict, "
                                          "1 to 4,194,304 (pid_max), and its error naming the field",
     ("fleet_state", "processes.*.started"): "src/onsite/fleet/manage/state_file.py Process.started: "
@@ -325,6 +338,7 @@ def folder(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("ONSITE_CACHE_DIR", str(root / "cache"))
         (root / "cache" / "fleet").mkdir(parents=True)
+        (root / "map.pgm").write_text("P2\n2 2\n255\n0 255\n255 0\n")  # the map sample's image
         yield root
 
 
