@@ -62,20 +62,15 @@ def test_skills_as_actions_and_detection_on_the_topic(ros2: Ros2Domain, configs:
     assert "ABORTED" in reasons[3] and reasons[4] == "object not detected"
 
 
-def test_a_cancel_cancels_the_goal_and_the_call_says_so(ros2: Ros2Domain, configs: dict[str, Path]) -> None:
-    done = ros2.drive(configs["robot2"], [{"skill": "navigation", "argument": "bathroom",
-                                            "cancel_after": 0.5}])
-    first = done["outcomes"][0]
-    assert first["reason"].startswith("cancelled: navigation to bathroom CANCELED"), done
-    assert first["seconds"] < 3
-
-
-def test_a_deadline_cancels_the_goal(ros2: Ros2Domain, configs: dict[str, Path]) -> None:
-    short = rewritten(configs["robot2"], ros2.logs / "short.yaml", navigation={"timeout": 0.5})
-    done = ros2.drive(short, calls(("navigation", "child_room")))
-    first = done["outcomes"][0]
-    assert first["reason"].startswith("cancelled: timed out after 0.5 s"), done
-    assert first["seconds"] < 3
+def test_a_cancel_and_a_deadline_each_cancel_the_goal_and_the_call_says_so(
+        ros2: Ros2Domain, configs: dict[str, Path]) -> None:
+    short = rewritten(configs["robot2"], ros2.logs / "short.yaml", navigation={"timeout": 1.0})
+    done = ros2.drive(short, [{"skill": "navigation", "argument": "bathroom", "cancel_after": 0.3},
+                              {"skill": "navigation", "argument": "child_room"}])
+    cancelled, late = done["outcomes"]
+    assert cancelled["reason"].startswith("cancelled: navigation to bathroom CANCELED"), done
+    assert late["reason"].startswith("cancelled: timed out after 1 s"), done
+    assert cancelled["seconds"] < 3 and late["seconds"] < 4
 
 
 def test_a_sim_robot_killed_mid_goal_halts_the_robot_within_its_liveness(
