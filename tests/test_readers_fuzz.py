@@ -216,9 +216,6 @@ def test_a_knowledge_file_of_more_values_than_a_scenario_may_hold_reads(tmp_path
     assert len(load_knowledge_file(path)["r"].objects) == count
 
 
-@pytest.mark.xfail(strict=True, raises=RecursionError, reason="src/onsite/occupancy.py load_map reads "
-                   "its YAML with neither onsite.limits.parse_yaml (depth, one line) nor a byte limit "
-                   "(read_text_file): deep nesting is a RecursionError, 30 MB of spaces take 36 s")
 def test_a_map_file_nested_deeply_is_one_line(tmp_path: Path) -> None:
     from onsite.occupancy import load_map
 

@@ -294,14 +294,6 @@ NOT_YET: dict[tuple[str, str], str] = {
     **{(kind, field): f"src/onsite/site.py {need}" for kind in ("scenario", "site") for field, need in [
         ("zones.*.rooms.*.pose.yaw", "RoomPose.yaw: strict (takes \"1.0\")"),
         ("robots.*.capacity", "RobotSpec.capacity: strict (takes true)")]},
-    **{("map", field): f"src/onsite/occupancy.py MapFile.{need}" for field, need in [
-        ("resolution", "resolution: strict (takes true)"),
-        ("origin.0", "origin: strict, each within MAX_COORDINATE (x, y) or MAX_ANGLE (yaw)"),
-        ("origin.1", "origin: strict, within MAX_COORDINATE"),
-        ("origin.2", "origin: strict, within MAX_ANGLE"),
-        ("negate", "negate: strict 0 or 1 (takes true)"),
-        ("occupied_thresh", "occupied_thresh: strict (takes true)"),
-        ("free_thresh", "free_thresh: strict (takes false)")]},
     ("fleet_state", "processes.*.pid"): "src/onsite/fleet/manage/state_file.py Process.pid: strict, "
                                          "1 to 4,194,304 (pid_max), and its error naming the field",
     ("fleet_state", "processes.*.started"): "src/onsite/fleet/manage/state_file.py Process.started: "

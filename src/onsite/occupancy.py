@@ -17,13 +17,17 @@ from pathlib import Path
 from typing import Annotated
 
 import numpy as np
-import yaml
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from scipy import ndimage
 
+from onsite import limits
+from onsite.core.numbers import Angle
 from onsite.errors import UsageError, first_problem
+from onsite.limits import StrictCoordinate
 
+MAX_MAP_YAML_BYTES = 100_000
+"""The largest map YAML read (map_saver writes a few hundred bytes)."""
 MAX_MAP_BYTES = 64 * 1024 * 1024
 """The largest map image read (a 8,000 x 8,000 cell grid)."""
 MAX_CELLS = 64_000_000
@@ -43,12 +47,12 @@ class MapFile(BaseModel):
     model_config = ConfigDict(extra="ignore", frozen=True)
 
     image: str = Field(min_length=1, max_length=4096)
-    resolution: Annotated[float, Field(gt=0.0, le=100.0, allow_inf_nan=False)]
-    origin: tuple[float, float, float]
-    negate: Annotated[int, Field(ge=0, le=1)] = 0
-    occupied_thresh: Annotated[float, Field(gt=0.0, le=1.0)] = 0.65
-    free_thresh: Annotated[float, Field(ge=0.0, lt=1.0)] = 0.196
-    mode: str = "trinary"
+    resolution: Annotated[float, Field(gt=0.0, le=100.0, allow_inf_nan=False, strict=True)]
+    origin: tuple[StrictCoordinate, StrictCoordinate, Angle]
+    negate: Annotated[int, Field(ge=0, le=1, strict=True)] = 0
+    occupied_thresh: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False, strict=True)] = 0.65
+    free_thresh: Annotated[float, Field(ge=0.0, lt=1.0, allow_inf_nan=False, strict=True)] = 0.196
+    mode: str = Field(default="trinary", max_length=40)
 
 
 @dataclass(frozen=True)
@@ -121,24 +125,25 @@ class OccupancyMap:
 def load_map(path: Path) -> OccupancyMap:
     """Read a map_server map (its YAML); anything wrong with it is one line."""
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
-        raise UsageError(f"map {path}: cannot read it as map_server YAML ({err.__class__.__name__})",
-                         param="map") from err
+        text = limits.read_text_file(path, "map file", MAX_MAP_YAML_BYTES)
+        data = limits.parse_yaml(text, str(path))
+    except UsageError as err:
+        raise UsageError(str(err), param="map") from err
     if not isinstance(data, dict):
         raise UsageError(f"map {path}: a map is map_server's YAML mapping (image, resolution, "
                          "origin, ...)", param="map")
     try:
+        limits.check_shape(data, str(path))
         spec = MapFile.model_validate(data)
     except ValidationError as err:
         where, what = first_problem(err)
         raise UsageError(f"map {path}: {where}: {what}", param="map") from err
+    except UsageError as err:
+        raise UsageError(str(err), param="map") from err
     if spec.free_thresh >= spec.occupied_thresh:
         raise UsageError(f"map {path}: free_thresh must be below occupied_thresh", param="map")
     if spec.mode != "trinary":
         raise UsageError(f"map {path}: mode {spec.mode!r}: onsite reads trinary maps", param="map")
-    if not all(math.isfinite(v) for v in spec.origin):
-        raise UsageError(f"map {path}: origin must be three finite numbers [x, y, yaw]", param="map")
     image = (path.parent / spec.image) if not Path(spec.image).is_absolute() else Path(spec.image)
     grey = _read_image(image, path)
     occupancy = grey / 255.0 if spec.negate else (255.0 - grey) / 255.0
