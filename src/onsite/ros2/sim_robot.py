@@ -158,15 +158,20 @@ class SimRos2Robot(SimBody):
 
     def _publish_loop(self) -> None:
         """Publish the objects seen in the robot's room once per detection time (none while
-        driving; what it publishes counts as detected, so pick can follow), and the pose."""
-        period, last_pose = self._detection_period(TICK), time.monotonic()
-        while not self.stopping.wait(period):
-            msg = interface("std_msgs/msg/String")()
-            msg.data = json.dumps(self._seen())
-            self._labels_pub.publish(msg)
-            if time.monotonic() - last_pose > IDLE_POSE and not self.driving:
+        driving; what it publishes counts as detected, so pick can follow), and the pose every
+        ``IDLE_POSE`` s while it stands."""
+        period = self._detection_period(TICK)
+        last_seen = last_pose = time.monotonic()
+        while not self.stopping.wait(min(period, IDLE_POSE)):
+            now = time.monotonic()
+            if now - last_seen >= period:
+                msg = interface("std_msgs/msg/String")()
+                msg.data = json.dumps(self._seen())
+                self._labels_pub.publish(msg)
+                last_seen = now
+            if now - last_pose >= IDLE_POSE and not self.driving:
                 self._publish_pose()
-                last_pose = time.monotonic()
+                last_pose = now
 
     def stop(self, timeout: float = STOP_WAIT) -> None:
         """Abort every goal in progress (each client is told), then shut the node down."""
