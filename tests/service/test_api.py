@@ -10,7 +10,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
-from served import APPLE, BANANA, Served
+from served import APPLE, Served
 
 from onsite.errors import UsageError
 
@@ -35,7 +35,7 @@ def test_a_task_is_planned_run_and_shown_with_its_plan_steps_and_fates(service: 
 
 def test_disjoint_robots_run_concurrently_and_a_shared_robot_runs_one_task_at_a_time(
         service: Served) -> None:
-    ids = [service.submit(BANANA), service.submit("Find the orange."),
+    ids = [service.submit("Find the banana and the body sponge."), service.submit("Find the orange."),
            service.submit("Find the bowl.")]
     banana, orange, bowl = (service.ended(i) for i in ids)
     assert [t["state"] for t in (banana, orange, bowl)] == ["succeeded"] * 3
