@@ -47,7 +47,8 @@ def ros1_bag(path: Path, fmt: str, words: str = "kitchen") -> Path:
     """A ROS 1 bag of one pose and one utterance, its chunks compressed with ``fmt``."""
     ts = get_typestore(Stores.ROS1_NOETIC)
     bag = Writer1(path)
-    bag.set_compression(Writer1.CompressionFormat[fmt.upper()])
+    if fmt != "none":
+        bag.set_compression(Writer1.CompressionFormat[fmt.upper()])
     return _filled(bag, ts, words, ts.serialize_ros1, path)
 
 
@@ -114,6 +115,12 @@ def test_a_ros1_chunk_that_declares_too_much_is_refused_before_reading(tmp_path:
     bag = ros1_bag(tmp_path / "b.bag", "bz2")
     _set_ros1_size(bag, size)
     assert said in _refusal(bag)
+
+
+def test_an_uncompressed_chunk_is_read_as_the_file_holds_it(tmp_path: Path) -> None:
+    bag = ros1_bag(tmp_path / "b.bag", "none")
+    _set_ros1_size(bag, 2**32 - 1)  # what it declares is not needed: it is read as it is
+    assert [s.utterance for s in read_bag(bag)] == ["kitchen"]
 
 
 def test_an_mcap_chunk_that_lies_about_its_size_is_one_line(tmp_path: Path) -> None:

@@ -179,12 +179,14 @@ def _bound_ros1_chunks(one: Any, inflation: Inflation) -> None:
 
     kinds = {id(f): k for k, f in decompressors.items()}
     for pos, chunk in list(one.chunks.items()):
+        kind = kinds.get(id(chunk.decompressor))
+        if kind == "none":
+            continue  # read as the file holds it: no larger than the file
+        if kind is None:
+            raise ValueError(f"the chunk at byte {pos:,} has a compression onsite cannot bound")
         one.bio.seek(pos)
         declared = Header.read(one.bio, RecordType.CHUNK).get_uint32("size")
         inflation.take(declared, f"the chunk at byte {pos:,}")
-        kind = kinds.get(id(chunk.decompressor))
-        if kind is None:
-            raise ValueError(f"the chunk at byte {pos:,} has a compression onsite cannot bound")
         one.chunks[pos] = chunk._replace(decompressor=partial(inflate, kind, most=declared))
 
 
