@@ -35,10 +35,10 @@ import yaml
 
 from onsite.core.skills import Skill, SkillCall
 from onsite.execution.executor import Observer
-from onsite.fleet.run.coordinator import Fleet, arun_fleet
-from onsite.fleet.wire.discovery import query_robots, wait_for_robots
 from onsite.fleet.manage.launcher import FleetState, fleet_down, fleet_links, fleet_up
+from onsite.fleet.run.coordinator import Fleet, arun_fleet
 from onsite.fleet.run.remote import Liveliness, RemoteRobotBackend
+from onsite.fleet.wire.discovery import query_robots, wait_for_robots
 from onsite.fleet.wire.session import Bridge, Endpoints, Links, close_session, open_session
 from onsite.knowledge import save_knowledge
 from onsite.knowledge_sets import resolve_knowledge
