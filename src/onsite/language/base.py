@@ -22,6 +22,7 @@ from onsite.language.errors import ModelResponseError, ScoringUnsupported
 from onsite.language.outage import Outage
 from onsite.language.response_cache import ResponseCache, cache_key
 from onsite.language.schema import parse_json
+from onsite.language.sentences import Embedder
 from onsite.language.transcript import Transcript
 from onsite.language.types import Completion, Message, Reply, Request, Usage
 
@@ -47,6 +48,10 @@ class ChatModel(ABC):
     def can_score(self) -> bool:
         """Whether ``score`` works here (the subclass implements ``_score``)."""
         return type(self)._score is not ChatModel._score
+
+    def sentence_embedder(self) -> Embedder | None:
+        """The sentence embedder that goes with this model's scoring (none by default)."""
+        return None
 
     def __init__(
         self,

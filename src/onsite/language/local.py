@@ -18,6 +18,7 @@ from onsite.language.fingerprint import check_gguf, file_digest
 from onsite.language.llama_runtime import chat_formatter, load_llama, stop_when
 from onsite.language.llama_scoring import score_continuations
 from onsite.language.response_cache import ResponseCache
+from onsite.language.sentences import Embedder, embedded_embedder
 from onsite.language.types import Message, Reply, Request
 
 # Continuations scored in one decode at most (each in a sequence of its own).
@@ -72,6 +73,11 @@ class LocalModel(ChatModel):
         self._llm: Any = None
         self._format: Callable[[list[Message]], str] | None = None
         self._lock = threading.Lock()
+
+    def sentence_embedder(self) -> Embedder | None:
+        """For the embedded model, the shipped sentence embedder (the ``embed`` extra; None,
+        said once, without it); none for another GGUF file (its settings were never chosen)."""
+        return embedded_embedder() if self.path is None else None
 
     def weights(self) -> Path:
         """The GGUF file this model runs (the embedded one when no path was given)."""

@@ -11,6 +11,7 @@ from onsite.language.base import ChatModel
 from onsite.language.entries import Scored
 from onsite.language.errors import ModelError
 from onsite.language.response_cache import ResponseCache
+from onsite.language.sentences import Embedder
 from onsite.language.types import Message, Reply, Request
 
 ReplyFn = Callable[[list[Message]], str]
@@ -32,8 +33,10 @@ class ScriptedModel(ChatModel):
         name: str = "scripted",
         cache: bool | ResponseCache = False,
         transcript: Path | None = None,
+        embedder: Embedder | None = None,
     ) -> None:
         super().__init__(name, cache=cache, transcript=transcript)
+        self._embedder = embedder
         self._reply_fn = replies if callable(replies) else None
         self._replies = [] if callable(replies) else list(replies)
         self._given = len(self._replies)
@@ -56,6 +59,10 @@ class ScriptedModel(ChatModel):
                              ' {"replies": [...]}')
         return cls(replies, name=f"scripted:{Path(path).name}", cache=cache,
                    transcript=transcript)
+
+    def sentence_embedder(self) -> Embedder | None:
+        """The embedder given, if any (none by default: inference as without embeddings)."""
+        return self._embedder
 
     @property
     def can_score(self) -> bool:

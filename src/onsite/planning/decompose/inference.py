@@ -16,9 +16,12 @@ from dataclasses import dataclass
 
 from onsite.context import PlanningContext
 from onsite.language import ChatModel
+from onsite.language.sentences import Embedder
+from onsite.planning.decompose.fit import fit_scores
 from onsite.planning.decompose.relevance import relevance, uncalibrated
 from onsite.planning.decompose.selection import (
     DEFAULT_SETTINGS,
+    EMBEDDING_SETTINGS,
     Chosen,
     InferenceSettings,
     abstain_bar,
@@ -90,8 +93,13 @@ def weak_note(instruction: str, label: str, score: float) -> str:
 
 
 def infer_scored(instruction: str, ctx: PlanningContext, model: ChatModel, events: Events,
-                 settings: InferenceSettings = DEFAULT_SETTINGS) -> Inference:
-    """Infer with a scoring model (the embedded path)."""
+                 settings: InferenceSettings | None = None,
+                 embedder: Embedder | None = None) -> Inference:
+    """Infer with a scoring model (the embedded path); with a sentence ``embedder``, the other
+    labels join only when they also fit the request by sentence similarity (settings default
+    to those chosen for each case)."""
+    if settings is None:
+        settings = EMBEDDING_SETTINGS if embedder is not None else DEFAULT_SETTINGS
     candidates, note = candidates_for(instruction, ctx)
     if note is not None:
         events.append(UnknownObject(note=note))
@@ -104,7 +112,8 @@ def infer_scored(instruction: str, ctx: PlanningContext, model: ChatModel, event
     scored = evidence(instruction, ctx, model, settings)
     ranked = sorted(scored.items(), key=lambda kv: -kv[1][0])
     events.append(Ranked(top=[(lb, round(s, 2)) for lb, (s, _) in ranked[:6]]))
-    chosen = select(scored, candidates, settings, support_in(ctx, settings))
+    fit = fit_scores(instruction, ctx, embedder) if embedder is not None else None
+    chosen = select(scored, candidates, settings, support_in(ctx, settings), fit)
     if chosen or not candidates:
         return Inference(chosen)
     best = max(candidates, key=lambda lb: scored[lb][0])
@@ -112,5 +121,5 @@ def infer_scored(instruction: str, ctx: PlanningContext, model: ChatModel, event
     return Inference([], weak_note(instruction, best, scored[best][0]))
 
 
-__all__ = ["DEFAULT_SETTINGS", "Chosen", "Inference", "InferenceSettings", "abstain_bar",
-           "candidates_for", "evidence", "infer_scored", "select", "unknown_note", "weak_note"]
+__all__ = ["DEFAULT_SETTINGS", "EMBEDDING_SETTINGS", "Chosen", "Inference", "InferenceSettings",
+           "abstain_bar", "candidates_for", "evidence", "infer_scored", "select", "unknown_note", "weak_note"]

@@ -86,7 +86,7 @@ def infer_decomposition(instruction: str, ctx: PlanningContext, model: ChatModel
         return decomposition_of([], "no robot knows any object, so none can be inferred")
     if model.can_score:
         try:
-            found = infer_scored(instruction, ctx, model, events)
+            found = infer_scored(instruction, ctx, model, events, embedder=model.sentence_embedder())
         except ModelError as err:
             events.append(ScoringFailed(stage="decompose", failure=failure_of(err), problem=str(err)))
             found = _generated(instruction, ctx, model, events)

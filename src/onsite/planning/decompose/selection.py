@@ -32,6 +32,9 @@ class InferenceSettings:
     reaches ``join_share`` of the best label's evidence (and at least ``floor``), up to
     ``max_objects`` in all; support is ``cooccurrence_weight`` x the overlap of the two objects'
     presence in one robot's places, plus ``shared_word_weight`` when their names share a word.
+    With ``fit_bar`` (sentence embeddings at hand), a label joins only when it also fits the
+    request by sentence similarity (a calibrated z of at least ``fit_bar``) or shares a kind
+    word with the best label: two scorers that agree.
     """
 
     max_objects: int = 3
@@ -43,9 +46,13 @@ class InferenceSettings:
     abstain_share: float = 1 / 3
     place_weight: float = 1.0
     word_weight: float = 0.5
+    fit_bar: float | None = None
 
 
 DEFAULT_SETTINGS = InferenceSettings()
+# With sentence embeddings: chosen by leave-one-set-out over the five request sets
+# (benchmarks/everyday.py), the same in four of the five folds.
+EMBEDDING_SETTINGS = InferenceSettings(join_share=0.8, floor=1.5, abstain_below=0.5, fit_bar=1.5)
 
 
 def abstain_bar(labels: int, settings: InferenceSettings) -> float:
@@ -58,10 +65,22 @@ def no_support(best: str, label: str) -> tuple[float, list[str]]:
     return 0.0, []
 
 
+def fits(best: str, label: str, fit: dict[str, float] | None,
+         settings: InferenceSettings) -> tuple[bool, list[str]]:
+    """Whether ``label`` may join ``best`` by the sentence-similarity check, and why."""
+    if settings.fit_bar is None or fit is None:
+        return True, []
+    if name_words(best) & name_words(label):
+        return True, []
+    z = fit.get(label, 0.0)
+    return z >= settings.fit_bar, [f"fits the request (sentence similarity z {z:.1f})"]
+
+
 def select(scored: Scored, candidates: list[str], settings: InferenceSettings,
-           support: Support = no_support) -> Chosen:
-    """The best candidate, and those whose evidence plus support from it reaches the join bar;
-    none when the best scores under the weak-evidence bar."""
+           support: Support = no_support, fit: dict[str, float] | None = None) -> Chosen:
+    """The best candidate, and those whose evidence plus support from it reaches the join bar
+    (and, with ``fit`` and a ``fit_bar``, that fit the request); none when the best scores
+    under the weak-evidence bar."""
     ranked = sorted((lb for lb in candidates if lb in scored), key=lambda lb: -scored[lb][0])
     if not ranked or scored[ranked[0]][0] < abstain_bar(len(scored), settings):
         return []
@@ -74,7 +93,10 @@ def select(scored: Scored, candidates: list[str], settings: InferenceSettings,
         total = scored[label][0] + extra
         if len(chosen) >= settings.max_objects or total < bar:
             break
-        reasons = "; ".join([*scored[label][1], *why])
+        agrees, fit_why = fits(best, label, fit, settings)
+        if not agrees:
+            continue
+        reasons = "; ".join([*scored[label][1], *why, *fit_why])
         chosen.append((label, f"{reasons} (score {scored[label][0]:.2f}, with support "
                               f"{total:.2f}, joins {best} at {bar:.2f}; rank "
                               f"{ranked.index(label) + 1} of {len(ranked)})"))
