@@ -112,7 +112,8 @@ def _full_hands_run(seq: BeliefSequencer, world: dict[str, str], holds: int) -> 
     beyond that is refused as hands full."""
     from onsite.core.skills import OutcomeKind
 
-    calls, here, held = [], seq.view.start, []
+    calls: list[str] = []
+    here, held = seq.view.start, list[str]()
     for _ in range(60):
         call = seq.next_call()
         if call is None:
