@@ -231,7 +231,10 @@ def _site_kind() -> list[Kind]:
 
 
 def _read_state(path: Path) -> object:
-    return load_state(path.stem)  # the file sits where the fleet's state file goes
+    """The state file at ``path`` read as ``fleet down`` reads it (its cache is ``path``'s)."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("ONSITE_CACHE_DIR", str(path.parent.parent))
+        return load_state(path.stem)
 
 
 def _schema(model: Any) -> dict[str, Any]:
@@ -283,21 +286,11 @@ NOT_YET: dict[tuple[str, str], str] = {
     ("run", "robots.*.steps.*.end"): f"{TRACE} Step.end: strict, 0 to MAX_VIEW_SECONDS",
     ("run", "reallocations.*.time"): f"{TRACE} Reallocation.time: strict, 0 to MAX_VIEW_SECONDS",
     ("run", "makespan"): "src/onsite/runs/result.py RunResult.makespan: strict, 0 to MAX_VIEW_SECONDS",
-    ("run", "started_at"): "src/onsite/runs/result.py RunResult.started_at: strict (takes true), "
-                           "as onsite.limits.Timestamp",
-    ("run", "llm.*"): "src/onsite/runs/result.py RunResult.llm: counts as strict ints, 0 to a bound",
     ("run", "events.*.scores.*"): f"{EVENTS} Override.scores: strict and bounded",
     ("run", "events.*.proposed"): f"{EVENTS} MakespanOverride.proposed: Seconds-like, strict",
     ("run", "events.*.optimal"): f"{EVENTS} MakespanOverride.optimal: Seconds-like, strict",
     ("run", "events.*.top.*.1"): f"{EVENTS} Ranked.top scores: strict and bounded",
     ("journal", "outcome.duration"): "src/onsite/core/skills.py Outcome.duration: Seconds, strict",
-    **{(kind, field): f"src/onsite/site.py {need}" for kind in ("scenario", "site") for field, need in [
-        ("zones.*.rooms.*.pose.yaw", "RoomPose.yaw: strict (takes \"1.0\")"),
-        ("robots.*.capacity", "RobotSpec.capacity: strict (takes true)")]},
-    ("fleet_state", "processes.*.pid"): "src/onsite/fleet/manage/state_file.py Process.pid: strict, "
-                                         "1 to 4,194,304 (pid_max), and its error naming the field",
-    ("fleet_state", "processes.*.started"): "src/onsite/fleet/manage/state_file.py Process.started: "
-                                             "strict, 0 to 2**63-1, and its error naming the field",
 }
 
 

@@ -212,6 +212,8 @@ def parse_json(text: str, where: str, line: bool = False, finite: bool = False) 
 MAX_TIMESTAMP = 3_000_000_000
 """The latest time a record may carry, in seconds since 1970 (the year 2065): a clock gone wrong,
 or a hand-edited file, is caught before a date library is asked to show it."""
+MAX_PID = 4_194_304
+"""Linux's largest process id (pid_max)."""
 Timestamp = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=MAX_TIMESTAMP, strict=True)]
 """When something happened: seconds since 1970, from 0 to ``MAX_TIMESTAMP``."""
 

@@ -31,7 +31,7 @@ class RoomPose(_Strict):
 
     x: Coordinate
     y: Coordinate
-    yaw: Annotated[float, Field(ge=-2 * math.pi, le=2 * math.pi, allow_inf_nan=False)] = 0.0
+    yaw: Annotated[float, Field(ge=-2 * math.pi, le=2 * math.pi, allow_inf_nan=False, strict=True)] = 0.0
 
 
 class Room(_Strict):
@@ -115,7 +115,7 @@ class RobotSpec(_Strict):
     start: str
     skills: list[Skill] = Field(default_factory=lambda: list(Skill))
     speed: Speed | None = None
-    capacity: int = Field(default=1, ge=1, le=MAX_CAPACITY)
+    capacity: int = Field(default=1, ge=1, le=MAX_CAPACITY, strict=True)
     failure: dict[Skill, Probability] | None = None
 
 

@@ -5,12 +5,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import Annotated
 
 from pydantic import BaseModel, Field
 
 from onsite.core.tasks import Subtask, SubtaskResult
 from onsite.execution.trace import ClockKind, Reallocation, RobotTrace
-from onsite.limits import Seed
+from onsite.limits import Seed, Timestamp
 from onsite.planning import Allocation, Assignment, Decomposition, DecompositionStatus, PlannerEvent
 
 
@@ -97,10 +98,10 @@ class RunResult(BaseModel):
     success: bool
     makespan: float
     clock: ClockKind = "simulated"
-    started_at: float | None = Field(default=None, ge=0.0, le=3e9, exclude_if=lambda v: v is None)
+    started_at: Timestamp | None = Field(default=None, exclude_if=lambda v: v is None)
     """When a wall-clock run began (epoch seconds, before 2065: a recording's timestamps hold it
     plus a view's span); absent for simulated time and older runs."""
-    llm: dict[str, int]
+    llm: dict[str, Annotated[int, Field(ge=0, le=10**12, strict=True)]]
     events: list[PlannerEvent] = Field(default_factory=list)
 
     @property

@@ -9,12 +9,13 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel, Field, ValidationError
 
 from onsite.cache_dirs import cache_dir
-from onsite.errors import UsageError
+from onsite.errors import UsageError, first_problem
 from onsite.files import write_atomic
 from onsite.fleet.wire.session import Links
+from onsite.limits import MAX_PID
 
 log = logging.getLogger(__name__)
 
@@ -23,10 +24,10 @@ class Process(BaseModel):
     """One started process: its role (``router``, ``world`` or a robot id), PID, command and log."""
 
     role: str
-    pid: int
+    pid: int = Field(ge=1, le=MAX_PID, strict=True)
     argv: list[str]
     log: str
-    started: int | None = None
+    started: int | None = Field(default=None, ge=0, le=2**63 - 1, strict=True)
     """When it started (clock ticks after boot, ``/proc/PID/stat`` field 22): with the PID, it
     names this process alone; None where there is no ``/proc`` and in older files."""
 
@@ -72,9 +73,11 @@ def load_state(fleet: str) -> FleetState | None:
         return FleetState.model_validate_json(path.read_bytes())
     except FileNotFoundError:
         return None
-    except (OSError, ValidationError) as err:
-        reason = str(err).splitlines()[0]
-        raise StateFileError(f"fleet {fleet}: state file {path} is unreadable ({reason})") from err
+    except ValidationError as err:
+        where, what = first_problem(err)
+        raise StateFileError(f"fleet {fleet}: state file {path} is unreadable ({where}: {what})") from err
+    except OSError as err:
+        raise StateFileError(f"fleet {fleet}: state file {path} is unreadable ({err.strerror})") from err
 
 
 def read_state(fleet: str) -> FleetState | None:
