@@ -56,6 +56,8 @@ def test_a_run_resumed_after_a_coordinator_sigkill_redoes_no_completed_skill(
     world = state(new_fleet)
     local = steps(in_process())
     assert sum(world.applied.values()) == sum(world.calls.values()) == local  # none ran twice
+    starts = [r for r in map(json.loads, journal.read_text().splitlines()) if r.get("kind") == "run"]
+    assert [r["resumed"] for r in starts] == [False, True]  # the journal says which run resumed
 
 
 def _fleet(fleet: LocalFleet, busy_timeout: float | None = None) -> Fleet:

@@ -106,7 +106,7 @@ class Fleet:
         try:
             journal.write(RunStarted(instruction=spec.instruction, planner=spec.planner.name,
                                      fleet=self.name, seed=spec.seed,
-                                     resumed=spec.given is not None))
+                                     resumed=self.replay is not None))
             yield await self._session(spec, stop, bridge, journal)
         except Exception as err:
             if journal.failure is None or err is journal.failure:
