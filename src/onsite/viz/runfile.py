@@ -18,6 +18,8 @@ from onsite.pipeline import RunResult
 
 MAX_RUN_BYTES = 20_000_000
 MAX_STEPS = 20_000
+MAX_RUN_VALUES = 400_000
+"""The values (keys counted) a saved run may hold: about 16 a step, for ``MAX_STEPS`` steps."""
 """Skill calls of all robots in one viewed run."""
 MAX_VIEW_SECONDS = 1e9
 """Run seconds a view holds (about 31 years): every time fits a recording's timestamps."""
@@ -30,7 +32,7 @@ def read_run(path: Path) -> RunResult:
         raise UsageError(f"{path}: no such file; give a run saved as JSON (what onsite run prints "
                          "with its JSON option)")
     data: Any = parse_json(read_text_file(path, "run file", MAX_RUN_BYTES), where, finite=True)
-    check_shape(data, where)
+    check_shape(data, where, max_nodes=MAX_RUN_VALUES)
     if isinstance(data, dict) and isinstance(data.get("result"), dict):
         data = data["result"]
     if isinstance(data, dict) and "seed" in data:
