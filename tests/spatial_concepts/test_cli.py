@@ -209,3 +209,13 @@ def test_learn_says_which_words_it_took_as_place_names(
     line = " ".join(said.split())
     assert "place names" in line and "kitchen" in line and "galley" in line
     assert not re.search(r"\b(this|is|the|here)\b \(", line)
+
+
+@pytest.mark.parametrize("args", [["learn", "--visits", "10000"],
+                                  ["knowledge", "show", "--knowledge", "learned:10000"]])
+def test_more_visits_than_a_robot_learns_from_is_one_line(capsys: pytest.CaptureFixture[str],
+                                                          args: list[str]) -> None:
+    from helpers import cli_one_line_error
+
+    line = cli_one_line_error(capsys, *args)
+    assert "make 50,000 sessions; a robot learns from at most 30,000: use at most 6,000 visits" in line

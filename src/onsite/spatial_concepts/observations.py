@@ -19,12 +19,19 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, Strict, Valid
 from onsite.errors import UsageError
 from onsite.files import write_atomic
 from onsite.knowledge import COORDINATE_LIMIT, Name, parse_json
-from onsite.limits import StrictCoordinate, check_shape, check_text, one_line, read_text_file
+from onsite.limits import (
+    MAX_LEARNED_SESSIONS,
+    StrictCoordinate,
+    check_shape,
+    check_text,
+    one_line,
+    read_text_file,
+)
 from onsite.spatial_concepts.segment import segment, segment_all
 
 FIELDS = ("x", "y", "words", "utterance", "objects", "features")
 MAX_FILE_BYTES = 64_000_000
-MAX_SESSIONS = 30_000  # learned in about 5 minutes on 2 cores (benchmarks/learning_scale.py)
+MAX_SESSIONS = MAX_LEARNED_SESSIONS  # learned in about 5 minutes on 2 cores (benchmarks/learning_scale.py)
 MAX_BAG = 1_000
 MAX_FEATURES = 4_096
 MAX_VOCABULARY = 5_000

@@ -32,6 +32,13 @@ def generate_sessions(
     count = scenario.learning.visits_per_room if visits is None else visits
     if not 1 <= count <= MAX_VISITS:
         raise UsageError(f"visits must be between 1 and {MAX_VISITS:,} per room (got {count})")
+    rooms = len(scenario.zone_of(robot).rooms)
+    if count * rooms > limits.MAX_LEARNED_SESSIONS:
+        raise UsageError(f"{count:,} visits to each of {robot}'s {rooms} rooms make "
+                         f"{count * rooms:,} sessions; a robot learns from at most "
+                         f"{limits.MAX_LEARNED_SESSIONS:,}: use at most "
+                         f"{limits.MAX_LEARNED_SESSIONS // rooms:,} "
+                         "visits")
     rng = np.random.default_rng([seed, zlib.crc32(robot.encode())])
     zone_objects = [o for o in scenario.objects.values() if o.room in scenario.zone_of(robot).rooms]
     out = []
