@@ -127,7 +127,8 @@ def serve(procs: Procs, configs: dict[str, Path], knowledge: str) -> Fleet:
         hub = "--listen" if robot == ROBOTS[0] else "--connect"
         procs.onsite(robot, "robot", "serve", "--robot", robot, "--fleet-name", fleet, hub,
                      endpoint, "--knowledge", str(files[robot]), "--backend", "ros1",
-                     "--ros-config", str(configs[robot]))
+                     "--ros-config", str(configs[robot]),
+                     "--scenario", "paper_house")  # the paper's tables have no positions
     return Fleet(endpoints=Endpoints(connect=(endpoint,)), name=fleet, wait=list(ROBOTS),
                         wait_timeout=60)
 

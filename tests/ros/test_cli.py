@@ -33,7 +33,7 @@ def test_without_ros_the_command_says_how_to_install_it() -> None:
     (["robot", "serve", "--robot", "robot1", "--backend", "ros1", "--knowledge", "{knowledge}"],
      "--ros-config: robot backend 'ros1' needs its ROS config file"),
     (["robot", "serve", "--robot", "robot1", "--ros-config", "{config}"],
-     "--ros-config: a ROS config file is for a ROS robot backend (ros1)"),
+     "--ros-config: a ROS config file is for a ROS robot backend (ros1 or ros2)"),
     (["robot", "serve", "--robot", "robot1", "--backend", "ros1", "--ros-config", "{bad}",
       "--knowledge", "{knowledge}"], "--ros-config: ROS config {bad}: pick: Field required"),
     (["ros", "sim-robot", "--robot", "robot9"], "--robot: unknown robot 'robot9'"),

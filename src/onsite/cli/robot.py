@@ -93,12 +93,13 @@ def serve_command(
     bag: BagLog = NO_BAG,
     backend: Annotated[str | None, typer.Option(
         "--backend", metavar="MODULE:CLASS", show_default=False,
-        help="ros1 (a ROS 1 robot), or your robot backend class (default: a simulated body in"
+        help="ros1 or ros2 (a ROS robot), or your robot backend class (default: a simulated body in"
              " the world process). Any backend but the simulated one needs --knowledge FILE,"
              " --observations or --bag.")] = None,
     ros_config: Annotated[Path | None, typer.Option(
         "--ros-config", metavar="FILE", dir_okay=False, show_default=False,
-        help="The ROS robot's config (YAML): its move_base action, services, place poses.")]
+        help="The ROS robot's config (YAML): its navigation action (move_base or Nav2's "
+             "navigate_to_pose), its skills' services or actions, place poses.")]
     = None,
     time_scale: TimeScaleOpt = 1.0,
     connect: ConnectOpt = None,

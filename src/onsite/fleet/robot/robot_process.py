@@ -220,7 +220,7 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
     knowledge = on_its_map(robot_knowledge(sc, options.robot, options, site), options)
     check_places(knowledge, site, _knowledge_source(options))
     if options.backend_config is not None and options.backend in (None, SIMULATED):
-        raise UsageError("a ROS config file is for a ROS robot backend (ros1)", param="ros_config")
+        raise UsageError("a ROS config file is for a ROS robot backend (ros1 or ros2)", param="ros_config")
     raw = (None if options.backend in (None, SIMULATED)
            else user_backend(options.backend, options.robot, options.backend_config))
     expected = {} if raw is None else backend_expected(raw, str(options.backend), DEFAULT_EXPECTED)
