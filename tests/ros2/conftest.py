@@ -19,6 +19,22 @@ sys.path.insert(0, str(Path(__file__).parent.parent / "ros"))
 from ros2proc import Ros2Domain, domain_of
 
 
+@pytest.fixture(scope="session", autouse=True)
+def ros2_interfaces(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """The interfaces built into this environment once (``onsite ros2 setup``; a second is up to
+    date in a fraction of a second), so the README's ``pytest`` works on a fresh install too;
+    the workers take turns under one lock."""
+    import fcntl
+    import subprocess
+
+    lock = tmp_path_factory.getbasetemp().parent / "ros2-setup.lock"
+    with lock.open("w") as held:
+        fcntl.flock(held, fcntl.LOCK_EX)
+        done = subprocess.run([sys.executable, "-m", "onsite", "ros2", "setup"], capture_output=True,
+                              text=True, timeout=900)
+    assert done.returncode == 0, done.stderr
+
+
 @pytest.fixture(scope="module")
 def ros2(tmp_path_factory: pytest.TempPathFactory, worker_id: str) -> Iterator[Ros2Domain]:
     """A domain for the module's processes (each worker its own), killed when it ends."""
