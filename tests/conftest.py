@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -10,6 +11,12 @@ import pytest
 from onsite.scenario import Scenario, load_scenario
 
 sys.path.insert(0, str(Path(__file__).parent))
+
+
+def pytest_xdist_auto_num_workers(config: pytest.Config) -> int:
+    """``-n auto``: one worker more than the cores, as the suite waits on real robot processes,
+    routers and servers more than it computes (on 2 cores, 3 workers: 6.4 min, not 7.3)."""
+    return (os.cpu_count() or 1) + 1
 
 
 @pytest.fixture(scope="session")

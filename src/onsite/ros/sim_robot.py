@@ -148,14 +148,24 @@ class SimRosRobot(SimBody):
         msg.pose.pose.position.x, msg.pose.pose.position.y = self.pose.x, self.pose.y
         msg.pose.pose.orientation.z = math.sin(self.pose.yaw / 2)
         msg.pose.pose.orientation.w = math.cos(self.pose.yaw / 2)
-        self._pose_pub.publish(msg)
+        self._say(self._pose_pub, msg)
 
     def _publish_detections(self) -> None:
         """Publish the objects seen in the robot's room, once per detection time (none while
         driving); what it publishes counts as detected, so pick can follow."""
         rospy, period = ros_module("rospy"), self._detection_period(TICK)
         while not self.stopping.wait(period) and not rospy.is_shutdown():
-            self._labels_pub.publish(json.dumps(self._seen()))
+            self._say(self._labels_pub, json.dumps(self._seen()))
+
+    def _say(self, topic: Any, msg: Any) -> None:
+        """Publish ``msg``; a topic closed because the node is shutting down (a signal may close
+        it between a check and the publish, from any thread) is the end, not an error."""
+        rospy = ros_module("rospy")
+        try:
+            topic.publish(msg)
+        except rospy.ROSException:
+            if not (rospy.is_shutdown() or self.stopping.is_set()):
+                raise
 
 
 def serve_sim_robot(sc: Scenario, robot: str, time_scale: float, seed: int,
