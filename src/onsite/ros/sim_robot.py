@@ -110,9 +110,21 @@ class SimRosRobot(SimBody):
         return False
 
     def stop(self, timeout: float = STOP_WAIT) -> None:
-        """Abort every goal in progress (each client is told), then shut the node down."""
+        """Abort every goal in progress (each client is told), stop the action servers' status
+        timers, then shut the node down."""
         self._wait_goals_ended(timeout)
+        self._stop_status_timers()
         ros_module("rospy").signal_shutdown("onsite ros sim-robot stopping")
+
+    def _stop_status_timers(self) -> None:
+        """actionlib publishes each server's status from a timer thread of its own, which would
+        publish to a topic the shutdown just closed: stopped first, and waited for (one period)."""
+        timers = [getattr(getattr(server, "action_server", None), "status_timer", None)
+                  for server in [self._server, *self._keep]]
+        for timer in filter(None, timers):
+            timer.shutdown()
+        for timer in filter(None, timers):
+            timer.join(1.0)
 
     def _drive(self, goal: Any) -> None:
         with self._goal():
