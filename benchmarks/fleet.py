@@ -261,3 +261,17 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+
+
+def demo_ratio(figures: dict[str, Any], scale: float, wall: float, delivered: list[str],
+               sim: Any, robots: str) -> None:
+    """Record and print the demo's wall makespan over the simulated one times the time scale,
+    and whether the same objects were delivered (``robots`` names what ran it)."""
+    ideal = sim.makespan * scale
+    same = delivered == sim.delivered
+    figures[f"ratio_{scale:g}"] = round(wall / ideal, 4)
+    figures[f"same_delivered_{scale:g}"] = same
+    print(f"demo over {robots} at time scale {scale:g}: simulated {sim.makespan:.1f} s x "
+          f"{scale:g} = {ideal:.3f} s; wall {wall:.3f} s; ratio {wall / ideal:.3f}; same objects "
+          f"delivered: {same}")
+

@@ -26,7 +26,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from fleet import DEMO, free_endpoint, timed_run
+from fleet import DEMO, demo_ratio, free_endpoint, timed_run
 from onsite.core.skills import Skill, SkillCall
 from onsite.fleet.run.coordinator import Fleet
 from onsite.fleet.wire.discovery import wait_for_robots
@@ -156,12 +156,7 @@ def bench_demo(folder: Path, planner: str, knowledge: str, scales: list[float],
             wall, result, _ = timed_run(planner, options)
         finally:
             procs.end()
-        ideal = sim.makespan * scale
-        figures[f"ratio_{scale:g}"] = round(wall / ideal, 4)
-        figures[f"same_delivered_{scale:g}"] = result.delivered == sim.delivered
-        print(f"demo over simulated ROS robots at time scale {scale:g}: simulated "
-              f"{sim.makespan:.1f} s x {scale:g} = {ideal:.3f} s; wall {wall:.3f} s; ratio "
-              f"{wall / ideal:.3f}; same objects delivered: {result.delivered == sim.delivered}")
+        demo_ratio(figures, scale, wall, result.delivered, sim, "simulated ROS robots")
 
 
 def main() -> None:
