@@ -17,7 +17,7 @@ from onsite.context import PlanningContext
 from onsite.core.skills import Outcome, Skill, SkillCall, Status
 from onsite.core.tasks import Subtask
 from onsite.errors import OnsiteError
-from onsite.execution.backend import AnyBackend, RobotBackend, Whereabouts, as_async
+from onsite.execution.backend import AnyBackend, Progress, RobotBackend, Whereabouts, as_async
 from onsite.planning.planners.base import PlannerProtocol as Planner
 from onsite.planning.types import Decomposition, DecompositionStatus
 
@@ -67,7 +67,7 @@ async def _check_backend(backend: AnyBackend, calls: list[SkillCall],
 
 def _declared_problems(backend: RobotBackend) -> list[str]:
     """What a backend declares beyond ``execute``: its expected durations (finite seconds per
-    skill) and its whereabouts (a room or None, what it holds)."""
+    skill), its whereabouts (a room or None, what it holds) and its progress (a Progress)."""
     found = []
     expected = backend.expected
     if expected is not None:
@@ -82,6 +82,9 @@ def _declared_problems(backend: RobotBackend) -> list[str]:
     elif not (where.room is None or isinstance(where.room, str)) or not all(
             isinstance(o, str) for o in where.held):
         found.append(f"whereabouts() {where}: the room is a name or None, held are names")
+    said = backend.progress()
+    if not isinstance(said, Progress):
+        found.append(f"progress() returned {type(said).__name__}, not a Progress")
     return found
 
 

@@ -3,7 +3,9 @@
 CALLS_JSON is a list of ``{"skill", "argument"}``, with ``"cancel_after": S`` to cancel that
 call S seconds in; ``under way: ...`` goes to stderr once a navigation's first feedback came.
 Prints one JSON line: ``{"setup_error": LINE}``, or ``{"outcomes": [...]}`` with each call's
-``ok``, ``reason``, ``halted``, ``seconds``, and the backend's last pose.
+``ok``, ``reason``, ``halted``, ``seconds``, its ``progress`` as the backend said it every 50 ms
+(``[done, remaining, distance]``, each changed sample once, and what it says after the call),
+and the backend's last pose.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from onsite.core.skills import Skill, SkillCall
+from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.errors import UsageError
 from onsite.ros2.backend import Ros2Backend
 
@@ -24,16 +26,30 @@ async def one(backend: Ros2Backend, spec: dict[str, Any]) -> dict[str, Any]:
     call = SkillCall(skill=Skill(spec["skill"]), argument=spec["argument"])
     began = time.monotonic()
     task = asyncio.ensure_future(backend.execute(call))
+    said = asyncio.ensure_future(sampled(backend, task))
     if "cancel_after" in spec:
         await asyncio.sleep(spec["cancel_after"])
         await backend.cancel()
-    while not task.done() and not backend.progress:  # say once when Nav2's feedback first came
-        await asyncio.sleep(0.01)
-    if backend.progress:
-        print(f"under way: {backend.progress}", file=sys.stderr, flush=True)
     outcome = await task
+    after = backend.progress()
     return {"ok": outcome.ok, "reason": outcome.reason, "halted": outcome.halted,
-            "seconds": time.monotonic() - began}
+            "seconds": time.monotonic() - began, "progress": await said,
+            "progress_after": [after.done, after.remaining, after.distance]}
+
+
+async def sampled(backend: Ros2Backend, task: asyncio.Future[Outcome]) -> list[list[float | None]]:
+    """The backend's progress every 50 ms while ``task`` runs, each change once; says ``under
+    way`` on stderr at the first one Nav2's feedback gave."""
+    samples: list[list[float | None]] = []
+    while not task.done():
+        now = backend.progress()
+        sample = [now.done, now.remaining, now.distance]
+        if sample != [None, None, None] and (not samples or samples[-1] != sample):
+            if not samples:
+                print(f"under way: {now}", file=sys.stderr, flush=True)
+            samples.append(sample)
+        await asyncio.sleep(0.05)
+    return samples
 
 
 async def main(robot: str, config: Path, calls: list[dict[str, Any]]) -> dict[str, Any]:

@@ -8,6 +8,7 @@ import signal
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
@@ -71,6 +72,20 @@ def test_a_cancel_and_a_deadline_each_cancel_the_goal_and_the_call_says_so(
     assert cancelled["reason"].startswith("cancelled: navigation to bathroom CANCELED"), done
     assert late["reason"].startswith("cancelled: timed out after 1 s"), done
     assert cancelled["seconds"] < 3 and late["seconds"] < 4
+    assert_progress_from_feedback(late)
+
+
+def assert_progress_from_feedback(outcome: dict[str, Any]) -> None:
+    """While the goal ran the backend said Nav2's feedback: a growing fraction done, a
+    shrinking distance, seconds left; nothing once the call ended."""
+    said = outcome["progress"]
+    assert len(said) >= 3, outcome  # several feedbacks over a second of driving
+    fractions, left, metres = zip(*said, strict=True)
+    assert all(f is not None and 0 <= f <= 1 for f in fractions)
+    assert list(fractions) == sorted(fractions) and fractions[-1] > fractions[0]
+    assert list(metres) == sorted(metres, reverse=True) and metres[-1] < metres[0]
+    assert all(s is not None and s > 0 for s in left)
+    assert outcome["progress_after"] == [None, None, None]
 
 
 def test_a_sim_robot_killed_mid_goal_halts_the_robot_within_its_liveness(

@@ -1,7 +1,8 @@
 """Robot backends: what executes one skill call on one robot.
 
 ``RobotBackend`` has an async lifecycle (``setup``, ``execute``, ``cancel``, ``close``); only
-``execute`` is required. A robot with a plain blocking API implements ``BlockingRobotBackend``
+``execute`` is required; ``progress()`` says how far the call in progress is, when the robot
+tells. A robot with a plain blocking API implements ``BlockingRobotBackend``
 instead, and ``as_async`` runs it in a worker thread so the other robots keep going. A ROS robot
 implements ``execute`` by sending the call to its behaviour engine and awaiting succeeded/failed.
 """
@@ -10,6 +11,8 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import math
+import numbers
 import threading
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
@@ -26,12 +29,42 @@ class Whereabouts:
     held: tuple[str, ...] = ()
 
 
+MAX_REMAINING = 86_400.0
+"""Seconds or metres left that a progress report may say; more is not believed (not said)."""
+
+
+@dataclass(frozen=True)
+class Progress:
+    """How far the call in progress is, as the robot itself says (None: it does not say):
+    ``done`` the fraction of it, ``remaining`` seconds and ``distance`` metres still to go."""
+
+    done: float | None = None
+    remaining: float | None = None
+    distance: float | None = None
+
+    @classmethod
+    def said(cls, done: float | None = None, remaining: float | None = None,
+             distance: float | None = None) -> Progress:
+        """A progress from a robot's numbers, each kept only when it is a finite number in
+        range (``done`` in 0..1, the others 0..``MAX_REMAINING``): a robot's report is untrusted."""
+        return cls(_within(done, 1.0), _within(remaining, MAX_REMAINING), _within(distance, MAX_REMAINING))
+
+
+def _within(value: float | None, most: float) -> float | None:
+    """``value`` as a float when it is finite and in 0..``most``, else None."""
+    if not isinstance(value, numbers.Real) or isinstance(value, bool):
+        return None
+    number = float(value)
+    return number if math.isfinite(number) and 0.0 <= number <= most else None
+
+
 class RobotBackend(ABC):
     """Executes skill calls on one robot; connecting happens in ``setup()``, not the constructor.
 
     Optional, each with a default: ``expected`` (the wall seconds each skill is expected to take,
-    for the fleet's deadlines), ``whereabouts()`` (for the robot's status) and ``execute_call``
-    (a backend that keeps call ids, to apply each at most once)."""
+    for the fleet's deadlines), ``whereabouts()`` (for the robot's status), ``progress()`` (for
+    its heartbeats) and ``execute_call`` (a backend that keeps call ids, to apply each at most
+    once)."""
 
     robot: str
     expected: Mapping[Skill, float] | None = None
@@ -42,6 +75,10 @@ class RobotBackend(ABC):
     def whereabouts(self) -> Whereabouts:
         """Where the robot is and what it holds, as last known (not said, by default)."""
         return Whereabouts()
+
+    def progress(self) -> Progress:
+        """How far the call in progress is, as the robot says (nothing said, by default)."""
+        return Progress()
 
     async def execute_call(self, call_id: str, call: SkillCall, since: float | None = None) -> Outcome:
         """Execute call ``call_id``, which arrived at ``since`` (monotonic seconds, from which
@@ -74,6 +111,10 @@ class BlockingRobotBackend(ABC):
         """Where the robot is and what it holds, as last known (not said, by default)."""
         return Whereabouts()
 
+    def progress(self) -> Progress:
+        """How far the call in progress is, as the robot says (nothing said, by default)."""
+        return Progress()
+
     def setup(self) -> None:  # noqa: B027  (optional hook)
         """Connect to the robot (nothing to do by default)."""
 
@@ -94,6 +135,9 @@ class ThreadedBackend(RobotBackend):
 
     def whereabouts(self) -> Whereabouts:
         return self.inner.whereabouts()
+
+    def progress(self) -> Progress:
+        return self.inner.progress()
 
     async def setup(self) -> None:
         await in_daemon_thread(self.inner.setup)

@@ -18,6 +18,7 @@ from typing import Any
 
 from onsite.core.skills import Outcome, Pose, Skill, SkillCall
 from onsite.errors import UsageError
+from onsite.execution.backend import Progress
 from onsite.ros.config import ActionInterface, SkillInterface
 from onsite.ros.detections import LatestLabels
 from onsite.ros.driven import InterfacesBackend
@@ -45,9 +46,8 @@ class Ros2Backend(InterfacesBackend):
 
     def __init__(self, robot: str, config: Ros2Config | Path):
         super().__init__(robot, config if isinstance(config, Ros2Config) else load_ros2_config(config))
-        self.progress: dict[str, float] = {}
-        """The navigation in progress as its feedback says: distance_remaining (m),
-        estimated_time_remaining (s)."""
+        self._feedback: Progress | None = None
+        """The navigation in progress as Nav2's feedback last said (None: none in progress)."""
         self._node: Any = None
         self._nav: ActionGoals | None = None
         self._actions: dict[Skill, ActionGoals] = {}
@@ -109,9 +109,12 @@ class Ros2Backend(InterfacesBackend):
     def _on_feedback(self, feedback: Any) -> None:
         """Nav2's feedback: where the robot is now and how far and long it has to go."""
         self.body.pose = pose_of_message(feedback.current_pose)
-        left = feedback.estimated_time_remaining
-        self.progress = {"distance_remaining": float(feedback.distance_remaining),
-                         "estimated_time_remaining": left.sec + left.nanosec * 1e-9}
+        self._feedback = feedback_progress(feedback)
+
+    def progress(self) -> Progress:
+        """The navigation in progress as Nav2's feedback says: the fraction done (time so far
+        over time so far and left), seconds and metres left; nothing before the first feedback."""
+        return self._feedback or Progress()
 
     async def _halted(self) -> Outcome | None:
         """A halted outcome when the navigation server is gone from the graph, else None."""
@@ -134,8 +137,11 @@ class Ros2Backend(InterfacesBackend):
         set_pose(goal.pose, pose, self._node.get_clock().now().to_msg())
         goal.behavior_tree = self.config.navigation.behavior_tree
         started = time.monotonic()
-        ended = await self._nav.run(goal, self.config.navigation.timeout, self._on_feedback)
-        self.progress = {}
+        self._feedback = None
+        try:
+            ended = await self._nav.run(goal, self.config.navigation.timeout, self._on_feedback)
+        finally:
+            self._feedback = None
         if isinstance(ended, Outcome):
             return ended
         status, result = ended
@@ -200,6 +206,19 @@ def _ended(status: int, what: str, detail: str) -> str:
     name = STATUS.get(status, f"status {status}")
     tail = f": {detail}" if detail else ""
     return f"cancelled: {what} {name}{tail}" if name == "CANCELED" else f"{what} {name}{tail}"
+
+
+def seconds(duration: Any) -> float:
+    """A ``builtin_interfaces/Duration`` in seconds."""
+    return float(duration.sec) + float(duration.nanosec) * 1e-9
+
+
+def feedback_progress(feedback: Any) -> Progress:
+    """Nav2's ``NavigateToPose`` feedback as progress: done = navigation_time / (navigation_time +
+    estimated_time_remaining) when Nav2 has an estimate; numbers out of range are not taken."""
+    so_far, left = seconds(feedback.navigation_time), seconds(feedback.estimated_time_remaining)
+    done = so_far / (so_far + left) if so_far + left > 0 and left > 0 else None
+    return Progress.said(done, left if left > 0 else None, float(feedback.distance_remaining))
 
 
 def set_pose(stamped: Any, pose: Pose, stamp: Any) -> None:

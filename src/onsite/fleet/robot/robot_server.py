@@ -20,7 +20,7 @@ from pydantic import ValidationError
 
 from onsite.core.skills import Outcome, OutcomeKind, Skill, SkillCall
 from onsite.errors import OnsiteError, UsageError
-from onsite.execution.backend import RobotBackend
+from onsite.execution.backend import Progress, RobotBackend
 from onsite.fleet.wire.protocol import (
     CancelRequest,
     ExecuteReply,
@@ -34,7 +34,7 @@ from onsite.fleet.wire.protocol import (
 )
 from onsite.fleet.wire.responders import problem
 from onsite.fleet.wire.session import Bridge, text
-from onsite.fleet.wire.step_events import StepPublisher
+from onsite.fleet.wire.step_events import StepPublisher, asked
 from onsite.knowledge import RobotKnowledge
 
 log = logging.getLogger(__name__)
@@ -139,11 +139,13 @@ class RobotServer:
         the body does not say, the place its last navigation reached)."""
         body = self.backend.whereabouts()
         running = self._running
+        said = asked(self.backend.progress) if running else Progress()
         return RobotStatus(
             robot=self.info.robot, incarnation=self.incarnation, busy=running is not None,
             call=running[0].call if running else None, call_id=running[0].id if running else None,
             since=running[1] if running else None, calls=self.calls,
-            room=body.room or self.reached, holding=list(body.held))
+            room=body.room or self.reached, holding=list(body.held),
+            remaining=said.remaining, distance=said.distance)
 
     def _static_answers(self) -> dict[str, str]:
         """The JSON answer of every queryable leaf that never changes."""
@@ -223,7 +225,8 @@ class RobotServer:
     async def _run(self, request: ExecuteRequest, started: float, since: float) -> ExecuteReply:
         # once the backend's first message is out: the event is off the call's critical path
         asyncio.get_running_loop().call_soon(self._events.publish, request.id, request.call, "started")
-        ticker = asyncio.create_task(self._events.tick(request.id, request.call, started))
+        ticker = asyncio.create_task(self._events.tick(request.id, request.call, started,
+                                                       self.backend.progress))
         try:
             outcome = await self._backend_call(request.id, request.call, since)
         except asyncio.CancelledError:

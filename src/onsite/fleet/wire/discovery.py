@@ -205,8 +205,14 @@ def _status_fields(status: RobotStatus | None) -> dict[str, str]:
 
 
 def _step(status: RobotStatus | None) -> str:
+    """The call in progress, with what the robot says is left of it ("idle" when none)."""
     call = getattr(status, "call", None)
-    return "idle" if call is None else str(call)
+    if status is None or call is None:
+        return "idle"
+    left = [f"{status.remaining:.0f} s" if status.remaining is not None else "",
+            f"{status.distance:.1f} m" if status.distance is not None else ""]
+    said = ", ".join(x for x in left if x)
+    return f"{call} ({said} left)" if said else str(call)
 
 
 async def fleet_status(bridge: Bridge, fleet: str) -> list[RobotRow]:

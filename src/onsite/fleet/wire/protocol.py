@@ -31,11 +31,12 @@ at most once, and only when the skill completes.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, Field, model_validator
 
 from onsite.core.skills import Outcome, Skill, SkillCall
+from onsite.execution.backend import MAX_REMAINING
 from onsite.site import RobotSpec, Room, Zone
 
 WIRE_VERSION = 1
@@ -138,6 +139,10 @@ class RobotInfo(Message):
         return list(self.spec.skills)
 
 
+Left = Annotated[float | None, Field(default=None, allow_inf_nan=False, ge=0.0, le=MAX_REMAINING)]
+"""Seconds or metres still to go, as a robot says (None: it does not say)."""
+
+
 class RobotStatus(Message):
     """Idle or the call in progress (its id, start in epoch seconds), where the robot is and what
     it holds (as its body last told), and which incarnation answers."""
@@ -151,6 +156,10 @@ class RobotStatus(Message):
     calls: int = 0
     room: str | None = None
     holding: list[str] = Field(default_factory=list)
+    remaining: Left = None
+    """Seconds the call in progress has still to go, as the robot says (None: it does not)."""
+    distance: Left = None
+    """Metres the navigation in progress has still to go, as the robot says."""
 
 
 class ExecuteRequest(Message):
@@ -182,13 +191,16 @@ Phase = Literal["started", "progress", "finished"]
 
 
 class StepEvent(Message):
-    """A robot's step as it happens: started, progress (fraction done), finished (outcome)."""
+    """A robot's step as it happens: started, progress (fraction done; seconds and metres left
+    when the robot says, as Nav2's feedback does), finished (outcome)."""
 
     robot: str
     id: str
     call: SkillCall
     phase: Phase
     progress: float = 0.0
+    remaining: Left = None
+    distance: Left = None
     outcome: Outcome | None = None
     time: float
 
