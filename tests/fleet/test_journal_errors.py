@@ -147,6 +147,8 @@ def test_the_cli_run_whose_journal_breaks_mid_run_ends_with_one_line(fresh_world
     out, err = proc.communicate(timeout=120)
     assert b'"kind":"plan"' in written and b'"kind":"call"' in written, (written, err)
     assert proc.returncode == 2 and "Traceback" not in err and out == "", err
-    last = err.strip().splitlines()[-1]
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err  # the error alone: no warning of a backend fault before it
+    last = lines[0]
     assert last.startswith(f"error: --journal: run journal {journal}: cannot write to it (Broken "
                            "pipe): the run was stopped"), last

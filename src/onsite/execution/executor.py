@@ -199,7 +199,10 @@ class Executor:
             return Outcome.failure(f"no answer within {limit:g} s: robot treated as halted",
                                    halted=True, kind=OutcomeKind.TIMED_OUT)
         except Exception as err:  # a backend that crashes halts its robot, not the team
-            log.warning("%s: backend failed on %s: %s", robot, call, err)
+            # A call that fails as its run is being stopped (a journal that cannot be written,
+            # a signal) is the stop's to report, in its own line: no warning of a backend fault.
+            (log.info if self._stopped() else log.warning)("%s: backend failed on %s: %s",
+                                                            robot, call, err)
             return Outcome.failure(f"backend error: {err}", halted=True,
                                    kind=OutcomeKind.BACKEND_ERROR)
 
