@@ -65,9 +65,12 @@ def test_local_words_are_the_names_not_the_fillers() -> None:
 
 def test_segmentation_of_spaced_english_and_unsegmented_japanese() -> None:
     assert segment("ここ が げんかん") == ["ここ", "が", "げんかん"]
-    assert segment("This is the Kitchen!") == ["this", "is", "the", "kitchen"]
+    assert segment("This is the Kitchen!") == ["This", "is", "the", "Kitchen"]  # as a log's words
+    assert segment("きょういんべや") == ["きょういんべや"]  # kana only: the dictionary would cut it
     pytest.importorskip("janome")
     assert segment("ここが台所です。") == ["ここ", "が", "台所", "です"]
+    assert segment("ここは会議室です") == ["ここ", "は", "会議室", "です"]  # a compound noun whole
+    assert segment("会議室") == ["会議室"]
 
 
 def test_words_a_log_separates_already_are_never_cut_again() -> None:

@@ -23,6 +23,7 @@ from onsite.spatial_concepts.synthetic import (
     Log,
     LogTruth,
     building,
+    lab_floor,
     office_floor,
     shared_names_home,
     teaching_home,
@@ -85,7 +86,7 @@ def score(learned: Learned, truth: LogTruth) -> LearningScore:
     )
 
 
-SYNTHETIC = ("office_floor", "building", "shared_names_home", "teaching_home")
+SYNTHETIC = ("office_floor", "building", "shared_names_home", "teaching_home", "lab_floor")
 
 
 def read_truth(path: Path) -> LogTruth:
@@ -102,7 +103,8 @@ def read_truth(path: Path) -> LogTruth:
 def synthetic_log(name: str, seed: int, features: int = 0, unit: float = 1.0) -> Log:
     """One of the realistic generated logs, by name."""
     makers = {"office_floor": office_floor, "building": building,
-              "shared_names_home": shared_names_home, "teaching_home": teaching_home}
+              "shared_names_home": shared_names_home, "teaching_home": teaching_home,
+              "lab_floor": lab_floor}
     if name not in makers:
         raise UsageError(f"unknown log {name!r}; use one of {', '.join(SYNTHETIC)}")
     return makers[name](seed, features=features, unit=unit)

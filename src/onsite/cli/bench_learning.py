@@ -34,7 +34,7 @@ class LearningLog(OptionGroup):
         '"objects": {label: place}}.')] = None
     log: Annotated[str | None, typer.Option(
         "--log", metavar="NAME", help="A generated log instead: office_floor, building, "
-        "shared_names_home or teaching_home.")] = None
+        "shared_names_home, teaching_home or lab_floor.")] = None
     features: Annotated[int, typer.Option(
         "--features", min=0, max=4096, metavar="F", help="With --log: image features per session.")] = 0
     unit: Annotated[float, number_option(

@@ -27,7 +27,7 @@ from onsite.limits import (
     one_line,
     read_text_file,
 )
-from onsite.spatial_concepts.segment import segment, segment_all
+from onsite.spatial_concepts.segment import segment, segment_all, words_of
 
 FIELDS = ("x", "y", "words", "utterance", "objects", "features")
 MAX_FILE_BYTES = 64_000_000
@@ -71,11 +71,12 @@ class Observation(BaseModel):
     features: list[Feature] | None = Field(default=None, max_length=MAX_FEATURES)
 
     def segmented(self, words: list[str] | None = None) -> Observation:
-        """The session with its utterance's words (``words``, else ``segment``'s) added to
-        ``words``."""
-        if self.utterance is None:
+        """The session with its words in their one form (``segment.words_of``) and its
+        utterance's words (``words``, else ``segment``'s) added to them."""
+        said = [] if self.utterance is None else segment(self.utterance) if words is None else words
+        heard = [*words_of(self.words), *said][:MAX_BAG]
+        if self.utterance is None and heard == self.words:
             return self
-        heard = [*self.words, *(segment(self.utterance) if words is None else words)][:MAX_BAG]
         return self.model_copy(update={"words": heard, "utterance": None})
 
     def to_json(self) -> str:
@@ -84,10 +85,11 @@ class Observation(BaseModel):
 
 
 def segmented(observations: Sequence[Observation]) -> list[Observation]:
-    """Every session with its utterance's words, the log segmented as a whole (``segment_all``)."""
+    """Every session with its words in one form and its utterance's words, the log segmented
+    as a whole (``segment_all``): a log's words and a bag's utterances of them agree."""
     texts = [o.utterance for o in observations if o.utterance is not None]
     words = iter(segment_all(texts))
-    return [o.segmented(next(words)) if o.utterance is not None else o for o in observations]
+    return [o.segmented(next(words) if o.utterance is not None else None) for o in observations]
 
 
 def write_observations(observations: Iterable[Observation], path: Path) -> None:

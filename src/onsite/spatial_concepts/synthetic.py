@@ -6,8 +6,9 @@ filler words of a sentence, CNN place-class probabilities as image features (pea
 place-dependent and noisy, similar for places that look alike) and coordinates in any unit.
 ``office_floor``, ``shared_names_home`` and ``building`` make such logs; ``teaching_home``
 makes one like a person teaching a robot by voice (whole sentences whose fillers are said
-everywhere, two names for each place, one name for two places). Every session's true place
-category (``place``) and place instance (``region``) come with them.
+everywhere, two names for each place, one name for two places); ``lab_floor`` one like a lab
+taught by naming each place only, in Japanese spelled in hiragana (one word a session). Every
+session's true place category (``place``) and place instance (``region``) come with them.
 """
 
 from __future__ import annotations
@@ -104,6 +105,22 @@ def teaching_home(seed: int = 0, *, sessions: int = 90, features: int = 0,
     said = [Observation(x=o.x, y=o.y, features=o.features, utterance=_sentence(rng, spot))
             for o, spot in zip(obs, _spots_of(truth, spots), strict=True)]
     return said, truth
+
+
+LAB = ["きょういんべや", "かいぎしつ", "じむしつ", "しんしつ", "ろうか", "げんかん", "といれ",
+       "きゅうとうしつ", "えれべーたー", "かいだん", "じっけんしつ", "しりょうしつ", "らうんじ",
+       "こぴーしつ", "はかせのへや"]
+
+
+def lab_floor(seed: int = 0, *, sessions: int = 90, features: int = 0, unit: float = 1.0) -> Log:
+    """A 30 x 20 m lab floor with 15 places (2-5 m) named in hiragana, taught in no order, each
+    session's words the place's name alone (``LAB``)."""
+    rng = np.random.default_rng([seed, 5])
+    spots = _grid_spots(rng, len(LAB), (30.0, 20.0), (2.0, 5.0), LAB)
+    obs, truth = _log(spots, rng, sessions, features, unit)
+    named = [o.model_copy(update={"words": [spot.category]})
+             for o, spot in zip(obs, _spots_of(truth, spots), strict=True)]
+    return named, truth
 
 
 def _spots_of(truth: LogTruth, spots: list[Spot]) -> list[Spot]:
