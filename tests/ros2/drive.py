@@ -1,7 +1,8 @@
 """Drive the ``ros2`` backend from a process of its own: ``drive.py ROBOT CONFIG CALLS_JSON``.
 
 CALLS_JSON is a list of ``{"skill", "argument"}``, with ``"cancel_after": S`` to cancel that
-call S seconds in; ``under way: ...`` goes to stderr once a navigation's first feedback came.
+call S seconds in, or ``{"wait_pose": S}``: wait up to S seconds for the backend to know its
+pose; ``under way: ...`` goes to stderr once a navigation's first feedback came.
 Prints one JSON line: ``{"setup_error": LINE}``, or ``{"outcomes": [...]}`` with each call's
 ``ok``, ``reason``, ``halted``, ``seconds``, its ``progress`` as the backend said it every 50 ms
 (``[done, remaining, distance]``, each changed sample once, and what it says after the call),
@@ -23,6 +24,8 @@ from onsite.ros2.backend import Ros2Backend
 
 
 async def one(backend: Ros2Backend, spec: dict[str, Any]) -> dict[str, Any]:
+    if "wait_pose" in spec:
+        return await known_pose(backend, spec["wait_pose"])
     call = SkillCall(skill=Skill(spec["skill"]), argument=spec["argument"])
     began = time.monotonic()
     task = asyncio.ensure_future(backend.execute(call))
@@ -35,6 +38,15 @@ async def one(backend: Ros2Backend, spec: dict[str, Any]) -> dict[str, Any]:
     return {"ok": outcome.ok, "reason": outcome.reason, "halted": outcome.halted,
             "seconds": time.monotonic() - began, "progress": await said,
             "progress_after": [after.done, after.remaining, after.distance]}
+
+
+async def known_pose(backend: Ros2Backend, within: float) -> dict[str, Any]:
+    """The backend's pose once it knows one (``{"pose": None}`` if not within ``within`` s)."""
+    until = time.monotonic() + within
+    while backend.body.pose is None and time.monotonic() < until:
+        await asyncio.sleep(0.02)
+    pose = backend.body.pose
+    return {"pose": None if pose is None else [pose.x, pose.y, pose.yaw, pose.frame]}
 
 
 async def sampled(backend: Ros2Backend, task: asyncio.Future[Outcome]) -> list[list[float | None]]:

@@ -3,6 +3,7 @@ skills as services and actions, cancels and deadlines, a server gone from the gr
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import sys
@@ -107,3 +108,22 @@ def test_a_sim_robot_killed_mid_goal_halts_the_robot_within_its_liveness(
         alone.stop()
     assert "robot halted: the node serving /robot2/navigate_to_pose does not answer" in out, out
     assert took < 5  # the lease (1 s) and a liveness period (0.5 s), with room for a busy machine
+
+
+def test_the_pose_from_tf_composes_map_to_odom_and_odom_to_base_link(
+        ros2: Ros2Domain, configs: dict[str, Path], tmp_path: Path) -> None:
+    """A robot whose pose is tf's (a latched map -> odom, odom -> base_link at 20 Hz): the pose
+    is map -> base_link, before any goal; a robot with no tf heard has none."""
+    tf = ros2.start("tf", sys.executable, str(Path(__file__).parent / "tf_publisher.py"),
+                    "1", "2", str(math.pi / 2), "0.5", "0")
+    config = rewritten(configs["robot1"], tmp_path / "tf.yaml",
+                       pose={"tf": {"map": "map", "base": "base_link"}})
+    done = ros2.drive(config, [{"wait_pose": 20}])
+    x, y, yaw, frame = done["outcomes"][0]["pose"]
+    assert [x, y, yaw] == pytest.approx([1.0, 2.5, math.pi / 2]) and frame == "map"
+    tf.kill()
+    tf.wait()
+    unheard = rewritten(configs["robot1"], tmp_path / "tf_other.yaml",
+                        pose={"tf": {"map": "map", "base": "base_link", "topic": "/elsewhere/tf",
+                                     "static_topic": "/elsewhere/tf_static"}})
+    assert ros2.drive(unheard, [{"wait_pose": 1}])["outcomes"][0]["pose"] is None

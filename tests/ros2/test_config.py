@@ -38,9 +38,13 @@ def test_a_simulated_robots_config_loads_back_the_same(tmp_path: Path) -> None:
     assert config.namespace == "/robot1" and config.pick.interface.type == "onsite_msgs/action/Skill"
 
 
-def test_tf_as_the_pose_is_refused_in_one_line(tmp_path: Path) -> None:
+def test_tf_as_the_pose_takes_its_frames_and_topics_and_nothing_else(tmp_path: Path) -> None:
     path = tmp_path / "tf.yaml"
-    path.write_text("detection: {name: detect}\npick: {name: pick}\nplace: {name: place}\n"
-                    "pose: {tf: {map: map, base: base_link}}\n")
-    with pytest.raises(UsageError, match="tf is not read from a ROS 2 robot yet"):
+    base = "detection: {name: detect}\npick: {name: pick}\nplace: {name: place}\n"
+    path.write_text(base + "pose: {tf: {map: map, base: base_footprint, topic: tf}}\n")
+    tf = load_ros2_config(path).pose.tf
+    assert tf is not None and (tf.map, tf.base, tf.topic, tf.static_topic) == (
+        "map", "base_footprint", "tf", "/tf_static")
+    path.write_text(base + "pose: {tf: {map: map, bse: base_link}}\n")
+    with pytest.raises(UsageError, match="bse"):
         load_ros2_config(path)

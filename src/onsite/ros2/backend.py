@@ -24,9 +24,10 @@ from onsite.ros.detections import LatestLabels
 from onsite.ros.driven import InterfacesBackend
 from onsite.ros.navigation import pose_of_message
 from onsite.ros2.checks import navigation_type, skill_type
-from onsite.ros2.config import Ros2Config, load_ros2_config
+from onsite.ros2.config import Ros2Config, Tf2Frames, load_ros2_config
 from onsite.ros2.goals import STATUS, SUCCEEDED, ActionGoals, gone
 from onsite.ros2.runtime import in_thread, interface, node, settled, shutdown
+from onsite.ros2.tf_tree import TfTree
 
 log = logging.getLogger(__name__)
 MANIPULATION = (Skill.OBJECT_DETECTION, Skill.PICK, Skill.PLACE)
@@ -93,11 +94,14 @@ class Ros2Backend(InterfacesBackend):
         self._services[skill] = (client, found)
 
     def _follow(self) -> None:
-        """Keep the body's pose from the pose topic, and the detections topic's latest labels."""
+        """Keep the body's pose from the pose topic or tf, and the detections topic's latest labels."""
         qos = __import__("rclpy.qos", fromlist=["qos_profile_sensor_data"]).qos_profile_sensor_data
-        pose_type = interface("geometry_msgs/msg/PoseWithCovarianceStamped")
-        self._keep.append(self._node.create_subscription(
-            pose_type, self.name(self.config.pose.topic), self._on_pose, qos))
+        if self.config.pose.tf is not None:
+            self._follow_tf(self.config.pose.tf)
+        else:
+            pose_type = interface("geometry_msgs/msg/PoseWithCovarianceStamped")
+            self._keep.append(self._node.create_subscription(
+                pose_type, self.name(self.config.pose.topic), self._on_pose, qos))
         if self.config.detection.kind == "topic":
             self._detections = LatestLabels(self.name(self.config.detection.name))
             self._keep.append(self._node.create_subscription(
@@ -105,6 +109,24 @@ class Ros2Backend(InterfacesBackend):
 
     def _on_pose(self, msg: Any) -> None:
         self.body.pose = pose_of_message(msg)
+
+    def _follow_tf(self, frames: Tf2Frames) -> None:
+        """The pose as tf's ``map -> base``, composed again as each ``TFMessage`` arrives on
+        ``/tf`` or (latched) ``/tf_static``; unknown until the frames are connected."""
+        qos = __import__("rclpy.qos", fromlist=["QoSProfile"])
+        message, tree = interface("tf2_msgs/msg/TFMessage"), TfTree()
+        latched = qos.QoSProfile(depth=1, durability=qos.DurabilityPolicy.TRANSIENT_LOCAL,
+                                 reliability=qos.ReliabilityPolicy.RELIABLE)
+
+        def heard(msg: Any) -> None:
+            tree.on_message(msg)
+            pose = tree.pose(frames.map, frames.base)
+            if pose is not None:
+                self.body.pose = pose
+
+        self._keep += [self._node.create_subscription(message, self.name(frames.topic), heard, 100),
+                       self._node.create_subscription(message, self.name(frames.static_topic),
+                                                      heard, latched)]
 
     def _on_feedback(self, feedback: Any) -> None:
         """Nav2's feedback: where the robot is now and how far and long it has to go."""

@@ -6,7 +6,8 @@ Nav2's ``NavigateToPose`` for navigation and ROS 2's type names::
     detection: {name: detect, type: std_srvs/srv/Trigger, request: '', success: success}
     pick: {action: {name: pick, type: onsite_msgs/action/Skill, goal: argument}}
     place: {service: {name: place, type: onsite_msgs/srv/Skill}}
-    pose: {topic: amcl_pose}           # geometry_msgs/msg/PoseWithCovarianceStamped
+    pose: {topic: amcl_pose}           # geometry_msgs/msg/PoseWithCovarianceStamped, or
+    # pose: {tf: {map: map, base: base_link}}  # tf's map -> base_link from /tf and /tf_static
     places: {kitchen: {x: 2.0, y: 3.5, yaw: 0.0}}
 
 A ROS 1 type name (``onsite_msgs/Skill``, ``pkg/NameAction``) is read as its ROS 2 form.
@@ -17,10 +18,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field
 
 from onsite.limits import Timeout
-from onsite.ros.config import PoseSource, RobotInterfaces, _Strict, load_config
+from onsite.ros.config import PoseSource, RobotInterfaces, TfFrames, _Strict, load_config
 
 NAVIGATE_TO_POSE: Literal["nav2_msgs/action/NavigateToPose"] = "nav2_msgs/action/NavigateToPose"
 
@@ -34,19 +35,27 @@ class Nav2Navigation(_Strict):
     timeout: Timeout = Field(default=300.0, description="seconds before the goal is cancelled")
 
 
+class Tf2Frames(TfFrames):
+    """tf's transform from the map's frame to the robot's base frame, from tf's topics (a
+    namespaced robot often remaps them: ``tf`` and ``tf_static`` under its namespace)."""
+
+    topic: str = "/tf"
+    static_topic: str = "/tf_static"
+
+
+class Ros2PoseSource(PoseSource):
+    """The pose topic (``geometry_msgs/msg/PoseWithCovarianceStamped``), or tf when ``tf`` is
+    given: ``map -> base`` composed from ``/tf`` and ``/tf_static`` as they arrive."""
+
+    tf: Tf2Frames | None = None  # a narrower kind of TfFrames
+
+
 class Ros2Config(RobotInterfaces):
     """One ROS 2 robot's interfaces, place poses and timing."""
 
     namespace: str = Field(default="", description="the robot's namespace ('': none)")
     navigation: Nav2Navigation = Nav2Navigation()
-    pose: PoseSource = PoseSource(topic="amcl_pose")
-
-    @model_validator(mode="after")
-    def _no_tf(self) -> Ros2Config:
-        if self.pose.tf is not None:
-            raise ValueError("pose: tf is not read from a ROS 2 robot yet: name its pose topic "
-                             "(geometry_msgs/msg/PoseWithCovarianceStamped, Nav2's amcl_pose)")
-        return self
+    pose: Ros2PoseSource = Ros2PoseSource(topic="amcl_pose")
 
 
 def load_ros2_config(path: Path) -> Ros2Config:

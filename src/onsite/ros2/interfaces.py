@@ -1,6 +1,7 @@
 """The ROS 2 interfaces onsite uses and builds: Nav2's ``NavigateToPose`` (``nav2_msgs``, exactly
-as Nav2 Kilted defines it) and onsite's own ``onsite_msgs`` (a skill as a service or an action),
-each as the package folder ``rosidl_generate_interfaces`` builds.
+as Nav2 Kilted defines it), tf's ``TFMessage`` (``tf2_msgs``, as geometry2 defines it: Kilted's
+wheels have no tf) and onsite's own ``onsite_msgs`` (a skill as a service or an action), each as
+the package folder ``rosidl_generate_interfaces`` builds.
 
 ``nav2_msgs/action/NavigateToPose.action`` is Nav2's (github.com/ros-navigation/navigation2,
 branch kilted, nav2_msgs 1.4.2), Copyright the Nav2 authors, licensed under the Apache License
@@ -42,6 +43,15 @@ nav2_msgs/action/NavigateToPose.action is copied unchanged from Nav2
 (https://github.com/ros-navigation/navigation2, branch kilted, nav2_msgs 1.4.2).
 Copyright the Nav2 authors. Licensed under the Apache License, Version 2.0:
 https://www.apache.org/licenses/LICENSE-2.0
+"""
+TF_MESSAGE = """\
+geometry_msgs/TransformStamped[] transforms
+"""
+TF2_LICENSE = """\
+tf2_msgs/msg/TFMessage.msg is copied unchanged from geometry2
+(https://github.com/ros2/geometry2, tf2_msgs; the same text in every ROS 2 release).
+Copyright Open Source Robotics Foundation and Willow Garage. Licensed under the
+BSD 3-Clause License.
 """
 SKILL_SRV = """\
 # One skill of a robot: its argument (a place, an object) in; did it work and why not, out.
@@ -140,8 +150,12 @@ NAV2_MSGS = InterfacePackage(
     "nav2_msgs", "1.4.2", "Nav2's NavigateToPose action, exactly as Nav2 Kilted defines it",
     "Apache-2.0", {"action/NavigateToPose.action": NAVIGATE_TO_POSE, "LICENSE": NAV2_LICENSE},
     ("builtin_interfaces", "geometry_msgs", "action_msgs"), "nav2_msgs.action:NavigateToPose")
+TF2_MSGS = InterfacePackage(
+    "tf2_msgs", "0.39.1", "tf's TFMessage (the /tf and /tf_static topics), as geometry2 defines it",
+    "BSD-3-Clause", {"msg/TFMessage.msg": TF_MESSAGE, "LICENSE": TF2_LICENSE},
+    ("geometry_msgs",), "tf2_msgs.msg:TFMessage")
 ONSITE_MSGS = InterfacePackage(
     "onsite_msgs", "0.1.0", "onsite's skill service and action (a string argument; success, message)",
     "MIT", {"srv/Skill.srv": SKILL_SRV, "action/Skill.action": SKILL_ACTION},
     ("action_msgs",), "onsite_msgs.srv:Skill")
-PACKAGES = (NAV2_MSGS, ONSITE_MSGS)
+PACKAGES = (NAV2_MSGS, TF2_MSGS, ONSITE_MSGS)

@@ -23,6 +23,7 @@ from typing import Any, TypeVar
 from onsite.cache_dirs import cache_dir
 from onsite.errors import UsageError
 from onsite.extras import require
+from onsite.ros2.interfaces import PACKAGES
 
 T = TypeVar("T")
 PROFILE_VARIABLES = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
@@ -95,7 +96,7 @@ def interface(name: str) -> type[Any]:
     try:
         found = getattr(importlib.import_module(f"{package}.{kind}"), leaf)
     except (ImportError, AttributeError) as err:
-        hint = (f"run {INTERFACES_HINT}" if package in ("nav2_msgs", "onsite_msgs")
+        hint = (f"run {INTERFACES_HINT}" if package in {p.name for p in PACKAGES}
                 else f"install its package {package} (or source the ROS 2 that has it)")
         raise UsageError(f"ROS 2 type {name} does not import ({err}): {hint}",
                          param="ros_config") from None

@@ -5,10 +5,10 @@ timing (as for ROS 1: ``onsite.ros.sim_config``)."""
 from __future__ import annotations
 
 from onsite.core.skills import Skill
-from onsite.ros.config import ActionInterface, Manipulation, PoseSource, SkillInterface
+from onsite.ros.config import ActionInterface, Manipulation, SkillInterface
 from onsite.ros.places import place_poses
 from onsite.ros.sim_config import DetectionKind, SkillsKind, namespace, sim_expected
-from onsite.ros2.config import Nav2Navigation, Ros2Config
+from onsite.ros2.config import Nav2Navigation, Ros2Config, Ros2PoseSource
 from onsite.scenario import Scenario
 
 SKILL_SRV, SKILL_ACTION = "onsite_msgs/srv/Skill", "onsite_msgs/action/Skill"
@@ -35,4 +35,4 @@ def sim_config(sc: Scenario, robot: str, time_scale: float,
         namespace=namespace(robot),
         navigation=Nav2Navigation(timeout=3 * expected[Skill.NAVIGATION] + 5.0),
         detection=detect, pick=manipulation(Skill.PICK, "pick"), place=manipulation(Skill.PLACE, "place"),
-        pose=PoseSource(topic="amcl_pose"), places=place_poses(sc.site, robot), expected=expected)
+        pose=Ros2PoseSource(topic="amcl_pose"), places=place_poses(sc.site, robot), expected=expected)
