@@ -45,7 +45,7 @@ class Silent(BlockingRobotBackend):
     robot = "robot1"
 
     def execute(self, call: SkillCall) -> Outcome:
-        return Outcome(status=Status.FAILED, duration=-1.0)
+        return Outcome.model_construct(status=Status.FAILED, duration=-1.0)  # unchecked, as a bug's
 
 
 class Raising(BlockingRobotBackend):

@@ -51,7 +51,7 @@ NAN, INF = float("nan"), float("inf")
     (_set("simulator.durations", {"pick": NAN}), "simulator.durations.pick", "finite number"),
     (_set("simulator.durations", {"pick": INF}), "simulator.durations.pick", "finite number"),
     (_set("simulator.speed", INF), "simulator.speed", "finite number"),
-    (_set("simulator.speed", 0), "simulator.speed", "greater than 0"),
+    (_set("simulator.speed", 0), "simulator.speed", "greater than or equal to 0.01"),
     (_set("learning.visits_per_room", 1e9), "learning.visits_per_room", "less than or equal to 10000"),
     (_set("learning.words_per_session", [5, 1]), "learning.words_per_session", "fewest <= most"),
     (_set("learning.miss_rate", NAN), "learning.miss_rate", "finite number"),

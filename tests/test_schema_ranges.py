@@ -3,8 +3,7 @@
 The fields come from each file kind's JSON schema (its pydantic models), so a field added later
 is tested without a change here: it must carry a bound (``minimum``/``maximum``), and its reader
 must refuse, in one line naming the field, a value just outside the range, NaN, infinities,
-booleans and numbers written as strings, and take the values inside it. Fields whose model is
-not bounded yet are marked, each naming the field, the model and the bound it needs.
+booleans and numbers written as strings, and take the values inside it.
 """
 
 from __future__ import annotations
@@ -90,24 +89,24 @@ def _children(value: Any) -> Iterator[tuple[str | int, Any]]:
         yield from enumerate(value)
 
 
-def locate(doc: Any, pattern: Path_, at: Path_ = ()) -> Path_ | None:
-    """The first concrete place in ``doc`` matching ``pattern``; a missing last key of an
-    existing object counts (an optional field left out of the sample)."""
+def locate(doc: Any, pattern: Path_, at: Path_ = (), missing: bool = True) -> Path_ | None:
+    """The first concrete place in ``doc`` matching ``pattern``; with ``missing``, a missing last
+    key of an existing object counts (an optional field left out of the sample)."""
     if not pattern:
         return at
     head, rest = pattern[0], pattern[1:]
-    if not rest and isinstance(doc, dict) and isinstance(head, str) and head not in doc:
+    if missing and not rest and isinstance(doc, dict) and isinstance(head, str) and head not in doc:
         return (*at, head)
     if head == "*":
         for key, child in _children(doc):
-            hit = locate(child, rest, (*at, key))
+            hit = locate(child, rest, (*at, key), missing)
             if hit is not None:
                 return hit
         return None
     if isinstance(doc, dict) and head in doc:
-        return locate(doc[head], rest, (*at, head))
+        return locate(doc[head], rest, (*at, head), missing)
     if isinstance(doc, list) and isinstance(head, int) and head < len(doc):
-        return locate(doc[head], rest, (*at, head))
+        return locate(doc[head], rest, (*at, head), missing)
     return None
 
 
@@ -185,10 +184,10 @@ def _run() -> dict[str, Any]:
     data: dict[str, Any] = run.model_dump(mode="json")
     data["reallocations"] = [{"subtask": "s1", "object": "banana", "from": "robot1", "to": "robot2",
                               "time": 3.0}]
-    data["events"] = [
+    data["events"] = [  # the makespan's "proposed" (a number) first: an override's is a robot
+        {"stage": "verify", "event": "override: makespan", "proposed": 80.0, "optimal": 60.0},
         {"stage": "verify", "event": "override", "subtask": "s1", "object": "banana",
          "proposed": "robot1", "chosen": "robot2", "scores": {"robot2": 0.5}},
-        {"stage": "verify", "event": "override: makespan", "proposed": 80.0, "optimal": 60.0},
         {"stage": "decompose", "event": "ranked", "top": [["banana", 2.5]]},
     ]
     return data
@@ -272,48 +271,17 @@ def _kinds(run: dict[str, Any]) -> list[Kind]:
 RUN = _run()
 KINDS = {k.name: k for k in _kinds(RUN)}
 
-PLANNING = "src/onsite/planning/types.py Assignment"
-TRACE = "src/onsite/execution/trace.py"
-EVENTS = "src/onsite/planning/events.py"
-ASSIGNMENT = {"scores.*": "a score, strict and bounded", "success_probability": "Probability",
-              "expected_cost": "Seconds (0 to MAX_DURATION), strict"}
-NOT_YET: dict[tuple[str, str], str] = {
-    **{(kind, f"{prefix}.{field}"): f"{PLANNING}.{field.removesuffix('.*')}: {need}"
-       for kind, prefix in [("run", "allocation.*"), ("run", "initial_allocation.*"),
-                            ("journal", "allocation.*")] for field, need in ASSIGNMENT.items()},
-    ("run", "robots.*.steps.*.step"): f"{TRACE} Step.step: a strict int from 1 to a bound (MAX_STEPS)",
-    ("run", "robots.*.steps.*.start"): f"{TRACE} Step.start: strict, 0 to MAX_VIEW_SECONDS",
-    ("run", "robots.*.steps.*.end"): f"{TRACE} Step.end: strict, 0 to MAX_VIEW_SECONDS",
-    ("run", "reallocations.*.time"): f"{TRACE} Reallocation.time: strict, 0 to MAX_VIEW_SECONDS",
-    ("run", "makespan"): "src/onsite/runs/result.py RunResult.makespan: strict, 0 to MAX_VIEW_SECONDS",
-    ("run", "events.*.scores.*"): f"{EVENTS} Override.scores: strict and bounded",
-    ("run", "events.*.proposed"): f"{EVENTS} MakespanOverride.proposed: Seconds-like, strict",
-    ("run", "events.*.optimal"): f"{EVENTS} MakespanOverride.optimal: Seconds-like, strict",
-    ("run", "events.*.top.*.1"): f"{EVENTS} Ranked.top scores: strict and bounded",
-    ("journal", "outcome.duration"): "src/onsite/core/skills.py Outcome.duration: Seconds, strict",
-}
-
-
 def _cases() -> list[Any]:
     cases = []
     for kind in KINDS.values():
         for slot in slots(kind.schema):
-            marks = []
-            if (kind.name, slot.name) in NOT_YET:
-                marks.append(pytest.mark.xfail(strict=True, reason=f"{slot.name}: "
-                                                                   f"{NOT_YET[kind.name, slot.name]}"))
-            cases.append(pytest.param(kind.name, slot, id=f"{kind.name}:{slot.name}", marks=marks))
+            cases.append(pytest.param(kind.name, slot, id=f"{kind.name}:{slot.name}"))
     return cases
 
 
 def test_every_kind_has_numeric_fields() -> None:
     counts = {k.name: len(slots(k.schema)) for k in KINDS.values()}
     assert all(counts.values()) and sum(counts.values()) >= 60, counts
-
-
-def test_the_known_gaps_are_fields_there_are() -> None:
-    names = {(k.name, s.name) for k in KINDS.values() for s in slots(k.schema)}
-    assert {gap for gap in NOT_YET if gap[0] in KINDS} <= names
 
 
 @pytest.fixture(scope="module")
@@ -350,7 +318,7 @@ def _place(kind: Kind, slot: Slot) -> tuple[list[Any], int, Path_]:
     for allow_missing in (False, True):
         for docs in kind.samples:
             for i, doc in enumerate(docs):
-                at = locate(doc, slot.pattern)
+                at = locate(doc, slot.pattern, missing=allow_missing)
                 if at is not None and (allow_missing or _holds(_get(doc, at[:-1]), at[-1])):
                     return docs, i, at
     raise AssertionError(f"{kind.name}: the sample has no place for {slot.name}; add one to it")

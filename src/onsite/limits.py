@@ -20,8 +20,19 @@ from pydantic import AfterValidator, BeforeValidator, Field, Strict
 
 from onsite.core.numbers import MAX_ANGLE as MAX_ANGLE  # re-exported: every limit is here
 from onsite.core.numbers import MAX_COORDINATE as MAX_COORDINATE
+from onsite.core.numbers import MAX_DURATION as MAX_DURATION
+from onsite.core.numbers import MAX_EXPECTED_SECONDS as MAX_EXPECTED_SECONDS
+from onsite.core.numbers import MAX_ROBOT_STEPS as MAX_ROBOT_STEPS
+from onsite.core.numbers import MAX_RUN_SECONDS as MAX_RUN_SECONDS
+from onsite.core.numbers import MAX_SCORE as MAX_SCORE
 from onsite.core.numbers import Angle as Angle
 from onsite.core.numbers import Coordinate as Coordinate
+from onsite.core.numbers import ExpectedSeconds as ExpectedSeconds
+from onsite.core.numbers import Probability as Probability
+from onsite.core.numbers import RunSeconds as RunSeconds
+from onsite.core.numbers import Score as Score
+from onsite.core.numbers import Seconds as Seconds
+from onsite.core.numbers import StepNumber as StepNumber
 from onsite.errors import UsageError
 
 MAX_SCENARIO_BYTES = 1_000_000
@@ -35,8 +46,10 @@ MAX_ROBOTS = 100
 MAX_OBJECTS = 5_000
 MAX_WORDS = 200
 MAX_POLYGON_POINTS = 1_000
+MIN_SPEED = 0.01
+"""Metres a second at the slowest (1 cm/s): slower than any robot drives; a smaller speed is a
+slip whose trips would outlast any run."""
 MAX_SPEED = 100.0
-MAX_DURATION = 86_400.0
 MIN_PERIOD = 0.01
 """The shortest period of a repeated check: faster ones would only load the machine."""
 MAX_PERIOD = 60.0
@@ -61,13 +74,11 @@ Word = Annotated[str, Field(min_length=1, max_length=MAX_ID_CHARS),
 """A place word or an object's alias, likewise."""
 # Numbers are numbers: strict (an int or a float; never a bool or a string such as "1.0"),
 # finite and in range, wherever a file, a config or a message gives them.
-Probability = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=1.0, strict=True)]
-Seconds = Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=MAX_DURATION, strict=True)]
 Timeout = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=MAX_DURATION, strict=True)]
 """Seconds to wait for something, more than none."""
 Period = Annotated[float, Field(allow_inf_nan=False, ge=MIN_PERIOD, le=MAX_PERIOD, strict=True)]
 """Seconds between two checks of a repeated one (a liveness poll)."""
-Speed = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=MAX_SPEED, strict=True)]
+Speed = Annotated[float, Field(allow_inf_nan=False, ge=MIN_SPEED, le=MAX_SPEED, strict=True)]
 
 
 def _not_bool_nor_text(value: object) -> object:

@@ -58,9 +58,9 @@ def saved(run: RunResult, tmp_path: Path) -> Callable[[Edit | None], Path]:
 @pytest.mark.parametrize(("edit", "said"), [
     (_set_makespan(float("nan")), "NaN: only finite numbers are allowed"),
     (_set_makespan(float("inf")), "Infinity: only finite numbers are allowed"),
-    (_set_makespan(1e308), "the makespan is 1e+308 s"),
-    (_set_makespan(1e12), "the makespan is 1e+12 s"),
-    (_set_makespan(-1.0), "the makespan is -1 s"),
+    (_set_makespan(1e308), "makespan: Input should be less than or equal to 1000000000"),
+    (_set_makespan(1e12), "makespan: Input should be less than or equal to 1000000000"),
+    (_set_makespan(-1.0), "makespan: Input should be greater than or equal to 0"),
     (_step_ends_at_nan, "NaN: only finite numbers are allowed"),
     (_step_ends_before_it_starts, "robot 'robot1' step 1 ends (5 s) before it starts (10 s)"),
 ])
@@ -149,18 +149,18 @@ def test_skills_at_the_longest_duration_record_a_bounded_number_of_messages(tmp_
     assert len(page_data(replay)["ticks"]) <= MAX_TICKS
 
 
-def test_a_run_longer_than_a_view_is_refused_with_one_line_after_its_result(
+def test_a_speed_whose_trips_would_outlast_any_run_is_refused_before_it(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from helpers import tiny_scenario_dict, write_scenario
 
     data = tiny_scenario_dict()
-    data["simulator"]["speed"] = 1e-300  # a valid scenario: travel takes 1e300 s
+    data["simulator"]["speed"] = 1e-300  # travel would take 1e300 s: past any run's clock
     scenario = write_scenario(tmp_path, data)
     page, recording = tmp_path / "run.html", tmp_path / "run.mcap"
     line = cli_one_line_error(capsys, "run", "bring the apple", "--scenario", str(scenario),
                               "--knowledge", "learned:5", "--planner", "grounded", "--json",
                               "--html", str(page), "--record", str(recording))
-    assert "a recording or page shows times from 0 to 1e+09 s" in line
+    assert "simulator.speed: Input should be greater than or equal to 0.01" in line
     assert not page.exists() and not recording.exists()
 
 

@@ -7,7 +7,7 @@ from enum import StrEnum
 
 from pydantic import BaseModel, ConfigDict, field_validator, model_validator
 
-from onsite.core.numbers import Angle, Coordinate
+from onsite.core.numbers import Angle, Coordinate, Seconds
 
 
 class Skill(StrEnum):
@@ -95,13 +95,14 @@ class OutcomeKind(StrEnum):
 
 
 class Outcome(BaseModel):
-    """The result of one skill call: status, its kind, a reason on failure, and how long it took.
+    """The result of one skill call: status, its kind, a reason on failure, and how long it took
+    (``Seconds``: at most a day; a simulated trip that would take longer times out at a day).
 
     ``kind`` defaults from ``status`` (``succeeded`` or ``failed``) and must agree with it."""
 
     status: Status
     reason: str | None = None
-    duration: float = 0.0
+    duration: Seconds = 0.0
     halted: bool = False
     kind: OutcomeKind = OutcomeKind.FAILED
 

@@ -15,6 +15,7 @@ import time
 from abc import ABC, abstractmethod
 from typing import ClassVar
 
+from onsite.core.numbers import MAX_RUN_SECONDS
 from onsite.core.skills import Outcome
 from onsite.execution.trace import ClockKind
 
@@ -157,7 +158,7 @@ class WallClock(Clock):
         self._end_if_all_idle()
 
     def end_of(self, start: float, outcome: Outcome) -> float:
-        return self.now()
+        return min(self.now(), MAX_RUN_SECONDS)  # reached only by a run of 31 years
 
     def _end_if_all_idle(self) -> None:
         if self._active:

@@ -15,6 +15,7 @@ from collections.abc import Awaitable, Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
+from onsite.core.numbers import MAX_DURATION, MAX_ROBOT_STEPS, MAX_RUN_SECONDS
 from onsite.core.skills import Outcome, OutcomeKind, Skill, SkillCall
 from onsite.core.tasks import Sequencer, Subtask
 from onsite.execution.backend import AnyBackend, RobotBackend, as_async
@@ -52,6 +53,9 @@ class Adapter(Protocol):
 Deadline = float | Callable[[str, SkillCall], float]
 DEFAULT_DEADLINE = 120.0
 STOP_GRACE = 5.0
+LAST_START = MAX_RUN_SECONDS - MAX_DURATION
+"""The latest a call may start on a run's clock: one that started later could end past the
+clock's limit (a call takes at most ``MAX_DURATION``)."""
 """Seconds a call in flight may take to end after its run was stopped and it was cancelled."""
 Observer = Callable[[str, Step | Reallocation], None]
 """Told of each finished step (its robot, the step) and each reallocation (the robot that gave
@@ -103,7 +107,9 @@ class Executor:
 
     ``deadline`` (wall seconds, or a function of robot and call) bounds every call: a call past
     it is cancelled and its robot treated as halted. Once ``stop`` is set no robot starts a
-    call, and each call in flight is cancelled (given ``STOP_GRACE`` to end).
+    call, and each call in flight is cancelled (given ``STOP_GRACE`` to end). A robot halts
+    before its call past ``max_steps`` (1 to ``MAX_ROBOT_STEPS``), and before a call once its
+    clock is past ``LAST_START``, so that every step and time of the trace is within bounds.
     """
 
     backends: Mapping[str, AnyBackend]
@@ -114,6 +120,10 @@ class Executor:
     adapter: Adapter | None = None
     observer: Observer | None = None
     stop: Stop | None = None
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.max_steps <= MAX_ROBOT_STEPS:
+            raise ValueError(f"max_steps is {self.max_steps}; give 1 to {MAX_ROBOT_STEPS:,}")
 
     def run(self, sequencers: Mapping[str, Sequencer],
             reallocate: Reallocate | None = None) -> Trace:
@@ -148,9 +158,9 @@ class Executor:
             if self._stopped():
                 break
             call = await self._next_call(sequencer)
-            if call is None or len(steps) >= self.max_steps:
+            if call is None or len(steps) >= self.max_steps or self.clock.now() > LAST_START:
                 if call is not None:
-                    self._halt(robot, state, "step limit reached")
+                    self._halt(robot, state, _limit_reached(len(steps) >= self.max_steps))
                     break
                 if self._took_work(robot, state):
                     at = self.clock.now()
@@ -288,6 +298,14 @@ class Executor:
                 self._observe(robot, state.trace.reallocations[-1])
             if subtasks and other in state.parked:
                 self.clock.wake(other, max(state.free_at.get(other, 0.0), when))
+
+
+def _limit_reached(steps: bool) -> str:
+    """Why a robot with a call to make halts: its step limit, or its run's clock limit."""
+    if steps:
+        return "step limit reached"
+    return (f"the run's clock limit reached: no call starts after {LAST_START:.6g} s, a day "
+            f"before the limit of {MAX_RUN_SECONDS:.0e} s")
 
 
 def _step(n: int, call: SkillCall, outcome: Outcome, start: float, end: float,

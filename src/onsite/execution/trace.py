@@ -7,6 +7,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from onsite.core.numbers import RunSeconds, StepNumber
 from onsite.core.skills import Skill, Status
 
 ClockKind = Literal["simulated", "wall"]
@@ -15,13 +16,13 @@ ClockKind = Literal["simulated", "wall"]
 class Step(BaseModel):
     """One executed skill call with its outcome and its times (simulated or wall seconds)."""
 
-    step: int
+    step: StepNumber
     skill: Skill
     argument: str
     outcome: Status
     reason: str | None = None
-    start: float
-    end: float
+    start: RunSeconds
+    end: RunSeconds
     placed: list[str] = Field(default_factory=list, exclude_if=lambda v: not v)
 
 
@@ -44,7 +45,7 @@ class Reallocation(BaseModel):
     object: str
     from_robot: str = Field(alias="from", serialization_alias="from")
     to: str
-    time: float
+    time: RunSeconds
     reason: str = ""
 
 

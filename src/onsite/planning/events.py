@@ -13,6 +13,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, Field
 
+from onsite.core.numbers import ExpectedSeconds, Score
+
 Stage = Literal["decompose", "allocate", "verify", "plan"]
 
 
@@ -109,7 +111,7 @@ class Override(_Event):
     object: str
     proposed: str
     chosen: str
-    scores: dict[str, float] = Field(default_factory=dict)
+    scores: dict[str, Score] = Field(default_factory=dict)
 
 
 class MakespanOverride(_Event):
@@ -117,8 +119,8 @@ class MakespanOverride(_Event):
 
     stage: Stage = "verify"
     event: Literal["override: makespan"] = "override: makespan"
-    proposed: float
-    optimal: float
+    proposed: ExpectedSeconds
+    optimal: ExpectedSeconds
 
 
 class NoKnownObjects(_Event):
@@ -150,7 +152,7 @@ class Ranked(_Event):
 
     stage: Stage = "decompose"
     event: Literal["ranked"] = "ranked"
-    top: list[tuple[str, float]]
+    top: list[tuple[str, Score]]
 
 
 class WeakEvidence(_Event):

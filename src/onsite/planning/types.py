@@ -6,6 +6,7 @@ from enum import StrEnum
 
 from pydantic import BaseModel, Field
 
+from onsite.core.numbers import ExpectedSeconds, Probability, Score
 from onsite.core.tasks import Subtask
 
 __all__ = ["Allocation", "Assignment", "Decomposition", "DecompositionStatus", "Subtask",
@@ -29,14 +30,15 @@ class Decomposition(BaseModel):
 
 
 class Assignment(BaseModel):
-    """Which robot gets a subtask, why, and the numbers behind it (score per robot)."""
+    """Which robot gets a subtask, why, and the numbers behind it (score per robot; the
+    expected seconds and the chance of success, where the planner estimates them)."""
 
     robot: str
     reason: str
-    scores: dict[str, float] = Field(default_factory=dict)
+    scores: dict[str, Score] = Field(default_factory=dict)
     unknown: bool = False
-    expected_cost: float | None = None
-    success_probability: float | None = None
+    expected_cost: ExpectedSeconds | None = None
+    success_probability: Probability | None = None
 
 
 Allocation = dict[str, Assignment]

@@ -11,7 +11,7 @@ from pydantic import BaseModel, Field
 
 from onsite.core.tasks import Subtask, SubtaskResult
 from onsite.execution.trace import ClockKind, Reallocation, RobotTrace
-from onsite.limits import Seed, Timestamp
+from onsite.limits import RunSeconds, Seed, Timestamp
 from onsite.planning import Allocation, Assignment, Decomposition, DecompositionStatus, PlannerEvent
 
 
@@ -96,7 +96,7 @@ class RunResult(BaseModel):
     """Every object asked for: delivered, held by a robot, or still in its room."""
     halted: list[str]
     success: bool
-    makespan: float
+    makespan: RunSeconds
     clock: ClockKind = "simulated"
     started_at: Timestamp | None = Field(default=None, exclude_if=lambda v: v is None)
     """When a wall-clock run began (epoch seconds, before 2065: a recording's timestamps hold it

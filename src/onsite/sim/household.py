@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from onsite.core.numbers import MAX_DURATION
 from onsite.core.skills import Outcome, OutcomeKind, Pose, Skill, SkillCall
 from onsite.execution.backend import RobotBackend
 from onsite.maps import ZoneMap
@@ -119,6 +120,10 @@ class SimulatedRobot(RobotBackend):
         if not np.isfinite(distance):
             return Outcome.failure(f"unreachable: no path to {room}", duration=base)
         travel = base + distance / self.speed
+        if travel > MAX_DURATION:  # as a robot's navigation times out, at the longest timeout
+            return Outcome.failure(f"navigation timed out: {distance:.6g} m to {room} at {self.speed:g} "
+                                   f"m/s take {travel:.3g} s, more than a skill's {MAX_DURATION:,.0f} s",
+                                   duration=MAX_DURATION, kind=OutcomeKind.TIMED_OUT)
         if not self._lucky(Skill.NAVIGATION):
             return Outcome.failure("navigation failed: path blocked", duration=travel / 2)
         self.room, self.detected = room, set()

@@ -13,7 +13,15 @@ from typing import Any
 from pydantic import ValidationError
 
 from onsite.errors import UsageError, first_problem
-from onsite.limits import MAX_ROBOTS, check_seed, check_shape, one_line, parse_json, read_text_file
+from onsite.limits import (
+    MAX_ROBOTS,
+    MAX_RUN_SECONDS,
+    check_seed,
+    check_shape,
+    one_line,
+    parse_json,
+    read_text_file,
+)
 from onsite.pipeline import RunResult
 
 MAX_RUN_BYTES = 20_000_000
@@ -21,8 +29,9 @@ MAX_STEPS = 20_000
 MAX_RUN_VALUES = 400_000
 """The values (keys counted) a saved run may hold: about 16 a step, for ``MAX_STEPS`` steps."""
 """Skill calls of all robots in one viewed run."""
-MAX_VIEW_SECONDS = 1e9
-"""Run seconds a view holds (about 31 years): every time fits a recording's timestamps."""
+MAX_VIEW_SECONDS = MAX_RUN_SECONDS
+"""Run seconds a view holds (1e9, about 31 years: a run's own limit): every time fits a
+recording's timestamps."""
 
 
 def read_run(path: Path) -> RunResult:
