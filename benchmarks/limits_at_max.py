@@ -16,7 +16,12 @@ the command reads it with, and prints the wall time and what came out:
 - a knowledge file of about 16 MB (500 places), checked (``onsite knowledge check``);
 - a saved run of 20,000 steps viewed (``onsite view --html``);
 - a run journal of about 200 MB read back (``read_journal``, what ``run --resume`` reads);
-- a task set at its 2 MB limit read (``read_tasks``), and a ROS config of about 1 MB read.
+- a task set at its 2 MB limit read (``read_tasks``), and a ROS config of about 1 MB read;
+- a fleet of 16 robots (``DIRECT_MAX_ROBOTS``) linked directly, and the same fleet secure (mutual
+  TLS through its router), each robot given an object to bring at once so that all 16 run
+  skills of seconds together: ``fleet up``, ``onsite run --fleet``, and every heartbeat (a
+  running call's progress event, every ``PROGRESS_EVERY`` s) heard on the fleet, with the
+  longest gap between two of one call (a robot is stalled after ``MISSED`` such periods).
 
 A case that does not end within ``--timeout`` seconds is reported as such. The last line is
 one JSON object of every figure, with the seed, sizes and machine.
@@ -27,6 +32,7 @@ one JSON object of every figure, with the seed, sizes and machine.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import os
@@ -288,6 +294,115 @@ def case_ros_config(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
     return {"places": len(places), "bytes": path.stat().st_size, "read": timed(lambda: load_ros_config(path))}
 
 
+FLEET_TIME_SCALE = 0.5
+"""Wall seconds per simulated second of the fleet cases: a pick (8 s simulated) takes 4 s."""
+
+
+def fleet_scenario(robots: int) -> dict[str, Any]:
+    """``robots`` zones of 3 rooms, a robot each, an object in each zone's last room."""
+    data = scenario(robots, 3, robots)
+    for k, obj in enumerate(data["objects"]):
+        obj["room"] = f"z{k}_room2"
+    return data
+
+
+class Heartbeats:
+    """Every step event of a fleet's robots, heard on a session of its own: when each came."""
+
+    def __init__(self, endpoint: str, fleet: str, keys: Path | None) -> None:
+        from onsite.fleet.wire.protocol import robot_key
+        from onsite.fleet.wire.session import Endpoints, open_session
+
+        where = Endpoints(config_file=keys) if keys else Endpoints(connect=(endpoint,))
+        self.heard: dict[str, list[float]] = {}
+        self.session: Any = open_session(where)
+        self.sub: Any = self.session.declare_subscriber(robot_key(fleet, "*", "events"), self._on)
+
+    def _on(self, sample: Any) -> None:
+        event = json.loads(bytes(sample.payload.to_bytes()))
+        if event.get("phase") in ("started", "progress", "finished"):
+            self.heard.setdefault(f"{event['robot']}/{event['id']}", []).append(time.monotonic())
+
+    def gaps(self) -> dict[str, Any]:
+        """The longest gap between two events of one call, and how many calls and events."""
+        gaps = sorted(b - a for times in self.heard.values() for a, b in itertools.pairwise(times))
+        return {"calls": len(self.heard), "events": sum(map(len, self.heard.values())),
+                "longest_gap_s": round(gaps[-1], 3) if gaps else None,
+                "p99_gap_s": round(gaps[int(0.99 * (len(gaps) - 1))], 3) if gaps else None}
+
+    def close(self) -> None:
+        self.sub.undeclare()
+        self.session.close()
+
+
+def _free_endpoint() -> str:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return f"tcp/127.0.0.1:{s.getsockname()[1]}"
+
+
+def _fleet(folder: Path, args: argparse.Namespace, secure: bool) -> dict[str, Any]:
+    """16 robots up (linked directly, or secure), one run that keeps them all busy at once."""
+    from onsite.fleet.run.remote import MISSED
+    from onsite.fleet.wire.session import DIRECT_MAX_ROBOTS
+    from onsite.fleet.wire.step_events import PROGRESS_EVERY
+
+    robots = 4 if args.quick else DIRECT_MAX_ROBOTS
+    path = _write_scenario(folder, fleet_scenario(robots))
+    endpoint, name = _free_endpoint(), "secure16" if secure else "direct16"
+    links = ["--secure"] if secure else ["--links", "direct"]
+    up = onsite(["fleet", "up", "--scenario", str(path), "--fleet-name", name, "--endpoint", endpoint,
+                 "--time-scale", str(FLEET_TIME_SCALE), "--knowledge", "learned:5", "--seed",
+                 str(args.seed), *links], folder, args.timeout)
+    row: dict[str, Any] = {"robots": robots, "links": "secure (hub)" if secure else "direct",
+                           "time_scale": FLEET_TIME_SCALE, "up": up}
+    beats = None
+    try:
+        if not up.get("finished") or up.get("exit"):
+            return row
+        keys = folder / "cache" / "fleet" / name / "keys" / "coordinator.json5" if secure else None
+        beats = Heartbeats(endpoint, name, keys)
+        ask = "Please find " + ", ".join(f"item{k}" for k in range(robots)) + "."
+        connect = [] if secure else ["--connect", endpoint]  # a secure run finds its own config
+        row["run"] = _fleet_run(["run", ask, "--planner", "grounded", "--fleet", "--fleet-name", name,
+                                 *connect, "--wait-robots", str(robots), "--wait-timeout", "60",
+                                 "--json"], folder, args.timeout)
+        row["heartbeats"] = {**beats.gaps(), "every_s": PROGRESS_EVERY,
+                             "stalled_after_s": MISSED * PROGRESS_EVERY}
+    finally:
+        if beats is not None:
+            beats.close()
+        row["down"] = onsite(["fleet", "down", "--fleet-name", name], folder, 120)["exit"]
+    return row
+
+
+def _fleet_run(argv: list[str], folder: Path, timeout: float) -> dict[str, Any]:
+    """``onsite run --fleet``: wall seconds, exit, delivered, and calls failed as stalled."""
+    env = {**os.environ, "ONSITE_CACHE_DIR": str(folder / "cache")}
+    start = time.perf_counter()
+    out = subprocess.run([sys.executable, "-m", "onsite", *argv], capture_output=True, text=True,
+                         env=env, timeout=timeout)
+    row: dict[str, Any] = {"seconds": round(time.perf_counter() - start, 1), "exit": out.returncode}
+    try:
+        run = json.loads(out.stdout)
+    except json.JSONDecodeError:
+        return row | {"said": out.stderr.strip()[-300:].replace(str(folder), "FOLDER")}
+    steps = [s for t in run["robots"].values() for s in t["steps"]]
+    return row | {"delivered": len(run["delivered"]), "undelivered": len(run["undelivered"]),
+                  "steps": len(steps), "stalled": sum("stalled" in (s.get("reason") or "") for s in steps),
+                  "simulated_makespan_s": run["makespan"]}
+
+
+def case_fleet_direct(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    return _fleet(folder, args, secure=False)
+
+
+def case_fleet_secure(folder: Path, args: argparse.Namespace) -> dict[str, Any]:
+    return _fleet(folder, args, secure=True)
+
+
 def _short(result: dict[str, Any]) -> dict[str, Any]:
     """A learn result without its JSON body (the knowledge), only whether it ended well."""
     return {k: v for k, v in result.items() if k != "said"} | (
@@ -307,6 +422,10 @@ CASES = [
     Case("journal", "a run journal of 200 MB: read back", case_journal),
     Case("tasks", "a task set of 2 MB: read", case_tasks),
     Case("ros_config", "a ROS config of 1 MB: read", case_ros_config),
+    Case("fleet_direct", "16 robots linked directly, all running skills at once: up, run, heartbeats",
+         case_fleet_direct),
+    Case("fleet_secure", "16 robots of a secure fleet, all running skills at once: up, run, heartbeats",
+         case_fleet_secure),
 ]
 
 
