@@ -139,6 +139,18 @@ def test_scores_are_cached_too() -> None:
     assert len(calls) == 1
 
 
+@pytest.mark.parametrize("bad", [float("nan"), float("-inf"), -2e6])
+def test_a_score_that_is_not_a_log_probability_is_an_unusable_answer_never_cached(
+        bad: float, llm_cache: Path) -> None:
+    def scores(prompt: list[dict[str, str]], options: list[str]) -> list[float]:
+        return [-1.0, bad][: len(options)]
+
+    with pytest.raises(ModelResponseError, match="is not a log-probability"):
+        ScriptedModel(scores=scores, cache=True).score(HELLO, ["a", "b"])
+    fine = ScriptedModel(scores=lambda prompt, options: [-3.0] * len(options), cache=True)
+    assert fine.score(HELLO, ["a", "b"]) == [-3.0, -3.0]  # asked: nothing was cached
+
+
 @pytest.mark.parametrize(("messages", "kwargs"), [
     ([], {}),
     ([{"role": "robot", "content": "x"}], {}),

@@ -28,10 +28,12 @@ MAX_EXPECTED_SECONDS = 1e21
 takes at most: within the input limits (trips along 499 doors of at most 283 km at the slowest
 speed of 0.01 m/s, three tries each way, 500 places searched in turn, 5,000 objects for one
 robot, a time scale of 1,000) an estimate stays under 3e20 s."""
+MAX_LOGPROB = 1e6
+"""The largest magnitude of a language model's log-probability of a continuation (a token's is
+a few hundred at most): a backend's score past it, or not finite, is an unusable answer."""
 MAX_SCORE = 1e9
 """The largest magnitude of a planner's score: a probability, a marginal, a language model's
-log-probability or PMI (a few hundred for a token, more only for a broken backend) or a standard
-score over the labels."""
+log-probability or PMI (within ``MAX_LOGPROB``, twice it) or a standard score over the labels."""
 
 Coordinate = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE,
                                     strict=True)]

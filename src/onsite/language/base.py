@@ -15,7 +15,13 @@ from typing import ClassVar, Self, TypeVar
 from onsite.core.documents import JsonObject
 from onsite.language.baseline_tables import Spread
 from onsite.language.calibration import Calibrator
-from onsite.language.checks import check_continuations, check_messages, check_params, clean_text
+from onsite.language.checks import (
+    check_continuations,
+    check_messages,
+    check_params,
+    check_scores,
+    clean_text,
+)
 from onsite.language.deadline import CallTimer, check_timeout
 from onsite.language.entries import Scored, reply_from_entry, scored_from_entry
 from onsite.language.errors import ModelResponseError, ScoringUnsupported
@@ -187,7 +193,8 @@ class ChatModel(ABC):
         scored = self._lookup(key, scored_from_entry)
         cached = scored is not None
         if scored is None:
-            scored = self._guarded(lambda: self._scored(prompt, options, neutral), record)
+            scored = self._guarded(lambda: check_scores(self.name, self._scored(prompt, options, neutral)),
+                                   record)
             self._store(key, {"scores": scored.logprobs, "tokens": scored.tokens})
         seconds = time.perf_counter() - started
         self._count(scored.tokens, 0, seconds, cached)

@@ -7,7 +7,9 @@ from collections.abc import Sequence
 from typing import Any
 
 from onsite.core.documents import JsonObject
-from onsite.language.errors import EmptyChoice
+from onsite.core.numbers import MAX_LOGPROB
+from onsite.language.entries import Scored
+from onsite.language.errors import EmptyChoice, ModelResponseError
 from onsite.language.types import ROLES, Message, Request
 
 _SURROGATE = re.compile("[\ud800-\udfff]")
@@ -35,6 +37,17 @@ def clean_text(text: str) -> str:
     except UnicodeEncodeError:
         return _SURROGATE.sub("\ufffd", text)
     return text
+
+
+def check_scores(model: str, scored: Scored) -> Scored:
+    """``scored`` unchanged when every log-probability is a finite number within
+    ``MAX_LOGPROB``; else a ``ModelResponseError`` naming the first that is not (the planners
+    go on without the scores, as after any unusable answer)."""
+    for value in scored.logprobs:
+        if not (isinstance(value, int | float) and -MAX_LOGPROB <= value <= MAX_LOGPROB):  # NaN too
+            raise ModelResponseError(f"{model}: a score of {value!r} is not a log-probability "
+                                     f"(a finite number within {MAX_LOGPROB:g})")
+    return scored
 
 
 def check_continuations(continuations: Sequence[str]) -> list[str]:

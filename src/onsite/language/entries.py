@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from onsite.core.documents import JsonObject
+from onsite.core.numbers import MAX_LOGPROB
 from onsite.language.types import Reply
 
 
@@ -26,9 +27,11 @@ def reply_from_entry(entry: JsonObject) -> Reply | None:
 
 
 def scored_from_entry(entry: JsonObject) -> Scored | None:
-    """Cached scores, or None if the entry is not one."""
+    """Cached scores, or None if the entry is not one (or holds a score that is not a finite
+    number within ``MAX_LOGPROB``: asked again)."""
     scores = entry.get("scores")
-    if not isinstance(scores, list) or not all(isinstance(s, int | float) for s in scores):
+    if not isinstance(scores, list) or not all(
+            isinstance(s, int | float) and -MAX_LOGPROB <= s <= MAX_LOGPROB for s in scores):
         return None
     tokens = _counts(entry, "tokens")
     return None if tokens is None else Scored([float(s) for s in scores], tokens[0])
