@@ -231,7 +231,7 @@ class Told(RunObserver):
     """Keeps what the executor tells: each start and each end, in order."""
 
     def __init__(self) -> None:
-        self.told: list[tuple[str, StepStart | Step | Reallocation]] = []
+        self.told: list[tuple[str, StepStart | Step | Reallocation | float]] = []
 
     def __call__(self, robot: str, event: Step | Reallocation) -> None:
         self.told.append((robot, event))
@@ -318,15 +318,14 @@ def test_a_wall_clock_run_tells_when_its_clock_started_before_any_step(
         house: Scenario, tables: KnowledgeSet) -> None:
     class Started(Told):
         def run_started(self, started_at: float) -> None:
-            self.told.append(("", StepStart(step=0, skill=Skill.NAVIGATION, argument="",
-                                            start=started_at)))
+            self.told.append(("", started_at))
 
     wall, simulated = Started(), Started()
     run = run_instruction(APPLE_AND_BANANA, house.site, tables, make_planner("grounded"),
                           SimulatedHousehold(house).backends(), hooks=RunHooks(observer=wall),
                           clock=WallClock())
     first = wall.told[0][1]
-    assert isinstance(first, StepStart) and first.step == 0 and first.start == run.started_at
+    assert first == run.started_at
     assert sum(1 for r, _ in wall.told if r == "") == 1
     run_instruction(APPLE_AND_BANANA, house.site, tables, make_planner("grounded"),
                     SimulatedHousehold(house).backends(), hooks=RunHooks(observer=simulated))

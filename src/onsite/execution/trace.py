@@ -30,10 +30,10 @@ class StepStart(BaseModel):
     """A skill call a robot has just begun: its step number, skill, argument (the target) and
     start time (run seconds, as its ``Step`` will say)."""
 
-    step: int
+    step: StepNumber
     skill: Skill
     argument: str
-    start: float
+    start: RunSeconds
 
 
 class Reallocation(BaseModel):
