@@ -20,8 +20,9 @@ from rosproc import RosMaster, end, wait_for_file
 
 from onsite.core.skills import Pose, Skill, SkillCall
 from onsite.ros.backend import Ros1Backend
-from onsite.ros.config import ActionInterface, Manipulation, RosConfig, load_ros_config
+from onsite.ros.config import ActionInterface, Manipulation, RosConfig, SkillInterface, load_ros_config
 from onsite.ros.navigation import GOAL_STATES
+from onsite.ros.sim_config import class_ids
 from onsite.scenario import load_scenario
 
 pytestmark = pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning")  # rospy's own
@@ -118,6 +119,38 @@ def test_detection_on_a_topic_awaits_the_next_detections(sim_configs: dict[str, 
     reasons = run(backend, nav("living_room"), SkillCall(skill=Skill.OBJECT_DETECTION, argument=here[0]),
                   SkillCall(skill=Skill.OBJECT_DETECTION, argument="unicorn"))
     assert reasons == ["ok", "ok", "object not detected"]
+
+
+def test_detection_on_vision_msgs_maps_class_ids_and_keeps_a_score_threshold(
+        sim_configs: dict[str, Path]) -> None:
+    """The sim-robot's detector publishes vision_msgs/Detection2DArray (Noetic's: a number as the
+    class, score 0.9): the config's classes name them; below min_score nothing is detected."""
+    config = load_ros_config(sim_configs["robot1"])
+    here = sorted(o.id for o in HOUSE.objects.values() if o.room == "living_room")
+    vision = SkillInterface(kind="topic", name="/robot1/detected_objects", timeout=5,
+                            type="vision_msgs/Detection2DArray", classes=class_ids(HOUSE))
+    backend = Ros1Backend("robot1", RosConfig(**{**dict(config), "detection": vision}))
+    assert run(backend, nav("living_room"), SkillCall(skill=Skill.OBJECT_DETECTION, argument=here[0]),
+               SkillCall(skill=Skill.OBJECT_DETECTION, argument="unicorn")) == [
+        "ok", "ok", "object not detected"]
+    strict = vision.model_copy(update={"min_score": 0.95})
+    backend = Ros1Backend("robot1", RosConfig(**{**dict(config), "detection": strict}))
+    assert run(backend, SkillCall(skill=Skill.OBJECT_DETECTION, argument=here[0])) == ["object not detected"]
+
+
+def test_vision_msgs_built_here_have_the_md5_sums_of_noetics() -> None:
+    """Built from the shipped definitions, as a real detector's: the md5 sum others publish for
+    vision_msgs/Detection2DArray, and rosbags' own for the sensor_msgs they name."""
+    from rosbags.typesys import Stores, get_typestore
+
+    from onsite.ros.runtime import ros_module
+    from onsite.ros.vision_types import concatenated, vision_message
+
+    assert vision_message("vision_msgs/Detection2DArray")._md5sum == "402071f61477de256df9f1aa45e6e4c8"
+    store = get_typestore(Stores.ROS1_NOETIC)
+    for name in ("sensor_msgs/Image", "sensor_msgs/PointCloud2"):
+        built = ros_module("genpy.dynamic").generate_dynamic(name, concatenated(name))[name]
+        assert built._md5sum == store.generate_msgdef(name.replace("/", "/msg/"), ros_version=1)[1]
 
 
 async def _preempted(backend: Ros1Backend, how: str) -> tuple[str, str]:

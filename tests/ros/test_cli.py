@@ -37,7 +37,8 @@ def test_without_ros_the_command_says_how_to_install_it() -> None:
     (["robot", "serve", "--robot", "robot1", "--backend", "ros1", "--ros-config", "{bad}",
       "--knowledge", "{knowledge}"], "--ros-config: ROS config {bad}: pick: Field required"),
     (["ros", "sim-robot", "--robot", "robot9"], "--robot: unknown robot 'robot9'"),
-    (["ros", "sim-robot", "--robot", "robot1", "--detection", "radar"], "--detection: use service or topic"),
+    (["ros", "sim-robot", "--robot", "robot1", "--detection", "radar"],
+     "--detection: use service, topic or vision"),
     (["ros", "sim-robot", "--robot", "robot1", "--skills", "radar"], "--skills: use service or action"),
 ])
 def test_misuse_is_one_line(capsys: pytest.CaptureFixture[str], tmp_path: Path, args: list[str],

@@ -64,6 +64,25 @@ def test_skills_as_actions_and_detection_on_the_topic(ros2: Ros2Domain, configs:
     assert "ABORTED" in reasons[3] and reasons[4] == "object not detected"
 
 
+def test_detections_as_vision_msgs_with_a_score_threshold_and_class_names(
+        ros2: Ros2Domain, configs: dict[str, Path], tmp_path: Path) -> None:
+    """The sim-robot's detector publishes Detection3DArray (score 0.9): a label is detected when
+    its score reaches min_score, under the name ``classes`` gives its class id."""
+    def vision(**more: object) -> dict[str, object]:
+        return {"kind": "topic", "name": "detected_objects", "type": "vision_msgs/msg/Detection3DArray",
+                "timeout": 5, **more}
+    seen = ros2.drive(rewritten(configs["robot1"], tmp_path / "vision.yaml",
+                                detection=vision(classes={"towel": "hand_towel"})), calls(
+        ("navigation", "office_room"), ("object_detection", "hand_towel"), ("object_detection", "apple"),
+        ("object_detection", "towel"), ("object_detection", "coffee")))
+    assert [o["reason"] or "ok" for o in seen["outcomes"]] == [
+        "ok", "ok", "object not detected", "object not detected", "ok"], seen
+    strict = ros2.drive(rewritten(configs["robot1"], tmp_path / "strict.yaml",
+                                  detection=vision(min_score=0.95)), calls(
+        ("navigation", "office_room"), ("object_detection", "coffee")))
+    assert strict["outcomes"][1]["reason"] == "object not detected", strict
+
+
 def test_a_cancel_and_a_deadline_each_cancel_the_goal_and_the_call_says_so(
         ros2: Ros2Domain, configs: dict[str, Path]) -> None:
     short = rewritten(configs["robot2"], ros2.logs / "short.yaml", navigation={"timeout": 1.0})

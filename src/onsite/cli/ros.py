@@ -28,8 +28,9 @@ def sim_robot_command(
         help="Write the matching --ros-config file for `onsite robot serve --backend ros1`.")]
     = None,
     detection: Annotated[str, typer.Option(
-        "--detection", metavar="service|topic",
-        help="How the written config detects objects: the detect service or the detections topic.")]
+        "--detection", metavar="service|topic|vision",
+        help="How the written config detects objects: the detect service, the detections topic "
+             "(std_msgs/String) or the detected_objects topic (vision_msgs/Detection2DArray).")]
     = "service",
     skills: Annotated[str, typer.Option(
         "--skills", metavar="service|action",
@@ -42,17 +43,18 @@ def sim_robot_command(
     from onsite.fleet.robot.robot_process import RobotOptions, check_simulated
     from onsite.fleet.wire.session import Endpoints
     from onsite.ros.config import dump_ros_config
-    from onsite.ros.sim_config import sim_config
+    from onsite.ros.sim_config import DetectionKind, sim_config
     from onsite.ros.sim_robot import serve_sim_robot
 
-    if detection not in ("service", "topic"):
-        raise UsageError("use service or topic", param="detection")
+    if detection not in ("service", "topic", "vision"):
+        raise UsageError("use service, topic or vision", param="detection")
     if skills not in ("service", "action"):
         raise UsageError("use service or action", param="skills")
     sc = check_simulated(RobotOptions(robot=robot, scenario=scenario, endpoints=Endpoints(),
                                       time_scale=time_scale))
     if write_config is not None:
-        kind: Literal["service", "topic"] = "topic" if detection == "topic" else "service"
+        kind: DetectionKind = "vision" if detection == "vision" else "topic" if detection == "topic" \
+            else "service"
         how: Literal["service", "action"] = "action" if skills == "action" else "service"
         dump_ros_config(sim_config(sc, robot, time_scale, kind, how), write_config)
         note(f"wrote {write_config}: onsite robot serve --robot {robot} --backend ros1 "

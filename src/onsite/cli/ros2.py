@@ -45,8 +45,10 @@ def sim_robot_command(
     write_config: Annotated[Path | None, typer.Option(
         "--write-config", metavar="FILE", dir_okay=False, show_default=False,
         help="Write the matching --ros-config file for `onsite robot serve --backend ros2`.")] = None,
-    detection: Annotated[Literal["service", "topic"], typer.Option(
-        "--detection", help="How the written config detects: the detect service or the detections topic.")]
+    detection: Annotated[Literal["service", "topic", "vision"], typer.Option(
+        "--detection", help="How the written config detects: the detect service, the detections "
+                            "topic (std_msgs/msg/String) or detected_objects "
+                            "(vision_msgs/msg/Detection3DArray).")]
     = "service",
     skills: Annotated[Literal["service", "action"], typer.Option(
         "--skills", help="How the written config picks and places: the services or the action servers.")]

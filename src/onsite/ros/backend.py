@@ -100,7 +100,7 @@ class Ros1Backend(InterfacesBackend):
         await self._services_answer(wait)
         self._follow_pose()
         if self.config.detection.kind == "topic":
-            self._detections = DetectionsTopic(self.config.detection.name)
+            self._detections = DetectionsTopic(self.config.detection)
         log.info("%s: ROS 1 robot ready (%s, master %s)", self.robot, nav.action, master_uri())
 
     async def _services_answer(self, wait: float) -> None:

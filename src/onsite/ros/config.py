@@ -4,6 +4,7 @@ YAML, checked strictly (a misspelt key is an error, not a silent default)::
 
     navigation: {action: /move_base, type: move_base_msgs/MoveBaseAction, timeout: 120}
     detection: {kind: service, name: /detect, type: my_msgs/Detect, request: label}
+    # detection: {kind: topic, name: /detections, type: vision_msgs/Detection2DArray, min_score: 0.5}
     pick: {action: {name: /pick, type: my_msgs/GraspAction, goal: object}}
     place: {service: {name: /place, type: my_msgs/Grasp}}   # or the old flat service form
     pose: {topic: /amcl_pose}
@@ -21,12 +22,24 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from onsite.core.skills import Pose, Skill
 from onsite.errors import UsageError, first_problem
 from onsite.knowledge import write_atomically
-from onsite.limits import Period, Seconds, Timeout, check_shape, one_line, parse_yaml, read_text_file
+from onsite.limits import (
+    Id,
+    Period,
+    Probability,
+    Seconds,
+    Timeout,
+    check_shape,
+    one_line,
+    parse_yaml,
+    read_text_file,
+)
 from onsite.site import MAX_CAPACITY
 
 MAX_CONFIG_BYTES = 1_000_000
 """The largest ``--ros-config`` file read (a few hundred places fit in a few kilobytes)."""
 MOVE_BASE: Literal["move_base_msgs/MoveBaseAction"] = "move_base_msgs/MoveBaseAction"
+MAX_CLASSES = 10_000
+"""The most class ids a detector's ``classes`` may name."""
 
 
 class _Strict(BaseModel):
@@ -41,19 +54,43 @@ class Navigation(_Strict):
     timeout: Timeout = Field(default=300.0, description="seconds before the goal is cancelled")
 
 
+DETECTION_TOPICS = ("std_msgs/String", "vision_msgs/Detection2DArray", "vision_msgs/Detection3DArray")
+"""The message types a detections topic may carry (ROS 2's ``pkg/msg/Name`` forms are the same)."""
+SKILL_TYPE = "onsite_msgs/Skill"
+
+
 class SkillInterface(_Strict):
     """A skill as a service (request field <- the argument; success and message fields of the
-    response) or, for detection, a topic of detected labels (a ``std_msgs/String`` holding a
-    JSON list or comma-separated labels) whose first message after the call is awaited."""
+    response) or, for detection, a topic whose first message after the call began is awaited:
+    ``std_msgs/String`` (a JSON list or comma-separated labels) or a ``vision_msgs``
+    ``Detection2DArray`` / ``Detection3DArray`` (each detection's best hypothesis, when its score
+    is at least ``min_score``; its class id, or the label ``classes`` gives it)."""
 
     kind: Literal["service", "topic"] = "service"
     name: str
-    type: str = "onsite_msgs/Skill"
+    type: str = SKILL_TYPE
     request: str = Field(default="argument",
                          description="request field given the argument ('': none, as std_srvs/Trigger)")
     success: str = Field(default="success", description="response field: bool, did it work")
     message: str = Field(default="message", description="response field: the reason it failed")
     timeout: Timeout = Field(default=60.0, description="seconds to wait for the answer")
+    min_score: Probability = Field(default=0.5, description="vision_msgs: the least score detected")
+    classes: dict[Id, Id] = Field(default_factory=dict, max_length=MAX_CLASSES,
+                                  description="vision_msgs: class id -> label (else the id is the label)")
+
+    @model_validator(mode="after")
+    def _topic_type(self) -> SkillInterface:
+        if self.kind == "topic" and self.topic_type not in DETECTION_TOPICS:
+            raise ValueError(f"a detections topic's type is one of {', '.join(DETECTION_TOPICS)}, "
+                             f"not {self.type}")
+        return self
+
+    @property
+    def topic_type(self) -> str:
+        """A detections topic's type in ROS 1's form (``std_msgs/String`` unless named)."""
+        if self.type == SKILL_TYPE:
+            return "std_msgs/String"
+        return self.type.replace("/msg/", "/")
 
 
 class ActionInterface(_Strict):

@@ -1,30 +1,69 @@
-"""A detections topic (``std_msgs/String``: a JSON list or comma-separated labels), its
-messages kept with their arrival time so a call can await the first one after it began; the
+"""A detections topic, its messages kept with their arrival time so a call can await the first
+one after it began: ``std_msgs/String`` (a JSON list or comma-separated labels) or a
+``vision_msgs`` ``Detection2DArray`` / ``Detection3DArray`` (a detector's standard output); the
 ROS 1 subscription here, ROS 2's in ``onsite.ros2``."""
 
 from __future__ import annotations
 
 import asyncio
+import math
 import threading
 import time
+from collections.abc import Callable, Mapping
+from functools import partial
 from typing import Any
 
+from onsite.ros.config import SkillInterface
 from onsite.ros.runtime import ros_module
+from onsite.spatial_concepts.bag_messages import MAX_LABELS, _bounded, _score, _string, _whole
 from onsite.spatial_concepts.bag_messages import _labels_of_text as labels_of_text  # one parser
+
+Parse = Callable[[Any], list[str]]
+
+
+def labels_of_detections(msg: Any, min_score: float = 0.0,
+                         classes: Mapping[str, str] | None = None) -> list[str]:
+    """The label of every ``vision_msgs`` detection whose best hypothesis scores at least
+    ``min_score``: its class id (``class_id``; ``id`` before vision_msgs 4), or the label
+    ``classes`` gives that id; a score that is not finite is not taken. A message that is not
+    one is a ValueError."""
+    labels = []
+    for detection in _bounded(msg.detections, MAX_LABELS, "detections"):
+        scored = [(_score(r), r) for r in _bounded(detection.results, MAX_LABELS,
+                                                   "hypotheses of a detection")]
+        scored = [(score, r) for score, r in scored if math.isfinite(score)]
+        if not scored:
+            continue
+        score, best = max(scored, key=lambda pair: pair[0])
+        if score < min_score:
+            continue
+        hypothesis = getattr(best, "hypothesis", best)
+        found = getattr(hypothesis, "class_id", None)
+        name = (_string(found, "a class_id") if found is not None
+                else str(_whole(getattr(hypothesis, "id", ""))))
+        labels.append((classes or {}).get(name, name))
+    return [label for label in labels if label]
+
+
+def parser(spec: SkillInterface) -> Parse:
+    """How the detections topic ``spec`` names is read into labels."""
+    if spec.topic_type == "std_msgs/String":
+        return labels_of_text
+    return partial(labels_of_detections, min_score=spec.min_score, classes=spec.classes)
 
 
 class LatestLabels:
     """The latest detections on ``topic`` and when they arrived (fed by ``on_message``)."""
 
-    def __init__(self, topic: str):
-        self.topic = topic
+    def __init__(self, topic: str, parse: Parse = labels_of_text):
+        self.topic, self.parse = topic, parse
         self._lock = threading.Lock()
         self._latest: tuple[float, list[str]] = (0.0, [])
 
     def on_message(self, msg: Any) -> None:
         try:
-            labels = labels_of_text(msg)
-        except ValueError:
+            labels = self.parse(msg)
+        except (ValueError, AttributeError, TypeError):  # not the type's shape: not taken
             return
         with self._lock:
             self._latest = (time.monotonic(), labels)
@@ -42,12 +81,22 @@ class LatestLabels:
 
 
 class DetectionsTopic(LatestLabels):
-    """A ROS 1 subscription to the detections topic."""
+    """A ROS 1 subscription to the detections topic ``spec`` names."""
 
-    def __init__(self, topic: str):
-        super().__init__(topic)
-        rospy, std = ros_module("rospy"), ros_module("std_msgs.msg")
-        self._sub = rospy.Subscriber(topic, std.String, self.on_message, queue_size=1)
+    def __init__(self, spec: SkillInterface):
+        super().__init__(spec.name, parser(spec))
+        rospy = ros_module("rospy")
+        self._sub = rospy.Subscriber(spec.name, topic_class(spec.topic_type), self.on_message,
+                                     queue_size=1)
 
     def unregister(self) -> None:
         self._sub.unregister()
+
+
+def topic_class(name: str) -> type[Any]:
+    """The ROS 1 class of a detections topic's type: ``std_msgs/String``, else vision_msgs'."""
+    if name == "std_msgs/String":
+        return ros_module("std_msgs.msg").String  # type: ignore[no-any-return]
+    from onsite.ros.vision_types import vision_message
+
+    return vision_message(name)

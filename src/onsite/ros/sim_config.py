@@ -18,7 +18,18 @@ from onsite.ros.config import (
 from onsite.ros.places import place_poses
 from onsite.scenario import Scenario
 
-DetectionKind = Literal["service", "topic"]
+DetectionKind = Literal["service", "topic", "vision"]
+"""How a simulated robot's config detects: its detect service, its ``detections`` topic
+(``std_msgs/String``) or its ``detected_objects`` topic (vision_msgs)."""
+VISION_TOPIC = "detected_objects"
+VISION_SCORE = 0.9
+"""The score a simulated detector gives what it sees (a real one's threshold lies below it)."""
+
+
+def class_ids(sc: Scenario) -> dict[str, str]:
+    """A simulated detector's class ids (``"0"``, ``"1"``, ...) for the scenario's objects, by
+    label order: ROS 1's vision_msgs carry a number, not a label."""
+    return {str(i): label for i, label in enumerate(sorted(sc.objects))}
 SkillsKind = Literal["service", "action"]
 
 
@@ -54,9 +65,11 @@ def sim_config(sc: Scenario, robot: str, time_scale: float,
                                                        timeout=3 * expected[skill] + 5.0))
         return Manipulation(service=service(skill, leaf))
 
-    detect = (SkillInterface(kind="topic", name=f"{ns}/detections",
-                             timeout=3 * expected[Skill.OBJECT_DETECTION] + 2.0)
-              if detection == "topic" else service(Skill.OBJECT_DETECTION, "detect"))
+    wait = 3 * expected[Skill.OBJECT_DETECTION] + 2.0
+    detect = {"topic": SkillInterface(kind="topic", name=f"{ns}/detections", timeout=wait),
+              "vision": SkillInterface(kind="topic", name=f"{ns}/{VISION_TOPIC}", timeout=wait,
+                                       type="vision_msgs/Detection2DArray", classes=class_ids(sc)),
+              }.get(detection) or service(Skill.OBJECT_DETECTION, "detect")
     return RosConfig(
         navigation=Navigation(action=f"{ns}/move_base", timeout=3 * expected[Skill.NAVIGATION] + 5.0),
         detection=detect, pick=manipulation(Skill.PICK, "pick"),

@@ -20,8 +20,10 @@ from onsite.core.skills import Skill, SkillCall
 from onsite.ros.navigation import pose_of_message
 from onsite.ros.runtime import init_node, ros_module
 from onsite.ros.sim_body import SimBody
+from onsite.ros.sim_config import VISION_SCORE, VISION_TOPIC, class_ids
 from onsite.ros.skill_action import skill_action
 from onsite.ros.skill_srv import skill_service
+from onsite.ros.vision_types import vision_message
 from onsite.scenario import Scenario
 
 log = logging.getLogger(__name__)
@@ -45,6 +47,9 @@ class SimRosRobot(SimBody):
         self._pose_pub = rospy.Publisher(f"{self.ns}/amcl_pose", geometry.PoseWithCovarianceStamped,
                                          queue_size=1, latch=True)
         self._labels_pub = rospy.Publisher(f"{self.ns}/detections", std.String, queue_size=1)
+        self._vision_pub = rospy.Publisher(f"{self.ns}/{VISION_TOPIC}",
+                                           vision_message("vision_msgs/Detection2DArray"), queue_size=1)
+        self._ids = {label: int(i) for i, label in class_ids(self.sc).items()}
         self._server = actionlib.SimpleActionServer(f"{self.ns}/move_base", msgs.MoveBaseAction,
                                                     execute_cb=self._drive, auto_start=False)
         self._server.start()
@@ -167,7 +172,22 @@ class SimRosRobot(SimBody):
         driving); what it publishes counts as detected, so pick can follow."""
         rospy, period = ros_module("rospy"), self._detection_period(TICK)
         while not self.stopping.wait(period) and not rospy.is_shutdown():
-            self._say(self._labels_pub, json.dumps(self._seen()))
+            seen = self._seen()
+            self._say(self._labels_pub, json.dumps(seen))
+            self._say(self._vision_pub, self._detections(seen))
+
+    def _detections(self, seen: list[str]) -> Any:
+        """A ``vision_msgs/Detection2DArray`` of ``seen``: one detection each, its class id and
+        ``VISION_SCORE``."""
+        msg = vision_message("vision_msgs/Detection2DArray")()
+        msg.header.stamp, msg.header.frame_id = ros_module("rospy").Time.now(), "camera"
+        for label in seen:
+            detection = vision_message("vision_msgs/Detection2D")()
+            hypothesis = vision_message("vision_msgs/ObjectHypothesisWithPose")()
+            hypothesis.id, hypothesis.score = self._ids[label], VISION_SCORE
+            detection.header, detection.results = msg.header, [hypothesis]
+            msg.detections.append(detection)
+        return msg
 
     def _say(self, topic: Any, msg: Any) -> None:
         """Publish ``msg``; a topic closed because the node is shutting down (a signal may close

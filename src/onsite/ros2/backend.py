@@ -20,7 +20,7 @@ from onsite.core.skills import Outcome, Pose, Skill, SkillCall
 from onsite.errors import UsageError
 from onsite.execution.backend import Progress
 from onsite.ros.config import ActionInterface, SkillInterface
-from onsite.ros.detections import LatestLabels
+from onsite.ros.detections import LatestLabels, parser
 from onsite.ros.driven import InterfacesBackend
 from onsite.ros.navigation import pose_of_message
 from onsite.ros2.checks import navigation_type, skill_type
@@ -102,10 +102,12 @@ class Ros2Backend(InterfacesBackend):
             pose_type = interface("geometry_msgs/msg/PoseWithCovarianceStamped")
             self._keep.append(self._node.create_subscription(
                 pose_type, self.name(self.config.pose.topic), self._on_pose, qos))
-        if self.config.detection.kind == "topic":
-            self._detections = LatestLabels(self.name(self.config.detection.name))
+        spec = self.config.detection
+        if spec.kind == "topic":
+            self._detections = LatestLabels(self.name(spec.name), parser(spec))
+            kind = interface(spec.topic_type.replace("/", "/msg/"))
             self._keep.append(self._node.create_subscription(
-                interface("std_msgs/msg/String"), self._detections.topic, self._detections.on_message, 10))
+                kind, self._detections.topic, self._detections.on_message, 10))
 
     def _on_pose(self, msg: Any) -> None:
         self.body.pose = pose_of_message(msg)

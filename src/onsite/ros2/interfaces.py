@@ -1,6 +1,7 @@
 """The ROS 2 interfaces onsite uses and builds: Nav2's ``NavigateToPose`` (``nav2_msgs``, exactly
 as Nav2 Kilted defines it), tf's ``TFMessage`` (``tf2_msgs``, as geometry2 defines it: Kilted's
-wheels have no tf) and onsite's own ``onsite_msgs`` (a skill as a service or an action), each as
+wheels have no tf), vision_msgs' detections (its files in ``idl/vision_msgs``, unchanged) and
+onsite's own ``onsite_msgs`` (a skill as a service or an action), each as
 the package folder ``rosidl_generate_interfaces`` builds.
 
 ``nav2_msgs/action/NavigateToPose.action`` is Nav2's (github.com/ros-navigation/navigation2,
@@ -12,6 +13,7 @@ Nav2's is what makes onsite's goals acceptable to a real Nav2 (Jazzy's has the s
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 NAVIGATE_TO_POSE = """\
 #goal definition
@@ -150,12 +152,26 @@ NAV2_MSGS = InterfacePackage(
     "nav2_msgs", "1.4.2", "Nav2's NavigateToPose action, exactly as Nav2 Kilted defines it",
     "Apache-2.0", {"action/NavigateToPose.action": NAVIGATE_TO_POSE, "LICENSE": NAV2_LICENSE},
     ("builtin_interfaces", "geometry_msgs", "action_msgs"), "nav2_msgs.action:NavigateToPose")
+IDL = Path(__file__).parent / "idl"
+
+
+def shipped(package: str) -> dict[str, str]:
+    """The files onsite ships of ``package`` (``idl/<package>``), by path in the package."""
+    folder = IDL / package
+    return {str(path.relative_to(folder)): path.read_text(encoding="utf-8")
+            for path in sorted(folder.rglob("*")) if path.is_file()}
+
+
 TF2_MSGS = InterfacePackage(
     "tf2_msgs", "0.39.1", "tf's TFMessage (the /tf and /tf_static topics), as geometry2 defines it",
     "BSD-3-Clause", {"msg/TFMessage.msg": TF_MESSAGE, "LICENSE": TF2_LICENSE},
     ("geometry_msgs",), "tf2_msgs.msg:TFMessage")
+VISION_MSGS = InterfacePackage(
+    "vision_msgs", "4.1.1", "vision_msgs' detection messages (Detection2DArray, Detection3DArray)",
+    "Apache-2.0", shipped("vision_msgs"), ("std_msgs", "geometry_msgs"),
+    "vision_msgs.msg:Detection3DArray")
 ONSITE_MSGS = InterfacePackage(
     "onsite_msgs", "0.1.0", "onsite's skill service and action (a string argument; success, message)",
     "MIT", {"srv/Skill.srv": SKILL_SRV, "action/Skill.action": SKILL_ACTION},
     ("action_msgs",), "onsite_msgs.srv:Skill")
-PACKAGES = (NAV2_MSGS, TF2_MSGS, ONSITE_MSGS)
+PACKAGES = (NAV2_MSGS, TF2_MSGS, VISION_MSGS, ONSITE_MSGS)

@@ -7,7 +7,7 @@ from __future__ import annotations
 from onsite.core.skills import Skill
 from onsite.ros.config import ActionInterface, Manipulation, SkillInterface
 from onsite.ros.places import place_poses
-from onsite.ros.sim_config import DetectionKind, SkillsKind, namespace, sim_expected
+from onsite.ros.sim_config import VISION_TOPIC, DetectionKind, SkillsKind, namespace, sim_expected
 from onsite.ros2.config import Nav2Navigation, Ros2Config, Ros2PoseSource
 from onsite.scenario import Scenario
 
@@ -28,9 +28,11 @@ def sim_config(sc: Scenario, robot: str, time_scale: float,
                                                        timeout=3 * expected[skill] + 5.0))
         return Manipulation(service=service(skill, leaf))
 
-    detect = (SkillInterface(kind="topic", name="detections",
-                             timeout=3 * expected[Skill.OBJECT_DETECTION] + 2.0)
-              if detection == "topic" else service(Skill.OBJECT_DETECTION, "detect"))
+    wait = 3 * expected[Skill.OBJECT_DETECTION] + 2.0
+    detect = {"topic": SkillInterface(kind="topic", name="detections", timeout=wait),
+              "vision": SkillInterface(kind="topic", name=VISION_TOPIC, timeout=wait,
+                                       type="vision_msgs/msg/Detection3DArray"),
+              }.get(detection) or service(Skill.OBJECT_DETECTION, "detect")
     return Ros2Config(
         namespace=namespace(robot),
         navigation=Nav2Navigation(timeout=3 * expected[Skill.NAVIGATION] + 5.0),

@@ -21,6 +21,7 @@ from typing import Any
 from onsite.core.skills import Pose, Skill, SkillCall
 from onsite.ros.navigation import pose_of_message
 from onsite.ros.sim_body import SimBody
+from onsite.ros.sim_config import VISION_SCORE, VISION_TOPIC
 from onsite.ros2.backend import set_pose
 from onsite.ros2.runtime import interface, node, shutdown
 from onsite.scenario import Scenario
@@ -52,6 +53,8 @@ class SimRos2Robot(SimBody):
             interface("geometry_msgs/msg/PoseWithCovarianceStamped"), f"{self.ns}/amcl_pose", latched)
         self._labels_pub = self._node.create_publisher(interface("std_msgs/msg/String"),
                                                        f"{self.ns}/detections", 10)
+        self._vision_pub = self._node.create_publisher(interface("vision_msgs/msg/Detection3DArray"),
+                                                       f"{self.ns}/{VISION_TOPIC}", 10)
         accept = action_mod.CancelResponse.ACCEPT
         self._keep.append(action_mod.ActionServer(
             self._node, self._nav, f"{self.ns}/navigate_to_pose", self._counted(self._drive),
@@ -165,13 +168,29 @@ class SimRos2Robot(SimBody):
         while not self.stopping.wait(min(period, IDLE_POSE)):
             now = time.monotonic()
             if now - last_seen >= period:
-                msg = interface("std_msgs/msg/String")()
-                msg.data = json.dumps(self._seen())
+                msg, seen = interface("std_msgs/msg/String")(), self._seen()
+                msg.data = json.dumps(seen)
                 self._labels_pub.publish(msg)
+                self._vision_pub.publish(self._detections(seen))
                 last_seen = now
             if now - last_pose >= IDLE_POSE and not self.driving:
                 self._publish_pose()
                 last_pose = now
+
+    def _detections(self, seen: list[str]) -> Any:
+        """A ``vision_msgs/msg/Detection3DArray`` of ``seen``: one detection each, at the robot,
+        its label as the class id and ``VISION_SCORE``."""
+        msg = interface("vision_msgs/msg/Detection3DArray")()
+        msg.header.stamp, msg.header.frame_id = self._node.get_clock().now().to_msg(), "map"
+        for label in seen:
+            detection = interface("vision_msgs/msg/Detection3D")()
+            hypothesis = interface("vision_msgs/msg/ObjectHypothesisWithPose")()
+            hypothesis.hypothesis.class_id, hypothesis.hypothesis.score = label, VISION_SCORE
+            hypothesis.pose.pose.position.x, hypothesis.pose.pose.position.y = self.pose.x, self.pose.y
+            detection.header, detection.results = msg.header, [hypothesis]
+            detection.bbox.center = hypothesis.pose.pose
+            msg.detections.append(detection)
+        return msg
 
     def stop(self, timeout: float = STOP_WAIT) -> None:
         """Abort every goal in progress (each client is told), then shut the node down."""
