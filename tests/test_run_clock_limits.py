@@ -87,3 +87,11 @@ def test_a_trip_longer_than_a_day_times_out_at_a_day_and_the_run_reads_back(tmp_
     path = tmp_path / "run.json"
     path.write_text(run.model_dump_json())
     assert read_run(path).makespan == run.makespan
+
+
+def test_a_measured_duration_just_past_a_day_is_a_day_and_a_broken_one_is_refused() -> None:
+    assert Outcome.success(MAX_DURATION + 0.7).duration == MAX_DURATION  # a day's timeout, cancelled
+    assert Outcome.failure("timed out", duration=MAX_DURATION + 3).duration == MAX_DURATION
+    for broken in (float("nan"), float("inf"), -1.0):
+        with pytest.raises(ValueError, match="duration"):
+            Outcome.success(broken)

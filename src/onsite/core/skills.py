@@ -7,7 +7,7 @@ from enum import StrEnum
 
 from pydantic import BaseModel, ConfigDict, field_validator, model_validator
 
-from onsite.core.numbers import Angle, Coordinate, Seconds
+from onsite.core.numbers import MAX_DURATION, Angle, Coordinate, Seconds
 
 
 class Skill(StrEnum):
@@ -126,13 +126,23 @@ class Outcome(BaseModel):
 
     @classmethod
     def success(cls, duration: float = 0.0) -> Outcome:
-        return cls(status=Status.SUCCEEDED, duration=duration, kind=OutcomeKind.SUCCEEDED)
+        """A call that succeeded after ``duration`` seconds (see ``measured``)."""
+        return cls(status=Status.SUCCEEDED, duration=measured(duration), kind=OutcomeKind.SUCCEEDED)
 
     @classmethod
     def failure(cls, reason: str, duration: float = 0.0, halted: bool = False,
                 kind: OutcomeKind = OutcomeKind.FAILED) -> Outcome:
-        return cls(status=Status.FAILED, reason=reason, duration=duration, halted=halted, kind=kind)
+        """A call that failed after ``duration`` seconds (see ``measured``)."""
+        return cls(status=Status.FAILED, reason=reason, duration=measured(duration), halted=halted,
+                   kind=kind)
 
     def feedback(self) -> str:
         """The user turn of the paper's dialogue: ``succeeded`` or ``failed (reason)``."""
         return "succeeded" if self.ok else f"failed ({self.reason})"
+
+
+def measured(duration: float) -> float:
+    """A call's duration as an outcome holds it: past ``MAX_DURATION`` (a call waited on for
+    the longest timeout, a day, and the moment it took to cancel), a day; a negative, infinite
+    or NaN one stays, for the outcome to refuse (a backend's bug)."""
+    return MAX_DURATION if MAX_DURATION < duration < math.inf else duration
