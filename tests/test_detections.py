@@ -10,7 +10,7 @@ import pytest
 
 from onsite.errors import UsageError
 from onsite.ros.config import SkillInterface, load_ros_config
-from onsite.ros.detections import LatestLabels, labels_of_detections, parser
+from onsite.ros.detections import LatestLabels, SeenPose, labels_of_detections, parser
 
 
 def ros2_detection(*hypotheses: tuple[str, float]) -> SimpleNamespace:
@@ -67,3 +67,28 @@ def test_a_detections_topic_of_another_type_is_refused_in_one_line(tmp_path: Pat
     with pytest.raises(UsageError, match="min_score"):
         load_ros_config(config(tmp_path, "{kind: topic, name: /d, type: vision_msgs/Detection2DArray, "
                                          "min_score: 1.5}"))
+
+
+def posed(x: float, frame: str = "") -> SimpleNamespace:
+    """A Detection3D of an apple (score 0.9) at (x, 2, 0.5), in ``frame`` ('' : the array's)."""
+    pose = SimpleNamespace(position=SimpleNamespace(x=x, y=2.0, z=0.5),
+                           orientation=SimpleNamespace(x=0.0, y=0.0, z=0.0, w=1.0))
+    return SimpleNamespace(header=SimpleNamespace(frame_id=frame), results=[SimpleNamespace(
+        hypothesis=SimpleNamespace(class_id="apple", score=0.9), pose=SimpleNamespace(pose=pose))])
+
+
+def test_a_detection_3d_keeps_where_the_object_was_seen_when_its_pose_is_sound() -> None:
+    msg = SimpleNamespace(header=SimpleNamespace(frame_id="map"), detections=[posed(4.0, "camera")])
+    latest = LatestLabels("/d", parser(SkillInterface(kind="topic", name="/d",
+                                                      type="vision_msgs/msg/Detection3DArray")))
+    latest.on_message(msg)
+    assert latest.poses["apple"] == SeenPose("camera", (4.0, 2.0, 0.5), (0.0, 0.0, 0.0, 1.0))
+    latest.on_message(SimpleNamespace(header=SimpleNamespace(frame_id="map"), detections=[posed(5.0)]))
+    assert latest.poses["apple"].frame == "map" and latest.poses["apple"].position[0] == 5.0
+    latest.on_message(SimpleNamespace(header=SimpleNamespace(frame_id="map"),
+                                      detections=[posed(float("inf"))]))
+    assert latest.poses["apple"].position[0] == 5.0  # an unsound pose is not taken
+    flat = LatestLabels("/d", parser(SkillInterface(kind="topic", name="/d",
+                                                    type="vision_msgs/Detection2DArray")))
+    flat.on_message(msg)
+    assert flat.poses == {}  # a 2D detection's pose is in the image

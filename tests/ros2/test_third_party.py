@@ -54,6 +54,13 @@ def changed(path: Path, name: str, edit: dict[str, Any]) -> Path:
     return out
 
 
+def replaced(path: Path, name: str, entries: dict[str, Any]) -> Path:
+    """The config at ``path`` with its top-level ``entries`` replaced whole, as another file."""
+    out = path.with_name(name)
+    out.write_text(yaml.safe_dump({**yaml.safe_load(path.read_text()), **entries}))
+    return out
+
+
 def nav(place: str) -> dict[str, str]:
     return {"skill": "navigation", "argument": place}
 
@@ -71,6 +78,28 @@ def test_the_documented_config_drives_the_robot_end_to_end(ros2: Ros2Domain, rob
                            "place: /tb4/release did not answer within 1 s"], done
     assert reasons[7] == "navigation to cellar ABORTED: error_code 9002: goal off the map"
     assert done["pose"] == [1.5, 1.5]  # the robot's own pose topic, after its last drive
+
+
+def test_its_detector_on_vision_msgs_gives_its_arm_the_apples_pose(ros2: Ros2Domain, robot: Path) -> None:
+    """Detection on the robot's own Detection3DArray; its arm's action takes the pose the detector
+    saw the apple at (the goal's pose field), and a pick before any detection is refused."""
+    config = replaced(robot, "posed_pick.yaml", {
+        "detection": {"kind": "topic", "name": "detected_objects", "min_score": 0.5, "timeout": 5,
+                      "type": "vision_msgs/msg/Detection3DArray"},
+        "pick": {"action": {"name": "grasp_at", "type": "nav2_msgs/action/NavigateToPose",
+                            "goal": "behavior_tree", "pose": "pose", "success": "",
+                            "message": "error_msg", "timeout": 5}}})
+    done = ros2.drive(config, [nav("kitchen"), {"skill": "pick", "argument": "apple"},
+                               {"skill": "object_detection", "argument": "apple"},
+                               {"skill": "pick", "argument": "apple"}])
+    reasons = [o["reason"] or "ok" for o in done["outcomes"]]
+    assert reasons[1].startswith("pick apple: no pose of it was detected"), done
+    assert reasons[2:] == ["ok", "ok"], done
+    wrong = replaced(config, "posed_wrongly.yaml", {"pick": {"action": {
+        "name": "grasp_at", "type": "nav2_msgs/action/NavigateToPose", "goal": "behavior_tree",
+        "success": "", "message": "error_msg", "pose": "behavior_tree"}}})
+    refused = ros2.drive(wrong, [])
+    assert "field 'behavior_tree' (pose) is string, not geometry_msgs/PoseStamped" in refused["setup_error"]
 
 
 def test_a_rejected_goal_fails_saying_so(ros2: Ros2Domain, robot: Path) -> None:

@@ -1,10 +1,14 @@
 """A third party's ROS 2 robot, written with rclpy and standard types only (Nav2's
-``NavigateToPose``, ``std_srvs/srv/Trigger``, ``geometry_msgs``): nothing of onsite's.
+``NavigateToPose``, ``std_srvs/srv/Trigger``, ``geometry_msgs``, ``vision_msgs``): nothing of
+onsite's.
 
 ``third_party_robot.py NAMESPACE``. Navigation takes 0.3 s with feedback (a goal beyond x = 100
 takes 30 s; a goal at x < 0 is aborted with TF_ERROR; behavior_tree "reject" is rejected).
 ``detect`` and ``grab`` answer whether something lies where it stands (an apple in the room at
-(9, 2)); ``release`` never answers (a service that hangs).
+(9, 2)); ``release`` never answers (a service that hangs). Its detector publishes
+``detected_objects`` (``vision_msgs/msg/Detection3DArray``) every 50 ms: the apple at (9.2, 2.1,
+0.8) in ``map`` (class ``apple``, score 0.8) while it stands by it. ``grasp_at``, an arm's action
+whose goal is a pose (a ``NavigateToPose``), grasps only at the apple's pose.
 """
 
 from __future__ import annotations
@@ -20,6 +24,9 @@ from rclpy.action.server import ActionServer, CancelResponse, GoalResponse, Serv
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from std_srvs.srv import Trigger
+from vision_msgs.msg import Detection3D, Detection3DArray, ObjectHypothesisWithPose
+
+APPLE = (9.2, 2.1, 0.8)
 
 
 def main(namespace: str) -> None:
@@ -80,6 +87,33 @@ def main(namespace: str) -> None:
         response.message = "" if response.success else "nothing to grab"
         return response
 
+    seen_pub = node.create_publisher(Detection3DArray, "detected_objects", 10)
+
+    def detector() -> None:
+        msg = Detection3DArray()
+        msg.header.frame_id = "map"
+        if here():
+            found, hypothesis = Detection3D(), ObjectHypothesisWithPose()
+            hypothesis.hypothesis.class_id, hypothesis.hypothesis.score = "apple", 0.8
+            at = hypothesis.pose.pose.position
+            at.x, at.y, at.z = APPLE
+            found.results = [hypothesis]
+            msg.detections = [found]
+        seen_pub.publish(msg)
+
+    def grasp_at(handle: ServerGoalHandle[NavigateToPose.Goal, NavigateToPose.Result,
+                                          NavigateToPose.Feedback]) -> NavigateToPose.Result:
+        at, result = handle.request.pose, NavigateToPose.Result()
+        off = max(abs(a - b) for a, b in zip((at.pose.position.x, at.pose.position.y,
+                                               at.pose.position.z), APPLE, strict=True))
+        if at.header.frame_id != "map" or off > 0.01 or not here():
+            result.error_msg = f"nothing to grasp at ({at.pose.position.x:g}, {at.pose.position.y:g})"
+            handle.abort()
+            return result
+        where["holding"] = True
+        handle.succeed()
+        return result
+
     def release(_request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         threading.Event().wait()  # never answers
         return response
@@ -89,7 +123,9 @@ def main(namespace: str) -> None:
     node.create_service(Trigger, "detect", detect, callback_group=group)
     node.create_service(Trigger, "grab", grab, callback_group=group)
     node.create_service(Trigger, "release", release, callback_group=group)
+    ActionServer(node, NavigateToPose, "grasp_at", grasp_at, callback_group=group)
     node.create_timer(0.5, publish, callback_group=group)
+    node.create_timer(0.05, detector, callback_group=group)
     executor = MultiThreadedExecutor(num_threads=4)
     executor.add_node(node)
     print("up", flush=True)

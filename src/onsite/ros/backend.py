@@ -20,7 +20,7 @@ from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.errors import UsageError
 from onsite.ros.config import ActionInterface, RosConfig, SkillInterface, load_ros_config
 from onsite.ros.detections import DetectionsTopic
-from onsite.ros.driven import InterfacesBackend
+from onsite.ros.driven import InterfacesBackend, fill_pose
 from onsite.ros.goals import GoalClient
 from onsite.ros.navigation import (
     SUCCEEDED,
@@ -168,9 +168,14 @@ class Ros1Backend(InterfacesBackend):
     async def _action(self, call: SkillCall, spec: ActionInterface) -> Outcome:
         """Send the skill's goal (its goal field <- the argument), await its end; the result's
         success and message fields say whether a SUCCEEDED goal worked."""
+        seen = self.object_pose(call, spec)
+        if isinstance(seen, Outcome):
+            return seen
         goals, started = self._actions[call.skill], time.monotonic()
         goal = type(goals.client.action_client.ActionSpec().action_goal.goal)()
         setattr(goal, spec.goal, call.argument)
+        if seen is not None:
+            fill_pose(goal, spec.pose, seen, ros_module("rospy").Time.now())
         state = await goals.run(goal, spec.timeout)
         if isinstance(state, Outcome):
             return state
@@ -185,10 +190,17 @@ class Ros1Backend(InterfacesBackend):
         """Call the skill's service with the argument; its response's success and message."""
         from onsite.ros.skill_srv import service_class
 
+        seen = self.object_pose(call, spec)
+        if isinstance(seen, Outcome):
+            return seen
         rospy, started = ros_module("rospy"), time.monotonic()
-        proxy = rospy.ServiceProxy(spec.name, service_class(spec.type))
-        given = {spec.request: call.argument} if spec.request else {}
-        work = asyncio.ensure_future(asyncio.to_thread(proxy.call, **given))
+        kind = service_class(spec.type)
+        proxy, request = rospy.ServiceProxy(spec.name, kind), kind._request_class()
+        if spec.request:
+            setattr(request, spec.request, call.argument)
+        if seen is not None:
+            fill_pose(request, spec.pose, seen, rospy.Time.now())
+        work = asyncio.ensure_future(asyncio.to_thread(proxy.call, request))
         try:
             reply = await asyncio.wait_for(work, spec.timeout)
         except TimeoutError:

@@ -74,6 +74,8 @@ class SkillInterface(_Strict):
     success: str = Field(default="success", description="response field: bool, did it work")
     message: str = Field(default="message", description="response field: the reason it failed")
     timeout: Timeout = Field(default=60.0, description="seconds to wait for the answer")
+    pose: str = Field(default="", description="request field (geometry_msgs/PoseStamped) given the "
+                      "object's detected pose ('': none)")
     min_score: Probability = Field(default=0.5, description="vision_msgs: the least score detected")
     classes: dict[Id, Id] = Field(default_factory=dict, max_length=MAX_CLASSES,
                                   description="vision_msgs: class id -> label (else the id is the label)")
@@ -104,6 +106,8 @@ class ActionInterface(_Strict):
                          description="result field: bool, did it work (empty: SUCCEEDED is)")
     message: str = Field(default="message", description="result field: the reason it failed")
     timeout: Timeout = Field(default=60.0, description="seconds before the goal is cancelled")
+    pose: str = Field(default="", description="goal field (geometry_msgs/PoseStamped) given the "
+                      "object's detected pose ('': none)")
 
 
 class Manipulation(_Strict):

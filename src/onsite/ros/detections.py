@@ -10,24 +10,44 @@ import math
 import threading
 import time
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
+from onsite.core.numbers import MAX_COORDINATE
 from onsite.ros.config import SkillInterface
 from onsite.ros.runtime import ros_module
 from onsite.spatial_concepts.bag_messages import MAX_LABELS, _bounded, _score, _string, _whole
 from onsite.spatial_concepts.bag_messages import _labels_of_text as labels_of_text  # one parser
 
-Parse = Callable[[Any], list[str]]
+
+@dataclass(frozen=True)
+class SeenPose:
+    """Where a detector saw an object: its frame, position (m) and orientation (a quaternion)."""
+
+    frame: str
+    position: tuple[float, float, float]
+    orientation: tuple[float, float, float, float]
+
+
+Seen = tuple[str, SeenPose | None]
+Parse = Callable[[Any], list[Seen]]
 
 
 def labels_of_detections(msg: Any, min_score: float = 0.0,
                          classes: Mapping[str, str] | None = None) -> list[str]:
     """The label of every ``vision_msgs`` detection whose best hypothesis scores at least
-    ``min_score``: its class id (``class_id``; ``id`` before vision_msgs 4), or the label
-    ``classes`` gives that id; a score that is not finite is not taken. A message that is not
-    one is a ValueError."""
-    labels = []
+    ``min_score`` (see ``seen_in_detections``)."""
+    return [label for label, _ in seen_in_detections(msg, min_score, classes)]
+
+
+def seen_in_detections(msg: Any, min_score: float = 0.0, classes: Mapping[str, str] | None = None,
+                       posed: bool = False) -> list[Seen]:
+    """Every ``vision_msgs`` detection whose best hypothesis scores at least ``min_score``: its
+    class id (``class_id``; ``id`` before vision_msgs 4), or the label ``classes`` gives that id;
+    with ``posed`` (a ``Detection3DArray``), the hypothesis's pose too. A score that is not
+    finite is not taken; a message that is not a detections message is a ValueError."""
+    seen: list[Seen] = []
     for detection in _bounded(msg.detections, MAX_LABELS, "detections"):
         scored = [(_score(r), r) for r in _bounded(detection.results, MAX_LABELS,
                                                    "hypotheses of a detection")]
@@ -41,32 +61,58 @@ def labels_of_detections(msg: Any, min_score: float = 0.0,
         found = getattr(hypothesis, "class_id", None)
         name = (_string(found, "a class_id") if found is not None
                 else str(_whole(getattr(hypothesis, "id", ""))))
-        labels.append((classes or {}).get(name, name))
-    return [label for label in labels if label]
+        label = (classes or {}).get(name, name)
+        if label:
+            frame = str(detection.header.frame_id or msg.header.frame_id) if posed else ""
+            seen.append((label, pose_seen(best.pose.pose, frame) if posed else None))
+    return seen
+
+
+def pose_seen(pose: Any, frame: str) -> SeenPose | None:
+    """A ``geometry_msgs/Pose`` as a SeenPose, or None when a number is not finite, a position is
+    beyond ``MAX_COORDINATE`` or the orientation is no rotation."""
+    p, q = pose.position, pose.orientation
+    position = (float(p.x), float(p.y), float(p.z))
+    orientation = (float(q.x), float(q.y), float(q.z), float(q.w))
+    if not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in position):
+        return None
+    if not all(math.isfinite(v) for v in orientation) or math.hypot(*orientation) < 1e-9:
+        return None
+    return SeenPose(frame, position, orientation)
+
+
+def _texts(msg: Any) -> list[Seen]:
+    return [(label, None) for label in labels_of_text(msg)]
 
 
 def parser(spec: SkillInterface) -> Parse:
-    """How the detections topic ``spec`` names is read into labels."""
+    """How the detections topic ``spec`` names is read: labels, and a Detection3D's pose."""
     if spec.topic_type == "std_msgs/String":
-        return labels_of_text
-    return partial(labels_of_detections, min_score=spec.min_score, classes=spec.classes)
+        return _texts
+    return partial(seen_in_detections, min_score=spec.min_score, classes=spec.classes,
+                   posed=spec.topic_type == "vision_msgs/Detection3DArray")
 
 
 class LatestLabels:
     """The latest detections on ``topic`` and when they arrived (fed by ``on_message``)."""
 
-    def __init__(self, topic: str, parse: Parse = labels_of_text):
+    def __init__(self, topic: str, parse: Parse = _texts):
         self.topic, self.parse = topic, parse
         self._lock = threading.Lock()
         self._latest: tuple[float, list[str]] = (0.0, [])
+        self.poses: dict[str, SeenPose] = {}
+        """Where the latest message that saw each object with a pose saw it."""
 
     def on_message(self, msg: Any) -> None:
         try:
-            labels = self.parse(msg)
+            seen = self.parse(msg)
         except (ValueError, AttributeError, TypeError):  # not the type's shape: not taken
             return
         with self._lock:
-            self._latest = (time.monotonic(), labels)
+            self._latest = (time.monotonic(), [label for label, _ in seen])
+            for label, pose in seen:
+                if pose is not None and (label in self.poses or len(self.poses) < MAX_LABELS):
+                    self.poses[label] = pose
 
     async def next_after(self, since: float, timeout: float, poll: float = 0.01) -> list[str] | None:
         """The labels of the first message that arrived after ``since`` (None: none in time)."""

@@ -11,7 +11,16 @@ from typing import Any
 from onsite.core.skills import Outcome, Pose, Skill, SkillCall
 from onsite.execution.backend import RobotBackend, Whereabouts
 from onsite.ros.config import ActionInterface, RobotInterfaces, SkillInterface
-from onsite.ros.detections import LatestLabels
+from onsite.ros.detections import LatestLabels, SeenPose
+
+
+def fill_pose(message: Any, name: str, seen: SeenPose, stamp: Any) -> None:
+    """Set the ``geometry_msgs/PoseStamped`` field ``name`` of ``message`` to ``seen``."""
+    target = getattr(message, name)
+    target.header.frame_id, target.header.stamp = seen.frame, stamp
+    position, orientation = target.pose.position, target.pose.orientation
+    position.x, position.y, position.z = seen.position
+    orientation.x, orientation.y, orientation.z, orientation.w = seen.orientation
 
 
 @dataclass
@@ -37,6 +46,21 @@ class InterfacesBackend(RobotBackend):
     def __init__(self, robot: str, config: RobotInterfaces):
         self.robot, self.config, self.body = robot, config, RosBody()
         self.expected, self.capacity = dict(config.expected), config.capacity
+        self._seen_poses: dict[str, SeenPose] = {}
+        """Where the detector last saw each object it was asked about (a Detection3D's pose)."""
+
+    def object_pose(self, call: SkillCall,
+                    spec: ActionInterface | SkillInterface) -> SeenPose | Outcome | None:
+        """The pose to give a skill whose goal or request takes the object's (``spec.pose``):
+        where it was detected; a failure when it was not; None when the skill takes none."""
+        if not spec.pose:
+            return None
+        seen = self._seen_poses.get(call.argument)
+        if seen is not None:
+            return seen
+        return Outcome.failure(f"{call.skill.value} {call.argument}: no pose of it was detected (its "
+                               f"{call.skill.value} takes one: detect it first, on a Detection3DArray "
+                               "topic)")
 
     def no_pose(self, call: SkillCall) -> Outcome | None:
         """The failure of a navigation to a place with no pose, else None."""
@@ -98,6 +122,9 @@ class InterfacesBackend(RobotBackend):
                                              f"{spec.timeout:g} s")
         took = time.monotonic() - started
         if call.argument in labels:
+            seen = self._detections.poses.get(call.argument)
+            if seen is not None:
+                self._seen_poses[call.argument] = seen
             return Outcome.success(duration=took)
         return Outcome.failure("object not detected", duration=took)
 

@@ -21,7 +21,7 @@ from onsite.errors import UsageError
 from onsite.execution.backend import Progress
 from onsite.ros.config import ActionInterface, SkillInterface
 from onsite.ros.detections import LatestLabels, parser
-from onsite.ros.driven import InterfacesBackend
+from onsite.ros.driven import InterfacesBackend, fill_pose
 from onsite.ros.navigation import pose_of_message
 from onsite.ros2.checks import navigation_type, skill_type
 from onsite.ros2.config import Ros2Config, Tf2Frames, load_ros2_config
@@ -179,9 +179,14 @@ class Ros2Backend(InterfacesBackend):
     async def _action(self, call: SkillCall, spec: ActionInterface) -> Outcome:
         """Send the skill's goal (its goal field <- the argument); SUCCEEDED with the result's
         success field true succeeds, anything else fails with the result's message."""
+        seen = self.object_pose(call, spec)
+        if isinstance(seen, Outcome):
+            return seen
         goals, started = self._actions[call.skill], time.monotonic()
         goal = goals.action.Goal()
         setattr(goal, spec.goal, call.argument)
+        if seen is not None:
+            fill_pose(goal, spec.pose, seen, self._node.get_clock().now().to_msg())
         ended = await goals.run(goal, spec.timeout)
         if isinstance(ended, Outcome):
             return ended
@@ -196,10 +201,15 @@ class Ros2Backend(InterfacesBackend):
     async def _service(self, call: SkillCall, spec: SkillInterface) -> Outcome:
         """Call the skill's service with the argument, checking its server every liveness
         period; its response's success and message fields."""
+        seen = self.object_pose(call, spec)
+        if isinstance(seen, Outcome):
+            return seen
         client, found = self._services[call.skill]
         request = found.Request()
         if spec.request:
             setattr(request, spec.request, call.argument)
+        if seen is not None:
+            fill_pose(request, spec.pose, seen, self._node.get_clock().now().to_msg())
         started, loop = time.monotonic(), asyncio.get_running_loop()
         pending = client.call_async(request)
         reply = settled(pending, loop)

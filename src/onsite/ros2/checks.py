@@ -11,7 +11,8 @@ from onsite.ros.config import ActionInterface, SkillInterface
 from onsite.ros2.config import Ros2Config, ros2_type
 from onsite.ros2.runtime import interface
 
-WANTED = {"request": "string", "goal": "string", "success": "boolean", "message": "string"}
+WANTED = {"request": "string", "goal": "string", "success": "boolean", "message": "string",
+          "pose": "geometry_msgs/PoseStamped"}
 """The ROS 2 type each named field must have."""
 NAV_FIELDS = (("Goal", "pose", "geometry_msgs/PoseStamped"), ("Goal", "behavior_tree", "string"),
               ("Result", "error_code", "uint16"), ("Result", "error_msg", "string"))
@@ -51,12 +52,13 @@ def skill_type(skill: Skill, spec: SkillInterface | ActionInterface) -> type[Any
         raise UsageError(f"ROS config: {skill.value}: {name} is not a ROS 2 "
                          f"{'action' if kind == 'action' else 'service'} type", param="ros_config")
     given, answer = (getattr(found, p) for p in parts)
-    named = ({"goal": spec.goal, "success": spec.success, "message": spec.message}
+    named = ({"goal": spec.goal, "success": spec.success, "message": spec.message, "pose": spec.pose}
              if isinstance(spec, ActionInterface)
-             else {"request": spec.request, "success": spec.success, "message": spec.message})
+             else {"request": spec.request, "success": spec.success, "message": spec.message,
+                   "pose": spec.pose})
     for key, field in named.items():
-        if not field and key in ("request", "success"):  # none (std_srvs/srv/Trigger; an action)
+        if not field and key in ("request", "success", "pose"):  # none (std_srvs/srv/Trigger; an action)
             continue
-        message = given if key in ("goal", "request") else answer
+        message = given if key in ("goal", "request", "pose") else answer
         _field(f"{skill.value}: {name}", message, field, WANTED[key], key)
     return found
