@@ -7,6 +7,8 @@ from scipy.stats import multivariate_t
 from onsite.spatial_concepts import SpatialConceptConfig
 from onsite.spatial_concepts.state import ParticleState
 from onsite.spatial_concepts.tables import (
+    FLAT_TABLE,
+    Factors,
     dm_predictive,
     joint_table,
     log_table,
@@ -126,3 +128,36 @@ def test_the_joint_table_is_the_product_of_the_specs_terms() -> None:
     new = np.log(cfg.alpha / (3 + cfg.alpha)) + bags[1]
     assert np.isclose(got[1, 1], new + position[1])  # a new concept takes a new region
     assert (table[0, 1, [0, 2, 3]] == 0).all() and (table[0, 2:] == 0).all()
+
+
+def test_a_large_table_samples_the_cell_its_cumulative_sum_gives() -> None:
+    """Drawn by row sums and then within the row, a large table gives the cell the whole
+    table's cumulative sum gives for the same uniform numbers, and the same mass."""
+    rng = np.random.default_rng(0)
+    pairs = rng.random((5, 16, 16)) * (rng.random((5, 16, 16)) > 0.3)
+    factors = Factors(rng.random((5, 16)), pairs, rng.random((5, 16)) * (rng.random((5, 16)) > 0.2),
+                      np.zeros(5))
+    assert FLAT_TABLE < 16 * 16
+    whole = factors.pairs * factors.concept[:, :, None] * factors.region[:, None, :]
+    cum = np.cumsum(whole.reshape(5, -1), axis=1)
+    for _ in range(50):
+        u = rng.random(5)
+        c, k, mass = factors.sample(u)
+        pick = (cum < (u * cum[:, -1])[:, None]).sum(axis=1)
+        assert np.array_equal(c * 16 + k, pick) and np.allclose(mass, cum[:, -1])
+        assert (whole[np.arange(5), c, k] > 0).all()
+
+
+def test_a_particle_built_from_labels_is_the_one_built_session_by_session() -> None:
+    rng = np.random.default_rng(1)
+    encoded = [Encoded(rng.normal(size=2), np.array([int(rng.integers(3))]), np.ones(1),
+                       np.array([0, 1]), np.array([1.0, 2.0]), np.zeros(0)) for _ in range(40)]
+    concepts, regions = rng.integers(0, 5, 40), rng.integers(0, 7, 40)
+    built = ParticleState.from_labels(concepts, regions, encoded, (3, 2, 0))
+    one_by_one = ParticleState.empty(1, 3, 2, 0)
+    one_by_one._grow(int(concepts.max()) - 2, int(regions.max()) - 2)
+    for t, enc in enumerate(encoded):
+        one_by_one.add(concepts[t:t + 1], regions[t:t + 1], enc)
+    for got, want in ((built.concept, one_by_one.concept), (built.n_ck, one_by_one.n_ck),
+                      (built.region, one_by_one.region)):
+        assert np.array_equal(got, want)  # the same sums, to the bit

@@ -23,6 +23,7 @@ move raises it: a greedy search for the posterior's mode, which the knowledge is
 from __future__ import annotations
 
 from collections.abc import Iterator
+from itertools import count
 
 import numpy as np
 
@@ -50,17 +51,39 @@ class Search:
     def __init__(self, post: Posterior, concepts: Index, regions: Index) -> None:
         self.post = post
         self.c, self.k = concepts.copy(), regions.copy()
+        self._stamps = count()
+        self._versions: dict[tuple[str, int], tuple[bytes, int]] = {}
+        self._gains: dict[tuple[object, ...], float] = {}  # this round's moves
+        self._last_gains = self._gains  # the last round's
+        self._new = (-1, -1)  # this round's new concept and region labels
         self._terms()
 
     def _terms(self) -> None:
-        """The members of every concept and region in use (sorted session indices)."""
+        """The members of every concept, region and (concept, region) pair in use (sorted
+        session indices), each concept's and region's term of the posterior, and a version of
+        each that changes when its members (or their regions, for a concept) do."""
         self._concepts = groups(self.c)
         self._regions = groups(self.k)
+        post = self.post
+        self._concept_terms = {a: post.concept(m, self.k[m]) for a, m in self._concepts.items()}
+        self._region_terms = {r: post.region(m) for r, m in self._regions.items()}
+        width = int(self.k.max()) + 1
+        self._pairs = {divmod(key, width): m for key, m in groups(self.c * width + self.k).items()}
+        seen = {("c", a): m.tobytes() + self.k[m].tobytes() for a, m in self._concepts.items()}
+        seen |= {("k", r): m.tobytes() for r, m in self._regions.items()}
+        self._versions = {label: (content, self._version(label, content))
+                          for label, content in seen.items()}
+
+    def _version(self, label: tuple[str, int], content: bytes) -> int:
+        """The label's version: kept while its content is the same, else a new one."""
+        known = self._versions.get(label)
+        return known[1] if known is not None and known[0] == content else next(self._stamps)
 
     def step(self) -> bool:
         """Apply the moves that raise the posterior, best first, each on labels no other
         applied move touched (so its gain still holds); False when none raises it."""
-        new_c, new_k = int(self.c.max()) + 1, int(self.k.max()) + 1
+        new_c, new_k = self._new = int(self.c.max()) + 1, int(self.k.max()) + 1
+        self._last_gains, self._gains = self._gains, {}
         scored = [(g, n, m) for n, m in enumerate(self.moves()) if (g := self.gain(m)) > MIN_GAIN]
         scored.sort(key=lambda item: (-item[0], item[1]))
         touched_c, touched_k = {new_c}, {new_k}
@@ -77,22 +100,49 @@ class Search:
         return bool(scored)
 
     def gain(self, move: Move) -> float:
-        """Change of the log posterior if ``move`` were applied."""
+        """Change of the log posterior if ``move`` were applied (the last round's value when
+        the move and the concepts and regions it touches are as they were then)."""
+        idx, c_new, k_new = move
+        c_old, k_old = self.c[idx], self.k[idx]
+        cs, ks = {*c_old.tolist(), *c_new.tolist()}, {*k_old.tolist(), *k_new.tolist()}
+        new_c, new_k = self._new  # the new labels as -1: their values change between rounds
+        key = (idx.tobytes(), np.where(c_new == new_c, -1, c_new).tobytes(),
+               np.where(k_new == new_k, -1, k_new).tobytes(),
+               tuple((-1, -1) if a == new_c else (a, self._stamp("c", a)) for a in cs),
+               tuple((-1, -1) if r == new_k else (r, self._stamp("k", r)) for r in ks))
+        out = self._last_gains.get(key)
+        if out is None:
+            out = self._gain(move, c_old, k_old, cs, ks)
+        self._gains[key] = out
+        return out
+
+    def _stamp(self, kind: str, label: int) -> int:
+        known = self._versions.get((kind, label))
+        return -1 if known is None else known[1]
+
+    def _gain(self, move: Move, c_old: Index, k_old: Index, cs: set[int], ks: set[int]) -> float:
+        """``gain`` computed: a move that keeps every session's concept (or region) keeps
+        every concept's (region's) members, whose terms are taken as they are."""
         idx, c_new, k_new = move
         post, out = self.post, 0.0
+        same_c, same_k = np.array_equal(c_old, c_new), np.array_equal(k_old, k_new)
         moving = np.zeros(self.c.size, dtype=bool)
         moving[idx] = True
-        for a in {*self.c[idx].tolist(), *c_new.tolist()}:
+        for a in cs:
             old = self._concepts.get(a, EMPTY)
             if old.size:
-                out -= post.concept(old, self.k[old])
-            new = _moved(old, moving, idx[c_new == a])
+                out -= self._concept_terms[a]
+            new = old if same_c else _moved(old, moving, idx[c_new == a])
             if new.size:
-                out += post.concept(new, _relabel(self.k, new, idx, k_new))
-        for r in {*self.k[idx].tolist(), *k_new.tolist()}:
+                out += post.concept(new, self.k[new] if same_k
+                                    else _relabel(self.k, new, idx, k_new))
+        for r in ks:
             old = self._regions.get(r, EMPTY)
             if old.size:
-                out -= post.region(old)
+                out -= self._region_terms[r]
+            if same_k:
+                out += self._region_terms[r]
+                continue
             new = _moved(old, moving, idx[k_new == r])
             if new.size:
                 out += post.region(new)
@@ -102,27 +152,33 @@ class Search:
         """Every candidate merge and split of the current labels."""
         c, k = self.c, self.k
         new_c, new_k = int(c.max()) + 1, int(k.max()) + 1
-        concepts, regions = np.unique(c), np.unique(k)
+        concepts, regions = list(self._concepts), list(self._regions)  # in label order
         for i, a in enumerate(concepts):
             for b in concepts[i + 1:]:
-                idx = np.flatnonzero(c == b)
+                idx = self._concepts[b]
                 yield idx, np.full(idx.size, a), k[idx]
         for i, r in enumerate(regions):
             for s in regions[i + 1:]:
-                idx = np.flatnonzero(k == s)
+                idx = self._regions[s]
                 yield idx, c[idx], np.full(idx.size, r)
-        for a, r in {(int(a), int(r)) for a, r in zip(c, k, strict=True)}:
-            idx = np.flatnonzero((c == a) & (k == r))
-            if idx.size < np.count_nonzero(c == a):
+        for a, r in self._pair_order():
+            idx = self._pairs[a, r]
+            if idx.size < self._concepts[a].size:
                 yield idx, np.full(idx.size, new_c), k[idx]
-            if idx.size < np.count_nonzero(k == r):
+            if idx.size < self._regions[r].size:
                 yield idx, c[idx], np.full(idx.size, new_k)
         for r in regions:
-            half = self._half(np.flatnonzero(k == r))
+            half = self._half(self._regions[r])
             if half is not None:
                 yield half, c[half], np.full(half.size, new_k)
                 yield half, np.full(half.size, new_c), np.full(half.size, new_k)
         yield from self._word_moves(new_c, new_k)
+
+    def _pair_order(self) -> set[tuple[int, int]]:
+        """The (concept, region) pairs in use, as a set built in the sessions' order (the order
+        the moves are tried in, which breaks ties between equal gains)."""
+        first = sorted((int(m[0]), pair) for pair, m in self._pairs.items())
+        return {pair for _, pair in first}
 
     def _word_moves(self, new_c: int, new_k: int) -> Iterator[Move]:
         """Split a concept by a word: the sessions that heard it become a new concept in a

@@ -23,7 +23,7 @@ from onsite.spatial_concepts.moves import improve
 from onsite.spatial_concepts.observations import Observation
 from onsite.spatial_concepts.posterior import Posterior, Sessions
 from onsite.spatial_concepts.state import ParticleState
-from onsite.spatial_concepts.tables import joint_table
+from onsite.spatial_concepts.tables import joint_factors
 from onsite.spatial_concepts.vocabularies import Encoded, Vocabularies, feature_prior
 
 log = logging.getLogger(__name__)
@@ -167,13 +167,9 @@ class SpatialConceptLearner:
         """Sample (C, i) for every particle from its table; also return the table's sum and
         scale: log(sum) + scale is the observation's log predictive (the weight update)."""
         self._state.ensure_free()
-        table, scale = joint_table(self._state, enc, total, self.config, self._feature_prior)
-        cum = np.cumsum(table.reshape(table.shape[0], -1), axis=1)
-        mass = cum[:, -1]
-        u = self._rng.random(cum.shape[0]) * mass
-        pick = np.minimum((cum < u[:, None]).sum(axis=1), cum.shape[1] - 1)
-        c, k = np.divmod(pick, table.shape[2])
-        return c, k, mass, scale
+        factors = joint_factors(self._state, enc, total, self.config, self._feature_prior)
+        c, k, mass = factors.sample(self._rng.random((factors.concept.shape[0],)))
+        return c, k, mass, factors.scale
 
     def _rejuvenate(self) -> None:
         """Resample the assignments of the lag window, oldest first, excluding the newest."""

@@ -140,8 +140,14 @@ class Posterior:
 
 
 def groups(labels: Index) -> dict[int, Index]:
-    """The members of every label in use (sorted session indices), by label."""
-    return {int(a): np.flatnonzero(labels == a) for a in np.unique(labels)}
+    """The members of every label in use (sorted session indices), by label in order."""
+    if not labels.size:
+        return {}
+    order = np.argsort(labels, kind="stable")
+    ranked = labels[order]
+    starts = np.flatnonzero(np.r_[True, ranked[1:] != ranked[:-1]])
+    return {int(ranked[i]): part for i, part in zip(starts, np.split(order, starts[1:]),
+                                                      strict=True)}
 
 
 def dm_log_marginal(counts: Array, prior: float) -> float:

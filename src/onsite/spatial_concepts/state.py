@@ -52,13 +52,28 @@ class ParticleState:
     @classmethod
     def from_labels(cls, concepts: Index, regions: Index, encoded: Sequence[Encoded],
                     sizes: tuple[int, int, int]) -> ParticleState:
-        """One particle holding every session under dense labels, with a free slot of each."""
+        """One particle holding every session under dense labels, with a free slot of each.
+
+        Summed in the sessions' order with one ``bincount`` per array: the same sums, to the
+        bit, as adding the sessions one by one."""
         state = cls.empty(1, *sizes)
         extra_c = int(concepts.max(initial=-1)) + 2 - state.concept.shape[1]
         extra_k = int(regions.max(initial=-1)) + 2 - state.region.shape[1]
         state._grow(max(extra_c, 0), max(extra_k, 0))
-        for t, enc in enumerate(encoded):
-            state.add(concepts[t:t + 1], regions[t:t + 1], enc)
+        if not len(encoded):
+            return state
+        _, slots, width = state.concept.shape
+        rows = [e.concept_row(sizes[0], sizes[1]) for e in encoded]
+        lengths = np.array([r[0].size for r in rows])
+        cols = np.concatenate([r[0] for r in rows]) + np.repeat(concepts * width, lengths)
+        values = np.concatenate([r[1] for r in rows])
+        state.concept[0] = np.bincount(cols, values, slots * width).reshape(slots, width)
+        k_slots = state.region.shape[1]
+        state.n_ck[0] = np.bincount(concepts * k_slots + regions,
+                                    minlength=slots * k_slots).reshape(slots, k_slots)
+        region_rows = np.array([e.region_row for e in encoded])
+        for j in range(REGION):
+            state.region[0, :, j] = np.bincount(regions, region_rows[:, j], k_slots)
         return state
 
     @property

@@ -7,6 +7,7 @@ log T = log CRP_C(c) + log CRP_I(k | c) + log t_k(x) + log P_S(S | c) + log P_O(
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from scipy.special import gammaln
@@ -20,6 +21,8 @@ NEG = -np.inf
 MAX_PRODUCT = 16  # factors of a predictive taken as one product (no overflow or underflow)
 LOG_2PI = math.log(2.0 * math.pi)
 MIN_PRODUCT_PRIOR = 1e-3  # smallest pseudo-count of such a product (each factor > 1e-3 / N)
+FLAT_TABLE = 128  # (concept, region) cells up to which a table is sampled whole (fewer calls)
+TINY = float(np.finfo(float).tiny)
 
 
 def log_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConceptConfig,
@@ -38,26 +41,85 @@ def joint_table(state: ParticleState, obs: Encoded, total: float, cfg: SpatialCo
                 feature_prior: Array | None = None) -> tuple[Array, Array]:
     """The joint predictive T[r] = exp(scale[r]) * table[r], as a (R, L, K) table and (R,) scales.
 
+    The product of ``joint_factors``: two multiplications and no logarithm.
+    """
+    f = joint_factors(state, obs, total, cfg, feature_prior)
+    out = f.pairs * f.concept[:, :, None]
+    out *= f.region[:, None, :]
+    return out, f.scale
+
+
+class Factors(NamedTuple):
+    """T[r, c, k] = exp(scale[r]) * pairs[r, c, k] * concept[r, c] * region[r, k]."""
+
+    concept: Array  # (R, L)
+    pairs: Array  # (R, L, K)
+    region: Array  # (R, K)
+    scale: Array  # (R,)
+
+    def sample(self, u: Array) -> tuple[Index, Index, Array]:
+        """(c, k) of every particle at ``u`` (uniform in [0, 1)) of its table's mass, and the
+        mass. A table of at most ``FLAT_TABLE`` cells is summed whole; a larger one is not
+        built: the concept is drawn by its row's sum (the pair counts times the region factor,
+        one matrix product), then the region within that row."""
+        _, slots, regions = self.pairs.shape
+        if slots * regions <= FLAT_TABLE:
+            return self._sample_whole(u)
+        rows = np.arange(self.concept.shape[0])
+        sums = np.matmul(self.pairs, self.region[:, :, None])[:, :, 0]
+        sums *= self.concept
+        cum = np.cumsum(sums, axis=1)
+        mass = cum[:, -1]
+        at = u * mass
+        c = np.minimum((cum < at[:, None]).sum(axis=1), slots - 1)
+        before = np.where(c > 0, cum[rows, c - 1], 0.0)
+        row = self.pairs[rows, c] * self.concept[rows, c][:, None]
+        row *= self.region
+        within = np.cumsum(row, axis=1)
+        left = np.minimum(np.maximum(at - before, TINY), within[:, -1])
+        k = (within < left[:, None]).sum(axis=1)
+        return c, k, mass
+
+    def _sample_whole(self, u: Array) -> tuple[Index, Index, Array]:
+        """``sample`` on the whole table's cumulative sum."""
+        table = self.pairs * self.concept[:, :, None]
+        table *= self.region[:, None, :]
+        cum = np.cumsum(table.reshape(table.shape[0], -1), axis=1)
+        mass = cum[:, -1]
+        pick = np.minimum((cum < (u * mass)[:, None]).sum(axis=1), cum.shape[1] - 1)
+        c, k = np.divmod(pick, table.shape[2])
+        return c, k, mass
+
+
+def joint_factors(state: ParticleState, obs: Encoded, total: float, cfg: SpatialConceptConfig,
+                  feature_prior: Array | None = None) -> Factors:
+    """The factors of the joint predictive of ``obs``, every particle at once.
+
     T is a product of a concept factor (CRP_C, the bags, CRP_I's denominator), a region
     factor (the Student-t; zero for a slot that is neither used nor the new one) and the
     (concept, region) counts n_Ck (gamma for a pair not seen yet): each factor is
-    exponentiated on its own, scaled by its largest value, so the (R, L, K) table takes two
-    multiplications and no logarithm. A new concept takes a new region.
+    exponentiated on its own, scaled by its largest value. A new concept takes a new region.
     """
     rows, n_k = state.rows, state.n_k
     concept, top_c, new_c = _concept_factor(state, obs, cfg, feature_prior)
     new_k = np.argmin(n_k, axis=1)  # the first free slot: counts are whole, free ones 0
     used_k = n_k > 0
     used_k[rows, new_k] = True
-    position = student_t(state, obs.x, cfg)
-    top_k = position.max(axis=1)
-    region = np.exp(position - top_k[:, None]) * used_k
-    out: Array = np.where(state.n_ck > 0, state.n_ck, cfg.gamma)
-    out[rows, new_c, :] = 0.0  # a new concept takes a new region: CRP_I's gamma / (0 + gamma)
-    out[rows, new_c, new_k] = cfg.gamma
-    out *= concept[:, :, None]
-    out *= region[:, None, :]
-    return out, top_c + top_k - math.log(total + cfg.alpha)
+    region = student_t(state, obs.x, cfg)
+    top_k = region.max(axis=1)
+    region -= top_k[:, None]
+    np.exp(region, out=region)
+    region *= used_k
+    pairs = _pair_counts(state.n_ck, cfg.gamma)
+    pairs[rows, new_c, :] = 0.0  # a new concept takes a new region: CRP_I's gamma / (0 + gamma)
+    pairs[rows, new_c, new_k] = cfg.gamma
+    return Factors(concept, pairs, region, top_c + top_k - math.log(total + cfg.alpha))
+
+
+def _pair_counts(n_ck: Array, gamma: float) -> Array:
+    """n_Ck, and gamma where it is 0 (counts are whole: below 1, gamma is their maximum)."""
+    out: Array = np.maximum(n_ck, gamma) if gamma < 1.0 else np.where(n_ck > 0, n_ck, gamma)
+    return out
 
 
 def _concept_factor(state: ParticleState, obs: Encoded, cfg: SpatialConceptConfig,
