@@ -39,8 +39,8 @@ def _run(sc: Scenario, rows: dict[str, dict[str, tuple[float, dict[str, float]]]
 def test_not_found_moves_to_the_robot_likely_to_find_it(tmp_path: Path) -> None:
     sc = _shared(tmp_path)  # the apple is in a_den
     rows = {"r1": {"apple": (0.3, {"a_kitchen": 1.0})}, "r2": {"apple": (0.3, {"a_den": 1.0})}}
-    result = _run(sc, rows, "bring the apple")
-    assert result.allocation["s1"].robot == "r1"  # nearer, by its own (wrong) knowledge
+    result = _run(sc, rows, "bring the apple", planner="grounded", adapt=True)
+    assert result.allocation["s1"].robot == "r1"  # first of equals, by its own (wrong) knowledge
     moved = [m for m in result.reallocations if m.subtask == "s1"]
     assert moved and moved[0].from_robot == "r1" and moved[0].to == "r2"
     assert "not found" in moved[0].reason

@@ -76,8 +76,8 @@ MULTI = {  # capacity-2 robots: a two-object load; a pick in the gather room bef
 
 
 FAULTED = {  # robot2 (capacity 2) halts: holding two objects, after putting one of two down
-    "halted_holding_two": (MULTI["two_object_loads"], "robot2:halt-at-step:6"),
-    "halted_after_one_place": (MULTI["two_object_loads"], "robot2:halt-at-step:8"),
+    "halted_holding_two": (MULTI["two_object_loads"], "robot2:halt-at-step:7"),
+    "halted_after_one_place": (MULTI["two_object_loads"], "robot2:halt-at-step:9"),
     "halted_after_a_pick": (MULTI["pick_at_the_gather_room"], "robot1:halt-after-pick"),
 }
 

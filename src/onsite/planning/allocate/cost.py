@@ -25,9 +25,9 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
-from onsite.context import RobotView
+from onsite.context import PlanningContext, RobotView
 from onsite.core.skills import Skill
 from onsite.planning.search import search_order
 from onsite.planning.types import Allocation, Assignment
@@ -77,6 +77,13 @@ class CostModel:
         rates = view.failure if view.failure is not None else self.failure
         return rates.get(skill, 0.0)
 
+    def for_robot(self, view: RobotView, floor: float = 0.01) -> CostModel:
+        """This model with the robot's own miss rate per look: the detection failure rate it
+        reports (at least ``floor``), else the nominal one."""
+        if view.failure is None or Skill.OBJECT_DETECTION not in view.failure:
+            return self
+        return replace(self, miss_rate=max(view.failure[Skill.OBJECT_DETECTION], floor))
+
     def speed_of(self, view: RobotView) -> float:
         return view.speed or self.speed
 
@@ -110,6 +117,64 @@ def presence(view: RobotView, obj: str, model: CostModel) -> tuple[float, dict[s
     return model.unseen_prior, {r: 1.0 / len(rooms) for r in rooms} if rooms else {}
 
 
+_FLEET: dict[tuple[int, int, str], tuple[PlanningContext, CostModel, dict[str, float]]] = {}
+_Key = tuple[int, int, str, str | None, tuple[str, ...] | None, float | None,
+             tuple[tuple[str, float], ...] | None]
+_MEMO: dict[_Key, tuple[RobotView, CostModel, Estimate]] = {}
+MEMO_SIZE = 200_000
+"""Estimates remembered (a re-planning run asks for the same ones again and again)."""
+
+
+FLOOR = 1e-3  # a room a robot's knowledge leaves out keeps a little of its mass
+
+
+def fleet_belief(obj: str, ctx: PlanningContext, model: CostModel) -> dict[str, float]:
+    """P(room) for ``obj`` over every room some robot can search, from all robots' knowledge
+    fused by Bayes' rule: each robot's P(in my zone) spread by its P(place | object), the rest
+    spread evenly over the rooms outside its zone; robots' beliefs multiplied, as independent
+    evidence (remembered per context, model and object)."""
+    key = (id(ctx), id(model), obj)
+    hit = _FLEET.get(key)
+    if hit is not None and hit[0] is ctx and hit[1] is model:
+        return hit[2]
+    views = [v for v in ctx.robots.values() if v.map.rooms]
+    rooms = list(dict.fromkeys(r for v in views for r in v.map.rooms))
+    logp = dict.fromkeys(rooms, 0.0)
+    for v in views:
+        for room, p in _opinion(v, obj, model, rooms).items():
+            logp[room] += math.log(max(p, 1e-12))
+    top = max(logp.values(), default=0.0)
+    weights = {r: math.exp(x - top) for r, x in logp.items()}
+    total = sum(weights.values())
+    out = {r: w / total for r, w in weights.items()} if total > 0 else {}
+    if len(_FLEET) >= MEMO_SIZE:
+        _FLEET.clear()
+    _FLEET[key] = (ctx, model, out)
+    return out
+
+
+def _opinion(view: RobotView, obj: str, model: CostModel, rooms: list[str]) -> dict[str, float]:
+    """One robot's P(room) over ``rooms``: its zone by its knowledge, the rest evenly."""
+    mine = set(view.map.rooms)
+    inside = certainty(view, obj, model)
+    _, p_place = presence(view, obj, model)
+    total = sum(p_place.get(r, 0.0) for r in mine) or 1.0
+    out = {r: inside * (p_place.get(r, 0.0) / total + FLOOR) for r in mine}
+    outside = [r for r in rooms if r not in mine]
+    for r in outside:
+        out[r] = (1.0 - inside) / len(outside)
+    return out
+
+
+def in_zone(view: RobotView, belief: Mapping[str, float]) -> tuple[float, dict[str, float]]:
+    """The fleet's belief seen by one robot: P(in its zone), and P(place | in its zone)."""
+    mass = {r: belief.get(r, 0.0) for r in view.map.rooms}
+    total = sum(mass.values())
+    if total <= 0:
+        return 0.0, {}
+    return min(total, 1.0), {r: p / total for r, p in mass.items()}
+
+
 def distance(view: RobotView, a: str, b: str) -> float:
     """Door-graph metres between two places of the robot; a place off its map counts as far."""
     d = view.map.distance(a, b)
@@ -128,7 +193,24 @@ def _far(view: RobotView) -> float:
 def estimate(view: RobotView, obj: str, model: CostModel, here: str | None = None,
              order: list[str] | None = None, prior: float | None = None,
              belief: dict[str, float] | None = None) -> Estimate:
-    """Expected cost of retrieving ``obj`` starting at ``here`` (default: the gather room)."""
+    """Expected cost of retrieving ``obj`` starting at ``here`` (default: the gather room);
+    remembered per view, model and arguments (the entry holds the view and model, so neither
+    id is reused while it is kept)."""
+    key: _Key = (id(view), id(model), obj, here, None if order is None else tuple(order), prior,
+                 None if belief is None else tuple(belief.items()))
+    hit = _MEMO.get(key)
+    if hit is not None and hit[0] is view and hit[1] is model:
+        return hit[2]
+    out = _estimate(view, obj, model, here, order, prior, belief)
+    if len(_MEMO) >= MEMO_SIZE:
+        _MEMO.clear()
+    _MEMO[key] = (view, model, out)
+    return out
+
+
+def _estimate(view: RobotView, obj: str, model: CostModel, here: str | None,
+              order: list[str] | None, prior: float | None,
+              belief: dict[str, float] | None) -> Estimate:
     here = here or view.gather
     p_zone, p_place = presence(view, obj, model)
     if prior is not None:

@@ -11,9 +11,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from onsite.context import PlanningContext
+from onsite.context import PlanningContext, RobotView
 from onsite.extras import require
-from onsite.planning.allocate.cost import CostModel, Estimate, estimate, start_offset
+from onsite.planning.allocate.cost import (
+    CostModel,
+    Estimate,
+    distance,
+    estimate,
+    fleet_belief,
+    in_zone,
+    start_offset,
+)
 from onsite.planning.allocate.grounded import allocate_grounded
 from onsite.planning.events import Events, MakespanOverride
 from onsite.planning.types import Allocation, Assignment, Subtask
@@ -24,18 +32,32 @@ Table = dict[str, dict[str, Estimate]]  # subtask id -> robot -> estimate
 
 @dataclass(frozen=True)
 class Settings:
-    """Solver limits and the success threshold."""
+    """Solver limits and the success threshold; ``fused``: price each robot's search by the
+    fleet's belief (every robot's knowledge) rather than by its own knowledge alone."""
 
     min_success: float = 0.3
     time_limit: float = 0.5
     workers: int = 2
     model: CostModel = field(default_factory=CostModel)
+    fused: bool = False
 
 
-def estimates(subtasks: list[Subtask], ctx: PlanningContext, model: CostModel) -> Table:
-    """Every active robot's estimate for every subtask."""
+def estimates(subtasks: list[Subtask], ctx: PlanningContext, model: CostModel,
+              fused: bool = False) -> Table:
+    """Every active robot's estimate for every subtask (``fused``: from the fleet's belief)."""
     robots = ctx.active()
-    return {st.id: {r: estimate(v, st.object, model) for r, v in robots.items()} for st in subtasks}
+    return {st.id: {r: _estimate(v, st.object, model, ctx if fused else None)
+                    for r, v in robots.items()} for st in subtasks}
+
+
+def _estimate(view: RobotView, obj: str, model: CostModel, ctx: PlanningContext | None) -> Estimate:
+    """The robot's estimate from its knowledge or, given ``ctx``, from the fleet's belief
+    (searched most likely first, ties nearer)."""
+    if ctx is None:
+        return estimate(view, obj, model)
+    prior, belief = in_zone(view, fleet_belief(obj, ctx, model))
+    order = sorted(belief, key=lambda p: (-round(belief[p], 3), distance(view, view.gather, p), p))
+    return estimate(view, obj, model, order=order, prior=prior, belief=belief)
 
 
 def eligible(table: Table, min_success: float) -> dict[str, list[str]]:
@@ -121,7 +143,7 @@ def allocate_optimal(subtasks: list[Subtask], ctx: PlanningContext,
     robots = ctx.active()
     if not robots or not subtasks:
         return {}
-    table = estimates(subtasks, ctx, settings.model)
+    table = estimates(subtasks, ctx, settings.model, settings.fused)
     allowed = eligible(table, settings.min_success)
     offset = {r: start_offset(v, settings.model) for r, v in robots.items()}
     chosen, how = solve(table, allowed, offset, settings)
