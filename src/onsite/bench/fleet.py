@@ -124,23 +124,50 @@ def run_fleet_task(task: FleetTask, index: int, name: str, seed: int, scenario: 
 
 
 def summarize_fleet(records: list[FleetRecord]) -> dict[str, JsonObject]:
-    """Per scenario and planner: success, makespan / oracle (paired on tasks both completed),
-    travel, skill calls, planning time (means with 95% CIs)."""
+    """Per scenario and planner, then per planner over every scenario (``all/PLANNER``):
+    success, makespan / oracle (paired on tasks both completed), how often another planner of
+    the run did better on the same task, travel, skill calls, planning time (means with 95%
+    CIs)."""
     oracle = {(r.scenario, r.task): r for r in records if r.planner == ORACLE}
+    better = _beaten(records)
+    groups: dict[tuple[str, str], list[FleetRecord]] = {}
+    for r in records:
+        groups.setdefault((r.scenario, r.planner), []).append(r)
+    if len({r.scenario for r in records}) > 1:
+        for r in records:
+            groups.setdefault(("all", r.planner), []).append(r)
     out: dict[str, JsonObject] = {}
-    for key in dict.fromkeys((r.scenario, r.planner) for r in records):
-        rs = [r for r in records if (r.scenario, r.planner) == key]
+    for (scenario, planner), rs in groups.items():
         ratios = [r.makespan / o.makespan for r in rs if r.success and
                   (o := oracle.get((r.scenario, r.task))) and o.success and o.makespan > 0]
-        out[f"{key[0]}/{key[1]}"] = {
-            "scenario": key[0], "planner": key[1], "robots": rs[0].robots, "tasks": len(rs),
-            "success": sum(r.success for r in rs) / len(rs),
+        sizes = sorted({r.robots for r in rs})
+        out[f"{scenario}/{planner}"] = {
+            "scenario": scenario, "planner": planner,
+            "robots": sizes[0] if len(sizes) == 1 else f"{sizes[0]}-{sizes[-1]}",
+            "tasks": len(rs), "success": sum(r.success for r in rs) / len(rs),
             "completed": sum(r.success for r in rs), "paired": len(ratios),
             "makespan_vs_oracle": list(mean_ci(ratios)) if ratios else None,
+            "beaten": sum(better.get((r.scenario, r.task, r.planner), 0) for r in rs),
             **{m: list(mean_ci([float(getattr(r, m)) for r in rs]))
                for m in ("makespan", "travel", "skill_calls", "planning_seconds", "prompt_tokens")},
         }
     return out
+
+
+def _beaten(records: list[FleetRecord]) -> dict[tuple[str, str, str], int]:
+    """Per (scenario, task, planner): 1 when another planner of the run (not the oracle) did
+    better on that task: it delivered everything where this one did not, or both did and its
+    makespan was lower."""
+    by_task: dict[tuple[str, str], list[FleetRecord]] = {}
+    for r in records:
+        if r.planner != ORACLE:
+            by_task.setdefault((r.scenario, r.task), []).append(r)
+
+    def better(a: FleetRecord, b: FleetRecord) -> bool:
+        return a.success and (not b.success or a.makespan < b.makespan - 1e-6)
+
+    return {(r.scenario, r.task, r.planner): int(any(better(o, r) for o in rs if o is not r))
+            for rs in by_task.values() for r in rs}
 
 
 def knowledge_for(scenario: Scenario, spec: str, knowledge: str, seed: int) -> KnowledgeSet:
@@ -189,15 +216,17 @@ def run_fleet(scenarios: dict[str, tuple[Scenario, KnowledgeSet]], planners: lis
 
 
 def fleet_rows(summary: dict[str, JsonObject]) -> tuple[list[str], list[list[str]]]:
-    """The table: one row per scenario and planner."""
+    """The table: one row per scenario and planner, then one per planner over all scenarios
+    ("beaten": tasks on which another planner of the run did better)."""
     def pm(v: list[Any] | None, digits: int = 1) -> str:
         if not v or v[0] != v[0]:
             return "-"
         return f"{v[0]:.{digits}f}" + (f" ± {v[1]:.{digits}f}" if v[1] is not None else "")
 
     headers = ["scenario / planner", "robots", "tasks", "success", "makespan s", "÷ oracle",
-               "travel m", "skill calls", "planning s", "prompt tokens"]
+               "beaten", "travel m", "skill calls", "planning s", "prompt tokens"]
     body = [[k, str(s["robots"]), str(s["tasks"]), f"{s['success']:.0%}", pm(s["makespan"]),
-             pm(s["makespan_vs_oracle"], 3), pm(s["travel"]), pm(s["skill_calls"]),
-             pm(s["planning_seconds"], 3), pm(s["prompt_tokens"], 0)] for k, s in summary.items()]
+             pm(s["makespan_vs_oracle"], 3), "-" if s["planner"] == ORACLE else str(s["beaten"]),
+             pm(s["travel"]), pm(s["skill_calls"]), pm(s["planning_seconds"], 3),
+             pm(s["prompt_tokens"], 0)] for k, s in summary.items()]
     return headers, body
