@@ -132,9 +132,10 @@ class Search:
             old = self._concepts.get(a, EMPTY)
             if old.size:
                 out -= self._concept_terms[a]
-            new = old if same_c else _moved(old, moving, idx[c_new == a])
-            if new.size:
-                out += post.concept(new, self.k[new] if same_k
+            joining = idx if same_c else idx[c_new == a]
+            new = old if same_c else _moved(old, moving, joining)
+            if new.size:  # without sessions joining, none of the moved ones is among them
+                out += post.concept(new, self.k[new] if same_k or not joining.size
                                     else _relabel(self.k, new, idx, k_new))
         for r in ks:
             old = self._regions.get(r, EMPTY)
@@ -215,6 +216,11 @@ class Search:
 
 def _moved(members: Index, moving: np.ndarray, joining: Index) -> Index:
     """The group's members after the move: those not moving, plus the sessions joining it."""
+    if not joining.size:
+        staying: Index = members[~moving[members]]
+        return staying
+    if not members.size:
+        return joining
     out: Index = np.sort(np.concatenate([members[~moving[members]], joining]))
     return out
 

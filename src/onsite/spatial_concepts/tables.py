@@ -21,7 +21,7 @@ NEG = -np.inf
 MAX_PRODUCT = 16  # factors of a predictive taken as one product (no overflow or underflow)
 LOG_2PI = math.log(2.0 * math.pi)
 MIN_PRODUCT_PRIOR = 1e-3  # smallest pseudo-count of such a product (each factor > 1e-3 / N)
-FLAT_TABLE = 128  # (concept, region) cells up to which a table is sampled whole (fewer calls)
+FLAT_TABLE = 64  # (concept, region) cells up to which a table is sampled whole (fewer calls)
 TINY = float(np.finfo(float).tiny)
 
 
