@@ -221,3 +221,49 @@ def _pillow(image: Path, yaml_path: Path) -> NDArray[np.float64]:
     except Exception as err:  # Pillow raises many kinds for a bad file
         raise UsageError(f"map {yaml_path}: its image {image.name} cannot be read "
                          f"({err.__class__.__name__})", param="map") from err
+
+
+def known_part(grid: OccupancyMap) -> OccupancyMap:
+    """The grid cropped to the box of its free and occupied cells (map_saver leaves wide unknown
+    margins); a grid with none of them is returned as it is."""
+    rows, cols = np.nonzero(grid.cells != int(Cell.UNKNOWN))
+    if rows.size == 0:
+        return grid
+    r0, r1, c0, c1 = int(rows.min()), int(rows.max()) + 1, int(cols.min()), int(cols.max()) + 1
+    if (r0, c0, r1, c1) == (0, 0, *grid.shape):
+        return grid
+    ox, oy, yaw = grid.origin
+    u, v = c0 * grid.resolution, r0 * grid.resolution  # the kept part's outer corner
+    x, y = ox + math.cos(yaw) * u - math.sin(yaw) * v, oy + math.sin(yaw) * u + math.cos(yaw) * v
+    return OccupancyMap(cells=grid.cells[r0:r1, c0:c1].copy(), resolution=grid.resolution,
+                        origin=(x, y, yaw), source=grid.source)
+
+
+def coarsening(shape: tuple[int, int], max_cells: int) -> int:
+    """The smallest whole factor that brings a grid of ``shape`` to at most ``max_cells`` cells."""
+    rows, cols = shape
+    factor = max(1, math.ceil(math.sqrt(rows * cols / max_cells)))
+    while math.ceil(rows / factor) * math.ceil(cols / factor) > max_cells:
+        factor += 1
+    return factor
+
+
+def coarser(grid: OccupancyMap, max_cells: int) -> tuple[OccupancyMap, int]:
+    """The grid in blocks of ``factor`` x ``factor`` cells so that it has at most ``max_cells``,
+    and the factor (1: unchanged). A block is occupied if any of its cells is (walls stay
+    drawn), else free if any is, else unknown; the origin stays."""
+    factor = coarsening(grid.shape, max_cells)
+    if factor == 1:
+        return grid, 1
+    rows, cols = grid.shape
+    tall, wide = math.ceil(rows / factor) * factor, math.ceil(cols / factor) * factor
+    padded = np.full((tall, wide), int(Cell.UNKNOWN), dtype=np.uint8)
+    padded[:rows, :cols] = grid.cells
+    blocks = padded.reshape(tall // factor, factor, wide // factor, factor)
+    occupied = (blocks == int(Cell.OCCUPIED)).any(axis=(1, 3))
+    free = (blocks == int(Cell.FREE)).any(axis=(1, 3))
+    cells = np.full(occupied.shape, int(Cell.UNKNOWN), dtype=np.uint8)
+    cells[free] = int(Cell.FREE)
+    cells[occupied] = int(Cell.OCCUPIED)
+    return OccupancyMap(cells=cells, resolution=grid.resolution * factor, origin=grid.origin,
+                        source=grid.source), factor

@@ -11,8 +11,14 @@ from typing import Any
 
 import pytest
 
-from onsite.viz import Replay, write_page
+from onsite.knowledge import KnowledgeSet
+from onsite.occupancy import load_map
+from onsite.pipeline import RunResult
+from onsite.scenario import Scenario
+from onsite.viz import Replay, build_replay, write_page
 from viz.shared_home import shared_replay, shared_run
+from viz.test_page import page_json
+from viz.test_site_map import BESIDE, WALL_AT, page_cell, write_house_map
 
 CHROMIUM, DRIVER = Path("/usr/bin/chromium"), Path("/usr/bin/chromedriver")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -273,3 +279,24 @@ def test_the_header_names_the_clock_of_the_makespan(browser: Any, halted_replay:
     browser.get(write_page(wall, tmp_path / "wall.html").resolve().as_uri())
     shown = browser.find_element("id", "result").text
     assert shown.endswith(" s (wall clock)"), shown
+
+
+def test_the_map_lies_under_the_rooms_where_its_cells_are(browser: Any, run: RunResult,
+                                                          house: Scenario, tables: KnowledgeSet,
+                                                          tmp_path: Path) -> None:
+    """The image the script placed, measured in the plan's units, puts the map's wall cell at
+    its world coordinate; the rooms are drawn over it, see-through."""
+    replay = build_replay(run, house.site, tables, grid=load_map(write_house_map(tmp_path)))
+    path = write_page(replay, tmp_path / "map.html")
+    browser.get(path.resolve().as_uri())
+    assert [e for e in browser.get_log("browser") if e["level"] in ("SEVERE", "ERROR")] == []
+    box = browser.execute_script("const b = document.querySelector('#map image').getBBox();"
+                                 "return {x: b.x, y: b.y, width: b.width, height: b.height};")
+    data = page_json(path.read_text())
+    assert page_cell(data, *WALL_AT, box) == "occupied" and page_cell(data, *BESIDE, box) == "free"
+    under = browser.execute_script(
+        "const m = document.getElementById('map'), r = document.querySelector('#plan .room');"
+        "return [m.compareDocumentPosition(r) & Node.DOCUMENT_POSITION_FOLLOWING,"
+        "getComputedStyle(r).fillOpacity];")
+    assert under[0] and float(under[1]) < 1.0
+    assert browser.find_element("id", "map-legend").text.startswith("Map house.yaml: free")

@@ -29,7 +29,7 @@ def export_run(run: RunResult, site: Site, knowledge: KnowledgeSet, files: Expor
     from onsite.viz import build_replay, write_page
 
     files.check(site, knowledge)
-    replay = build_replay(run, site, knowledge, files.record_object)
+    replay = build_replay(run, site, knowledge, files.record_object, files.grid())
     if files.record is not None:
         from onsite.viz.record import write_mcap
 
@@ -51,7 +51,7 @@ def serve_live(run: RunResult, site: Site, knowledge: KnowledgeSet, files: Expor
     from onsite.viz.record import publish_scene
 
     files.check(site, knowledge)
-    replay = build_replay(run, site, knowledge, files.record_object)
+    replay = build_replay(run, site, knowledge, files.record_object, files.grid())
     wait = 600.0 if live.wait is None else live.wait
     sys.stdout.flush()  # what the command printed, before waiting for a client
     with LiveServer(live.port) as server:
@@ -95,7 +95,7 @@ def watching(files: ExportChoice, live: LiveOptions | None, seed: int = 0
                        "connection, Foxglove WebSocket" + (f" (the robots start when a client "
                        f"subscribes, at most {wait:g} s)" if wait else ""), err=True)
         watch = stack.enter_context(FleetWatch(server, obj=files.record_object, seed=seed,
-                                               client_timeout=wait))
+                                               client_timeout=wait, grid=files.grid()))
         yield watch
         if watch.result is not None and watch.site is not None:
             export_run(watch.result, watch.site, watch.knowledge, files)

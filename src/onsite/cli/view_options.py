@@ -1,9 +1,10 @@
-"""The options that make a run's views: --record, --html, --record-object (``ExportChoice``) and
---foxglove, --foxglove-port, --foxglove-wait (``LiveChoice``)."""
+"""The options that make a run's views: --record, --html, --record-object, --map
+(``ExportChoice``) and --foxglove, --foxglove-port, --foxglove-wait (``LiveChoice``)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -14,6 +15,7 @@ from onsite.errors import UsageError
 
 if TYPE_CHECKING:
     from onsite.knowledge import KnowledgeSet
+    from onsite.occupancy import OccupancyMap
     from onsite.site import Site
 
 RecordOption = Annotated[
@@ -30,6 +32,12 @@ ObjectOption = Annotated[
     str | None,
     typer.Option("--record-object", help="Object whose presence the knowledge heat layers show;"
                  " default the first subtask's.", show_default=False),
+]
+MapOption = Annotated[
+    Path | None,
+    typer.Option("--map", metavar="FILE", dir_okay=False, show_default=False,
+                 help="The robots' map (map_server's YAML with its PGM or PNG): the replay page, "
+                      "the recording and the live view draw it under the rooms."),
 ]
 FoxgloveFlag = Annotated[
     bool, typer.Option("--foxglove", help="Serve the run to Foxglove over its WebSocket protocol on "
@@ -55,6 +63,7 @@ class ExportChoice(OptionGroup):
     record: RecordOption = None
     html: HtmlOption = None
     record_object: ObjectOption = None
+    map: MapOption = None
 
     @property
     def wanted(self) -> bool:
@@ -62,8 +71,9 @@ class ExportChoice(OptionGroup):
         return self.record is not None or self.html is not None
 
     def check(self, site: Site, knowledge: KnowledgeSet | None = None) -> None:
-        """Fail early: an output that is a symbolic link, a recording without the viz extra, or a
-        --record-object that names no object the site or the knowledge has."""
+        """Fail early: an output that is a symbolic link, a recording without the viz extra, a
+        --record-object that names no object the site or the knowledge has, or a --map that is
+        not a map."""
         from onsite.files import refuse_link
 
         for path, param in ((self.record, "record"), (self.html, "html")):
@@ -78,6 +88,18 @@ class ExportChoice(OptionGroup):
         if obj is not None and known and obj not in known:
             raise UsageError(f"unknown object {obj!r}; use one of {', '.join(sorted(known))}",
                              param="record_object")
+        self.grid()
+
+    def grid(self) -> OccupancyMap | None:
+        """The map --map names, read once (None without it)."""
+        return None if self.map is None else _read_map(self.map)
+
+
+@lru_cache(maxsize=1)
+def _read_map(path: Path) -> OccupancyMap:
+    from onsite.occupancy import load_map
+
+    return load_map(path)
 
 
 @dataclass(frozen=True)

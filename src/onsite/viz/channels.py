@@ -20,6 +20,7 @@ from onsite.viz.scene import (
     floor_entities,
     heat_entity,
     load_entity,
+    map_grid,
     note_entity,
     robot_entity,
     stamp,
@@ -163,11 +164,18 @@ def summary(replay: Replay) -> JsonObject:
             "halted": run.halted, "object": replay.object}
 
 
+def map_messages(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
+    """The robots' map on ``/map``, when there is one."""
+    grid = replay.occupancy
+    return [] if grid is None else [ChannelMessage("/map", origin, map_grid(grid, origin))]
+
+
 def scene_messages(replay: Replay, origin: float = 0.0) -> list[ChannelMessage]:
-    """The messages that hold for the whole run: floor plan, robot bodies, knowledge layers."""
+    """The messages that hold for the whole run: the map, floor plan, robot bodies, knowledge
+    layers."""
     robots = list(replay.plan.robots)
     floor = fg.SceneUpdate(entities=floor_entities(replay.plan, origin))
-    return [ChannelMessage("/floor_plan", origin, floor),
+    return [*map_messages(replay, origin), ChannelMessage("/floor_plan", origin, floor),
             ChannelMessage("/robots", origin, fg.SceneUpdate(
                 entities=[robot_entity(r, robots.index(r), origin) for r in replay.tracks])),
             *knowledge_messages(replay, origin)]

@@ -123,8 +123,10 @@ def floors(site: Site) -> list[list[str]]:
     return groups
 
 
-def floor_offsets(site: Site) -> dict[str, Point]:
-    """Per room, the shift that puts overlapping floors side by side."""
+def floor_offsets(site: Site, apart: bool = True) -> dict[str, Point]:
+    """Per room, the shift that puts overlapping floors side by side (none unless ``apart``)."""
+    if not apart:
+        return dict.fromkeys(site.rooms, (0.0, 0.0))
     offsets: dict[str, Point] = {}
     placed: list[tuple[float, float, float, float]] = []
     for group in floors(site):
@@ -175,9 +177,10 @@ def _robots(site: Site) -> dict[str, PlanRobot]:
     return {r: out[r] for r in site.robots}
 
 
-def floor_plan(site: Site) -> FloorPlan:
-    """The site as one drawable plan."""
-    shift = floor_offsets(site)
+def floor_plan(site: Site, apart: bool = True) -> FloorPlan:
+    """The site as one drawable plan; with ``apart`` false every room stays where the site puts
+    it (the robots share one map, so one frame), floors that overlap included."""
+    shift = floor_offsets(site, apart)
     gathers = {z.gather for z in site.zones.values()}
     rooms = {}
     for rid, room in site.rooms.items():

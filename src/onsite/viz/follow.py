@@ -22,6 +22,7 @@ from onsite.core.documents import JsonObject
 from onsite.execution.executor import RunObserver
 from onsite.execution.trace import Reallocation, RobotTrace, Step, StepStart
 from onsite.knowledge import KnowledgeSet
+from onsite.occupancy import OccupancyMap
 from onsite.pipeline import RunResult
 from onsite.planning.types import Allocation, Decomposition, DecompositionStatus
 from onsite.site import Site
@@ -36,6 +37,7 @@ from onsite.viz.channels import (
 from onsite.viz.record import Channels
 from onsite.viz.replay import Replay, build_replay, default_object
 from onsite.viz.sdk import messages as fg
+from onsite.viz.site_map import map_layer
 from onsite.viz.underway import Pace, Underway, underway
 
 log = logging.getLogger(__name__)
@@ -53,8 +55,10 @@ class LiveRun(RunObserver):
 
     def __init__(self, channels: Channels, site: Site, knowledge: KnowledgeSet, *,
                  obj: str | None = None, knowledge_name: str = "reported by the robots",
-                 seed: int = 0, clock: Callable[[], float] = time.time):
+                 seed: int = 0, clock: Callable[[], float] = time.time,
+                 grid: OccupancyMap | None = None):
         self.channels, self.site, self.knowledge = channels, site, knowledge
+        self.grid = map_layer(grid) if grid is not None else None  # made once, drawn as it is
         self.obj, self.knowledge_name, self.seed, self.clock = obj, knowledge_name, seed, clock
         self.origin = clock()
         self.instruction, self.planner = "", ""
@@ -69,7 +73,7 @@ class LiveRun(RunObserver):
         self.shown: dict[str, float] = {}  # per robot, the time of the last pose sent
         self.ahead: dict[str, float] = {}  # per robot, the time of the last pose sent ahead
         self.lock = threading.RLock()
-        self.replay = build_replay(self.so_far(), site, knowledge, obj)
+        self.replay = build_replay(self.so_far(), site, knowledge, obj, self.grid)
         self._declare()
         self._log([m for m in scene_messages(self.replay, self.origin)
                    if obj is not None or not m.topic.startswith("/knowledge/")])
@@ -169,7 +173,7 @@ class LiveRun(RunObserver):
     def _update(self, state: str | None = None, scene: bool = False) -> None:
         run = self.so_far()
         self.obj = self.obj or default_object(run)
-        self.replay = build_replay(run, self.site, self.knowledge, self.obj)
+        self.replay = build_replay(run, self.site, self.knowledge, self.obj, self.grid)
         if state is not None:
             self._log([ChannelMessage("/run", self.clock(), {**summary(self.replay), "state": state})])
         self._log(self._fresh(self.replay))
@@ -217,6 +221,8 @@ class LiveRun(RunObserver):
                                  "/robots": fg.SceneUpdate(), "/tf": fg.FrameTransform(),
                                  "/carrying": fg.SceneUpdate(), "/log": fg.Log(), "/allocation": {}}
         kinds |= {f"/knowledge/{r}": fg.SceneUpdate() for r in self.site.robots}
+        if self.grid is not None:
+            kinds["/map"] = fg.Grid()
         for topic, proto in kinds.items():
             self.channels.declare(ChannelMessage(topic, self.origin, proto))
 

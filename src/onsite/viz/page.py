@@ -13,6 +13,7 @@ from onsite.execution.trace import RobotTrace
 from onsite.viz.files import write_view
 from onsite.viz.palette import palette, robot_colour
 from onsite.viz.replay import Replay
+from onsite.viz.site_map import page_map, union
 
 TEMPLATE = "replay.html.j2"
 MAX_TICKS = 12
@@ -88,6 +89,12 @@ def timeline_ticks(end: float, most: int = MAX_TICKS) -> list[float]:
     return [i * step for i in range(int(end // step) + 1)]
 
 
+def _bounds(replay: Replay) -> tuple[float, float, float, float]:
+    """What the plan shows: the rooms, and the robots' map when there is one."""
+    grid = replay.occupancy
+    return replay.plan.bounds if grid is None else union(replay.plan.bounds, grid.bounds())
+
+
 def page_data(replay: Replay) -> JsonObject:
     """Everything the page's script draws, as plain JSON values."""
     run, plan = replay.run, replay.plan
@@ -96,7 +103,8 @@ def page_data(replay: Replay) -> JsonObject:
         "knowledge_name": run.knowledge, "seed": run.seed, "success": run.success,
         "makespan": run.makespan, "clock": run.clock, "end": replay.end, "ticks": timeline_ticks(replay.end),
         "delivered": run.delivered, "undelivered": run.undelivered, "halted": run.halted, "notes": run.notes,
-        "bounds": list(plan.bounds),
+        "bounds": list(_bounds(replay)),
+        "map": page_map(replay.occupancy) if replay.occupancy is not None else None,
         "rooms": [{"id": r.id, "outline": r.outline, "centre": r.centre, "gather": r.gather,
                    "zone": r.zones[0] if r.zones else ""} for r in plan.rooms.values()],
         "doors": [{"a": d.a, "b": d.b, "at": d.at} for d in plan.doors],

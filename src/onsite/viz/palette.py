@@ -3,7 +3,7 @@ the recording takes its robots, outcomes and grey heat from here too).
 
 Robots have saturated hues that are neither the outcomes' green and red nor grey; the heat
 scale is grey (no hue), light for 0 to dark for 1, so that heat 0 is never a zone's own tint;
-zones are pale tints and gather rooms pale yellow.
+zones are pale tints and gather rooms pale yellow; a robot's map is white, beige and dark brown.
 """
 
 from __future__ import annotations
@@ -16,6 +16,9 @@ GATHER_FILL = "#fbe38a"
 BACKGROUND = "#fafafa"
 HALT_COLOUR = "#000000"
 REALLOCATION_COLOUR = "#37474f"
+MAP_COLOURS = {"free": "#ffffff", "unknown": "#d7cfc1", "occupied": "#3e2723"}
+"""A robot's occupancy map: white free space, beige unmapped space, dark brown walls (no grey:
+greys are heat)."""
 
 RGB = tuple[int, int, int]
 
@@ -42,4 +45,4 @@ def palette() -> dict[str, object]:
     """Every colour the page draws with, as its script reads them."""
     return {"robots": ROBOT_COLOURS, "outcomes": OUTCOME_COLOURS, "heat": [HEAT_LOW, HEAT_HIGH],
             "zones": ZONE_FILLS, "gather": GATHER_FILL, "halt": HALT_COLOUR,
-            "reallocation": REALLOCATION_COLOUR}
+            "reallocation": REALLOCATION_COLOUR, "map": MAP_COLOURS}

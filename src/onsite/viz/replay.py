@@ -9,15 +9,18 @@ from pydantic import BaseModel
 
 from onsite.errors import UsageError
 from onsite.knowledge import KnowledgeSet, RobotKnowledge
+from onsite.occupancy import OccupancyMap
 from onsite.pipeline import RunResult
 from onsite.site import Room, Site
 from onsite.viz.floorplan import FloorPlan, floor_plan
 from onsite.viz.motion import Carry, Keyframe, carrying, track
 from onsite.viz.runfile import check_viewable
+from onsite.viz.site_map import MapLayer, map_layer
 
 
 class Replay(BaseModel):
-    """The run, where everything is, and the object whose presence the heat layers show."""
+    """The run, where everything is, the object whose presence the heat layers show and the
+    robots' own map, when there is one."""
 
     run: RunResult
     plan: FloorPlan
@@ -26,6 +29,7 @@ class Replay(BaseModel):
     tracks: dict[str, list[Keyframe]]
     carrying: dict[str, list[Carry]]
     object: str | None
+    occupancy: MapLayer | None = None
 
     @property
     def end(self) -> float:
@@ -58,11 +62,17 @@ def default_object(run: RunResult) -> str | None:
     return run.subtasks[0].object if run.subtasks else None
 
 
+def _layer(grid: OccupancyMap | MapLayer | None) -> MapLayer | None:
+    return grid if grid is None or isinstance(grid, MapLayer) else map_layer(grid)
+
+
 def build_replay(run: RunResult, site: Site, knowledge: KnowledgeSet,
-                 obj: str | None = None) -> Replay:
-    """Lay out the site, move the robots along their traces and attach their knowledge."""
+                 obj: str | None = None, grid: OccupancyMap | MapLayer | None = None) -> Replay:
+    """Lay out the site, move the robots along their traces and attach their knowledge. With the
+    robots' map ``grid`` the rooms are drawn on it, each where the site puts it (floors are not
+    laid side by side: the map is the robots' one frame); a ``MapLayer`` is taken as it is."""
     check_viewable(run)
-    plan = floor_plan(site)
+    plan = floor_plan(site, apart=grid is None)
     unknown = [r for r in run.robots if r not in plan.robots]
     if unknown:
         raise UsageError(f"the run has robot(s) {', '.join(unknown)} that scenario {site.name} "
@@ -74,5 +84,5 @@ def build_replay(run: RunResult, site: Site, knowledge: KnowledgeSet,
         place_rooms={r: place_rooms(plan, r, k) for r, k in knowledge.items() if r in plan.robots},
         tracks={r: track(plan, r, t, end) for r, t in run.robots.items()},
         carrying={r: carrying(t) for r, t in run.robots.items()},
-        object=chosen,
+        object=chosen, occupancy=_layer(grid),
     )

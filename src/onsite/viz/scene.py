@@ -4,9 +4,14 @@ from __future__ import annotations
 
 from itertools import pairwise
 
+import numpy as np
+
+from onsite.occupancy import Cell
 from onsite.viz import palette
 from onsite.viz.floorplan import FloorPlan, PlanRoom, Point
+from onsite.viz.heading import yaw_quaternion
 from onsite.viz.sdk import messages as fg
+from onsite.viz.site_map import MapLayer
 
 RGB = tuple[float, float, float]
 MAP_FRAME = "map"
@@ -142,3 +147,38 @@ def note_entity(robot: str, label: str, at: Point, t: float = 0.0) -> fg.SceneEn
     """A text note on the map (e.g. that a robot has never seen the object)."""
     return fg.SceneEntity(timestamp=stamp(t), frame_id=MAP_FRAME, id=f"heat/{robot}/note",
                           texts=[text(label, at[0], at[1], 0.5, 12.0)])
+
+
+MAP_Z = -0.01
+"""The map's height: just under the rooms' fills, which are see-through."""
+OCCUPANCY = {Cell.FREE: 0, Cell.OCCUPIED: 100, Cell.UNKNOWN: -1}
+"""A cell's ``occupancy`` field, as nav_msgs/OccupancyGrid says it (-1: unknown)."""
+GRID_FIELDS = (("red", 0), ("green", 1), ("blue", 2), ("alpha", 3), ("occupancy", 4))
+CELL_BYTES = 5
+
+
+def grid_data(layer: MapLayer) -> bytes:
+    """Each cell as red, green, blue, alpha (the page's map colours) and its occupancy (int8)."""
+    table = np.zeros((len(Cell), CELL_BYTES), dtype=np.uint8)
+    for cell in Cell:
+        table[cell, :3] = palette.rgb(palette.MAP_COLOURS[cell.name.lower()])
+        table[cell, 3] = 255
+        table[cell, 4] = OCCUPANCY[cell] & 0xFF
+    return table[layer.indices()].tobytes()
+
+
+def map_grid(layer: MapLayer, t: float = 0.0) -> fg.Grid:
+    """The robots' map as a Foxglove grid in the ``map`` frame: row 0 at its origin (smallest
+    y), coloured by its RGBA fields, with an ``occupancy`` field (0 free, 100 occupied, -1
+    unknown)."""
+    ox, oy, yaw = layer.origin
+    kinds = {"occupancy": fg.PackedElementFieldNumericType.Int8}
+    fields = [fg.PackedElementField(name=n, offset=o,
+                                    type=kinds.get(n, fg.PackedElementFieldNumericType.Uint8))
+              for n, o in GRID_FIELDS]
+    where = fg.Pose(position=fg.Vector3(x=ox, y=oy, z=MAP_Z),
+                    orientation=yaw_quaternion(yaw))
+    return fg.Grid(timestamp=stamp(t), frame_id=MAP_FRAME, pose=where, column_count=layer.cols,
+                   cell_size=fg.Vector2(x=layer.resolution, y=layer.resolution),
+                   row_stride=layer.cols * CELL_BYTES, cell_stride=CELL_BYTES, fields=fields,
+                   data=grid_data(layer))

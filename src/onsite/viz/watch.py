@@ -10,6 +10,7 @@ from types import TracebackType
 
 from onsite.execution.executor import Observer
 from onsite.knowledge import KnowledgeSet
+from onsite.occupancy import OccupancyMap
 from onsite.runs import Plan, Robots, RunResult
 from onsite.site import Site
 from onsite.viz.follow import MOVE_EVERY, LiveRun
@@ -40,11 +41,13 @@ class Repeater:
 
 
 class FleetWatch:
-    """Keeps what the robots reported; with a server, follows the run live (``LiveRun``)."""
+    """Keeps what the robots reported; with a server, follows the run live (``LiveRun``), on the
+    robots' map ``grid`` when there is one."""
 
     def __init__(self, server: LiveServer | None = None, *, obj: str | None = None, seed: int = 0,
-                 client_timeout: float = 0.0):
+                 client_timeout: float = 0.0, grid: OccupancyMap | None = None):
         self.server, self.obj, self.seed, self.client_timeout = server, obj, seed, client_timeout
+        self.grid = grid
         self.site: Site | None = None
         self.knowledge: KnowledgeSet = {}
         self.live: LiveRun | None = None
@@ -57,7 +60,8 @@ class FleetWatch:
         self.site, self.knowledge = site, knowledge
         if self.server is None:
             return None
-        self.live = LiveRun(self.server.channels, site, knowledge, obj=self.obj, seed=self.seed)
+        self.live = LiveRun(self.server.channels, site, knowledge, obj=self.obj, seed=self.seed,
+                            grid=self.grid)
         if self.client_timeout > 0 and not wait_for_client(self.server, self.client_timeout):
             log.info("no Foxglove client within %.0f s; the robots start anyway", self.client_timeout)
         self._repeaters = [Repeater(self.live.refresh), Repeater(self.live.move, MOVE_EVERY)]
