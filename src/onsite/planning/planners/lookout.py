@@ -19,9 +19,9 @@ from onsite.core.skills import Outcome, Skill, SkillCall
 from onsite.core.tasks import Sequencer, Subtask
 from onsite.planning.adapt.adaptation import Adaptation
 from onsite.planning.adapt.scout import ScoutSequencer
-from onsite.planning.allocate.cost import FLOOR, distance, in_zone
+from onsite.planning.allocate.cost import FLOOR, distance, in_zone, reliability
 from onsite.planning.sequence.belief import Belief
-from onsite.planning.sequence.belief_sequencer import BeliefSequencer, Sighted
+from onsite.planning.sequence.belief_sequencer import BeliefSequencer, Sighted, _Search
 
 MIN_CHANCE = 0.02  # a robot looks out for an object only if it may be in its zone this likely
 FleetBelief = Callable[[str], Mapping[str, float]]
@@ -49,6 +49,8 @@ class LookoutSequencer(BeliefSequencer):
     """The fleet's belief about an object (every robot's knowledge), else its own knowledge."""
     missed: Missed | None = None
     """Told of each look that missed (the run's adaptation sets it)."""
+    _spotted: set[str] = field(default_factory=set)
+    """Objects it detected where it stands while looking out (picked without a second look)."""
     _heard: dict[str, Counter[str]] = field(default_factory=dict)
     """Every searcher's looks that missed: object -> place -> how often."""
     sighted: Sighted | None = None
@@ -129,7 +131,7 @@ class LookoutSequencer(BeliefSequencer):
         if call.skill is Skill.NAVIGATION:
             self._visited.add(call.argument)
             if outcome.ok:
-                self.here = call.argument
+                self.here, self._spotted = call.argument, set()
                 self._looking = [st for st in self._open()
                                  if self._beliefs[st.id].places.get(self.here, 0.0) > 0.0]
             return
@@ -141,8 +143,19 @@ class LookoutSequencer(BeliefSequencer):
             self._told_miss(st.object)
             return
         self.board.found[st.object] = self.here
+        self._spotted.add(st.object)
         if self.sighted is not None:
             self.sighted(self.robot, st, self.here)
+
+    def _current(self) -> _Search | None:
+        """As the base's; a subtask just moved here for an object this robot has just spotted
+        where it stands is picked without looking again."""
+        fresh = self._job is None
+        job = super()._current()
+        if fresh and job is not None and job.subtask.object in self._spotted and \
+                job.target == self.here and job.step is Skill.OBJECT_DETECTION:
+            job.step = Skill.PICK
+        return job
 
     def _told_miss(self, obj: str) -> None:
         """A look here missed: remembered, and told to the other searchers."""
@@ -251,6 +264,16 @@ class LookoutAdaptation(Adaptation):
         for st in wanted:
             me.look_out(st, self.misses(st.id))
         return bool(wanted)
+
+    def _chance(self, seq: BeliefSequencer, obj: str, misses: Counter[str]) -> float:
+        """The base's P(the robot finds and delivers ``obj``), in closed form: its belief's mass
+        over its places after ``misses``, times its skills' reliability."""
+        belief = seq.belief_of(obj)
+        for place, n in misses.items():
+            for _ in range(n):
+                belief.missed(place, self.model.miss_rate)
+        found = sum(belief.places.values()) * reliability(seq.view, self.model)
+        return round(min(found, 1.0), 4)
 
     def _searched_elsewhere(self, me: LookoutSequencer) -> list[Subtask]:
         """Subtasks other robots hold and have not found that may be in ``me``'s zone, every

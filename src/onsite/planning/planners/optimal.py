@@ -118,8 +118,8 @@ class _Pricing:
         im, model = self.planner.imagination, self.planner.settings.model
         self.worlds = sample_worlds([st.object for st in self.subtasks], self.ctx, model,
                                     im.worlds, self.planner.seed + im.seed)
-        table = estimates(self.subtasks, self.ctx, model, self.planner.settings.fused)
-        self.allowed = eligible(table, self.planner.settings.min_success)
+        self.table = estimates(self.subtasks, self.ctx, model, self.planner.settings.fused)
+        self.allowed = eligible(self.table, self.planner.settings.min_success)
 
     def score(self, allocation: Allocation) -> float:
         self.priced += 1
@@ -129,23 +129,31 @@ class _Pricing:
                             p.seed + p.imagination.seed)
 
     def improve(self, alloc: Allocation, score: float) -> tuple[Allocation, float]:
-        """Best single-subtask moves to another eligible robot while they lower the score."""
-        budget = self.planner.imagination.evaluations
-        while self.priced < budget:
-            best: tuple[float, Allocation] | None = None
+        """Single-subtask moves to another eligible robot, the most loaded robot's first, each
+        kept when it lowers the score, until none does or the budget is spent."""
+        budget, tried = self.planner.imagination.evaluations, set()
+        improved = True
+        while improved and self.priced < budget:
+            improved = False
             for cand in self._moves(alloc):
+                key = tuple(sorted(_robots(cand).items()))
+                if key in tried:
+                    continue
                 if self.priced >= budget:
                     break
+                tried.add(key)
                 s = self.score(cand)
-                if s < score - 1e-9 and (best is None or s < best[0]):
-                    best = (s, cand)
-            if best is None:
-                break
-            score, alloc = best
+                if s < score - 1e-9:
+                    score, alloc, improved = s, cand, True
+                    break
         return alloc, score
 
     def _moves(self, alloc: Allocation) -> list[Allocation]:
-        out = []
+        """Every single-subtask move, from the robot with the most expected seconds first."""
+        load: dict[str, float] = {}
+        for sid, given in alloc.items():
+            load[given.robot] = load.get(given.robot, 0.0) + self.table[sid][given.robot].cost
+        out: list[tuple[float, Allocation]] = []
         for st in self.subtasks:
             a = alloc.get(st.id)
             if a is None:
@@ -156,8 +164,8 @@ class _Pricing:
                     moved = a.model_copy(update={"robot": robot, "unknown": not known,
                                                  "expected_cost": None,
                                                  "success_probability": None})
-                    out.append({**alloc, st.id: moved})
-        return out
+                    out.append((-load[a.robot], {**alloc, st.id: moved}))
+        return [cand for _, cand in sorted(out, key=lambda x: x[0])]
 
 
 def _robots(alloc: Allocation) -> dict[str, str]:
