@@ -35,7 +35,12 @@ class SimBody(ABC):
         self._active = 0
 
     def _act(self, call: SkillCall) -> Outcome:
+        """The simulated skill. A place the simulator has no room of (the caller's own word for
+        it, as a robot taught by voice names its places) is where the robot stands: a robot
+        puts an object down where it is, whatever its caller calls the place."""
         with self._lock:
+            if call.skill is Skill.PLACE and call.argument not in self.sc.site.rooms:
+                call = call.model_copy(update={"argument": self.sim.room})
             return self.sim.act(call)
 
     @contextmanager

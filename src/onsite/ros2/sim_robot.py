@@ -55,6 +55,13 @@ class SimRos2Robot(SimBody):
                                                        f"{self.ns}/detections", 10)
         self._vision_pub = self._node.create_publisher(interface("vision_msgs/msg/Detection3DArray"),
                                                        f"{self.ns}/{VISION_TOPIC}", 10)
+        self._tf_pub = self._node.create_publisher(interface("tf2_msgs/msg/TFMessage"), f"{self.ns}/tf", 100)
+        tf_static = self._node.create_publisher(interface("tf2_msgs/msg/TFMessage"),
+                                                f"{self.ns}/tf_static", qos.QoSProfile(
+                                                    depth=1, durability=qos.DurabilityPolicy.TRANSIENT_LOCAL,
+                                                    reliability=qos.ReliabilityPolicy.RELIABLE))
+        tf_static.publish(self._tf("map", "odom", Pose(x=0.0, y=0.0)))
+        self._keep.append(tf_static)
         accept = action_mod.CancelResponse.ACCEPT
         self._keep.append(action_mod.ActionServer(
             self._node, self._nav, f"{self.ns}/navigate_to_pose", self._counted(self._drive),
@@ -158,6 +165,20 @@ class SimRos2Robot(SimBody):
         msg = interface("geometry_msgs/msg/PoseWithCovarianceStamped")()
         set_pose(msg, self.pose, self._node.get_clock().now().to_msg())
         self._pose_pub.publish(msg)
+        self._tf_pub.publish(self._tf("odom", "base_link", self.pose))
+
+    def _tf(self, parent: str, child: str, pose: Pose) -> Any:
+        """A ``TFMessage`` of one transform: ``child`` at ``pose`` in ``parent`` (the robot's tf:
+        ``map -> odom`` the identity, latched; ``odom -> base_link`` its pose)."""
+        msg = interface("tf2_msgs/msg/TFMessage")()
+        stamped = interface("geometry_msgs/msg/TransformStamped")()
+        stamped.header.stamp = self._node.get_clock().now().to_msg()
+        stamped.header.frame_id, stamped.child_frame_id = parent, child
+        stamped.transform.translation.x, stamped.transform.translation.y = float(pose.x), float(pose.y)
+        stamped.transform.rotation.z = math.sin(pose.yaw / 2)
+        stamped.transform.rotation.w = math.cos(pose.yaw / 2)
+        msg.transforms = [stamped]
+        return msg
 
     def _publish_loop(self) -> None:
         """Publish the objects seen in the robot's room once per detection time (none while
