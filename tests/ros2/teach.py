@@ -5,8 +5,8 @@ rclpy topics: ``teach.py CONFIG FOLDER [WORDS_JSON [ROUNDS]]``, one bag of each 
 Drives the robot (its ``NavigateToPose`` server) to each place WORDS_JSON names (else three
 places of its config), ROUNDS times (3), and says there the words WORDS_JSON gives the place
 (``{"kitchen": "the galley"}``; else its name) on ``/speech``; every message of ``/speech``,
-the robot's pose topic and its detections topics (``std_msgs/msg/String`` and the detector's ``vision_msgs/msg/Detection3DArray``) is kept
-as received (raw CDR, its receive time) and written with ``rosbags``' writer. Prints the number
+the robot's pose topic and its detections topics (``std_msgs/msg/String`` and the detector's
+``vision_msgs/msg/Detection3DArray``) is kept as received (raw CDR, its receive time) and written with ``rosbags``' writer. Prints the number
 of messages written by topic (in each bag).
 """
 
