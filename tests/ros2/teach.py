@@ -6,8 +6,8 @@ Drives the robot (its ``NavigateToPose`` server) to each place WORDS_JSON names 
 places of its config), ROUNDS times (3), and says there the words WORDS_JSON gives the place
 (``{"kitchen": "the galley"}``; else its name) on ``/speech``; every message of ``/speech``,
 the robot's pose topic and its detections topics (``std_msgs/msg/String`` and the detector's
-``vision_msgs/msg/Detection3DArray``) is kept as received (raw CDR, its receive time) and written with ``rosbags``' writer. Prints the number
-of messages written by topic (in each bag).
+``vision_msgs/msg/Detection3DArray``) is kept as received (raw CDR, its receive time) and
+written with ``rosbags``' writer. Prints the number of messages written by topic (in each bag).
 """
 
 from __future__ import annotations
