@@ -49,6 +49,26 @@ def test_a_robots_knowledge_is_its_part_of_the_site() -> None:
     assert own_part(ROBOT, taught(), deliver_to="kitchen").spec.start == "kitchen"
 
 
+def test_places_known_by_name_alone_take_the_poses_the_robots_own_config_gives() -> None:
+    from onsite.core.skills import Pose
+    from onsite.fleet.robot.robot_process import posed_by_config
+
+    named = [Place(id=n, name=n, words={n: 1.0}) for n in ("office", "living", "kitchen")]
+    knowledge = RobotKnowledge(robot=ROBOT, places=named, objects={})
+    with pytest.raises(UsageError, match="place 'office' has no position"):
+        own_part(ROBOT, knowledge)
+    posed = posed_by_config(knowledge, {"office": Pose(x=1.0, y=2.0), "kitchen": Pose(x=6.0, y=5.0),
+                                        "garage": Pose(x=9.0, y=9.0)})
+    with pytest.raises(UsageError, match="place 'living' has no position"):  # not in the config
+        own_part(ROBOT, posed)
+    posed = posed_by_config(knowledge, {"office": Pose(x=1.0, y=2.0), "living": Pose(x=6.0, y=0.0),
+                                        "kitchen": Pose(x=6.0, y=5.0)})
+    rooms = {r.id: r for r in own_part(ROBOT, posed).rooms}
+    assert rooms["office"].pose is not None and (rooms["office"].pose.x, rooms["office"].pose.y) == (1.0, 2.0)
+    learned = posed_by_config(taught(), {"office": Pose(x=50.0, y=50.0)})
+    assert learned.places[0].pose == taught().places[0].pose  # a learned position is kept
+
+
 def _own_site() -> Site:
     part = own_part(ROBOT, taught())
     return Site(name=part.site, rooms={r.id: r for r in part.rooms}, zones={ROBOT: part.zone},

@@ -18,7 +18,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
-from onsite.core.skills import Outcome, Skill, SkillCall
+from onsite.core.skills import Outcome, Pose, Skill, SkillCall
 
 
 @dataclass(frozen=True)
@@ -71,6 +71,9 @@ class RobotBackend(ABC):
     """Wall seconds each skill is expected to take (None: not known; the fleet's defaults)."""
     capacity: int | None = None
     """How many objects the robot holds at once (None: as its site says)."""
+    places: Mapping[str, Pose] | None = None
+    """Poses of places as the robot's own config names them (None: it names none); a place its
+    knowledge knows by name alone is driven to there."""
 
     def whereabouts(self) -> Whereabouts:
         """Where the robot is and what it holds, as last known (not said, by default)."""
@@ -106,6 +109,7 @@ class BlockingRobotBackend(ABC):
     robot: str
     expected: Mapping[Skill, float] | None = None
     capacity: int | None = None
+    places: Mapping[str, Pose] | None = None
 
     def whereabouts(self) -> Whereabouts:
         """Where the robot is and what it holds, as last known (not said, by default)."""
@@ -131,7 +135,7 @@ class ThreadedBackend(RobotBackend):
 
     def __init__(self, inner: BlockingRobotBackend) -> None:
         self.inner, self.robot, self.expected = inner, inner.robot, inner.expected
-        self.capacity = inner.capacity
+        self.capacity, self.places = inner.capacity, inner.places
 
     def whereabouts(self) -> Whereabouts:
         return self.inner.whereabouts()

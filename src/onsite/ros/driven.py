@@ -46,6 +46,7 @@ class InterfacesBackend(RobotBackend):
     def __init__(self, robot: str, config: RobotInterfaces):
         self.robot, self.config, self.body = robot, config, RosBody()
         self.expected, self.capacity = dict(config.expected), config.capacity
+        self.places = dict(config.places)
         self._seen_poses: dict[str, SeenPose] = {}
         """Where the detector last saw each object it was asked about (a Detection3D's pose)."""
 

@@ -5,12 +5,12 @@ from __future__ import annotations
 import asyncio
 import logging
 import os
-from collections.abc import Awaitable
+from collections.abc import Awaitable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
-from onsite.core.skills import Skill
+from onsite.core.skills import Pose, Skill
 from onsite.errors import UsageError
 from onsite.execution.backend import AnyBackend, RobotBackend, as_async
 from onsite.execution.stop import stop_on_signals
@@ -127,6 +127,15 @@ def robot_info(part: SitePart, knowledge: RobotKnowledge, options: RobotOptions,
                      time_scale=options.time_scale, pid=os.getpid(), incarnation=incarnation)
 
 
+def posed_by_config(knowledge: RobotKnowledge, poses: Mapping[str, Pose]) -> RobotKnowledge:
+    """The knowledge with a pose for every place it knows by name alone that the robot's own
+    config poses (its ``places:``); a learned position is kept."""
+    places = [p if p.pose is not None or p.name not in poses
+              else p.model_copy(update={"pose": poses[p.name], "poses": [poses[p.name]]})
+              for p in knowledge.places]
+    return knowledge.model_copy(update={"places": places})
+
+
 def site_part(site: Site | None, knowledge: RobotKnowledge, options: RobotOptions,
               capacity: int | None) -> SitePart:
     """The robot's part of the site: its scenario's or site file's, else made from its own
@@ -217,14 +226,17 @@ async def serve_robot(options: RobotOptions, stop: asyncio.Event | None = None) 
     """Run one robot until ``stop`` is set (or SIGTERM/SIGINT)."""
     sc = check_options(options)
     site = given_site(sc, options)
-    knowledge = on_its_map(robot_knowledge(sc, options.robot, options, site), options)
-    check_places(knowledge, site, _knowledge_source(options))
+    knowledge = robot_knowledge(sc, options.robot, options, site)
     if options.backend_config is not None and options.backend in (None, SIMULATED):
         raise UsageError("a ROS config file is for a ROS robot backend (ros1 or ros2)", param="ros_config")
     raw = (None if options.backend in (None, SIMULATED)
            else user_backend(options.backend, options.robot, options.backend_config))
     expected = {} if raw is None else backend_expected(raw, str(options.backend), DEFAULT_EXPECTED)
     own = None if raw is None else as_async(raw)
+    if own is not None and own.places and site is None:
+        knowledge = posed_by_config(knowledge, own.places)
+    knowledge = on_its_map(knowledge, options)
+    check_places(knowledge, site, _knowledge_source(options))
     part = site_part(site, knowledge, options, None if own is None else own.capacity)
     stop = stop or stop_on_signals()  # from the start: a signal while it starts ends it cleanly
     session = await until_stopped(stop, open_session_waiting(options.endpoints))
