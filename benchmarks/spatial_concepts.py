@@ -11,12 +11,22 @@ one JSON line of all figures.
 
     python benchmarks/spatial_concepts.py [--seed N] [--window 50]
     python benchmarks/spatial_concepts.py --realistic [--seeds 10] [--first-seed 0] [--out F]
+    python benchmarks/spatial_concepts.py --lolo [--seeds 3] [--first-seed 0] [--out F]
 
 ``--realistic`` instead scores the learner (``SpatialConceptConfig.for_logs()``) on the
 generated realistic logs (office floor, building, shared names), over several seeds, without
 and with 365-dimensional image features (on the same sessions) in centimetres: concept and
 region ARI, places vs the truth, P(true place | object), each seed's figures, and the seeds
 where features gave fewer places or a lower concept ARI. ``--out`` also writes the JSON.
+
+``--lolo`` chooses the learner's settings leave-one-log-out over every development log (the
+generated logs and SIGVerse V2 from ``tests/fixtures/spco``): each log is learned with every
+setting of ``GRID`` over the seeds; for each log, the setting with the highest worst concept
+ARI (over the other logs and the seeds) is chosen without it, and the log's concept ARI
+(minimum and mean over the seeds) and places under that setting are printed, with the truth's
+places. Logs are learned as ``onsite learn`` learns them (no place words given: the names are
+learned). No setting names a log; the scale of positions and the word weights are read from
+each log (``SpatialConceptConfig.for_logs()`` adapts them).
 """
 
 from __future__ import annotations
@@ -27,6 +37,8 @@ import os
 import platform
 import time
 from collections.abc import Callable
+from itertools import product
+from pathlib import Path
 
 import numpy as np
 
@@ -38,7 +50,10 @@ from onsite.spatial_concepts import (
     generate_sessions,
     learn_scenario,
 )
-from onsite.spatial_concepts.synthetic import TEMPLATES
+from onsite.spatial_concepts.synthetic import TEMPLATES, LogTruth
+
+SPCO = Path(__file__).resolve().parents[1] / "tests" / "fixtures" / "spco"
+GRID: dict[str, tuple[float, ...]] = {"alpha": (2.0, 20.0), "gamma": (0.1, 0.5)}
 
 
 def make_learner(obs: list[Observation], cfg: SpatialConceptConfig, seed: int,
@@ -136,6 +151,60 @@ def realistic(seeds: range, out_path: str | None = None) -> None:
             f.write(line + "\n")
 
 
+def development_logs(seed: int) -> dict[str, tuple[list[Observation], LogTruth]]:
+    """Every development log and its truth: the generated ones (``seed``) and SIGVerse V2."""
+    from onsite.bench.learning import SYNTHETIC, read_truth, synthetic_log
+    from onsite.spatial_concepts import read_observations
+
+    logs: dict[str, tuple[list[Observation], LogTruth]] = {
+        name: synthetic_log(name, seed) for name in SYNTHETIC}
+    logs["sigverse_v2"] = (read_observations(SPCO / "sigverse_v2.jsonl"),
+                           read_truth(SPCO / "sigverse_v2_truth.json"))
+    return logs
+
+
+def leave_one_log_out(seeds: range, out_path: str | None = None) -> None:
+    """Settings chosen without each log, and that log's concept ARI and places under them."""
+    from onsite.bench.learning import LearningScore, score
+    from onsite.spatial_concepts import learn
+
+    settings = [dict(zip(GRID, values, strict=True)) for values in product(*GRID.values())]
+    scores: dict[tuple[int, str], list[LearningScore]] = {}
+    truths: dict[str, int] = {}
+    for seed in seeds:
+        for name, (obs, truth) in development_logs(seed).items():
+            truths[name] = len({t.place for t in truth.sessions})
+            for n, setting in enumerate(settings):
+                cfg = SpatialConceptConfig.for_logs(**setting)
+                learned = learn("robot", obs, config=cfg, seed=seed)  # as `onsite learn` does
+                scores.setdefault((n, name), []).append(score(learned, truth))
+    rows = {}
+    for held in truths:
+        worst = [min(s.concept_ari for (n, name), got in scores.items() if n == m
+                     and name != held for s in got) for m in range(len(settings))]
+        chosen = max(range(len(settings)), key=lambda m: (worst[m], -m))
+        got = scores[chosen, held]
+        rows[held] = {"setting": settings[chosen], "worst_ari_without": round(worst[chosen], 4),
+                      "min_ari": min(s.concept_ari for s in got),
+                      "mean_ari": round(float(np.mean([s.concept_ari for s in got])), 4),
+                      "places": [s.places for s in got], "true_places": truths[held]}
+        r = rows[held]
+        print(f"{held:18} settings {r['setting']} (worst ARI without it "
+              f"{r['worst_ari_without']:.3f}): concept ARI min {r['min_ari']:.3f} mean "
+              f"{r['mean_ari']:.3f}, places {r['places']} of {r['true_places']}")
+    every = {str(settings[m]): {name: min(s.concept_ari for s in got)
+                                for (n, name), got in scores.items() if n == m}
+             for m in range(len(settings))}
+    line = json.dumps({"seeds": [seeds.start, seeds.stop - 1], "grid": GRID,
+                       "base": SpatialConceptConfig.for_logs().record(),
+                       "python": platform.python_version(), "held_out": rows,
+                       "min_ari_by_setting": every})
+    print(line)
+    if out_path:
+        with open(out_path, "w", encoding="utf-8") as f:
+            f.write(line + "\n")
+
+
 def _figure(value: float | None) -> str:
     """Three decimals, or "-" for a figure the log cannot give (no objects: no P(place|object))."""
     return "-" if value is None else f"{value:.3f}"
@@ -146,6 +215,8 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--window", type=int, default=50, help="steps averaged per point")
     parser.add_argument("--realistic", action="store_true", help="score on realistic logs")
+    parser.add_argument("--lolo", action="store_true",
+                        help="settings chosen leave-one-log-out over the development logs")
     parser.add_argument("--seeds", type=int, default=10, help="with --realistic")
     parser.add_argument("--first-seed", type=int, default=0, help="with --realistic")
     parser.add_argument("--out", help="with --realistic: also write the JSON line here")
@@ -153,6 +224,9 @@ def main() -> None:
     args = parser.parse_args()
     if args.realistic:
         realistic(range(args.first_seed, args.first_seed + args.seeds), args.out)
+        return
+    if args.lolo:
+        leave_one_log_out(range(args.first_seed, args.first_seed + args.seeds), args.out)
         return
     cfg = SpatialConceptConfig()
     house = load_scenario("paper_house")

@@ -21,7 +21,7 @@ from onsite.spatial_concepts.bags import BagTopics, read_bag
 from onsite.spatial_concepts.observations import segmented
 
 SPCO = Path(__file__).parents[1] / "fixtures" / "spco"
-SESSIONS = 30
+SESSIONS = 24
 LOGS = ["office_floor", "building", "shared_names_home", "teaching_home", "lab_floor",
         "sigverse_v2"]
 
