@@ -1,7 +1,8 @@
 """The fleet benchmark's references, which read ground truth (ONLY THE BENCHMARK MAY).
 
-``OptimalOracle`` knows every object's true room and allocates with the same CP-SAT model as
-the ``optimal`` planner, so its makespan is the bound the others are measured against.
+``OptimalOracle`` knows every object's true room and allocates as the ``optimal`` planner does
+(CP-SAT, then candidates priced by imagined runs: one, the true world, when no skill fails), so
+its makespan is the bound the others are measured against.
 ``noisy_knowledge`` stands in for learned knowledge on generated sites (learning hundreds of
 rooms would dominate the benchmark's time): each robot has seen most objects of its zone,
 usually at their true room.
@@ -43,6 +44,8 @@ class OptimalOracle(OptimalPlanner):
             self._truth = truth_knowledge(self.scenario)
             miss = max(self.scenario.simulator.failure_rate(Skill.OBJECT_DETECTION), 0.01)
             self.settings = replace(self.settings, model=replace(CERTAIN, miss_rate=miss))
+            if not any(self.scenario.simulator.failure.values()):  # one true world, no luck
+                self.imagination = replace(self.imagination, worlds=1)
 
     def allocate(self, subtasks: list[Subtask], ctx: PlanningContext) -> Allocation:
         return super().allocate(subtasks, self._true(ctx))
