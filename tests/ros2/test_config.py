@@ -48,3 +48,16 @@ def test_tf_as_the_pose_takes_its_frames_and_topics_and_nothing_else(tmp_path: P
     path.write_text(base + "pose: {tf: {map: map, bse: base_link}}\n")
     with pytest.raises(UsageError, match="bse"):
         load_ros2_config(path)
+
+
+def test_the_own_terms_config_of_the_docs_loads(tmp_path: Path) -> None:
+    import re
+
+    text = (Path(__file__).parents[2] / "docs" / "ros.md").read_text(encoding="utf-8")
+    mark = text.index("<!-- example: a ROS 2 robot on its own terms -->")
+    block = re.search(r"```yaml\n(.*?)```", text[mark:], re.DOTALL)
+    assert block is not None
+    (tmp_path / "tb4.yaml").write_text(block.group(1))
+    config = load_ros2_config(tmp_path / "tb4.yaml")
+    assert config.detection.topic_type == "vision_msgs/Detection3DArray" and config.pose.tf is not None
+    assert config.pick.interface.pose == "target"
