@@ -129,8 +129,8 @@ class _Pricing:
                             p.seed + p.imagination.seed)
 
     def improve(self, alloc: Allocation, score: float) -> tuple[Allocation, float]:
-        """Single-subtask moves to another eligible robot, the most loaded robot's first, each
-        kept when it lowers the score, until none does or the budget is spent."""
+        """Single-subtask moves to another eligible robot and swaps, the most loaded robot's
+        first, each kept when it lowers the score, until none does or the budget is spent."""
         budget, tried = self.planner.imagination.evaluations, set()
         improved = True
         while improved and self.priced < budget:
@@ -149,23 +149,33 @@ class _Pricing:
         return alloc, score
 
     def _moves(self, alloc: Allocation) -> list[Allocation]:
-        """Every single-subtask move, from the robot with the most expected seconds first."""
+        """Every single-subtask move and every swap of two subtasks' robots (each robot
+        eligible for the other's), those from the robot with the most expected seconds first."""
         load: dict[str, float] = {}
         for sid, given in alloc.items():
             load[given.robot] = load.get(given.robot, 0.0) + self.table[sid][given.robot].cost
-        out: list[tuple[float, Allocation]] = []
+        out: list[tuple[float, int, Allocation]] = []
         for st in self.subtasks:
             a = alloc.get(st.id)
             if a is None:
                 continue
             for robot in self.allowed.get(st.id, []):
                 if robot != a.robot:
-                    known = self.ctx.robots[robot].knowledge.knows(st.object)
-                    moved = a.model_copy(update={"robot": robot, "unknown": not known,
-                                                 "expected_cost": None,
-                                                 "success_probability": None})
-                    out.append((-load[a.robot], {**alloc, st.id: moved}))
-        return [cand for _, cand in sorted(out, key=lambda x: x[0])]
+                    out.append((-load[a.robot], 0, {**alloc, st.id: self._to(st, a, robot)}))
+            for other in self.subtasks:
+                b = alloc.get(other.id)
+                if b is not None and b.robot != a.robot and load[a.robot] >= load[b.robot] and \
+                        b.robot in self.allowed.get(st.id, []) and \
+                        a.robot in self.allowed.get(other.id, []):
+                    swapped = {st.id: self._to(st, a, b.robot), other.id: self._to(other, b, a.robot)}
+                    out.append((-load[a.robot], 1, {**alloc, **swapped}))
+        return [cand for *_, cand in sorted(out, key=lambda x: (x[0], x[1]))]
+
+    def _to(self, st: Subtask, a: Assignment, robot: str) -> Assignment:
+        """``a`` given to ``robot`` (estimates dropped: the run fills them in)."""
+        known = self.ctx.robots[robot].knowledge.knows(st.object)
+        return a.model_copy(update={"robot": robot, "unknown": not known, "expected_cost": None,
+                                    "success_probability": None})
 
 
 def _robots(alloc: Allocation) -> dict[str, str]:
