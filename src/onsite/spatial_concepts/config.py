@@ -68,15 +68,16 @@ class SpatialConceptConfig(BaseModel):
 
     @classmethod
     def for_logs(cls, **changes: object) -> SpatialConceptConfig:
-        """The defaults for robots' logs of unknown scale: SpCoSLAM 2.0's code values.
+        """The defaults for robots' logs of unknown scale, chosen leave-one-log-out.
 
-        alpha = 20 and gamma = 0.1 as in the original code; V0 and kappa0 derived from the
+        gamma = 0.1 (SpCoSLAM 2.0's code) and the paper's alpha = 2, the values chosen without
+        each development log (``benchmarks/spatial_concepts.py --lolo``); V0 and kappa0 derived from the
         data (``position_prior="adaptive"``); image features as one unit of counts per session
         under the log's mean histogram; three Gibbs sweeps over every session at the end, each
         after split and merge moves of whole concepts and regions; each word weighed by what
         it says about the regions (``word_weights="informative"``).
         """
-        base: dict[str, object] = {"alpha": 20.0, "gamma": 0.1, "position_prior": "adaptive",
+        base: dict[str, object] = {"alpha": 2.0, "gamma": 0.1, "position_prior": "adaptive",
                                    "feature_prior": "empirical", "sweeps": 3,
                                    "split_merge": True, "word_weights": "informative"}
         return cls.model_validate({**base, **changes})
