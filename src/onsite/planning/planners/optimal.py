@@ -37,7 +37,7 @@ class Imagination:
     allocation as it is), and at most ``evaluations`` candidates priced per allocation."""
 
     worlds: int = 8
-    evaluations: int = 40
+    evaluations: int = 16
     seed: int = 0
 
 
