@@ -1,5 +1,5 @@
 """Teach a simulated ROS 2 robot its places and record the teaching as a ROS 2 bag, from live
-rclpy topics: ``teach.py CONFIG FOLDER [WORDS_JSON [ROUNDS]]``, one bag of each storage
+rclpy topics: ``teach.py CONFIG FOLDER [WORDS_JSON [ROUNDS [DWELL]]]``, one bag of each storage
 (``FOLDER/sqlite3``, ``FOLDER/mcap``).
 
 Drives the robot (its ``NavigateToPose`` server) to each place WORDS_JSON names (else three
@@ -41,7 +41,13 @@ def vision_types() -> dict[str, Any]:
     return types
 
 
-def main(config_path: Path, folder: Path, words: dict[str, str], rounds: int = 3) -> dict[str, int]:
+DWELL = 0.2
+"""Seconds the teacher stands at a place before and after saying its name (the bag reader's
+``--window`` should be shorter: what the robot saw there, not on the way)."""
+
+
+def main(config_path: Path, folder: Path, words: dict[str, str], rounds: int = 3,
+         dwell: float = DWELL) -> dict[str, int]:
     from rclpy.action.client import ActionClient
     from rclpy.qos import qos_profile_sensor_data
 
@@ -77,10 +83,11 @@ def main(config_path: Path, folder: Path, words: dict[str, str], rounds: int = 3
             result = handle.result().get_result_async()
             while not result.done():
                 time.sleep(0.01)
+            time.sleep(dwell)  # stands there a moment before the word, and after it
             said = interface("std_msgs/msg/String")()
             said.data = words.get(place, place)
             speech.publish(said)
-            time.sleep(0.2)  # the pose and detections around the word are recorded
+            time.sleep(max(dwell, 0.2))  # the pose and detections around the word are recorded
     shutdown()
     store = get_typestore(Stores.ROS2_KILTED)
     store.register(vision_types())
@@ -98,4 +105,5 @@ def main(config_path: Path, folder: Path, words: dict[str, str], rounds: int = 3
 if __name__ == "__main__":
     print(json.dumps(main(Path(sys.argv[1]), Path(sys.argv[2]),
                           json.loads(sys.argv[3]) if len(sys.argv) > 3 else {},
-                          int(sys.argv[4]) if len(sys.argv) > 4 else 3)))
+                          int(sys.argv[4]) if len(sys.argv) > 4 else 3,
+                          float(sys.argv[5]) if len(sys.argv) > 5 else DWELL)))

@@ -2,7 +2,8 @@
 
 A session is an utterance (one message on the words topic), at the robot's pose at that time
 (the latest pose at or before it; else the first within ``window`` seconds after it), with
-the objects detected within ``window`` seconds either side of it and, with a features topic,
+the objects detected within ``window`` seconds either side of it (each as often as one message
+shows it at once, whatever the detector's rate) and, with a features topic,
 the features message nearest to it within the window. Times are the bag's receive times.
 Bags are read with ``rosbags`` (imported only here, when a bag is read): no ROS install needed.
 
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_left, bisect_right
+from collections import Counter
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -324,6 +326,18 @@ def _value(read: Reader, msg: Any, param: str, where: str) -> Any:
         raise UsageError(one_line(f"{where}: {err}"), param=param) from None
 
 
+def seen_at_once(messages: Sequence[Sequence[str]]) -> list[str]:
+    """The objects of a session from the detections messages around its utterance: each label
+    as many times as the one message that shows the most of it (two apples seen together are
+    two), in the order first seen. A detector's rate does not count: one publishing every frame
+    gives what one publishing once does."""
+    most: Counter[str] = Counter()
+    for labels in messages:
+        for label, count in Counter(labels).items():
+            most[label] = max(most[label], count)
+    return [label for label, count in most.items() for _ in range(count)]
+
+
 class _Sessions:
     """The sessions of a bag's streams: one per utterance."""
 
@@ -349,7 +363,7 @@ class _Sessions:
         """The session of the utterance ``text`` heard at ``t``."""
         where = f"{self.path}: utterance at {(t - self.start) / 1e9:.3f} s"
         x, y = self._pose(t, where)
-        objects = [w for labels in self._around("objects_topic", t) for w in labels]
+        objects = seen_at_once(self._around("objects_topic", t))
         raw: dict[str, Any] = {"x": x, "y": y, "utterance": text, "objects": objects}
         if self.topics.features is not None:
             raw["features"] = self._nearest_features(t, where)
