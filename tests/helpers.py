@@ -7,6 +7,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
 import pytest
 import yaml
 
@@ -122,3 +123,21 @@ def run_main(monkeypatch: pytest.MonkeyPatch, *args: str) -> int:
     except SystemExit as exit_:
         return int(exit_.code or 0)
     return 0
+
+
+def house_map(folder: Path, rooms: list[tuple[float, float, float, float]]) -> Path:
+    """A map_server map (0.1 m cells) that is free inside ``rooms`` (x0, y0, x1, y1) and walled
+    elsewhere."""
+    free, wall = 254, 0  # map_saver's grey levels
+    x0, y0 = min(r[0] for r in rooms) - 1, min(r[1] for r in rooms) - 1
+    x1, y1 = max(r[2] for r in rooms) + 1, max(r[3] for r in rooms) + 1
+    cols, rows = round((x1 - x0) / 0.1), round((y1 - y0) / 0.1)
+    img = np.full((rows, cols), wall, dtype=np.uint8)
+    for a, b, c, d in rooms:  # row 0 is the top (largest y)
+        img[rows - round((d - y0) / 0.1):rows - round((b - y0) / 0.1),
+            round((a - x0) / 0.1):round((c - x0) / 0.1)] = free
+    (folder / "house.pgm").write_bytes(b"P5\n%d %d\n255\n" % (cols, rows) + img.tobytes())
+    path = folder / "house.yaml"
+    path.write_text(f"image: house.pgm\nresolution: 0.1\norigin: [{x0}, {y0}, 0.0]\nnegate: 0\n"
+                    "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    return path

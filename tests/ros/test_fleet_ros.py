@@ -56,12 +56,12 @@ def ros_fleet(master: RosMaster, tmp_path_factory: pytest.TempPathFactory,
         end(sims)
 
 
-async def _robots_live(fleet: LocalFleet) -> None:
-    """Wait until both robots are live on the fleet (robot1 is its hub)."""
+async def _robots_live(fleet: LocalFleet, robots: tuple[str, ...] = ROBOTS) -> None:
+    """Wait until ``robots`` are live on the fleet (the first is its hub)."""
     session = await open_session_waiting(Endpoints(connect=(fleet.endpoint,)), timeout=60)
     try:
         await wait_for_robots(Bridge(session, asyncio.get_running_loop()), fleet.name,
-                              list(ROBOTS), timeout=60)
+                              list(robots), timeout=60)
     finally:
         close_session(session)
 

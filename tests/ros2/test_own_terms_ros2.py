@@ -13,36 +13,19 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 import yaml
 from fleetproc import make_fleet
 from ros2proc import HERE, Ros2Domain
 from test_fleet_ros2 import _robots_live
 
+from helpers import house_map
+
 pytestmark = pytest.mark.xdist_group("ros2_own_terms")
 WORDS = {"entrance": "the hall", "kitchen": "the galley", "living_room": "the lounge"}
 """What the teacher calls the robot's places (not the words of any scenario)."""
-FREE, WALL = 254, 0
 SCALE = 0.02
 """Drives of a fraction of a second (the demo over ROS 2 runs at 0.1: test_fleet_ros2)."""
-
-
-def house_map(folder: Path, rooms: list[tuple[float, float, float, float]]) -> Path:
-    """A map_server map (0.1 m cells) that is free inside ``rooms`` (x0, y0, x1, y1) and walled
-    elsewhere."""
-    x0, y0 = min(r[0] for r in rooms) - 1, min(r[1] for r in rooms) - 1
-    x1, y1 = max(r[2] for r in rooms) + 1, max(r[3] for r in rooms) + 1
-    cols, rows = round((x1 - x0) / 0.1), round((y1 - y0) / 0.1)
-    img = np.full((rows, cols), WALL, dtype=np.uint8)
-    for a, b, c, d in rooms:  # row 0 is the top (largest y)
-        img[rows - round((d - y0) / 0.1):rows - round((b - y0) / 0.1),
-            round((a - x0) / 0.1):round((c - x0) / 0.1)] = FREE
-    (folder / "house.pgm").write_bytes(b"P5\n%d %d\n255\n" % (cols, rows) + img.tobytes())
-    path = folder / "house.yaml"
-    path.write_text(f"image: house.pgm\nresolution: 0.1\norigin: [{x0}, {y0}, 0.0]\nnegate: 0\n"
-                    "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
-    return path
 
 
 def test_a_robot_taught_in_its_own_words_fetches_from_the_place_it_calls_the_galley(

@@ -16,7 +16,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from onsite.core.skills import Skill, SkillCall
+from onsite.core.skills import Pose, Skill, SkillCall
 from onsite.ros.navigation import pose_of_message
 from onsite.ros.runtime import init_node, ros_module
 from onsite.ros.sim_body import SimBody
@@ -50,6 +50,10 @@ class SimRosRobot(SimBody):
         self._vision_pub = rospy.Publisher(f"{self.ns}/{VISION_TOPIC}",
                                            vision_message("vision_msgs/Detection2DArray"), queue_size=1)
         self._ids = {label: int(i) for i, label in class_ids(self.sc).items()}
+        tf2 = ros_module("tf2_ros")
+        self._tf = tf2.TransformBroadcaster()
+        self._tf_static = tf2.StaticTransformBroadcaster()  # kept: it latches map -> odom
+        self._tf_static.sendTransform(self._transform("map", f"{self.robot}/odom", Pose(x=0.0, y=0.0)))
         self._server = actionlib.SimpleActionServer(f"{self.ns}/move_base", msgs.MoveBaseAction,
                                                     execute_cb=self._drive, auto_start=False)
         self._server.start()
@@ -166,6 +170,21 @@ class SimRosRobot(SimBody):
         msg.pose.pose.orientation.z = math.sin(self.pose.yaw / 2)
         msg.pose.pose.orientation.w = math.cos(self.pose.yaw / 2)
         self._say(self._pose_pub, msg)
+        self._say(self._tf.pub_tf, ros_module("tf2_msgs.msg").TFMessage(
+            [self._transform(f"{self.robot}/odom", f"{self.robot}/base_link", self.pose)]))
+
+    def _transform(self, parent: str, child: str, pose: Pose) -> Any:
+        """``child`` at ``pose`` in ``parent`` as a ``TransformStamped`` (the robot's tf: ``map
+        -> ID/odom`` the identity, latched; ``ID/odom -> ID/base_link`` its pose)."""
+        import math
+
+        made = ros_module("geometry_msgs.msg").TransformStamped()
+        made.header.stamp, made.header.frame_id = ros_module("rospy").Time.now(), parent
+        made.child_frame_id = child
+        made.transform.translation.x, made.transform.translation.y = pose.x, pose.y
+        made.transform.rotation.z = math.sin(pose.yaw / 2)
+        made.transform.rotation.w = math.cos(pose.yaw / 2)
+        return made
 
     def _publish_detections(self) -> None:
         """Publish the objects seen in the robot's room, once per detection time (none while
