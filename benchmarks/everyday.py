@@ -7,13 +7,18 @@ Each scorer's per-request evidence is computed once, in a process of its own (so
 memory is its own), and kept in DIR: the embedded SmolLM2-135M (closed-set calibrated
 relevance), multilingual-e5-small from the ``embed`` extra (calibrated sentence similarity),
 another GGUF model if given (``--gguf``), and no model at all (the robots' place words, label
-words, and the support of labels seen together or sharing a name word). Every candidate's
-rule (the set rule's share, floor, maximum and weak-evidence bar; a similarity weight or a
-similarity bar) is chosen by leave-one-set-out over the five development sets
+words, and the support of labels seen together or sharing a name word); with SmolLM2, its
+second guess once the best label is said (one more scoring call), and with e5 how close two
+labels' names are. Every candidate's rule (the set rule's share, floor, maximum and
+weak-evidence bar; a similarity weight or a similarity bar; the weights of the second guess,
+of the names' similarity and of being seen together) is chosen by leave-one-set-out over the
+five development sets
 (benchmarks/tasks/ambiguous_*.jsonl): each set's figures come from the rule chosen on the other
 four. The rule chosen on all five is then run once on the held-out set
 (``onsite.bench.ambiguous_fresh``) and on the paper's Experiment 2. Prints one table (acceptable
-sets, recall, objects per request, seconds per request, memory) and writes everything, with
+sets, recall, objects per request, seconds per request, memory), the ceiling of any set rule on
+each candidate's evidence (a perfect choice among its first 2, 3, 4 or 6 labels), and what
+recall costs the kept candidate when it weighs more in the choice; writes everything, with
 seed, models and rules, to ``--out``.
 """
 
@@ -31,11 +36,25 @@ from pathlib import Path
 from typing import Any
 
 from onsite.bench.ambiguous import default_task_files
-from onsite.bench.ambiguous_compare import Choice, Row, Rule, by_part, choose, features, grid, infer_row
+from onsite.bench.ambiguous_compare import (
+    Choice,
+    Pairs,
+    Row,
+    Rule,
+    by_part,
+    ceiling,
+    choose,
+    features,
+    grid,
+    infer_row,
+)
 from onsite.bench.ambiguous_fresh import write_exp2, write_fresh
 
 OUT = Path(__file__).resolve().parent / "results" / "everyday.json"
 DEV = ["dev", "heldout", "heldout2", "heldout3", "heldout4"]
+KEPT = "SmolLM2, e5 agrees to join (default with the embed extra)"
+FIRST = [2, 3, 4, 6]
+RECALL_WEIGHTS = [1.0, 2.0, 4.0]
 
 
 def peak_mib() -> float:
@@ -84,14 +103,17 @@ def evidence_files(args: argparse.Namespace, files: list[Path]) -> dict[str, dic
     return out
 
 
-def merged(lm: dict[str, Any], e5: dict[str, Any] | None) -> list[Row]:
-    """The model's rows with the sentence similarity of the same requests added."""
+def merged(lm: dict[str, Any], e5: dict[str, Any] | None, second: bool = False) -> list[Row]:
+    """The model's rows with the sentence similarity of the same requests added; with
+    ``second``, the second guess's call is counted in the seconds (and used), else dropped."""
     fits = {(r["part"], r["id"]): r for r in e5["requests"]} if e5 else {}
     rows = []
     for r in lm["requests"]:
         other = fits.get((r["part"], r["id"]))
+        extra = r.get("second_seconds", 0.0) if second else 0.0
         rows.append({**r, "fit": other["fit"] if other else {},
-                     "seconds": r["seconds"] + (other["seconds"] if other else 0.0)})
+                     "second": r.get("second", {}) if second else {},
+                     "seconds": r["seconds"] + extra + (other["seconds"] if other else 0.0)})
     return rows
 
 
@@ -103,8 +125,15 @@ def candidates(ev: dict[str, dict[str, Any]]) -> list[tuple[str, list[Row], list
            ("e5 alone", merged(ev["none"], ev["e5"]), list(grid(0.0, [1.0], False)), ["e5"]),
            ("SmolLM2 + e5 in the evidence", merged(ev["smollm2"], ev["e5"]),
             list(grid(1.0, [0.25, 0.5, 1.0], False)), ["smollm2", "e5"]),
-           ("SmolLM2, e5 agrees to join (default with the embed extra)",
-            merged(ev["smollm2"], ev["e5"]), list(grid(1.0, [0.0], True)), ["smollm2", "e5"]),
+           (KEPT, merged(ev["smollm2"], ev["e5"]), list(grid(1.0, [0.0], True)), ["smollm2", "e5"]),
+           ("SmolLM2, e5 agrees, + its second guess (one more call)",
+            merged(ev["smollm2"], ev["e5"], second=True),
+            list(grid(1.0, [0.0], True, seconds=(0.25, 0.5, 1.0))), ["smollm2", "e5"]),
+           ("SmolLM2, e5 agrees, + names' similarity (e5) as support",
+            merged(ev["smollm2"], ev["e5"]), list(grid(1.0, [0.0], True, similars=(0.25, 0.5, 1.0))),
+            ["smollm2", "e5"]),
+           ("SmolLM2, e5 agrees, seen-together weight re-chosen", merged(ev["smollm2"], ev["e5"]),
+            list(grid(1.0, [0.0], True, together=(0.0, 0.25, 0.5, 1.0))), ["smollm2", "e5"]),
            ("no model: places, names, seen together", merged(ev["none"], None),
             list(grid(0.0, [0.0], False)), ["none"])]
     if "gguf" in ev:
@@ -117,19 +146,33 @@ def rule_text(rule: Rule) -> str:
     s = rule.settings
     gate = f", similarity bar {s.fit_bar}" if rule.gate else ""
     return (f"lm {rule.lm}, similarity {rule.fit}{gate}, share {s.join_share}, floor {s.floor}, "
-            f"at most {s.max_objects}, weak-evidence bar {s.abstain_below}")
+            f"at most {s.max_objects}, weak-evidence bar {s.abstain_below}, second guess "
+            f"{rule.second}, names' similarity {rule.similar}, seen together {s.cooccurrence_weight}")
 
 
-def evaluate(name: str, rows: list[Row], rules: list[Rule], support: dict[str, Any]) -> dict[str, Any]:
+def evaluate(name: str, rows: list[Row], rules: list[Rule], support: dict[str, Pairs],
+             recall: float = 1.0) -> dict[str, Any]:
+    """A candidate's rule chosen by leave-one-set-out, its figures, and its ceiling."""
     dev = [r for r in rows if r["part"] in DEV]
-    choice: Choice = choose(dev, support, rules)
+    choice: Choice = choose(dev, support, rules, recall)
     held = [r for r in rows if r["part"] not in DEV]
     fig = by_part(held, support, choice.rule)
     inferred = {r["id"]: infer_row(r, support[r["scenario"]], choice.rule) for r in held}
     return {"name": name, "rule": rule_text(choice.rule), "dev": choice.loso,
             "dev_rules": {p: rule_text(r) for p, r in choice.loso_rules.items()},
-            "heldout": fig, "inferred": inferred,
+            "heldout": fig, "inferred": inferred, "ceiling": ceilings(rows, choice),
             "seconds": sum(r["seconds"] for r in rows) / len(rows)}
+
+
+def ceilings(rows: list[Row], choice: Choice) -> dict[str, dict[str, dict[str, float]]]:
+    """Per part and first-k: a perfect set rule's figures on the evidence of the rule used for
+    that part (the one chosen without it on a development part)."""
+    out: dict[str, dict[str, dict[str, float]]] = {}
+    for part in dict.fromkeys(r["part"] for r in rows):
+        rule = choice.loso_rules.get(part, choice.rule)
+        mine = [r for r in rows if r["part"] == part]
+        out[part] = {str(k): ceiling(mine, rule, k) for k in FIRST}
+    return out
 
 
 def row_cells(name: str, figs: dict[str, float], seconds: float, memory: float) -> str:
@@ -156,6 +199,37 @@ def report(results: list[dict[str, Any]], memory: dict[str, float], used: dict[s
     for res in results:
         print(f"\n{res['name']}: chosen on all five: {res['rule']}; field trip -> "
               f"{res['inferred'].get('exp2')}")
+    report_ceilings(results)
+
+
+def report_ceilings(results: list[dict[str, Any]]) -> None:
+    """The ceiling table: a perfect set rule's acceptable sets and recall on each evidence."""
+    cells = " | ".join(f"first {k}" for k in FIRST)
+    print("\nceiling: the best label kept, then every acceptable label among the first k and no "
+          f"other (acceptable / recall)\n| candidate | part | {cells} |\n|---|---|"
+          + "---|" * len(FIRST))
+    for res in results:
+        dev = {str(k): mean_of({p: res["ceiling"][p][str(k)] for p in DEV}) for k in FIRST}
+        for part, figs in [("development (mean of five)", dev), ("fresh", res["ceiling"]["fresh"])]:
+            line = " | ".join(f"{figs[str(k)]['acceptable']:.0%} / {figs[str(k)]['recall']:.2f}"
+                              for k in FIRST)
+            print(f"| {res['name']} | {part} | {line} |")
+
+
+def report_tradeoff(rows: list[Row], rules: list[Rule], support: dict[str, Pairs]) -> list[dict[str, Any]]:
+    """The kept candidate's rule chosen with recall weighed 1, 2 and 4 times acceptable sets."""
+    print("\nwhat recall costs (the kept candidate, recall weighed more in the choice)\n"
+          "| recall weight | dev acceptable | dev recall | dev objects | fresh acceptable | "
+          "fresh recall | fresh objects | rule |\n|---|---|---|---|---|---|---|---|")
+    out = []
+    for weight in RECALL_WEIGHTS:
+        res = evaluate(KEPT, rows, rules, support, recall=weight)
+        dev, fresh = mean_of(res["dev"]), res["heldout"]["fresh"]
+        print(f"| {weight} | {dev['acceptable']:.0%} | {dev['recall']:.2f} | {dev['objects']:.2f} "
+              f"| {fresh['acceptable']:.0%} | {fresh['recall']:.2f} | {fresh['objects']:.2f} "
+              f"| {res['rule']} |")
+        out.append({"recall_weight": weight, **res})
+    return out
 
 
 def main() -> None:
@@ -174,16 +248,19 @@ def main() -> None:
         compute(args.compute, args.gguf, files, args.seed, args.features / f"{args.compute}.json")
         return
     ev = evidence_files(args, files)
-    support = ev["none"]["support"]
+    support = ev["e5"]["support"]
     memory = {k: v["config"]["memory_mib"] for k, v in ev.items()}
     found = candidates(ev)
     results = [evaluate(name, rows, rules, support) for name, rows, rules, _ in found]
     used = {name: scorers for name, _, _, scorers in found}
     report(results, memory, used)
+    kept = next(f for f in found if f[0] == KEPT)
+    tradeoff = report_tradeoff(kept[1], kept[2], support)
     config = {"seed": args.seed, "scorers": {k: v["config"] for k, v in ev.items()},
               "dev_parts": DEV, "objective": "acceptable sets + recall, each part alike"}
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps({"config": config, "results": results}, indent=1))
+    args.out.write_text(json.dumps({"config": config, "results": results, "tradeoff": tradeoff},
+                                   indent=1))
     print(f"\nwrote {args.out}")
 
 

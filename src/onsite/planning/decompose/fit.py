@@ -63,3 +63,17 @@ def fit_scores(instruction: str, ctx: PlanningContext, embedder: Embedder) -> Sc
     per_label = {label: statistics.fmean((_dot(query, vectors[f]) - spreads[f][0]) / spreads[f][1]
                                          for f in fs) for label, fs in forms.items()}
     return zscores(per_label)
+
+
+def label_similarity(ctx: PlanningContext, embedder: Embedder) -> dict[str, dict[str, float]]:
+    """How close two labels' names are by sentence similarity, without any request: the mean
+    cosine over their forms, as a standard score over every pair of the home's labels."""
+    forms = label_forms(ctx)
+    vectors = _passages(sorted({f for fs in forms.values() for f in fs}), embedder)
+    raw = {a: {b: statistics.fmean(_dot(vectors[f], vectors[g]) for f in forms[a] for g in forms[b])
+               for b in forms if b != a} for a in forms}
+    values = [v for row in raw.values() for v in row.values()]
+    if len(values) < 2:
+        return {a: dict.fromkeys(row, 0.0) for a, row in raw.items()}
+    mean, sd = statistics.fmean(values), statistics.pstdev(values) or 1.0
+    return {a: {b: (v - mean) / sd for b, v in row.items()} for a, row in raw.items()}
