@@ -141,3 +141,16 @@ def house_map(folder: Path, rooms: list[tuple[float, float, float, float]]) -> P
     path.write_text(f"image: house.pgm\nresolution: 0.1\norigin: [{x0}, {y0}, 0.0]\nnegate: 0\n"
                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
     return path
+
+
+def write_in_order(writer: Any, topics: dict[str, str], types: dict[str, str], store: Any,
+                   kept: list[tuple[str, int, bytes]]) -> dict[str, int]:
+    """Write ``kept`` (topic, receive time, serialized message) to a ``rosbags`` writer in time
+    order, one connection per topic (``topics``: key -> topic, ``types``: key -> type); the
+    number written by topic."""
+    connections = {t: writer.add_connection(t, types[k], typestore=store) for k, t in topics.items()}
+    counts: dict[str, int] = {}
+    for topic, stamp, raw in sorted(kept, key=lambda m: m[1]):
+        writer.write(connections[topic], stamp, raw)
+        counts[topic] = counts.get(topic, 0) + 1
+    return counts

@@ -18,9 +18,12 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+
+sys.path.insert(0, str(Path(__file__).parents[1]))  # tests/, for helpers
 from rosbags.rosbag1 import Writer
 from rosbags.typesys import Stores, get_typestore
 
+from helpers import write_in_order
 from onsite.core.skills import Pose
 from onsite.ros.navigation import move_base_goal
 from onsite.ros.runtime import init_node, ros_module
@@ -59,13 +62,8 @@ def main(config_path: Path, bag: Path, words: dict[str, str], rounds: int, dwell
     for sub in subs:
         sub.unregister()
     store = get_typestore(Stores.ROS1_NOETIC)
-    counts: dict[str, int] = {}
     with Writer(bag) as writer:
-        connections = {t: writer.add_connection(t, TYPES[k], typestore=store) for k, t in topics.items()}
-        for topic, stamp, raw in sorted(kept, key=lambda m: m[1]):
-            writer.write(connections[topic], stamp, raw)
-            counts[topic] = counts.get(topic, 0) + 1
-    return counts
+        return write_in_order(writer, topics, TYPES, store, kept)
 
 
 if __name__ == "__main__":

@@ -20,9 +20,12 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+
+sys.path.insert(0, str(Path(__file__).parents[1]))  # tests/, for helpers
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
+from helpers import write_in_order
 from onsite.ros2.backend import set_pose
 from onsite.ros2.runtime import interface, node, shutdown
 
@@ -93,12 +96,8 @@ def main(config_path: Path, folder: Path, words: dict[str, str], rounds: int = 3
     store.register(vision_types())
     counts: dict[str, int] = {}
     for name, plugin in (("sqlite3", StoragePlugin.SQLITE3), ("mcap", StoragePlugin.MCAP)):
-        counts = {}
         with Writer(folder / name, version=9, storage_plugin=plugin) as writer:
-            connections = {t: writer.add_connection(t, TYPES[k], typestore=store) for k, t in topics.items()}
-            for topic, stamp, raw in sorted(kept, key=lambda m: m[1]):
-                writer.write(connections[topic], stamp, raw)
-                counts[topic] = counts.get(topic, 0) + 1
+            counts = write_in_order(writer, topics, TYPES, store, kept)
     return counts
 
 
