@@ -24,15 +24,23 @@ from onsite.planning.sequence.belief import Belief
 from onsite.planning.sequence.belief_sequencer import BeliefSequencer, Sighted, _Search
 
 MIN_CHANCE = 0.02  # a robot looks out for an object only if it may be in its zone this likely
+TIE = 2e-3  # below the search's resolution (3 decimals): it orders only places about as likely
 FleetBelief = Callable[[str], Mapping[str, float]]
 Missed = Callable[[str, str, str], None]  # robot, object, place
 
 
-def fleet_prior(view: RobotView, belief: Mapping[str, float]) -> Belief:
-    """The fleet's belief about an object as one robot's search belief over its places."""
+def fleet_prior(view: RobotView, obj: str, belief: Mapping[str, float]) -> Belief:
+    """The fleet's belief about ``obj`` as one robot's search belief over its places; between
+    places about as likely (``TIE``), the one where the robot itself saw the object comes first."""
     inside, places = in_zone(view, belief)
     rooms = list(dict.fromkeys([*view.places, *view.map.rooms]))
     mass = {r: max(inside * places.get(r, 0.0), FLOOR * inside) for r in rooms}
+    ranked = view.knowledge.ranked_places(obj)
+    if ranked and ranked[0][0] in mass:
+        mass[ranked[0][0]] += TIE * inside
+    total = sum(mass.values())
+    if total > 1.0:
+        mass = {r: p / total for r, p in mass.items()}
     return Belief(mass, max(1.0 - sum(mass.values()), 0.0))
 
 
@@ -94,7 +102,7 @@ class LookoutSequencer(BeliefSequencer):
         if self.fleet is None or (obj in self.board.found and belief.places.keys() ==
                                   {self.board.found[obj]}):
             return belief
-        return fleet_prior(self.view, self._posterior(obj))
+        return fleet_prior(self.view, obj, self._posterior(obj))
 
     def _posterior(self, obj: str) -> dict[str, float]:
         """The fleet's belief after every look that missed so far, anywhere (Bayes' rule over
@@ -211,7 +219,8 @@ class SharingScout(ScoutSequencer):
     def add(self, subtask: Subtask) -> None:
         super().add(subtask)
         if self.fleet is not None:
-            self._beliefs[subtask.id] = fleet_prior(self.view, self.fleet(subtask.object))
+            self._beliefs[subtask.id] = fleet_prior(self.view, subtask.object,
+                                                    self.fleet(subtask.object))
 
     def _next_place(self) -> str | None:
         others = (self.taken(self.robot) if self.taken is not None else set()) - self._visited
