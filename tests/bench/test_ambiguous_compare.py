@@ -92,5 +92,6 @@ def test_the_ceiling_joins_only_acceptable_labels_among_the_first() -> None:
     wrong_best = row(lm, ["cup"])
     assert ceiling([right], RULE, 2)["recall"] == pytest.approx(1 / 3)
     top3 = ceiling([right, wrong_best], RULE, 3)
-    assert top3["acceptable"] == 0.5 and top3["recall"] == pytest.approx((2 / 3 + 0) / 2)
+    assert top3["acceptable"] == 0.5 and top3["recall"] == pytest.approx((2 / 3 + 1) / 2)
+    assert ceiling([wrong_best], RULE, 2)["recall"] == 0
     assert ceiling([right], RULE, 4)["objects"] == 3

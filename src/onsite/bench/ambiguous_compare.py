@@ -167,7 +167,8 @@ def evidence_of(row: Row, rule: Rule) -> dict[str, tuple[float, list[str]]]:
 
 def ceiling(rows: list[Row], rule: Rule, first: int) -> dict[str, float]:
     """The figures of a perfect set rule on a rule's evidence: its best label (when inferred),
-    with every acceptable label among the ``first`` labels of the evidence and nothing else."""
+    with every acceptable label among the ``first`` labels of the evidence and nothing else (a
+    wrong best label's set stays unacceptable, but the acceptable labels still add recall)."""
     inferred: list[list[str]] = []
     for row in rows:
         scored = evidence_of(row, rule)
@@ -175,8 +176,7 @@ def ceiling(rows: list[Row], rule: Rule, first: int) -> dict[str, float]:
         if not ranked or scored[ranked[0]][0] < abstain_bar(len(scored), rule.settings):
             inferred.append([])
             continue
-        right = ranked[0] in row["acceptable"]
-        inferred.append(ranked[:1] + [lb for lb in ranked[1:first] if right and lb in row["acceptable"]])
+        inferred.append(ranked[:1] + [lb for lb in ranked[1:first] if lb in row["acceptable"]])
     return figures(rows, inferred)
 
 
