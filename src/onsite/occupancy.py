@@ -11,7 +11,7 @@ name a place that lies in a wall or outside what the robot has mapped.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import IntEnum
 from pathlib import Path
 from typing import Annotated
@@ -64,6 +64,8 @@ class OccupancyMap:
     resolution: float
     origin: tuple[float, float, float]
     source: str = ""
+    _kept: dict[float, tuple[NDArray[np.bool_], NDArray[np.intp], NDArray[np.intp]]] = field(
+        default_factory=dict, compare=False, repr=False)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -99,17 +101,40 @@ class OccupancyMap:
 
     def nearest_free(self, x: float, y: float, clearance: float = 0.0) -> tuple[float, float] | None:
         """The centre of the free cell nearest (x, y) that is at least ``clearance`` m from any
-        occupied or unknown cell; None when the map has none."""
-        ok = self._clear(clearance)
+        occupied or unknown cell; None when the map has none. One distance transform per
+        clearance (kept), then a look-up in a window around the point."""
+        ok, near_rows, near_cols = self._nearest(clearance)
         if not ok.any():
             return None
-        rows, cols = np.nonzero(ok)
-        centres = np.stack([(cols + 0.5), (rows + 0.5)], axis=1) * self.resolution
         ox, oy, yaw = self.origin
         c, s = math.cos(-yaw), math.sin(-yaw)
-        u, v = c * (x - ox) - s * (y - oy), s * (x - ox) + c * (y - oy)
-        best = int(np.argmin((centres[:, 0] - u) ** 2 + (centres[:, 1] - v) ** 2))
+        u = (c * (x - ox) - s * (y - oy)) / self.resolution  # in cells
+        v = (s * (x - ox) + c * (y - oy)) / self.resolution
+        cell = self.cell_of(x, y)
+        if cell is None:  # off the grid: every clear cell is a candidate
+            rows, cols = np.nonzero(ok)
+        else:  # the clear cell nearest the cell's centre, and any as near to the point itself
+            row, col = cell
+            r, q = int(near_rows[row, col]), int(near_cols[row, col])
+            reach = math.ceil(math.hypot(r + 0.5 - v, q + 0.5 - u)) + 1
+            top, left = max(row - reach, 0), max(col - reach, 0)
+            rows, cols = np.nonzero(ok[top:row + reach + 1, left:col + reach + 1])
+            rows, cols = rows + top, cols + left
+        best = int(np.argmin((cols + 0.5 - u) ** 2 + (rows + 0.5 - v) ** 2))
         return self.point_of(int(rows[best]), int(cols[best]))
+
+    def _nearest(self, clearance: float) -> tuple[NDArray[np.bool_], NDArray[np.intp], NDArray[np.intp]]:
+        """The clear cells at ``clearance`` and, for every cell, the row and column of the clear
+        cell nearest its centre (computed once per clearance)."""
+        key = round(clearance, 9)
+        if key not in self._kept:
+            ok = self._clear(clearance)
+            if ok.any():
+                _, (rows, cols) = ndimage.distance_transform_edt(~ok, return_indices=True)
+            else:
+                rows = cols = np.zeros(ok.shape, dtype=np.intp)
+            self._kept[key] = (ok, np.asarray(rows, dtype=np.intp), np.asarray(cols, dtype=np.intp))
+        return self._kept[key]
 
     def _clear(self, clearance: float) -> NDArray[np.bool_]:
         """Free cells whose centre is at least ``clearance`` m from the edge of every cell that
