@@ -429,3 +429,26 @@ def test_a_robot_says_what_it_can_hold_from_its_config(sim_configs: dict[str, Pa
     info = robot_info(scenario_part(HOUSE.site, "robot1", backend.capacity), knows, options, {})
     assert backend.capacity == 2 and info.spec.capacity == 2
     assert robot_info(scenario_part(HOUSE.site, "robot1"), knows, options, {}).spec.capacity == 1
+
+
+def test_an_earlier_goals_late_transition_is_let_pass_without_an_error(
+        sim_configs: dict[str, Path], monkeypatch: pytest.MonkeyPatch) -> None:
+    """A goal cancelled on a deadline is left for the next: its PREEMPTED status arriving later
+    logged actionlib's "Got a transition callback on a goal handle that we're not tracking"."""
+    from onsite.ros.goals import GoalClient
+    from onsite.ros.runtime import init_node, ros_module
+
+    rospy = init_node("onsite_test_goals")
+    errors: list[str] = []
+    monkeypatch.setattr(rospy, "logerr", lambda text, *args: errors.append(text % args if args else text))
+    goals = GoalClient("/robot1/move_base", ros_module("move_base_msgs.msg").MoveBaseAction, 0.5)
+
+    class Earlier:  # a goal handle that is not the one being tracked
+        comm_state_machine = object()
+
+        def __eq__(self, other: object) -> bool:
+            return False
+
+    goals.client._handle_transition(Earlier())
+    goals.client._handle_feedback(Earlier(), None)
+    assert errors == []

@@ -11,12 +11,32 @@ from onsite.core.skills import Outcome
 from onsite.ros.runtime import master_alive, master_uri, node_alive, publisher_uri, ros_module
 
 
+def quiet_client(name: str, action: type[Any]) -> Any:
+    """A ``SimpleActionClient`` that lets an earlier goal's late transitions and feedback pass in
+    silence: a goal cancelled on a deadline is left (its call has already failed) and the next
+    goal sent; its PREEMPTED or RECALLED status that arrives then is no longer of interest, where
+    actionlib logs an ERROR for it ("Got a transition callback on a goal handle that we're not
+    tracking")."""
+    simple = ros_module("actionlib").SimpleActionClient
+
+    class Quiet(simple):  # type: ignore[misc,valid-type]
+        def _handle_transition(self, gh: Any) -> None:
+            if gh == self.gh:
+                super()._handle_transition(gh)
+
+        def _handle_feedback(self, gh: Any, feedback: Any) -> None:
+            if gh == self.gh:
+                super()._handle_feedback(gh, feedback)
+
+    return Quiet(name, action)
+
+
 class GoalClient:
     """A ``SimpleActionClient`` for action ``name`` with liveness checks every ``period`` s."""
 
     def __init__(self, name: str, action: type[Any], period: float):
         self.name, self.period = name, period
-        self.client: Any = ros_module("actionlib").SimpleActionClient(name, action)
+        self.client: Any = quiet_client(name, action)
         self.server_uri: str | None = None
 
     async def connect(self, timeout: float) -> bool:
