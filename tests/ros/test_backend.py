@@ -452,3 +452,54 @@ def test_an_earlier_goals_late_transition_is_let_pass_without_an_error(
     goals.client._handle_transition(Earlier())
     goals.client._handle_feedback(Earlier(), None)
     assert errors == []
+
+
+def test_a_pick_that_takes_the_objects_pose_gets_where_a_detection_3d_saw_it(
+        sim_configs: dict[str, Path]) -> None:
+    """A detector publishing Detection3DArray (the apple at the kitchen's spot); a pick action
+    whose goal is a PoseStamped (here the robot's move_base: the arm's stand-in) gets that pose,
+    and the robot ends there; before any detection the pick is refused."""
+    import threading
+
+    from onsite.ros.runtime import init_node
+    from onsite.ros.vision_types import vision_message
+
+    rospy = init_node("onsite_test_detector")
+    config = load_ros_config(sim_configs["robot1"])
+    kitchen = config.places["kitchen"]
+    topic, kind = "/robot1/seen_3d", vision_message("vision_msgs/Detection3DArray")
+    detector = rospy.Publisher(topic, kind, queue_size=1)
+    stop = threading.Event()
+
+    def publish() -> None:
+        while not stop.wait(0.02):
+            msg = kind()
+            msg.header.frame_id = "map"
+            found = vision_message("vision_msgs/Detection3D")()
+            hypothesis = vision_message("vision_msgs/ObjectHypothesisWithPose")()
+            hypothesis.id, hypothesis.score = 7, 0.9
+            hypothesis.pose.pose.position.x, hypothesis.pose.pose.position.y = kitchen.x, kitchen.y
+            hypothesis.pose.pose.orientation.w = 1.0
+            found.results = [hypothesis]
+            msg.detections = [found]
+            detector.publish(msg)
+
+    seen = SkillInterface(kind="topic", name=topic, type="vision_msgs/Detection3DArray", timeout=5,
+                          classes={"7": "apple"})
+    arm = Manipulation(action=ActionInterface(
+        name=config.navigation.action, type="move_base_msgs/MoveBaseAction", goal="", pose="target_pose",
+        success="", message="", timeout=10))
+    backend = Ros1Backend("robot1", RosConfig(**{**dict(config), "detection": seen, "pick": arm}))
+    thread = threading.Thread(target=publish, daemon=True)
+    thread.start()
+    try:
+        reasons = run(backend, nav("entrance"), SkillCall(skill=Skill.PICK, argument="apple"),
+                      SkillCall(skill=Skill.OBJECT_DETECTION, argument="apple"),
+                      SkillCall(skill=Skill.PICK, argument="apple"))
+    finally:
+        stop.set()
+        thread.join(timeout=2)
+    assert reasons[0] == "ok" and reasons[1].startswith("pick apple: no pose of it was detected")
+    assert reasons[2:] == ["ok", "ok"], reasons
+    assert backend.body.pose is not None
+    assert [backend.body.pose.x, backend.body.pose.y] == pytest.approx([kitchen.x, kitchen.y])

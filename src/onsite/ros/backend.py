@@ -46,20 +46,26 @@ def check_interface(skill: Skill, spec: SkillInterface | ActionInterface) -> Non
     if isinstance(spec, ActionInterface):
         action = action_class(spec.type)()
         given, answer = action.action_goal.goal, action.action_result.result
-        fields = {"goal": spec.goal, "message": spec.message,
+        fields = {"goal": spec.goal, "message": spec.message, "pose": spec.pose,
                   **({"success": spec.success} if spec.success else {})}
     else:
         service = service_class(spec.type)
         given, answer = service._request_class(), service._response_class()
-        fields = {"request": spec.request, "success": spec.success, "message": spec.message}
+        fields = {"request": spec.request, "success": spec.success, "message": spec.message,
+                  "pose": spec.pose}
     for key, name in fields.items():
-        if key == "request" and not name:  # a service that takes no argument (std_srvs/Trigger)
+        if key in ("request", "goal", "pose", "message") and not name:  # none (Trigger; a pose alone)
             continue
-        message = given if key in ("goal", "request") else answer
-        if name not in getattr(message, "__slots__", ()):
-            have = ", ".join(getattr(message, "__slots__", ())) or "none"
+        message = given if key in ("goal", "request", "pose") else answer
+        slots = list(getattr(message, "__slots__", ()))
+        if name not in slots:
             raise UsageError(f"ROS config: {skill.value}: {spec.type} has no field {name!r} for "
-                             f"{key} (its fields: {have}); name one of them", param="ros_config")
+                             f"{key} (its fields: {', '.join(slots) or 'none'}); name one of them",
+                             param="ros_config")
+        kind = message._slot_types[slots.index(name)]
+        if key == "pose" and kind != "geometry_msgs/PoseStamped":
+            raise UsageError(f"ROS config: {skill.value}: {spec.type}'s field {name!r} (pose) is "
+                             f"{kind}, not geometry_msgs/PoseStamped", param="ros_config")
 
 
 class Ros1Backend(InterfacesBackend):
@@ -173,7 +179,8 @@ class Ros1Backend(InterfacesBackend):
             return seen
         goals, started = self._actions[call.skill], time.monotonic()
         goal = type(goals.client.action_client.ActionSpec().action_goal.goal)()
-        setattr(goal, spec.goal, call.argument)
+        if spec.goal:
+            setattr(goal, spec.goal, call.argument)
         if seen is not None:
             fill_pose(goal, spec.pose, seen, ros_module("rospy").Time.now())
         state = await goals.run(goal, spec.timeout)

@@ -101,7 +101,8 @@ class ActionInterface(_Strict):
 
     name: str
     type: str = "onsite_msgs/SkillAction"
-    goal: str = Field(default="argument", description="goal field given the argument")
+    goal: str = Field(default="argument",
+                      description="goal field given the argument ('': none, a goal of the pose alone)")
     success: str = Field(default="success",
                          description="result field: bool, did it work (empty: SUCCEEDED is)")
     message: str = Field(default="message", description="result field: the reason it failed")

@@ -184,7 +184,8 @@ class Ros2Backend(InterfacesBackend):
             return seen
         goals, started = self._actions[call.skill], time.monotonic()
         goal = goals.action.Goal()
-        setattr(goal, spec.goal, call.argument)
+        if spec.goal:
+            setattr(goal, spec.goal, call.argument)
         if seen is not None:
             fill_pose(goal, spec.pose, seen, self._node.get_clock().now().to_msg())
         ended = await goals.run(goal, spec.timeout)

@@ -57,7 +57,7 @@ def skill_type(skill: Skill, spec: SkillInterface | ActionInterface) -> type[Any
              else {"request": spec.request, "success": spec.success, "message": spec.message,
                    "pose": spec.pose})
     for key, field in named.items():
-        if not field and key in ("request", "success", "pose"):  # none (std_srvs/srv/Trigger; an action)
+        if not field and key in ("request", "goal", "success", "pose", "message"):  # none given
             continue
         message = given if key in ("goal", "request", "pose") else answer
         _field(f"{skill.value}: {name}", message, field, WANTED[key], key)
