@@ -62,6 +62,8 @@ class OptimalPlanner(GroundedPlanner):
         """The candidate with the lowest expected makespan in imagined runs, each subtask's reason
         saying which it is and what the others were expected to take."""
         pricing = _Pricing(self, subtasks, ctx)
+        if _robots(default) == _robots(solver) and not pricing.choice(solver):
+            return solver  # nothing else to compare it with
         scores = {SOLVER: pricing.score(solver)}
         if set(default) == set(solver) and _robots(default) != _robots(solver):
             scores[DEFAULT] = pricing.score(default)
@@ -120,6 +122,10 @@ class _Pricing:
                                     im.worlds, self.planner.seed + im.seed)
         self.table = estimates(self.subtasks, self.ctx, model, self.planner.settings.fused)
         self.allowed = eligible(self.table, self.planner.settings.min_success)
+
+    def choice(self, alloc: Allocation) -> bool:
+        """Whether some subtask of ``alloc`` could go to another eligible robot."""
+        return any(r != a.robot for sid, a in alloc.items() for r in self.allowed.get(sid, []))
 
     def score(self, allocation: Allocation) -> float:
         self.priced += 1
