@@ -38,12 +38,20 @@ def _embedded_model_only_when_slow(request: pytest.FixtureRequest,
         monkeypatch.setenv("ONSITE_EMBEDDED", "off")
 
 
+FLEET_SECOND = frozenset({"test_secure_fleet", "test_signals", "test_netns", "test_direct_links",
+                          "test_interrupt_resume", "test_fleet_ros2"})
+"""The fleet test files that run in the second fleet group: about half of the fleet tests' time,
+so two workers start real robot processes at once, one test each, beside the CPU-bound ones."""
+
+
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """Under pytest-xdist, the tests that start real robot processes (and their timing-based
-    fault checks) run one after another on one worker, beside the CPU-bound ones; so do the
-    ROS tests, which share one roscore."""
+    fault checks) run one after another in two groups, each on one worker, beside the CPU-bound
+    ones; the ROS tests, which share one roscore, in one group."""
     for item in items:
-        if "fleet" in Path(str(item.fspath)).parts or "fleet" in Path(str(item.fspath)).stem:
-            item.add_marker(pytest.mark.xdist_group("fleet"))
-        elif "ros" in Path(str(item.fspath)).parts:  # a roscore and simulated ROS robots
+        path = Path(str(item.fspath))
+        if "fleet" in path.parts or "fleet" in path.stem:
+            second = path.stem in FLEET_SECOND
+            item.add_marker(pytest.mark.xdist_group("fleet2" if second else "fleet"))
+        elif "ros" in path.parts:  # a roscore and simulated ROS robots
             item.add_marker(pytest.mark.xdist_group("ros"))
