@@ -69,12 +69,16 @@ def main(config_path: Path, folder: Path, words: dict[str, str], rounds: int = 3
             with lock:
                 kept.append((topic, time.time_ns(), raw))
         return on
-    for key, topic in topics.items():
-        made.create_subscription(interface(TYPES[key]), topic, keep(topic), qos_profile_sensor_data, raw=True)
+    for key, topic in topics.items():  # every word kept (reliable); poses and detections as sensors
+        qos = 10 if key == "/speech" else qos_profile_sensor_data
+        made.create_subscription(interface(TYPES[key]), topic, keep(topic), qos, raw=True)
     speech = made.create_publisher(interface("std_msgs/msg/String"), "/speech", 10)
     goals: Any = ActionClient(made, interface("nav2_msgs/action/NavigateToPose"), f"{ns}/navigate_to_pose")
     assert goals.wait_for_server(timeout_sec=20)
-    time.sleep(0.5)  # the subscriptions matched (discovery) before the first word
+    until = time.monotonic() + 20
+    while speech.get_subscription_count() < 1 and time.monotonic() < until:  # our own, matched
+        time.sleep(0.01)
+    time.sleep(0.5)  # the sensor topics' subscriptions matched (discovery) before the first word
     for _ in range(rounds):
         for place in list(words) or PLACES:
             where = config["places"][place]
