@@ -50,3 +50,10 @@ Score = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_SCORE, le=MAX_SCORE,
 """A planner's score (``-MAX_SCORE`` to ``MAX_SCORE``)."""
 StepNumber = Annotated[int, Field(ge=1, le=MAX_ROBOT_STEPS, strict=True)]
 """A robot's step in a run, from 1 (to ``MAX_ROBOT_STEPS``)."""
+
+
+def sound_pose(position: tuple[float, ...], rotation: tuple[float, ...]) -> bool:
+    """Whether a pose from outside (tf, a detector) can be taken: every coordinate finite and
+    within ``MAX_COORDINATE``, the rotation quaternion finite and not zero."""
+    return (all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in position)
+            and all(math.isfinite(v) for v in rotation) and math.hypot(*rotation) >= 1e-9)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
-from onsite.core.numbers import MAX_COORDINATE
+from onsite.core.numbers import sound_pose
 from onsite.ros.config import SkillInterface
 from onsite.ros.runtime import ros_module
 from onsite.spatial_concepts.bag_messages import MAX_LABELS, _bounded, _score, _string, _whole
@@ -74,11 +74,7 @@ def pose_seen(pose: Any, frame: str) -> SeenPose | None:
     p, q = pose.position, pose.orientation
     position = (float(p.x), float(p.y), float(p.z))
     orientation = (float(q.x), float(q.y), float(q.z), float(q.w))
-    if not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in position):
-        return None
-    if not all(math.isfinite(v) for v in orientation) or math.hypot(*orientation) < 1e-9:
-        return None
-    return SeenPose(frame, position, orientation)
+    return SeenPose(frame, position, orientation) if sound_pose(position, orientation) else None
 
 
 def _texts(msg: Any) -> list[Seen]:

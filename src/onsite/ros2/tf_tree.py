@@ -9,7 +9,6 @@ out-of-range one, or one that would close a loop, is not taken.
 
 from __future__ import annotations
 
-import math
 import threading
 from dataclasses import dataclass
 from typing import Any
@@ -17,7 +16,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from onsite.core.numbers import MAX_COORDINATE
+from onsite.core.numbers import sound_pose
 from onsite.core.skills import Pose
 
 MAX_FRAMES = 1_000
@@ -97,10 +96,6 @@ def link_of(stamped: Any) -> tuple[str, Link] | None:
     t, q = stamped.transform.translation, stamped.transform.rotation
     moved = [float(t.x), float(t.y), float(t.z)]
     turn = [float(q.x), float(q.y), float(q.z), float(q.w)]
-    if not parent or not child or parent == child:
-        return None
-    if not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in moved):
-        return None
-    if not all(math.isfinite(v) for v in turn) or math.hypot(*turn) < 1e-9:
+    if not parent or not child or parent == child or not sound_pose(tuple(moved), tuple(turn)):
         return None
     return child, Link(parent, np.array(moved), Rotation.from_quat(turn))
