@@ -1,6 +1,10 @@
-"""A fifth held-out set of everyday requests, written for the comparison of scorers before any
-scorer was run on it: 32 requests over the three built-in homes (12, 12 and 8) and 3 for things
-no robot knows. ``write_fresh(path)`` writes it as a request file for ``onsite bench ambiguous``.
+"""Held-out sets of everyday requests, each written before any scorer was run on it.
+
+The first (``write_fresh``): 32 requests over the three built-in homes (12, 12 and 8) and 3 for
+things no robot knows, written for the comparison of scorers. The second (``write_fresh2``):
+32 more (12, 10 and 10) and 3 unknown things, written blind for the generated lists (the
+model's own list of things to bring, grounded to the known labels), before that candidate ran
+on anything. Each writes a request file for ``onsite bench ambiguous``.
 """
 
 from __future__ import annotations
@@ -81,6 +85,79 @@ f34 robocup_arena Where did I leave my car keys?
 f35 shared_floor_home Pass me the hammer.
     -
 """
+# Written before the generated-list candidate ran on any request; not changed after.
+FRESH2_TEXT = """\
+g01 paper_house We're driving to grandma's and the children get bored on the road.
+    airplane_toy car_toy truck_toy penguin_doll pig_doll sheep_doll chips_bag cracker_box fruits_juice
+g02 paper_house I'm about to take a shower after my run.
+    body_sponge towel bath_slipper
+g03 paper_house My head is pounding.
+    treatments cup pitcher_base
+g04 paper_house Some friends are dropping by for a drink this afternoon.
+    cup pitcher_base fruits_juice coffee chips_bag cracker_box plate
+g05 paper_house I want something healthy to nibble.
+    apple banana orange muscat
+g06 paper_house Help me get the kitchen table ready for lunch.
+    plate bowl cup
+g07 paper_house I'm feeling sleepy and need to stay awake for work.
+    coffee cup
+g08 paper_house My breath smells bad.
+    tooth_paste
+g09 paper_house Get the toddler ready for bath time with her favourite animals.
+    body_sponge towel bath_slipper penguin_doll pig_doll sheep_doll
+g10 paper_house Let's make a fruit salad.
+    apple banana orange muscat bowl
+g11 paper_house The baby is teething and crying.
+    penguin_doll pig_doll sheep_doll treatments
+g12 paper_house Pack a little something for my lunch at the office.
+    apple banana orange muscat chips_bag cracker_box pudding_box fruits_juice
+g13 robocup_arena We're camping overnight in the woods.
+    flashlight bag water_bottle snacks map towel apple banana
+g14 robocup_arena The sun is blazing and I'm going to sit in the garden.
+    cap sunscreen water_bottle umbrella
+g15 robocup_arena I'm heading out for a jog.
+    water_bottle cap towel
+g16 robocup_arena Time for a cozy movie night.
+    tv_remote cushion snacks
+g17 robocup_arena I need a morning meal before school.
+    cereal milk cup banana apple fruit_juice bag
+g18 robocup_arena Help me serve drinks at the party.
+    tray cup fruit_juice milk water_bottle
+g19 robocup_arena I'm exploring a city I've never visited.
+    map bag water_bottle cap
+g20 robocup_arena It's raining cats and dogs.
+    umbrella
+g21 robocup_arena My daughter wants something to hug at bedtime.
+    teddy_bear cushion
+g22 robocup_arena I want something to pass the time on the train.
+    book snacks
+g23 shared_floor_home I've spilled tomato sauce on my shirt and need to clean it.
+    detergent
+g24 shared_floor_home The herbs on the windowsill are wilting.
+    watering_can
+g25 shared_floor_home Put the water on for a hot drink.
+    kettle mug
+g26 shared_floor_home Time to switch channels.
+    remote
+g27 shared_floor_home I want a nap on the couch.
+    pillow blanket
+g28 shared_floor_home It's drizzling and I have to go out.
+    umbrella
+g29 shared_floor_home My feet are cold on the floor.
+    slippers blanket
+g30 shared_floor_home I need to cut out a coupon from the paper.
+    scissors
+g31 shared_floor_home Getting ready for bed.
+    toothbrush pillow blanket slippers
+g32 shared_floor_home I want a sandwich.
+    bread
+g33 paper_house Could you get me my phone?
+    -
+g34 robocup_arena Bring me the vacuum cleaner.
+    -
+g35 shared_floor_home Have you seen my wallet?
+    -
+"""
 EXP2_TEXT = """\
 exp2 robocup_arena Get ready for a field trip.
     bag snacks water_bottle fruit_juice map
@@ -107,6 +184,11 @@ def _write(path: Path, rows: list[Request]) -> Path:
 def write_fresh(path: Path) -> Path:
     """The held-out requests as a JSONL request file at ``path`` (its name gives the part)."""
     return _write(path, parse(FRESH_TEXT))
+
+
+def write_fresh2(path: Path) -> Path:
+    """The second held-out set (written blind for the generated lists) at ``path``."""
+    return _write(path, parse(FRESH2_TEXT))
 
 
 def write_exp2(path: Path) -> Path:
