@@ -20,10 +20,12 @@ from onsite.core.tasks import Sequencer, Subtask
 from onsite.planning.adapt.adaptation import Adaptation
 from onsite.planning.adapt.scout import ScoutSequencer
 from onsite.planning.allocate.cost import FLOOR, distance, in_zone, reliability
+from onsite.planning.planners.sharing import untaken
 from onsite.planning.sequence.belief import Belief
 from onsite.planning.sequence.belief_sequencer import BeliefSequencer, Sighted, _Search
 
 MIN_CHANCE = 0.02  # a robot looks out for an object only if it may be in its zone this likely
+DELIVER_FIRST = 0.5  # carrying, a robot delivers before a search less likely than this in its zone
 TIE = 2e-3  # below the search's resolution (3 decimals): it orders only places about as likely
 FleetBelief = Callable[[str], Mapping[str, float]]
 Missed = Callable[[str, str, str], None]  # robot, object, place
@@ -126,9 +128,29 @@ class LookoutSequencer(BeliefSequencer):
         return st
 
     def next_call(self) -> SkillCall | None:
+        if self._delivers_first():
+            self._scouting = False
+            return self._delivery()
         call = super().next_call()
         self._scouting = call is None
         return self._scout() if self._scouting else call
+
+    def _delivers_first(self) -> bool:
+        """Carrying, between searches, with the next one unlikely in this robot's zone: what it
+        carries is delivered first rather than carried through a long search."""
+        if not self._carried or self._job is not None or not self._queue or self._is_full():
+            return False
+        return sum(self.belief_of(self._queue[0].object).places.values()) < DELIVER_FIRST
+
+    def _delivering(self) -> bool:
+        return super()._delivering() or self._delivers_first()
+
+    def _plan(self, job: _Search) -> None:
+        """As the base's; between places about as likely, one no other searcher has taken."""
+        super()._plan(job)
+        if self._job is job and job.step is Skill.NAVIGATION and self.taken is not None:
+            job.target = untaken(job.belief, self.view, self.here, job.target,
+                                 self.taken(self.robot))
 
     def observe(self, call: SkillCall, outcome: Outcome) -> None:
         if not self._scouting:
