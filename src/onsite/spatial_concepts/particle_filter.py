@@ -122,6 +122,7 @@ class SpatialConceptLearner:
             self._sweep(c_all, k_all)
         self._reweigh(c_all, k_all)
         self._final = self._moves(c_all, k_all)
+        self._reweigh(*self._final)  # names and weights from the regions kept, not those before
 
     def _reweigh(self, c_all: Index, k_all: Index) -> None:
         """``word_weights="informative"``: weigh every word by what it says of the regions.
