@@ -27,7 +27,8 @@ def _dot(a: Vector, b: Vector) -> float:
     return math.fsum(x * y for x, y in zip(a, b, strict=True))
 
 
-def _passages(forms: list[str], embedder: Embedder) -> dict[str, Vector]:
+def passage_vectors(forms: list[str], embedder: Embedder) -> dict[str, Vector]:
+    """Each text's passage vector, kept per embedder and text for the process."""
     new = [f for f in forms if (embedder.name, f) not in _VECTORS]
     if new:
         for form, vector in zip(new, embedder.passages(new), strict=True):
@@ -57,7 +58,7 @@ def _spreads(forms: dict[str, Vector], embedder: Embedder) -> dict[str, tuple[fl
 def fit_scores(instruction: str, ctx: PlanningContext, embedder: Embedder) -> Scores:
     """Each label's calibrated sentence similarity to the request, z-normalised over labels."""
     forms = label_forms(ctx)
-    vectors = _passages(sorted({f for fs in forms.values() for f in fs}), embedder)
+    vectors = passage_vectors(sorted({f for fs in forms.values() for f in fs}), embedder)
     spreads = _spreads(vectors, embedder)
     query = embedder.queries([instruction])[0]
     per_label = {label: statistics.fmean((_dot(query, vectors[f]) - spreads[f][0]) / spreads[f][1]
@@ -69,7 +70,7 @@ def label_similarity(ctx: PlanningContext, embedder: Embedder) -> dict[str, dict
     """How close two labels' names are by sentence similarity, without any request: the mean
     cosine over their forms, as a standard score over every pair of the home's labels."""
     forms = label_forms(ctx)
-    vectors = _passages(sorted({f for fs in forms.values() for f in fs}), embedder)
+    vectors = passage_vectors(sorted({f for fs in forms.values() for f in fs}), embedder)
     raw = {a: {b: statistics.fmean(_dot(vectors[f], vectors[g]) for f in forms[a] for g in forms[b])
                for b in forms if b != a} for a in forms}
     values = [v for row in raw.values() for v in row.values()]
