@@ -15,6 +15,7 @@ evidence: the recall of a perfect choice among the first labels.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import time
 from collections.abc import Callable, Iterator
@@ -29,6 +30,7 @@ from onsite.language.base import ChatModel
 from onsite.language.sentences import Embedder
 from onsite.planning.decompose.fit import fit_scores, label_similarity
 from onsite.planning.decompose.inference import candidates_for
+from onsite.planning.decompose.listing import votes
 from onsite.planning.decompose.relevance import PHRASINGS, baseline, logprobs, relevance, zscores
 from onsite.planning.decompose.selection import (
     DEFAULT_SETTINGS,
@@ -89,14 +91,16 @@ def features(files: list[Path], seed: int, model: ChatModel | None, embedder: Em
     rows: list[Row] = []
     for f in files:
         for t in read_ambiguous(f):
-            ctx = worlds.get(t.scenario) or _world(t.scenario, seed)
+            ctx = worlds.get(t.scenario) or world(t.scenario, seed)
             worlds[t.scenario] = ctx
             rows.append(_row(t, part_name(f), ctx, model, embedder))
             progress(f"{rows[-1]['part']} {t.id} {rows[-1]['seconds']:.2f} s")
     return rows, {n: pairs(ctx, embedder) for n, ctx in worlds.items()}
 
 
-def _world(scenario: str, seed: int) -> PlanningContext:
+@functools.cache
+def world(scenario: str, seed: int) -> PlanningContext:
+    """A built-in home as its robots learned it (``seed``), kept for the process."""
     sc = load_scenario(scenario)
     return planning_view(sc.site, resolve_knowledge("learned", sc, seed=seed))
 
@@ -125,11 +129,43 @@ def _plain(words: tuple[float, bool]) -> float:
 
 
 @dataclass(frozen=True)
+class ListUse:
+    """How a rule uses the model's generated lists: which prompt, how many lists (the greedy
+    one, or it and the samples), the grounding bar, and the mode: ``join`` adds ``weight`` x
+    the share of lists naming a label to its join evidence, ``vote`` to its evidence (so it can
+    also become the best), ``gate`` lets a grounded label pass the similarity check, ``only``
+    lets only grounded labels join."""
+
+    prompt: str = "two"
+    samples: int = 1
+    bar: float = 0.9
+    mode: str = "join"
+    weight: float = 1.0
+
+
+def list_votes(row: Row, use: ListUse) -> dict[str, tuple[float, str]]:
+    """Per label: the share of the row's lists (as ``use`` reads them) whose items ground to it."""
+    memo = row.setdefault("_votes", {})
+    key = (use.prompt, use.samples, use.bar)
+    if key not in memo:
+        lists = row.get("lists", {}).get(use.prompt, [])[:use.samples]
+        memo[key] = votes([ls["similarity"] for ls in lists], use.bar) if lists else {}
+    return memo[key]  # type: ignore[no-any-return]
+
+
+def list_seconds(row: Row, use: ListUse | None) -> float:
+    """The seconds of the lists a rule reads for one request."""
+    if use is None:
+        return 0.0
+    return sum(ls["seconds"] for ls in row.get("lists", {}).get(use.prompt, [])[:use.samples])
+
+
+@dataclass(frozen=True)
 class Rule:
     """How a candidate combines evidence: weights of the model's relevance and of sentence
     similarity in the evidence, whether similarity gates the joins, the weights of the
-    model's second guess and of the names' similarity to the best in a join, and the set
-    rule."""
+    model's second guess and of the names' similarity to the best in a join, the set rule,
+    and how the model's generated lists count (``lists``: ``ListUse``, or None)."""
 
     lm: float = 1.0
     fit: float = 0.0
@@ -137,6 +173,7 @@ class Rule:
     settings: InferenceSettings = DEFAULT_SETTINGS
     second: float = 0.0
     similar: float = 0.0
+    lists: ListUse | None = None
 
 
 def infer_row(row: Row, support: Pairs, rule: Rule) -> list[str]:
@@ -146,22 +183,45 @@ def infer_row(row: Row, support: Pairs, rule: Rule) -> list[str]:
     st = rule.settings
     scored = evidence_of(row, rule)
     second = row.get("second", {})
+    use = rule.lists
+    named = list_votes(row, use) if use is not None else {}
+    joins = use.weight if use is not None and use.mode == "join" else 0.0
 
     def sup(best: str, label: str) -> tuple[float, list[str]]:
         overlap, shared, close = (*support[best][label], 0.0)[:3]
         guess = second.get(label, 0.0) if best == row.get("second_best") else 0.0
         return (st.cooccurrence_weight * overlap + st.shared_word_weight * shared
-                + rule.similar * max(close, 0.0) + rule.second * guess), []
+                + rule.similar * max(close, 0.0) + rule.second * guess
+                + joins * named.get(label, (0.0, ""))[0]), []
 
-    chosen = select(scored, row["candidates"], st, sup, row["fit"] if rule.gate else None)
+    chosen = select(scored, row["candidates"], st, sup, _gate(row, rule, named))
     return [o for o, _ in chosen]
+
+
+def _gate(row: Row, rule: Rule, named: dict[str, tuple[float, str]]) -> dict[str, float] | None:
+    """The similarity check a rule applies to joins, with grounded labels let through (``gate``)
+    or as the only ones let through (``only``)."""
+    mode = rule.lists.mode if rule.lists is not None else ""
+    if rule.lists is not None and mode in ("gate", "only"):
+        named = {lb: v for lb, v in named.items() if v[0] >= rule.lists.weight - 1e-9}
+    if mode == "only":
+        return {lb: 99.0 if lb in named else -99.0 for lb in row["lexical"]}
+    if not rule.gate:
+        return None
+    if mode == "gate":
+        return {**row["fit"], **dict.fromkeys(named, 99.0)}
+    return row["fit"]  # type: ignore[no-any-return]
 
 
 def evidence_of(row: Row, rule: Rule) -> dict[str, tuple[float, list[str]]]:
     """Each label's evidence under a rule (its weights of relevance, similarity and words)."""
     st, lm, fit = rule.settings, row["lm"], row["fit"]
+    use = rule.lists
+    voted = list_votes(row, use) if use is not None and use.mode == "vote" else {}
+    weight = use.weight if use is not None else 0.0
     return {lb: (rule.lm * lm.get(lb, 0.0) + rule.fit * fit.get(lb, 0.0)
-                 + st.place_weight * place + st.word_weight * said, [])
+                 + st.place_weight * place + st.word_weight * said
+                 + weight * voted.get(lb, (0.0, ""))[0], [])
             for lb, (place, said) in row["lexical"].items()}
 
 
@@ -223,6 +283,30 @@ def grid(lm: float, fits: list[float], gate: bool, seconds: tuple[float, ...] = 
                                        max_objects=most, abstain_below=abstain, fit_bar=bar,
                                        cooccurrence_weight=seen)
         yield Rule(lm=lm, fit=fit, gate=gate, settings=settings, second=second, similar=similar)
+
+
+# Raw e5 cosines between two short names are 0.85-0.93 for most pairs; 1.0 is the lexicon's.
+LIST_BARS = (0.92, 0.94, 1.0)
+
+
+def list_grid(mode: str, bars: tuple[float, ...] = LIST_BARS) -> Iterator[Rule]:
+    """The rules tried for a generated-list candidate (with sentence similarity's join check,
+    as the kept rule): the set rule (weak-evidence bar 0.5, every candidate's choice), the
+    similarity bar, and the lists' prompt, count, grounding bar and weight (for ``gate`` and
+    ``only``: the share of lists that must name a label)."""
+    only = mode == "only"
+    shares = [0.0, 0.3, 0.5, 0.7, 0.8] if only else [0.6, 0.7, 0.8, 0.9, 1.0]
+    floors = [-9.0, 0.5, 1.0] if only else [0.5, 1.0, 1.5]
+    weights = [0.2, 0.4, 0.6] if mode in ("gate", "only") else [0.5, 1.0, 2.0]
+    for share, floor, most, fit_bar, prompt, samples, bar, weight in itertools.product(
+            shares, floors, [3, 4], [1.5] if only else [1.0, 1.5, 2.0], ["two", "three"], [1, 5],
+            bars, weights):
+        if samples == 1 and weight != weights[0] and mode in ("gate", "only"):
+            continue
+        settings = dataclasses.replace(DEFAULT_SETTINGS, join_share=share, floor=floor,
+                                       max_objects=most, abstain_below=0.5, fit_bar=fit_bar)
+        yield Rule(gate=True, settings=settings,
+                   lists=ListUse(prompt=prompt, samples=samples, bar=bar, mode=mode, weight=weight))
 
 
 @dataclass
