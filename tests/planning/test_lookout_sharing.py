@@ -1,5 +1,5 @@
-"""Searchers of one zone share it, and a robot carrying an object delivers it before a search
-unlikely to succeed in its zone."""
+"""Searchers of one zone share it, a lookout tries a place again when the trip there failed, and
+a robot carrying an object delivers it before a search unlikely to succeed in its zone."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 from helpers import knowledge_for, tiny_scenario_dict, write_scenario
 from onsite.context import PlanningContext, planning_view
 from onsite.core.skills import Outcome, Skill, SkillCall
-from onsite.planning.planners.lookout import LookoutSequencer
+from onsite.planning.planners.lookout import NAV_TRIES, LookoutSequencer
 from onsite.planning.planners.optimal import OptimalPlanner
 from onsite.planning.planners.sharing import untaken
 from onsite.planning.sequence.belief import Belief
@@ -63,3 +63,29 @@ def test_carrying_it_delivers_before_a_search_unlikely_in_its_zone(tmp_path: Pat
 def test_carrying_it_searches_on_for_an_object_likely_in_its_zone(tmp_path: Path) -> None:
     call = _after_the_apple(tmp_path, cup="a_kitchen")
     assert call is not None and (call.skill, call.argument) == (Skill.NAVIGATION, "a_kitchen")
+
+
+def _next_trip(seq: LookoutSequencer) -> str:
+    """The lookout's next navigation target (looks on the way miss)."""
+    for _ in range(10):
+        call = seq.next_call()
+        assert call is not None
+        if call.skill is Skill.NAVIGATION:
+            return call.argument
+        seq.observe(call, Outcome.failure("not detected", duration=3.0))
+    raise AssertionError("no trip")
+
+
+def test_a_lookout_tries_a_place_again_when_the_trip_there_failed(tmp_path: Path) -> None:
+    ctx = _ctx(tmp_path, cup="b_bed")
+    planner = OptimalPlanner(seed=0)
+    seq = planner.sequencer(ctx.robots["r1"], ctx)
+    assert isinstance(seq, LookoutSequencer)
+    cup = next(st for st in planner.decompose("bring the cup", ctx).subtasks)
+    seq.look_out(cup, {})
+    first = _next_trip(seq)
+    for _ in range(NAV_TRIES - 1):
+        seq.observe(seq.view.navigation(first), Outcome.failure("path blocked", duration=1.0))
+        assert _next_trip(seq) == first
+    seq.observe(seq.view.navigation(first), Outcome.failure("path blocked", duration=1.0))
+    assert _next_trip(seq) != first

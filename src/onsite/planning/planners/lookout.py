@@ -20,11 +20,12 @@ from onsite.core.tasks import Sequencer, Subtask
 from onsite.planning.adapt.adaptation import Adaptation
 from onsite.planning.adapt.scout import ScoutSequencer
 from onsite.planning.allocate.cost import FLOOR, distance, in_zone, reliability
-from onsite.planning.planners.sharing import untaken
+from onsite.planning.planners.sharing import gives_up, untaken
 from onsite.planning.sequence.belief import Belief
 from onsite.planning.sequence.belief_sequencer import BeliefSequencer, Sighted, _Search
 
 MIN_CHANCE = 0.02  # a robot looks out for an object only if it may be in its zone this likely
+NAV_TRIES = 4  # failed trips to a place before a lookout or scout gives it up
 DELIVER_FIRST = 0.5  # carrying, a robot delivers before a search less likely than this in its zone
 TIE = 2e-3  # below the search's resolution (3 decimals): it orders only places about as likely
 FleetBelief = Callable[[str], Mapping[str, float]]
@@ -70,6 +71,8 @@ class LookoutSequencer(BeliefSequencer):
     target: str = ""
     looked_for: set[str] = field(default_factory=set)
     """Subtasks this robot has looked out for (never twice)."""
+    _nav_failed: Counter[str] = field(default_factory=Counter)
+    """Failed trips per place while looking out (a place is given up after ``NAV_TRIES``)."""
 
     def look_out(self, subtask: Subtask, misses: Mapping[str, int]) -> None:
         """Look for the subtask's object in this robot's places when idle (``misses``: every
@@ -159,7 +162,8 @@ class LookoutSequencer(BeliefSequencer):
                 self._told_miss(call.argument)
             return
         if call.skill is Skill.NAVIGATION:
-            self._visited.add(call.argument)
+            if outcome.ok or gives_up(self._nav_failed, call.argument, NAV_TRIES):
+                self._visited.add(call.argument)
             if outcome.ok:
                 self.here, self._spotted = call.argument, set()
                 self._looking = [st for st in self._open()
@@ -230,11 +234,15 @@ class SharingScout(ScoutSequencer):
     target: str = ""
     fleet: FleetBelief | None = None
     missed: Missed | None = None
+    _nav_failed: Counter[str] = field(default_factory=Counter)
 
     def observe(self, call: SkillCall, outcome: Outcome) -> None:
         looked = self._looking[0].object if call.skill is Skill.OBJECT_DETECTION and \
             self._looking else None
         super().observe(call, outcome)
+        if call.skill is Skill.NAVIGATION and not outcome.ok and \
+                not gives_up(self._nav_failed, call.argument, NAV_TRIES):
+            self._visited.discard(call.argument)  # not looked at yet: tried again
         if looked is not None and not outcome.ok and self.missed is not None:
             self.missed(self.robot, looked, self.here)
 

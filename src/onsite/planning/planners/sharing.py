@@ -1,6 +1,9 @@
-"""Searchers of one zone share it: between places about as likely, one nobody has taken."""
+"""Searchers of one zone share it: between places about as likely, one nobody has taken; and a
+place a trip failed to reach is tried again before it counts as looked at."""
 
 from __future__ import annotations
+
+from collections import Counter
 
 from onsite.context import RobotView
 from onsite.planning.allocate.cost import distance
@@ -16,3 +19,9 @@ def untaken(belief: Belief, view: RobotView, here: str, target: str, taken: set[
     free = [q for q, v in belief.places.items()
             if q not in taken and q != here and round(v, 3) == p and not belief.visits.get(q)]
     return min(free, key=lambda q: (distance(view, here, q), q)) if free else target
+
+
+def gives_up(failed: Counter[str], place: str, tries: int) -> bool:
+    """One more failed trip to ``place``: whether that was the last of ``tries``."""
+    failed[place] += 1
+    return failed[place] >= tries
