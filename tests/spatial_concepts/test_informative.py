@@ -63,6 +63,15 @@ def test_local_words_are_the_names_not_the_fillers() -> None:
     assert local_words(*_toy_counts()).tolist() == [True, True, False, False]
 
 
+def test_a_name_said_only_in_its_regions_is_local_however_few_their_sessions() -> None:
+    """Three sessions of a name, its place cut into regions of two and one that hold nothing
+    else: local (the test on occurrences called it a filler, said as often as the regions are
+    visited); a word said in every session is not, a word said once in a large region is."""
+    sessions = np.array([2.0, 1, 3, 3])
+    said = np.array([[2.0, 1, 0, 0], [2, 1, 3, 3], [0, 0, 1, 0]])
+    assert local_words(said, sessions).tolist() == [True, False, True]
+
+
 def test_segmentation_of_spaced_english_and_unsegmented_japanese() -> None:
     assert segment("ここ が げんかん") == ["ここ", "が", "げんかん"]
     assert segment("This is the Kitchen!") == ["This", "is", "the", "Kitchen"]  # as a log's words

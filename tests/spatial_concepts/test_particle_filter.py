@@ -126,12 +126,14 @@ def test_refine_resamples_every_session_then_ends_online_learning() -> None:
         learner.update(_toy(1)[0])
 
 
+SPOTS = {"hall": (0.0, 0.0), "galley": (6.0, 0.5), "lounge": (3.0, 5.0)}
+
+
 def _short_teaching(seed: int, rounds: int) -> list[Observation]:
     """Three places 5-6 m apart, each named in turn ``rounds`` times, nothing else seen."""
     rng = np.random.default_rng(seed)
-    spots = {"hall": (0.0, 0.0), "galley": (6.0, 0.5), "lounge": (3.0, 5.0)}
     return [Observation(x=x + rng.normal(0, 0.3), y=y + rng.normal(0, 0.3), utterance=f"the {name}")
-            for _ in range(rounds) for name, (x, y) in spots.items()]
+            for _ in range(rounds) for name, (x, y) in SPOTS.items()]
 
 
 @pytest.mark.parametrize("rounds", [2, 3])
@@ -143,3 +145,4 @@ def test_a_short_teaching_keeps_every_named_place(rounds: int) -> None:
     for seed in range(8):
         places = learn("r", _short_teaching(seed, rounds), seed=seed).knowledge.places
         assert sorted(p.name for p in places) == ["galley", "hall", "lounge"], seed
+

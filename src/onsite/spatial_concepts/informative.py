@@ -25,7 +25,7 @@ from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.special import gammaln
+from scipy.special import betaln
 
 from onsite.spatial_concepts.arrays import Array, Index
 from onsite.spatial_concepts.vocabularies import Encoded
@@ -33,13 +33,26 @@ from onsite.spatial_concepts.vocabularies import Encoded
 PSEUDO = 1.0  # occurrences of p(k) mixed into p(k | w)
 
 
-def word_regions(encoded: Sequence[Encoded], regions: Index, vocab: int) -> tuple[Array, Array]:
-    """Word-by-region counts (G, K) and the sessions per region (K,) under the labels."""
+def word_regions(encoded: Sequence[Encoded], regions: Index,
+                 vocab: int) -> tuple[Array, Array, Array]:
+    """Under the labels, over the K regions where something was said: word-by-region counts
+    (G, K), the sessions of each region in which each word was said (G, K), and the sessions
+    with words per region (K,).
+
+    A filler is said in a region as often as somebody speaks there: sessions without words
+    (a robot's log between teachings) are not occasions to say one, and counting them made a
+    name said only in a region the robot also drove through look like a filler.
+    """
     _, k = np.unique(regions, return_inverse=True)
     counts = np.zeros((vocab, int(k.max(initial=0)) + 1))
+    said = np.zeros_like(counts)
+    spoken = np.zeros(counts.shape[1])
     for e, region in zip(encoded, k, strict=True):
         counts[e.word_ids, region] += e.word_counts
-    return counts, np.bincount(k, minlength=counts.shape[1]).astype(float)
+        said[e.word_ids, region] += 1.0
+        spoken[region] += e.word_ids.size > 0
+    where = spoken > 0
+    return counts[:, where], said[:, where], spoken[where]
 
 
 def weights_from_counts(counts: Array, sessions: Array) -> Array:
@@ -59,22 +72,26 @@ def weigh(enc: Encoded, weights: Array) -> Encoded:
     return replace(enc, word_counts=enc.word_counts * weights[enc.word_ids])
 
 
-def local_words(counts: Array, sessions: Array) -> NDArray[np.bool_]:
+def local_words(said: Array, sessions: Array) -> NDArray[np.bool_]:
     """The words taken as place names: local is likelier than filler (Bayes factor > 1).
 
-    A filler is said in each region as often as the region is visited, p(k | w) = p(k); a
-    local word has its own p(k | w) ~ Dir(PSEUDO p(k)), the prior of the weights. Each
-    word's counts are scored under both, the Dirichlet-multinomial against the multinomial.
+    ``said`` (G, K): the sessions of region k in which word w was said, of ``sessions`` (K,).
+    A filler is said in a share of the sessions that is the same in every region. A local
+    word belongs to some regions, each one with odds 1 / K (one region expected), and is said
+    in a share of each of its own and never elsewhere. Each word's sessions are scored under both, the shares
+    under uniform Beta priors. A name said in the sessions of its regions only is local
+    however its place is cut into regions (one region per session of it, even); a word said
+    evenly everywhere is not.
     """
-    p_k = sessions / sessions.sum()
-    if p_k.size < 2:
-        return np.ones(counts.shape[0], dtype=bool)
-    prior = PSEUDO * p_k
-    n = counts.sum(axis=1)
-    local = (gammaln(PSEUDO) - gammaln(PSEUDO + n)
-             + (gammaln(counts + prior) - gammaln(prior)).sum(axis=1))
-    filler = (counts * np.log(p_k)).sum(axis=1)
-    out: NDArray[np.bool_] = local > filler
+    if sessions.size < 2:
+        return np.ones(said.shape[0], dtype=bool)
+    unsaid = sessions - said
+    filler = betaln(1.0 + said.sum(axis=1), 1.0 + unsaid.sum(axis=1))
+    odds = 1.0 / sessions.size  # a region is the word's with these odds: one in all, expected
+    own = betaln(1.0 + said, 1.0 + unsaid) + np.log(odds)  # a share ~ Beta(1, 1)
+    elsewhere = np.where(said > 0, -np.inf, np.log1p(-odds))  # never said there
+    local = np.logaddexp(own, elsewhere).sum(axis=1)
+    out: NDArray[np.bool_] = (said.sum(axis=1) > 0) & (local > filler)
     return out
 
 

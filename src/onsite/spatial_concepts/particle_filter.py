@@ -134,9 +134,9 @@ class SpatialConceptLearner:
             return
         if not self._raw:
             self._raw = self._seen
-        counts, sessions = word_regions(self._raw, k_all, len(self.words))
+        counts, said, sessions = word_regions(self._raw, k_all, len(self.words))
         self.word_weights = weights_from_counts(counts, sessions)
-        self.local_words = local_words(counts, sessions)
+        self.local_words = local_words(said, sessions)
         self._seen = [weigh(e, self.word_weights) for e in self._raw]
         sizes = self._vocabularies.sizes
         self._state = ParticleState.from_labels(c_all, k_all, self._seen, sizes)
