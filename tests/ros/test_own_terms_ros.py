@@ -37,12 +37,12 @@ def test_a_ros1_robot_taught_in_its_own_words_fetches_from_the_galley(
     fleet.env.update(ros_env(master.port))
     try:
         wait_for_file(config, sim)
-        # four rounds, standing 0.6 s at each place before and after its word (the window is 0.5 s)
+        # three rounds, standing 0.6 s at each place before and after its word (the window is 0.5 s)
         taught = subprocess.run([sys.executable, str(HERE / "teach_ros1.py"), str(config),
-                                 str(tmp_path / "teaching.bag"), json.dumps(WORDS), "4", "0.6"],
+                                 str(tmp_path / "teaching.bag"), json.dumps(WORDS), "3", "0.6"],
                                 capture_output=True, text=True, env=fleet.env, timeout=120)
         assert taught.returncode == 0, taught.stderr
-        assert json.loads(taught.stdout)["/speech"] == 12
+        assert json.loads(taught.stdout)["/speech"] == 9
         own = yaml.safe_load(config.read_text())
         own["pose"] = {"tf": {"map": "map", "base": "robot1/base_link"}}
         own["places"] = {}  # no place poses of a scenario's: the robot's own knowledge gives them

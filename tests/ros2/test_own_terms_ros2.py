@@ -34,9 +34,9 @@ def test_a_robot_taught_in_its_own_words_fetches_from_the_place_it_calls_the_gal
 
     config = ros2.sim_robots({"robot1": SCALE}, "--scenario", str(sure_house),
                              "--detection", "vision")["robot1"]
-    # four rounds, standing 0.6 s at each place before and after its word (the bag's window is 0.5 s)
+    # three rounds, standing 0.6 s at each place before and after its word (the bag's window is 0.5 s)
     taught = subprocess.run([sys.executable, str(HERE / "teach.py"), str(config), str(tmp_path / "bags"),
-                             json.dumps(WORDS), "4", "0.6"], capture_output=True, text=True,
+                             json.dumps(WORDS), "3", "0.6"], capture_output=True, text=True,
                             env=ros2.env, timeout=120)
     assert taught.returncode == 0, taught.stderr
     assert json.loads(taught.stdout)["/robot1/detected_objects"] > 0
