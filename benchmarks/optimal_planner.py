@@ -2,7 +2,7 @@
 
     python benchmarks/optimal_planner.py [--planners grounded,optimal] [--seeds 0,1,2]
         [--failure-rates 0,0.3] [--tasks 5] [--scenarios shared_floor_home,paper_house,...]
-        [--model local]
+        [--model local] [--records FILE]
 
 For every seed and failure rate, ``onsite bench fleet``'s tasks (``--tasks`` per scenario) are run
 by every planner and the oracle. Per failure rate and planner: the observed makespan over the
@@ -10,7 +10,8 @@ oracle's (the mean over the tasks both completed, per seed, and the mean of thos
 completed, the tasks on
 which another planner of the run did better ("beaten": it delivered everything with a lower
 makespan, or where this one did not), and the mean and largest planning time. Ends with one JSON
-line: the figures, seeds, scenarios, knowledge and configuration.
+line: the figures, seeds, scenarios, knowledge and configuration. ``--records`` writes every
+run's record (seed, failure rate, scenario, task, planner, makespan, ...), one JSON line each.
 """
 
 from __future__ import annotations
@@ -69,6 +70,7 @@ def main() -> None:
     parser.add_argument("--scenarios", default=SCENARIOS)
     parser.add_argument("--knowledge", default="learned")
     parser.add_argument("--model", default=None, help="for planners that need one (hybrid)")
+    parser.add_argument("--records", default=None, help="write every run's record here (JSON lines)")
     args = parser.parse_args()
     model = None
     if args.model is not None:
@@ -79,8 +81,14 @@ def main() -> None:
     started, results = time.perf_counter(), {}
     print(f"{'failures':>8} {'planner':10} {'÷ oracle':>9} {'per seed':>24} {'done':>9} "
           f"{'beaten':>6} {'plan s':>7} {'max s':>6}")
+    records = open(args.records, "w") if args.records else None  # noqa: SIM115
     for rate in (float(x) for x in args.failure_rates.split(",")):
-        table = figures({seed: run(seed, rate, args, model) for seed in seeds})
+        by_seed = {seed: run(seed, rate, args, model) for seed in seeds}
+        if records is not None:
+            for seed, rs in by_seed.items():
+                records.writelines(json.dumps({"seed": seed, "failure_rate": rate,
+                                               **r.model_dump()}) + "\n" for r in rs)
+        table = figures(by_seed)
         results[str(rate)] = table
         for planner, f in table.items():
             ratio = "-" if f["makespan_vs_oracle"] is None else f"{f['makespan_vs_oracle']:.3f}"
@@ -88,6 +96,8 @@ def main() -> None:
             print(f"{rate:>8g} {planner:10} {ratio:>9} {seeds_txt:>24} "
                   f"{f['completed']:>4}/{f['tasks']:<4} {f['beaten']:>6} {f['planning_s']:>7.2f} "
                   f"{f['planning_s_max']:>6.2f}", flush=True)
+    if records is not None:
+        records.close()
     print(json.dumps({"benchmark": "optimal_planner", "seeds": seeds, "scenarios": args.scenarios,
                       "knowledge": args.knowledge, "tasks_per_scenario": args.tasks,
                       "planners": args.planners, "model": args.model,
