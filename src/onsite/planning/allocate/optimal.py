@@ -33,11 +33,15 @@ Table = dict[str, dict[str, Estimate]]  # subtask id -> robot -> estimate
 @dataclass(frozen=True)
 class Settings:
     """Solver limits and the success threshold; ``fused``: price each robot's search by the
-    fleet's belief (every robot's knowledge) rather than by its own knowledge alone."""
+    fleet's belief (every robot's knowledge) rather than by its own knowledge alone.
+
+    ``time_limit`` is CP-SAT's deterministic time (its count of work, about a second each on
+    a desktop core), so a plan does not depend on the machine's load; with one worker the
+    search is the same in every run (several workers may return another of equal optima)."""
 
     min_success: float = 0.3
     time_limit: float = 0.5
-    workers: int = 2
+    workers: int = 1
     model: CostModel = field(default_factory=CostModel)
     fused: bool = False
 
@@ -127,7 +131,7 @@ def _cp_sat(table: Table, allowed: dict[str, list[str]], offset: dict[str, float
     for (s, r), v in x.items():
         m.add_hint(v, hint.get(s) == r)
     solver = cp_model.CpSolver()
-    solver.parameters.max_time_in_seconds = settings.time_limit
+    solver.parameters.max_deterministic_time = settings.time_limit
     solver.parameters.num_workers = settings.workers
     status = solver.solve(m)
     if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
