@@ -14,9 +14,10 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 
 def pytest_xdist_auto_num_workers(config: pytest.Config) -> int:
-    """``-n auto``: one worker more than the cores, as the suite waits on real robot processes,
-    routers and servers more than it computes (on 2 cores, 3 workers: 6.4 min, not 7.3)."""
-    return (os.cpu_count() or 1) + 1
+    """``-n auto``: two workers more than the cores, as the suite waits on real robot processes,
+    routers and servers more than it computes (on 2 cores, 4 workers: 6 min 22 s using 1.7
+    cores, against 6 min 41 s with 3 workers and 7.3 min with 2)."""
+    return (os.cpu_count() or 1) + 2
 
 
 @pytest.fixture(scope="session")
