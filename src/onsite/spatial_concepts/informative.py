@@ -78,10 +78,11 @@ def local_words(said: Array, sessions: Array) -> NDArray[np.bool_]:
     ``said`` (G, K): the sessions of region k in which word w was said, of ``sessions`` (K,).
     A filler is said in a share of the sessions that is the same in every region. A local
     word belongs to some regions, each one with odds 1 / K (one region expected), and is said
-    in a share of each of its own and never elsewhere. Each word's sessions are scored under both, the shares
-    under uniform Beta priors. A name said in the sessions of its regions only is local
-    however its place is cut into regions (one region per session of it, even); a word said
-    evenly everywhere is not.
+    in a share of each of its own and never elsewhere. Each word's sessions are scored under
+    both, the shares under uniform Beta priors. A name said only in its regions stays local
+    when a sweep cuts its place into a few small ones (scored on occurrences against the
+    sessions per region, such a name looked said as often as its regions are visited); a
+    word said evenly everywhere is not local.
     """
     if sessions.size < 2:
         return np.ones(said.shape[0], dtype=bool)
