@@ -217,12 +217,20 @@ def test_no_command_is_in_an_indented_block(page: str) -> None:
         "marked <!-- not-run: reason --> or <!-- slow: reason --> if it cannot run here" for n in lines)
 
 
+SLOW_PAGES = [p for p in PAGES if any(e.mark == "slow" for e in examples(p))]
+
+
 @pytest.mark.parametrize("page", PAGES)
-def test_the_fast_examples_of_each_page_run(page: str, tmp_path: Path) -> None:
+def test_the_fast_examples_of_each_page_run(page: str, tmp_path: Path,
+                                            request: pytest.FixtureRequest) -> None:
+    """Without the embedded model; a page with slow examples only when the slow tests are
+    deselected (``-m "not slow"``), as ``test_every_example_of_each_page_runs`` runs it whole."""
+    if page in SLOW_PAGES and "not slow" not in str(request.config.getoption("markexpr") or ""):
+        pytest.skip("run whole, with the embedded model, by test_every_example_of_each_page_runs")
     _run_page(page, tmp_path, slow=False)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("page", [p for p in PAGES if any(e.mark == "slow" for e in examples(p))])
+@pytest.mark.parametrize("page", SLOW_PAGES)
 def test_every_example_of_each_page_runs(page: str, tmp_path: Path) -> None:
     assert _run_page(page, tmp_path, slow=True) > 0
