@@ -23,7 +23,7 @@ _NEUTRAL: dict[str, list[Vector]] = {}
 _SPREADS: dict[tuple[str, str], tuple[float, float]] = {}
 
 
-def _dot(a: Vector, b: Vector) -> float:
+def dot(a: Vector, b: Vector) -> float:
     return math.fsum(x * y for x, y in zip(a, b, strict=True))
 
 
@@ -44,7 +44,7 @@ def _neutral(embedder: Embedder) -> list[Vector]:
 
 def spread(vector: Vector, neutral: list[Vector]) -> tuple[float, float]:
     """A form's mean and spread of similarity over the neutral requests."""
-    sims = [_dot(q, vector) for q in neutral]
+    sims = [dot(q, vector) for q in neutral]
     return statistics.fmean(sims), statistics.pstdev(sims) or 1.0
 
 
@@ -61,7 +61,7 @@ def fit_scores(instruction: str, ctx: PlanningContext, embedder: Embedder) -> Sc
     vectors = passage_vectors(sorted({f for fs in forms.values() for f in fs}), embedder)
     spreads = _spreads(vectors, embedder)
     query = embedder.queries([instruction])[0]
-    per_label = {label: statistics.fmean((_dot(query, vectors[f]) - spreads[f][0]) / spreads[f][1]
+    per_label = {label: statistics.fmean((dot(query, vectors[f]) - spreads[f][0]) / spreads[f][1]
                                          for f in fs) for label, fs in forms.items()}
     return zscores(per_label)
 
@@ -71,7 +71,7 @@ def label_similarity(ctx: PlanningContext, embedder: Embedder) -> dict[str, dict
     cosine over their forms, as a standard score over every pair of the home's labels."""
     forms = label_forms(ctx)
     vectors = passage_vectors(sorted({f for fs in forms.values() for f in fs}), embedder)
-    raw = {a: {b: statistics.fmean(_dot(vectors[f], vectors[g]) for f in forms[a] for g in forms[b])
+    raw = {a: {b: statistics.fmean(dot(vectors[f], vectors[g]) for f in forms[a] for g in forms[b])
                for b in forms if b != a} for a in forms}
     values = [v for row in raw.values() for v in row.values()]
     if len(values) < 2:

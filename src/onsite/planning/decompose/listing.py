@@ -9,12 +9,11 @@ that grounds to no label is dropped. Only known labels can result.
 
 from __future__ import annotations
 
-import math
 import re
 
 from onsite.context import PlanningContext
-from onsite.language.sentences import Embedder, Vector
-from onsite.planning.decompose.fit import passage_vectors
+from onsite.language.sentences import Embedder
+from onsite.planning.decompose.fit import dot, passage_vectors
 from onsite.planning.decompose.lexicon import Lexicon
 from onsite.planning.decompose.words import label_forms
 
@@ -52,10 +51,6 @@ def parse_items(text: str) -> list[str]:
     return out[:MAX_ITEMS]
 
 
-def _cosine(a: Vector, b: Vector) -> float:
-    return math.fsum(x * y for x, y in zip(a, b, strict=True))
-
-
 def item_similarity(items: list[str], ctx: PlanningContext, embedder: Embedder | None) -> Similarity:
     """Per item, per label: 1.0 when the lexicon finds the label in the item, else (with an
     embedder) the best cosine between the item and the label's forms, else 0."""
@@ -67,7 +62,7 @@ def item_similarity(items: list[str], ctx: PlanningContext, embedder: Embedder |
     for item in items:
         named = set(lexicon.find(item))
         out[item] = {lb: 1.0 if lb in named else
-                     max((_cosine(vectors[item], vectors[f]) for f in fs), default=0.0)
+                     max((dot(vectors[item], vectors[f]) for f in fs), default=0.0)
                      if vectors else 0.0 for lb, fs in forms.items()}
     return out
 
